@@ -1,0 +1,37 @@
+cmake_minimum_required(VERSION 3.18)
+project(continuum_roadmap VERSION 1.0.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+# -ffp-contract=off: the builder and every query compute tips with the same
+# operations in the same order; fused multiply-adds in some call sites and not
+# in others would move tips that lie on a cube face into the neighbouring cube.
+add_compile_options(-Wall -Wextra -ffp-contract=off)
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(SQLite3 REQUIRED)
+find_package(nlohmann_json 3.2 REQUIRED)
+
+# Debian's cpp-httplib ships a compiled library and a pkg-config file but no CMake config.
+find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)
+find_library(HTTPLIB_LIBRARY NAMES cpp-httplib REQUIRED)
+add_library(httplib::httplib UNKNOWN IMPORTED)
+set_target_properties(httplib::httplib PROPERTIES
+  IMPORTED_LOCATION "${HTTPLIB_LIBRARY}"
+  INTERFACE_INCLUDE_DIRECTORIES "${HTTPLIB_INCLUDE_DIR}"
+  # must match the definitions the library was compiled with (see cpp-httplib.pc)
+  INTERFACE_COMPILE_DEFINITIONS "CPPHTTPLIB_OPENSSL_SUPPORT;CPPHTTPLIB_ZLIB_SUPPORT;CPPHTTPLIB_BROTLI_SUPPORT")
+
+add_subdirectory(src)
+add_subdirectory(builder)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,20 @@
+add_library(roadmap
+  model/robot.cpp
+  model/kinematics.cpp
+  model/discretization.cpp
+  model/cli.cpp
+  store/hash.cpp
+  store/catalog.cpp
+  store/shard_file.cpp
+  store/builder.cpp
+  store/reader.cpp
+)
+target_include_directories(roadmap PUBLIC include PRIVATE .)
+target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
+                              PRIVATE SQLite::SQLite3)
+
+# The catalog DDL lives in schema/catalog.sql and is compiled in from there.
+file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)
+configure_file(store/catalog_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/store/catalog_sql.h @ONLY)
+target_include_directories(roadmap PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)

@@ -1,0 +1,35 @@
+// Enumeration of every discretized configuration into a new roadmap version
+// of a store: sharded cube-indexed id arrays plus a catalog row (SPEC section 6).
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "roadmap/catalog.h"
+#include "roadmap/format.h"
+#include "roadmap/robot.h"
+
+namespace roadmap {
+
+struct BuildOptions {
+  std::string store_dir;
+  RobotDescription robot;
+  Discretization disc;
+  int threads = 0;                         // 0: every core
+  uint64_t shard_ids = kDefaultShardIds;   // at most this many ids per shard (a bigger cube gets its own)
+  // Called from the building thread with the finished fraction in [0, 1] and a stage name.
+  std::function<void(double fraction, const char* stage)> progress;
+};
+
+struct BuildResult {
+  RoadmapRecord record;  // as published in the catalog
+  uint64_t bytes_on_disk = 0;
+};
+
+// Builds and atomically publishes a new roadmap. On failure the catalog row is
+// marked 'failed', the temporary directory removed, and the exception rethrown.
+// The ids of each cube are in increasing order, so the files are byte-identical
+// for any thread count.
+BuildResult buildRoadmap(const BuildOptions& options);
+
+}  // namespace roadmap

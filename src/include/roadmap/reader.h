@@ -1,0 +1,64 @@
+// A complete roadmap of a store, mapped read-only. Immutable; share it across
+// threads through std::shared_ptr (a request keeps the roadmap it started with).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "roadmap/catalog.h"
+#include "roadmap/cube.h"
+#include "roadmap/discretization.h"
+#include "roadmap/kinematics.h"
+
+namespace roadmap {
+
+class MappedShard;
+
+struct IdSpan {
+  const uint32_t* first = nullptr;
+  const uint32_t* last = nullptr;
+  const uint32_t* begin() const { return first; }
+  const uint32_t* end() const { return last; }
+  size_t size() const { return static_cast<size_t>(last - first); }
+  bool empty() const { return first == last; }
+};
+
+struct OpenOptions {
+  bool verify_checksums = true;  // read every byte once and compare with the catalog
+  int threads = 0;               // for verification; 0: every core
+};
+
+class Roadmap {
+ public:
+  // The newest complete roadmap of the store. Throws std::runtime_error naming
+  // the store, the catalog or the offending file.
+  static std::shared_ptr<const Roadmap> openNewest(const std::string& store_dir, const OpenOptions& opts = {});
+  static std::shared_ptr<const Roadmap> open(const std::string& store_dir, const RoadmapRecord& record,
+                                             const OpenOptions& opts = {});
+  ~Roadmap();
+
+  const RoadmapRecord& record() const { return record_; }
+  const std::string& id() const { return record_.id; }
+  const RobotDescription& robot() const { return record_.robot; }
+  const SampleSet& samples() const { return samples_; }
+  double cubeSize() const { return record_.disc.cube_size; }
+  const CubeGrid& grid() const { return record_.grid; }
+  uint64_t configurationCount() const { return record_.configurations; }
+
+  // The ids of the configurations whose tip lies in `cube`, increasing; no copy.
+  IdSpan configsIn(const CubeKey& cube) const;
+
+  SectionOrdinals ordinals(uint32_t id) const { return samples_.decode(id); }
+  ArmLengths lengths(uint32_t id) const { return samples_.lengths(samples_.decode(id)); }
+  Eigen::Vector3d tip(uint32_t id) const { return samples_.tip(samples_.decode(id)); }
+  ArmPose pose(uint32_t id) const { return forwardKinematics(lengths(id), robot()); }
+
+ private:
+  Roadmap(const std::string& store_dir, const RoadmapRecord& record, const OpenOptions& opts);
+  RoadmapRecord record_;
+  SampleSet samples_;
+  std::vector<std::unique_ptr<MappedShard>> shards_;
+};
+
+}  // namespace roadmap

@@ -1,0 +1,54 @@
+// Robot description and discretization: the immutable inputs of a roadmap.
+// Units: metres and radians. Defaults are those of SPEC section 1 and 2.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace roadmap {
+
+// Valid actuator region of one section: g(l1, l2) >= 0.
+struct Ellipse {
+  double a = -0.5766, b = 0.5789, c = -0.5766, d = 0.0, e = 0.0, f = 0.0007;
+  double operator()(double l1, double l2) const {
+    return a * l1 * l1 + b * l1 * l2 + c * l2 * l2 + d * l1 + e * l2 + f;
+  }
+};
+
+// Three identical sections, numbered from the base.
+struct RobotDescription {
+  double L = 0.15;        // backbone length of a section
+  double r = 0.0125;      // actuator distance from the neutral axis
+  Ellipse ellipse;
+  double sigma = 0.0;     // joint offset along +Z between sections
+  double gamma = 0.0;     // joint rotation about +Z between sections
+};
+
+struct Discretization {
+  int samples_per_actuator = 32;
+  double length_min = -0.0392;
+  double length_max = 0.0392;
+  double cube_size = 0.01;
+};
+
+constexpr int kSections = 3;
+
+// Parses a robot description; missing keys keep their defaults, unknown keys
+// and non-finite or out-of-range values are errors. Throws std::invalid_argument
+// naming the field.
+RobotDescription robotFromJson(const nlohmann::json& j);
+nlohmann::json robotToJson(const RobotDescription& robot);
+nlohmann::json discretizationToJson(const Discretization& disc);
+
+// Checks ranges; throws std::invalid_argument naming the field.
+void validate(const Discretization& disc);
+
+// 64-bit fingerprint of robot + discretization + on-disk format version.
+// Every shard header carries it; a mismatch means "not built for this model".
+uint64_t fingerprint(const RobotDescription& robot, const Discretization& disc);
+std::string fingerprintHex(uint64_t fp);
+
+}  // namespace roadmap

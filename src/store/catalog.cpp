@@ -1,0 +1,274 @@
+#include "roadmap/catalog.h"
+
+#include <sqlite3.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <stdexcept>
+
+#include "roadmap/format.h"
+#include "store/catalog_sql.h"
+
+namespace roadmap {
+namespace {
+
+class Statement {
+ public:
+  Statement(sqlite3* db, const std::string& sql, const std::string& path) : db_(db), path_(path) {
+    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &stmt_, nullptr) != SQLITE_OK) fail("prepare");
+  }
+  ~Statement() { sqlite3_finalize(stmt_); }
+  Statement& bind(int i, const std::string& v) {
+    sqlite3_bind_text(stmt_, i, v.c_str(), -1, SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& bind(int i, double v) {
+    sqlite3_bind_double(stmt_, i, v);
+    return *this;
+  }
+  Statement& bind(int i, int64_t v) {
+    sqlite3_bind_int64(stmt_, i, v);
+    return *this;
+  }
+  bool step() {
+    int rc = sqlite3_step(stmt_);
+    if (rc == SQLITE_ROW) return true;
+    if (rc == SQLITE_DONE) return false;
+    fail("step");
+    return false;
+  }
+  std::string text(int c) const {
+    const unsigned char* t = sqlite3_column_text(stmt_, c);
+    return t ? reinterpret_cast<const char*>(t) : "";
+  }
+  double real(int c) const { return sqlite3_column_double(stmt_, c); }
+  int64_t integer(int c) const { return sqlite3_column_int64(stmt_, c); }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* stmt_ = nullptr;
+  std::string path_;
+  [[noreturn]] void fail(const char* what) {
+    throw std::runtime_error(path_ + ": sqlite " + what + ": " + sqlite3_errmsg(db_));
+  }
+};
+
+const char* kColumns =
+    "id, status, directory, created_at, completed_at, robot_json, samples_per_actuator, length_min, length_max, "
+    "cube_size, format_version, fingerprint, samples_per_section, configurations, nonempty_cubes, bbox_min_x, "
+    "bbox_min_y, bbox_min_z, bbox_max_x, bbox_max_y, bbox_max_z, grid_origin_x, grid_origin_y, grid_origin_z, "
+    "grid_nx, grid_ny, grid_nz, build_seconds, threads";
+
+}  // namespace
+
+std::string utcNow() {
+  auto now = std::chrono::system_clock::now();
+  std::time_t t = std::chrono::system_clock::to_time_t(now);
+  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+std::string hostName() {
+  char buf[256] = {};
+  gethostname(buf, sizeof buf - 1);
+  return buf;
+}
+
+Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + "/" + kCatalogFile) {
+  if (create) {
+    if (mkdir(store_dir.c_str(), 0755) != 0 && errno != EEXIST)
+      throw std::runtime_error(store_dir + ": cannot create store directory");
+    std::string roadmaps = store_dir + "/" + kRoadmapsDir;
+    if (mkdir(roadmaps.c_str(), 0755) != 0 && errno != EEXIST)
+      throw std::runtime_error(roadmaps + ": cannot create directory");
+  }
+  int flags = create ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READWRITE;
+  if (sqlite3_open_v2(path_.c_str(), &db_, flags | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
+    std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw std::runtime_error(path_ + ": cannot open catalog: " + msg);
+  }
+  sqlite3_busy_timeout(db_, 10000);
+  exec("PRAGMA journal_mode = WAL");
+  exec("PRAGMA synchronous = FULL");
+  Statement version(db_, "PRAGMA user_version", path_);
+  version.step();
+  int64_t v = version.integer(0);
+  if (v == 0) {
+    if (!create) throw std::runtime_error(path_ + ": not a roadmap catalog (schema version 0)");
+    exec("BEGIN IMMEDIATE");
+    exec(kCatalogSql);
+    exec("PRAGMA user_version = " + std::to_string(kCatalogSchemaVersion));
+    exec("COMMIT");
+  } else if (v != kCatalogSchemaVersion) {
+    throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads " +
+                             std::to_string(kCatalogSchemaVersion));
+  }
+}
+
+Catalog::~Catalog() { sqlite3_close(db_); }
+
+void Catalog::exec(const std::string& sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = err ? err : "unknown error";
+    sqlite3_free(err);
+    throw std::runtime_error(path_ + ": " + msg);
+  }
+}
+
+void Catalog::beginBuild(const RoadmapRecord& r) {
+  Statement s(db_,
+              "INSERT INTO roadmaps (id, status, directory, created_at, robot_json, samples_per_actuator, length_min, "
+              "length_max, cube_size, format_version, fingerprint, threads, builder_pid, builder_host) "
+              "VALUES (?, 'building', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              path_);
+  s.bind(1, r.id).bind(2, r.directory).bind(3, r.created_at).bind(4, robotToJson(r.robot).dump());
+  s.bind(5, int64_t{r.disc.samples_per_actuator}).bind(6, r.disc.length_min).bind(7, r.disc.length_max);
+  s.bind(8, r.disc.cube_size).bind(9, int64_t{r.format_version}).bind(10, r.fingerprint);
+  s.bind(11, int64_t{r.threads}).bind(12, int64_t{getpid()}).bind(13, hostName());
+  s.step();
+}
+
+void Catalog::publish(const RoadmapRecord& r) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    Statement u(db_,
+                "UPDATE roadmaps SET status = 'complete', completed_at = ?, samples_per_section = ?, configurations = ?, "
+                "nonempty_cubes = ?, bbox_min_x = ?, bbox_min_y = ?, bbox_min_z = ?, bbox_max_x = ?, bbox_max_y = ?, "
+                "bbox_max_z = ?, grid_origin_x = ?, grid_origin_y = ?, grid_origin_z = ?, grid_nx = ?, grid_ny = ?, "
+                "grid_nz = ?, build_seconds = ? WHERE id = ? AND status = 'building'",
+                path_);
+    u.bind(1, r.completed_at).bind(2, int64_t(r.samples_per_section)).bind(3, int64_t(r.configurations));
+    u.bind(4, int64_t(r.nonempty_cubes));
+    for (int i = 0; i < 3; ++i) u.bind(5 + i, r.bbox_min[i]).bind(8 + i, r.bbox_max[i]);
+    u.bind(11, int64_t{r.grid.origin.x}).bind(12, int64_t{r.grid.origin.y}).bind(13, int64_t{r.grid.origin.z});
+    u.bind(14, int64_t{r.grid.nx}).bind(15, int64_t{r.grid.ny}).bind(16, int64_t{r.grid.nz});
+    u.bind(17, r.build_seconds).bind(18, r.id);
+    u.step();
+    if (sqlite3_changes(db_) != 1) throw std::runtime_error(path_ + ": roadmap " + r.id + " is not in status building");
+    for (const ShardRecord& sh : r.shards) {
+      Statement s(db_,
+                  "INSERT INTO shards (roadmap_id, shard_index, file_name, cube_begin, cube_end, id_count, bytes, "
+                  "checksum) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
+                  path_);
+      s.bind(1, r.id).bind(2, int64_t{sh.index}).bind(3, sh.file_name).bind(4, int64_t(sh.cube_begin));
+      s.bind(5, int64_t(sh.cube_end)).bind(6, int64_t(sh.id_count)).bind(7, int64_t(sh.bytes)).bind(8, sh.checksum);
+      s.step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+void Catalog::markFailed(const std::string& id, const std::string& reason) {
+  Statement s(db_, "UPDATE roadmaps SET status = 'failed' WHERE id = ? AND status = 'building'", path_);
+  s.bind(1, id).step();
+  log(id, "error", reason);
+}
+
+void Catalog::log(const std::string& id, const std::string& level, const std::string& message) {
+  Statement s(db_, "INSERT INTO build_log (roadmap_id, at, level, message) VALUES (?, ?, ?, ?)", path_);
+  s.bind(1, id).bind(2, utcNow()).bind(3, level).bind(4, message).step();
+}
+
+int Catalog::abandonStaleBuilds() {
+  std::vector<std::string> stale;
+  {
+    Statement s(db_, "SELECT id, builder_pid FROM roadmaps WHERE status = 'building' AND builder_host = ?", path_);
+    s.bind(1, hostName());
+    while (s.step()) {
+      pid_t pid = static_cast<pid_t>(s.integer(1));
+      if (kill(pid, 0) != 0 && errno == ESRCH) stale.push_back(s.text(0));
+    }
+  }
+  for (const std::string& id : stale) {
+    Statement u(db_, "UPDATE roadmaps SET status = 'abandoned' WHERE id = ? AND status = 'building'", path_);
+    u.bind(1, id).step();
+    log(id, "warning", "builder process gone before publication; marked abandoned");
+  }
+  return static_cast<int>(stale.size());
+}
+
+std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::string* param) {
+  std::vector<RoadmapRecord> out;
+  Statement s(db_, std::string("SELECT ") + kColumns + " FROM roadmaps " + where, path_);
+  if (param) s.bind(1, *param);
+  while (s.step()) {
+    RoadmapRecord r;
+    r.id = s.text(0);
+    r.status = s.text(1);
+    r.directory = s.text(2);
+    r.created_at = s.text(3);
+    r.completed_at = s.text(4);
+    r.robot = robotFromJson(nlohmann::json::parse(s.text(5)));
+    r.disc.samples_per_actuator = static_cast<int>(s.integer(6));
+    r.disc.length_min = s.real(7);
+    r.disc.length_max = s.real(8);
+    r.disc.cube_size = s.real(9);
+    r.format_version = static_cast<uint32_t>(s.integer(10));
+    r.fingerprint = s.text(11);
+    r.samples_per_section = s.integer(12);
+    r.configurations = s.integer(13);
+    r.nonempty_cubes = s.integer(14);
+    for (int i = 0; i < 3; ++i) {
+      r.bbox_min[i] = s.real(15 + i);
+      r.bbox_max[i] = s.real(18 + i);
+    }
+    r.grid.origin = {static_cast<int32_t>(s.integer(21)), static_cast<int32_t>(s.integer(22)),
+                     static_cast<int32_t>(s.integer(23))};
+    r.grid.nx = static_cast<int32_t>(s.integer(24));
+    r.grid.ny = static_cast<int32_t>(s.integer(25));
+    r.grid.nz = static_cast<int32_t>(s.integer(26));
+    r.build_seconds = s.real(27);
+    r.threads = static_cast<int>(s.integer(28));
+    out.push_back(std::move(r));
+  }
+  for (RoadmapRecord& r : out) {
+    Statement sh(db_,
+                 "SELECT shard_index, file_name, cube_begin, cube_end, id_count, bytes, checksum FROM shards "
+                 "WHERE roadmap_id = ? ORDER BY shard_index",
+                 path_);
+    sh.bind(1, r.id);
+    while (sh.step()) {
+      ShardRecord rec;
+      rec.index = static_cast<int>(sh.integer(0));
+      rec.file_name = sh.text(1);
+      rec.cube_begin = sh.integer(2);
+      rec.cube_end = sh.integer(3);
+      rec.id_count = sh.integer(4);
+      rec.bytes = sh.integer(5);
+      rec.checksum = sh.text(6);
+      r.shards.push_back(rec);
+    }
+  }
+  return out;
+}
+
+std::optional<RoadmapRecord> Catalog::newestComplete() {
+  auto rows = query("WHERE status = 'complete' ORDER BY completed_at DESC, id DESC LIMIT 1", nullptr);
+  if (rows.empty()) return std::nullopt;
+  return rows.front();
+}
+
+std::optional<RoadmapRecord> Catalog::find(const std::string& id) {
+  auto rows = query("WHERE id = ?", &id);
+  if (rows.empty()) return std::nullopt;
+  return rows.front();
+}
+
+std::vector<RoadmapRecord> Catalog::list() { return query("ORDER BY created_at", nullptr); }
+
+}  // namespace roadmap

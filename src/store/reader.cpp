@@ -1,0 +1,88 @@
+#include "roadmap/reader.h"
+
+#include <algorithm>
+#include <atomic>
+#include <stdexcept>
+#include <thread>
+
+#include "roadmap/format.h"
+#include "store/hash.h"
+#include "store/shard_file.h"
+
+namespace roadmap {
+
+std::shared_ptr<const Roadmap> Roadmap::openNewest(const std::string& store_dir, const OpenOptions& opts) {
+  Catalog catalog(store_dir, false);
+  auto rec = catalog.newestComplete();
+  if (!rec) throw std::runtime_error(catalog.path() + ": no complete roadmap in this store");
+  return open(store_dir, *rec, opts);
+}
+
+std::shared_ptr<const Roadmap> Roadmap::open(const std::string& store_dir, const RoadmapRecord& record,
+                                             const OpenOptions& opts) {
+  return std::shared_ptr<const Roadmap>(new Roadmap(store_dir, record, opts));
+}
+
+Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, const OpenOptions& opts)
+    : record_(record), samples_(record.robot, record.disc) {
+  const std::string dir = store_dir + "/" + record.directory;
+  if (record.status != "complete") throw std::runtime_error(dir + ": roadmap " + record.id + " is not complete");
+  if (record.fingerprint != fingerprintHex(fingerprint(record.robot, record.disc)))
+    throw std::runtime_error(dir + ": catalog fingerprint " + record.fingerprint +
+                             " does not match its robot description and discretization (format version " +
+                             std::to_string(record.format_version) + ", this program writes " +
+                             std::to_string(kFormatVersion) + ")");
+  if (record.samples_per_section != static_cast<uint64_t>(samples_.size()))
+    throw std::runtime_error(dir + ": catalog says " + std::to_string(record.samples_per_section) +
+                             " samples per section, the robot description gives " + std::to_string(samples_.size()));
+  if (record.shards.empty()) throw std::runtime_error(dir + ": catalog lists no shards");
+  uint64_t expect_begin = 0;
+  for (const ShardRecord& s : record.shards) {
+    ShardExpectation e;
+    e.fingerprint = std::stoull(record.fingerprint, nullptr, 16);
+    e.shard_index = static_cast<uint32_t>(s.index);
+    e.shard_count = static_cast<uint32_t>(record.shards.size());
+    e.samples_per_section = static_cast<uint32_t>(samples_.size());
+    e.grid = record.grid;
+    e.cube_begin = s.cube_begin;
+    e.cube_end = s.cube_end;
+    e.id_count = s.id_count;
+    e.bytes = s.bytes;
+    if (s.cube_begin != expect_begin) throw std::runtime_error(dir + ": catalog shard ranges are not contiguous");
+    expect_begin = s.cube_end;
+    shards_.push_back(std::make_unique<MappedShard>(dir + "/" + s.file_name, e));
+  }
+  if (expect_begin != record.grid.cellCount()) throw std::runtime_error(dir + ": shards do not cover the cube grid");
+
+  if (opts.verify_checksums) {
+    int threads = opts.threads > 0 ? opts.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::string> errors(shards_.size());
+    std::atomic<size_t> next{0};
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t)
+      pool.emplace_back([&] {
+        for (size_t k; (k = next++) < shards_.size();) {
+          std::string got = fingerprintHex(hashBytes(shards_[k]->data(), shards_[k]->size()));
+          if (got != record.shards[k].checksum)
+            errors[k] = shards_[k]->path() + ": checksum " + got + " differs from the catalog's " +
+                        record.shards[k].checksum + " (file corrupt)";
+        }
+      });
+    for (auto& th : pool) th.join();
+    for (const std::string& e : errors)
+      if (!e.empty()) throw std::runtime_error(e);
+  }
+}
+
+Roadmap::~Roadmap() = default;
+
+IdSpan Roadmap::configsIn(const CubeKey& cube) const {
+  if (!record_.grid.contains(cube)) return {};
+  uint64_t c = record_.grid.index(cube);
+  auto it = std::upper_bound(shards_.begin(), shards_.end(), c,
+                             [](uint64_t v, const std::unique_ptr<MappedShard>& s) { return v < s->cubeEnd(); });
+  const MappedShard& s = **it;
+  return {s.idsBegin(c), s.idsEnd(c)};
+}
+
+}  // namespace roadmap

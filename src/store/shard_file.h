@@ -1,0 +1,66 @@
+// Writing and mapping one shard file (layout: schema/roadmap_format.md).
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "roadmap/cube.h"
+#include "roadmap/format.h"
+
+namespace roadmap {
+
+struct ShardContents {
+  uint64_t fingerprint = 0;
+  uint32_t shard_index = 0, shard_count = 0, samples_per_section = 0;
+  CubeGrid grid;
+  uint64_t cube_begin = 0, cube_end = 0;
+  const uint32_t* offsets = nullptr;  // cube_end - cube_begin + 1 entries, offsets[0] == 0
+  const uint32_t* ids = nullptr;      // offsets[cube_end - cube_begin] entries
+};
+
+struct WrittenShard {
+  uint64_t bytes = 0;
+  uint64_t checksum = 0;
+};
+
+// Writes a new file (fails if it exists), fsyncs it, returns size and checksum.
+WrittenShard writeShardFile(const std::string& path, const ShardContents& contents);
+
+// Checksum of a whole file as stored in the catalog.
+uint64_t checksumFile(const std::string& path);
+
+// What the catalog says a shard must be; the mapped file is checked against it.
+struct ShardExpectation {
+  uint64_t fingerprint = 0;
+  uint32_t shard_index = 0, shard_count = 0, samples_per_section = 0;
+  CubeGrid grid;
+  uint64_t cube_begin = 0, cube_end = 0, id_count = 0, bytes = 0;
+};
+
+// A read-only mapping of one shard. Immutable once constructed; thread-safe.
+class MappedShard {
+ public:
+  // Throws std::runtime_error whose message names the file and what differs.
+  MappedShard(const std::string& path, const ShardExpectation& expect);
+  ~MappedShard();
+  MappedShard(const MappedShard&) = delete;
+  MappedShard& operator=(const MappedShard&) = delete;
+
+  uint64_t cubeBegin() const { return begin_; }
+  uint64_t cubeEnd() const { return end_; }
+  // Ids of the cube with linear index `cube` (cubeBegin() <= cube < cubeEnd()).
+  const uint32_t* idsBegin(uint64_t cube) const { return ids_ + offsets_[cube - begin_]; }
+  const uint32_t* idsEnd(uint64_t cube) const { return ids_ + offsets_[cube - begin_ + 1]; }
+  const void* data() const { return data_; }
+  uint64_t size() const { return size_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+  void* data_ = nullptr;
+  uint64_t size_ = 0, begin_ = 0, end_ = 0;
+  const uint32_t* offsets_ = nullptr;
+  const uint32_t* ids_ = nullptr;
+};
+
+}  // namespace roadmap
