@@ -30,6 +30,8 @@ set_target_properties(httplib::httplib PROPERTIES
 
 add_subdirectory(src)
 add_subdirectory(builder)
+add_subdirectory(server)
+add_subdirectory(bench)
 
 include(CTest)
 if(BUILD_TESTING)

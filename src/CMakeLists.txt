@@ -8,6 +8,13 @@ add_library(roadmap
   store/shard_file.cpp
   store/builder.cpp
   store/reader.cpp
+  plan/obstacles.cpp
+  plan/cube_path.cpp
+  plan/thread_pool.cpp
+  plan/layered_relaxation.cpp
+  plan/planner.cpp
+  plan/ik_baseline.cpp
+  api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
 target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads

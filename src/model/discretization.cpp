@@ -20,6 +20,7 @@ SampleSet::SampleSet(const RobotDescription& robot, const Discretization& disc)
       s.l2 = l2;
       s.arc = arcFromLengths(l1, l2, robot.r);
       s.transform = sectionTransform(s.arc, robot, 1.0, true);
+      s.arc_end = sectionTransform(s.arc, robot, 1.0, false);
       grid_[j1 * n_ + j2] = static_cast<int>(samples_.size());
       samples_.push_back(s);
     }
@@ -54,4 +55,20 @@ ArmLengths SampleSet::lengths(const SectionOrdinals& o) const {
   return out;
 }
 
+}  // namespace roadmap
+
+namespace roadmap {
+ArmPose SampleSet::pose(const SectionOrdinals& o) const {
+  ArmPose pose;
+  Frame base;
+  for (int i = 0; i < kSections; ++i) {
+    const SectionSample& s = samples_[o.s[i]];
+    pose.arcs[i] = s.arc;
+    pose.section_base[i] = base;
+    pose.section_end[i] = i == 0 ? s.arc_end : composeFrames(base, s.arc_end);
+    base = i == 0 ? s.transform : composeFrames(base, s.transform);
+  }
+  pose.tip = base.p;
+  return pose;
+}
 }  // namespace roadmap

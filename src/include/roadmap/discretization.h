@@ -15,6 +15,7 @@ struct SectionSample {
   double l1 = 0, l2 = 0;  // actuator length changes; l3 = -(l1 + l2)
   ArcParams arc;
   Frame transform;        // T_i(1) including the joint, in the section's base frame
+  Frame arc_end;          // T_i(1) without the joint
 };
 
 struct SectionOrdinals {
@@ -54,6 +55,8 @@ class SampleSet {
   }
 
   ArmLengths lengths(const SectionOrdinals& o) const;
+  // The arm's frames from the precomputed section transforms (no trigonometry).
+  ArmPose pose(const SectionOrdinals& o) const;
   // Tip in world frame, bit-identical to forwardKinematics(lengths(o)).tip.
   Eigen::Vector3d tip(const SectionOrdinals& o) const {
     Frame f12 = composeFrames(samples_[o.s[0]].transform, samples_[o.s[1]].transform);

@@ -1,0 +1,184 @@
+// roadmap-bench: the paper's Table 1 (SPEC section 9) and the speed figures.
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "cases.h"
+#include "roadmap/builder.h"
+#include "roadmap/cli.h"
+#include "roadmap/ik_baseline.h"
+
+using namespace roadmap;
+using namespace roadmap::bench;
+using nlohmann::json;
+
+namespace {
+
+const char* kUsage =
+    "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
+    "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
+    "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
+    "  --cases N      cases per set (default 1000)\n"
+    "  --seed S       case seed (default 1)\n"
+    "  --threads N    planner threads (default: every core)\n"
+    "  --json FILE    write the figures as JSON\n"
+    "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
+    "  --no-ik        skip the IK baseline\n";
+
+struct Summary {
+  double mean = 0, median = 0, p95 = 0;
+};
+Summary summarize(std::vector<double> v) {
+  Summary s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
+  s.median = at(0.5);
+  s.p95 = at(0.95);
+  return s;
+}
+
+void progress(const std::string& set, size_t done, size_t total) {
+  if (isatty(2)) {
+    int fill = static_cast<int>(25 * done / total);
+    std::fprintf(stderr, "\r%-13s [%.*s%*s] %zu/%zu", set.c_str(), fill, "#########################", 25 - fill, "",
+                 done, total);
+    if (done == total) std::fputc('\n', stderr);
+  } else if (done == total || done % std::max<size_t>(1, total / 10) == 0) {
+    std::fprintf(stderr, "%s %zu/%zu\n", set.c_str(), done, total);
+  }
+}
+
+json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference) {
+  std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
+  const Roadmap& rm = planner.roadmap();
+  std::vector<double> alg_s, ik_s, alg_ok_s;
+  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
+  json per_case = json::array();
+  for (size_t i = 0; i < cases.size(); ++i) {
+    const BenchCase& c = cases[i];
+    PlanQuery q;
+    q.start_id = c.start_id;
+    q.goal_point = c.goal;
+    q.obstacles = obstaclesOf(c);
+    q.options.timeout_ms = 60000;
+    q.options.reference_relaxation = reference;
+    auto t0 = std::chrono::steady_clock::now();
+    PlanResult r = planner.plan(q);
+    double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    alg_s.push_back(t);
+    json rec = {{"alg_s", t}, {"alg_status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+                {"layers", r.stats.layers}, {"configs", r.stats.configs}, {"relaxations", r.stats.relaxations}};
+    if (r.status == PlanStatus::NoPath) {
+      ++no_path;
+      rec["reason"] = reasonName(r.reason);
+    } else {
+      ++with_path;
+      if (r.status == PlanStatus::Ok) {
+        ++alg_ok;
+        alg_ok_s.push_back(t);
+      } else {
+        ++alg_timeout;
+      }
+      if (ik) {
+        IkOptions opt;
+        IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
+                                   Metric::Angles, opt);
+        ik_s.push_back(k.time_ms / 1000.0);
+        ik_ok += k.success;
+        rec["ik_s"] = k.time_ms / 1000.0;
+        rec["ik_status"] = k.success ? "ok" : k.reason;
+      }
+    }
+    per_case.push_back(rec);
+    progress(name, i + 1, cases.size());
+  }
+  auto stats = [](const Summary& s, double rate) {
+    return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
+  };
+  double denom = with_path ? static_cast<double>(with_path) : 1.0;
+  json out = {{"cases", cases.size()},
+              {"no_path", no_path},
+              {"alg", stats(summarize(alg_s), alg_ok / denom)},
+              {"alg_timeouts", alg_timeout},
+              {"per_case", per_case}};
+  if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--help") {
+        std::cout << kUsage;
+        return 0;
+      }
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets"}, {"build", "no-ik", "reference"});
+    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    const std::string data = cl.str("data", "");
+    const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
+    const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
+    const int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+    json report;
+    if (cl.has("build")) {
+      BuildOptions opt;
+      opt.store_dir = data;
+      opt.threads = threads;
+      auto t0 = std::chrono::steady_clock::now();
+      BuildResult b = buildRoadmap(opt);
+      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      rusage ru{};
+      getrusage(RUSAGE_SELF, &ru);
+      report["build"] = {{"roadmap", b.record.id}, {"configurations", b.record.configurations},
+                         {"nonempty_cubes", b.record.nonempty_cubes}, {"wall_s", wall},
+                         {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
+                         {"bytes_on_disk", b.bytes_on_disk}, {"threads", b.record.threads}};
+      std::fprintf(stderr, "build: %.2f s wall, peak RSS %.0f MiB, %llu bytes on disk\n", wall, ru.ru_maxrss / 1024.0,
+                   static_cast<unsigned long long>(b.bytes_on_disk));
+    }
+    OpenOptions open;
+    open.threads = threads;
+    auto rm = Roadmap::openNewest(data, open);  // verification also warms the page cache
+    ThreadPool pool(threads);
+    Planner planner(rm, &pool);
+    report["roadmap"] = rm->id();
+    report["threads"] = pool.size();
+    report["seed"] = seed;
+    const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
+    for (const char* name : {"no_obstacles", "obstacles"})
+      if (sets.find("," + std::string(name) + ",") != std::string::npos)
+        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"));
+    for (auto& [name, set] : report["sets"].items()) {
+      std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
+                  set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
+                  set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
+                  set["alg"]["p95_s"].get<double>());
+      if (set.contains("ik"))
+        std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
+                    100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
+                    set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
+      std::printf("\n");
+    }
+    if (cl.has("json")) {
+      std::ofstream out(cl.str("json", ""));
+      out << report.dump(1) << "\n";
+      if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
+    }
+    return 0;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "roadmap-bench: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "roadmap-bench: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,60 @@
+// roadmap-query: one request on stdin, the server's answer body on stdout, no server.
+#include <cstdio>
+#include <iostream>
+#include <iterator>
+
+#include "roadmap/cli.h"
+#include "roadmap/engine.h"
+
+namespace {
+const char* kUsage =
+    "usage: roadmap-query --data DIR [--endpoint plan|ik|fk|roadmap] [--threads N] [--no-verify]\n"
+    "  reads the request JSON on stdin (not for roadmap) and prints the answer the server's\n"
+    "  POST /v1/<endpoint> would give; exit status 0 for an answer, 1 for an error answer.\n";
+}
+
+int main(int argc, char** argv) {
+  using namespace roadmap;
+  try {
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--help") {
+        std::cout << kUsage;
+        return 0;
+      }
+    CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
+    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    std::string endpoint = cl.str("endpoint", "plan");
+    if (endpoint != "plan" && endpoint != "ik" && endpoint != "fk" && endpoint != "roadmap")
+      throw std::invalid_argument("--endpoint must be plan, ik, fk or roadmap");
+    int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+    OpenOptions open;
+    open.verify_checksums = !cl.has("no-verify");
+    open.threads = threads;
+    auto rm = Roadmap::openNewest(cl.str("data", ""), open);
+    ThreadPool pool(threads);
+    EngineLimits limits;
+    Engine engine(rm, &pool, limits);
+    nlohmann::json answer;
+    int status = 0;
+    try {
+      if (endpoint == "roadmap") {
+        answer = engine.roadmapInfo();
+      } else {
+        std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
+        nlohmann::json req = parseRequestBody(body, limits.max_json_depth);
+        answer = endpoint == "plan" ? engine.plan(req) : endpoint == "ik" ? engine.ik(req) : engine.fk(req);
+      }
+    } catch (const ApiError& e) {
+      answer = errorBody(e.code, e.what());
+      status = 1;
+    }
+    std::cout << answer.dump() << "\n";
+    return status;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "roadmap-query: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "roadmap-query: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,82 @@
+// Strict readers for request JSON: every error names the field, as "options.timeout_ms".
+#pragma once
+
+#include <cmath>
+#include <initializer_list>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "roadmap/engine.h"
+
+namespace roadmap {
+
+[[noreturn]] inline void invalid(const std::string& code, const std::string& message) {
+  throw ApiError(400, code, message);
+}
+
+inline const char* typeName(const nlohmann::json& j) { return j.type_name(); }
+
+// An object whose keys must be among `allowed`.
+inline void expectObject(const nlohmann::json& j, const std::string& path, std::initializer_list<const char*> allowed) {
+  if (!j.is_object()) invalid("invalid_field", path + " must be an object, got " + typeName(j));
+  for (const auto& item : j.items()) {
+    bool ok = false;
+    for (const char* a : allowed) ok |= item.key() == a;
+    if (!ok) invalid("unknown_field", "unknown field " + (path.empty() ? "" : path + ".") + item.key());
+  }
+}
+
+inline const nlohmann::json* field(const nlohmann::json& j, const char* name) {
+  auto it = j.find(name);
+  return it == j.end() ? nullptr : &*it;
+}
+
+inline const nlohmann::json& requireField(const nlohmann::json& j, const std::string& path, const char* name) {
+  const nlohmann::json* f = field(j, name);
+  if (!f) invalid("missing_field", "missing field " + (path.empty() ? "" : path + ".") + name);
+  return *f;
+}
+
+inline double finiteNumber(const nlohmann::json& j, const std::string& path, double min, double max) {
+  if (!j.is_number()) invalid("invalid_field", path + " must be a number, got " + typeName(j));
+  double v = j.get<double>();
+  if (!std::isfinite(v)) invalid("invalid_field", path + " must be a finite number");
+  if (v < min || v > max)
+    invalid("invalid_field", path + " must lie in [" + nlohmann::json(min).dump() + ", " + nlohmann::json(max).dump() +
+                                 "], got " + nlohmann::json(v).dump());
+  return v;
+}
+
+inline int64_t integerNumber(const nlohmann::json& j, const std::string& path, int64_t min, int64_t max) {
+  if (j.is_number_float()) {
+    double v = j.get<double>();
+    if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9e15)
+      invalid("invalid_field", path + " must be an integer");
+    if (v < static_cast<double>(min) || v > static_cast<double>(max))
+      invalid("invalid_field", path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    return static_cast<int64_t>(v);
+  }
+  if (j.is_number_unsigned()) {
+    uint64_t v = j.get<uint64_t>();
+    if (v > static_cast<uint64_t>(max))
+      invalid("invalid_field", path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+    return static_cast<int64_t>(v);
+  }
+  if (!j.is_number_integer()) invalid("invalid_field", path + " must be an integer, got " + typeName(j));
+  int64_t v = j.get<int64_t>();
+  if (v < min || v > max)
+    invalid("invalid_field", path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  return v;
+}
+
+// Workspace coordinates: finite and within a kilometre (anything farther is a unit mistake).
+inline Eigen::Vector3d pointField(const nlohmann::json& j, const std::string& path) {
+  if (!j.is_array() || j.size() != 3) invalid("invalid_field", path + " must be an array of 3 numbers");
+  Eigen::Vector3d p;
+  for (int k = 0; k < 3; ++k) p[k] = finiteNumber(j[k], path + "[" + std::to_string(k) + "]", -1000.0, 1000.0);
+  return p;
+}
+
+}  // namespace roadmap

@@ -1,0 +1,92 @@
+// The roadmap planner (SPEC 4): cube path, layers, exact layered relaxation.
+// A Planner is immutable and shared by concurrent queries; each plan() call
+// keeps its own state (layers, costs, predecessors), bounded by the layers.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "roadmap/cube.h"
+#include "roadmap/layered_relaxation.h"
+#include "roadmap/obstacles.h"
+#include "roadmap/reader.h"
+#include "roadmap/thread_pool.h"
+
+namespace roadmap {
+
+struct PlanOptions {
+  Metric metric = Metric::Angles;
+  std::optional<int> max_step;   // keep pairs whose every actuator grid index differs by at most k
+  double arm_radius = 0.0;
+  double timeout_ms = 10000.0;
+  bool reference_relaxation = false;  // plain all-pairs loop instead of the pruned search (tests, benchmarks)
+};
+
+struct PlanQuery {
+  std::optional<uint32_t> start_id;      // a start configuration, or
+  Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // a start point (every configuration of its cube)
+  Eigen::Vector3d goal_point = Eigen::Vector3d::Zero();
+  ObstacleList obstacles;
+  PlanOptions options;
+};
+
+enum class PlanStatus { Ok, NoPath, Timeout };
+
+// Why there is no path (SPEC 4.8), plus start_outside_workspace for a start point in an empty cube.
+enum class NoPathReason {
+  None,
+  GoalOutsideWorkspace,
+  GoalBlocked,
+  StartInCollision,
+  StartOutsideWorkspace,
+  Disconnected
+};
+const char* reasonName(NoPathReason r);
+
+struct PlanStats {
+  size_t layers = 0;
+  uint64_t configs = 0;        // configurations in the layers of the final cube path
+  uint64_t purged = 0;         // configurations found in collision (all cubes examined)
+  uint64_t relaxations = 0;    // edge weights evaluated
+  uint64_t cube_searches = 0;  // cube path searches (more than one when cubes turned out blocked)
+  uint64_t cubes_blocked = 0;  // cubes left out because none of their configurations is free
+  double time_ms = 0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::NoPath;
+  NoPathReason reason = NoPathReason::None;
+  std::string detail;               // human-readable explanation for no_path / timeout
+  double cost = 0;
+  std::vector<CubeKey> cube_path;
+  std::vector<uint32_t> waypoints;  // one configuration id per cube of cube_path
+  PlanStats stats;
+};
+
+class Planner {
+ public:
+  // pool: shared workers for the relaxation (nullptr: the calling thread only).
+  Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool);
+
+  PlanResult plan(const PlanQuery& query) const;
+
+  const Roadmap& roadmap() const { return *roadmap_; }
+  const std::shared_ptr<const Roadmap>& roadmapPtr() const { return roadmap_; }
+  // The metric's point for a configuration id.
+  Feature feature(uint32_t id, Metric metric) const;
+  GridSteps steps(uint32_t id) const;
+  bool collides(uint32_t id, const ObstacleList& obstacles, double arm_radius) const;
+
+ private:
+  std::shared_ptr<const Roadmap> roadmap_;
+  ThreadPool* pool_;
+  std::vector<double> angle_features_, actuator_features_;  // 2 per section sample
+};
+
+// Sum of edge weights along a sequence of configurations (the reported cost).
+double pathCost(const Planner& planner, const std::vector<uint32_t>& ids, Metric metric);
+
+}  // namespace roadmap

@@ -1,0 +1,409 @@
+#include "roadmap/layered_relaxation.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace roadmap {
+
+void sectionFeature(const SectionSample& s, Metric metric, double out[2]) {
+  if (metric == Metric::Angles) {
+    out[0] = s.arc.theta;
+    out[1] = s.arc.phi;
+  } else {
+    // |dl1|^2 + |dl2|^2 + |dl1 + dl2|^2 = y^T y with y = (sqrt2 l1 + l2 / sqrt2, sqrt(3/2) l2).
+    out[0] = std::sqrt(2.0) * s.l1 + s.l2 / std::sqrt(2.0);
+    out[1] = std::sqrt(1.5) * s.l2;
+  }
+}
+
+namespace {
+
+constexpr uint32_t kLeafSize = 24;  // leaves are evaluated with a vector kernel: traversal costs more than evaluation
+constexpr size_t kTargetsPerTask = 64;
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Node {
+  double lo[6], hi[6];
+  double min_cost;
+  int8_t jlo[6], jhi[6];
+  uint32_t begin, end;
+  int32_t left = -1, right = -1;
+};
+
+// The sources with finite cost, reordered into a k-d tree.
+struct SourceTree {
+  std::vector<Node> nodes;
+  std::vector<Feature> f;
+  std::vector<double> c;
+  std::vector<int32_t> orig;
+  std::vector<GridSteps> steps;
+  bool use_steps = false;
+  std::vector<double> soa[6];  // f in tree order, one array per coordinate, for the leaf kernels
+
+  // Builds over the points in their current order, then stores them in tree order.
+  void build() {
+    std::vector<uint32_t> idx(f.size());
+    std::iota(idx.begin(), idx.end(), 0u);
+    nodes.reserve(2 * f.size() / kLeafSize + 2);
+    buildNode(idx, 0, static_cast<uint32_t>(idx.size()));
+    auto gather = [&](auto& v) {
+      auto copy = v;
+      for (size_t i = 0; i < idx.size(); ++i) v[i] = copy[idx[i]];
+    };
+    gather(f);
+    gather(c);
+    gather(orig);
+    if (use_steps) gather(steps);
+    for (int k = 0; k < 6; ++k) {
+      soa[k].resize(f.size());
+      for (size_t i = 0; i < f.size(); ++i) soa[k][i] = f[i].v[k];
+    }
+  }
+
+  int32_t buildNode(std::vector<uint32_t>& idx, uint32_t b, uint32_t e) {
+    Node n;
+    n.begin = b;
+    n.end = e;
+    n.min_cost = kInf;
+    for (int k = 0; k < 6; ++k) {
+      n.lo[k] = kInf;
+      n.hi[k] = -kInf;
+      n.jlo[k] = 127;
+      n.jhi[k] = -128;
+    }
+    for (uint32_t i = b; i < e; ++i) {
+      uint32_t p = idx[i];
+      n.min_cost = std::min(n.min_cost, c[p]);
+      for (int k = 0; k < 6; ++k) {
+        n.lo[k] = std::min(n.lo[k], f[p].v[k]);
+        n.hi[k] = std::max(n.hi[k], f[p].v[k]);
+        if (use_steps) {
+          n.jlo[k] = std::min(n.jlo[k], steps[p][k]);
+          n.jhi[k] = std::max(n.jhi[k], steps[p][k]);
+        }
+      }
+    }
+    int32_t id = static_cast<int32_t>(nodes.size());
+    nodes.push_back(n);
+    if (e - b <= kLeafSize) return id;
+    int dim = 0;
+    for (int k = 1; k < 6; ++k)
+      if (n.hi[k] - n.lo[k] > n.hi[dim] - n.lo[dim]) dim = k;
+    if (n.hi[dim] == n.lo[dim]) return id;  // all points equal: a leaf
+    uint32_t mid = b + (e - b) / 2;
+    std::nth_element(idx.begin() + b, idx.begin() + mid, idx.begin() + e, [&](uint32_t x, uint32_t y) {
+      return f[x].v[dim] < f[y].v[dim] || (f[x].v[dim] == f[y].v[dim] && x < y);
+    });
+    int32_t left = buildNode(idx, b, mid);
+    int32_t right = buildNode(idx, mid, e);
+    nodes[id].left = left;
+    nodes[id].right = right;
+    return id;
+  }
+};
+
+// Lower bound of cost(u) + w(u, t) over the node: its minimum cost plus the distance
+// from t to its bounding box. A periodic theta may reach the box the other way round:
+// outside [lo, hi] the two ways are g and 2 pi - (hi - lo) - g. Branch-free.
+template <bool kAngles>
+inline double lowerBound(const Node& n, const Feature& t) {
+  double sum = 0;
+  for (int k = 0; k < 6; ++k) {
+    double x = t.v[k];
+    double g = std::max(n.lo[k] - x, 0.0) + std::max(x - n.hi[k], 0.0);
+    if (kAngles && (k % 2) == 0) g = std::min(g, 2.0 * M_PI - (n.hi[k] - n.lo[k]) - g);
+    sum += g * g;
+  }
+  return n.min_cost + std::sqrt(sum);
+}
+
+inline bool outsideSteps(const Node& n, const GridSteps& ts, int max_step) {
+  for (int k = 0; k < 6; ++k)
+    if (n.jlo[k] - ts[k] > max_step || ts[k] - n.jhi[k] > max_step) return true;
+  return false;
+}
+
+template <bool kAngles>
+inline double lowerBound(const Node& n, const Feature& t, const GridSteps* ts, int max_step) {
+  if (ts && outsideSteps(n, *ts, max_step)) return kInf;
+  return lowerBound<kAngles>(n, t);
+}
+
+// Rounding in the bound and in the weights differs by a few ulps: prune only beyond that.
+inline bool beyond(double bound, double best) { return bound - 1e-12 * bound - 1e-15 > best; }
+
+struct Best {
+  double cost = kInf;
+  int32_t pos = -1, orig = std::numeric_limits<int32_t>::max();
+};
+
+template <bool kAngles>
+inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& best, uint64_t& evals) {
+  double w = T.c[i] + edgeWeight(T.f[i], t, kAngles ? Metric::Angles : Metric::Actuator);
+  ++evals;
+  if (w < best.cost || (w == best.cost && T.orig[i] < best.orig)) {
+    best.cost = w;
+    best.pos = static_cast<int32_t>(i);
+    best.orig = T.orig[i];
+  }
+}
+
+// cost + weight for a run of sources, vectorized; the same operations in the same
+// order as edgeWeight, so the values are bit-identical to the plain loop's.
+#define ROADMAP_LEAF_KERNEL(name, angles)                                                                  \
+  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost, \
+                                                              uint32_t n, const double* t, double* out) {  \
+    for (uint32_t i = 0; i < n; ++i) {                                                                      \
+      double sum = 0;                                                                                       \
+      for (int k = 0; k < 6; ++k) {                                                                         \
+        double d = soa[k][i] - t[k];                                                                        \
+        if (angles && (k % 2) == 0) d = d > M_PI ? d - 2.0 * M_PI : (d <= -M_PI ? d + 2.0 * M_PI : d);      \
+        sum += d * d;                                                                                       \
+      }                                                                                                     \
+      out[i] = cost[i] + std::sqrt(sum);                                                                    \
+    }                                                                                                       \
+  }
+ROADMAP_LEAF_KERNEL(leafWeightsAngles, true)
+ROADMAP_LEAF_KERNEL(leafWeightsActuator, false)
+#undef ROADMAP_LEAF_KERNEL
+
+template <bool kAngles>
+inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
+  constexpr uint32_t kBlock = 64;
+  double w[kBlock];
+  for (uint32_t b = n.begin; b < n.end; b += kBlock) {
+    uint32_t m = std::min(kBlock, n.end - b);
+    const double* soa[6];
+    for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
+    if (kAngles) leafWeightsAngles(soa, T.c.data() + b, m, t.v, w);
+    else leafWeightsActuator(soa, T.c.data() + b, m, t.v, w);
+    evals += m;
+    for (uint32_t i = 0; i < m; ++i)
+      if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
+        best.cost = w[i];
+        best.pos = static_cast<int32_t>(b + i);
+        best.orig = T.orig[b + i];
+      }
+  }
+}
+
+template <bool kAngles>
+void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_step, int32_t hint, Best& best,
+           uint64_t& evals) {
+  if (hint >= 0 && (!ts || withinSteps(T.steps[hint], *ts, max_step))) consider<kAngles>(T, hint, t, best, evals);
+  struct Item {
+    int32_t node;
+    double bound;
+  };
+  Item stack[128];
+  int top = 0;
+  stack[top++] = {0, lowerBound<kAngles>(T.nodes[0], t, ts, max_step)};
+  while (top > 0) {
+    Item it = stack[--top];
+    if (beyond(it.bound, best.cost) || it.bound == kInf) continue;
+    const Node& n = T.nodes[it.node];
+    if (n.left < 0) {
+      if (!ts) {
+        considerLeaf<kAngles>(T, n, t, best, evals);
+        continue;
+      }
+      for (uint32_t i = n.begin; i < n.end; ++i)
+        if (withinSteps(T.steps[i], *ts, max_step)) consider<kAngles>(T, i, t, best, evals);
+      continue;
+    }
+    double bl = lowerBound<kAngles>(T.nodes[n.left], t, ts, max_step);
+    double br = lowerBound<kAngles>(T.nodes[n.right], t, ts, max_step);
+    // Depth is below 64 for 2^32 points; the stack holds at most one sibling per level.
+    if (bl <= br) {
+      stack[top++] = {n.right, br};
+      stack[top++] = {n.left, bl};
+    } else {
+      stack[top++] = {n.left, bl};
+      stack[top++] = {n.right, br};
+    }
+  }
+}
+
+// A group of targets close in feature space shares one traversal: a node is opened
+// when its bound against the group's bounding box may beat the group's worst best,
+// and each target is then bounded on its own at the leaves.
+constexpr int kGroup = 8;
+
+struct TargetBox {
+  double lo[6], hi[6];
+};
+
+template <bool kAngles>
+inline double groupLowerBound(const Node& n, const TargetBox& g) {
+  double sum = 0;
+  for (int k = 0; k < 6; ++k) {
+    double d = std::max(std::max(n.lo[k] - g.hi[k], g.lo[k] - n.hi[k]), 0.0);
+    if (kAngles && (k % 2) == 0)
+      d = std::min(d, 2.0 * M_PI - (std::max(n.hi[k], g.hi[k]) - std::min(n.lo[k], g.lo[k])));
+    sum += d * d;
+  }
+  return n.min_cost + std::sqrt(sum);
+}
+
+template <bool kAngles>
+void queryGroup(const SourceTree& T, const Feature* const* t, int count, const int32_t* hints, int hint_count,
+                Best* best, uint64_t& evals) {
+  TargetBox box;
+  for (int k = 0; k < 6; ++k) {
+    box.lo[k] = kInf;
+    box.hi[k] = -kInf;
+    for (int g = 0; g < count; ++g) {
+      box.lo[k] = std::min(box.lo[k], t[g]->v[k]);
+      box.hi[k] = std::max(box.hi[k], t[g]->v[k]);
+    }
+  }
+  for (int g = 0; g < count; ++g)
+    for (int h = 0; h < hint_count; ++h) consider<kAngles>(T, static_cast<uint32_t>(hints[h]), *t[g], best[g], evals);
+  auto worst = [&] {
+    double w = -kInf;
+    for (int g = 0; g < count; ++g) w = std::max(w, best[g].cost);
+    return w;
+  };
+  struct Item {
+    int32_t node;
+    double bound;
+  };
+  Item stack[128];
+  int top = 0;
+  stack[top++] = {0, groupLowerBound<kAngles>(T.nodes[0], box)};
+  double upper = worst();
+  while (top > 0) {
+    Item it = stack[--top];
+    if (beyond(it.bound, upper)) continue;
+    const Node& n = T.nodes[it.node];
+    if (n.left < 0) {
+      for (int g = 0; g < count; ++g)
+        if (!beyond(lowerBound<kAngles>(n, *t[g]), best[g].cost)) considerLeaf<kAngles>(T, n, *t[g], best[g], evals);
+      upper = worst();
+      continue;
+    }
+    double bl = groupLowerBound<kAngles>(T.nodes[n.left], box);
+    double br = groupLowerBound<kAngles>(T.nodes[n.right], box);
+    if (bl <= br) {
+      stack[top++] = {n.right, br};
+      stack[top++] = {n.left, bl};
+    } else {
+      stack[top++] = {n.left, bl};
+      stack[top++] = {n.right, br};
+    }
+  }
+}
+
+void runTasks(const RelaxationControl& control, size_t tasks, const std::function<void(size_t)>& fn) {
+  if (control.pool) control.pool->run(tasks, fn);
+  else
+    for (size_t i = 0; i < tasks; ++i) fn(i);
+}
+
+}  // namespace
+
+bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                const RelaxationControl& control, RelaxationOutput& out) {
+  const size_t nt = targets.features.size();
+  out.cost.assign(nt, kInf);
+  out.pred.assign(nt, -1);
+  out.evaluations = 0;
+  const bool use_steps = control.max_step.has_value();
+  const int max_step = control.max_step.value_or(0);
+
+  SourceTree T;
+  T.use_steps = use_steps;
+  for (size_t s = 0; s < source_cost.size(); ++s) {
+    if (!(source_cost[s] < kInf)) continue;
+    T.f.push_back(sources.features[s]);
+    T.c.push_back(source_cost[s]);
+    T.orig.push_back(static_cast<int32_t>(s));
+    if (use_steps) T.steps.push_back(sources.steps[s]);
+  }
+  if (T.f.empty() || nt == 0) return true;
+  T.build();
+
+  // Visit targets in k-d order, so that consecutive targets are close and each one's
+  // best source is a tight first bound for the next.
+  std::vector<uint32_t> order(nt);
+  {
+    SourceTree O;
+    O.f = targets.features;
+    O.c.assign(nt, 0.0);
+    O.orig.resize(nt);
+    std::iota(O.orig.begin(), O.orig.end(), 0);
+    O.build();
+    for (size_t i = 0; i < nt; ++i) order[i] = static_cast<uint32_t>(O.orig[i]);
+  }
+  std::atomic<uint64_t> evaluations{0};
+  std::atomic<bool> cancelled{false};
+  const size_t tasks = (nt + kTargetsPerTask - 1) / kTargetsPerTask;
+  runTasks(control, tasks, [&](size_t task) {
+    if (cancelled.load(std::memory_order_relaxed)) return;
+    if (std::chrono::steady_clock::now() > control.deadline) {
+      cancelled = true;
+      return;
+    }
+    uint64_t evals = 0;
+    int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
+    size_t end = std::min(nt, (task + 1) * kTargetsPerTask);
+    if (!use_steps) {
+      int32_t hints[kGroup];
+      int hint_count = 0;
+      for (size_t k = task * kTargetsPerTask; k < end; k += kGroup) {
+        int count = static_cast<int>(std::min<size_t>(kGroup, end - k));
+        const Feature* t[kGroup];
+        Best best[kGroup];
+        for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
+        if (control.metric == Metric::Angles) queryGroup<true>(T, t, count, hints, hint_count, best, evals);
+        else queryGroup<false>(T, t, count, hints, hint_count, best, evals);
+        hint_count = 0;
+        for (int g = 0; g < count; ++g) {
+          const size_t v = order[k + g];
+          out.cost[v] = best[g].cost;
+          out.pred[v] = best[g].orig;
+          if (std::find(hints, hints + hint_count, best[g].pos) == hints + hint_count) hints[hint_count++] = best[g].pos;
+        }
+      }
+      evaluations += evals;
+      return;
+    }
+    for (size_t k = task * kTargetsPerTask; k < end; ++k) {
+      const size_t v = order[k];
+      Best best;
+      const GridSteps* ts = use_steps ? &targets.steps[v] : nullptr;
+      if (control.metric == Metric::Angles) query<true>(T, targets.features[v], ts, max_step, hint, best, evals);
+      else query<false>(T, targets.features[v], ts, max_step, hint, best, evals);
+      if (best.pos >= 0) {
+        out.cost[v] = best.cost;
+        out.pred[v] = best.orig;
+        hint = best.pos;
+      }
+    }
+    evaluations += evals;
+  });
+  out.evaluations = evaluations.load();
+  return !cancelled.load();
+}
+
+void relaxLayerAllPairs(const LayerPoints& sources, const std::vector<double>& source_cost,
+                        const LayerPoints& targets, const RelaxationControl& control, RelaxationOutput& out) {
+  const size_t nt = targets.features.size(), ns = source_cost.size();
+  out.cost.assign(nt, kInf);
+  out.pred.assign(nt, -1);
+  out.evaluations = 0;
+  for (size_t v = 0; v < nt; ++v) {
+    for (size_t u = 0; u < ns; ++u) {
+      if (!(source_cost[u] < kInf)) continue;
+      if (control.max_step && !withinSteps(sources.steps[u], targets.steps[v], *control.max_step)) continue;
+      double w = source_cost[u] + edgeWeight(sources.features[u], targets.features[v], control.metric);
+      ++out.evaluations;
+      if (w < out.cost[v]) {  // strict: ties keep the lowest source index
+        out.cost[v] = w;
+        out.pred[v] = static_cast<int32_t>(u);
+      }
+    }
+  }
+}
+
+}  // namespace roadmap

@@ -1,0 +1,283 @@
+#include "roadmap/planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "roadmap/cube_path.h"
+
+namespace roadmap {
+
+const char* reasonName(NoPathReason r) {
+  switch (r) {
+    case NoPathReason::None: return "none";
+    case NoPathReason::GoalOutsideWorkspace: return "goal_outside_workspace";
+    case NoPathReason::GoalBlocked: return "goal_blocked";
+    case NoPathReason::StartInCollision: return "start_in_collision";
+    case NoPathReason::StartOutsideWorkspace: return "start_outside_workspace";
+    case NoPathReason::Disconnected: return "disconnected";
+  }
+  return "none";
+}
+
+Planner::Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool) : roadmap_(std::move(roadmap)), pool_(pool) {
+  const SampleSet& samples = roadmap_->samples();
+  angle_features_.resize(2 * samples.size());
+  actuator_features_.resize(2 * samples.size());
+  for (int s = 0; s < samples.size(); ++s) {
+    sectionFeature(samples[s], Metric::Angles, &angle_features_[2 * s]);
+    sectionFeature(samples[s], Metric::Actuator, &actuator_features_[2 * s]);
+  }
+}
+
+Feature Planner::feature(uint32_t id, Metric metric) const {
+  const std::vector<double>& table = metric == Metric::Angles ? angle_features_ : actuator_features_;
+  SectionOrdinals o = roadmap_->ordinals(id);
+  Feature f;
+  for (int i = 0; i < kSections; ++i) {
+    f.v[2 * i] = table[2 * o.s[i]];
+    f.v[2 * i + 1] = table[2 * o.s[i] + 1];
+  }
+  return f;
+}
+
+GridSteps Planner::steps(uint32_t id) const {
+  SectionOrdinals o = roadmap_->ordinals(id);
+  GridSteps g;
+  for (int i = 0; i < kSections; ++i) {
+    g[2 * i] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j1);
+    g[2 * i + 1] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j2);
+  }
+  return g;
+}
+
+bool Planner::collides(uint32_t id, const ObstacleList& obstacles, double arm_radius) const {
+  if (obstacles.empty()) return false;
+  return inCollision(roadmap_->samples().pose(roadmap_->ordinals(id)), roadmap_->robot(), obstacles, arm_radius);
+}
+
+double pathCost(const Planner& planner, const std::vector<uint32_t>& ids, Metric metric) {
+  double cost = 0;
+  for (size_t i = 1; i < ids.size(); ++i)
+    cost = cost + edgeWeight(planner.feature(ids[i - 1], metric), planner.feature(ids[i], metric), metric);
+  return cost;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr size_t kPurgeChunk = 256;
+
+struct Timeout {};
+
+// Per-query state: which cubes are known free or blocked under this query's obstacles.
+class QueryContext {
+ public:
+  QueryContext(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline, PlanStats& stats)
+      : planner_(planner), rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {}
+
+  void checkDeadline() const {
+    if (Clock::now() > deadline_) throw Timeout{};
+  }
+
+  // The collision-free configurations of a cube, in increasing id order.
+  const std::vector<uint32_t>& freeConfigs(uint64_t cube) {
+    auto it = free_.find(cube);
+    if (it != free_.end()) return it->second;
+    IdSpan ids = rm_.configsIn(rm_.grid().key(cube));
+    std::vector<uint32_t> out;
+    if (q_.obstacles.empty()) {
+      out.assign(ids.begin(), ids.end());
+    } else {
+      std::vector<char> hit(ids.size(), 0);
+      std::atomic<bool> late{false};
+      auto task = [&](size_t t) {
+        if (Clock::now() > deadline_) {
+          late = true;
+          return;
+        }
+        size_t end = std::min(ids.size(), (t + 1) * kPurgeChunk);
+        for (size_t i = t * kPurgeChunk; i < end; ++i)
+          hit[i] = planner_.collides(ids.first[i], q_.obstacles, q_.options.arm_radius);
+      };
+      size_t tasks = (ids.size() + kPurgeChunk - 1) / kPurgeChunk;
+      if (pool_) pool_->run(tasks, task);
+      else
+        for (size_t t = 0; t < tasks; ++t) task(t);
+      if (late) throw Timeout{};
+      for (size_t i = 0; i < ids.size(); ++i)
+        if (!hit[i]) out.push_back(ids.first[i]);
+      stats_.purged += ids.size() - out.size();
+    }
+    return free_.emplace(cube, std::move(out)).first->second;
+  }
+
+  // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
+  bool usable(uint64_t cube) {
+    if (blocked_.count(cube)) return false;
+    CubeKey key = rm_.grid().key(cube);
+    if (rm_.configsIn(key).empty()) return false;
+    if (!q_.obstacles.empty()) {
+      Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
+      for (const auto& ob : q_.obstacles)
+        if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
+      auto f = free_.find(cube);
+      if (f != free_.end() && f->second.empty()) return false;
+    }
+    return true;
+  }
+  void block(uint64_t cube) {
+    if (blocked_.insert(cube).second) ++stats_.cubes_blocked;
+  }
+
+ private:
+  const Planner& planner_;
+  const Roadmap& rm_;
+  const PlanQuery& q_;
+  ThreadPool* pool_;
+  Clock::time_point deadline_;
+  PlanStats& stats_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
+  std::unordered_set<uint64_t> blocked_;
+};
+
+LayerPoints layerPoints(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
+  LayerPoints p;
+  p.features.resize(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) p.features[i] = planner.feature(ids[i], opt.metric);
+  if (opt.max_step) {
+    p.steps.resize(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) p.steps[i] = planner.steps(ids[i]);
+  }
+  return p;
+}
+
+PlanResult noPath(NoPathReason reason, std::string detail) {
+  PlanResult r;
+  r.status = PlanStatus::NoPath;
+  r.reason = reason;
+  r.detail = std::move(detail);
+  return r;
+}
+
+PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline,
+                     PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  const CubeGrid& grid = rm.grid();
+  const double d = rm.cubeSize();
+  QueryContext ctx(planner, q, pool, deadline, stats);
+
+  const Eigen::Vector3d start_point = q.start_id ? rm.tip(*q.start_id) : q.start_point;
+  const CubeKey qs = cubeOf(start_point, d), qt = cubeOf(q.goal_point, d);
+  if (rm.configsIn(qt).empty())
+    return noPath(NoPathReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
+  if (q.start_id) {
+    if (planner.collides(*q.start_id, q.obstacles, q.options.arm_radius))
+      return noPath(NoPathReason::StartInCollision, "the start configuration touches an obstacle");
+  } else if (rm.configsIn(qs).empty()) {
+    return noPath(NoPathReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
+  }
+  const uint64_t qs_index = grid.index(qs), qt_index = grid.index(qt);
+  if (ctx.freeConfigs(qt_index).empty())
+    return noPath(NoPathReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
+  if (!q.start_id && ctx.freeConfigs(qs_index).empty())
+    return noPath(NoPathReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
+
+  // Cube path over usable cubes; a cube found without free configuration leaves the graph.
+  std::optional<CubePath> path;
+  auto usable = [&](uint64_t c) { return c == qs_index || ctx.usable(c); };
+  for (;;) {
+    ctx.checkDeadline();
+    ++stats.cube_searches;
+    path = shortestCubePath(grid, qs, qt, usable);
+    if (!path)
+      return noPath(NoPathReason::Disconnected,
+                    "no chain of adjacent cubes with collision-free configurations joins start and goal");
+    bool all_free = true;
+    for (size_t i = 1; i < path->cubes.size(); ++i) {
+      uint64_t c = grid.index(path->cubes[i]);
+      if (ctx.freeConfigs(c).empty()) {
+        ctx.block(c);
+        all_free = false;
+      }
+    }
+    if (all_free) break;
+  }
+
+  // Layers and the relaxation; only the current costs and one predecessor per entry are kept.
+  const size_t r = path->cubes.size() - 1;
+  std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
+  std::vector<uint32_t> start_layer;
+  if (q.start_id) start_layer = {*q.start_id};
+  layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(qs_index);
+  for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+
+  RelaxationControl control;
+  control.metric = q.options.metric;
+  control.max_step = q.options.max_step;
+  control.pool = pool;
+  control.deadline = deadline;
+  std::vector<std::vector<int32_t>> pred(r + 1);
+  std::vector<double> cost(layer_ids[0]->size(), 0.0);
+  LayerPoints current = layerPoints(planner, *layer_ids[0], q.options);
+  stats.configs = layer_ids[0]->size();
+  for (size_t i = 1; i <= r; ++i) {
+    ctx.checkDeadline();
+    LayerPoints next = layerPoints(planner, *layer_ids[i], q.options);
+    RelaxationOutput out;
+    if (q.options.reference_relaxation) {
+      relaxLayerAllPairs(current, cost, next, control, out);
+    } else if (!relaxLayer(current, cost, next, control, out)) {
+      throw Timeout{};
+    }
+    stats.relaxations += out.evaluations;
+    stats.configs += layer_ids[i]->size();
+    cost = std::move(out.cost);
+    pred[i] = std::move(out.pred);
+    current = std::move(next);
+  }
+
+  size_t best = 0;
+  for (size_t k = 1; k < cost.size(); ++k)
+    if (cost[k] < cost[best]) best = k;
+  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity()))
+    return noPath(NoPathReason::Disconnected, "no sequence of configurations along the cube path keeps within max_step");
+
+  PlanResult res;
+  res.status = PlanStatus::Ok;
+  res.cost = cost[best];
+  res.cube_path = path->cubes;
+  res.waypoints.resize(r + 1);
+  size_t idx = best;
+  for (size_t i = r; i > 0; --i) {
+    res.waypoints[i] = (*layer_ids[i])[idx];
+    idx = static_cast<size_t>(pred[i][idx]);
+  }
+  res.waypoints[0] = (*layer_ids[0])[idx];
+  stats.layers = r + 1;
+  return res;
+}
+
+}  // namespace
+
+PlanResult Planner::plan(const PlanQuery& q) const {
+  auto t0 = Clock::now();
+  auto deadline = q.options.timeout_ms > 0
+                      ? t0 + std::chrono::microseconds(static_cast<int64_t>(q.options.timeout_ms * 1000.0))
+                      : Clock::time_point::max();
+  PlanStats stats;
+  PlanResult res;
+  try {
+    res = planInner(*this, q, pool_, deadline, stats);
+  } catch (const Timeout&) {
+    res = PlanResult{};
+    res.status = PlanStatus::Timeout;
+    res.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";
+  }
+  res.stats = stats;
+  res.stats.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace roadmap
