@@ -241,8 +241,12 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   size_t best = 0;
   for (size_t k = 1; k < cost.size(); ++k)
     if (cost[k] < cost[best]) best = k;
-  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity()))
-    return noPath(NoPathReason::Disconnected, "no sequence of configurations along the cube path keeps within max_step");
+  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
+    PlanResult none = noPath(NoPathReason::Disconnected,
+                             "no sequence of configurations along the cube path keeps within max_step");
+    none.cube_path = path->cubes;
+    return none;
+  }
 
   PlanResult res;
   res.status = PlanStatus::Ok;

@@ -1,0 +1,402 @@
+// The planner against independent brute force on small roadmaps.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <map>
+#include <queue>
+#include <random>
+#include <set>
+
+#include "roadmap/ik_baseline.h"
+#include "roadmap/planner.h"
+#include "test_support.h"
+
+using namespace roadmap;
+
+namespace {
+
+// --- independent references -------------------------------------------------------
+
+// Weight straight from the actuator lengths, not from the planner's features.
+double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (metric == Metric::Actuator) {
+      double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1];
+      double d3 = -(a[i][0] + a[i][1]) + (b[i][0] + b[i][1]);
+      sum += d1 * d1 + d2 * d2 + d3 * d3;
+    } else {
+      ArcParams x = arcFromLengths(a[i][0], a[i][1], r), y = arcFromLengths(b[i][0], b[i][1], r);
+      double dt = std::remainder(x.theta - y.theta, 2 * M_PI);
+      sum += dt * dt + (x.phi - y.phi) * (x.phi - y.phi);
+    }
+  }
+  return std::sqrt(sum);
+}
+
+// Distance from a sphere's centre to the arm, by dense sampling of every arc (and joint).
+double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Sphere& s, int n = 2000) {
+  double best = 1e300;
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k <= n; ++k) {
+      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n));
+      best = std::min(best, (p - s.center()).norm() - s.radius());
+    }
+  return best;
+}
+
+struct Fixture {
+  std::string store;
+  std::shared_ptr<const Roadmap> rm;
+  std::unique_ptr<ThreadPool> pool1, pool2;
+  std::unique_ptr<Planner> planner, planner1;
+};
+Fixture* fx = nullptr;
+
+class PlannerTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fx = new Fixture;
+    fx->store = roadmap::testing::scratchDir("planner");
+    BuildOptions opt;
+    opt.store_dir = fx->store;
+    opt.disc.samples_per_actuator = 10;
+    opt.disc.cube_size = 0.05;
+    buildRoadmap(opt);
+    fx->rm = Roadmap::openNewest(fx->store);
+    fx->pool1 = std::make_unique<ThreadPool>(1);
+    fx->pool2 = std::make_unique<ThreadPool>(2);
+    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
+    fx->planner1 = std::make_unique<Planner>(fx->rm, fx->pool1.get());
+  }
+  const Roadmap& rm() { return *fx->rm; }
+  const Planner& planner() { return *fx->planner; }
+
+  bool freeConfig(uint32_t id, const ObstacleList& obs, double arm_radius) {
+    ArmPose pose = forwardKinematics(rm().lengths(id), rm().robot());
+    return !inCollision(pose, rm().robot(), obs, arm_radius);
+  }
+  // Cubes (linear index) holding at least one collision-free configuration.
+  std::set<uint64_t> usableCubes(const ObstacleList& obs, double arm_radius) {
+    std::set<uint64_t> out;
+    for (uint64_t c = 0; c < rm().grid().cellCount(); ++c)
+      for (uint32_t id : rm().configsIn(rm().grid().key(c)))
+        if (freeConfig(id, obs, arm_radius)) {
+          out.insert(c);
+          break;
+        }
+    return out;
+  }
+  // Plain Dijkstra over the usable cubes; -1 when unreachable.
+  double dijkstraLength(const CubeKey& from, const CubeKey& to, const std::set<uint64_t>& usable) {
+    const CubeGrid& g = rm().grid();
+    std::map<uint64_t, double> dist;
+    using Item = std::pair<double, uint64_t>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> pq;
+    dist[g.index(from)] = 0;
+    pq.push({0, g.index(from)});
+    while (!pq.empty()) {
+      auto [d, c] = pq.top();
+      pq.pop();
+      if (d > dist[c]) continue;
+      if (c == g.index(to)) return d;
+      CubeKey k = g.key(c);
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            CubeKey n{k.x + dx, k.y + dy, k.z + dz};
+            if ((!dx && !dy && !dz) || !g.contains(n) || !usable.count(g.index(n))) continue;
+            double nd = d + std::sqrt(double(dx * dx + dy * dy + dz * dz));
+            auto it = dist.find(g.index(n));
+            if (it == dist.end() || nd < it->second) {
+              dist[g.index(n)] = nd;
+              pq.push({nd, g.index(n)});
+            }
+          }
+    }
+    return -1;
+  }
+  // All-pairs relaxation over the given cube path, from the weights of referenceWeight.
+  double bruteForceCost(const PlanQuery& q, const std::vector<CubeKey>& path) {
+    std::vector<std::vector<uint32_t>> layers;
+    if (q.start_id) layers.push_back({*q.start_id});
+    for (size_t i = q.start_id ? 1 : 0; i < path.size(); ++i) {
+      std::vector<uint32_t> l;
+      for (uint32_t id : rm().configsIn(path[i]))
+        if (freeConfig(id, q.obstacles, q.options.arm_radius)) l.push_back(id);
+      layers.push_back(l);
+    }
+    std::vector<double> cost(layers[0].size(), 0.0);
+    for (size_t i = 1; i < layers.size(); ++i) {
+      std::vector<double> next(layers[i].size(), 1e300);
+      for (size_t v = 0; v < layers[i].size(); ++v)
+        for (size_t u = 0; u < layers[i - 1].size(); ++u) {
+          if (q.options.max_step) {
+            SectionOrdinals a = rm().ordinals(layers[i - 1][u]), b = rm().ordinals(layers[i][v]);
+            bool ok = true;
+            for (int s = 0; s < 3; ++s)
+              ok = ok && std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1) <= *q.options.max_step &&
+                   std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2) <= *q.options.max_step;
+            if (!ok) continue;
+          }
+          next[v] = std::min(next[v], cost[u] + referenceWeight(rm().lengths(layers[i - 1][u]),
+                                                                rm().lengths(layers[i][v]), q.options.metric,
+                                                                rm().robot().r));
+        }
+      cost = next;
+    }
+    return *std::min_element(cost.begin(), cost.end());
+  }
+
+  void checkAnswer(const PlanQuery& q, const PlanResult& r) {
+    const double d = rm().cubeSize();
+    ObstacleList obs = q.obstacles;
+    std::set<uint64_t> usable = usableCubes(obs, q.options.arm_radius);
+    CubeKey qs = cubeOf(q.start_id ? rm().tip(*q.start_id) : q.start_point, d), qt = cubeOf(q.goal_point, d);
+    bool goal_ok = rm().grid().contains(qt) && usable.count(rm().grid().index(qt));
+    bool start_ok = q.start_id ? freeConfig(*q.start_id, obs, q.options.arm_radius)
+                               : rm().grid().contains(qs) && usable.count(rm().grid().index(qs));
+    if (q.start_id) usable.insert(rm().grid().index(qs));
+    double ref_len = goal_ok && start_ok ? dijkstraLength(qs, qt, usable) : -1;
+    if (ref_len < 0) {
+      ASSERT_EQ(r.status, PlanStatus::NoPath) << "brute force finds no path";
+      if (!goal_ok) {
+        EXPECT_TRUE(r.reason == NoPathReason::GoalOutsideWorkspace || r.reason == NoPathReason::GoalBlocked ||
+                    r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+      } else if (!start_ok) {
+        EXPECT_TRUE(r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+      } else {
+        EXPECT_EQ(r.reason, NoPathReason::Disconnected);
+      }
+      return;
+    }
+    if (q.options.max_step && r.status == PlanStatus::NoPath) {
+      EXPECT_EQ(r.reason, NoPathReason::Disconnected);
+      ASSERT_FALSE(r.cube_path.empty());
+      EXPECT_GE(bruteForceCost(q, r.cube_path), 1e299);
+      return;
+    }
+    ASSERT_EQ(r.status, PlanStatus::Ok) << "brute force finds a path of length " << ref_len;
+    // The cube path: right ends, adjacent steps, shortest length.
+    ASSERT_EQ(r.cube_path.front(), qs);
+    ASSERT_EQ(r.cube_path.back(), qt);
+    double len = 0;
+    for (size_t i = 1; i < r.cube_path.size(); ++i) {
+      int dx = std::abs(r.cube_path[i].x - r.cube_path[i - 1].x), dy = std::abs(r.cube_path[i].y - r.cube_path[i - 1].y),
+          dz = std::abs(r.cube_path[i].z - r.cube_path[i - 1].z);
+      ASSERT_TRUE(std::max({dx, dy, dz}) == 1);
+      len += std::sqrt(double(dx * dx + dy * dy + dz * dz));
+      EXPECT_TRUE(usable.count(rm().grid().index(r.cube_path[i])));
+    }
+    EXPECT_NEAR(len, ref_len, 1e-9);
+    // Waypoints: one per cube, in it, collision-free by dense sampling.
+    ASSERT_EQ(r.waypoints.size(), r.cube_path.size());
+    if (q.start_id) {
+      EXPECT_EQ(r.waypoints.front(), *q.start_id);
+    }
+    double sum = 0;
+    for (size_t i = 0; i < r.waypoints.size(); ++i) {
+      ArmPose pose = forwardKinematics(rm().lengths(r.waypoints[i]), rm().robot());
+      EXPECT_EQ(cubeOf(pose.tip, d), r.cube_path[i]);
+      for (const auto& o : obs)
+        EXPECT_GE(sampledClearance(pose, rm().robot(), static_cast<const Sphere&>(*o)), q.options.arm_radius);
+      if (i > 0) {
+        sum += referenceWeight(rm().lengths(r.waypoints[i - 1]), rm().lengths(r.waypoints[i]), q.options.metric,
+                               rm().robot().r);
+        if (q.options.max_step) {
+          SectionOrdinals a = rm().ordinals(r.waypoints[i - 1]), b = rm().ordinals(r.waypoints[i]);
+          for (int s = 0; s < 3; ++s) {
+            EXPECT_LE(std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1), *q.options.max_step);
+            EXPECT_LE(std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2), *q.options.max_step);
+          }
+        }
+      }
+    }
+    EXPECT_NEAR(r.cost, sum, 1e-9);
+    EXPECT_EQ(r.cost, pathCost(planner(), r.waypoints, q.options.metric));
+    EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path), 1e-9);
+  }
+
+  PlanQuery randomQuery(std::mt19937_64& rng, int spheres, bool point_start) {
+    std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+    std::uniform_real_distribution<double> radius(0.03, 0.25), unit(0, 1);
+    PlanQuery q;
+    if (point_start) q.start_point = rm().tip(id(rng));
+    else q.start_id = id(rng);
+    q.goal_point = rm().tip(id(rng));
+    for (int k = 0; k < spheres; ++k) q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(id(rng)), radius(rng)));
+    q.options.metric = unit(rng) < 0.5 ? Metric::Angles : Metric::Actuator;
+    if (unit(rng) < 0.3) q.options.arm_radius = 0.01;
+    q.options.timeout_ms = 0;  // no deadline in the tests
+    return q;
+  }
+};
+
+}  // namespace
+
+TEST_F(PlannerTest, MatchesBruteForceWithoutObstacles) {
+  std::mt19937_64 rng(101);
+  for (int i = 0; i < 120; ++i) {
+    PlanQuery q = randomQuery(rng, 0, i % 4 == 3);
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+  }
+}
+
+TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
+  std::mt19937_64 rng(202);
+  int no_path = 0, ok = 0;
+  for (int i = 0; i < 120; ++i) {
+    PlanQuery q = randomQuery(rng, 2 + i % 2, i % 5 == 4);
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+    no_path += r.status == PlanStatus::NoPath;
+    ok += r.status == PlanStatus::Ok;
+  }
+  // Both outcomes must be exercised for the comparison to mean anything.
+  EXPECT_GT(no_path, 5);
+  EXPECT_GT(ok, 20);
+}
+
+TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
+  std::mt19937_64 rng(303);
+  for (int i = 0; i < 40; ++i) {
+    PlanQuery q = randomQuery(rng, 0, false);
+    q.options.max_step = 1 + i % 3;
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+  }
+}
+
+TEST_F(PlannerTest, PrunedRelaxationEqualsAllPairsBitwise) {
+  std::mt19937_64 rng(404);
+  uint64_t pruned = 0, plain = 0;
+  for (int i = 0; i < 60; ++i) {
+    PlanQuery q = randomQuery(rng, i % 3, i % 4 == 0);
+    if (i % 5 == 0) q.options.max_step = 2;
+    PlanResult a = planner().plan(q);
+    q.options.reference_relaxation = true;
+    PlanResult b = planner().plan(q);
+    ASSERT_EQ(a.status, b.status);
+    EXPECT_EQ(a.cost, b.cost);
+    EXPECT_EQ(a.waypoints, b.waypoints);
+    pruned += a.stats.relaxations;
+    plain += b.stats.relaxations;
+  }
+  EXPECT_LT(pruned, plain / 2) << "the pruning should skip most pairs";
+}
+
+TEST_F(PlannerTest, SameAnswerWithOneAndTwoThreads) {
+  std::mt19937_64 rng(505);
+  for (int i = 0; i < 40; ++i) {
+    PlanQuery q = randomQuery(rng, i % 3, i % 3 == 0);
+    PlanResult a = fx->planner->plan(q), b = fx->planner1->plan(q);
+    ASSERT_EQ(a.status, b.status);
+    EXPECT_EQ(a.cost, b.cost);
+    EXPECT_EQ(a.waypoints, b.waypoints);
+    EXPECT_EQ(a.cube_path, b.cube_path);
+    EXPECT_EQ(a.stats.relaxations, b.stats.relaxations);
+  }
+}
+
+TEST_F(PlannerTest, GoalOutsideWorkspaceAndStartInCollision) {
+  PlanQuery q;
+  q.start_id = 0;
+  q.goal_point = {5.0, 0, 0};
+  EXPECT_EQ(planner().plan(q).reason, NoPathReason::GoalOutsideWorkspace);
+  q.goal_point = rm().tip(1234);
+  q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(0), 0.05));
+  EXPECT_EQ(planner().plan(q).reason, NoPathReason::StartInCollision);
+  q.obstacles = {std::make_shared<Sphere>(rm().tip(1234), 0.12)};
+  PlanResult r = planner().plan(q);
+  if (freeConfig(0, q.obstacles, 0)) {
+    EXPECT_EQ(r.reason, NoPathReason::GoalBlocked);
+  }
+}
+
+TEST_F(PlannerTest, DeadlineStopsTheQuery) {
+  PlanQuery q;
+  q.start_id = 7;
+  q.goal_point = rm().tip(static_cast<uint32_t>(rm().configurationCount() - 7));
+  q.options.timeout_ms = 1e-6;
+  EXPECT_EQ(planner().plan(q).status, PlanStatus::Timeout);
+}
+
+TEST(Obstacles, ExactArcDistanceAgreesWithDenseSampling) {
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> th(-M_PI, M_PI), ph(0.0, 1.03 * M_PI), x(-0.3, 0.3);
+  RobotDescription robot;
+  for (int i = 0; i < 3000; ++i) {
+    ArcParams arc{th(rng), i % 50 == 0 ? 0.0 : ph(rng)};
+    Frame base;
+    base.R = Eigen::AngleAxisd(th(rng), Eigen::Vector3d(x(rng), x(rng), x(rng) + 0.5).normalized()).toRotationMatrix();
+    base.p = {x(rng), x(rng), x(rng)};
+    Eigen::Vector3d q(x(rng), x(rng), x(rng));
+    if (i % 7 == 0)  // on or near the arc
+      q = applyFrame(base, sectionPoint(arc, robot.L, std::uniform_real_distribution<double>(0, 1)(rng))) +
+          Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.01;
+    double exact = pointToArcDistance(q, base, arc, robot.L);
+    double sampled = 1e300;
+    const int n = 20000;
+    for (int k = 0; k <= n; ++k)
+      sampled = std::min(sampled, (applyFrame(base, sectionPoint(arc, robot.L, double(k) / n)) - q).norm());
+    ASSERT_LE(exact, sampled + 1e-12) << i;
+    ASSERT_GE(exact, sampled - robot.L / n) << i;  // sampling misses at most half a step
+  }
+}
+
+TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
+  std::mt19937_64 rng(77);
+  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+  const RobotDescription& robot = rm().robot();
+  const Discretization& disc = rm().record().disc;
+  int successes = 0;
+  for (int i = 0; i < 40; ++i) {
+    uint32_t a = id(rng);
+    ArmLengths start = rm().lengths(a);
+    ArmLengths near = start;
+    for (auto& s : near) {
+      s[0] *= 0.9;
+      s[1] *= 0.9;
+    }
+    Eigen::Vector3d goal = i % 2 ? forwardKinematics(near, robot).tip : rm().tip(id(rng));
+    IkResult r = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, IkOptions{});
+    for (const ArmLengths& l : r.iterates)
+      for (const auto& s : l) {
+        ASSERT_GE(robot.ellipse(s[0], s[1]), -1e-12);
+        ASSERT_GE(s[0], disc.length_min - 1e-15);
+        ASSERT_LE(s[1], disc.length_max + 1e-15);
+      }
+    double err = (forwardKinematics(r.iterates.back(), robot).tip - goal).norm();
+    EXPECT_NEAR(err, r.final_error, 1e-12);
+    if (r.success) {
+      ++successes;
+      EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
+    } else {
+      EXPECT_FALSE(r.reason.empty());
+    }
+    if (i % 2) {
+      EXPECT_TRUE(r.success) << "a goal 10% away in length space is within reach";
+    }
+  }
+  EXPECT_GE(successes, 20);
+}
+
+TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
+  std::mt19937_64 rng(78);
+  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+  const RobotDescription& robot = rm().robot();
+  for (int i = 0; i < 30; ++i) {
+    uint32_t a = id(rng);
+    ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
+    IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
+                               Metric::Angles, IkOptions{});
+    if (!r.success) continue;
+    for (const ArmLengths& l : r.iterates)
+      EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+  }
+}
