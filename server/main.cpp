@@ -1,0 +1,113 @@
+// roadmap-server: serves the newest complete roadmap of a store over HTTP.
+#include <pthread.h>
+#include <signal.h>
+
+#include <cstdio>
+#include <iostream>
+#include <thread>
+
+#include "query_server.h"
+#include "roadmap/cli.h"
+
+namespace {
+const char* kUsage =
+    "usage: roadmap-server --data DIR [--host 127.0.0.1] [--port 8080] [--threads N] [options]\n"
+    "  --data DIR             roadmap store (built by roadmap-build)\n"
+    "  --host H --port P      listening address (default 127.0.0.1:8080; port 0: any free port)\n"
+    "  --threads N            relaxation threads shared by all queries (default: every core)\n"
+    "  --http-threads N       connections served at once (default 16)\n"
+    "  --max-in-flight N      plan/ik/fk queries answered at once, beyond: 503 (default 8)\n"
+    "  --max-body BYTES       request body limit (default 1048576)\n"
+    "  --max-obstacles N      obstacles per query (default 64)\n"
+    "  --max-depth N          JSON nesting depth (default 32)\n"
+    "  --timeout-ms MS        default query deadline (default 10000)\n"
+    "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
+    "  --read-timeout S --write-timeout S --keep-alive-timeout S   socket timeouts (5, 10, 5)\n"
+    "  --no-verify            skip the checksum pass over the shards at load\n"
+    "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n";
+}
+
+int main(int argc, char** argv) {
+  using namespace roadmap;
+  using namespace roadmap::server;
+  try {
+    for (int i = 1; i < argc; ++i)
+      if (std::string(argv[i]) == "--help") {
+        std::cout << kUsage;
+        return 0;
+      }
+    CommandLine cl(argc, argv,
+                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-body", "max-obstacles",
+                    "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "keep-alive-timeout"},
+                   {"no-verify"});
+    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    ServerConfig c;
+    c.data_dir = cl.str("data", "");
+    c.host = cl.str("host", "127.0.0.1");
+    c.port = static_cast<int>(cl.integer("port", 8080, 0, 65535));
+    c.planner_threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+    c.http_threads = static_cast<int>(cl.integer("http-threads", 16, 1, 4096));
+    c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
+    c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 1 << 20, 64, 1ll << 30));
+    c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
+    c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
+    c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
+    c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
+    c.read_timeout_s = static_cast<int>(cl.integer("read-timeout", 5, 1, 3600));
+    c.write_timeout_s = static_cast<int>(cl.integer("write-timeout", 10, 1, 3600));
+    c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
+    c.verify_checksums = !cl.has("no-verify");
+    if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
+      throw std::invalid_argument("--timeout-ms exceeds --max-timeout-ms");
+
+    // Signals go to one thread, which turns them into reload and stop calls.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGHUP);
+    sigaddset(&signals, SIGTERM);
+    sigaddset(&signals, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+    signal(SIGPIPE, SIG_IGN);
+
+    QueryServer server(c);
+    int port = server.bind();
+    std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
+    std::thread([&server] {
+      try {
+        std::fprintf(stderr, "roadmap-server: %s\n", server.reload().c_str());
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "roadmap-server: cannot load a roadmap: %s\n", e.what());
+        std::exit(1);
+      }
+    }).detach();
+    std::thread([&server, signals] {
+      for (;;) {
+        int sig = 0;
+        if (sigwait(&signals, &sig) != 0) continue;
+        if (sig == SIGHUP) {
+          try {
+            std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reload().c_str());
+          } catch (const std::exception& e) {
+            std::fprintf(stderr, "roadmap-server: SIGHUP: reload failed, still serving the previous roadmap: %s\n",
+                         e.what());
+          }
+        } else {
+          std::fprintf(stderr, "roadmap-server: %s: draining in-flight requests\n", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+          server.stop();
+          return;
+        }
+      }
+    }).detach();
+    server.serve();
+    std::fprintf(stderr, "roadmap-server: stopped\n");
+    std::fflush(stderr);
+    std::_Exit(0);  // detached threads may still hold the roadmap; nothing left to flush
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "roadmap-server: %s\n%s", e.what(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "roadmap-server: %s\n", e.what());
+    return 1;
+  }
+}

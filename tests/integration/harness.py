@@ -1,0 +1,139 @@
+"""Helpers for the integration tests: small roadmaps, real server processes, raw HTTP."""
+import json
+import os
+import re
+import signal
+import socket
+import subprocess
+import time
+
+BIN = os.environ["ROADMAP_BIN"]            # build directory holding builder/ and server/
+SCRATCH = os.environ["ROADMAP_SCRATCH"]    # a scratch directory of the build tree
+SCHEMAS = os.environ["ROADMAP_SCHEMAS"]    # schema/http of the source tree
+
+BUILD = os.path.join(BIN, "builder", "roadmap-build")
+SERVER = os.path.join(BIN, "server", "roadmap-server")
+QUERY = os.path.join(BIN, "server", "roadmap-query")
+
+
+def fresh_dir(name):
+    path = os.path.join(SCRATCH, "%s-%d" % (name, os.getpid()))
+    subprocess.run(["rm", "-rf", path], check=True)
+    os.makedirs(path)
+    return path
+
+
+def build_roadmap(store, samples=10, cube=0.05):
+    out = subprocess.run([BUILD, "--out", store, "--samples", str(samples), "--cube", str(cube), "--json"],
+                         check=True, capture_output=True, text=True)
+    return json.loads(out.stdout)
+
+
+class Server:
+    """A roadmap-server process on a free loopback port."""
+
+    def __init__(self, store, *extra):
+        self.log_path = os.path.join(store, "server-%d.log" % time.monotonic_ns())
+        self.log = open(self.log_path, "w")
+        self.proc = subprocess.Popen([SERVER, "--data", store, "--port", "0"] + list(extra),
+                                     stdout=self.log, stderr=self.log)
+        self.port = None
+        deadline = time.time() + 30
+        while time.time() < deadline and self.port is None:
+            m = re.search(r"listening on 127\.0\.0\.1:(\d+)", self.log_text())
+            if m:
+                self.port = int(m.group(1))
+            elif self.proc.poll() is not None:
+                raise RuntimeError("server exited: " + self.log_text())
+            time.sleep(0.02)
+        while time.time() < deadline:
+            try:
+                if request(self.port, "GET", "/v1/health")[0] == 200:
+                    return
+            except OSError:
+                pass
+            time.sleep(0.05)
+        raise RuntimeError("server not ready: " + self.log_text())
+
+    def log_text(self):
+        with open(self.log_path) as f:
+            return f.read()
+
+    def signal(self, sig):
+        self.proc.send_signal(sig)
+
+    def stop(self):
+        if self.proc.poll() is None:
+            self.proc.send_signal(signal.SIGTERM)
+            try:
+                self.proc.wait(20)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                self.proc.wait()
+        self.log.close()
+        return self.proc.returncode
+
+
+def raw(port, data, timeout=30):
+    """Sends raw bytes, returns (status, headers dict, body bytes); reads until the server closes."""
+    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
+        try:
+            s.sendall(data)
+        except (BrokenPipeError, ConnectionResetError):
+            pass  # the server may answer and close before reading a refused body
+        chunks = []
+        while True:
+            try:
+                b = s.recv(65536)
+            except ConnectionResetError:
+                break
+            if not b:
+                break
+            chunks.append(b)
+            whole = b"".join(chunks)
+            head, sep, body = whole.partition(b"\r\n\r\n")
+            if sep:
+                m = re.search(rb"(?i)content-length:\s*(\d+)", head)
+                if m and len(body) >= int(m.group(1)):
+                    break
+    whole = b"".join(chunks)
+    head, _, body = whole.partition(b"\r\n\r\n")
+    lines = head.decode("latin-1").split("\r\n")
+    status = int(lines[0].split()[1])
+    headers = {}
+    for line in lines[1:]:
+        k, _, v = line.partition(":")
+        headers[k.strip().lower()] = v.strip()
+    return status, headers, body
+
+
+def request(port, method, path, body=None, content_type="application/json", extra_headers=None, timeout=30):
+    if isinstance(body, (dict, list)):
+        body = json.dumps(body).encode()
+    body = body or b""
+    head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
+    if method == "POST":
+        if content_type:
+            head += "Content-Type: %s\r\n" % content_type
+        head += "Content-Length: %d\r\n" % len(body)
+    for k, v in (extra_headers or {}).items():
+        head += "%s: %s\r\n" % (k, v)
+    status, headers, data = raw(port, head.encode() + b"\r\n" + body, timeout)
+    return status, headers, data
+
+
+def request_json(port, method, path, body=None, **kw):
+    status, headers, data = request(port, method, path, body, **kw)
+    return status, headers, json.loads(data) if data else None
+
+
+def query_cli(store, endpoint, body):
+    out = subprocess.run([QUERY, "--data", store, "--endpoint", endpoint, "--no-verify"],
+                         input=json.dumps(body), capture_output=True, text=True)
+    return out.returncode, json.loads(out.stdout)
+
+
+def without_times(answer):
+    a = json.loads(json.dumps(answer))
+    a.get("stats", {}).pop("time_ms", None)
+    return a

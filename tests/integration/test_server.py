@@ -1,0 +1,257 @@
+"""roadmap-server over real HTTP on loopback, against a small roadmap built at test time."""
+import glob
+import json
+import os
+import random
+import signal
+import threading
+import time
+import unittest
+
+import jsonschema
+
+import harness as h
+
+
+def load_schemas():
+    store = {}
+    for path in glob.glob(os.path.join(h.SCHEMAS, "*.json")):
+        s = json.load(open(path))
+        store[s["$id"]] = s
+    return store
+
+
+SCHEMAS = load_schemas()
+
+
+def validate(instance, name):
+    schema = SCHEMAS[name]
+    resolver = jsonschema.RefResolver(base_uri=name, referrer=schema, store=SCHEMAS)
+    jsonschema.Draft7Validator(schema, resolver=resolver).validate(instance)
+
+
+class ServerTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.store = h.fresh_dir("server")
+        cls.summary = h.build_roadmap(cls.store)
+        cls.server = h.Server(cls.store, "--max-obstacles", "64")
+        cls.port = cls.server.port
+        cls.n = cls.summary["configurations"]
+        rng = random.Random(5)
+        cls.requests = []
+        for i in range(12):
+            req = {"start": {"id": rng.randrange(cls.n)}, "goal": {"config": None}}
+            req["goal"] = {"id": rng.randrange(cls.n)}
+            if i % 3 == 1:
+                _, fk = h.query_cli(cls.store, "fk", {"config": {"id": rng.randrange(cls.n)}})
+                req["obstacles"] = [{"type": "sphere", "center": fk["tip"], "radius": 0.06}]
+            if i % 4 == 2:
+                req["options"] = {"metric": "actuator"}
+            cls.requests.append(req)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
+
+    def plan(self, body, **kw):
+        return h.request_json(self.port, "POST", "/v1/plan", body, **kw)
+
+    def assertError(self, response, status, code):
+        got_status, headers, body = response
+        self.assertEqual(got_status, status, body)
+        validate(body, "error_response.json")
+        self.assertEqual(body["error"]["code"], code, body)
+        # The server keeps serving after every bad input.
+        self.assertEqual(h.request(self.port, "GET", "/v1/health")[0], 200)
+        return body["error"]["message"]
+
+    def test_every_endpoint_answers_to_its_schema(self):
+        status, _, health = h.request_json(self.port, "GET", "/v1/health")
+        self.assertEqual(status, 200)
+        validate(health, "health_response.json")
+        self.assertTrue(health["ready"])
+        status, _, info = h.request_json(self.port, "GET", "/v1/roadmap")
+        validate(info, "roadmap_response.json")
+        self.assertEqual(info["id"], self.summary["id"])
+        self.assertEqual(info["nonempty_cubes"], self.summary["nonempty_cubes"])
+        self.assertEqual(info["id"], health["roadmap"])
+        for cfg in [{"id": 17}, {"lengths": [[0.01, -0.005], [0.0, 0.002], [-0.02, 0.01]]}]:
+            validate({"config": cfg}, "fk_request.json")
+            status, _, fk = h.request_json(self.port, "POST", "/v1/fk", {"config": cfg})
+            self.assertEqual(status, 200, fk)
+            validate(fk, "fk_response.json")
+            for sec in fk["lengths"]:
+                self.assertAlmostEqual(sec[0] + sec[1] + sec[2], 0.0, places=15)  # l3 = -(l1 + l2)
+        seen = set()
+        for req in self.requests + [{"start": {"id": 3}, "goal": {"point": [2.0, 0, 0]}}]:
+            validate(req, "plan_request.json")
+            status, _, ans = self.plan(req)
+            self.assertEqual(status, 200, ans)
+            validate(ans, "plan_response.json")
+            seen.add(ans["status"])
+            status, _, ik = h.request_json(self.port, "POST", "/v1/ik", req)
+            self.assertEqual(status, 200, ik)
+            validate(ik, "ik_response.json")
+        self.assertEqual(seen, {"ok", "no_path"})
+        status, headers, metrics = h.request(self.port, "GET", "/metrics")
+        self.assertEqual(status, 200)
+        text = metrics.decode()
+        self.assertIn('roadmap_requests_total{route="/v1/plan",status="200"}', text)
+        self.assertIn("roadmap_request_duration_seconds_bucket", text)
+        self.assertIn("roadmap_queries_in_flight", text)
+        self.assertIn('roadmap_info{roadmap="%s"} 1' % self.summary["id"], text)
+
+    def test_plan_answers_equal_roadmap_query(self):
+        for req in self.requests:
+            status, _, ans = self.plan(req)
+            code, cli = h.query_cli(self.store, "plan", req)
+            self.assertEqual(code, 0)
+            self.assertEqual(h.without_times(ans), h.without_times(cli))
+            if ans["status"] == "ok":
+                self.assertEqual(len(ans["waypoints"]), len(ans["cube_path"]))
+                self.assertEqual(ans["waypoints"][0]["id"], req["start"]["id"])
+
+    def test_bad_inputs_get_their_documented_errors(self):
+        good = {"start": {"id": 1}, "goal": {"point": [0.0, 0.0, 0.3]}}
+        self.assertError(self.plan(b'{"start": {"id": 1}, "goal":'), 400, "malformed_json")
+        self.assertError(self.plan(b"[" * 100000 + b"]" * 100000), 400, "nesting_too_deep")
+        self.assertError(self.plan(b" " * (2 << 20)), 413, "payload_too_large")
+        body = json.dumps(good).encode()
+        chunked = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                   b"Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n%x\r\n%s\r\n0\r\n\r\n" % (len(body), body))
+        status, _, data = h.raw(self.port, chunked)
+        self.assertError((status, None, json.loads(data)), 411, "length_required")
+        self.assertError(self.plan(body, extra_headers={"Content-Encoding": "gzip"}), 415, "unsupported_content_encoding")
+        self.assertError(self.plan(body, content_type="text/plain"), 415, "unsupported_media_type")
+        self.assertError(self.plan(body, content_type=None), 415, "unsupported_media_type")
+        msg = self.assertError(self.plan(b'{"start": {"id": 1}, "goal": {"point": [NaN, 0, 0]}}'), 400, "malformed_json")
+        msg = self.assertError(self.plan(b'{"start": {"id": 1}, "goal": {"point": [1e400, 0, 0]}}'), 400, "malformed_json")
+        self.assertIn("1e400", msg)
+        msg = self.assertError(self.plan({"start": {"id": 1}, "goal": {"point": ["0.1", 0, 0]}}), 400, "invalid_field")
+        self.assertIn("goal.point[0]", msg)
+        msg = self.assertError(self.plan({"start": {"id": "7"}, "goal": good["goal"]}), 400, "invalid_field")
+        self.assertIn("start.id", msg)
+        msg = self.assertError(self.plan({"goal": good["goal"]}), 400, "missing_field")
+        self.assertIn("start", msg)
+        msg = self.assertError(self.plan({"start": {"id": 1}, "goal": {}}), 400, "invalid_field")
+        msg = self.assertError(self.plan(dict(good, options={"metrik": "angles"})), 400, "unknown_field")
+        self.assertIn("options.metrik", msg)
+        msg = self.assertError(self.plan({"start": {"id": self.n}, "goal": good["goal"]}), 422, "unknown_configuration")
+        self.assertIn("start.id", msg)
+        sphere = {"type": "sphere", "center": [0, 0, 0.3], "radius": -0.1}
+        msg = self.assertError(self.plan(dict(good, obstacles=[sphere])), 400, "invalid_field")
+        self.assertIn("obstacles[0].radius", msg)
+        many = [{"type": "sphere", "center": [1, 1, 1], "radius": 0.01}] * 10000
+        self.assertError(self.plan(dict(good, obstacles=many)), 400, "too_many_obstacles")
+        self.assertError(self.plan(dict(good, options={"timeout_ms": -5})), 400, "invalid_field")
+        self.assertError(self.plan(dict(good, options={"max_step": 1.5})), 400, "invalid_field")
+        self.assertError(h.request_json(self.port, "POST", "/v1/ik", {"start": {"point": [0, 0, 0.3]}, "goal": good["goal"]}),
+                         422, "start_configuration_required")
+        self.assertError(h.request_json(self.port, "GET", "/v1/nowhere"), 404, "not_found")
+        self.assertError(h.request_json(self.port, "GET", "/v1/plan"), 405, "method_not_allowed")
+        self.assertError(h.request_json(self.port, "POST", "/v1/health", {}), 405, "method_not_allowed")
+        # Well-formed but impossible geometry is an answer, not an error.
+        status, _, ans = self.plan({"start": {"id": 1}, "goal": {"point": [3.0, 0, 0]}})
+        self.assertEqual((status, ans["status"], ans["reason"]), (200, "no_path", "goal_outside_workspace"))
+        _, fk = h.query_cli(self.store, "fk", {"config": {"id": 1}})
+        status, _, ans = self.plan({"start": {"id": 1}, "goal": good["goal"],
+                                    "obstacles": [{"type": "sphere", "center": fk["tip"], "radius": 0.02}]})
+        self.assertEqual((status, ans["status"], ans["reason"]), (200, "no_path", "start_in_collision"))
+        self.assertNotIn("e.what", self.server.log_text())
+
+    def test_thirty_two_concurrent_clients_get_correct_answers(self):
+        expected = [h.without_times(self.plan(r)[2]) for r in self.requests]
+        failures = []
+
+        def client(k):
+            for j in range(6):
+                i = (k + j) % len(self.requests)
+                status, _, ans = self.plan(self.requests[i])
+                if status != 200 or h.without_times(ans) != expected[i]:
+                    failures.append((k, j, status))
+
+        threads = [threading.Thread(target=client, args=(k,)) for k in range(32)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        # Beyond --max-in-flight the server may answer 503; with 8 in flight and fast queries it should not.
+        self.assertEqual([f for f in failures if f[2] != 503], [])
+        self.assertLess(len(failures), 10)
+
+
+class ReloadAndDrainTest(unittest.TestCase):
+    def test_reload_under_load_loses_no_request(self):
+        store = h.fresh_dir("reload")
+        first = h.build_roadmap(store)
+        server = h.Server(store, "--max-in-flight", "64")
+        try:
+            req = {"start": {"id": 12345}, "goal": {"id": 2345}}
+            results, stop = [], threading.Event()
+
+            def client():
+                while not stop.is_set():
+                    status, _, ans = h.request_json(server.port, "POST", "/v1/plan", req)
+                    results.append((status, ans.get("roadmap"), ans.get("status")))
+
+            threads = [threading.Thread(target=client) for _ in range(6)]
+            for t in threads:
+                t.start()
+            time.sleep(0.3)
+            second = h.build_roadmap(store)  # a new version of the store while the old one is served
+            self.assertNotEqual(first["id"], second["id"])
+            server.signal(signal.SIGHUP)
+            deadline = time.time() + 20
+            while time.time() < deadline:
+                if h.request_json(server.port, "GET", "/v1/health")[2]["roadmap"] == second["id"]:
+                    break
+                time.sleep(0.05)
+            time.sleep(0.3)
+            stop.set()
+            for t in threads:
+                t.join()
+            self.assertTrue(results)
+            self.assertEqual([r for r in results if r[0] != 200 or r[2] != "ok"], [])
+            served = {r[1] for r in results}
+            self.assertEqual(served, {first["id"], second["id"]})
+            self.assertIn("switched from roadmap %s to %s" % (first["id"], second["id"]), server.log_text())
+        finally:
+            self.assertEqual(server.stop(), 0)
+
+    def test_sigterm_drains_in_flight_queries(self):
+        store = h.fresh_dir("drain")
+        h.build_roadmap(store, samples=16, cube=0.01)
+        server = h.Server(store, "--max-in-flight", "64", "--threads", "1")
+        n = 180 ** 3
+        rng = random.Random(9)
+        results = []
+
+        def client(k):
+            req = {"start": {"id": rng.randrange(4 * 10 ** 6)}, "goal": {"id": rng.randrange(4 * 10 ** 6)}}
+            try:
+                status, _, ans = h.request_json(server.port, "POST", "/v1/plan", req, timeout=60)
+                results.append(status)
+            except OSError as e:
+                results.append(str(e))
+
+        threads = [threading.Thread(target=client, args=(k,)) for k in range(8)]
+        for t in threads:
+            t.start()
+        deadline = time.time() + 10
+        while time.time() < deadline:
+            if h.request_json(server.port, "GET", "/v1/health")[2]["in_flight"] >= 2:
+                break
+            time.sleep(0.002)
+        server.signal(signal.SIGTERM)
+        for t in threads:
+            t.join()
+        code = server.proc.wait(30)
+        server.log.close()
+        self.assertEqual(code, 0)
+        self.assertEqual(results, [200] * 8)
+        self.assertIn("draining", server.log_text())
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)
