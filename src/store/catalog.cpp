@@ -91,7 +91,7 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
     if (mkdir(roadmaps.c_str(), 0755) != 0 && errno != EEXIST)
       throw std::runtime_error(roadmaps + ": cannot create directory");
   }
-  int flags = create ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READWRITE;
+  int flags = create ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY;
   if (sqlite3_open_v2(path_.c_str(), &db_, flags | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
     std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
@@ -99,8 +99,11 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
     throw std::runtime_error(path_ + ": cannot open catalog: " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
-  exec("PRAGMA journal_mode = WAL");
-  exec("PRAGMA synchronous = FULL");
+  if (create) {
+    // A rollback journal, not WAL: readers then need no write access (read-only volumes).
+    exec("PRAGMA journal_mode = DELETE");
+    exec("PRAGMA synchronous = FULL");
+  }
   Statement version(db_, "PRAGMA user_version", path_);
   version.step();
   int64_t v = version.integer(0);

@@ -35,7 +35,7 @@ class ServerTest(unittest.TestCase):
     def setUpClass(cls):
         cls.store = h.fresh_dir("server")
         cls.summary = h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store, "--max-obstacles", "64")
+        cls.server = h.Server(cls.store, "--max-obstacles", "64", "--max-in-flight", "64")
         cls.port = cls.server.port
         cls.n = cls.summary["configurations"]
         rng = random.Random(5)
@@ -176,9 +176,7 @@ class ServerTest(unittest.TestCase):
             t.start()
         for t in threads:
             t.join()
-        # Beyond --max-in-flight the server may answer 503; with 8 in flight and fast queries it should not.
-        self.assertEqual([f for f in failures if f[2] != 503], [])
-        self.assertLess(len(failures), 10)
+        self.assertEqual(failures, [])
 
 
 class ReloadAndDrainTest(unittest.TestCase):
@@ -219,38 +217,69 @@ class ReloadAndDrainTest(unittest.TestCase):
         finally:
             self.assertEqual(server.stop(), 0)
 
+    # Queries on coarse cubes take about half a second: long enough to overlap for sure.
+    SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}},
+            {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}}]
+
+    @classmethod
+    def setUpClass(cls):
+        cls.slow_store = h.fresh_dir("slow")
+        h.build_roadmap(cls.slow_store, samples=16, cube=0.04)
+
+    def test_queries_beyond_the_in_flight_limit_get_503(self):
+        server = h.Server(self.slow_store, "--max-in-flight", "1", "--threads", "1")
+        try:
+            barrier, results = threading.Barrier(6), []
+
+            def client(k):
+                barrier.wait()
+                status, headers, ans = h.request_json(server.port, "POST", "/v1/plan", self.SLOW[k % 2], timeout=60)
+                results.append((status, headers.get("retry-after"), ans))
+
+            threads = [threading.Thread(target=client, args=(k,)) for k in range(6)]
+            for t in threads:
+                t.start()
+            for t in threads:
+                t.join()
+            refused = [r for r in results if r[0] == 503]
+            self.assertTrue(refused, "six simultaneous half-second queries against a limit of one")
+            for status, retry, ans in refused:
+                validate(ans, "error_response.json")
+                self.assertEqual((ans["error"]["code"], retry), ("overloaded", "1"))
+            self.assertIn(200, [r[0] for r in results])
+            self.assertTrue(all(r[0] in (200, 503) for r in results))
+        finally:
+            self.assertEqual(server.stop(), 0)
+
     def test_sigterm_drains_in_flight_queries(self):
-        store = h.fresh_dir("drain")
-        h.build_roadmap(store, samples=16, cube=0.01)
-        server = h.Server(store, "--max-in-flight", "64", "--threads", "1")
-        n = 180 ** 3
-        rng = random.Random(9)
+        server = h.Server(self.slow_store, "--max-in-flight", "64", "--threads", "1")
         results = []
 
         def client(k):
-            req = {"start": {"id": rng.randrange(4 * 10 ** 6)}, "goal": {"id": rng.randrange(4 * 10 ** 6)}}
             try:
-                status, _, ans = h.request_json(server.port, "POST", "/v1/plan", req, timeout=60)
-                results.append(status)
+                status, _, ans = h.request_json(server.port, "POST", "/v1/plan", self.SLOW[k % 2], timeout=60)
+                results.append((status, ans.get("status")))
             except OSError as e:
                 results.append(str(e))
 
-        threads = [threading.Thread(target=client, args=(k,)) for k in range(8)]
+        threads = [threading.Thread(target=client, args=(k,)) for k in range(4)]
         for t in threads:
             t.start()
-        deadline = time.time() + 10
-        while time.time() < deadline:
-            if h.request_json(server.port, "GET", "/v1/health")[2]["in_flight"] >= 2:
-                break
-            time.sleep(0.002)
+        deadline, seen = time.time() + 10, 0
+        while time.time() < deadline and seen < 4:
+            seen = h.request_json(server.port, "GET", "/v1/health")[2]["in_flight"]
+            time.sleep(0.005)
+        self.assertEqual(seen, 4, "all four queries must be in flight when SIGTERM arrives")
         server.signal(signal.SIGTERM)
         for t in threads:
             t.join()
         code = server.proc.wait(30)
         server.log.close()
         self.assertEqual(code, 0)
-        self.assertEqual(results, [200] * 8)
+        self.assertEqual(results, [(200, "ok")] * 4)
         self.assertIn("draining", server.log_text())
+        with self.assertRaises(OSError):
+            h.request(server.port, "GET", "/v1/health", timeout=2)
 
 
 if __name__ == "__main__":

@@ -1,5 +1,6 @@
 // The SQLite catalog of a roadmap store (DDL: schema/catalog.sql).
 // One Catalog per thread; SQLite serializes writers across processes.
+// Readers open it read-only, so a store may live on a read-only volume.
 #pragma once
 
 #include <cstdint>
@@ -40,7 +41,8 @@ struct RoadmapRecord {
 
 class Catalog {
  public:
-  // Opens DIR/catalog.sqlite; with create, makes the store and schema if missing.
+  // Opens DIR/catalog.sqlite: read-only, or with create read-write, making the store
+  // and schema if missing.
   // Throws std::runtime_error naming the file on failure or on a schema version mismatch.
   Catalog(const std::string& store_dir, bool create);
   ~Catalog();
