@@ -245,9 +245,36 @@ inline double groupLowerBound(const Node& n, const TargetBox& g) {
   return n.min_cost + std::sqrt(sum);
 }
 
+// Squared distances from a leaf's box to each target of a group (coordinates by
+// dimension, kGroup targets each), vectorized across the targets.
+#define ROADMAP_BOX_KERNEL(name, angles)                                                                    \
+  __attribute__((target_clones("avx2", "default"))) void name(const double* lo, const double* hi,            \
+                                                              const double (*t)[kGroup], double* out) {      \
+    for (int g = 0; g < kGroup; ++g) out[g] = 0;                                                             \
+    for (int k = 0; k < 6; ++k)                                                                              \
+      for (int g = 0; g < kGroup; ++g) {                                                                     \
+        double x = t[k][g];                                                                                  \
+        double gap = std::max(lo[k] - x, 0.0) + std::max(x - hi[k], 0.0);                                    \
+        if (angles && (k % 2) == 0) gap = std::min(gap, 2.0 * M_PI - (hi[k] - lo[k]) - gap);                 \
+        out[g] += gap * gap;                                                                                 \
+      }                                                                                                      \
+  }
+ROADMAP_BOX_KERNEL(boxGapsAngles, true)
+ROADMAP_BOX_KERNEL(boxGapsActuator, false)
+#undef ROADMAP_BOX_KERNEL
+
+// sqrt(gap2) > best - min_cost, with the same rounding margin as beyond(), without a sqrt.
+inline bool leafBeyond(double gap2, double min_cost, double best) {
+  double r = best - min_cost + 1e-12 * (std::abs(best) + 1.0);
+  return r < 0 || gap2 > r * r;
+}
+
 template <bool kAngles>
 void queryGroup(const SourceTree& T, const Feature* const* t, int count, const int32_t* hints, int hint_count,
                 Best* best, uint64_t& evals) {
+  double tsoa[6][kGroup];
+  for (int k = 0; k < 6; ++k)
+    for (int g = 0; g < kGroup; ++g) tsoa[k][g] = t[g < count ? g : 0]->v[k];
   TargetBox box;
   for (int k = 0; k < 6; ++k) {
     box.lo[k] = kInf;
@@ -277,8 +304,11 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
     if (beyond(it.bound, upper)) continue;
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
+      double gap2[kGroup];
+      if (kAngles) boxGapsAngles(n.lo, n.hi, tsoa, gap2);
+      else boxGapsActuator(n.lo, n.hi, tsoa, gap2);
       for (int g = 0; g < count; ++g)
-        if (!beyond(lowerBound<kAngles>(n, *t[g]), best[g].cost)) considerLeaf<kAngles>(T, n, *t[g], best[g], evals);
+        if (!leafBeyond(gap2[g], n.min_cost, best[g].cost)) considerLeaf<kAngles>(T, n, *t[g], best[g], evals);
       upper = worst();
       continue;
     }
