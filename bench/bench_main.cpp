@@ -12,6 +12,8 @@
 #include "roadmap/builder.h"
 #include "roadmap/cli.h"
 #include "roadmap/ik_baseline.h"
+// Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
+#include <httplib.h>
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -22,13 +24,46 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
+    "                     [--server HOST:PORT]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
     "  --threads N    planner threads (default: every core)\n"
     "  --json FILE    write the figures as JSON\n"
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
-    "  --no-ik        skip the IK baseline\n";
+    "  --no-ik        skip the IK baseline\n"
+    "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
+    "                 and time the HTTP round trips; --data must be the server's store\n";
+
+// Sends the cases through HTTP, as a client would.
+class HttpPlanner {
+ public:
+  explicit HttpPlanner(const std::string& hostport) {
+    auto colon = hostport.rfind(':');
+    if (colon == std::string::npos) throw std::invalid_argument("--server must be HOST:PORT");
+    client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
+    client_->set_read_timeout(120, 0);
+    client_->set_keep_alive(true);
+  }
+  json post(const std::string& path, const json& body) {
+    auto res = client_->Post(path.c_str(), body.dump(), "application/json");
+    if (!res) throw std::runtime_error("HTTP request to " + path + " failed: " + httplib::to_string(res.error()));
+    json j = json::parse(res->body, nullptr, false);
+    if (res->status != 200) throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
+    return j;
+  }
+
+ private:
+  std::unique_ptr<httplib::Client> client_;
+};
+
+json requestOf(const BenchCase& c) {
+  json obstacles = json::array();
+  for (const SphereSpec& s : c.spheres)
+    obstacles.push_back({{"type", "sphere"}, {"center", {s.center[0], s.center[1], s.center[2]}}, {"radius", s.radius}});
+  return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
+          {"obstacles", obstacles}, {"options", {{"timeout_ms", 60000}}}};
+}
 
 struct Summary {
   double mean = 0, median = 0, p95 = 0;
@@ -56,7 +91,8 @@ void progress(const std::string& set, size_t done, size_t total) {
   }
 }
 
-json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference) {
+json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
+           HttpPlanner* http) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
   const Roadmap& rm = planner.roadmap();
   std::vector<double> alg_s, ik_s, alg_ok_s;
@@ -71,10 +107,23 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     q.options.timeout_ms = 60000;
     q.options.reference_relaxation = reference;
     auto t0 = std::chrono::steady_clock::now();
-    PlanResult r = planner.plan(q);
+    PlanResult r;
+    if (http) {
+      json a = http->post("/v1/plan", requestOf(c));
+      r.status = a["status"] == "ok" ? PlanStatus::Ok : PlanStatus::NoPath;
+      if (r.status == PlanStatus::NoPath) r.reason = a["reason"] == "disconnected" ? NoPathReason::Disconnected
+                                                   : a["reason"] == "goal_blocked" ? NoPathReason::GoalBlocked
+                                                   : a["reason"] == "goal_outside_workspace" ? NoPathReason::GoalOutsideWorkspace
+                                                   : NoPathReason::StartInCollision;
+      r.stats.layers = a["stats"]["layers"];
+      r.stats.configs = a["stats"]["configs"];
+      r.stats.relaxations = a["stats"]["relaxations"];
+    } else {
+      r = planner.plan(q);
+    }
     double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alg_s.push_back(t);
-    json rec = {{"alg_s", t}, {"alg_status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+    json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", requestOf(c)["obstacles"]}, {"alg_s", t}, {"alg_status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
                 {"layers", r.stats.layers}, {"configs", r.stats.configs}, {"relaxations", r.stats.relaxations}};
     if (r.status == PlanStatus::NoPath) {
       ++no_path;
@@ -87,7 +136,15 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
       } else {
         ++alg_timeout;
       }
-      if (ik) {
+      if (ik && http) {
+        auto t1 = std::chrono::steady_clock::now();
+        json a = http->post("/v1/ik", requestOf(c));
+        double tk = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+        ik_s.push_back(tk);
+        ik_ok += a["status"] == "ok";
+        rec["ik_s"] = tk;
+        rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a["reason"].get<std::string>();
+      } else if (ik) {
         IkOptions opt;
         IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
                                    Metric::Angles, opt);
@@ -122,7 +179,8 @@ int main(int argc, char** argv) {
         std::cout << kUsage;
         return 0;
       }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets"}, {"build", "no-ik", "reference"});
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
+                   {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
@@ -150,13 +208,16 @@ int main(int argc, char** argv) {
     auto rm = Roadmap::openNewest(data, open);  // verification also warms the page cache
     ThreadPool pool(threads);
     Planner planner(rm, &pool);
+    std::unique_ptr<HttpPlanner> http;
+    if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
+    report["transport"] = http ? "http" : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"));
+        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get());
     for (auto& [name, set] : report["sets"].items()) {
       std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),

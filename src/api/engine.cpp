@@ -142,7 +142,7 @@ PlanOptions parseOptions(const json* j, const EngineLimits& limits) {
   PlanOptions o;
   o.timeout_ms = limits.default_timeout_ms;
   if (!j || j->is_null()) return o;
-  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms"});
+  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone"});
   if (const json* m = field(*j, "metric")) {
     if (!m->is_string()) invalid("invalid_field", "options.metric must be \"angles\" or \"actuator\"");
     std::string s = m->get<std::string>();
@@ -186,7 +186,16 @@ struct ParsedQuery {
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
   ObstacleList obstacles;
   PlanOptions options;
+  bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
 };
+
+constexpr int kBackbonePointsPerSection = 10;
+
+json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
+  json pts = json::array();
+  for (const Eigen::Vector3d& p : backbonePoints(pose, robot, kBackbonePointsPerSection)) pts.push_back(vec(p));
+  return pts;
+}
 
 ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& limits) {
   expectObject(req, "", {"start", "goal", "obstacles", "options"});
@@ -196,6 +205,11 @@ ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& l
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles);
   q.options = parseOptions(field(req, "options"), limits);
+  if (const json* o = field(req, "options"); o && o->is_object())
+    if (const json* b = field(*o, "include_backbone")) {
+      if (!b->is_boolean()) invalid("invalid_field", "options.include_backbone must be true or false");
+      q.include_backbone = b->get<bool>();
+    }
   return q;
 }
 
@@ -233,7 +247,11 @@ json Engine::plan(const json& req) const {
   } else {
     json cubes = json::array(), waypoints = json::array();
     for (const CubeKey& k : r.cube_path) cubes.push_back(cubeJson(k));
-    for (uint32_t id : r.waypoints) waypoints.push_back(waypointJson(*roadmap_, id));
+    for (uint32_t id : r.waypoints) {
+      waypoints.push_back(waypointJson(*roadmap_, id));
+      if (pq.include_backbone)
+        waypoints.back()["backbone"] = backboneJson(roadmap_->samples().pose(roadmap_->ordinals(id)), roadmap_->robot());
+    }
     out = {{"status", "ok"}, {"cost", r.cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
   }
   out["metric"] = metricName(q.options.metric);
@@ -260,6 +278,7 @@ json Engine::ik(const json& req) const {
     ArmPose pose = forwardKinematics(l, roadmap_->robot());
     json w = poseJson(l, pose);
     w["id"] = nullptr;  // iterates are continuous, not roadmap configurations
+    if (pq.include_backbone) w["backbone"] = backboneJson(pose, roadmap_->robot());
     waypoints.push_back(w);
     cubes.push_back(cubeJson(cubeOf(pose.tip, roadmap_->cubeSize())));
   }
@@ -278,9 +297,7 @@ json Engine::fk(const json& req) const {
   ArmPose pose = roadmap_->samples().pose(o);
   json out = waypointJson(*roadmap_, c.id);
   out["cube"] = cubeJson(cubeOf(pose.tip, roadmap_->cubeSize()));
-  json backbone = json::array();
-  for (const Eigen::Vector3d& p : backbonePoints(pose, roadmap_->robot(), 10)) backbone.push_back(vec(p));
-  out["backbone"] = backbone;
+  out["backbone"] = backboneJson(pose, roadmap_->robot());
   if (c.snap_distance) out["snap_distance"] = *c.snap_distance;
   out["roadmap"] = roadmap_->id();
   return out;
