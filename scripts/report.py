@@ -1,0 +1,136 @@
+#!/usr/bin/python3
+"""Turns a roadmap-bench JSON report into the README's Table 1 (markdown, on stdout) and,
+with --figures DIR, the pictures: latency distributions and the arm along both planners'
+paths for an obstacle-free case and a case with obstacles where the IK baseline fails.
+
+    scripts/report.py bench/out/bench.json --data data --figures docs/figures > bench/out/table.md
+
+Needs Debian's python3-matplotlib (for --figures) and build/server/roadmap-query.
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+
+PAPER = {"no_obstacles": {"ik_rate": 74.0, "ik_s": 0.01, "alg_rate": 100.0, "alg_s": 75.43},
+         "obstacles": {"ik_rate": 68.67, "ik_s": 0.45, "alg_rate": 100.0, "alg_s": 85.55}}
+NAMES = {"no_obstacles": "No obstacles", "obstacles": "Obstacles"}
+
+
+def table(report):
+    rows = ["| Scenario | # Cases | no path | IK rate | IK time (mean / median / p95 s) | Alg rate | "
+            "Alg time (mean / median / p95 s) | paper: IK rate, time | paper: Alg rate, time |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for key in ("no_obstacles", "obstacles"):
+        s = report["sets"].get(key)
+        if not s:
+            continue
+        p, ik, alg = PAPER[key], s.get("ik", {}), s["alg"]
+        ik_cell = ("%.1f%%" % (100 * ik["success_rate"]), "%.4f / %.4f / %.4f" % (ik["mean_s"], ik["median_s"], ik["p95_s"])) \
+            if ik else ("-", "-")
+        rows.append("| %s | %d | %d | %s | %s | %.1f%% | %.3f / %.3f / %.3f | %.2f%%, %.2f s | %.0f%%, %.2f s |" % (
+            NAMES[key], s["cases"], s["no_path"], ik_cell[0], ik_cell[1], 100 * alg["success_rate"],
+            alg["mean_s"], alg["median_s"], alg["p95_s"], p["ik_rate"], p["ik_s"], p["alg_rate"], p["alg_s"]))
+    b = report.get("build")
+    if b:
+        rows.append("")
+        rows.append("Build: %.1f s wall, peak RSS %.0f MiB, %.2f GB on disk, %d configurations, %d non-empty cubes "
+                    "(paper: 10 minutes on 6 cores)." % (b["wall_s"], b["peak_rss_bytes"] / 2 ** 20,
+                                                         b["bytes_on_disk"] / 1e9, b["configurations"],
+                                                         b["nonempty_cubes"]))
+    return "\n".join(rows)
+
+
+def query(binary, data, endpoint, body):
+    out = subprocess.run([binary, "--data", data, "--endpoint", endpoint, "--no-verify"],
+                         input=json.dumps(body), capture_output=True, text=True, check=False)
+    return json.loads(out.stdout)
+
+
+def figures(report, data, out_dir, query_bin):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    os.makedirs(out_dir, exist_ok=True)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+    for ax, key in zip(axes, ("no_obstacles", "obstacles")):
+        cases = report["sets"][key]["per_case"]
+        alg = [c["alg_s"] * 1000 for c in cases if c["alg_status"] == "ok"]
+        ik = [c["ik_s"] * 1000 for c in cases if "ik_s" in c]
+        bins = np.logspace(-2, 4, 60)
+        ax.hist(ik, bins=bins, alpha=0.6, label="IK baseline (%d)" % len(ik), color="tab:red")
+        ax.hist(alg, bins=bins, alpha=0.6, label="roadmap planner (%d)" % len(alg), color="tab:blue")
+        ax.set_xscale("log")
+        ax.set_xlabel("query time [ms]")
+        ax.set_title(NAMES[key])
+        ax.legend()
+    axes[0].set_ylabel("cases")
+    fig.suptitle("Latency per query, %s, %d threads" % (report.get("transport", "in-process"), report["threads"]))
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "latency.png"), dpi=110)
+    plt.close(fig)
+
+    for key in ("no_obstacles", "obstacles"):
+        cases = report["sets"][key]["per_case"]
+        pick = next((c for c in cases if c["alg_status"] == "ok" and c.get("ik_status", "ok") != "ok"
+                     and c["layers"] > 15), None) or next((c for c in cases if c["alg_status"] == "ok"), None)
+        if pick is None:
+            continue
+        _, goal = None, query(query_bin, data, "fk", {"config": {"id": pick["goal_id"]}})["tip"]
+        req = {"start": {"id": pick["start_id"]}, "goal": {"point": goal}, "obstacles": pick["spheres"],
+               "options": {"include_backbone": True, "timeout_ms": 60000}}
+        plan = query(query_bin, data, "plan", req)
+        ik = query(query_bin, data, "ik", req)
+        fig = plt.figure(figsize=(12, 5.5))
+        for i, (title, ans, color) in enumerate((("roadmap planner: %s, cost %.2f rad" % (plan["status"], plan.get("cost", 0)), plan, "tab:blue"),
+                                                 ("IK baseline: %s (%s), cost %.2f rad" % (ik["status"], ik.get("reason", "reached"), ik["cost"]), ik, "tab:red"))):
+            ax = fig.add_subplot(1, 2, i + 1, projection="3d")
+            wps = ans.get("waypoints", [])
+            shown = wps if len(wps) <= 12 else [wps[int(k)] for k in np.linspace(0, len(wps) - 1, 12)]
+            for k, w in enumerate(shown):
+                b = np.array(w["backbone"])
+                shade = 0.25 + 0.75 * k / max(1, len(shown) - 1)
+                ax.plot(b[:, 0], b[:, 1], b[:, 2], color=color, alpha=shade, lw=1.5)
+            tips = np.array([w["tip"] for w in wps])
+            ax.plot(tips[:, 0], tips[:, 1], tips[:, 2], color="k", lw=0.8, ls="--")
+            ax.scatter(*goal, color="green", s=40, label="goal")
+            ax.scatter(*tips[0], color="black", s=25, label="start tip")
+            for s in pick["spheres"]:
+                u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+                c, r = s["center"], s["radius"]
+                ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v),
+                                  c[2] + r * np.cos(v), color="gray", alpha=0.25, lw=0.5)
+            ax.set_xlim(-0.45, 0.45)
+            ax.set_ylim(-0.45, 0.45)
+            ax.set_zlim(-0.3, 0.5)
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [m]")
+            ax.set_zlabel("z [m]")
+            ax.set_title(title, fontsize=10)
+            ax.legend(loc="upper left", fontsize=8)
+        fig.suptitle("%s: start id %d, goal tip of id %d" % (NAMES[key], pick["start_id"], pick["goal_id"]))
+        fig.tight_layout()
+        fig.savefig(os.path.join(out_dir, "case_%s.png" % key), dpi=110)
+        plt.close(fig)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("report")
+    ap.add_argument("--data", help="the roadmap store the report was made on (for --figures)")
+    ap.add_argument("--figures", help="directory for the PNG files")
+    ap.add_argument("--query", default=os.path.join(os.path.dirname(__file__), "..", "build", "server", "roadmap-query"))
+    a = ap.parse_args()
+    report = json.load(open(a.report))
+    print(table(report))
+    if a.figures:
+        if not a.data:
+            sys.exit("--figures needs --data")
+        figures(report, a.data, a.figures, a.query)
+
+
+if __name__ == "__main__":
+    main()
