@@ -174,11 +174,10 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
 
 int main(int argc, char** argv) {
   try {
-    for (int i = 1; i < argc; ++i)
-      if (std::string(argv[i]) == "--help") {
-        std::cout << kUsage;
-        return 0;
-      }
+    if (CommandLine::wantsHelp(argc, argv)) {
+      std::cout << kUsage;
+      return 0;
+    }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");

@@ -55,11 +55,10 @@ class ProgressBar {
 int main(int argc, char** argv) {
   using namespace roadmap;
   try {
-    for (int i = 1; i < argc; ++i)
-      if (std::string(argv[i]) == "--help") {
-        std::cout << kUsage;
-        return 0;
-      }
+    if (CommandLine::wantsHelp(argc, argv)) {
+      std::cout << kUsage;
+      return 0;
+    }
     CommandLine cl(argc, argv, {"out", "robot", "samples", "range", "cube", "threads", "shard-ids"}, {"json", "if-missing"});
     if (!cl.has("out")) throw std::invalid_argument("--out DIR is required");
     BuildOptions opt;

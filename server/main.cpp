@@ -31,11 +31,10 @@ int main(int argc, char** argv) {
   using namespace roadmap;
   using namespace roadmap::server;
   try {
-    for (int i = 1; i < argc; ++i)
-      if (std::string(argv[i]) == "--help") {
-        std::cout << kUsage;
-        return 0;
-      }
+    if (CommandLine::wantsHelp(argc, argv)) {
+      std::cout << kUsage;
+      return 0;
+    }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-body", "max-obstacles",
                     "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",

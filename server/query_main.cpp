@@ -16,11 +16,10 @@ const char* kUsage =
 int main(int argc, char** argv) {
   using namespace roadmap;
   try {
-    for (int i = 1; i < argc; ++i)
-      if (std::string(argv[i]) == "--help") {
-        std::cout << kUsage;
-        return 0;
-      }
+    if (CommandLine::wantsHelp(argc, argv)) {
+      std::cout << kUsage;
+      return 0;
+    }
     CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     std::string endpoint = cl.str("endpoint", "plan");

@@ -37,6 +37,12 @@ CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& 
   }
 }
 
+bool CommandLine::wantsHelp(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--help" || std::string(argv[i]) == "-h") return true;
+  return false;
+}
+
 std::string CommandLine::str(const std::string& name, const std::string& fallback) const {
   auto it = values_.find(name);
   return it == values_.end() ? fallback : it->second;

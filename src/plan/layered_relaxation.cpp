@@ -132,6 +132,25 @@ inline double lowerBound(const Node& n, const Feature& t, const GridSteps* ts, i
 // Rounding in the bound and in the weights differs by a few ulps: prune only beyond that.
 inline bool beyond(double bound, double best) { return bound - 1e-12 * bound - 1e-15 > best; }
 
+// Depth-first traversal stack: the tree is balanced, so its depth is below 64 for 2^32
+// points and the stack holds at most one sibling per level plus the node being expanded.
+struct StackItem {
+  int32_t node;
+  double bound;
+};
+constexpr int kStackDepth = 128;
+
+// Nearer child on top, so it is expanded first.
+inline void pushChildren(StackItem* stack, int& top, const Node& n, double bl, double br) {
+  if (bl <= br) {
+    stack[top++] = {n.right, br};
+    stack[top++] = {n.left, bl};
+  } else {
+    stack[top++] = {n.left, bl};
+    stack[top++] = {n.right, br};
+  }
+}
+
 struct Best {
   double cost = kInf;
   int32_t pos = -1, orig = std::numeric_limits<int32_t>::max();
@@ -191,15 +210,11 @@ template <bool kAngles>
 void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_step, int32_t hint, Best& best,
            uint64_t& evals) {
   if (hint >= 0 && (!ts || withinSteps(T.steps[hint], *ts, max_step))) consider<kAngles>(T, hint, t, best, evals);
-  struct Item {
-    int32_t node;
-    double bound;
-  };
-  Item stack[128];
+  StackItem stack[kStackDepth];
   int top = 0;
   stack[top++] = {0, lowerBound<kAngles>(T.nodes[0], t, ts, max_step)};
   while (top > 0) {
-    Item it = stack[--top];
+    StackItem it = stack[--top];
     if (beyond(it.bound, best.cost) || it.bound == kInf) continue;
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
@@ -211,16 +226,8 @@ void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_s
         if (withinSteps(T.steps[i], *ts, max_step)) consider<kAngles>(T, i, t, best, evals);
       continue;
     }
-    double bl = lowerBound<kAngles>(T.nodes[n.left], t, ts, max_step);
-    double br = lowerBound<kAngles>(T.nodes[n.right], t, ts, max_step);
-    // Depth is below 64 for 2^32 points; the stack holds at most one sibling per level.
-    if (bl <= br) {
-      stack[top++] = {n.right, br};
-      stack[top++] = {n.left, bl};
-    } else {
-      stack[top++] = {n.left, bl};
-      stack[top++] = {n.right, br};
-    }
+    pushChildren(stack, top, n, lowerBound<kAngles>(T.nodes[n.left], t, ts, max_step),
+                 lowerBound<kAngles>(T.nodes[n.right], t, ts, max_step));
   }
 }
 
@@ -291,16 +298,12 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
     for (int g = 0; g < count; ++g) w = std::max(w, best[g].cost);
     return w;
   };
-  struct Item {
-    int32_t node;
-    double bound;
-  };
-  Item stack[128];
+  StackItem stack[kStackDepth];
   int top = 0;
   stack[top++] = {0, groupLowerBound<kAngles>(T.nodes[0], box)};
   double upper = worst();
   while (top > 0) {
-    Item it = stack[--top];
+    StackItem it = stack[--top];
     if (beyond(it.bound, upper)) continue;
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
@@ -312,15 +315,8 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
       upper = worst();
       continue;
     }
-    double bl = groupLowerBound<kAngles>(T.nodes[n.left], box);
-    double br = groupLowerBound<kAngles>(T.nodes[n.right], box);
-    if (bl <= br) {
-      stack[top++] = {n.right, br};
-      stack[top++] = {n.left, bl};
-    } else {
-      stack[top++] = {n.left, bl};
-      stack[top++] = {n.right, br};
-    }
+    pushChildren(stack, top, n, groupLowerBound<kAngles>(T.nodes[n.left], box),
+                 groupLowerBound<kAngles>(T.nodes[n.right], box));
   }
 }
 

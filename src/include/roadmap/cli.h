@@ -14,6 +14,9 @@ class CommandLine {
   // `flags`: the accepted names (without --); those in `booleans` take no value.
   CommandLine(int argc, char** argv, const std::vector<std::string>& flags, const std::vector<std::string>& booleans);
 
+  // True when --help is among the arguments (checked before parsing, so it always works).
+  static bool wantsHelp(int argc, char** argv);
+
   bool has(const std::string& name) const { return values_.count(name) > 0; }
   std::string str(const std::string& name, const std::string& fallback) const;
   long long integer(const std::string& name, long long fallback, long long min, long long max) const;
