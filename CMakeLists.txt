@@ -11,7 +11,8 @@ endif()
 # -ffp-contract=off: the builder and every query compute tips with the same
 # operations in the same order; fused multiply-adds in some call sites and not
 # in others would move tips that lie on a cube face into the neighbouring cube.
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+# -fno-math-errno: sqrt may then be a vector instruction; nothing here reads errno after math.
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -18,7 +18,8 @@ void sectionFeature(const SectionSample& s, Metric metric, double out[2]) {
 
 namespace {
 
-constexpr uint32_t kLeafSize = 24;  // leaves are evaluated with a vector kernel: traversal costs more than evaluation
+constexpr uint32_t kLeafSize = 24;
+constexpr uint32_t kLane = 8;  // vector kernels work on runs of this many  // leaves are evaluated with a vector kernel: traversal costs more than evaluation
 constexpr size_t kTargetsPerTask = 64;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -39,6 +40,7 @@ struct SourceTree {
   std::vector<GridSteps> steps;
   bool use_steps = false;
   std::vector<double> soa[6];  // f in tree order, one array per coordinate, for the leaf kernels
+  std::vector<double> padded_cost;
 
   // Builds over the points in their current order, then stores them in tree order.
   void build() {
@@ -55,9 +57,11 @@ struct SourceTree {
     gather(orig);
     if (use_steps) gather(steps);
     for (int k = 0; k < 6; ++k) {
-      soa[k].resize(f.size());
+      soa[k].assign(f.size() + kLane, 0.0);  // padding read by the leaf kernels
       for (size_t i = 0; i < f.size(); ++i) soa[k][i] = f[i].v[k];
     }
+    padded_cost = c;
+    padded_cost.resize(c.size() + kLane, 0.0);
   }
 
   int32_t buildNode(std::vector<uint32_t>& idx, uint32_t b, uint32_t e) {
@@ -169,18 +173,38 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
 
 // cost + weight for a run of sources, vectorized; the same operations in the same
 // order as edgeWeight, so the values are bit-identical to the plain loop's.
-#define ROADMAP_LEAF_KERNEL(name, angles)                                                                  \
-  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost, \
-                                                              uint32_t n, const double* t, double* out) {  \
-    for (uint32_t i = 0; i < n; ++i) {                                                                      \
-      double sum = 0;                                                                                       \
-      for (int k = 0; k < 6; ++k) {                                                                         \
-        double d = soa[k][i] - t[k];                                                                        \
-        if (angles && (k % 2) == 0) d = d > M_PI ? d - 2.0 * M_PI : (d <= -M_PI ? d + 2.0 * M_PI : d);      \
-        sum += d * d;                                                                                       \
-      }                                                                                                     \
-      out[i] = cost[i] + std::sqrt(sum);                                                                    \
-    }                                                                                                       \
+// wrapAngle without branches: subtracting or adding 0.0 leaves d unchanged, so the
+// values are the same bit for bit.
+inline double wrapSelect(double d) {
+  d -= 2.0 * M_PI * static_cast<double>(d > M_PI);
+  d += 2.0 * M_PI * static_cast<double>(d <= -M_PI);
+  return d;
+}
+
+// Runs of kLane with a fixed trip count, so that GCC's -O2 vectorizes them; the arrays
+// are padded by kLane entries, so a run may read past n (those results are not used).
+#define ROADMAP_LEAF_KERNEL(name, angles)                                                                   \
+  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost,  \
+                                                              uint32_t n, const double* t, double* out) {   \
+    const double *x0 = soa[0], *x1 = soa[1], *x2 = soa[2], *x3 = soa[3], *x4 = soa[4], *x5 = soa[5];         \
+    for (uint32_t b = 0; b < n; b += kLane)                                                                  \
+      for (uint32_t i = b; i < b + kLane; ++i) {                                                             \
+        double d0 = x0[i] - t[0], d1 = x1[i] - t[1], d2 = x2[i] - t[2];                                      \
+        double d3 = x3[i] - t[3], d4 = x4[i] - t[4], d5 = x5[i] - t[5];                                      \
+        if (angles) {                                                                                        \
+          d0 = wrapSelect(d0);                                                                               \
+          d2 = wrapSelect(d2);                                                                               \
+          d4 = wrapSelect(d4);                                                                               \
+        }                                                                                                    \
+        double sum = 0;                                                                                      \
+        sum += d0 * d0;                                                                                      \
+        sum += d1 * d1;                                                                                      \
+        sum += d2 * d2;                                                                                      \
+        sum += d3 * d3;                                                                                      \
+        sum += d4 * d4;                                                                                      \
+        sum += d5 * d5;                                                                                      \
+        out[i] = cost[i] + std::sqrt(sum);                                                                   \
+      }                                                                                                      \
   }
 ROADMAP_LEAF_KERNEL(leafWeightsAngles, true)
 ROADMAP_LEAF_KERNEL(leafWeightsActuator, false)
@@ -189,13 +213,13 @@ ROADMAP_LEAF_KERNEL(leafWeightsActuator, false)
 template <bool kAngles>
 inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
   constexpr uint32_t kBlock = 64;
-  double w[kBlock];
+  double w[kBlock + kLane];
   for (uint32_t b = n.begin; b < n.end; b += kBlock) {
     uint32_t m = std::min(kBlock, n.end - b);
     const double* soa[6];
     for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
-    if (kAngles) leafWeightsAngles(soa, T.c.data() + b, m, t.v, w);
-    else leafWeightsActuator(soa, T.c.data() + b, m, t.v, w);
+    if (kAngles) leafWeightsAngles(soa, T.padded_cost.data() + b, m, t.v, w);
+    else leafWeightsActuator(soa, T.padded_cost.data() + b, m, t.v, w);
     evals += m;
     for (uint32_t i = 0; i < m; ++i)
       if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
@@ -252,6 +276,7 @@ inline double groupLowerBound(const Node& n, const TargetBox& g) {
   return n.min_cost + std::sqrt(sum);
 }
 
+static_assert(kGroup == 8, "the box kernel's fixed trip count is a vector width");
 // Squared distances from a leaf's box to each target of a group (coordinates by
 // dimension, kGroup targets each), vectorized across the targets.
 #define ROADMAP_BOX_KERNEL(name, angles)                                                                    \
@@ -281,7 +306,7 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
                 Best* best, uint64_t& evals) {
   double tsoa[6][kGroup];
   for (int k = 0; k < 6; ++k)
-    for (int g = 0; g < kGroup; ++g) tsoa[k][g] = t[g < count ? g : 0]->v[k];
+    for (int g = 0; g < kGroup; ++g) tsoa[k][g] = (g < count ? t[g] : t[0])->v[k];
   TargetBox box;
   for (int k = 0; k < 6; ++k) {
     box.lo[k] = kInf;
