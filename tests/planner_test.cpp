@@ -400,3 +400,62 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
       EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
   }
 }
+
+TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
+  RobotDescription robot;
+  robot.sigma = 0.03;  // straight joint segments between sections
+  robot.gamma = 0.4;
+  SampleSet samples(robot, Discretization{});
+  std::mt19937_64 rng(21);
+  std::uniform_int_distribution<int> s(0, samples.size() - 1);
+  std::uniform_real_distribution<double> x(-0.4, 0.4), r(0.005, 0.1);
+  int hits = 0, misses = 0;
+  for (int i = 0; i < 3000; ++i) {
+    SectionOrdinals o{{s(rng), s(rng), s(rng)}};
+    ArmPose pose = forwardKinematics(samples.lengths(o), robot);
+    Eigen::Vector3d c(x(rng), x(rng), x(rng) + 0.1);
+    if (i % 3 == 0) {  // next to a joint segment, where only the segment can touch
+      const Frame& e = pose.section_end[i % 3];
+      c = e.p + 0.5 * robot.sigma * e.R.col(2) + Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.05;
+    }
+    Sphere sphere(c, r(rng));
+    double clearance = 1e300;
+    const int n = 2000;
+    for (int k = 0; k < 3; ++k) {
+      for (int j = 0; j <= n; ++j)
+        clearance = std::min(clearance, sphere.distanceToPoint(applyFrame(
+                                            pose.section_base[k], sectionPoint(pose.arcs[k], robot.L, double(j) / n))));
+      const Frame& e = pose.section_end[k];
+      for (int j = 0; j <= n; ++j)
+        clearance = std::min(clearance, sphere.distanceToPoint(e.p + robot.sigma * double(j) / n * e.R.col(2)));
+    }
+    ObstacleList obs = {std::make_shared<Sphere>(sphere)};
+    bool exact = inCollision(pose, robot, obs, 0.0);
+    if (clearance < -1e-9) {
+      EXPECT_TRUE(exact) << i;
+      ++hits;
+    } else if (clearance > robot.L / n) {
+      EXPECT_FALSE(exact) << i;
+      ++misses;
+    }
+  }
+  EXPECT_GT(hits, 200);
+  EXPECT_GT(misses, 200);
+}
+
+TEST(Obstacles, SectionFramesChainThroughTheJoints) {
+  // With sigma and gamma the next section starts sigma along the previous tip's z axis,
+  // turned by gamma about it.
+  RobotDescription robot;
+  robot.sigma = 0.02;
+  robot.gamma = 0.7;
+  ArmLengths l = {{{0.01, -0.02}, {0.02, 0.005}, {-0.01, 0.0}}};
+  ArmPose pose = forwardKinematics(l, robot);
+  for (int i = 0; i + 1 < 3; ++i) {
+    const Frame& end = pose.section_end[i];
+    const Frame& next = pose.section_base[i + 1];
+    EXPECT_LT((next.p - (end.p + robot.sigma * end.R.col(2))).norm(), 1e-15);
+    Eigen::Matrix3d rz = Eigen::AngleAxisd(robot.gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_LT((next.R - end.R * rz).norm(), 1e-14);
+  }
+}
