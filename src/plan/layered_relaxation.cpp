@@ -1,6 +1,7 @@
 #include "roadmap/layered_relaxation.h"
 
 #include <algorithm>
+#include <cstring>
 #include <numeric>
 
 namespace roadmap {
@@ -173,38 +174,28 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
 
 // cost + weight for a run of sources, vectorized; the same operations in the same
 // order as edgeWeight, so the values are bit-identical to the plain loop's.
-// wrapAngle without branches: subtracting or adding 0.0 leaves d unchanged, so the
-// values are the same bit for bit.
-inline double wrapSelect(double d) {
-  d -= 2.0 * M_PI * static_cast<double>(d > M_PI);
-  d += 2.0 * M_PI * static_cast<double>(d <= -M_PI);
-  return d;
-}
-
-// Runs of kLane with a fixed trip count, so that GCC's -O2 vectorizes them; the arrays
-// are padded by kLane entries, so a run may read past n (those results are not used).
-#define ROADMAP_LEAF_KERNEL(name, angles)                                                                   \
-  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost,  \
-                                                              uint32_t n, const double* t, double* out) {   \
-    const double *x0 = soa[0], *x1 = soa[1], *x2 = soa[2], *x3 = soa[3], *x4 = soa[4], *x5 = soa[5];         \
-    for (uint32_t b = 0; b < n; b += kLane)                                                                  \
-      for (uint32_t i = b; i < b + kLane; ++i) {                                                             \
-        double d0 = x0[i] - t[0], d1 = x1[i] - t[1], d2 = x2[i] - t[2];                                      \
-        double d3 = x3[i] - t[3], d4 = x4[i] - t[4], d5 = x5[i] - t[5];                                      \
-        if (angles) {                                                                                        \
-          d0 = wrapSelect(d0);                                                                               \
-          d2 = wrapSelect(d2);                                                                               \
-          d4 = wrapSelect(d4);                                                                               \
-        }                                                                                                    \
-        double sum = 0;                                                                                      \
-        sum += d0 * d0;                                                                                      \
-        sum += d1 * d1;                                                                                      \
-        sum += d2 * d2;                                                                                      \
-        sum += d3 * d3;                                                                                      \
-        sum += d4 * d4;                                                                                      \
-        sum += d5 * d5;                                                                                      \
-        out[i] = cost[i] + std::sqrt(sum);                                                                   \
-      }                                                                                                      \
+// Four sources at a time in GCC vector types: AVX in the avx2 clone, SSE pairs otherwise.
+// Lane by lane the operations are those of edgeWeight, so the values are bit-identical.
+// The arrays are padded by kLane entries, so a run may read past n (unused results).
+typedef double Vec4 __attribute__((vector_size(32)));
+#define ROADMAP_LEAF_KERNEL(name, angles)                                                                  \
+  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost, \
+                                                              uint32_t n, const double* t, double* out) {  \
+    const Vec4 pi = {M_PI, M_PI, M_PI, M_PI}, two_pi = pi + pi;                                             \
+    for (uint32_t b = 0; b < n; b += 4) {                                                                   \
+      Vec4 sum = {0, 0, 0, 0};                                                                              \
+      for (int k = 0; k < 6; ++k) {                                                                         \
+        Vec4 d;                                                                                             \
+        std::memcpy(&d, soa[k] + b, sizeof d);                                                              \
+        d -= t[k];                                                                                          \
+        if (angles && (k % 2) == 0) {                                                                       \
+          d = d > pi ? d - two_pi : d; /* wrapAngle */                                                      \
+          d = d <= -pi ? d + two_pi : d;                                                                    \
+        }                                                                                                   \
+        sum += d * d;                                                                                       \
+      }                                                                                                     \
+      for (int i = 0; i < 4; ++i) out[b + i] = cost[b + i] + std::sqrt(sum[i]);                             \
+    }                                                                                                       \
   }
 ROADMAP_LEAF_KERNEL(leafWeightsAngles, true)
 ROADMAP_LEAF_KERNEL(leafWeightsActuator, false)
@@ -403,7 +394,7 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
       int hint_count = 0;
       for (size_t k = task * kTargetsPerTask; k < end; k += kGroup) {
         int count = static_cast<int>(std::min<size_t>(kGroup, end - k));
-        const Feature* t[kGroup];
+        const Feature* t[kGroup] = {};
         Best best[kGroup];
         for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
         if (control.metric == Metric::Angles) queryGroup<true>(T, t, count, hints, hint_count, best, evals);
