@@ -12,6 +12,7 @@ add_library(roadmap
   plan/cube_path.cpp
   plan/thread_pool.cpp
   plan/layered_relaxation.cpp
+  plan/relaxation_kernels.cpp
   plan/planner.cpp
   plan/ik_baseline.cpp
   api/engine.cpp

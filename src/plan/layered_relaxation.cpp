@@ -1,7 +1,8 @@
 #include "roadmap/layered_relaxation.h"
 
+#include "plan/relaxation_kernels.h"
+
 #include <algorithm>
-#include <cstring>
 #include <numeric>
 
 namespace roadmap {
@@ -19,8 +20,10 @@ void sectionFeature(const SectionSample& s, Metric metric, double out[2]) {
 
 namespace {
 
+// Leaves are evaluated by a vector kernel: a bigger leaf costs less than more traversal.
 constexpr uint32_t kLeafSize = 24;
-constexpr uint32_t kLane = 8;  // vector kernels work on runs of this many  // leaves are evaluated with a vector kernel: traversal costs more than evaluation
+using kernels::kGroup;
+using kernels::kLane;
 constexpr size_t kTargetsPerTask = 64;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -172,34 +175,6 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
   }
 }
 
-// cost + weight for a run of sources, vectorized; the same operations in the same
-// order as edgeWeight, so the values are bit-identical to the plain loop's.
-// Four sources at a time in GCC vector types: AVX in the avx2 clone, SSE pairs otherwise.
-// Lane by lane the operations are those of edgeWeight, so the values are bit-identical.
-// The arrays are padded by kLane entries, so a run may read past n (unused results).
-typedef double Vec4 __attribute__((vector_size(32)));
-#define ROADMAP_LEAF_KERNEL(name, angles)                                                                  \
-  __attribute__((target_clones("avx2", "default"))) void name(const double* const* soa, const double* cost, \
-                                                              uint32_t n, const double* t, double* out) {  \
-    const Vec4 pi = {M_PI, M_PI, M_PI, M_PI}, two_pi = pi + pi;                                             \
-    for (uint32_t b = 0; b < n; b += 4) {                                                                   \
-      Vec4 sum = {0, 0, 0, 0};                                                                              \
-      for (int k = 0; k < 6; ++k) {                                                                         \
-        Vec4 d;                                                                                             \
-        std::memcpy(&d, soa[k] + b, sizeof d);                                                              \
-        d -= t[k];                                                                                          \
-        if (angles && (k % 2) == 0) {                                                                       \
-          d = d > pi ? d - two_pi : d; /* wrapAngle */                                                      \
-          d = d <= -pi ? d + two_pi : d;                                                                    \
-        }                                                                                                   \
-        sum += d * d;                                                                                       \
-      }                                                                                                     \
-      for (int i = 0; i < 4; ++i) out[b + i] = cost[b + i] + std::sqrt(sum[i]);                             \
-    }                                                                                                       \
-  }
-ROADMAP_LEAF_KERNEL(leafWeightsAngles, true)
-ROADMAP_LEAF_KERNEL(leafWeightsActuator, false)
-#undef ROADMAP_LEAF_KERNEL
 
 template <bool kAngles>
 inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
@@ -209,8 +184,8 @@ inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, B
     uint32_t m = std::min(kBlock, n.end - b);
     const double* soa[6];
     for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
-    if (kAngles) leafWeightsAngles(soa, T.padded_cost.data() + b, m, t.v, w);
-    else leafWeightsActuator(soa, T.padded_cost.data() + b, m, t.v, w);
+    if (kAngles) kernels::leafWeightsAngles(soa, T.padded_cost.data() + b, m, t.v, w);
+    else kernels::leafWeightsActuator(soa, T.padded_cost.data() + b, m, t.v, w);
     evals += m;
     for (uint32_t i = 0; i < m; ++i)
       if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
@@ -246,10 +221,9 @@ void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_s
   }
 }
 
-// A group of targets close in feature space shares one traversal: a node is opened
-// when its bound against the group's bounding box may beat the group's worst best,
-// and each target is then bounded on its own at the leaves.
-constexpr int kGroup = 8;
+// A group of kGroup targets close in feature space shares one traversal: a node is
+// opened when its bound against the group's bounding box may beat the group's worst
+// best, and each target is then bounded on its own at the leaves.
 
 struct TargetBox {
   double lo[6], hi[6];
@@ -267,24 +241,6 @@ inline double groupLowerBound(const Node& n, const TargetBox& g) {
   return n.min_cost + std::sqrt(sum);
 }
 
-static_assert(kGroup == 8, "the box kernel's fixed trip count is a vector width");
-// Squared distances from a leaf's box to each target of a group (coordinates by
-// dimension, kGroup targets each), vectorized across the targets.
-#define ROADMAP_BOX_KERNEL(name, angles)                                                                    \
-  __attribute__((target_clones("avx2", "default"))) void name(const double* lo, const double* hi,            \
-                                                              const double (*t)[kGroup], double* out) {      \
-    for (int g = 0; g < kGroup; ++g) out[g] = 0;                                                             \
-    for (int k = 0; k < 6; ++k)                                                                              \
-      for (int g = 0; g < kGroup; ++g) {                                                                     \
-        double x = t[k][g];                                                                                  \
-        double gap = std::max(lo[k] - x, 0.0) + std::max(x - hi[k], 0.0);                                    \
-        if (angles && (k % 2) == 0) gap = std::min(gap, 2.0 * M_PI - (hi[k] - lo[k]) - gap);                 \
-        out[g] += gap * gap;                                                                                 \
-      }                                                                                                      \
-  }
-ROADMAP_BOX_KERNEL(boxGapsAngles, true)
-ROADMAP_BOX_KERNEL(boxGapsActuator, false)
-#undef ROADMAP_BOX_KERNEL
 
 // sqrt(gap2) > best - min_cost, with the same rounding margin as beyond(), without a sqrt.
 inline bool leafBeyond(double gap2, double min_cost, double best) {
@@ -324,8 +280,8 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
       double gap2[kGroup];
-      if (kAngles) boxGapsAngles(n.lo, n.hi, tsoa, gap2);
-      else boxGapsActuator(n.lo, n.hi, tsoa, gap2);
+      if (kAngles) kernels::boxGapsAngles(n.lo, n.hi, tsoa, gap2);
+      else kernels::boxGapsActuator(n.lo, n.hi, tsoa, gap2);
       for (int g = 0; g < count; ++g)
         if (!leafBeyond(gap2[g], n.min_cost, best[g].cost)) considerLeaf<kAngles>(T, n, *t[g], best[g], evals);
       upper = worst();
