@@ -45,12 +45,13 @@ class HttpPlanner {
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
   }
+  // The answer body; a deadline answer (504) is returned as {"status": "timeout"}.
   json post(const std::string& path, const json& body) {
     auto res = client_->Post(path.c_str(), body.dump(), "application/json");
     if (!res) throw std::runtime_error("HTTP request to " + path + " failed: " + httplib::to_string(res.error()));
-    json j = json::parse(res->body, nullptr, false);
+    if (res->status == 504) return {{"status", "timeout"}};
     if (res->status != 200) throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
-    return j;
+    return json::parse(res->body);
   }
 
  private:
@@ -95,7 +96,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
            HttpPlanner* http) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
   const Roadmap& rm = planner.roadmap();
-  std::vector<double> alg_s, ik_s, alg_ok_s;
+  std::vector<double> alg_s, ik_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
   json per_case = json::array();
   for (size_t i = 0; i < cases.size(); ++i) {
@@ -106,44 +107,41 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     q.obstacles = obstaclesOf(c);
     q.options.timeout_ms = 60000;
     q.options.reference_relaxation = reference;
+    // The outcome in the server's vocabulary, whichever way the query went.
+    const json request = requestOf(c);
     auto t0 = std::chrono::steady_clock::now();
-    PlanResult r;
+    json outcome;
     if (http) {
-      json a = http->post("/v1/plan", requestOf(c));
-      r.status = a["status"] == "ok" ? PlanStatus::Ok : PlanStatus::NoPath;
-      if (r.status == PlanStatus::NoPath) r.reason = a["reason"] == "disconnected" ? NoPathReason::Disconnected
-                                                   : a["reason"] == "goal_blocked" ? NoPathReason::GoalBlocked
-                                                   : a["reason"] == "goal_outside_workspace" ? NoPathReason::GoalOutsideWorkspace
-                                                   : NoPathReason::StartInCollision;
-      r.stats.layers = a["stats"]["layers"];
-      r.stats.configs = a["stats"]["configs"];
-      r.stats.relaxations = a["stats"]["relaxations"];
+      outcome = http->post("/v1/plan", request);
     } else {
-      r = planner.plan(q);
+      PlanResult r = planner.plan(q);
+      outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+                 {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
+                            {"relaxations", r.stats.relaxations}}}};
+      if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
     }
     double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     alg_s.push_back(t);
-    json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", requestOf(c)["obstacles"]}, {"alg_s", t}, {"alg_status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
-                {"layers", r.stats.layers}, {"configs", r.stats.configs}, {"relaxations", r.stats.relaxations}};
-    if (r.status == PlanStatus::NoPath) {
+    const std::string status = outcome["status"];
+    json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", request["obstacles"]}, {"alg_s", t},
+                {"alg_status", status}};
+    if (outcome.contains("stats"))
+      for (const char* k : {"layers", "configs", "relaxations"}) rec[k] = outcome["stats"][k];
+    if (status == "no_path") {
       ++no_path;
-      rec["reason"] = reasonName(r.reason);
+      rec["reason"] = outcome["reason"];
     } else {
       ++with_path;
-      if (r.status == PlanStatus::Ok) {
-        ++alg_ok;
-        alg_ok_s.push_back(t);
-      } else {
-        ++alg_timeout;
-      }
+      if (status == "ok") ++alg_ok;
+      else ++alg_timeout;
       if (ik && http) {
         auto t1 = std::chrono::steady_clock::now();
-        json a = http->post("/v1/ik", requestOf(c));
+        json a = http->post("/v1/ik", request);
         double tk = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
         ik_s.push_back(tk);
         ik_ok += a["status"] == "ok";
         rec["ik_s"] = tk;
-        rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a["reason"].get<std::string>();
+        rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
       } else if (ik) {
         IkOptions opt;
         IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,

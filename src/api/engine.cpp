@@ -138,10 +138,16 @@ ObstacleList parseObstacles(const json* j, size_t max_obstacles) {
   return out;
 }
 
-PlanOptions parseOptions(const json* j, const EngineLimits& limits) {
-  PlanOptions o;
+struct RequestOptions {
+  PlanOptions plan;
+  bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
+};
+
+RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
+  RequestOptions r;
+  PlanOptions& o = r.plan;
   o.timeout_ms = limits.default_timeout_ms;
-  if (!j || j->is_null()) return o;
+  if (!j || j->is_null()) return r;
   expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone"});
   if (const json* m = field(*j, "metric")) {
     if (!m->is_string()) invalid("invalid_field", "options.metric must be \"angles\" or \"actuator\"");
@@ -157,7 +163,11 @@ PlanOptions parseOptions(const json* j, const EngineLimits& limits) {
     o.timeout_ms = finiteNumber(*t, "options.timeout_ms", 0.0, limits.max_timeout_ms);
     if (!(o.timeout_ms > 0)) invalid("invalid_field", "options.timeout_ms must be > 0");
   }
-  return o;
+  if (const json* b = field(*j, "include_backbone")) {
+    if (!b->is_boolean()) invalid("invalid_field", "options.include_backbone must be true or false");
+    r.include_backbone = b->get<bool>();
+  }
+  return r;
 }
 
 const char* metricName(Metric m) { return m == Metric::Angles ? "angles" : "actuator"; }
@@ -174,21 +184,6 @@ json poseJson(const ArmLengths& lengths, const ArmPose& pose) {
   return {{"lengths", l}, {"arcs", arcs}, {"tip", vec(pose.tip)}};
 }
 
-json waypointJson(const Roadmap& rm, uint32_t id) {
-  SectionOrdinals o = rm.ordinals(id);
-  json w = poseJson(rm.samples().lengths(o), rm.samples().pose(o));
-  w["id"] = id;
-  return w;
-}
-
-struct ParsedQuery {
-  ConfigSpec start;
-  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
-  ObstacleList obstacles;
-  PlanOptions options;
-  bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
-};
-
 constexpr int kBackbonePointsPerSection = 10;
 
 json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
@@ -197,6 +192,24 @@ json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
   return pts;
 }
 
+// A roadmap configuration as an answer's waypoint; also its cube and backbone when asked.
+json waypointJson(const Roadmap& rm, uint32_t id, bool with_backbone) {
+  SectionOrdinals o = rm.ordinals(id);
+  ArmPose pose = rm.samples().pose(o);
+  json w = poseJson(rm.samples().lengths(o), pose);
+  w["id"] = id;
+  if (with_backbone) w["backbone"] = backboneJson(pose, rm.robot());
+  return w;
+}
+
+struct ParsedQuery {
+  ConfigSpec start;
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();
+  ObstacleList obstacles;
+  PlanOptions options;
+  bool include_backbone = false;
+};
+
 ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& limits) {
   expectObject(req, "", {"start", "goal", "obstacles", "options"});
   ParsedQuery q;
@@ -204,12 +217,9 @@ ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& l
   ConfigSpec goal = parseConfig(requireField(req, "", "goal"), "goal", true, rm);
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles);
-  q.options = parseOptions(field(req, "options"), limits);
-  if (const json* o = field(req, "options"); o && o->is_object())
-    if (const json* b = field(*o, "include_backbone")) {
-      if (!b->is_boolean()) invalid("invalid_field", "options.include_backbone must be true or false");
-      q.include_backbone = b->get<bool>();
-    }
+  RequestOptions options = parseOptions(field(req, "options"), limits);
+  q.options = options.plan;
+  q.include_backbone = options.include_backbone;
   return q;
 }
 
@@ -247,11 +257,7 @@ json Engine::plan(const json& req) const {
   } else {
     json cubes = json::array(), waypoints = json::array();
     for (const CubeKey& k : r.cube_path) cubes.push_back(cubeJson(k));
-    for (uint32_t id : r.waypoints) {
-      waypoints.push_back(waypointJson(*roadmap_, id));
-      if (pq.include_backbone)
-        waypoints.back()["backbone"] = backboneJson(roadmap_->samples().pose(roadmap_->ordinals(id)), roadmap_->robot());
-    }
+    for (uint32_t id : r.waypoints) waypoints.push_back(waypointJson(*roadmap_, id, pq.include_backbone));
     out = {{"status", "ok"}, {"cost", r.cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
   }
   out["metric"] = metricName(q.options.metric);
@@ -293,11 +299,8 @@ json Engine::ik(const json& req) const {
 json Engine::fk(const json& req) const {
   expectObject(req, "", {"config"});
   ConfigSpec c = parseConfig(requireField(req, "", "config"), "config", false, *roadmap_);
-  SectionOrdinals o = roadmap_->ordinals(c.id);
-  ArmPose pose = roadmap_->samples().pose(o);
-  json out = waypointJson(*roadmap_, c.id);
-  out["cube"] = cubeJson(cubeOf(pose.tip, roadmap_->cubeSize()));
-  out["backbone"] = backboneJson(pose, roadmap_->robot());
+  json out = waypointJson(*roadmap_, c.id, /*with_backbone=*/true);
+  out["cube"] = cubeJson(cubeOf(roadmap_->tip(c.id), roadmap_->cubeSize()));
   if (c.snap_distance) out["snap_distance"] = *c.snap_distance;
   out["roadmap"] = roadmap_->id();
   return out;

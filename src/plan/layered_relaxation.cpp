@@ -44,14 +44,20 @@ struct SourceTree {
   std::vector<GridSteps> steps;
   bool use_steps = false;
   std::vector<double> soa[6];  // f in tree order, one array per coordinate, for the leaf kernels
-  std::vector<double> padded_cost;
 
-  // Builds over the points in their current order, then stores them in tree order.
-  void build() {
+  // Builds the nodes over the points in their current order; returns the points in tree order.
+  std::vector<uint32_t> buildIndex() {
     std::vector<uint32_t> idx(f.size());
     std::iota(idx.begin(), idx.end(), 0u);
     nodes.reserve(2 * f.size() / kLeafSize + 2);
     buildNode(idx, 0, static_cast<uint32_t>(idx.size()));
+    return idx;
+  }
+
+  // Builds the tree and stores the points in tree order, padded for the leaf kernels.
+  void build() {
+    const size_t n = f.size();
+    const std::vector<uint32_t> idx = buildIndex();
     auto gather = [&](auto& v) {
       auto copy = v;
       for (size_t i = 0; i < idx.size(); ++i) v[i] = copy[idx[i]];
@@ -61,11 +67,10 @@ struct SourceTree {
     gather(orig);
     if (use_steps) gather(steps);
     for (int k = 0; k < 6; ++k) {
-      soa[k].assign(f.size() + kLane, 0.0);  // padding read by the leaf kernels
-      for (size_t i = 0; i < f.size(); ++i) soa[k][i] = f[i].v[k];
+      soa[k].assign(n + kLane, 0.0);
+      for (size_t i = 0; i < n; ++i) soa[k][i] = f[i].v[k];
     }
-    padded_cost = c;
-    padded_cost.resize(c.size() + kLane, 0.0);
+    c.resize(n + kLane, 0.0);  // the kernels read a run past the last point
   }
 
   int32_t buildNode(std::vector<uint32_t>& idx, uint32_t b, uint32_t e) {
@@ -175,7 +180,6 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
   }
 }
 
-
 template <bool kAngles>
 inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
   constexpr uint32_t kBlock = 64;
@@ -184,8 +188,8 @@ inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, B
     uint32_t m = std::min(kBlock, n.end - b);
     const double* soa[6];
     for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
-    if (kAngles) kernels::leafWeightsAngles(soa, T.padded_cost.data() + b, m, t.v, w);
-    else kernels::leafWeightsActuator(soa, T.padded_cost.data() + b, m, t.v, w);
+    if (kAngles) kernels::leafWeightsAngles(soa, T.c.data() + b, m, t.v, w);
+    else kernels::leafWeightsActuator(soa, T.c.data() + b, m, t.v, w);
     evals += m;
     for (uint32_t i = 0; i < m; ++i)
       if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
@@ -241,7 +245,6 @@ inline double groupLowerBound(const Node& n, const TargetBox& g) {
   return n.min_cost + std::sqrt(sum);
 }
 
-
 // sqrt(gap2) > best - min_cost, with the same rounding margin as beyond(), without a sqrt.
 inline bool leafBeyond(double gap2, double min_cost, double best) {
   double r = best - min_cost + 1e-12 * (std::abs(best) + 1.0);
@@ -292,12 +295,6 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
   }
 }
 
-void runTasks(const RelaxationControl& control, size_t tasks, const std::function<void(size_t)>& fn) {
-  if (control.pool) control.pool->run(tasks, fn);
-  else
-    for (size_t i = 0; i < tasks; ++i) fn(i);
-}
-
 }  // namespace
 
 bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
@@ -323,27 +320,23 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
 
   // Visit targets in k-d order, so that consecutive targets are close and each one's
   // best source is a tight first bound for the next.
-  std::vector<uint32_t> order(nt);
+  std::vector<uint32_t> order;
   {
     SourceTree O;
     O.f = targets.features;
     O.c.assign(nt, 0.0);
-    O.orig.resize(nt);
-    std::iota(O.orig.begin(), O.orig.end(), 0);
-    O.build();
-    for (size_t i = 0; i < nt; ++i) order[i] = static_cast<uint32_t>(O.orig[i]);
+    order = O.buildIndex();
   }
   std::atomic<uint64_t> evaluations{0};
   std::atomic<bool> cancelled{false};
   const size_t tasks = (nt + kTargetsPerTask - 1) / kTargetsPerTask;
-  runTasks(control, tasks, [&](size_t task) {
+  runTasks(control.pool, tasks, [&](size_t task) {
     if (cancelled.load(std::memory_order_relaxed)) return;
     if (std::chrono::steady_clock::now() > control.deadline) {
       cancelled = true;
       return;
     }
     uint64_t evals = 0;
-    int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
     size_t end = std::min(nt, (task + 1) * kTargetsPerTask);
     if (!use_steps) {
       int32_t hints[kGroup];
@@ -366,10 +359,11 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
       evaluations += evals;
       return;
     }
+    int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
     for (size_t k = task * kTargetsPerTask; k < end; ++k) {
       const size_t v = order[k];
       Best best;
-      const GridSteps* ts = use_steps ? &targets.steps[v] : nullptr;
+      const GridSteps* ts = &targets.steps[v];
       if (control.metric == Metric::Angles) query<true>(T, targets.features[v], ts, max_step, hint, best, evals);
       else query<false>(T, targets.features[v], ts, max_step, hint, best, evals);
       if (best.pos >= 0) {

@@ -101,10 +101,7 @@ class QueryContext {
         for (size_t i = t * kPurgeChunk; i < end; ++i)
           hit[i] = planner_.collides(ids.first[i], q_.obstacles, q_.options.arm_radius);
       };
-      size_t tasks = (ids.size() + kPurgeChunk - 1) / kPurgeChunk;
-      if (pool_) pool_->run(tasks, task);
-      else
-        for (size_t t = 0; t < tasks; ++t) task(t);
+      runTasks(pool_, (ids.size() + kPurgeChunk - 1) / kPurgeChunk, task);
       if (late) throw Timeout{};
       for (size_t i = 0; i < ids.size(); ++i)
         if (!hit[i]) out.push_back(ids.first[i]);
@@ -114,17 +111,14 @@ class QueryContext {
   }
 
   // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
-  bool usable(uint64_t cube) {
+  // (A cube holding a free configuration is never wholly inside one: its tip lies in the cube.)
+  bool usable(uint64_t cube) const {
     if (blocked_.count(cube)) return false;
     CubeKey key = rm_.grid().key(cube);
     if (rm_.configsIn(key).empty()) return false;
-    if (!q_.obstacles.empty()) {
-      Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
-      for (const auto& ob : q_.obstacles)
-        if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
-      auto f = free_.find(cube);
-      if (f != free_.end() && f->second.empty()) return false;
-    }
+    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
+    for (const auto& ob : q_.obstacles)
+      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
     return true;
   }
   void block(uint64_t cube) {
@@ -186,7 +180,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
 
   // Cube path over usable cubes; a cube found without free configuration leaves the graph.
   std::optional<CubePath> path;
-  auto usable = [&](uint64_t c) { return c == qs_index || ctx.usable(c); };
+  auto usable = [&](uint64_t c) { return ctx.usable(c); };
   for (;;) {
     ctx.checkDeadline();
     ++stats.cube_searches;

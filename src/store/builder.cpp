@@ -50,19 +50,15 @@ std::string newRoadmapId(uint64_t fp) {
   return compact.substr(0, 8) + "T" + compact.substr(8, 9) + "-" + fingerprintHex(fp).substr(0, 8);
 }
 
-// Every configuration, in increasing id order for s1 in [s1_begin, s1_end):
-// visit(id, tip). The tip is computed exactly as SampleSet::tip computes it.
+// Every configuration with first ordinal s1, in increasing id order: visit(id, tip).
+// p3[s] is sample s's tip offset; the tip is computed exactly as SampleSet::tip computes it.
 template <class Visit>
-void enumerate(const SampleSet& samples, int s1_begin, int s1_end, Visit&& visit) {
+void enumerate(const SampleSet& samples, const std::vector<Eigen::Vector3d>& p3, int s1, Visit&& visit) {
   const int n = samples.size();
-  std::vector<Eigen::Vector3d> p3(n);
-  for (int s = 0; s < n; ++s) p3[s] = samples[s].transform.p;
-  for (int s1 = s1_begin; s1 < s1_end; ++s1) {
-    for (int s2 = 0; s2 < n; ++s2) {
-      const Frame f12 = composeFrames(samples[s1].transform, samples[s2].transform);
-      uint32_t id = static_cast<uint32_t>((static_cast<uint64_t>(s1) * n + s2) * n);
-      for (int s3 = 0; s3 < n; ++s3, ++id) visit(id, applyFrame(f12, p3[s3]));
-    }
+  for (int s2 = 0; s2 < n; ++s2) {
+    const Frame f12 = composeFrames(samples[s1].transform, samples[s2].transform);
+    uint32_t id = static_cast<uint32_t>((static_cast<uint64_t>(s1) * n + s2) * n);
+    for (int s3 = 0; s3 < n; ++s3, ++id) visit(id, applyFrame(f12, p3[s3]));
   }
 }
 
@@ -148,6 +144,8 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
     outer.nx = outer.ny = outer.nz = cubeCoord(reach, d) - outer.origin.x + 1;
     auto outerCell = [&](const Eigen::Vector3d& tip) { return outer.index(cubeOf(tip, d)); };
 
+    std::vector<Eigen::Vector3d> p3(n);
+    for (int s = 0; s < n; ++s) p3[s] = samples[s].transform.p;
     std::vector<ThreadSlice> slices(threads);
     for (int t = 0; t < threads; ++t) {
       slices[t].s1_begin = static_cast<int>(static_cast<int64_t>(n) * t / threads);
@@ -171,7 +169,7 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
     runPass("counting", [&](ThreadSlice& s) {
       s.counts.assign(outer.cellCount(), 0);
       for (int s1 = s.s1_begin; s1 < s.s1_end; ++s1) {
-        enumerate(samples, s1, s1 + 1, [&](uint32_t, const Eigen::Vector3d& tip) {
+        enumerate(samples, p3, s1, [&](uint32_t, const Eigen::Vector3d& tip) {
           ++s.counts[outerCell(tip)];
           s.lo = s.lo.cwiseMin(tip);
           s.hi = s.hi.cwiseMax(tip);
@@ -214,7 +212,7 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
     IdArray ids(total);
     runPass("placing", [&](ThreadSlice& s) {
       for (int s1 = s.s1_begin; s1 < s.s1_end; ++s1) {
-        enumerate(samples, s1, s1 + 1, [&](uint32_t id, const Eigen::Vector3d& tip) {
+        enumerate(samples, p3, s1, [&](uint32_t id, const Eigen::Vector3d& tip) {
           ids.data[s.counts[outerCell(tip)]++] = id;
         });
         ++s1_done;

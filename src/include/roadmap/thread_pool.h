@@ -34,4 +34,11 @@ class ThreadPool {
   void work();
 };
 
+// Runs fn(i) for every i in [0, tasks) on the pool, or on the calling thread if pool is null.
+inline void runTasks(ThreadPool* pool, size_t tasks, const std::function<void(size_t)>& fn) {
+  if (pool) pool->run(tasks, fn);
+  else
+    for (size_t i = 0; i < tasks; ++i) fn(i);
+}
+
 }  // namespace roadmap
