@@ -9,6 +9,9 @@ add_library(roadmap
   store/builder.cpp
   store/reader.cpp
   plan/obstacles.cpp
+  plan/obstacle_box.cpp
+  plan/obstacle_capsule.cpp
+  plan/obstacle_points.cpp
   plan/cube_path.cpp
   plan/thread_pool.cpp
   plan/layered_relaxation.cpp

@@ -53,6 +53,13 @@ double Sphere::distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d
   return pointToSegmentDistance(center_, a, b) - radius_;
 }
 
+double Sphere::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  Eigen::Vector3d v = p - center_;
+  double n = v.norm();
+  *gradient = n > 0 ? Eigen::Vector3d(v / n) : Eigen::Vector3d::UnitZ();
+  return n - radius_;
+}
+
 bool Sphere::coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const {
   return (center - center_).norm() + std::sqrt(3.0) * half_edge < radius_ + margin;
 }
@@ -63,7 +70,7 @@ bool inCollision(const ArmPose& pose, const RobotDescription& robot, const Obsta
     for (int i = 0; i < kSections; ++i) {
       // Cheap reject: the section lies within L of its base point.
       if (ob->distanceToPoint(pose.section_base[i].p) >= robot.L + robot.sigma + arm_radius) continue;
-      if (ob->distanceToArc(pose.section_base[i], pose.arcs[i], robot.L) < arm_radius) return true;
+      if (ob->arcCloserThan(pose.section_base[i], pose.arcs[i], robot.L, arm_radius)) return true;
       if (robot.sigma > 0) {
         const Frame& end = pose.section_end[i];
         if (ob->distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)) < arm_radius) return true;

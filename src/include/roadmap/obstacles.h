@@ -8,16 +8,34 @@
 
 namespace roadmap {
 
-// One kind of obstacle. New kinds (boxes, capsules) implement these three.
+// Arc distances of the kinds that bound them by branch and bound (box, capsule) are certified
+// lower bounds within this of the exact distance (docs/obstacles.md).
+constexpr double kArcDistanceTolerance = 1e-6;
+
+// One kind of obstacle (sphere here; box, capsule, points in roadmap/obstacle_shapes.h).
+// Distances are Euclidean between the obstacle and a curve; when they touch or overlap the
+// result is <= 0 (for a sphere, centre distance minus radius). Implementations are immutable
+// after construction and thread-safe.
 class Obstacle {
  public:
   virtual ~Obstacle() = default;
-  // Distance from the obstacle's surface to the section arc `arc` (length L) expressed in
-  // frame `base`; <= 0 when they touch or overlap.
+  // Distance from the obstacle to the section arc `arc` (length L) expressed in frame `base`:
+  // a certified lower bound d' with d - kArcDistanceTolerance <= d' <= d when apart.
   virtual double distanceToArc(const Frame& base, const ArcParams& arc, double L) const = 0;
+  // Conservative decision: true whenever the arc comes closer than `threshold` (it may also be
+  // true within kArcDistanceTolerance above it). The default compares distanceToArc.
+  virtual bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
+    return distanceToArc(base, arc, L) < threshold;
+  }
+  // Exact (or, for points, exact over the cloud) distance to the segment a-b; <= 0 when they meet.
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
+  // Signed distance from point p (negative inside).
   virtual double distanceToPoint(const Eigen::Vector3d& p) const = 0;
+  // The same with its gradient in p (unit length where defined; any unit vector where it is not),
+  // for penalty terms of optimizers (IK, refinement).
+  virtual double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const = 0;
   // True when every point of the axis-aligned box lies closer than `margin` to the obstacle.
+  // Conservative: false is always safe.
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
 };
 
@@ -27,6 +45,7 @@ class Sphere final : public Obstacle {
   double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
   double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
   double distanceToPoint(const Eigen::Vector3d& p) const override { return (p - center_).norm() - radius_; }
+  double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
   const Eigen::Vector3d& center() const { return center_; }
   double radius() const { return radius_; }

@@ -1,0 +1,99 @@
+// Obstacle kinds beyond the sphere: box, capsule, point cloud (issue 13). Distances, tolerances
+// and their derivations: docs/obstacles.md. Immutable after construction; thread-safe.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "roadmap/obstacles.h"
+
+namespace roadmap {
+
+// A box: centre, half extents (each > 0) and a rotation (box frame to world).
+class Box final : public Obstacle {
+ public:
+  Box(const Eigen::Vector3d& center, const Eigen::Vector3d& half_extents,
+      const Eigen::Quaterniond& rotation = Eigen::Quaterniond::Identity());
+  double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
+  bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const override;
+  double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  double distanceToPoint(const Eigen::Vector3d& p) const override;
+  double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
+  bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+
+  // Used by the arc search: <= the smallest signed distance over segment a-b (exact when apart).
+  double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
+  double pointDistance(const Eigen::Vector3d& p) const { return distanceToPoint(p); }
+  const Eigen::Vector3d& center() const { return center_; }
+  const Eigen::Vector3d& halfExtents() const { return half_; }
+  const Eigen::Matrix3d& rotation() const { return R_; }
+
+ private:
+  Eigen::Vector3d toLocal(const Eigen::Vector3d& p) const { return R_.transpose() * (p - center_); }
+  double localOutsideDistance(const Eigen::Vector3d& q) const;
+
+  Eigen::Vector3d center_, half_;
+  Eigen::Matrix3d R_;
+};
+
+// All points within `radius` of the segment a-b; a = b is a sphere.
+class Capsule final : public Obstacle {
+ public:
+  Capsule(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double radius) : a_(a), b_(b), radius_(radius) {}
+  double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
+  bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const override;
+  double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  double distanceToPoint(const Eigen::Vector3d& p) const override;
+  double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
+  bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+
+  double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+    return distanceToSegment(a, b);
+  }
+  double pointDistance(const Eigen::Vector3d& p) const { return distanceToPoint(p); }
+  const Eigen::Vector3d& a() const { return a_; }
+  const Eigen::Vector3d& b() const { return b_; }
+  double radius() const { return radius_; }
+
+ private:
+  Eigen::Vector3d a_, b_;
+  double radius_;
+};
+
+// The union of balls of one radius around many points, with a k-d tree built once at
+// construction (O(n log n)). Arc and segment distances are exact: candidate points come from
+// the tree via bounding balls of sub-arcs, each is measured with the exact point-to-arc distance.
+// An empty cloud is nowhere: every distance is +infinity.
+class PointCloud final : public Obstacle {
+ public:
+  PointCloud(std::vector<Eigen::Vector3d> points, double radius);
+  ~PointCloud() override;
+  double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
+  bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const override;
+  double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  double distanceToPoint(const Eigen::Vector3d& p) const override;
+  double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
+  bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+
+  const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  double radius() const { return radius_; }
+
+  class Index;  // the k-d tree (nanoflann), private to obstacle_points.cpp
+
+ private:
+  // Nearest cloud point to p (index), with its distance; precondition: the cloud is not empty.
+  size_t nearest(const Eigen::Vector3d& p, double* distance) const;
+  bool coversBoxAt(const Eigen::Vector3d& center, double half_edge, double reach, int depth) const;
+
+  std::vector<Eigen::Vector3d> points_;
+  double radius_;
+  std::unique_ptr<Index> index_;
+};
+
+// Distance between segments p0-p1 and q0-q1 (either may be a point).
+double segmentToSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const Eigen::Vector3d& q0,
+                                const Eigen::Vector3d& q1);
+
+}  // namespace roadmap
