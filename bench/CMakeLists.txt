@@ -1,2 +1,2 @@
-add_executable(roadmap-bench bench_main.cpp cases.cpp)
+add_executable(roadmap-bench bench_main.cpp cases.cpp shapes.cpp)
 target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "cases.h"
+#include "shapes.h"
 #include "roadmap/builder.h"
 #include "roadmap/cli.h"
 #include "roadmap/ik_baseline.h"
@@ -24,7 +25,8 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
-    "                     [--server HOST:PORT]\n"
+    "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
+    "                     [--cloud-points N]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -33,7 +35,10 @@ const char* kUsage =
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
-    "                 and time the HTTP round trips; --data must be the server's store\n";
+    "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --obstacle-kind K[,K...]  run the obstacle set with each sphere replaced by a box, a capsule\n"
+    "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
+    "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -58,10 +63,7 @@ class HttpPlanner {
   std::unique_ptr<httplib::Client> client_;
 };
 
-json requestOf(const BenchCase& c) {
-  json obstacles = json::array();
-  for (const SphereSpec& s : c.spheres)
-    obstacles.push_back({{"type", "sphere"}, {"center", {s.center[0], s.center[1], s.center[2]}}, {"radius", s.radius}});
+json requestOf(const BenchCase& c, const json& obstacles) {
   return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
           {"obstacles", obstacles}, {"options", {{"timeout_ms", 60000}}}};
 }
@@ -92,80 +94,110 @@ void progress(const std::string& set, size_t done, size_t total) {
   }
 }
 
-json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
-           HttpPlanner* http) {
-  std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
+struct RunOptions {
+  bool ik = true, reference = false;
+  HttpPlanner* http = nullptr;
+  std::vector<ObstacleKind> kinds{ObstacleKind::Sphere};
+  size_t cloud_points = 0;
+  uint64_t seed = 1;
+};
+
+// One case with one obstacle kind, through the planner in process or over HTTP; the record of
+// per_case, with the outcome in the server's vocabulary.
+json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt) {
   const Roadmap& rm = planner.roadmap();
-  std::vector<double> alg_s, ik_s;
-  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
-  json per_case = json::array();
-  for (size_t i = 0; i < cases.size(); ++i) {
-    const BenchCase& c = cases[i];
+  const json request = requestOf(c, obs.json);
+  auto t0 = std::chrono::steady_clock::now();
+  json outcome;
+  if (opt.http) {
+    outcome = opt.http->post("/v1/plan", request);
+  } else {
     PlanQuery q;
     q.start_id = c.start_id;
     q.goal_point = c.goal;
-    q.obstacles = obstaclesOf(c);
+    q.obstacles = obs.list;
     q.options.timeout_ms = 60000;
-    q.options.reference_relaxation = reference;
-    // The outcome in the server's vocabulary, whichever way the query went.
-    const json request = requestOf(c);
-    auto t0 = std::chrono::steady_clock::now();
-    json outcome;
-    if (http) {
-      outcome = http->post("/v1/plan", request);
-    } else {
-      PlanResult r = planner.plan(q);
-      outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
-                 {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
-                            {"relaxations", r.stats.relaxations}}}};
-      if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
-    }
-    double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    alg_s.push_back(t);
-    const std::string status = outcome["status"];
-    json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", request["obstacles"]}, {"alg_s", t},
-                {"alg_status", status}};
-    if (outcome.contains("stats"))
-      for (const char* k : {"layers", "configs", "relaxations"}) rec[k] = outcome["stats"][k];
+    q.options.reference_relaxation = opt.reference;
+    PlanResult r = planner.plan(q);
+    outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+               {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
+                          {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged}}}};
+    if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
+  }
+  double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string status = outcome["status"];
+  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", t}, {"alg_status", status}};
+  // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
+  rec["spheres"] = caseObstacles(c, ObstacleKind::Sphere, 0, 0, 0).json;
+  if (obs.points) rec["cloud_points"] = obs.points;
+  if (outcome.contains("stats"))
+    for (const auto& [k, v] : outcome["stats"].items()) rec[k] = v;
+  if (status == "no_path") rec["reason"] = outcome["reason"];
+  if (status == "no_path" || !opt.ik) return rec;
+  if (opt.http) {
+    auto t1 = std::chrono::steady_clock::now();
+    json a = opt.http->post("/v1/ik", request);
+    rec["ik_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
+  } else {
+    IkOptions io;
+    IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0,
+                               Metric::Angles, io);
+    rec["ik_s"] = k.time_ms / 1000.0;
+    rec["ik_status"] = k.success ? "ok" : k.reason;
+  }
+  return rec;
+}
+
+json summarizeSet(const json& per_case, bool ik) {
+  std::vector<double> alg_s, ik_s;
+  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0;
+  for (const json& rec : per_case) {
+    alg_s.push_back(rec["alg_s"]);
+    const std::string status = rec["alg_status"];
     if (status == "no_path") {
       ++no_path;
-      rec["reason"] = outcome["reason"];
-    } else {
-      ++with_path;
-      if (status == "ok") ++alg_ok;
-      else ++alg_timeout;
-      if (ik && http) {
-        auto t1 = std::chrono::steady_clock::now();
-        json a = http->post("/v1/ik", request);
-        double tk = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-        ik_s.push_back(tk);
-        ik_ok += a["status"] == "ok";
-        rec["ik_s"] = tk;
-        rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
-      } else if (ik) {
-        IkOptions opt;
-        IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
-                                   Metric::Angles, opt);
-        ik_s.push_back(k.time_ms / 1000.0);
-        ik_ok += k.success;
-        rec["ik_s"] = k.time_ms / 1000.0;
-        rec["ik_status"] = k.success ? "ok" : k.reason;
-      }
+      continue;
     }
-    per_case.push_back(rec);
-    progress(name, i + 1, cases.size());
+    if (status == "ok") ++alg_ok;
+    else ++alg_timeout;
+    if (rec.contains("ik_s")) {
+      ik_s.push_back(rec["ik_s"]);
+      ik_ok += rec["ik_status"] == "ok";
+    }
   }
   auto stats = [](const Summary& s, double rate) {
     return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
   };
+  const size_t with_path = per_case.size() - no_path;
   double denom = with_path ? static_cast<double>(with_path) : 1.0;
-  json out = {{"cases", cases.size()},
+  json out = {{"cases", per_case.size()},
               {"no_path", no_path},
               {"alg", stats(summarize(alg_s), alg_ok / denom)},
               {"alg_timeouts", alg_timeout},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
   return out;
+}
+
+// The set's cases, each run with every obstacle kind in turn (so that a loaded machine
+// disturbs the kinds alike). Keys: the set's name, then "obstacles/<kind>" for other kinds.
+void runSet(const Planner& planner, const std::string& name, size_t count, const RunOptions& opt, json& sets) {
+  std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", opt.seed);
+  const std::vector<ObstacleKind> kinds =
+      name == "obstacles" ? opt.kinds : std::vector<ObstacleKind>{ObstacleKind::Sphere};
+  std::vector<json> per_case(kinds.size(), json::array());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    for (size_t k = 0; k < kinds.size(); ++k)
+      per_case[k].push_back(
+          runCase(planner, cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt));
+    progress(name, i + 1, cases.size());
+  }
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
+    sets[key] = summarizeSet(per_case[k], opt.ik);
+    if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
+  }
 }
 
 }  // namespace
@@ -176,7 +208,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
+                    "cloud-points"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -211,12 +244,25 @@ int main(int argc, char** argv) {
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
+    RunOptions run;
+    run.ik = !cl.has("no-ik");
+    run.reference = cl.has("reference");
+    run.http = http.get();
+    run.seed = seed;
+    run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
+    run.kinds.clear();
+    std::string kinds = cl.str("obstacle-kind", "sphere");
+    for (size_t at = 0; at <= kinds.size();) {
+      size_t comma = std::min(kinds.find(',', at), kinds.size());
+      run.kinds.push_back(parseObstacleKind(kinds.substr(at, comma - at)));
+      at = comma + 1;
+    }
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get());
+        runSet(planner, name, cases, run, report["sets"]);
     for (auto& [name, set] : report["sets"].items()) {
-      std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
+      std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
                   set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
                   set["alg"]["p95_s"].get<double>());

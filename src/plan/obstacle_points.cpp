@@ -49,20 +49,16 @@ struct ArcCurve {
   const ArcParams& arc;
   double L;
   int pieces() const { return view.initialPieces(); }
-  void ball(double x0, double x1, Eigen::Vector3d* c, double* rho) const {
-    *c = 0.5 * (view.at(x0) + view.at(x1));
-    *rho = view.halfChord(x0, x1);
-  }
+  Eigen::Vector3d at(double x) const { return view.at(x); }
+  double halfChord(double x0, double x1) const { return view.halfChord(x0, x1); }
   double exact(const Eigen::Vector3d& q) const { return pointToArcDistance(q, base, arc, L); }
 };
 
 struct SegmentCurve {
   Eigen::Vector3d a, b;
   int pieces() const { return 1; }
-  void ball(double x0, double x1, Eigen::Vector3d* c, double* rho) const {
-    *c = a + (0.5 * (x0 + x1)) * (b - a);
-    *rho = 0.5 * (x1 - x0) * (b - a).norm() + detail::kRoundingSlack;
-  }
+  Eigen::Vector3d at(double x) const { return a + x * (b - a); }
+  double halfChord(double x0, double x1) const { return 0.5 * (x1 - x0) * (b - a).norm() + detail::kRoundingSlack; }
   double exact(const Eigen::Vector3d& q) const { return pointToSegmentDistance(q, a, b); }
 };
 
@@ -97,28 +93,47 @@ class PointCloud::Index {
 
 namespace {
 
+// A sub-curve [x0, x1] with its end points; its enclosing ball is centred on their midpoint.
 struct CurveNode {
   double x0, x1;
+  Eigen::Vector3d p0, p1;
   int depth;
 };
+
+template <class Curve>
+int initialNodes(const Curve& curve, CurveNode* out) {
+  const int pieces = curve.pieces();
+  Eigen::Vector3d prev = curve.at(0.0);
+  for (int k = 0; k < pieces; ++k) {
+    Eigen::Vector3d next = curve.at(double(k + 1) / pieces);
+    out[pieces - 1 - k] = {double(k) / pieces, double(k + 1) / pieces, prev, next, 0};
+    prev = next;
+  }
+  return pieces;
+}
+
+// Both halves of n, the first half last (so that it is taken first from a stack).
+template <class Curve>
+void bisect(const Curve& curve, const CurveNode& n, CurveNode* out) {
+  double xm = 0.5 * (n.x0 + n.x1);
+  Eigen::Vector3d pm = curve.at(xm);
+  out[0] = {xm, n.x1, pm, n.p1, n.depth + 1};
+  out[1] = {n.x0, xm, n.p0, pm, n.depth + 1};
+}
 
 // Smallest exact distance from a cloud point to the curve (before the points' radius), by
 // bisection: a sub-curve in ball (c, rho) is left out when no point lies within best + rho of c.
 template <class Curve>
 double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve) {
-  std::vector<CurveNode> stack;
-  const int pieces = curve.pieces();
-  for (int k = pieces - 1; k >= 0; --k) stack.push_back({double(k) / pieces, double(k + 1) / pieces, 0});
-  Eigen::Vector3d c0;
-  double rho0, delta0;
-  curve.ball(0.0, 1.0, &c0, &rho0);
-  double best = curve.exact(pts[index.nearest(c0, &delta0)]);
+  std::vector<CurveNode> stack(detail::ArcView::kMaxPieces);
+  stack.resize(initialNodes(curve, stack.data()));
+  double delta0;
+  double best = curve.exact(pts[index.nearest(0.5 * (stack.back().p0 + stack.front().p1), &delta0)]);
   while (!stack.empty()) {
     CurveNode n = stack.back();
     stack.pop_back();
-    Eigen::Vector3d c;
-    double rho;
-    curve.ball(n.x0, n.x1, &c, &rho);
+    const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
+    const double rho = curve.halfChord(n.x0, n.x1);
     if (rho <= std::max(kLeafBall, 0.1 * best) || n.depth >= kMaxCurveDepth) {
       index.within(c, best + rho, [&](uint32_t i) {
         best = std::min(best, curve.exact(pts[i]));
@@ -130,9 +145,10 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     size_t i = index.nearest(c, &delta);
     best = std::min(best, curve.exact(pts[i]));
     if (delta >= best + rho) continue;
-    double xm = 0.5 * (n.x0 + n.x1);
-    stack.push_back({xm, n.x1, n.depth + 1});
-    stack.push_back({n.x0, xm, n.depth + 1});
+    CurveNode halves[2];
+    bisect(curve, n, halves);
+    stack.push_back(halves[0]);
+    stack.push_back(halves[1]);
   }
   return best;
 }
@@ -142,15 +158,13 @@ template <class Curve>
 bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
                double reach) {
   CurveNode stack[detail::ArcView::kMaxPieces + kMaxCurveDepth + 2];
-  int top = 0;
-  const int pieces = curve.pieces();
-  for (int k = pieces - 1; k >= 0; --k) stack[top++] = {double(k) / pieces, double(k + 1) / pieces, 0};
+  int top = initialNodes(curve, stack);
+  const double leaf_ball = std::max(kLeafBall, reach);
   while (top > 0) {
     CurveNode n = stack[--top];
-    Eigen::Vector3d c;
-    double rho;
-    curve.ball(n.x0, n.x1, &c, &rho);
-    const bool leaf = rho <= std::max(kLeafBall, reach) || n.depth >= kMaxCurveDepth;
+    const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
+    const double rho = curve.halfChord(n.x0, n.x1);
+    const bool leaf = rho <= leaf_ball || n.depth >= kMaxCurveDepth;
     bool hit = false, found = false;
     index.within(c, reach + rho + detail::kRoundingSlack, [&](uint32_t i) {
       found = true;
@@ -159,9 +173,8 @@ bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d
     });
     if (hit) return true;
     if (!found || leaf) continue;
-    double xm = 0.5 * (n.x0 + n.x1);
-    stack[top++] = {xm, n.x1, n.depth + 1};
-    stack[top++] = {n.x0, xm, n.depth + 1};
+    bisect(curve, n, stack + top);
+    top += 2;
   }
   return false;
 }
@@ -170,7 +183,30 @@ bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d
 
 PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius)
     : points_(std::move(points)), radius_(radius) {
-  if (!points_.empty()) index_ = std::make_unique<Index>(points_);
+  if (points_.empty()) return;
+  index_ = std::make_unique<Index>(points_);
+  Eigen::Vector3d lo = points_[0], hi = points_[0];
+  for (const Eigen::Vector3d& p : points_) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  bound_center_ = 0.5 * (lo + hi);
+  for (const Eigen::Vector3d& p : points_) bound_radius_ = std::max(bound_radius_, (p - bound_center_).norm());
+  bound_radius_ += detail::kRoundingSlack;
+}
+
+bool PointCloud::anyPointWithin(const Eigen::Vector3d& p, double reach) const {
+  if (points_.empty() || (p - bound_center_).norm() >= reach + bound_radius_) return false;
+  bool found = false;
+  index_->within(p, reach, [&](uint32_t) {
+    found = true;
+    return -1.0;
+  });
+  return found;
+}
+
+bool PointCloud::fartherThan(const Eigen::Vector3d& p, double distance) const {
+  return !anyPointWithin(p, distance + radius_);
 }
 
 PointCloud::~PointCloud() = default;
@@ -199,7 +235,8 @@ double PointCloud::distanceToArc(const Frame& base, const ArcParams& arc, double
 }
 
 bool PointCloud::arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
-  if (points_.empty()) return false;
+  // The arc lies within L of its base point: the bounding ball decides far arcs at once.
+  if (points_.empty() || (base.p - bound_center_).norm() >= L + threshold + radius_ + bound_radius_) return false;
   return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), base, arc, L}, threshold + radius_);
 }
 

@@ -69,7 +69,7 @@ bool inCollision(const ArmPose& pose, const RobotDescription& robot, const Obsta
   for (const auto& ob : obstacles) {
     for (int i = 0; i < kSections; ++i) {
       // Cheap reject: the section lies within L of its base point.
-      if (ob->distanceToPoint(pose.section_base[i].p) >= robot.L + robot.sigma + arm_radius) continue;
+      if (ob->fartherThan(pose.section_base[i].p, robot.L + robot.sigma + arm_radius)) continue;
       if (ob->arcCloserThan(pose.section_base[i], pose.arcs[i], robot.L, arm_radius)) return true;
       if (robot.sigma > 0) {
         const Frame& end = pose.section_end[i];

@@ -73,11 +73,14 @@ class PointCloud final : public Obstacle {
   double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
   bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const override;
   double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
+  bool fartherThan(const Eigen::Vector3d& p, double distance) const override;
   double distanceToPoint(const Eigen::Vector3d& p) const override;
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
 
   const std::vector<Eigen::Vector3d>& points() const { return points_; }
+  // Whether some point centre lies closer than `reach` to p (first hit ends the search).
+  bool anyPointWithin(const Eigen::Vector3d& p, double reach) const;
   double radius() const { return radius_; }
 
   class Index;  // the k-d tree (nanoflann), private to obstacle_points.cpp
@@ -89,6 +92,8 @@ class PointCloud final : public Obstacle {
 
   std::vector<Eigen::Vector3d> points_;
   double radius_;
+  Eigen::Vector3d bound_center_ = Eigen::Vector3d::Zero();  // a ball holding every point centre
+  double bound_radius_ = 0;
   std::unique_ptr<Index> index_;
 };
 

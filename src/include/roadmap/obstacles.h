@@ -29,6 +29,9 @@ class Obstacle {
   }
   // Exact (or, for points, exact over the cloud) distance to the segment a-b; <= 0 when they meet.
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
+  // Cheap reject: true only when the obstacle is at least `distance` from p (false is always
+  // safe). The default compares distanceToPoint.
+  virtual bool fartherThan(const Eigen::Vector3d& p, double distance) const { return distanceToPoint(p) >= distance; }
   // Signed distance from point p (negative inside).
   virtual double distanceToPoint(const Eigen::Vector3d& p) const = 0;
   // The same with its gradient in p (unit length where defined; any unit vector where it is not),
