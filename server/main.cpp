@@ -17,8 +17,9 @@ const char* kUsage =
     "  --threads N            relaxation threads shared by all queries (default: every core)\n"
     "  --http-threads N       connections served at once (default 16)\n"
     "  --max-in-flight N      plan/ik/fk queries answered at once, beyond: 503 (default 8)\n"
-    "  --max-body BYTES       request body limit (default 1048576)\n"
+    "  --max-body BYTES       request body limit (default 4194304)\n"
     "  --max-obstacles N      obstacles per query (default 64)\n"
+    "  --max-points N         points of all point-cloud obstacles of one query (default 100000)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
     "  --timeout-ms MS        default query deadline (default 10000)\n"
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-body", "max-obstacles",
-                    "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout"},
                    {"no-verify"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
@@ -48,8 +49,9 @@ int main(int argc, char** argv) {
     c.planner_threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     c.http_threads = static_cast<int>(cl.integer("http-threads", 16, 1, 4096));
     c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
-    c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 1 << 20, 64, 1ll << 30));
+    c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
     c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
+    c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
     c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
     c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
     c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);

@@ -22,7 +22,7 @@ struct ServerConfig {
   int port = 8080;                 // 0: any free port
   int planner_threads = 0;         // relaxation workers shared by all queries; 0: every core
   int http_threads = 16;           // connections served at once
-  size_t max_body_bytes = 1 << 20;
+  size_t max_body_bytes = 4 << 20;  // ~100,000 cloud points at 6 decimals
   int max_in_flight = 8;           // plan/ik/fk queries answered at once; beyond: 503
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;

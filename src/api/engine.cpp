@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "api/obstacle_fields.h"
 #include "api/request_fields.h"
 
 namespace roadmap {
@@ -116,24 +117,30 @@ ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point,
   return c;
 }
 
-ObstacleList parseObstacles(const json* j, size_t max_obstacles) {
+using ObstacleParser = std::shared_ptr<const Obstacle> (*)(const json&, const std::string&, ObstacleBudget&);
+constexpr std::pair<const char*, ObstacleParser> kObstacleKinds[] = {{"sphere", parseSphereObstacle},
+                                                                     {"box", parseBoxObstacle},
+                                                                     {"capsule", parseCapsuleObstacle},
+                                                                     {"points", parsePointsObstacle}};
+
+ObstacleList parseObstacles(const json* j, const EngineLimits& limits) {
   ObstacleList out;
   if (!j || j->is_null()) return out;
   if (!j->is_array()) invalid("invalid_field", "obstacles must be an array");
-  if (j->size() > max_obstacles)
-    invalid("too_many_obstacles",
-            "obstacles holds " + std::to_string(j->size()) + " entries, at most " + std::to_string(max_obstacles));
+  if (j->size() > limits.max_obstacles)
+    invalid("too_many_obstacles", "obstacles holds " + std::to_string(j->size()) + " entries, at most " +
+                                      std::to_string(limits.max_obstacles));
+  ObstacleBudget budget{limits.max_points, limits.max_points};
   for (size_t k = 0; k < j->size(); ++k) {
     const json& o = (*j)[k];
     std::string p = "obstacles[" + std::to_string(k) + "]";
-    expectObject(o, p, {"type", "center", "radius"});
+    if (!o.is_object()) invalid("invalid_field", p + " must be an object, got " + typeName(o));
     const json& type = requireField(o, p, "type");
-    if (!type.is_string() || type.get<std::string>() != "sphere")
-      invalid("invalid_field", p + ".type must be \"sphere\"");
-    Eigen::Vector3d c = pointField(requireField(o, p, "center"), p + ".center");
-    double r = finiteNumber(requireField(o, p, "radius"), p + ".radius", 0.0, 100.0);
-    if (!(r > 0)) invalid("invalid_field", p + ".radius must be > 0");
-    out.push_back(std::make_shared<Sphere>(c, r));
+    ObstacleParser parse = nullptr;
+    for (const auto& [name, parser] : kObstacleKinds)
+      if (type.is_string() && type.get<std::string>() == name) parse = parser;
+    if (!parse) invalid("invalid_field", p + ".type must be \"sphere\", \"box\", \"capsule\" or \"points\"");
+    if (auto ob = parse(o, p, budget)) out.push_back(std::move(ob));
   }
   return out;
 }
@@ -216,7 +223,7 @@ ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& l
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
   ConfigSpec goal = parseConfig(requireField(req, "", "goal"), "goal", true, rm);
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
-  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles);
+  q.obstacles = parseObstacles(field(req, "obstacles"), limits);
   RequestOptions options = parseOptions(field(req, "options"), limits);
   q.options = options.plan;
   q.include_backbone = options.include_backbone;

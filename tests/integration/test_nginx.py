@@ -72,7 +72,7 @@ class NginxTest(unittest.TestCase):
             self.assertRegex(r.log_text(), r"POST /v1/plan 200")
 
     def test_limits_hold_at_the_proxy(self):
-        status, _, _ = h.request(self.port, "POST", "/v1/plan", b" " * (2 << 20))
+        status, _, _ = h.request(self.port, "POST", "/v1/plan", b" " * (5 << 20))
         self.assertEqual(status, 413)
         status, _, ans = h.request_json(self.port, "POST", "/v1/plan", b"{}", content_type="text/plain")
         self.assertEqual((status, ans["error"]["code"]), (415, "unsupported_media_type"))

@@ -116,7 +116,7 @@ class ServerTest(unittest.TestCase):
         good = {"start": {"id": 1}, "goal": {"point": [0.0, 0.0, 0.3]}}
         self.assertError(self.plan(b'{"start": {"id": 1}, "goal":'), 400, "malformed_json")
         self.assertError(self.plan(b"[" * 100000 + b"]" * 100000), 400, "nesting_too_deep")
-        self.assertError(self.plan(b" " * (2 << 20)), 413, "payload_too_large")
+        self.assertError(self.plan(b" " * (5 << 20)), 413, "payload_too_large")
         body = json.dumps(good).encode()
         chunked = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
                    b"Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n%x\r\n%s\r\n0\r\n\r\n" % (len(body), body))

@@ -27,6 +27,7 @@ nlohmann::json errorBody(const std::string& code, const std::string& message);
 
 struct EngineLimits {
   size_t max_obstacles = 64;
+  size_t max_points = 100000;  // points of all "points" obstacles of one query
   int max_json_depth = 32;
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
