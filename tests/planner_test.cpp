@@ -9,6 +9,7 @@
 #include <set>
 
 #include "roadmap/ik_baseline.h"
+#include "roadmap/obstacle_shapes.h"
 #include "roadmap/planner.h"
 #include "test_support.h"
 
@@ -35,13 +36,13 @@ double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, 
   return std::sqrt(sum);
 }
 
-// Distance from a sphere's centre to the arm, by dense sampling of every arc (and joint).
-double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Sphere& s, int n = 2000) {
+// Distance from an obstacle to the arm, by dense sampling of every arc (point distances).
+double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Obstacle& o, int n = 2000) {
   double best = 1e300;
   for (int i = 0; i < 3; ++i)
     for (int k = 0; k <= n; ++k) {
       Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n));
-      best = std::min(best, (p - s.center()).norm() - s.radius());
+      best = std::min(best, o.distanceToPoint(p));
     }
   return best;
 }
@@ -199,8 +200,7 @@ class PlannerTest : public ::testing::Test {
     for (size_t i = 0; i < r.waypoints.size(); ++i) {
       ArmPose pose = forwardKinematics(rm().lengths(r.waypoints[i]), rm().robot());
       EXPECT_EQ(cubeOf(pose.tip, d), r.cube_path[i]);
-      for (const auto& o : obs)
-        EXPECT_GE(sampledClearance(pose, rm().robot(), static_cast<const Sphere&>(*o)), q.options.arm_radius);
+      for (const auto& o : obs) EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
       if (i > 0) {
         sum += referenceWeight(rm().lengths(r.waypoints[i - 1]), rm().lengths(r.waypoints[i]), q.options.metric,
                                rm().robot().r);
@@ -259,6 +259,43 @@ TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
   // Both outcomes must be exercised for the comparison to mean anything.
   EXPECT_GT(no_path, 5);
   EXPECT_GT(ok, 20);
+}
+
+// The same brute force with each sphere replaced by a rotated box, a capsule or a surface cloud.
+TEST_F(PlannerTest, MatchesBruteForceWithEachObstacleKind) {
+  std::mt19937_64 rng(404);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int kind = 0; kind < 3; ++kind) {
+    int no_path = 0, ok = 0;
+    for (int i = 0; i < 24; ++i) {
+      PlanQuery q = randomQuery(rng, 2 + i % 2, i % 5 == 4);
+      for (auto& o : q.obstacles) {
+        const Sphere& s = static_cast<const Sphere&>(*o);
+        Eigen::Quaterniond rot(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+        Eigen::Vector3d axis = rot.normalized() * Eigen::Vector3d::UnitX();
+        if (kind == 0) {
+          o = std::make_shared<Box>(s.center(), s.radius() * Eigen::Vector3d(0.9, 0.5, 0.7), rot.normalized());
+        } else if (kind == 1) {
+          o = std::make_shared<Capsule>(s.center() - 0.8 * s.radius() * axis, s.center() + 0.8 * s.radius() * axis,
+                                        0.6 * s.radius());
+        } else {
+          std::vector<Eigen::Vector3d> pts;
+          for (int k = 0; k < 400; ++k) {
+            Eigen::Vector3d d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+            pts.push_back(s.center() + s.radius() * d.normalized());
+          }
+          o = std::make_shared<PointCloud>(pts, 0.15 * s.radius());
+        }
+      }
+      PlanResult r = planner().plan(q);
+      SCOPED_TRACE("kind " + std::to_string(kind) + " query " + std::to_string(i));
+      checkAnswer(q, r);
+      no_path += r.status == PlanStatus::NoPath;
+      ok += r.status == PlanStatus::Ok;
+    }
+    EXPECT_GT(no_path, 1) << "kind " << kind;
+    EXPECT_GT(ok, 5) << "kind " << kind;
+  }
 }
 
 TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
@@ -390,15 +427,25 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
   std::mt19937_64 rng(78);
   std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
   const RobotDescription& robot = rm().robot();
-  for (int i = 0; i < 30; ++i) {
+  int successes = 0;
+  for (int i = 0; i < 60; ++i) {
     uint32_t a = id(rng);
-    ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
+    // Every kind through the same interface: sphere, box, capsule, points.
+    Eigen::Vector3d c = rm().tip(id(rng));
+    std::vector<Eigen::Vector3d> cloud;
+    for (int k = 0; k < 300; ++k) cloud.push_back(c + 0.08 * Eigen::Vector3d::Unit(k % 3) * std::cos(k));
+    std::shared_ptr<const Obstacle> kinds[] = {
+        std::make_shared<Sphere>(c, 0.08), std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
+        std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05), std::make_shared<PointCloud>(cloud, 0.01)};
+    ObstacleList obs = {kinds[i % 4]};
     IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
                                Metric::Angles, IkOptions{});
     if (!r.success) continue;
+    ++successes;
     for (const ArmLengths& l : r.iterates)
-      EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+      EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, *obs[0], 500), 0.0);
   }
+  EXPECT_GT(successes, 10);
 }
 
 TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
