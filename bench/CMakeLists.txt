@@ -1,2 +1,2 @@
 add_executable(roadmap-bench bench_main.cpp cases.cpp)
-target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)
+target_link_libraries(roadmap-bench PRIVATE roadmap_api httplib::httplib)

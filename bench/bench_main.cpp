@@ -8,9 +8,11 @@
 #include <fstream>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cases.h"
 #include "roadmap/builder.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>

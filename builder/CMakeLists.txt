@@ -1,2 +1,2 @@
 add_executable(roadmap-build main.cpp)
-target_link_libraries(roadmap-build PRIVATE roadmap)
+target_link_libraries(roadmap-build PRIVATE roadmap_store)

@@ -8,7 +8,9 @@
 #include <optional>
 
 #include "roadmap/builder.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
+#include "roadmap/fingerprint.h"
+#include "roadmap/robot_json.h"
 
 namespace {
 

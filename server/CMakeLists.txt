@@ -1,5 +1,5 @@
 add_executable(roadmap-query query_main.cpp)
-target_link_libraries(roadmap-query PRIVATE roadmap)
+target_link_libraries(roadmap-query PRIVATE roadmap_api)
 
 add_executable(roadmap-server main.cpp query_server.cpp metrics.cpp)
-target_link_libraries(roadmap-server PRIVATE roadmap httplib::httplib)
+target_link_libraries(roadmap-server PRIVATE roadmap_api httplib::httplib)

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "query_server.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 
 namespace {
 const char* kUsage =

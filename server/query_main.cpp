@@ -3,7 +3,7 @@
 #include <iostream>
 #include <iterator>
 
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/engine.h"
 
 namespace {

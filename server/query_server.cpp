@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdio>
 
-#include "roadmap/catalog.h"
+#include "roadmap/clock.h"
 
 namespace roadmap::server {
 namespace {

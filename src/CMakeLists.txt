@@ -1,28 +1,37 @@
-add_library(roadmap
-  model/robot.cpp
-  model/kinematics.cpp
-  model/discretization.cpp
-  model/cli.cpp
-  store/hash.cpp
-  store/catalog.cpp
-  store/shard_file.cpp
-  store/builder.cpp
-  store/reader.cpp
-  plan/obstacles.cpp
-  plan/cube_path.cpp
-  plan/thread_pool.cpp
-  plan/layered_relaxation.cpp
-  plan/relaxation_kernels.cpp
-  plan/planner.cpp
-  plan/ik_baseline.cpp
-  api/engine.cpp
-)
-target_include_directories(roadmap PUBLIC include PRIVATE .)
-target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-                              PRIVATE SQLite::SQLite3)
+# One library per layer, each with only its own public include directory:
+#   util <- model <- store <- plan <- api <- (server, builder, bench, query)
+# A layer sees the public headers of the layers below it (linked PUBLIC) and its
+# own private headers (its source directory); a backwards include does not compile
+# (tests/layering/ proves it). docs/architecture.md says what each layer holds.
+function(roadmap_layer name)
+  cmake_parse_arguments(L "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(roadmap_${name} STATIC ${L_SOURCES})
+  target_include_directories(roadmap_${name}
+    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/${name})
+  target_link_libraries(roadmap_${name} PUBLIC ${L_PUBLIC_DEPS} PRIVATE ${L_PRIVATE_DEPS})
+endfunction()
+
+roadmap_layer(util
+  SOURCES util/clock.cpp util/command_line.cpp util/thread_pool.cpp
+  PUBLIC_DEPS Threads::Threads)
+roadmap_layer(model
+  SOURCES model/robot.cpp model/robot_json.cpp model/kinematics.cpp model/discretization.cpp
+  PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)
+roadmap_layer(store
+  SOURCES store/hash.cpp store/fingerprint.cpp store/catalog.cpp store/shard_file.cpp store/builder.cpp store/reader.cpp
+  PUBLIC_DEPS roadmap_model
+  PRIVATE_DEPS SQLite::SQLite3)
+roadmap_layer(plan
+  SOURCES plan/obstacles.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
+          plan/planner.cpp plan/ik_baseline.cpp
+  PUBLIC_DEPS roadmap_store)
+roadmap_layer(api
+  SOURCES api/engine.cpp
+  PUBLIC_DEPS roadmap_plan)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.
 file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)
 configure_file(store/catalog_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/store/catalog_sql.h @ONLY)
-target_include_directories(roadmap PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_include_directories(roadmap_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/store)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)

@@ -5,7 +5,7 @@ file(MAKE_DIRECTORY ${ROADMAP_TEST_SCRATCH})
 
 function(roadmap_test name)
   add_executable(${name} ${name}.cpp ${ARGN})
-  target_link_libraries(${name} PRIVATE roadmap GTest::gtest GTest::gtest_main)
+  target_link_libraries(${name} PRIVATE roadmap_api GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     ROADMAP_TEST_SCRATCH="${ROADMAP_TEST_SCRATCH}"
     ROADMAP_BUILD_EXE="$<TARGET_FILE:roadmap-build>")
@@ -16,6 +16,8 @@ endfunction()
 include(GoogleTest)
 roadmap_test(kinematics_test)
 roadmap_test(store_test)
+# The store tests read and damage shard files, so they see the store's private headers.
+target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
@@ -35,3 +37,24 @@ foreach(suite test_server test_nginx test_cli)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
   set_tests_properties(integration.${suite} PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)
 endforeach()
+
+# Layering: a source of one layer that includes a header of a layer above must not compile.
+# Each probe is compiled with exactly the include path of its layer; the control probes (a header
+# of the same layer) must compile, so that a failure means the include path and nothing else.
+function(layering_probe name layer header expect_failure)
+  add_library(${name} OBJECT EXCLUDE_FROM_ALL layering/backwards_include.cpp)
+  target_link_libraries(${name} PRIVATE roadmap_${layer})
+  target_compile_definitions(${name} PRIVATE "LAYERING_HEADER=<${header}>")
+  add_test(NAME layering.${name} COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target ${name})
+  set_tests_properties(layering.${name} PROPERTIES RESOURCE_LOCK build_tree)
+  if(expect_failure)
+    set_tests_properties(layering.${name} PROPERTIES PASS_REGULAR_EXPRESSION "${header}: No such file")
+  endif()
+endfunction()
+layering_probe(model_includes_engine model roadmap/engine.h TRUE)
+layering_probe(model_includes_catalog model roadmap/catalog.h TRUE)
+layering_probe(store_includes_planner store roadmap/planner.h TRUE)
+layering_probe(plan_includes_engine plan roadmap/engine.h TRUE)
+layering_probe(plan_includes_store_format plan format.h TRUE)
+layering_probe(model_includes_kinematics model roadmap/kinematics.h FALSE)
+layering_probe(api_includes_planner api roadmap/planner.h FALSE)

@@ -7,8 +7,10 @@
 #include <set>
 #include <thread>
 
-#include "roadmap/format.h"
+#include "format.h"  // the store's private on-disk layout: these tests damage files on purpose
+#include "roadmap/fingerprint.h"
 #include "roadmap/reader.h"
+#include "roadmap/robot_json.h"
 #include "test_support.h"
 
 using namespace roadmap;

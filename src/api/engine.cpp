@@ -3,7 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "api/request_fields.h"
+#include "request_fields.h"
+#include "roadmap/robot_json.h"
 
 namespace roadmap {
 

@@ -1,6 +1,6 @@
 #include "roadmap/layered_relaxation.h"
 
-#include "plan/relaxation_kernels.h"
+#include "relaxation_kernels.h"
 
 #include <algorithm>
 #include <numeric>

@@ -1,4 +1,4 @@
-#include "plan/relaxation_kernels.h"
+#include "relaxation_kernels.h"
 
 #include <algorithm>
 #include <cmath>

@@ -18,7 +18,10 @@
 
 #include "roadmap/cube.h"
 #include "roadmap/discretization.h"
-#include "store/shard_file.h"
+#include "roadmap/clock.h"
+#include "roadmap/fingerprint.h"
+#include "roadmap/thread_pool.h"
+#include "shard_file.h"
 
 namespace roadmap {
 namespace {
@@ -96,8 +99,7 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
   const int n = samples.size();
   const uint64_t fp = fingerprint(opt.robot, opt.disc);
   const double d = opt.disc.cube_size;
-  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::min(threads, n);
+  const int threads = std::min(resolveThreads(opt.threads), n);
   auto progress = [&](double f, const char* stage) {
     if (opt.progress) opt.progress(f, stage);
   };
@@ -152,15 +154,16 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
       slices[t].s1_end = static_cast<int>(static_cast<int64_t>(n) * (t + 1) / threads);
     }
     std::atomic<int> s1_done{0};
+    ThreadPool pool(threads);
     auto runPass = [&](const char* stage, auto&& body) {
       s1_done = 0;
-      std::vector<std::thread> pool;
-      for (int t = 0; t < threads; ++t) pool.emplace_back([&, t] { body(slices[t]); });
+      // The pass runs on its own thread (the pool's caller), so that this one can report progress.
+      std::thread pass([&] { pool.run(slices.size(), [&](size_t t) { body(slices[t]); }); });
       while (s1_done.load() < n) {
         progress(static_cast<double>(s1_done.load()) / n, stage);
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
       }
-      for (auto& th : pool) th.join();
+      pass.join();
       progress(1.0, stage);
       catalog.log(rec.id, "info", std::string(stage) + " done at " + std::to_string(elapsed()) + " s");
     };

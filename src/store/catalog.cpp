@@ -10,8 +10,10 @@
 #include <ctime>
 #include <stdexcept>
 
-#include "roadmap/format.h"
-#include "store/catalog_sql.h"
+#include "catalog_sql.h"
+#include "format.h"
+#include "roadmap/clock.h"
+#include "roadmap/robot_json.h"
 
 namespace roadmap {
 namespace {
@@ -64,24 +66,6 @@ const char* kColumns =
     "grid_nx, grid_ny, grid_nz, build_seconds, threads";
 
 }  // namespace
-
-std::string utcNow() {
-  auto now = std::chrono::system_clock::now();
-  std::time_t t = std::chrono::system_clock::to_time_t(now);
-  auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
-  return buf;
-}
-
-std::string hostName() {
-  char buf[256] = {};
-  gethostname(buf, sizeof buf - 1);
-  return buf;
-}
 
 Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + "/" + kCatalogFile) {
   if (create) {
@@ -216,7 +200,11 @@ std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::s
     r.directory = s.text(2);
     r.created_at = s.text(3);
     r.completed_at = s.text(4);
-    r.robot = robotFromJson(nlohmann::json::parse(s.text(5)));
+    try {
+      r.robot = robotFromJson(nlohmann::json::parse(s.text(5)));
+    } catch (const std::exception& e) {  // a damaged row is a damaged store, not a usage error
+      throw std::runtime_error(path_ + ": roadmap " + r.id + ": bad robot_json: " + e.what());
+    }
     r.disc.samples_per_actuator = static_cast<int>(s.integer(6));
     r.disc.length_min = s.real(7);
     r.disc.length_max = s.real(8);

@@ -1,4 +1,4 @@
-#include "store/hash.h"
+#include "hash.h"
 
 #include <cstring>
 

@@ -1,13 +1,13 @@
 #include "roadmap/reader.h"
 
 #include <algorithm>
-#include <atomic>
 #include <stdexcept>
-#include <thread>
 
-#include "roadmap/format.h"
-#include "store/hash.h"
-#include "store/shard_file.h"
+#include "format.h"
+#include "hash.h"
+#include "roadmap/fingerprint.h"
+#include "roadmap/thread_pool.h"
+#include "shard_file.h"
 
 namespace roadmap {
 
@@ -55,20 +55,14 @@ Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, cons
   if (expect_begin != record.grid.cellCount()) throw std::runtime_error(dir + ": shards do not cover the cube grid");
 
   if (opts.verify_checksums) {
-    int threads = opts.threads > 0 ? opts.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
     std::vector<std::string> errors(shards_.size());
-    std::atomic<size_t> next{0};
-    std::vector<std::thread> pool;
-    for (int t = 0; t < threads; ++t)
-      pool.emplace_back([&] {
-        for (size_t k; (k = next++) < shards_.size();) {
-          std::string got = fingerprintHex(hashBytes(shards_[k]->data(), shards_[k]->size()));
-          if (got != record.shards[k].checksum)
-            errors[k] = shards_[k]->path() + ": checksum " + got + " differs from the catalog's " +
-                        record.shards[k].checksum + " (file corrupt)";
-        }
-      });
-    for (auto& th : pool) th.join();
+    ThreadPool pool(std::min<int>(resolveThreads(opts.threads), static_cast<int>(shards_.size())));
+    pool.run(shards_.size(), [&](size_t k) {
+      std::string got = fingerprintHex(hashBytes(shards_[k]->data(), shards_[k]->size()));
+      if (got != record.shards[k].checksum)
+        errors[k] = shards_[k]->path() + ": checksum " + got + " differs from the catalog's " +
+                    record.shards[k].checksum + " (file corrupt)";
+    });
     for (const std::string& e : errors)
       if (!e.empty()) throw std::runtime_error(e);
   }

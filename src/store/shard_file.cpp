@@ -1,4 +1,4 @@
-#include "store/shard_file.h"
+#include "shard_file.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "roadmap/robot.h"
-#include "store/hash.h"
+#include "roadmap/fingerprint.h"
+#include "hash.h"
 
 namespace roadmap {
 namespace {

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "roadmap/cube.h"
-#include "roadmap/format.h"
+#include "format.h"
 
 namespace roadmap {
 

@@ -4,9 +4,6 @@
 
 #include <array>
 #include <cstdint>
-#include <string>
-
-#include <nlohmann/json.hpp>
 
 namespace roadmap {
 
@@ -36,19 +33,7 @@ struct Discretization {
 
 constexpr int kSections = 3;
 
-// Parses a robot description; missing keys keep their defaults, unknown keys
-// and non-finite or out-of-range values are errors. Throws std::invalid_argument
-// naming the field.
-RobotDescription robotFromJson(const nlohmann::json& j);
-nlohmann::json robotToJson(const RobotDescription& robot);
-nlohmann::json discretizationToJson(const Discretization& disc);
-
 // Checks ranges; throws std::invalid_argument naming the field.
 void validate(const Discretization& disc);
-
-// 64-bit fingerprint of robot + discretization + on-disk format version.
-// Every shard header carries it; a mismatch means "not built for this model".
-uint64_t fingerprint(const RobotDescription& robot, const Discretization& disc);
-std::string fingerprintHex(uint64_t fp);
 
 }  // namespace roadmap

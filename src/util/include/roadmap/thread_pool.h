@@ -13,9 +13,12 @@
 
 namespace roadmap {
 
+// The number of threads a request for `threads` means: 0 (or less) is every core.
+int resolveThreads(int threads);
+
 class ThreadPool {
  public:
-  explicit ThreadPool(int threads);  // threads >= 1 (0: every core)
+  explicit ThreadPool(int threads);  // resolveThreads(threads) in all, the caller included
   ~ThreadPool();
   ThreadPool(const ThreadPool&) = delete;
   ThreadPool& operator=(const ThreadPool&) = delete;

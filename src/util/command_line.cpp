@@ -1,4 +1,4 @@
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 
 #include <algorithm>
 #include <cerrno>

@@ -1,4 +1,4 @@
-// On-disk constants of the roadmap store. The byte layout they describe is
+// On-disk constants of the roadmap store (private to the store layer). The byte layout they describe is
 // specified in schema/roadmap_format.md; change both together and bump
 // kFormatVersion (the fingerprint covers it, so old files are then refused).
 #pragma once
@@ -14,11 +14,7 @@ constexpr uint32_t kShardHeaderSize = 128;
 constexpr uint32_t kSectionAlignment = 64;  // offsets table and id array start on 64-byte boundaries
 
 constexpr int kCatalogSchemaVersion = 1;  // PRAGMA user_version of catalog.sqlite
-constexpr const char* kCatalogFile = "catalog.sqlite";
 constexpr const char* kRoadmapsDir = "roadmaps";
-
-// A shard holds at most this many configuration ids by default (256 MiB of ids).
-constexpr uint64_t kDefaultShardIds = 64ull << 20;
 
 #pragma pack(push, 1)
 struct ShardHeader {

@@ -6,10 +6,12 @@
 #include <string>
 
 #include "roadmap/catalog.h"
-#include "roadmap/format.h"
 #include "roadmap/robot.h"
 
 namespace roadmap {
+
+// A shard holds at most this many configuration ids by default (256 MiB of ids).
+constexpr uint64_t kDefaultShardIds = 64ull << 20;
 
 struct BuildOptions {
   std::string store_dir;

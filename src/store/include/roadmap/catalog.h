@@ -18,6 +18,8 @@ struct sqlite3;
 
 namespace roadmap {
 
+constexpr const char* kCatalogFile = "catalog.sqlite";  // in the store directory
+
 struct ShardRecord {
   int index = 0;
   std::string file_name;
@@ -70,8 +72,5 @@ class Catalog {
   void exec(const std::string& sql);
   std::vector<RoadmapRecord> query(const std::string& where, const std::string* param);
 };
-
-std::string utcNow();  // ISO 8601 with milliseconds
-std::string hostName();
 
 }  // namespace roadmap

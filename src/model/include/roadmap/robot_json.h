@@ -1,0 +1,17 @@
+// The robot description and discretization as JSON (catalog rows, --robot files, answers).
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "roadmap/robot.h"
+
+namespace roadmap {
+
+// Parses a robot description; missing keys keep their defaults, unknown keys
+// and non-finite or out-of-range values are errors. Throws std::invalid_argument
+// naming the field.
+RobotDescription robotFromJson(const nlohmann::json& j);
+nlohmann::json robotToJson(const RobotDescription& robot);
+nlohmann::json discretizationToJson(const Discretization& disc);
+
+}  // namespace roadmap
