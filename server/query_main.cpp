@@ -5,6 +5,7 @@
 
 #include "roadmap/command_line.h"
 #include "roadmap/engine.h"
+#include "routes.h"
 
 namespace {
 const char* kUsage =
@@ -22,9 +23,8 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
-    std::string endpoint = cl.str("endpoint", "plan");
-    if (endpoint != "plan" && endpoint != "ik" && endpoint != "fk" && endpoint != "roadmap")
-      throw std::invalid_argument("--endpoint must be plan, ik, fk or roadmap");
+    const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
+    if (!route) throw std::invalid_argument("--endpoint must be plan, ik, fk or roadmap");
     int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
@@ -36,14 +36,13 @@ int main(int argc, char** argv) {
     nlohmann::json answer;
     int status = 0;
     try {
-      if (endpoint == "roadmap") {
-        answer = engine.roadmapInfo();
-      } else {
+      nlohmann::json req;  // GET routes take no body
+      if (route->method == server::Method::Post) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-        nlohmann::json req = parseRequestBody(body, limits.max_json_depth);
-        answer = endpoint == "plan" ? engine.plan(req) : endpoint == "ik" ? engine.ik(req) : engine.fk(req);
+        req = parseRequestBody(body, limits.max_json_depth);
       }
-    } catch (const ApiError& e) {
+      answer = (engine.*(route->call))(req);
+    } catch (const RequestError& e) {
       answer = errorBody(e.code, e.what());
       status = 1;
     }

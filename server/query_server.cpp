@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cstdio>
 
+#include "http_status.h"
 #include "roadmap/clock.h"
+#include "routes.h"
 
 namespace roadmap::server {
 namespace {
@@ -14,24 +16,12 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-struct Route {
-  const char* path;
-  const char* method;
-};
-constexpr Route kRoutes[] = {{"/v1/health", "GET"}, {"/v1/roadmap", "GET"}, {"/metrics", "GET"},
-                             {"/v1/fk", "POST"},    {"/v1/plan", "POST"},   {"/v1/ik", "POST"}};
-
-const Route* findRoute(const std::string& path) {
-  for (const Route& r : kRoutes)
-    if (path == r.path) return &r;
-  return nullptr;
-}
-
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(), "application/json");
 }
-void replyError(httplib::Response& res, int status, const std::string& code, const std::string& message) {
+void replyError(httplib::Response& res, ErrorCode code, const std::string& message) {
+  const int status = httpStatus(code);
   reply(res, status, errorBody(code, message));
   if (status == 503) res.set_header("Retry-After", "1");
 }
@@ -93,6 +83,31 @@ void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
 
 void QueryServer::installRoutes() {
+  configureTransport();
+  // Everything that can be refused from the headers alone is refused before the body is read.
+  http_->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    t_started = Clock::now();
+    t_active = true;
+    res.set_header("X-Request-Id", requestId(req, ++request_counter_));
+    return refuseFromHeaders(req, res) ? httplib::Server::HandlerResponse::Handled
+                                       : httplib::Server::HandlerResponse::Unhandled;
+  });
+  installErrorHandlers();
+  http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) { logRequest(req, res); });
+  for (const Route& route : routes()) {
+    httplib::Server::Handler handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
+      switch (route.responder) {
+        case Responder::Engine: return answer(route, req, res);
+        case Responder::Health: return health(res);
+        case Responder::Metrics: return metrics(res);
+      }
+    };
+    if (route.method == Method::Get) http_->Get(route.path, handler);
+    else http_->Post(route.path, handler);
+  }
+}
+
+void QueryServer::configureTransport() {
   httplib::Server& s = *http_;
   const int http_threads = config_.http_threads;
   s.new_task_queue = [http_threads] { return new httplib::ThreadPool(static_cast<size_t>(http_threads)); };
@@ -102,68 +117,74 @@ void QueryServer::installRoutes() {
   s.set_keep_alive_timeout(config_.keep_alive_timeout_s);
   s.set_keep_alive_max_count(config_.keep_alive_max_requests);
   s.set_tcp_nodelay(true);
+}
 
-  // Everything that can be refused from the headers alone is refused before the body is read.
-  s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    t_started = Clock::now();
-    t_active = true;
-    res.set_header("X-Request-Id", requestId(req, ++request_counter_));
-    const Route* route = findRoute(req.path);
-    if (!route) {
-      replyError(res, 404, "not_found", "no such endpoint: " + req.path);
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (req.method != route->method) {
-      res.set_header("Allow", route->method);
-      replyError(res, 405, "method_not_allowed", req.path + " accepts " + route->method + " only");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (std::string(route->method) != "POST") return httplib::Server::HandlerResponse::Unhandled;
-    if (req.has_header("Transfer-Encoding")) {
-      replyError(res, 411, "length_required", "chunked or other transfer encodings are not accepted; send Content-Length");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    std::string encoding = lower(req.get_header_value("Content-Encoding"));
-    if (!encoding.empty() && encoding != "identity") {
-      replyError(res, 415, "unsupported_content_encoding", "request bodies must not be compressed (Content-Encoding: " + encoding + ")");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    std::string type = lower(req.get_header_value("Content-Type"));
-    std::string media = type.substr(0, type.find(';'));
-    while (!media.empty() && media.back() == ' ') media.pop_back();
-    if (media != "application/json") {
-      replyError(res, 415, "unsupported_media_type",
-                 "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + type));
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (!req.has_header("Content-Length")) {
-      replyError(res, 411, "length_required", "a Content-Length header is required");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    const std::string length = req.get_header_value("Content-Length");
-    char* end = nullptr;
-    unsigned long long n = std::strtoull(length.c_str(), &end, 10);
-    if (length.empty() || *end != '\0') {
-      replyError(res, 400, "invalid_header", "Content-Length is not a number");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (n > config_.max_body_bytes) {
-      replyError(res, 413, "payload_too_large",
-                 "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
-      res.set_header("Connection", "close");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
+bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const {
+  const Route* route = findRoute(req.path);
+  if (!route) {
+    replyError(res, ErrorCode::NotFound, "no such endpoint: " + req.path);
+    return true;
+  }
+  const std::string method = methodName(route->method);
+  if (req.method != method) {
+    res.set_header("Allow", method);
+    replyError(res, ErrorCode::MethodNotAllowed, req.path + " accepts " + method + " only");
+    return true;
+  }
+  return route->method == Method::Post && refuseBody(req, res);
+}
 
+// A POST body must be plain JSON of a declared, acceptable length.
+bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res) const {
+  if (req.has_header("Transfer-Encoding")) {
+    replyError(res, ErrorCode::LengthRequired,
+               "chunked or other transfer encodings are not accepted; send Content-Length");
+    return true;
+  }
+  std::string encoding = lower(req.get_header_value("Content-Encoding"));
+  if (!encoding.empty() && encoding != "identity") {
+    replyError(res, ErrorCode::UnsupportedContentEncoding,
+               "request bodies must not be compressed (Content-Encoding: " + encoding + ")");
+    return true;
+  }
+  std::string type = lower(req.get_header_value("Content-Type"));
+  std::string media = type.substr(0, type.find(';'));
+  while (!media.empty() && media.back() == ' ') media.pop_back();
+  if (media != "application/json") {
+    replyError(res, ErrorCode::UnsupportedMediaType,
+               "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + type));
+    return true;
+  }
+  if (!req.has_header("Content-Length")) {
+    replyError(res, ErrorCode::LengthRequired, "a Content-Length header is required");
+    return true;
+  }
+  const std::string length = req.get_header_value("Content-Length");
+  char* end = nullptr;
+  unsigned long long n = std::strtoull(length.c_str(), &end, 10);
+  if (length.empty() || *end != '\0') {
+    replyError(res, ErrorCode::InvalidHeader, "Content-Length is not a number");
+    return true;
+  }
+  if (n > config_.max_body_bytes) {
+    replyError(res, ErrorCode::PayloadTooLarge,
+               "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
+    res.set_header("Connection", "close");
+    return true;
+  }
+  return false;
+}
+
+void QueryServer::installErrorHandlers() {
   // httplib answers some errors itself (bad request line, body over the limit) with an empty body.
-  s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+  http_->set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (!res.body.empty()) return;
-    const char* code = res.status == 413 ? "payload_too_large" : res.status == 404 ? "not_found" : "bad_request";
-    replyError(res, res.status, code, "the request was refused with HTTP status " + std::to_string(res.status));
+    ErrorCode code = res.status == 413   ? ErrorCode::PayloadTooLarge
+                     : res.status == 404 ? ErrorCode::NotFound
+                                         : ErrorCode::BadRequest;
+    reply(res, res.status, errorBody(code, "the request was refused with HTTP status " + std::to_string(res.status)));
   });
-
-  s.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+  http_->set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
     std::string what = "unknown exception";
     try {
       if (ep) std::rethrow_exception(ep);
@@ -173,65 +194,56 @@ void QueryServer::installRoutes() {
     }
     std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", req.method.c_str(), req.path.c_str(),
                  what.c_str());
-    replyError(res, 500, "internal", "internal error; see the server log");
+    replyError(res, ErrorCode::Internal, "internal error; see the server log");
   });
+}
 
-  s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-    double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
-    t_active = false;
-    const Route* route = findRoute(req.path);
-    metrics_.observe(route ? route->path : "other", res.status, seconds);
-    std::string rid = res.get_header_value("X-Request-Id");
-    std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), req.method.c_str(),
-                 req.path.c_str(), res.status, seconds * 1000.0);
-  });
+void QueryServer::logRequest(const httplib::Request& req, const httplib::Response& res) {
+  double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
+  t_active = false;
+  const Route* route = findRoute(req.path);
+  metrics_.observe(route ? route->path : "other", res.status, seconds);
+  std::string rid = res.get_header_value("X-Request-Id");
+  std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), req.method.c_str(),
+               req.path.c_str(), res.status, seconds * 1000.0);
+}
 
-  s.Get("/v1/health", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    json body = {{"ready", eng != nullptr},
-                 {"status", eng ? "ok" : "loading"},
-                 {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
-                 {"in_flight", in_flight_.load()},
-                 {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
-    if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
-    reply(res, eng ? 200 : 503, body);
-  });
-  s.Get("/v1/roadmap", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-    reply(res, 200, eng->roadmapInfo());
-  });
-  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", in_flight_.load()),
-                    "text/plain; version=0.0.4");
-  });
+void QueryServer::health(httplib::Response& res) const {
+  auto eng = engine();
+  json body = {{"ready", eng != nullptr},
+               {"status", eng ? "ok" : "loading"},
+               {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
+               {"in_flight", in_flight_.load()},
+               {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
+  if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
+  reply(res, eng ? 200 : 503, body);
+}
 
-  using Call = json (Engine::*)(const json&) const;
-  auto query = [this](Call call) {
-    return [this, call](const httplib::Request& req, httplib::Response& res) {
-      std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
-      if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-      if (in_flight_.fetch_add(1) >= config_.max_in_flight) {
-        in_flight_.fetch_sub(1);
-        return replyError(res, 503, "overloaded",
-                          "more than " + std::to_string(config_.max_in_flight) + " queries in flight; retry later");
-      }
-      struct Release {
-        std::atomic<long>& n;
-        ~Release() { n.fetch_sub(1); }
-      } release{in_flight_};
-      try {
-        json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-        reply(res, 200, ((*eng).*call)(request));
-      } catch (const ApiError& e) {
-        replyError(res, e.status, e.code, e.what());
-      }
-    };
-  };
-  s.Post("/v1/fk", query(&Engine::fk));
-  s.Post("/v1/plan", query(&Engine::plan));
-  s.Post("/v1/ik", query(&Engine::ik));
+void QueryServer::metrics(httplib::Response& res) const {
+  auto eng = engine();
+  res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", in_flight_.load()), "text/plain; version=0.0.4");
+}
+
+// An engine route; POST queries count against max_in_flight.
+void QueryServer::answer(const Route& route, const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
+  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
+  if (in_flight_.fetch_add(1) >= config_.max_in_flight) {
+    in_flight_.fetch_sub(1);
+    return replyError(res, ErrorCode::Overloaded,
+                      "more than " + std::to_string(config_.max_in_flight) + " queries in flight; retry later");
+  }
+  struct Release {
+    std::atomic<long>& n;
+    ~Release() { n.fetch_sub(1); }
+  } release{in_flight_};
+  try {
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    reply(res, 200, ((*eng).*route.call)(request));
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+  }
 }
 
 }  // namespace roadmap::server

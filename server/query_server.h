@@ -9,9 +9,12 @@
 
 #include "metrics.h"
 #include "roadmap/engine.h"
+#include "routes.h"
 
 namespace httplib {
 class Server;
+struct Request;
+struct Response;
 }
 
 namespace roadmap::server {
@@ -57,6 +60,15 @@ class QueryServer {
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
+  void configureTransport();
+  void installErrorHandlers();
+  // Each true when it has answered the request with a refusal.
+  bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
+  bool refuseBody(const httplib::Request& req, httplib::Response& res) const;
+  void logRequest(const httplib::Request& req, const httplib::Response& res);
+  void health(httplib::Response& res) const;
+  void metrics(httplib::Response& res) const;
+  void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
 };
 
 }  // namespace roadmap::server

@@ -27,7 +27,7 @@ roadmap_layer(plan
           plan/planner.cpp plan/ik_baseline.cpp
   PUBLIC_DEPS roadmap_store)
 roadmap_layer(api
-  SOURCES api/engine.cpp
+  SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp
   PUBLIC_DEPS roadmap_plan)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.

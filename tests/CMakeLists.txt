@@ -19,6 +19,7 @@ roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
+roadmap_test(request_test)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

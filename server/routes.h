@@ -1,0 +1,35 @@
+// The one route table: it drives the server's header checks (which paths exist, which
+// method each takes, which read a body), its handlers, and `roadmap-query --endpoint`.
+// A new endpoint is a row here (and, if the engine answers it, an Engine method).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "roadmap/engine.h"
+
+namespace roadmap::server {
+
+enum class Method { Get, Post };
+const char* methodName(Method m);
+
+// Who answers a route: the engine (transport-neutral), or the server itself.
+enum class Responder { Engine, Health, Metrics };
+
+using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
+
+struct Route {
+  const char* path;
+  Method method;  // Post routes carry a JSON body, checked from the headers before it is read
+  Responder responder;
+  EngineCall call = nullptr;        // for Responder::Engine
+  const char* tool_name = nullptr;  // `roadmap-query --endpoint` name, for engine routes
+};
+
+const std::vector<Route>& routes();
+// The route of an exact path, or nullptr.
+const Route* findRoute(const std::string& path);
+// The engine route roadmap-query calls `name`, or nullptr.
+const Route* findToolRoute(const std::string& name);
+
+}  // namespace roadmap::server

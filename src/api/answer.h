@@ -1,0 +1,19 @@
+// Answers as JSON: the one rendering of each result type (private to the api layer).
+// Pure functions; thread-safe.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include "roadmap/ik_baseline.h"
+#include "roadmap/planner.h"
+#include "roadmap/reader.h"
+#include "roadmap/request.h"
+
+namespace roadmap {
+
+nlohmann::json planAnswer(const PlanResult& result, const QueryRequest& request, const Roadmap& roadmap);
+nlohmann::json ikAnswer(const IkResult& result, const QueryRequest& request, const Roadmap& roadmap);
+nlohmann::json fkAnswer(const ConfigSpec& config, const Roadmap& roadmap);
+nlohmann::json roadmapAnswer(const RoadmapRecord& record);
+
+}  // namespace roadmap

@@ -1,0 +1,66 @@
+// Requests as the engine reads them: JSON in, checked values out. Every error is a
+// RequestError whose message names the field ("options.timeout_ms must lie in ...").
+// Pure functions of their arguments; thread-safe.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "roadmap/error.h"
+#include "roadmap/obstacles.h"
+#include "roadmap/planner.h"
+#include "roadmap/reader.h"
+
+namespace roadmap {
+
+struct EngineLimits {
+  size_t max_obstacles = 64;
+  int max_json_depth = 32;
+  double default_timeout_ms = 10000;
+  double max_timeout_ms = 60000;
+  int ik_max_iterations = 500;
+};
+
+// A configuration as a request names it: {"id"}, {"lengths"} (snapped to the nearest
+// sample) or, where allowed, {"point"} (every configuration of the point's cube).
+struct ConfigSpec {
+  bool is_point = false;
+  uint32_t id = 0;
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();
+  std::optional<double> snap_distance;  // for lengths: distance to the sample taken
+};
+
+// "options" of plan and ik requests; fields and their checks: the table in request.cpp.
+struct RequestOptions {
+  PlanOptions plan;
+  bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
+};
+
+// The body of /v1/plan and /v1/ik.
+struct QueryRequest {
+  ConfigSpec start;
+  Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // a goal configuration is replaced by its tip
+  ObstacleList obstacles;
+  RequestOptions options;
+};
+
+// Parses a request body: malformed JSON, nesting deeper than max_depth or a body that is
+// not an object become RequestError. Never throws anything else.
+nlohmann::json parseRequestBody(const std::string& body, int max_depth);
+
+QueryRequest parseQueryRequest(const nlohmann::json& request, const Roadmap& roadmap, const EngineLimits& limits);
+// The body of /v1/fk: {"config": {"id"} or {"lengths"}}.
+ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap);
+
+// The parts, for endpoints that embed them. `path` is the field's name in messages.
+ConfigSpec parseConfig(const nlohmann::json& j, const std::string& path, bool allow_point, const Roadmap& roadmap);
+RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits);  // nullptr: defaults
+// Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none.
+ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles);
+
+}  // namespace roadmap

@@ -1,0 +1,182 @@
+#include "roadmap/request.h"
+
+#include <cmath>
+#include <limits>
+
+#include "request_fields.h"
+
+namespace roadmap {
+
+using nlohmann::json;
+
+namespace {
+// A SAX consumer that keeps nothing but the parser's error, to name what is wrong.
+struct ErrorOnlySax : nlohmann::json_sax<json> {
+  std::string message;
+  bool null() override { return true; }
+  bool boolean(bool) override { return true; }
+  bool number_integer(number_integer_t) override { return true; }
+  bool number_unsigned(number_unsigned_t) override { return true; }
+  bool number_float(number_float_t, const string_t&) override { return true; }
+  bool string(string_t&) override { return true; }
+  bool binary(binary_t&) override { return true; }
+  bool start_object(std::size_t) override { return true; }
+  bool key(string_t&) override { return true; }
+  bool end_object() override { return true; }
+  bool start_array(std::size_t) override { return true; }
+  bool end_array() override { return true; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
+    message = e.what();
+    return false;
+  }
+};
+}  // namespace
+
+json parseRequestBody(const std::string& body, int max_depth) {
+  bool too_deep = false;
+  json::parser_callback_t limit = [&](int depth, json::parse_event_t event, json&) {
+    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
+        depth >= max_depth) {
+      too_deep = true;
+      return false;
+    }
+    return !too_deep;
+  };
+  json j = json::parse(body, limit, /*allow_exceptions=*/false);
+  if (too_deep)
+    invalid(ErrorCode::NestingTooDeep, "JSON nesting is deeper than " + std::to_string(max_depth) + " levels");
+  if (j.is_discarded()) {
+    ErrorOnlySax sax;
+    json::sax_parse(body, &sax);
+    invalid(ErrorCode::MalformedJson, "the request body is not valid JSON: " + sax.message);
+  }
+  if (!j.is_object()) invalid("the request must be a JSON object");
+  return j;
+}
+
+namespace {
+
+uint32_t parseId(const json& j, const std::string& path, const Roadmap& rm) {
+  int64_t v = integerNumber(j, path, 0, std::numeric_limits<int64_t>::max());
+  if (static_cast<uint64_t>(v) >= rm.configurationCount())
+    invalid(ErrorCode::UnknownConfiguration,
+            path + " " + std::to_string(v) + " is not a configuration of this roadmap (ids are 0 to " +
+                std::to_string(rm.configurationCount() - 1) + ")");
+  return static_cast<uint32_t>(v);
+}
+
+// Section i of "lengths": its nearest sample ordinal; adds the squared snap distance to total2.
+int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& rm, double& total2) {
+  const Discretization& disc = rm.record().disc;
+  const double step = (disc.length_max - disc.length_min) / (disc.samples_per_actuator - 1);
+  if (!sec.is_array() || (sec.size() != 2 && sec.size() != 3)) invalid(sp + " must be [l1, l2] or [l1, l2, l3]");
+  double l1 = finiteNumber(sec[0], sp + "[0]", -1.0, 1.0), l2 = finiteNumber(sec[1], sp + "[1]", -1.0, 1.0);
+  if (sec.size() == 3) {
+    double l3 = finiteNumber(sec[2], sp + "[2]", -1.0, 1.0);
+    if (std::abs(l1 + l2 + l3) > 1e-9)
+      invalid(ErrorCode::ConfigurationNotOnRobot, sp + ": l3 must equal -(l1 + l2) (inextensible backbone)");
+  }
+  double dist = 0;
+  int ordinal = rm.samples().nearest(l1, l2, &dist);
+  if (dist > 1.5 * step)
+    invalid(ErrorCode::ConfigurationNotOnRobot,
+            sp + " lies " + json(dist).dump() + " m from the nearest valid sample: outside the actuator range "
+                 "or the valid ellipse");
+  total2 += dist * dist;
+  return ordinal;
+}
+
+ConfigSpec parseLengths(const json& lengths, const std::string& lp, const Roadmap& rm) {
+  if (!lengths.is_array() || lengths.size() != kSections) invalid(lp + " must be an array of 3 sections");
+  SectionOrdinals o;
+  double total2 = 0;
+  for (int i = 0; i < kSections; ++i)
+    o.s[i] = parseSectionLengths(lengths[i], lp + "[" + std::to_string(i) + "]", rm, total2);
+  ConfigSpec c;
+  c.id = rm.samples().encode(o);
+  c.snap_distance = std::sqrt(total2);
+  return c;
+}
+
+// The fields of "options", checked in this order; a new option is a row here and a field of
+// RequestOptions (or PlanOptions).
+struct OptionField {
+  const char* name;
+  void (*parse)(const json& value, const EngineLimits& limits, RequestOptions& out);
+};
+
+void parseMetric(const json& m, const EngineLimits&, RequestOptions& out) {
+  if (!m.is_string()) invalid("options.metric must be \"angles\" or \"actuator\"");
+  std::string s = m.get<std::string>();
+  if (s == "angles") out.plan.metric = Metric::Angles;
+  else if (s == "actuator") out.plan.metric = Metric::Actuator;
+  else invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
+}
+void parseMaxStep(const json& k, const EngineLimits&, RequestOptions& out) {
+  if (!k.is_null()) out.plan.max_step = static_cast<int>(integerNumber(k, "options.max_step", 0, 127));
+}
+void parseArmRadius(const json& a, const EngineLimits&, RequestOptions& out) {
+  out.plan.arm_radius = finiteNumber(a, "options.arm_radius", 0.0, 1.0);
+}
+void parseTimeout(const json& t, const EngineLimits& limits, RequestOptions& out) {
+  out.plan.timeout_ms = finiteNumber(t, "options.timeout_ms", 0.0, limits.max_timeout_ms);
+  if (!(out.plan.timeout_ms > 0)) invalid("options.timeout_ms must be > 0");
+}
+void parseIncludeBackbone(const json& b, const EngineLimits&, RequestOptions& out) {
+  if (!b.is_boolean()) invalid("options.include_backbone must be true or false");
+  out.include_backbone = b.get<bool>();
+}
+
+const OptionField kOptionFields[] = {{"metric", parseMetric},
+                                     {"max_step", parseMaxStep},
+                                     {"arm_radius", parseArmRadius},
+                                     {"timeout_ms", parseTimeout},
+                                     {"include_backbone", parseIncludeBackbone}};
+
+}  // namespace
+
+ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point, const Roadmap& rm) {
+  expectObject(j, path, {"id", "lengths", "point"});
+  if (j.size() != 1) invalid(path + " must have exactly one of " + (allow_point ? "id, lengths, point" : "id, lengths"));
+  if (const json* id = field(j, "id")) {
+    ConfigSpec c;
+    c.id = parseId(*id, path + ".id", rm);
+    return c;
+  }
+  if (const json* lengths = field(j, "lengths")) return parseLengths(*lengths, path + ".lengths", rm);
+  if (!allow_point) invalid(path + ".point is not allowed here; give id or lengths");
+  ConfigSpec c;
+  c.is_point = true;
+  c.point = pointField(requireField(j, path, "point"), path + ".point");
+  return c;
+}
+
+RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
+  RequestOptions r;
+  r.plan.timeout_ms = limits.default_timeout_ms;
+  if (!j || j->is_null()) return r;
+  std::vector<const char*> names;
+  for (const OptionField& f : kOptionFields) names.push_back(f.name);
+  expectObjectOf(*j, "options", names);
+  for (const OptionField& f : kOptionFields)
+    if (const json* value = field(*j, f.name)) f.parse(*value, limits, r);
+  return r;
+}
+
+QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits) {
+  expectObject(req, "", {"start", "goal", "obstacles", "options"});
+  QueryRequest q;
+  q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
+  ConfigSpec goal = parseConfig(requireField(req, "", "goal"), "goal", true, rm);
+  q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
+  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles);
+  q.options = parseOptions(field(req, "options"), limits);
+  return q;
+}
+
+ConfigSpec parseFkRequest(const json& req, const Roadmap& rm) {
+  expectObject(req, "", {"config"});
+  return parseConfig(requireField(req, "", "config"), "config", false, rm);
+}
+
+}  // namespace roadmap
