@@ -117,7 +117,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
       outcome = http->post("/v1/plan", request);
     } else {
       PlanResult r = planner.plan(q);
-      outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+      outcome = {{"status", statusName(r.status)},
                  {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
                             {"relaxations", r.stats.relaxations}}}};
       if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
@@ -149,9 +149,9 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
         IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
                                    Metric::Angles, opt);
         ik_s.push_back(k.time_ms / 1000.0);
-        ik_ok += k.success;
+        ik_ok += k.status == PlanStatus::Ok;
         rec["ik_s"] = k.time_ms / 1000.0;
-        rec["ik_status"] = k.success ? "ok" : k.reason;
+        rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
       }
     }
     per_case.push_back(rec);

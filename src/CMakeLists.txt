@@ -24,7 +24,7 @@ roadmap_layer(store
   PRIVATE_DEPS SQLite::SQLite3)
 roadmap_layer(plan
   SOURCES plan/obstacles.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
-          plan/planner.cpp plan/ik_baseline.cpp
+          plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
   PUBLIC_DEPS roadmap_store)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp

@@ -35,14 +35,18 @@ double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, 
   return std::sqrt(sum);
 }
 
-// Distance from a sphere's centre to the arm, by dense sampling of every arc (and joint).
-double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Sphere& s, int n = 2000) {
+// Distance from an obstacle to the arm, by dense sampling of every arc and joint segment
+// (through the Obstacle interface: only its point distance is trusted).
+double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Obstacle& o, int n = 2000) {
   double best = 1e300;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k <= n; ++k) {
-      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n));
-      best = std::min(best, (p - s.center()).norm() - s.radius());
-    }
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k <= n; ++k)
+      best = std::min(best, o.distanceToPoint(applyFrame(pose.section_base[i],
+                                                         sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
+    const Frame& e = pose.section_end[i];
+    if (robot.sigma > 0)
+      for (int k = 0; k <= n; ++k) best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
+  }
   return best;
 }
 
@@ -162,17 +166,17 @@ class PlannerTest : public ::testing::Test {
     if (ref_len < 0) {
       ASSERT_EQ(r.status, PlanStatus::NoPath) << "brute force finds no path";
       if (!goal_ok) {
-        EXPECT_TRUE(r.reason == NoPathReason::GoalOutsideWorkspace || r.reason == NoPathReason::GoalBlocked ||
-                    r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+        EXPECT_TRUE(r.reason == PlanReason::GoalOutsideWorkspace || r.reason == PlanReason::GoalBlocked ||
+                    r.reason == PlanReason::StartInCollision || r.reason == PlanReason::StartOutsideWorkspace);
       } else if (!start_ok) {
-        EXPECT_TRUE(r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+        EXPECT_TRUE(r.reason == PlanReason::StartInCollision || r.reason == PlanReason::StartOutsideWorkspace);
       } else {
-        EXPECT_EQ(r.reason, NoPathReason::Disconnected);
+        EXPECT_EQ(r.reason, PlanReason::Disconnected);
       }
       return;
     }
     if (q.options.max_step && r.status == PlanStatus::NoPath) {
-      EXPECT_EQ(r.reason, NoPathReason::Disconnected);
+      EXPECT_EQ(r.reason, PlanReason::Disconnected);
       ASSERT_FALSE(r.cube_path.empty());
       EXPECT_GE(bruteForceCost(q, r.cube_path), 1e299);
       return;
@@ -191,21 +195,22 @@ class PlannerTest : public ::testing::Test {
     }
     EXPECT_NEAR(len, ref_len, 1e-9);
     // Waypoints: one per cube, in it, collision-free by dense sampling.
-    ASSERT_EQ(r.waypoints.size(), r.cube_path.size());
+    const std::vector<uint32_t> waypoints = r.path.roadmapIds();
+    ASSERT_EQ(waypoints.size(), r.cube_path.size());
     if (q.start_id) {
-      EXPECT_EQ(r.waypoints.front(), *q.start_id);
+      EXPECT_EQ(waypoints.front(), *q.start_id);
     }
     double sum = 0;
-    for (size_t i = 0; i < r.waypoints.size(); ++i) {
-      ArmPose pose = forwardKinematics(rm().lengths(r.waypoints[i]), rm().robot());
+    for (size_t i = 0; i < waypoints.size(); ++i) {
+      ArmPose pose = forwardKinematics(rm().lengths(waypoints[i]), rm().robot());
       EXPECT_EQ(cubeOf(pose.tip, d), r.cube_path[i]);
       for (const auto& o : obs)
-        EXPECT_GE(sampledClearance(pose, rm().robot(), static_cast<const Sphere&>(*o)), q.options.arm_radius);
+        EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
       if (i > 0) {
-        sum += referenceWeight(rm().lengths(r.waypoints[i - 1]), rm().lengths(r.waypoints[i]), q.options.metric,
+        sum += referenceWeight(rm().lengths(waypoints[i - 1]), rm().lengths(waypoints[i]), q.options.metric,
                                rm().robot().r);
         if (q.options.max_step) {
-          SectionOrdinals a = rm().ordinals(r.waypoints[i - 1]), b = rm().ordinals(r.waypoints[i]);
+          SectionOrdinals a = rm().ordinals(waypoints[i - 1]), b = rm().ordinals(waypoints[i]);
           for (int s = 0; s < 3; ++s) {
             EXPECT_LE(std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1), *q.options.max_step);
             EXPECT_LE(std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2), *q.options.max_step);
@@ -214,7 +219,7 @@ class PlannerTest : public ::testing::Test {
       }
     }
     EXPECT_NEAR(r.cost, sum, 1e-9);
-    EXPECT_EQ(r.cost, pathCost(planner(), r.waypoints, q.options.metric));
+    EXPECT_EQ(r.cost, pathCost(r.path, rm().robot(), q.options.metric));
     EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path), 1e-9);
   }
 
@@ -283,7 +288,7 @@ TEST_F(PlannerTest, PrunedRelaxationEqualsAllPairsBitwise) {
     PlanResult b = planner().plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
-    EXPECT_EQ(a.waypoints, b.waypoints);
+    EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
     pruned += a.stats.relaxations;
     plain += b.stats.relaxations;
   }
@@ -297,7 +302,7 @@ TEST_F(PlannerTest, SameAnswerWithOneAndTwoThreads) {
     PlanResult a = fx->planner->plan(q), b = fx->planner1->plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
-    EXPECT_EQ(a.waypoints, b.waypoints);
+    EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
     EXPECT_EQ(a.cube_path, b.cube_path);
     EXPECT_EQ(a.stats.relaxations, b.stats.relaxations);
   }
@@ -307,14 +312,14 @@ TEST_F(PlannerTest, GoalOutsideWorkspaceAndStartInCollision) {
   PlanQuery q;
   q.start_id = 0;
   q.goal_point = {5.0, 0, 0};
-  EXPECT_EQ(planner().plan(q).reason, NoPathReason::GoalOutsideWorkspace);
+  EXPECT_EQ(planner().plan(q).reason, PlanReason::GoalOutsideWorkspace);
   q.goal_point = rm().tip(1234);
   q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(0), 0.05));
-  EXPECT_EQ(planner().plan(q).reason, NoPathReason::StartInCollision);
+  EXPECT_EQ(planner().plan(q).reason, PlanReason::StartInCollision);
   q.obstacles = {std::make_shared<Sphere>(rm().tip(1234), 0.12)};
   PlanResult r = planner().plan(q);
   if (freeConfig(0, q.obstacles, 0)) {
-    EXPECT_EQ(r.reason, NoPathReason::GoalBlocked);
+    EXPECT_EQ(r.reason, PlanReason::GoalBlocked);
   }
 }
 
@@ -365,22 +370,30 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
     }
     Eigen::Vector3d goal = i % 2 ? forwardKinematics(near, robot).tip : rm().tip(id(rng));
     IkResult r = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, IkOptions{});
-    for (const ArmLengths& l : r.iterates)
-      for (const auto& s : l) {
+    ASSERT_FALSE(r.path.empty());
+    EXPECT_EQ(r.path.waypoints.front().lengths, start);
+    for (const Waypoint& w : r.path.waypoints) {
+      EXPECT_FALSE(w.id);  // iterates are not roadmap configurations
+      for (const auto& s : w.lengths) {
         ASSERT_GE(robot.ellipse(s[0], s[1]), -1e-12);
-        ASSERT_GE(s[0], disc.length_min - 1e-15);
-        ASSERT_LE(s[1], disc.length_max + 1e-15);
+        for (double v : s) {
+          ASSERT_GE(v, disc.length_min - 1e-15);
+          ASSERT_LE(v, disc.length_max + 1e-15);
+        }
       }
-    double err = (forwardKinematics(r.iterates.back(), robot).tip - goal).norm();
+    }
+    double err = (forwardKinematics(r.path.waypoints.back().lengths, robot).tip - goal).norm();
     EXPECT_NEAR(err, r.final_error, 1e-12);
-    if (r.success) {
+    if (r.status == PlanStatus::Ok) {
       ++successes;
       EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
+      EXPECT_EQ(r.reason, PlanReason::None);
     } else {
-      EXPECT_FALSE(r.reason.empty());
+      EXPECT_EQ(r.status, PlanStatus::Failed);
+      EXPECT_TRUE(r.reason == PlanReason::LocalMinimum || r.reason == PlanReason::IterationLimit) << reasonName(r.reason);
     }
     if (i % 2) {
-      EXPECT_TRUE(r.success) << "a goal 10% away in length space is within reach";
+      EXPECT_EQ(r.status, PlanStatus::Ok) << "a goal 10% away in length space is within reach";
     }
   }
   EXPECT_GE(successes, 20);
@@ -388,6 +401,7 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
 
 TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
   std::mt19937_64 rng(78);
+  int successes = 0, collisions = 0;
   std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
   const RobotDescription& robot = rm().robot();
   for (int i = 0; i < 30; ++i) {
@@ -395,10 +409,20 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
     ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
     IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
                                Metric::Angles, IkOptions{});
-    if (!r.success) continue;
-    for (const ArmLengths& l : r.iterates)
-      EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+    bool clear = true;
+    for (const Waypoint& w : r.path.waypoints)
+      clear = clear && sampledClearance(forwardKinematics(w.lengths, robot), robot, *obs[0], 500) > 0.0;
+    if (r.status == PlanStatus::Ok) {
+      ++successes;
+      EXPECT_TRUE(clear) << "a success never passes through an obstacle";
+    } else if (!clear) {
+      ++collisions;
+      EXPECT_EQ(r.reason, PlanReason::Collision) << "an iterate in an obstacle is reported as a collision";
+    }
   }
+  // Both verdicts occur among these cases, so both checks above have run.
+  EXPECT_GE(successes, 3);
+  EXPECT_GE(collisions, 1);
 }
 
 TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
@@ -414,8 +438,8 @@ TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
     SectionOrdinals o{{s(rng), s(rng), s(rng)}};
     ArmPose pose = forwardKinematics(samples.lengths(o), robot);
     Eigen::Vector3d c(x(rng), x(rng), x(rng) + 0.1);
-    if (i % 3 == 0) {  // next to a joint segment, where only the segment can touch
-      const Frame& e = pose.section_end[i % 3];
+    if (i % 3 == 0) {  // next to a joint segment (each joint in turn), where only the segment can touch
+      const Frame& e = pose.section_end[(i / 3) % 3];
       c = e.p + 0.5 * robot.sigma * e.R.col(2) + Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.05;
     }
     Sphere sphere(c, r(rng));

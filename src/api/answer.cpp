@@ -8,8 +8,6 @@ using nlohmann::json;
 
 namespace {
 
-const char* metricName(Metric m) { return m == Metric::Angles ? "angles" : "actuator"; }
-
 json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
 json cubeJson(const CubeKey& k) { return json::array({k.x, k.y, k.z}); }
 
@@ -30,14 +28,33 @@ json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
   return pts;
 }
 
-// A roadmap configuration as an answer's waypoint; also its backbone when asked.
-json waypointJson(const Roadmap& rm, uint32_t id, bool with_backbone) {
-  SectionOrdinals o = rm.ordinals(id);
-  ArmPose pose = rm.samples().pose(o);
-  json w = poseJson(rm.samples().lengths(o), pose);
-  w["id"] = id;
-  if (with_backbone) w["backbone"] = backboneJson(pose, rm.robot());
-  return w;
+// A waypoint as an answer lists it; also its backbone when asked. A roadmap configuration's
+// pose comes from the precomputed section transforms, as the builder computed it.
+json waypointJson(const Waypoint& w, const Roadmap& rm, bool with_backbone) {
+  ArmPose pose = w.id ? rm.samples().pose(rm.ordinals(*w.id)) : forwardKinematics(w.lengths, rm.robot());
+  json j = poseJson(w.lengths, pose);
+  j["id"] = w.id ? json(*w.id) : json(nullptr);
+  if (with_backbone) j["backbone"] = backboneJson(pose, rm.robot());
+  return j;
+}
+
+// The parts every path answer has: "cube_path" and "waypoints".
+void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path, const Roadmap& rm, bool with_backbone) {
+  json cubes = json::array(), waypoints = json::array();
+  for (const CubeKey& k : cube_path) cubes.push_back(cubeJson(k));
+  for (const Waypoint& w : path.waypoints) waypoints.push_back(waypointJson(w, rm, with_backbone));
+  out["cube_path"] = std::move(cubes);
+  out["waypoints"] = std::move(waypoints);
+}
+
+json planStats(const PlanStats& s) {
+  return {{"layers", s.layers},
+          {"configs", s.configs},
+          {"purged", s.purged},
+          {"relaxations", s.relaxations},
+          {"cube_searches", s.cube_searches},
+          {"cubes_blocked", s.cubes_blocked},
+          {"time_ms", s.time_ms}};
 }
 
 json startInfo(const ConfigSpec& s) {
@@ -49,49 +66,33 @@ json startInfo(const ConfigSpec& s) {
 }  // namespace
 
 json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm) {
-  json stats = {{"layers", r.stats.layers},
-                {"configs", r.stats.configs},
-                {"purged", r.stats.purged},
-                {"relaxations", r.stats.relaxations},
-                {"cube_searches", r.stats.cube_searches},
-                {"cubes_blocked", r.stats.cubes_blocked},
-                {"time_ms", r.stats.time_ms}};
-  json out;
+  json out = {{"status", statusName(r.status)}};
   if (r.status == PlanStatus::NoPath) {
-    out = {{"status", "no_path"}, {"reason", reasonName(r.reason)}, {"message", r.detail}};
+    out["reason"] = reasonName(r.reason);
+    out["message"] = r.detail;
   } else {
-    json cubes = json::array(), waypoints = json::array();
-    for (const CubeKey& k : r.cube_path) cubes.push_back(cubeJson(k));
-    for (uint32_t id : r.waypoints) waypoints.push_back(waypointJson(rm, id, q.options.include_backbone));
-    out = {{"status", "ok"}, {"cost", r.cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
+    out["cost"] = r.cost;
+    addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
   }
   out["metric"] = metricName(q.options.plan.metric);
   out["start"] = startInfo(q.start);
-  out["stats"] = stats;
+  out["stats"] = planStats(r.stats);
   out["roadmap"] = rm.id();
   return out;
 }
 
 json ikAnswer(const IkResult& r, const QueryRequest& q, const Roadmap& rm) {
-  json cubes = json::array(), waypoints = json::array();
-  for (const ArmLengths& l : r.iterates) {
-    ArmPose pose = forwardKinematics(l, rm.robot());
-    json w = poseJson(l, pose);
-    w["id"] = nullptr;  // iterates are continuous, not roadmap configurations
-    if (q.options.include_backbone) w["backbone"] = backboneJson(pose, rm.robot());
-    waypoints.push_back(w);
-    cubes.push_back(cubeJson(cubeOf(pose.tip, rm.cubeSize())));
-  }
-  json out = {{"status", r.success ? "ok" : "failed"}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
-              {"cube_path", cubes}, {"waypoints", waypoints}, {"start", startInfo(q.start)},
+  json out = {{"status", statusName(r.status)}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
+              {"start", startInfo(q.start)},
               {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms}}},
               {"roadmap", rm.id()}};
-  if (!r.success) out["reason"] = r.reason;
+  addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
+  if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
   return out;
 }
 
 json fkAnswer(const ConfigSpec& c, const Roadmap& rm) {
-  json out = waypointJson(rm, c.id, /*with_backbone=*/true);
+  json out = waypointJson({rm.lengths(c.id), c.id}, rm, /*with_backbone=*/true);
   out["cube"] = cubeJson(cubeOf(rm.tip(c.id), rm.cubeSize()));
   if (c.snap_distance) out["snap_distance"] = *c.snap_distance;
   out["roadmap"] = rm.id();

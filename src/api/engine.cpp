@@ -32,7 +32,7 @@ json Engine::ik(const json& req) const {
   opt.timeout_ms = q.options.plan.timeout_ms;
   IkResult r = runIkBaseline(roadmap_->robot(), roadmap_->record().disc, roadmap_->lengths(q.start.id), q.goal,
                              q.obstacles, q.options.plan.arm_radius, q.options.plan.metric, opt);
-  if (r.reason == "timeout") throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
+  if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
   return ikAnswer(r, q, *roadmap_);
 }
 

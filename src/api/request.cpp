@@ -108,9 +108,7 @@ struct OptionField {
 void parseMetric(const json& m, const EngineLimits&, RequestOptions& out) {
   if (!m.is_string()) invalid("options.metric must be \"angles\" or \"actuator\"");
   std::string s = m.get<std::string>();
-  if (s == "angles") out.plan.metric = Metric::Angles;
-  else if (s == "actuator") out.plan.metric = Metric::Actuator;
-  else invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
+  if (!metricFromName(s, &out.plan.metric)) invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
 }
 void parseMaxStep(const json& k, const EngineLimits&, RequestOptions& out) {
   if (!k.is_null()) out.plan.max_step = static_cast<int>(integerNumber(k, "options.max_step", 0, 127));

@@ -6,18 +6,6 @@
 
 namespace roadmap {
 
-Feature featureOfLengths(const ArmLengths& lengths, const RobotDescription& robot, Metric metric) {
-  Feature f;
-  for (int i = 0; i < kSections; ++i) {
-    SectionSample s;
-    s.l1 = lengths[i][0];
-    s.l2 = lengths[i][1];
-    s.arc = arcFromLengths(s.l1, s.l2, robot.r);
-    sectionFeature(s, metric, &f.v[2 * i]);
-  }
-  return f;
-}
-
 namespace {
 
 using Vec6 = Eigen::Matrix<double, 6, 1>;
@@ -80,6 +68,28 @@ class Residual {
 
 }  // namespace
 
+namespace {
+
+// One damped least-squares step from q, clipped to max_step per actuator.
+Vec6 dampedStep(const Residual& residual, const Vec6& q, const Eigen::VectorXd& r, const IkOptions& opt) {
+  const double h = 1e-7;
+  Eigen::MatrixXd J(r.size(), 6);
+  for (int k = 0; k < 6; ++k) {
+    Vec6 a = q, b = q;
+    a[k] += h;
+    b[k] -= h;
+    J.col(k) = (residual(a) - residual(b)) / (2 * h);
+  }
+  Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
+  A.diagonal().array() += opt.damping;
+  Vec6 step = -A.ldlt().solve(J.transpose() * r);
+  double largest = step.cwiseAbs().maxCoeff();
+  if (largest > opt.max_step) step *= opt.max_step / largest;
+  return step;
+}
+
+}  // namespace
+
 IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc, const ArmLengths& start,
                        const Eigen::Vector3d& goal, const ObstacleList& obstacles, double arm_radius, Metric metric,
                        const IkOptions& opt) {
@@ -95,51 +105,42 @@ IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc
     q[2 * i + 1] = start[i][1];
   }
   Residual residual(robot, goal, obstacles, arm_radius, opt);
-  res.iterates.push_back(toLengths(q));
+  res.path.waypoints.push_back({toLengths(q), std::nullopt});
   bool collided = inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
-  const double h = 1e-7;
+  bool timed_out = false;
   for (;;) {
     Eigen::VectorXd r = residual(q);
     res.final_error = r.head<3>().norm();
     if (res.final_error <= target_error) break;
     if (res.iterations >= opt.max_iterations) {
-      res.reason = "iteration_limit";
+      res.reason = PlanReason::IterationLimit;
       break;
     }
     if (std::chrono::duration<double, std::milli>(Clock::now() - t0).count() > opt.timeout_ms) {
-      res.reason = "timeout";
+      timed_out = true;
       break;
     }
-    Eigen::MatrixXd J(r.size(), 6);
-    for (int k = 0; k < 6; ++k) {
-      Vec6 a = q, b = q;
-      a[k] += h;
-      b[k] -= h;
-      J.col(k) = (residual(a) - residual(b)) / (2 * h);
-    }
-    Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
-    A.diagonal().array() += opt.damping;
-    Vec6 step = -A.ldlt().solve(J.transpose() * r);
-    double largest = step.cwiseAbs().maxCoeff();
-    if (largest > opt.max_step) step *= opt.max_step / largest;
-    Vec6 next = q + step;
+    Vec6 next = q + dampedStep(residual, q, r, opt);
     project(next, robot, disc);
     ++res.iterations;
     if ((next - q).norm() < opt.stall_step) {
-      res.reason = "local_minimum";
+      res.reason = PlanReason::LocalMinimum;
       break;
     }
     q = next;
-    res.iterates.push_back(toLengths(q));
+    res.path.waypoints.push_back({toLengths(q), std::nullopt});
     collided = collided || inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
   }
   res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
-  if (res.reason.empty() && res.final_error > tolerance) res.reason = "local_minimum";
-  if (collided) res.reason = "collision";
-  res.success = res.reason.empty();
-  for (size_t i = 1; i < res.iterates.size(); ++i)
-    res.cost = res.cost + edgeWeight(featureOfLengths(res.iterates[i - 1], robot, metric),
-                                     featureOfLengths(res.iterates[i], robot, metric), metric);
+  if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
+  if (collided) {  // a collision is the verdict, whatever else stopped the solver
+    res.reason = PlanReason::Collision;
+    timed_out = false;
+  }
+  res.status = timed_out ? PlanStatus::Timeout : res.reason == PlanReason::None ? PlanStatus::Ok : PlanStatus::Failed;
+  for (const Waypoint& w : res.path.waypoints)
+    res.cube_path.push_back(cubeOf(forwardKinematics(w.lengths, robot).tip, disc.cube_size));
+  res.cost = pathCost(res.path, robot, metric);
   res.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return res;
 }

@@ -7,17 +7,6 @@
 
 namespace roadmap {
 
-void sectionFeature(const SectionSample& s, Metric metric, double out[2]) {
-  if (metric == Metric::Angles) {
-    out[0] = s.arc.theta;
-    out[1] = s.arc.phi;
-  } else {
-    // |dl1|^2 + |dl2|^2 + |dl1 + dl2|^2 = y^T y with y = (sqrt2 l1 + l2 / sqrt2, sqrt(3/2) l2).
-    out[0] = std::sqrt(2.0) * s.l1 + s.l2 / std::sqrt(2.0);
-    out[1] = std::sqrt(1.5) * s.l2;
-  }
-}
-
 namespace {
 
 // Leaves are evaluated by a vector kernel: a bigger leaf costs less than more traversal.
@@ -116,15 +105,12 @@ struct SourceTree {
 };
 
 // Lower bound of cost(u) + w(u, t) over the node: its minimum cost plus the distance
-// from t to its bounding box. A periodic theta may reach the box the other way round:
-// outside [lo, hi] the two ways are g and 2 pi - (hi - lo) - g. Branch-free.
-template <bool kAngles>
+// from t to its bounding box (periodic coordinates either way round). Branch-free.
+template <class M>
 inline double lowerBound(const Node& n, const Feature& t) {
   double sum = 0;
   for (int k = 0; k < 6; ++k) {
-    double x = t.v[k];
-    double g = std::max(n.lo[k] - x, 0.0) + std::max(x - n.hi[k], 0.0);
-    if (kAngles && (k % 2) == 0) g = std::min(g, 2.0 * M_PI - (n.hi[k] - n.lo[k]) - g);
+    double g = gapToInterval<M>(k, t.v[k], n.lo[k], n.hi[k]);
     sum += g * g;
   }
   return n.min_cost + std::sqrt(sum);
@@ -136,10 +122,10 @@ inline bool outsideSteps(const Node& n, const GridSteps& ts, int max_step) {
   return false;
 }
 
-template <bool kAngles>
+template <class M>
 inline double lowerBound(const Node& n, const Feature& t, const GridSteps* ts, int max_step) {
   if (ts && outsideSteps(n, *ts, max_step)) return kInf;
-  return lowerBound<kAngles>(n, t);
+  return lowerBound<M>(n, t);
 }
 
 // Rounding in the bound and in the weights differs by a few ulps: prune only beyond that.
@@ -169,9 +155,9 @@ struct Best {
   int32_t pos = -1, orig = std::numeric_limits<int32_t>::max();
 };
 
-template <bool kAngles>
+template <class M>
 inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& best, uint64_t& evals) {
-  double w = T.c[i] + edgeWeight(T.f[i], t, kAngles ? Metric::Angles : Metric::Actuator);
+  double w = T.c[i] + edgeWeight<M>(T.f[i], t);
   ++evals;
   if (w < best.cost || (w == best.cost && T.orig[i] < best.orig)) {
     best.cost = w;
@@ -180,7 +166,7 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
   }
 }
 
-template <bool kAngles>
+template <class M>
 inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
   constexpr uint32_t kBlock = 64;
   double w[kBlock + kLane];
@@ -188,8 +174,7 @@ inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, B
     uint32_t m = std::min(kBlock, n.end - b);
     const double* soa[6];
     for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
-    if (kAngles) kernels::leafWeightsAngles(soa, T.c.data() + b, m, t.v, w);
-    else kernels::leafWeightsActuator(soa, T.c.data() + b, m, t.v, w);
+    kernels::leafWeights<M>(soa, T.c.data() + b, m, t.v, w);
     evals += m;
     for (uint32_t i = 0; i < m; ++i)
       if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
@@ -200,28 +185,28 @@ inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, B
   }
 }
 
-template <bool kAngles>
+template <class M>
 void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_step, int32_t hint, Best& best,
            uint64_t& evals) {
-  if (hint >= 0 && (!ts || withinSteps(T.steps[hint], *ts, max_step))) consider<kAngles>(T, hint, t, best, evals);
+  if (hint >= 0 && (!ts || withinSteps(T.steps[hint], *ts, max_step))) consider<M>(T, hint, t, best, evals);
   StackItem stack[kStackDepth];
   int top = 0;
-  stack[top++] = {0, lowerBound<kAngles>(T.nodes[0], t, ts, max_step)};
+  stack[top++] = {0, lowerBound<M>(T.nodes[0], t, ts, max_step)};
   while (top > 0) {
     StackItem it = stack[--top];
     if (beyond(it.bound, best.cost) || it.bound == kInf) continue;
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
       if (!ts) {
-        considerLeaf<kAngles>(T, n, t, best, evals);
+        considerLeaf<M>(T, n, t, best, evals);
         continue;
       }
       for (uint32_t i = n.begin; i < n.end; ++i)
-        if (withinSteps(T.steps[i], *ts, max_step)) consider<kAngles>(T, i, t, best, evals);
+        if (withinSteps(T.steps[i], *ts, max_step)) consider<M>(T, i, t, best, evals);
       continue;
     }
-    pushChildren(stack, top, n, lowerBound<kAngles>(T.nodes[n.left], t, ts, max_step),
-                 lowerBound<kAngles>(T.nodes[n.right], t, ts, max_step));
+    pushChildren(stack, top, n, lowerBound<M>(T.nodes[n.left], t, ts, max_step),
+                 lowerBound<M>(T.nodes[n.right], t, ts, max_step));
   }
 }
 
@@ -233,13 +218,11 @@ struct TargetBox {
   double lo[6], hi[6];
 };
 
-template <bool kAngles>
+template <class M>
 inline double groupLowerBound(const Node& n, const TargetBox& g) {
   double sum = 0;
   for (int k = 0; k < 6; ++k) {
-    double d = std::max(std::max(n.lo[k] - g.hi[k], g.lo[k] - n.hi[k]), 0.0);
-    if (kAngles && (k % 2) == 0)
-      d = std::min(d, 2.0 * M_PI - (std::max(n.hi[k], g.hi[k]) - std::min(n.lo[k], g.lo[k])));
+    double d = gapBetweenIntervals<M>(k, n.lo[k], n.hi[k], g.lo[k], g.hi[k]);
     sum += d * d;
   }
   return n.min_cost + std::sqrt(sum);
@@ -251,7 +234,7 @@ inline bool leafBeyond(double gap2, double min_cost, double best) {
   return r < 0 || gap2 > r * r;
 }
 
-template <bool kAngles>
+template <class M>
 void queryGroup(const SourceTree& T, const Feature* const* t, int count, const int32_t* hints, int hint_count,
                 Best* best, uint64_t& evals) {
   double tsoa[6][kGroup];
@@ -267,7 +250,7 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
     }
   }
   for (int g = 0; g < count; ++g)
-    for (int h = 0; h < hint_count; ++h) consider<kAngles>(T, static_cast<uint32_t>(hints[h]), *t[g], best[g], evals);
+    for (int h = 0; h < hint_count; ++h) consider<M>(T, static_cast<uint32_t>(hints[h]), *t[g], best[g], evals);
   auto worst = [&] {
     double w = -kInf;
     for (int g = 0; g < count; ++g) w = std::max(w, best[g].cost);
@@ -275,7 +258,7 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
   };
   StackItem stack[kStackDepth];
   int top = 0;
-  stack[top++] = {0, groupLowerBound<kAngles>(T.nodes[0], box)};
+  stack[top++] = {0, groupLowerBound<M>(T.nodes[0], box)};
   double upper = worst();
   while (top > 0) {
     StackItem it = stack[--top];
@@ -283,15 +266,14 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
     const Node& n = T.nodes[it.node];
     if (n.left < 0) {
       double gap2[kGroup];
-      if (kAngles) kernels::boxGapsAngles(n.lo, n.hi, tsoa, gap2);
-      else kernels::boxGapsActuator(n.lo, n.hi, tsoa, gap2);
+      kernels::boxGaps<M>(n.lo, n.hi, tsoa, gap2);
       for (int g = 0; g < count; ++g)
-        if (!leafBeyond(gap2[g], n.min_cost, best[g].cost)) considerLeaf<kAngles>(T, n, *t[g], best[g], evals);
+        if (!leafBeyond(gap2[g], n.min_cost, best[g].cost)) considerLeaf<M>(T, n, *t[g], best[g], evals);
       upper = worst();
       continue;
     }
-    pushChildren(stack, top, n, groupLowerBound<kAngles>(T.nodes[n.left], box),
-                 groupLowerBound<kAngles>(T.nodes[n.right], box));
+    pushChildren(stack, top, n, groupLowerBound<M>(T.nodes[n.left], box),
+                 groupLowerBound<M>(T.nodes[n.right], box));
   }
 }
 
@@ -346,8 +328,9 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
         const Feature* t[kGroup] = {};
         Best best[kGroup];
         for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
-        if (control.metric == Metric::Angles) queryGroup<true>(T, t, count, hints, hint_count, best, evals);
-        else queryGroup<false>(T, t, count, hints, hint_count, best, evals);
+        withMetric(control.metric, [&](auto m) {
+          queryGroup<decltype(m)>(T, t, count, hints, hint_count, best, evals);
+        });
         hint_count = 0;
         for (int g = 0; g < count; ++g) {
           const size_t v = order[k + g];
@@ -364,8 +347,9 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
       const size_t v = order[k];
       Best best;
       const GridSteps* ts = &targets.steps[v];
-      if (control.metric == Metric::Angles) query<true>(T, targets.features[v], ts, max_step, hint, best, evals);
-      else query<false>(T, targets.features[v], ts, max_step, hint, best, evals);
+      withMetric(control.metric, [&](auto m) {
+        query<decltype(m)>(T, targets.features[v], ts, max_step, hint, best, evals);
+      });
       if (best.pos >= 0) {
         out.cost[v] = best.cost;
         out.pred[v] = best.orig;

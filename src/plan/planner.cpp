@@ -9,30 +9,17 @@
 
 namespace roadmap {
 
-const char* reasonName(NoPathReason r) {
-  switch (r) {
-    case NoPathReason::None: return "none";
-    case NoPathReason::GoalOutsideWorkspace: return "goal_outside_workspace";
-    case NoPathReason::GoalBlocked: return "goal_blocked";
-    case NoPathReason::StartInCollision: return "start_in_collision";
-    case NoPathReason::StartOutsideWorkspace: return "start_outside_workspace";
-    case NoPathReason::Disconnected: return "disconnected";
-  }
-  return "none";
-}
-
 Planner::Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool) : roadmap_(std::move(roadmap)), pool_(pool) {
   const SampleSet& samples = roadmap_->samples();
-  angle_features_.resize(2 * samples.size());
-  actuator_features_.resize(2 * samples.size());
-  for (int s = 0; s < samples.size(); ++s) {
-    sectionFeature(samples[s], Metric::Angles, &angle_features_[2 * s]);
-    sectionFeature(samples[s], Metric::Actuator, &actuator_features_[2 * s]);
+  for (Metric m : kMetrics) {
+    std::vector<double>& table = section_features_[static_cast<int>(m)];
+    table.resize(2 * samples.size());
+    for (int s = 0; s < samples.size(); ++s) sectionFeature(samples[s], m, &table[2 * s]);
   }
 }
 
 Feature Planner::feature(uint32_t id, Metric metric) const {
-  const std::vector<double>& table = metric == Metric::Angles ? angle_features_ : actuator_features_;
+  const std::vector<double>& table = section_features_[static_cast<int>(metric)];
   SectionOrdinals o = roadmap_->ordinals(id);
   Feature f;
   for (int i = 0; i < kSections; ++i) {
@@ -55,13 +42,6 @@ GridSteps Planner::steps(uint32_t id) const {
 bool Planner::collides(uint32_t id, const ObstacleList& obstacles, double arm_radius) const {
   if (obstacles.empty()) return false;
   return inCollision(roadmap_->samples().pose(roadmap_->ordinals(id)), roadmap_->robot(), obstacles, arm_radius);
-}
-
-double pathCost(const Planner& planner, const std::vector<uint32_t>& ids, Metric metric) {
-  double cost = 0;
-  for (size_t i = 1; i < ids.size(); ++i)
-    cost = cost + edgeWeight(planner.feature(ids[i - 1], metric), planner.feature(ids[i], metric), metric);
-  return cost;
 }
 
 namespace {
@@ -147,7 +127,7 @@ LayerPoints layerPoints(const Planner& planner, const std::vector<uint32_t>& ids
   return p;
 }
 
-PlanResult noPath(NoPathReason reason, std::string detail) {
+PlanResult noPath(PlanReason reason, std::string detail) {
   PlanResult r;
   r.status = PlanStatus::NoPath;
   r.reason = reason;
@@ -165,18 +145,18 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   const Eigen::Vector3d start_point = q.start_id ? rm.tip(*q.start_id) : q.start_point;
   const CubeKey qs = cubeOf(start_point, d), qt = cubeOf(q.goal_point, d);
   if (rm.configsIn(qt).empty())
-    return noPath(NoPathReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
+    return noPath(PlanReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
   if (q.start_id) {
     if (planner.collides(*q.start_id, q.obstacles, q.options.arm_radius))
-      return noPath(NoPathReason::StartInCollision, "the start configuration touches an obstacle");
+      return noPath(PlanReason::StartInCollision, "the start configuration touches an obstacle");
   } else if (rm.configsIn(qs).empty()) {
-    return noPath(NoPathReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
+    return noPath(PlanReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
   }
   const uint64_t qs_index = grid.index(qs), qt_index = grid.index(qt);
   if (ctx.freeConfigs(qt_index).empty())
-    return noPath(NoPathReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
+    return noPath(PlanReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
   if (!q.start_id && ctx.freeConfigs(qs_index).empty())
-    return noPath(NoPathReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
+    return noPath(PlanReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
 
   // Cube path over usable cubes; a cube found without free configuration leaves the graph.
   std::optional<CubePath> path;
@@ -186,7 +166,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
     ++stats.cube_searches;
     path = shortestCubePath(grid, qs, qt, usable);
     if (!path)
-      return noPath(NoPathReason::Disconnected,
+      return noPath(PlanReason::Disconnected,
                     "no chain of adjacent cubes with collision-free configurations joins start and goal");
     bool all_free = true;
     for (size_t i = 1; i < path->cubes.size(); ++i) {
@@ -236,7 +216,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   for (size_t k = 1; k < cost.size(); ++k)
     if (cost[k] < cost[best]) best = k;
   if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
-    PlanResult none = noPath(NoPathReason::Disconnected,
+    PlanResult none = noPath(PlanReason::Disconnected,
                              "no sequence of configurations along the cube path keeps within max_step");
     none.cube_path = path->cubes;
     return none;
@@ -246,13 +226,14 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   res.status = PlanStatus::Ok;
   res.cost = cost[best];
   res.cube_path = path->cubes;
-  res.waypoints.resize(r + 1);
+  std::vector<uint32_t> ids(r + 1);
   size_t idx = best;
   for (size_t i = r; i > 0; --i) {
-    res.waypoints[i] = (*layer_ids[i])[idx];
+    ids[i] = (*layer_ids[i])[idx];
     idx = static_cast<size_t>(pred[i][idx]);
   }
-  res.waypoints[0] = (*layer_ids[0])[idx];
+  ids[0] = (*layer_ids[0])[idx];
+  for (uint32_t id : ids) res.path.waypoints.push_back({rm.lengths(id), id});
   stats.layers = r + 1;
   return res;
 }

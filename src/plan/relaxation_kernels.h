@@ -1,9 +1,12 @@
-// Vector kernels of the layered relaxation. Each has an AVX2 clone chosen at run time
-// and a baseline one; lane by lane they perform the operations of edgeWeight and of the
-// box bound in the same order, so every value is bit-identical to the scalar code's.
+// Vector kernels of the layered relaxation, one instance per metric (metric.h). Each has an
+// AVX2 clone chosen at run time and a baseline one; lane by lane they perform the operations
+// of edgeWeight<M> and gapToInterval<M> in the same order, so every value is bit-identical to
+// the scalar code's. Private to the plan layer.
 #pragma once
 
 #include <cstdint>
+
+#include "roadmap/metric.h"
 
 namespace roadmap::kernels {
 
@@ -12,11 +15,11 @@ constexpr int kGroup = 8;      // targets per group in the box kernel
 
 // out[i] = cost[i] + w(source i, t) for i < n (rounded up to a multiple of 4; the padding is
 // read and the extra results are to be ignored). soa[k] is coordinate k of the sources.
-void leafWeightsAngles(const double* const* soa, const double* cost, uint32_t n, const double* t, double* out);
-void leafWeightsActuator(const double* const* soa, const double* cost, uint32_t n, const double* t, double* out);
+template <class M>
+void leafWeights(const double* const* soa, const double* cost, uint32_t n, const double* t, double* out);
 
 // out[g] = squared distance from target g (coordinates t[k][g]) to the box [lo, hi].
-void boxGapsAngles(const double* lo, const double* hi, const double (*t)[kGroup], double* out);
-void boxGapsActuator(const double* lo, const double* hi, const double (*t)[kGroup], double* out);
+template <class M>
+void boxGaps(const double* lo, const double* hi, const double (*t)[kGroup], double* out);
 
 }  // namespace roadmap::kernels

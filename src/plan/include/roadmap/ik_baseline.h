@@ -10,8 +10,11 @@
 #include <vector>
 
 #include "roadmap/kinematics.h"
-#include "roadmap/layered_relaxation.h"
+#include "roadmap/cube.h"
+#include "roadmap/metric.h"
 #include "roadmap/obstacles.h"
+#include "roadmap/outcome.h"
+#include "roadmap/path.h"
 #include "roadmap/robot.h"
 
 namespace roadmap {
@@ -28,10 +31,11 @@ struct IkOptions {
 };
 
 struct IkResult {
-  bool success = false;
-  std::string reason;              // why it failed: local_minimum, iteration_limit, collision, timeout
-  std::vector<ArmLengths> iterates;  // the path, starting with the start configuration
-  double cost = 0;                 // sum of the metric's weights between consecutive iterates
+  PlanStatus status = PlanStatus::Failed;  // Ok, Failed or Timeout
+  PlanReason reason = PlanReason::None;    // for Failed: LocalMinimum, IterationLimit or Collision
+  Path path;                               // the iterates (no roadmap ids), starting with the start configuration
+  std::vector<CubeKey> cube_path;          // the cube of each iterate's tip
+  double cost = 0;                         // pathCost(path)
   double final_error = 0;          // distance from the last tip to the goal
   int iterations = 0;
   double time_ms = 0;
@@ -40,8 +44,5 @@ struct IkResult {
 IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc, const ArmLengths& start,
                        const Eigen::Vector3d& goal, const ObstacleList& obstacles, double arm_radius, Metric metric,
                        const IkOptions& options);
-
-// The metric's point for continuous lengths (as for roadmap samples).
-Feature featureOfLengths(const ArmLengths& lengths, const RobotDescription& robot, Metric metric);
 
 }  // namespace roadmap

@@ -13,38 +13,12 @@
 #include <optional>
 #include <vector>
 
-#include "roadmap/discretization.h"
+#include "roadmap/metric.h"
 #include "roadmap/thread_pool.h"
 
 namespace roadmap {
 
-enum class Metric { Angles, Actuator };
-
-// A configuration as a point of the metric's 6-space. Angles: (theta1, phi1, theta2,
-// phi2, theta3, phi3), thetas periodic. Actuator: per section sqrt2 l1 + l2/sqrt2,
-// sqrt(3/2) l2, whose Euclidean distance equals that of the 9 length changes.
-struct Feature {
-  double v[6];
-};
 using GridSteps = std::array<int8_t, 6>;  // actuator grid indices (j1, j2) of the three sections
-
-void sectionFeature(const SectionSample& s, Metric metric, double out[2]);
-
-inline double wrapAngle(double d) {  // into (-pi, pi] for d in (-2pi, 2pi)
-  if (d > M_PI) return d - 2.0 * M_PI;
-  if (d <= -M_PI) return d + 2.0 * M_PI;
-  return d;
-}
-
-inline double edgeWeight(const Feature& a, const Feature& b, Metric metric) {
-  double sum = 0;
-  for (int k = 0; k < 6; ++k) {
-    double d = a.v[k] - b.v[k];
-    if (metric == Metric::Angles && (k % 2) == 0) d = wrapAngle(d);
-    sum += d * d;
-  }
-  return std::sqrt(sum);
-}
 
 inline bool withinSteps(const GridSteps& a, const GridSteps& b, int max_step) {
   for (int k = 0; k < 6; ++k)

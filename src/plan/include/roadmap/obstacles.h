@@ -8,16 +8,24 @@
 
 namespace roadmap {
 
-// One kind of obstacle. New kinds (boxes, capsules) implement these three.
+// One kind of obstacle: everything the planners, the collision check and the IK penalty
+// know of it. A new kind implements these four methods and adds a row to the request
+// parser's table (src/api/obstacle_json.cpp); nothing else changes. Distances are signed
+// (negative inside), in metres; implementations must be exact or err on the near side
+// (never report more clearance than there is). Immutable; thread-safe.
 class Obstacle {
  public:
   virtual ~Obstacle() = default;
-  // Distance from the obstacle's surface to the section arc `arc` (length L) expressed in
+  // Distance from the obstacle to the section arc `arc` (backbone length L) expressed in
   // frame `base`; <= 0 when they touch or overlap.
   virtual double distanceToArc(const Frame& base, const ArcParams& arc, double L) const = 0;
+  // Distance from the obstacle to the straight segment a-b (a joint between sections).
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
+  // Distance from the obstacle to the point p.
   virtual double distanceToPoint(const Eigen::Vector3d& p) const = 0;
-  // True when every point of the axis-aligned box lies closer than `margin` to the obstacle.
+  // True only when every point of the axis-aligned cube (centre, half edge) lies closer than
+  // `margin` to the obstacle, so no configuration with its tip there can be free; false is
+  // always safe (the cube is then examined configuration by configuration).
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
 };
 

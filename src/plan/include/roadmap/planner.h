@@ -12,6 +12,8 @@
 #include "roadmap/cube.h"
 #include "roadmap/layered_relaxation.h"
 #include "roadmap/obstacles.h"
+#include "roadmap/outcome.h"
+#include "roadmap/path.h"
 #include "roadmap/reader.h"
 #include "roadmap/thread_pool.h"
 
@@ -33,19 +35,6 @@ struct PlanQuery {
   PlanOptions options;
 };
 
-enum class PlanStatus { Ok, NoPath, Timeout };
-
-// Why there is no path (SPEC 4.8), plus start_outside_workspace for a start point in an empty cube.
-enum class NoPathReason {
-  None,
-  GoalOutsideWorkspace,
-  GoalBlocked,
-  StartInCollision,
-  StartOutsideWorkspace,
-  Disconnected
-};
-const char* reasonName(NoPathReason r);
-
 struct PlanStats {
   size_t layers = 0;
   uint64_t configs = 0;        // configurations in the layers of the final cube path
@@ -57,12 +46,12 @@ struct PlanStats {
 };
 
 struct PlanResult {
-  PlanStatus status = PlanStatus::NoPath;
-  NoPathReason reason = NoPathReason::None;
-  std::string detail;               // human-readable explanation for no_path / timeout
+  PlanStatus status = PlanStatus::NoPath;  // Ok, NoPath or Timeout
+  PlanReason reason = PlanReason::None;    // for NoPath
+  std::string detail;                      // human-readable explanation for no_path / timeout
   double cost = 0;
   std::vector<CubeKey> cube_path;
-  std::vector<uint32_t> waypoints;  // one configuration id per cube of cube_path
+  Path path;  // one roadmap configuration per cube of cube_path
   PlanStats stats;
 };
 
@@ -74,7 +63,6 @@ class Planner {
   PlanResult plan(const PlanQuery& query) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
-  const std::shared_ptr<const Roadmap>& roadmapPtr() const { return roadmap_; }
   // The metric's point for a configuration id.
   Feature feature(uint32_t id, Metric metric) const;
   GridSteps steps(uint32_t id) const;
@@ -83,10 +71,7 @@ class Planner {
  private:
   std::shared_ptr<const Roadmap> roadmap_;
   ThreadPool* pool_;
-  std::vector<double> angle_features_, actuator_features_;  // 2 per section sample
+  std::vector<double> section_features_[kMetricCount];  // per metric, 2 per section sample
 };
-
-// Sum of edge weights along a sequence of configurations (the reported cost).
-double pathCost(const Planner& planner, const std::vector<uint32_t>& ids, Metric metric);
 
 }  // namespace roadmap

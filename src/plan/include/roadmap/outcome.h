@@ -1,0 +1,33 @@
+// How a planner's query ended: one vocabulary for the roadmap planner and the IK baseline
+// (after OMPL's PlannerStatus), with the names the answers use.
+#pragma once
+
+namespace roadmap {
+
+enum class PlanStatus {
+  Ok,       // a path
+  NoPath,   // proven: no path exists (roadmap planner; see the reason)
+  Failed,   // the solver stopped without reaching the goal (IK baseline; see the reason)
+  Timeout,  // the deadline passed first
+};
+
+enum class PlanReason {
+  None,
+  // Why there is no path (SPEC 4.8), plus start_outside_workspace for a start point in an empty cube.
+  GoalOutsideWorkspace,
+  GoalBlocked,
+  StartInCollision,
+  StartOutsideWorkspace,
+  Disconnected,
+  // Why the IK baseline failed.
+  LocalMinimum,
+  IterationLimit,
+  Collision,
+};
+
+// "ok", "no_path", "failed", "timeout"
+const char* statusName(PlanStatus status);
+// "goal_blocked", "local_minimum", ...; "none" for None
+const char* reasonName(PlanReason reason);
+
+}  // namespace roadmap
