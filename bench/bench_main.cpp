@@ -14,6 +14,7 @@
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
+#include "roadmap/progress_bar.h"
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>
 
@@ -42,7 +43,7 @@ class HttpPlanner {
  public:
   explicit HttpPlanner(const std::string& hostport) {
     auto colon = hostport.rfind(':');
-    if (colon == std::string::npos) throw std::invalid_argument("--server must be HOST:PORT");
+    if (colon == std::string::npos) throw UsageError("--server must be HOST:PORT");
     client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
@@ -83,17 +84,6 @@ Summary summarize(std::vector<double> v) {
   return s;
 }
 
-void progress(const std::string& set, size_t done, size_t total) {
-  if (isatty(2)) {
-    int fill = static_cast<int>(25 * done / total);
-    std::fprintf(stderr, "\r%-13s [%.*s%*s] %zu/%zu", set.c_str(), fill, "#########################", 25 - fill, "",
-                 done, total);
-    if (done == total) std::fputc('\n', stderr);
-  } else if (done == total || done % std::max<size_t>(1, total / 10) == 0) {
-    std::fprintf(stderr, "%s %zu/%zu\n", set.c_str(), done, total);
-  }
-}
-
 json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
            HttpPlanner* http) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
@@ -101,6 +91,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
   std::vector<double> alg_s, ik_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
   json per_case = json::array();
+  ProgressBar bar;
   for (size_t i = 0; i < cases.size(); ++i) {
     const BenchCase& c = cases[i];
     PlanQuery q;
@@ -155,7 +146,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
       }
     }
     per_case.push_back(rec);
-    progress(name, i + 1, cases.size());
+    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   auto stats = [](const Summary& s, double rate) {
     return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
@@ -173,14 +164,14 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return runTool("roadmap-bench", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
                    {"build", "no-ik", "reference"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
     const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
@@ -234,11 +225,5 @@ int main(int argc, char** argv) {
       if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
     }
     return 0;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -10,6 +10,7 @@
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
 #include "roadmap/fingerprint.h"
+#include "roadmap/progress_bar.h"
 #include "roadmap/robot_json.h"
 
 namespace {
@@ -28,69 +29,53 @@ const char* kUsage =
     "                   roadmap with the same fingerprint\n"
     "  --json           print the summary as JSON on stdout\n";
 
-class ProgressBar {
- public:
-  ProgressBar() : tty_(isatty(2)) {}
-  void operator()(double f, const char* stage) {
-    int pct = static_cast<int>(f * 100);
-    if (tty_) {
-      int fill = pct / 4;
-      std::fprintf(stderr, "\r%-9s [%.*s%*s] %3d%%", stage, fill, "#########################", 25 - fill, "", pct);
-      if (pct == 100) std::fputc('\n', stderr);
-    } else if (stage != last_stage_ || pct / 10 != last_decile_ || pct == 100) {
-      if (stage == last_stage_ && pct == 100 && last_decile_ == 10) return;
-      std::fprintf(stderr, "%s %d%%\n", stage, pct);
-    }
-    last_stage_ = stage;
-    last_decile_ = pct / 10;
-    std::fflush(stderr);
-  }
-
- private:
-  bool tty_;
-  std::string last_stage_;
-  int last_decile_ = -1;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace roadmap;
-  try {
+  return runTool("roadmap-build", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"out", "robot", "samples", "range", "cube", "threads", "shard-ids"}, {"json", "if-missing"});
-    if (!cl.has("out")) throw std::invalid_argument("--out DIR is required");
+    if (!cl.has("out")) throw UsageError("--out DIR is required");
     BuildOptions opt;
     opt.store_dir = cl.str("out", "");
     if (cl.has("robot")) {
       std::ifstream in(cl.str("robot", ""));
-      if (!in) throw std::invalid_argument("--robot: cannot read " + cl.str("robot", ""));
+      if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
       nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-      if (j.is_discarded()) throw std::invalid_argument("--robot: " + cl.str("robot", "") + " is not valid JSON");
-      opt.robot = robotFromJson(j);
+      if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
+      try {
+        opt.robot = robotFromJson(j);
+      } catch (const std::invalid_argument& e) {
+        throw UsageError(std::string("--robot: ") + e.what());
+      }
     }
     opt.disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
     if (cl.has("range")) {
       std::string r = cl.str("range", "");
       auto comma = r.find(',');
       char* end = nullptr;
-      if (comma == std::string::npos) throw std::invalid_argument("--range must be MIN,MAX");
+      if (comma == std::string::npos) throw UsageError("--range must be MIN,MAX");
       std::string lo = r.substr(0, comma), hi = r.substr(comma + 1);
       opt.disc.length_min = std::strtod(lo.c_str(), &end);
-      if (lo.empty() || *end != '\0') throw std::invalid_argument("--range: '" + lo + "' is not a number");
+      if (lo.empty() || *end != '\0') throw UsageError("--range: '" + lo + "' is not a number");
       opt.disc.length_max = std::strtod(hi.c_str(), &end);
-      if (hi.empty() || *end != '\0') throw std::invalid_argument("--range: '" + hi + "' is not a number");
+      if (hi.empty() || *end != '\0') throw UsageError("--range: '" + hi + "' is not a number");
     }
     opt.disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
     opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
                                                      1ll << 32));
-    validate(opt.disc);
+    try {
+      validate(opt.disc);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(e.what());
+    }
     ProgressBar bar;
-    opt.progress = [&](double f, const char* stage) { bar(f, stage); };
+    opt.progress = [&](double f, const char* stage) { bar.update(stage, f); };
 
     BuildResult res;
     std::optional<RoadmapRecord> existing;
@@ -139,11 +124,5 @@ int main(int argc, char** argv) {
                   ru.ru_maxrss / 1024.0);
     }
     return 0;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-build: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-build: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -30,7 +30,7 @@ const char* kUsage =
 int main(int argc, char** argv) {
   using namespace roadmap;
   using namespace roadmap::server;
-  try {
+  return runTool("roadmap-server", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
                     "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout"},
                    {"no-verify"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     ServerConfig c;
     c.data_dir = cl.str("data", "");
     c.host = cl.str("host", "127.0.0.1");
@@ -58,7 +58,7 @@ int main(int argc, char** argv) {
     c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
     c.verify_checksums = !cl.has("no-verify");
     if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
-      throw std::invalid_argument("--timeout-ms exceeds --max-timeout-ms");
+      throw UsageError("--timeout-ms exceeds --max-timeout-ms");
 
     // Signals go to one thread, which turns them into reload and stop calls.
     sigset_t signals;
@@ -102,11 +102,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "roadmap-server: stopped\n");
     std::fflush(stderr);
     std::_Exit(0);  // detached threads may still hold the roadmap; nothing left to flush
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-server: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-server: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -9,22 +9,23 @@
 
 namespace {
 const char* kUsage =
-    "usage: roadmap-query --data DIR [--endpoint plan|ik|fk|roadmap] [--threads N] [--no-verify]\n"
+    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--no-verify]\n"
+    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk or roadmap\n"
     "  reads the request JSON on stdin (not for roadmap) and prints the answer the server's\n"
     "  POST /v1/<endpoint> would give; exit status 0 for an answer, 1 for an error answer.\n";
 }
 
 int main(int argc, char** argv) {
   using namespace roadmap;
-  try {
+  return runTool("roadmap-query", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
-    if (!route) throw std::invalid_argument("--endpoint must be plan, ik, fk or roadmap");
+    if (!route) throw UsageError("--endpoint must be one of " + server::toolNames());
     int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
@@ -48,11 +49,5 @@ int main(int argc, char** argv) {
     }
     std::cout << answer.dump() << "\n";
     return status;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-query: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-query: %s\n", e.what());
-    return 1;
-  }
+  });
 }

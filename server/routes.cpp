@@ -28,4 +28,11 @@ const Route* findToolRoute(const std::string& name) {
   return nullptr;
 }
 
+std::string toolNames() {
+  std::string out;
+  for (const Route& r : routes())
+    if (r.tool_name) out += (out.empty() ? "" : ", ") + std::string(r.tool_name);
+  return out;
+}
+
 }  // namespace roadmap::server

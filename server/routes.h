@@ -31,5 +31,7 @@ const std::vector<Route>& routes();
 const Route* findRoute(const std::string& path);
 // The engine route roadmap-query calls `name`, or nullptr.
 const Route* findToolRoute(const std::string& name);
+// "fk, plan, ik, roadmap": the names findToolRoute knows.
+std::string toolNames();
 
 }  // namespace roadmap::server

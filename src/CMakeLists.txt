@@ -13,7 +13,7 @@ function(roadmap_layer name)
 endfunction()
 
 roadmap_layer(util
-  SOURCES util/clock.cpp util/command_line.cpp util/thread_pool.cpp
+  SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp
   PUBLIC_DEPS Threads::Threads)
 roadmap_layer(model
   SOURCES model/robot.cpp model/robot_json.cpp model/kinematics.cpp model/discretization.cpp

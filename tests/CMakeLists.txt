@@ -20,6 +20,8 @@ roadmap_test(store_test)
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
 roadmap_test(request_test)
+roadmap_test(util_test)
+target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

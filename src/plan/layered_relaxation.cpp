@@ -277,17 +277,8 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
   }
 }
 
-}  // namespace
-
-bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
-                const RelaxationControl& control, RelaxationOutput& out) {
-  const size_t nt = targets.features.size();
-  out.cost.assign(nt, kInf);
-  out.pred.assign(nt, -1);
-  out.evaluations = 0;
-  const bool use_steps = control.max_step.has_value();
-  const int max_step = control.max_step.value_or(0);
-
+// The sources with finite cost, in a tree.
+SourceTree sourceTree(const LayerPoints& sources, const std::vector<double>& source_cost, bool use_steps) {
   SourceTree T;
   T.use_steps = use_steps;
   for (size_t s = 0; s < source_cost.size(); ++s) {
@@ -297,65 +288,81 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
     T.orig.push_back(static_cast<int32_t>(s));
     if (use_steps) T.steps.push_back(sources.steps[s]);
   }
-  if (T.f.empty() || nt == 0) return true;
-  T.build();
+  if (!T.f.empty()) T.build();
+  return T;
+}
 
-  // Visit targets in k-d order, so that consecutive targets are close and each one's
-  // best source is a tight first bound for the next.
-  std::vector<uint32_t> order;
-  {
-    SourceTree O;
-    O.f = targets.features;
-    O.c.assign(nt, 0.0);
-    order = O.buildIndex();
+// Targets in k-d order, so that consecutive targets are close and each one's best source
+// is a tight first bound for the next.
+std::vector<uint32_t> targetOrder(const LayerPoints& targets) {
+  SourceTree O;
+  O.f = targets.features;
+  O.c.assign(targets.features.size(), 0.0);
+  return O.buildIndex();
+}
+
+// Targets order[begin, end) in groups of kGroup sharing one traversal; each group's best
+// sources are the next group's first candidates.
+void relaxGroups(const SourceTree& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
+                 size_t end, Metric metric, RelaxationOutput& out, uint64_t& evals) {
+  int32_t hints[kGroup];
+  int hint_count = 0;
+  for (size_t k = begin; k < end; k += kGroup) {
+    int count = static_cast<int>(std::min<size_t>(kGroup, end - k));
+    const Feature* t[kGroup] = {};
+    Best best[kGroup];
+    for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
+    withMetric(metric, [&](auto m) { queryGroup<decltype(m)>(T, t, count, hints, hint_count, best, evals); });
+    hint_count = 0;
+    for (int g = 0; g < count; ++g) {
+      const size_t v = order[k + g];
+      out.cost[v] = best[g].cost;
+      out.pred[v] = best[g].orig;
+      if (std::find(hints, hints + hint_count, best[g].pos) == hints + hint_count) hints[hint_count++] = best[g].pos;
+    }
   }
+}
+
+// Targets order[begin, end) one by one under max_step.
+void relaxWithSteps(const SourceTree& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
+                    size_t end, Metric metric, int max_step, RelaxationOutput& out, uint64_t& evals) {
+  int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
+  for (size_t k = begin; k < end; ++k) {
+    const size_t v = order[k];
+    Best best;
+    const GridSteps* ts = &targets.steps[v];
+    withMetric(metric, [&](auto m) { query<decltype(m)>(T, targets.features[v], ts, max_step, hint, best, evals); });
+    if (best.pos >= 0) {
+      out.cost[v] = best.cost;
+      out.pred[v] = best.orig;
+      hint = best.pos;
+    }
+  }
+}
+
+}  // namespace
+
+bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                const RelaxationControl& control, RelaxationOutput& out) {
+  const size_t nt = targets.features.size();
+  out.cost.assign(nt, kInf);
+  out.pred.assign(nt, -1);
+  out.evaluations = 0;
+  const SourceTree T = sourceTree(sources, source_cost, control.max_step.has_value());
+  if (T.f.empty() || nt == 0) return true;
+  const std::vector<uint32_t> order = targetOrder(targets);
   std::atomic<uint64_t> evaluations{0};
   std::atomic<bool> cancelled{false};
-  const size_t tasks = (nt + kTargetsPerTask - 1) / kTargetsPerTask;
-  runTasks(control.pool, tasks, [&](size_t task) {
+  runTasks(control.pool, (nt + kTargetsPerTask - 1) / kTargetsPerTask, [&](size_t task) {
     if (cancelled.load(std::memory_order_relaxed)) return;
     if (std::chrono::steady_clock::now() > control.deadline) {
       cancelled = true;
       return;
     }
     uint64_t evals = 0;
-    size_t end = std::min(nt, (task + 1) * kTargetsPerTask);
-    if (!use_steps) {
-      int32_t hints[kGroup];
-      int hint_count = 0;
-      for (size_t k = task * kTargetsPerTask; k < end; k += kGroup) {
-        int count = static_cast<int>(std::min<size_t>(kGroup, end - k));
-        const Feature* t[kGroup] = {};
-        Best best[kGroup];
-        for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
-        withMetric(control.metric, [&](auto m) {
-          queryGroup<decltype(m)>(T, t, count, hints, hint_count, best, evals);
-        });
-        hint_count = 0;
-        for (int g = 0; g < count; ++g) {
-          const size_t v = order[k + g];
-          out.cost[v] = best[g].cost;
-          out.pred[v] = best[g].orig;
-          if (std::find(hints, hints + hint_count, best[g].pos) == hints + hint_count) hints[hint_count++] = best[g].pos;
-        }
-      }
-      evaluations += evals;
-      return;
-    }
-    int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
-    for (size_t k = task * kTargetsPerTask; k < end; ++k) {
-      const size_t v = order[k];
-      Best best;
-      const GridSteps* ts = &targets.steps[v];
-      withMetric(control.metric, [&](auto m) {
-        query<decltype(m)>(T, targets.features[v], ts, max_step, hint, best, evals);
-      });
-      if (best.pos >= 0) {
-        out.cost[v] = best.cost;
-        out.pred[v] = best.orig;
-        hint = best.pos;
-      }
-    }
+    const size_t begin = task * kTargetsPerTask, end = std::min(nt, begin + kTargetsPerTask);
+    if (control.max_step) relaxWithSteps(T, targets, order, begin, end, control.metric, *control.max_step, out, evals);
+    else relaxGroups(T, targets, order, begin, end, control.metric, out, evals);
     evaluations += evals;
   });
   out.evaluations = evaluations.load();

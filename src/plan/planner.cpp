@@ -135,15 +135,10 @@ PlanResult noPath(PlanReason reason, std::string detail) {
   return r;
 }
 
-PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline,
-                     PlanStats& stats) {
+// The ends of the query: a no-path answer if they rule a path out, else nothing.
+std::optional<PlanResult> checkEnds(const Planner& planner, const PlanQuery& q, QueryContext& ctx, const CubeKey& qs,
+                                    const CubeKey& qt) {
   const Roadmap& rm = planner.roadmap();
-  const CubeGrid& grid = rm.grid();
-  const double d = rm.cubeSize();
-  QueryContext ctx(planner, q, pool, deadline, stats);
-
-  const Eigen::Vector3d start_point = q.start_id ? rm.tip(*q.start_id) : q.start_point;
-  const CubeKey qs = cubeOf(start_point, d), qt = cubeOf(q.goal_point, d);
   if (rm.configsIn(qt).empty())
     return noPath(PlanReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
   if (q.start_id) {
@@ -152,22 +147,22 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   } else if (rm.configsIn(qs).empty()) {
     return noPath(PlanReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
   }
-  const uint64_t qs_index = grid.index(qs), qt_index = grid.index(qt);
-  if (ctx.freeConfigs(qt_index).empty())
+  if (ctx.freeConfigs(rm.grid().index(qt)).empty())
     return noPath(PlanReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
-  if (!q.start_id && ctx.freeConfigs(qs_index).empty())
+  if (!q.start_id && ctx.freeConfigs(rm.grid().index(qs)).empty())
     return noPath(PlanReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
+  return std::nullopt;
+}
 
-  // Cube path over usable cubes; a cube found without free configuration leaves the graph.
-  std::optional<CubePath> path;
+// Cube path over usable cubes; a cube found without free configuration leaves the graph.
+std::optional<CubePath> findCubePath(const CubeGrid& grid, QueryContext& ctx, const CubeKey& qs, const CubeKey& qt,
+                                     PlanStats& stats) {
   auto usable = [&](uint64_t c) { return ctx.usable(c); };
   for (;;) {
     ctx.checkDeadline();
     ++stats.cube_searches;
-    path = shortestCubePath(grid, qs, qt, usable);
-    if (!path)
-      return noPath(PlanReason::Disconnected,
-                    "no chain of adjacent cubes with collision-free configurations joins start and goal");
+    std::optional<CubePath> path = shortestCubePath(grid, qs, qt, usable);
+    if (!path) return path;
     bool all_free = true;
     for (size_t i = 1; i < path->cubes.size(); ++i) {
       uint64_t c = grid.index(path->cubes[i]);
@@ -176,64 +171,100 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
         all_free = false;
       }
     }
-    if (all_free) break;
+    if (all_free) return path;
   }
+}
 
-  // Layers and the relaxation; only the current costs and one predecessor per entry are kept.
-  const size_t r = path->cubes.size() - 1;
-  std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
-  std::vector<uint32_t> start_layer;
-  if (q.start_id) start_layer = {*q.start_id};
-  layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(qs_index);
-  for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+// The layers' costs after the last relaxation and one predecessor array per layer.
+struct Relaxed {
+  std::vector<double> cost;
+  std::vector<std::vector<int32_t>> pred;
+};
 
-  RelaxationControl control;
-  control.metric = q.options.metric;
-  control.max_step = q.options.max_step;
-  control.pool = pool;
-  control.deadline = deadline;
-  std::vector<std::vector<int32_t>> pred(r + 1);
-  std::vector<double> cost(layer_ids[0]->size(), 0.0);
+// Layers and the relaxation; only the current costs and one predecessor per entry are kept.
+Relaxed relaxLayers(const Planner& planner, const PlanQuery& q, const std::vector<const std::vector<uint32_t>*>& layer_ids,
+                    const RelaxationControl& control, QueryContext& ctx, PlanStats& stats) {
+  const size_t r = layer_ids.size() - 1;
+  Relaxed out;
+  out.pred.resize(r + 1);
+  out.cost.assign(layer_ids[0]->size(), 0.0);
   LayerPoints current = layerPoints(planner, *layer_ids[0], q.options);
   stats.configs = layer_ids[0]->size();
   for (size_t i = 1; i <= r; ++i) {
     ctx.checkDeadline();
     LayerPoints next = layerPoints(planner, *layer_ids[i], q.options);
-    RelaxationOutput out;
+    RelaxationOutput step;
     if (q.options.reference_relaxation) {
-      relaxLayerAllPairs(current, cost, next, control, out);
-    } else if (!relaxLayer(current, cost, next, control, out)) {
+      relaxLayerAllPairs(current, out.cost, next, control, step);
+    } else if (!relaxLayer(current, out.cost, next, control, step)) {
       throw Timeout{};
     }
-    stats.relaxations += out.evaluations;
+    stats.relaxations += step.evaluations;
     stats.configs += layer_ids[i]->size();
-    cost = std::move(out.cost);
-    pred[i] = std::move(out.pred);
+    out.cost = std::move(step.cost);
+    out.pred[i] = std::move(step.pred);
     current = std::move(next);
   }
+  return out;
+}
 
-  size_t best = 0;
-  for (size_t k = 1; k < cost.size(); ++k)
-    if (cost[k] < cost[best]) best = k;
-  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
-    PlanResult none = noPath(PlanReason::Disconnected,
-                             "no sequence of configurations along the cube path keeps within max_step");
-    none.cube_path = path->cubes;
-    return none;
-  }
-
-  PlanResult res;
-  res.status = PlanStatus::Ok;
-  res.cost = cost[best];
-  res.cube_path = path->cubes;
+// The path ending in layer entry `best`, back through the predecessors.
+Path tracePath(const Roadmap& rm, const std::vector<const std::vector<uint32_t>*>& layer_ids, const Relaxed& relaxed,
+               size_t best) {
+  const size_t r = layer_ids.size() - 1;
   std::vector<uint32_t> ids(r + 1);
   size_t idx = best;
   for (size_t i = r; i > 0; --i) {
     ids[i] = (*layer_ids[i])[idx];
-    idx = static_cast<size_t>(pred[i][idx]);
+    idx = static_cast<size_t>(relaxed.pred[i][idx]);
   }
   ids[0] = (*layer_ids[0])[idx];
-  for (uint32_t id : ids) res.path.waypoints.push_back({rm.lengths(id), id});
+  Path path;
+  for (uint32_t id : ids) path.waypoints.push_back({rm.lengths(id), id});
+  return path;
+}
+
+PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline,
+                     PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  const CubeGrid& grid = rm.grid();
+  QueryContext ctx(planner, q, pool, deadline, stats);
+  const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
+  const CubeKey qt = cubeOf(q.goal_point, rm.cubeSize());
+  if (std::optional<PlanResult> refused = checkEnds(planner, q, ctx, qs, qt)) return *refused;
+  std::optional<CubePath> path = findCubePath(grid, ctx, qs, qt, stats);
+  if (!path)
+    return noPath(PlanReason::Disconnected,
+                  "no chain of adjacent cubes with collision-free configurations joins start and goal");
+
+  const size_t r = path->cubes.size() - 1;
+  std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
+  std::vector<uint32_t> start_layer;
+  if (q.start_id) start_layer = {*q.start_id};
+  layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs));
+  for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+  RelaxationControl control;
+  control.metric = q.options.metric;
+  control.max_step = q.options.max_step;
+  control.pool = pool;
+  control.deadline = deadline;
+  const Relaxed relaxed = relaxLayers(planner, q, layer_ids, control, ctx, stats);
+
+  const std::vector<double>& cost = relaxed.cost;
+  size_t best = 0;
+  for (size_t k = 1; k < cost.size(); ++k)
+    if (cost[k] < cost[best]) best = k;
+  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
+    PlanResult none =
+        noPath(PlanReason::Disconnected, "no sequence of configurations along the cube path keeps within max_step");
+    none.cube_path = path->cubes;
+    return none;
+  }
+  PlanResult res;
+  res.status = PlanStatus::Ok;
+  res.cost = cost[best];
+  res.cube_path = path->cubes;
+  res.path = tracePath(rm, layer_ids, relaxed, best);
   stats.layers = r + 1;
   return res;
 }

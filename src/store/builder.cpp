@@ -89,206 +89,260 @@ struct ThreadSlice {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
 };
 
-}  // namespace
+// The arm cannot reach beyond 3 (L + sigma): a grid enclosing every possible tip.
+CubeGrid enclosingGrid(const RobotDescription& robot, double d) {
+  const double reach = kSections * (robot.L + robot.sigma) + d;
+  CubeGrid outer;
+  outer.origin = {cubeCoord(-reach, d), cubeCoord(-reach, d), cubeCoord(-reach, d)};
+  outer.nx = outer.ny = outer.nz = cubeCoord(reach, d) - outer.origin.x + 1;
+  return outer;
+}
 
-BuildResult buildRoadmap(const BuildOptions& opt) {
-  auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  validate(opt.disc);
-  const SampleSet samples(opt.robot, opt.disc);
-  const int n = samples.size();
-  const uint64_t fp = fingerprint(opt.robot, opt.disc);
-  const double d = opt.disc.cube_size;
-  const int threads = std::min(resolveThreads(opt.threads), n);
-  auto progress = [&](double f, const char* stage) {
-    if (opt.progress) opt.progress(f, stage);
-  };
+// One build: its inputs, its catalog row and its directories.
+class Build {
+ public:
+  Build(const BuildOptions& opt)
+      : opt_(opt), samples_(opt.robot, opt.disc), n_(samples_.size()), fp_(fingerprint(opt.robot, opt.disc)),
+        d_(opt.disc.cube_size), threads_(std::min(resolveThreads(opt.threads), n_)), catalog_(opt.store_dir, true),
+        roadmaps_dir_(opt.store_dir + "/" + kRoadmapsDir), pool_(threads_) {}
 
-  Catalog catalog(opt.store_dir, true);
-  catalog.abandonStaleBuilds();
-  const std::string roadmaps_dir = opt.store_dir + "/" + kRoadmapsDir;
+  BuildResult run() {
+    catalog_.abandonStaleBuilds();
+    removeDeadBuilds();
+    beginRecord();
+    try {
+      if (::mkdir(tmp_dir_.c_str(), 0755) != 0) throw std::runtime_error(tmp_dir_ + ": mkdir: " + std::strerror(errno));
+      uint64_t written = enumerateAndWrite();
+      publish(written);
+      return {rec_, written};
+    } catch (const std::exception& e) {
+      removeTree(tmp_dir_);
+      removeTree(final_dir_);  // renamed but not published
+      try {
+        catalog_.markFailed(rec_.id, e.what());
+      } catch (...) {
+      }
+      throw;
+    }
+  }
+
+ private:
+  const BuildOptions& opt_;
+  const SampleSet samples_;
+  const int n_;
+  const uint64_t fp_;
+  const double d_;
+  const int threads_;
+  Catalog catalog_;
+  const std::string roadmaps_dir_;
+  ThreadPool pool_;
+  RoadmapRecord rec_;
+  std::string tmp_dir_, final_dir_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+  std::atomic<int> s1_done_{0};
+
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+  void progress(double f, const char* stage) const {
+    if (opt_.progress) opt_.progress(f, stage);
+  }
+
   // Directories of killed or failed builds are never referenced by a complete row: remove them.
-  if (DIR* dir = ::opendir(roadmaps_dir.c_str())) {
+  void removeDeadBuilds() {
+    DIR* dir = ::opendir(roadmaps_dir_.c_str());
+    if (!dir) return;
     std::vector<std::string> doomed;
     while (dirent* e = ::readdir(dir)) {
       std::string name = e->d_name;
       if (name == "." || name == "..") continue;
-      auto rec = catalog.find(name.rfind(".tmp-", 0) == 0 ? name.substr(5) : name);
+      auto rec = catalog_.find(name.rfind(".tmp-", 0) == 0 ? name.substr(5) : name);
       if (!rec || (rec->status != "complete" && rec->status != "building")) doomed.push_back(name);
     }
     ::closedir(dir);
-    for (const std::string& name : doomed) removeTree(roadmaps_dir + "/" + name);
+    for (const std::string& name : doomed) removeTree(roadmaps_dir_ + "/" + name);
   }
 
-  RoadmapRecord rec;
-  rec.robot = opt.robot;
-  rec.disc = opt.disc;
-  rec.fingerprint = fingerprintHex(fp);
-  rec.format_version = kFormatVersion;
-  rec.threads = threads;
-  rec.created_at = utcNow();
-  rec.id = newRoadmapId(fp);
-  for (int k = 2; catalog.find(rec.id); ++k) rec.id = newRoadmapId(fp) + "-" + std::to_string(k);
-  rec.directory = std::string(kRoadmapsDir) + "/" + rec.id;
-  const std::string tmp_dir = roadmaps_dir + "/.tmp-" + rec.id;
-  const std::string final_dir = opt.store_dir + "/" + rec.directory;
-  catalog.beginBuild(rec);
-  catalog.log(rec.id, "info", "build started: " + std::to_string(samples.configurationCount()) +
-                                  " configurations, " + std::to_string(threads) + " threads");
+  void beginRecord() {
+    rec_.robot = opt_.robot;
+    rec_.disc = opt_.disc;
+    rec_.fingerprint = fingerprintHex(fp_);
+    rec_.format_version = kFormatVersion;
+    rec_.threads = threads_;
+    rec_.created_at = utcNow();
+    rec_.id = newRoadmapId(fp_);
+    for (int k = 2; catalog_.find(rec_.id); ++k) rec_.id = newRoadmapId(fp_) + "-" + std::to_string(k);
+    rec_.directory = std::string(kRoadmapsDir) + "/" + rec_.id;
+    tmp_dir_ = roadmaps_dir_ + "/.tmp-" + rec_.id;
+    final_dir_ = opt_.store_dir + "/" + rec_.directory;
+    catalog_.beginBuild(rec_);
+    catalog_.log(rec_.id, "info", "build started: " + std::to_string(samples_.configurationCount()) +
+                                      " configurations, " + std::to_string(threads_) + " threads");
+  }
 
-  try {
-    if (::mkdir(tmp_dir.c_str(), 0755) != 0) throw std::runtime_error(tmp_dir + ": mkdir: " + std::strerror(errno));
-
-    // The arm cannot reach beyond 3 (L + sigma): a grid enclosing every possible tip.
-    const double reach = kSections * (opt.robot.L + opt.robot.sigma) + d;
-    CubeGrid outer;
-    outer.origin = {cubeCoord(-reach, d), cubeCoord(-reach, d), cubeCoord(-reach, d)};
-    outer.nx = outer.ny = outer.nz = cubeCoord(reach, d) - outer.origin.x + 1;
-    auto outerCell = [&](const Eigen::Vector3d& tip) { return outer.index(cubeOf(tip, d)); };
-
-    std::vector<Eigen::Vector3d> p3(n);
-    for (int s = 0; s < n; ++s) p3[s] = samples[s].transform.p;
-    std::vector<ThreadSlice> slices(threads);
-    for (int t = 0; t < threads; ++t) {
-      slices[t].s1_begin = static_cast<int>(static_cast<int64_t>(n) * t / threads);
-      slices[t].s1_end = static_cast<int>(static_cast<int64_t>(n) * (t + 1) / threads);
+  // Runs body(slice) for every slice on the pool while this thread reports progress.
+  template <class Body>
+  void runPass(const char* stage, std::vector<ThreadSlice>& slices, Body&& body) {
+    s1_done_ = 0;
+    // The pass runs on its own thread (the pool's caller), so that this one can report progress.
+    std::thread pass([&] { pool_.run(slices.size(), [&](size_t t) { body(slices[t]); }); });
+    while (s1_done_.load() < n_) {
+      progress(static_cast<double>(s1_done_.load()) / n_, stage);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    std::atomic<int> s1_done{0};
-    ThreadPool pool(threads);
-    auto runPass = [&](const char* stage, auto&& body) {
-      s1_done = 0;
-      // The pass runs on its own thread (the pool's caller), so that this one can report progress.
-      std::thread pass([&] { pool.run(slices.size(), [&](size_t t) { body(slices[t]); }); });
-      while (s1_done.load() < n) {
-        progress(static_cast<double>(s1_done.load()) / n, stage);
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-      pass.join();
-      progress(1.0, stage);
-      catalog.log(rec.id, "info", std::string(stage) + " done at " + std::to_string(elapsed()) + " s");
-    };
+    pass.join();
+    progress(1.0, stage);
+    catalog_.log(rec_.id, "info", std::string(stage) + " done at " + std::to_string(elapsed()) + " s");
+  }
 
-    // Pass 1: count the tips of each cell.
-    runPass("counting", [&](ThreadSlice& s) {
+  // Pass 1: count the tips of each cell of the enclosing grid; the bounding box and tight grid.
+  void countTips(const CubeGrid& outer, const std::vector<Eigen::Vector3d>& p3, std::vector<ThreadSlice>& slices) {
+    runPass("counting", slices, [&](ThreadSlice& s) {
       s.counts.assign(outer.cellCount(), 0);
       for (int s1 = s.s1_begin; s1 < s.s1_end; ++s1) {
-        enumerate(samples, p3, s1, [&](uint32_t, const Eigen::Vector3d& tip) {
-          ++s.counts[outerCell(tip)];
+        enumerate(samples_, p3, s1, [&](uint32_t, const Eigen::Vector3d& tip) {
+          ++s.counts[outer.index(cubeOf(tip, d_))];
           s.lo = s.lo.cwiseMin(tip);
           s.hi = s.hi.cwiseMax(tip);
         });
-        ++s1_done;
+        ++s1_done_;
       }
     });
-
     for (const ThreadSlice& s : slices) {
-      rec.bbox_min = (&s == &slices[0]) ? s.lo : rec.bbox_min.cwiseMin(s.lo);
-      rec.bbox_max = (&s == &slices[0]) ? s.hi : rec.bbox_max.cwiseMax(s.hi);
+      rec_.bbox_min = (&s == &slices[0]) ? s.lo : rec_.bbox_min.cwiseMin(s.lo);
+      rec_.bbox_max = (&s == &slices[0]) ? s.hi : rec_.bbox_max.cwiseMax(s.hi);
     }
-    const CubeKey lo = cubeOf(rec.bbox_min, d), hi = cubeOf(rec.bbox_max, d);
-    rec.grid.origin = lo;
-    rec.grid.nx = hi.x - lo.x + 1;
-    rec.grid.ny = hi.y - lo.y + 1;
-    rec.grid.nz = hi.z - lo.z + 1;
+    const CubeKey lo = cubeOf(rec_.bbox_min, d_), hi = cubeOf(rec_.bbox_max, d_);
+    rec_.grid.origin = lo;
+    rec_.grid.nx = hi.x - lo.x + 1;
+    rec_.grid.ny = hi.y - lo.y + 1;
+    rec_.grid.nz = hi.z - lo.z + 1;
+  }
 
-    // Offsets over the tight grid; each slice's cursor starts after the earlier slices'
-    // tips of the same cell, so every cell lists its ids in increasing order.
-    const uint64_t cells = rec.grid.cellCount();
+  // Offsets over the tight grid; each slice's cursor starts after the earlier slices'
+  // tips of the same cell, so every cell lists its ids in increasing order.
+  std::vector<uint64_t> cellOffsets(const CubeGrid& outer, std::vector<ThreadSlice>& slices) {
+    const uint64_t cells = rec_.grid.cellCount();
     std::vector<uint64_t> cell_offsets(cells + 1, 0);
     uint64_t total = 0;
     for (uint64_t c = 0; c < cells; ++c) {
       cell_offsets[c] = total;
-      uint64_t oc = outer.index(rec.grid.key(c));
+      uint64_t oc = outer.index(rec_.grid.key(c));
       uint64_t in_cell = 0;
       for (ThreadSlice& s : slices) {
         uint64_t k = s.counts[oc];
         s.counts[oc] = static_cast<uint32_t>(total + in_cell);
         in_cell += k;
       }
-      if (in_cell > 0) ++rec.nonempty_cubes;
+      if (in_cell > 0) ++rec_.nonempty_cubes;
       total += in_cell;
     }
     cell_offsets[cells] = total;
-    if (total != samples.configurationCount()) throw std::logic_error("enumeration count mismatch");
+    if (total != samples_.configurationCount()) throw std::logic_error("enumeration count mismatch");
+    return cell_offsets;
+  }
 
-    // Pass 2: scatter ids (32-bit cursors suffice: ids < 2^32 and so are their positions).
-    IdArray ids(total);
-    runPass("placing", [&](ThreadSlice& s) {
+  // Pass 2: scatter ids (32-bit cursors suffice: ids < 2^32 and so are their positions).
+  void placeIds(const CubeGrid& outer, const std::vector<Eigen::Vector3d>& p3, std::vector<ThreadSlice>& slices,
+                IdArray& ids) {
+    runPass("placing", slices, [&](ThreadSlice& s) {
       for (int s1 = s.s1_begin; s1 < s.s1_end; ++s1) {
-        enumerate(samples, p3, s1, [&](uint32_t id, const Eigen::Vector3d& tip) {
-          ids.data[s.counts[outerCell(tip)]++] = id;
+        enumerate(samples_, p3, s1, [&](uint32_t id, const Eigen::Vector3d& tip) {
+          ids.data[s.counts[outer.index(cubeOf(tip, d_))]++] = id;
         });
-        ++s1_done;
+        ++s1_done_;
       }
     });
     for (ThreadSlice& s : slices) std::vector<uint32_t>().swap(s.counts);
+  }
 
-    // Shards: contiguous cell ranges of at most shard_ids ids.
+  uint64_t enumerateAndWrite() {
+    const CubeGrid outer = enclosingGrid(opt_.robot, d_);
+    std::vector<Eigen::Vector3d> p3(n_);
+    for (int s = 0; s < n_; ++s) p3[s] = samples_[s].transform.p;
+    std::vector<ThreadSlice> slices(threads_);
+    for (int t = 0; t < threads_; ++t) {
+      slices[t].s1_begin = static_cast<int>(static_cast<int64_t>(n_) * t / threads_);
+      slices[t].s1_end = static_cast<int>(static_cast<int64_t>(n_) * (t + 1) / threads_);
+    }
+    countTips(outer, p3, slices);
+    const std::vector<uint64_t> cell_offsets = cellOffsets(outer, slices);
+    IdArray ids(cell_offsets.back());
+    placeIds(outer, p3, slices, ids);
+    uint64_t written = writeShards(cell_offsets, ids);
+    ids.release();
+    catalog_.log(rec_.id, "info", "writing done at " + std::to_string(elapsed()) + " s");
+    rec_.configurations = cell_offsets.back();
+    return written;
+  }
+
+  // Shards: contiguous cell ranges of at most shard_ids ids.
+  uint64_t writeShards(const std::vector<uint64_t>& cell_offsets, const IdArray& ids) {
+    const uint64_t cells = cell_offsets.size() - 1;
     std::vector<std::pair<uint64_t, uint64_t>> ranges;
     for (uint64_t c = 0; c < cells;) {
       uint64_t e = c + 1;
-      while (e < cells && cell_offsets[e + 1] - cell_offsets[c] <= opt.shard_ids) ++e;
+      while (e < cells && cell_offsets[e + 1] - cell_offsets[c] <= opt_.shard_ids) ++e;
       ranges.emplace_back(c, e);
       c = e;
     }
     uint64_t written = 0;
-    std::vector<uint32_t> local;
     for (size_t k = 0; k < ranges.size(); ++k) {
-      auto [b, e] = ranges[k];
-      local.resize(e - b + 1);
-      for (uint64_t c = b; c <= e; ++c) local[c - b] = static_cast<uint32_t>(cell_offsets[c] - cell_offsets[b]);
-      ShardContents sc;
-      sc.fingerprint = fp;
-      sc.shard_index = static_cast<uint32_t>(k);
-      sc.shard_count = static_cast<uint32_t>(ranges.size());
-      sc.samples_per_section = static_cast<uint32_t>(n);
-      sc.grid = rec.grid;
-      sc.cube_begin = b;
-      sc.cube_end = e;
-      sc.offsets = local.data();
-      sc.ids = ids.data + cell_offsets[b];
-      char name[32];
-      std::snprintf(name, sizeof name, "shard-%04zu.bin", k);
-      WrittenShard w = writeShardFile(tmp_dir + "/" + name, sc);
-      ShardRecord sr;
-      sr.index = static_cast<int>(k);
-      sr.file_name = name;
-      sr.cube_begin = b;
-      sr.cube_end = e;
-      sr.id_count = cell_offsets[e] - cell_offsets[b];
-      sr.bytes = w.bytes;
-      sr.checksum = fingerprintHex(w.checksum);
-      rec.shards.push_back(sr);
-      written += w.bytes;
+      written += writeShard(k, ranges.size(), ranges[k].first, ranges[k].second, cell_offsets, ids);
       progress(static_cast<double>(k + 1) / ranges.size(), "writing");
     }
-    ids.release();
-    catalog.log(rec.id, "info", "writing done at " + std::to_string(elapsed()) + " s");
-
-    // Publication: synced files, synced rename, then one catalog transaction.
-    fsyncPath(tmp_dir);
-    if (::rename(tmp_dir.c_str(), final_dir.c_str()) != 0)
-      throw std::runtime_error(final_dir + ": rename: " + std::strerror(errno));
-    fsyncPath(roadmaps_dir);
-    rec.samples_per_section = static_cast<uint64_t>(n);
-    rec.configurations = total;
-    rec.status = "complete";
-    rec.completed_at = utcNow();
-    rec.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    catalog.publish(rec);
-    catalog.log(rec.id, "info", "published: " + std::to_string(rec.nonempty_cubes) + " non-empty cubes, " +
-                                    std::to_string(rec.shards.size()) + " shards, " + std::to_string(written) +
-                                    " bytes");
-    return {rec, written};
-  } catch (const std::exception& e) {
-    removeTree(tmp_dir);
-    removeTree(final_dir);  // renamed but not published
-    try {
-      catalog.markFailed(rec.id, e.what());
-    } catch (...) {
-    }
-    throw;
+    return written;
   }
+
+  uint64_t writeShard(size_t k, size_t count, uint64_t b, uint64_t e, const std::vector<uint64_t>& cell_offsets,
+                      const IdArray& ids) {
+    std::vector<uint32_t> local(e - b + 1);
+    for (uint64_t c = b; c <= e; ++c) local[c - b] = static_cast<uint32_t>(cell_offsets[c] - cell_offsets[b]);
+    ShardContents sc;
+    sc.fingerprint = fp_;
+    sc.shard_index = static_cast<uint32_t>(k);
+    sc.shard_count = static_cast<uint32_t>(count);
+    sc.samples_per_section = static_cast<uint32_t>(n_);
+    sc.grid = rec_.grid;
+    sc.cube_begin = b;
+    sc.cube_end = e;
+    sc.offsets = local.data();
+    sc.ids = ids.data + cell_offsets[b];
+    char name[32];
+    std::snprintf(name, sizeof name, "shard-%04zu.bin", k);
+    WrittenShard w = writeShardFile(tmp_dir_ + "/" + name, sc);
+    ShardRecord sr;
+    sr.index = static_cast<int>(k);
+    sr.file_name = name;
+    sr.cube_begin = b;
+    sr.cube_end = e;
+    sr.id_count = cell_offsets[e] - cell_offsets[b];
+    sr.bytes = w.bytes;
+    sr.checksum = fingerprintHex(w.checksum);
+    rec_.shards.push_back(sr);
+    return w.bytes;
+  }
+
+  // Publication: synced files, synced rename, then one catalog transaction.
+  void publish(uint64_t written) {
+    fsyncPath(tmp_dir_);
+    if (::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
+      throw std::runtime_error(final_dir_ + ": rename: " + std::strerror(errno));
+    fsyncPath(roadmaps_dir_);
+    rec_.samples_per_section = static_cast<uint64_t>(n_);
+    rec_.status = "complete";
+    rec_.completed_at = utcNow();
+    rec_.build_seconds = elapsed();
+    catalog_.publish(rec_);
+    catalog_.log(rec_.id, "info", "published: " + std::to_string(rec_.nonempty_cubes) + " non-empty cubes, " +
+                                      std::to_string(rec_.shards.size()) + " shards, " + std::to_string(written) +
+                                      " bytes");
+  }
+};
+
+}  // namespace
+
+BuildResult buildRoadmap(const BuildOptions& opt) {
+  validate(opt.disc);
+  return Build(opt).run();
 }
 
 }  // namespace roadmap

@@ -86,25 +86,6 @@ WrittenShard writeShardFile(const std::string& path, const ShardContents& c) {
   return {h.file_size, hash.finish()};
 }
 
-uint64_t checksumFile(const std::string& path) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) sysFail(path, "open");
-  Hasher hash;
-  std::vector<char> buf(8u << 20);
-  for (;;) {
-    ssize_t n = ::read(fd, buf.data(), buf.size());
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      ::close(fd);
-      sysFail(path, "read");
-    }
-    if (n == 0) break;
-    hash.update(buf.data(), static_cast<size_t>(n));
-  }
-  ::close(fd);
-  return hash.finish();
-}
-
 MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : path_(path) {
   int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) sysFail(path, "cannot open shard");

@@ -26,9 +26,6 @@ struct WrittenShard {
 // Writes a new file (fails if it exists), fsyncs it, returns size and checksum.
 WrittenShard writeShardFile(const std::string& path, const ShardContents& contents);
 
-// Checksum of a whole file as stored in the catalog.
-uint64_t checksumFile(const std::string& path);
-
 // What the catalog says a shard must be; the mapped file is checked against it.
 struct ShardExpectation {
   uint64_t fingerprint = 0;

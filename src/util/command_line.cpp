@@ -3,9 +3,22 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 
 namespace roadmap {
+
+int runTool(const char* tool, const char* usage, const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const UsageError& e) {
+    std::fprintf(stderr, "%s: %s\n%s", tool, e.what(), usage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s: %s\n", tool, e.what());
+    return 1;
+  }
+}
 
 CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& flags,
                          const std::vector<std::string>& booleans) {
@@ -14,7 +27,7 @@ CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& 
   };
   for (int i = 1; i < argc; ++i) {
     std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) throw std::invalid_argument("unexpected argument '" + arg + "'");
+    if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + arg + "'");
     std::string name = arg.substr(2), value;
     bool inline_value = false;
     if (auto eq = name.find('='); eq != std::string::npos) {
@@ -23,16 +36,16 @@ CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& 
       inline_value = true;
     }
     if (known(booleans, name)) {
-      if (inline_value) throw std::invalid_argument("--" + name + " takes no value");
+      if (inline_value) throw UsageError("--" + name + " takes no value");
       values_[name] = "1";
     } else if (known(flags, name)) {
       if (!inline_value) {
-        if (i + 1 >= argc) throw std::invalid_argument("--" + name + " needs a value");
+        if (i + 1 >= argc) throw UsageError("--" + name + " needs a value");
         value = argv[++i];
       }
       values_[name] = value;
     } else {
-      throw std::invalid_argument("unknown option --" + name + " (see --help)");
+      throw UsageError("unknown option --" + name + " (see --help)");
     }
   }
 }
@@ -55,7 +68,7 @@ long long CommandLine::integer(const std::string& name, long long fallback, long
   errno = 0;
   long long v = std::strtoll(it->second.c_str(), &end, 10);
   if (errno != 0 || end == it->second.c_str() || *end != '\0' || v < min || v > max)
-    throw std::invalid_argument("--" + name + " must be an integer in [" + std::to_string(min) + ", " +
+    throw UsageError("--" + name + " must be an integer in [" + std::to_string(min) + ", " +
                                 std::to_string(max) + "], got '" + it->second + "'");
   return v;
 }
@@ -66,7 +79,7 @@ double CommandLine::number(const std::string& name, double fallback, double min,
   char* end = nullptr;
   double v = std::strtod(it->second.c_str(), &end);
   if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v) || v < min || v > max)
-    throw std::invalid_argument("--" + name + " must be a number in [" + std::to_string(min) + ", " +
+    throw UsageError("--" + name + " must be a number in [" + std::to_string(min) + ", " +
                                 std::to_string(max) + "], got '" + it->second + "'");
   return v;
 }

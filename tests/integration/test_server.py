@@ -1,6 +1,7 @@
 """roadmap-server over real HTTP on loopback, against a small roadmap built at test time."""
 import glob
 import json
+import re
 import os
 import random
 import signal
@@ -158,7 +159,11 @@ class ServerTest(unittest.TestCase):
         status, _, ans = self.plan({"start": {"id": 1}, "goal": good["goal"],
                                     "obstacles": [{"type": "sphere", "center": fk["tip"], "radius": 0.02}]})
         self.assertEqual((status, ans["status"], ans["reason"]), (200, "no_path", "start_in_collision"))
-        self.assertNotIn("e.what", self.server.log_text())
+        # None of these requests reached the exception handler: no 500 in the access log.
+        log = self.server.log_text()
+        self.assertNotIn("internal error", log)
+        self.assertIsNone(re.search(r" (POST|GET) \S+ 500 ", log), log)
+        self.assertRegex(log, r" POST /v1/plan 400 ")  # the access log does list the refusals
 
     def test_thirty_two_concurrent_clients_get_correct_answers(self):
         expected = [h.without_times(self.plan(r)[2]) for r in self.requests]

@@ -1,13 +1,24 @@
-// A small command-line flag parser shared by the executables: --name value or
-// --name=value, --flag for booleans; unknown flags and bad values are errors.
+// The executables' command lines: a small flag parser (--name value or --name=value,
+// --flag for booleans; unknown flags and bad values are UsageError) and runTool, the
+// one wrapper of their mains.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace roadmap {
+
+// A bad command line: the tool prints the message and its usage and exits with status 2.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Runs a tool's main body: its return value is the exit status; a UsageError prints
+// "<tool>: <message>" and the usage and gives 2, any other exception "<tool>: <message>" and 1.
+int runTool(const char* tool, const char* usage, const std::function<int()>& body);
 
 class CommandLine {
  public:
