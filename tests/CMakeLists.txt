@@ -21,6 +21,9 @@ target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
+roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
+             ${PROJECT_SOURCE_DIR}/server/http_status.cpp)
+target_include_directories(server_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/server)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
