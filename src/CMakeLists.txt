@@ -14,7 +14,8 @@ endfunction()
 
 roadmap_layer(util
   SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp
-  PUBLIC_DEPS Threads::Threads)
+  PUBLIC_DEPS Threads::Threads
+  PRIVATE_DEPS CLI11::CLI11)
 roadmap_layer(model
   SOURCES model/robot.cpp model/robot_json.cpp model/kinematics.cpp model/discretization.cpp
   PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include <CLI/CLI.hpp>
+
 namespace roadmap {
 
 int runTool(const char* tool, const char* usage, const std::function<int()>& body) {
@@ -20,34 +22,25 @@ int runTool(const char* tool, const char* usage, const std::function<int()>& bod
   }
 }
 
+// CLI11 reads the words (--name value, --name=value, booleans); the typed accessors below
+// check the values, so every message names the flag and its range the same way.
 CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& flags,
                          const std::vector<std::string>& booleans) {
-  auto known = [&](const std::vector<std::string>& v, const std::string& s) {
-    return std::find(v.begin(), v.end(), s) != v.end();
-  };
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    if (arg.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + arg + "'");
-    std::string name = arg.substr(2), value;
-    bool inline_value = false;
-    if (auto eq = name.find('='); eq != std::string::npos) {
-      value = name.substr(eq + 1);
-      name = name.substr(0, eq);
-      inline_value = true;
-    }
-    if (known(booleans, name)) {
-      if (inline_value) throw UsageError("--" + name + " takes no value");
-      values_[name] = "1";
-    } else if (known(flags, name)) {
-      if (!inline_value) {
-        if (i + 1 >= argc) throw UsageError("--" + name + " needs a value");
-        value = argv[++i];
-      }
-      values_[name] = value;
-    } else {
-      throw UsageError("unknown option --" + name + " (see --help)");
-    }
+  CLI::App app;
+  app.set_help_flag();  // --help is handled before parsing (wantsHelp), with the tool's own usage
+  std::map<std::string, std::string> given;
+  std::map<std::string, bool> set;
+  for (const std::string& name : flags) app.add_option("--" + name, given[name])->expected(1);
+  for (const std::string& name : booleans) app.add_flag("--" + name, set[name]);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    throw UsageError(std::string(e.what()) + " (see --help)");
   }
+  for (const std::string& name : flags)
+    if (app.count("--" + name) > 0) values_[name] = given[name];
+  for (const std::string& name : booleans)
+    if (set[name]) values_[name] = "1";
 }
 
 bool CommandLine::wantsHelp(int argc, char** argv) {
