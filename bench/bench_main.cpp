@@ -8,11 +8,14 @@
 #include <fstream>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cases.h"
 #include "shapes.h"
 #include "roadmap/builder.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
+#include "roadmap/progress_bar.h"
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>
 
@@ -45,7 +48,7 @@ class HttpPlanner {
  public:
   explicit HttpPlanner(const std::string& hostport) {
     auto colon = hostport.rfind(':');
-    if (colon == std::string::npos) throw std::invalid_argument("--server must be HOST:PORT");
+    if (colon == std::string::npos) throw UsageError("--server must be HOST:PORT");
     client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
@@ -83,17 +86,6 @@ Summary summarize(std::vector<double> v) {
   return s;
 }
 
-void progress(const std::string& set, size_t done, size_t total) {
-  if (isatty(2)) {
-    int fill = static_cast<int>(25 * done / total);
-    std::fprintf(stderr, "\r%-13s [%.*s%*s] %zu/%zu", set.c_str(), fill, "#########################", 25 - fill, "",
-                 done, total);
-    if (done == total) std::fputc('\n', stderr);
-  } else if (done == total || done % std::max<size_t>(1, total / 10) == 0) {
-    std::fprintf(stderr, "%s %zu/%zu\n", set.c_str(), done, total);
-  }
-}
-
 struct RunOptions {
   bool ik = true, reference = false;
   HttpPlanner* http = nullptr;
@@ -119,7 +111,7 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     q.options.timeout_ms = 60000;
     q.options.reference_relaxation = opt.reference;
     PlanResult r = planner.plan(q);
-    outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+    outcome = {{"status", statusName(r.status)},
                {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
                           {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged}}}};
     if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
@@ -144,7 +136,7 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0,
                                Metric::Angles, io);
     rec["ik_s"] = k.time_ms / 1000.0;
-    rec["ik_status"] = k.success ? "ok" : k.reason;
+    rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
   }
   return rec;
 }
@@ -187,11 +179,12 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   const std::vector<ObstacleKind> kinds =
       name == "obstacles" ? opt.kinds : std::vector<ObstacleKind>{ObstacleKind::Sphere};
   std::vector<json> per_case(kinds.size(), json::array());
+  ProgressBar bar;
   for (size_t i = 0; i < cases.size(); ++i) {
     for (size_t k = 0; k < kinds.size(); ++k)
       per_case[k].push_back(
           runCase(planner, cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt));
-    progress(name, i + 1, cases.size());
+    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   for (size_t k = 0; k < kinds.size(); ++k) {
     std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
@@ -203,7 +196,7 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return runTool("roadmap-bench", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
@@ -211,7 +204,7 @@ int main(int argc, char** argv) {
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points"},
                    {"build", "no-ik", "reference"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
     const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
@@ -278,11 +271,5 @@ int main(int argc, char** argv) {
       if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
     }
     return 0;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n", e.what());
-    return 1;
-  }
+  });
 }

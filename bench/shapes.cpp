@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "roadmap/command_line.h"
 #include "roadmap/obstacle_shapes.h"
 
 namespace roadmap::bench {
@@ -46,7 +47,7 @@ ObstacleKind parseObstacleKind(const std::string& name) {
   if (name == "box") return ObstacleKind::Box;
   if (name == "capsule") return ObstacleKind::Capsule;
   if (name == "points") return ObstacleKind::Points;
-  throw std::invalid_argument("--obstacle-kind takes sphere, box, capsule, points; got " + name);
+  throw UsageError("--obstacle-kind takes sphere, box, capsule, points; got " + name);
 }
 
 const char* kindName(ObstacleKind kind) {

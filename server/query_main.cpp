@@ -3,28 +3,29 @@
 #include <iostream>
 #include <iterator>
 
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/engine.h"
+#include "routes.h"
 
 namespace {
 const char* kUsage =
-    "usage: roadmap-query --data DIR [--endpoint plan|ik|fk|roadmap] [--threads N] [--no-verify]\n"
+    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--no-verify]\n"
+    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk or roadmap\n"
     "  reads the request JSON on stdin (not for roadmap) and prints the answer the server's\n"
     "  POST /v1/<endpoint> would give; exit status 0 for an answer, 1 for an error answer.\n";
 }
 
 int main(int argc, char** argv) {
   using namespace roadmap;
-  try {
+  return runTool("roadmap-query", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
-    std::string endpoint = cl.str("endpoint", "plan");
-    if (endpoint != "plan" && endpoint != "ik" && endpoint != "fk" && endpoint != "roadmap")
-      throw std::invalid_argument("--endpoint must be plan, ik, fk or roadmap");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
+    const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
+    if (!route) throw UsageError("--endpoint must be one of " + server::toolNames());
     int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
@@ -36,24 +37,17 @@ int main(int argc, char** argv) {
     nlohmann::json answer;
     int status = 0;
     try {
-      if (endpoint == "roadmap") {
-        answer = engine.roadmapInfo();
-      } else {
+      nlohmann::json req;  // GET routes take no body
+      if (route->method == server::Method::Post) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-        nlohmann::json req = parseRequestBody(body, limits.max_json_depth);
-        answer = endpoint == "plan" ? engine.plan(req) : endpoint == "ik" ? engine.ik(req) : engine.fk(req);
+        req = parseRequestBody(body, limits.max_json_depth);
       }
-    } catch (const ApiError& e) {
+      answer = (engine.*(route->call))(req);
+    } catch (const RequestError& e) {
       answer = errorBody(e.code, e.what());
       status = 1;
     }
     std::cout << answer.dump() << "\n";
     return status;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-query: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-query: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "plan/arc_search.h"
+#include "arc_search.h"
 #include "roadmap/obstacle_shapes.h"
 
 namespace roadmap {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "plan/arc_search.h"
+#include "arc_search.h"
 #include "roadmap/obstacle_shapes.h"
 
 namespace roadmap {

@@ -12,33 +12,37 @@ namespace roadmap {
 // lower bounds within this of the exact distance (docs/obstacles.md).
 constexpr double kArcDistanceTolerance = 1e-6;
 
-// One kind of obstacle (sphere here; box, capsule, points in roadmap/obstacle_shapes.h).
-// Distances are Euclidean between the obstacle and a curve; when they touch or overlap the
-// result is <= 0 (for a sphere, centre distance minus radius). Implementations are immutable
-// after construction and thread-safe.
+// One kind of obstacle: everything the planners, the collision check, the motion check and the
+// IK and refinement penalties know of it. A new kind implements the pure methods and adds a row
+// to the request parser's table (src/api/obstacle_json.cpp); nothing else changes. Distances are
+// signed (negative inside), in metres; implementations must be exact or err on the near side
+// (never report more clearance than there is). Kinds: Sphere here; Box, Capsule, PointCloud in
+// roadmap/obstacle_shapes.h. Immutable; thread-safe.
 class Obstacle {
  public:
   virtual ~Obstacle() = default;
-  // Distance from the obstacle to the section arc `arc` (length L) expressed in frame `base`:
-  // a certified lower bound d' with d - kArcDistanceTolerance <= d' <= d when apart.
+  // Distance from the obstacle to the section arc `arc` (backbone length L) expressed in
+  // frame `base`: a lower bound d' with d - kArcDistanceTolerance <= d' <= d when apart,
+  // <= 0 when they touch or overlap.
   virtual double distanceToArc(const Frame& base, const ArcParams& arc, double L) const = 0;
   // Conservative decision: true whenever the arc comes closer than `threshold` (it may also be
   // true within kArcDistanceTolerance above it). The default compares distanceToArc.
   virtual bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
     return distanceToArc(base, arc, L) < threshold;
   }
-  // Exact (or, for points, exact over the cloud) distance to the segment a-b; <= 0 when they meet.
+  // Distance from the obstacle to the straight segment a-b (a joint between sections).
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
   // Cheap reject: true only when the obstacle is at least `distance` from p (false is always
   // safe). The default compares distanceToPoint.
   virtual bool fartherThan(const Eigen::Vector3d& p, double distance) const { return distanceToPoint(p) >= distance; }
-  // Signed distance from point p (negative inside).
+  // Distance from the obstacle to the point p.
   virtual double distanceToPoint(const Eigen::Vector3d& p) const = 0;
   // The same with its gradient in p (unit length where defined; any unit vector where it is not),
   // for penalty terms of optimizers (IK, refinement).
   virtual double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const = 0;
-  // True when every point of the axis-aligned box lies closer than `margin` to the obstacle.
-  // Conservative: false is always safe.
+  // True only when every point of the axis-aligned cube (centre, half edge) lies closer than
+  // `margin` to the obstacle, so no configuration with its tip there can be free; false is
+  // always safe (the cube is then examined configuration by configuration).
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
 };
 
