@@ -142,9 +142,18 @@ TEST_F(RequestTest, Obstacles) {
   EXPECT_NEAR(q.obstacles[0]->distanceToPoint({0.1, 0.2, 0.5}), 0.15, 1e-15);
   EXPECT_NEAR(q.obstacles[0]->distanceToPoint({0.1, 0.2, 0.3}), -0.05, 1e-15);
   std::string message;
-  EXPECT_EQ(queryCode(head + R"([{"type": "box", "center": [0, 0, 0], "radius": 1}]})", &message),
+  EXPECT_EQ(queryCode(head + R"([{"type": "cylinder", "center": [0, 0, 0], "radius": 1}]})", &message),
             ErrorCode::InvalidField);
-  EXPECT_EQ(message, "obstacles[0].type must be \"sphere\"");
+  EXPECT_EQ(message, "obstacles[0].type must be \"sphere\", \"box\", \"capsule\" or \"points\"");
+  // A field of another kind is wrong for this one.
+  EXPECT_EQ(queryCode(head + R"([{"type": "box", "center": [0, 0, 0], "radius": 1}]})", &message),
+            ErrorCode::UnknownField);
+  EXPECT_EQ(message, "unknown field obstacles[0].radius");
+  EXPECT_EQ(queryCode(head + R"([{"type": "box", "center": [0, 0, 0], "half_extents": [1, 0, 1]}]})", &message),
+            ErrorCode::InvalidField);
+  EXPECT_EQ(message, "obstacles[0].half_extents[1] must be positive");
+  q = query(head + R"([{"type": "points", "points": [], "radius": 0.01}]})");
+  EXPECT_TRUE(q.obstacles.empty());  // an empty cloud avoids nothing
   EXPECT_EQ(queryCode(head + R"([{"type": "sphere", "center": [0, 0, 0], "radius": 0}]})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(head + R"([{"type": "sphere", "center": [0, 0], "radius": 1}]})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(head + R"([{"type": "sphere", "radius": 1}]})"), ErrorCode::MissingField);
