@@ -15,6 +15,7 @@ add_library(roadmap
   plan/relaxation_kernels.cpp
   plan/planner.cpp
   plan/ik_baseline.cpp
+  plan/motion_check.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)

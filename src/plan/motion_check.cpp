@@ -1,0 +1,204 @@
+#include "roadmap/motion_check.h"
+
+#include <algorithm>
+#include <limits>
+#include <queue>
+
+namespace roadmap {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kParts = 2 * kSections;  // arc j at 2j, joint segment j at 2j + 1
+// Rounding of the kinematics and of the distances (the straight-arc branch is exact to 2e-9 m).
+constexpr double kDistanceSlack = 1e-8;
+// Below this many metres of possible displacement an interval is not split further: undecided.
+constexpr double kSmallestDisplacement = 1e-9;
+// Bounds the work on a motion that grazes an obstacle: beyond it the motion is not certified.
+constexpr uint64_t kMaxSplits = 100000;
+
+using PartDistances = std::array<double, kParts>;
+
+// Smallest distance of every obstacle to each part of the arm in configuration q (+inf for absent parts).
+PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
+                            uint64_t& evaluations) {
+  PartDistances d;
+  d.fill(kInf);
+  ArmPose pose = forwardKinematics(q, robot);
+  for (const auto& ob : obstacles)
+    for (int j = 0; j < kSections; ++j) {
+      d[2 * j] = std::min(d[2 * j], ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.L));
+      ++evaluations;
+      if (robot.sigma > 0) {
+        const Frame& end = pose.section_end[j];
+        d[2 * j + 1] = std::min(d[2 * j + 1], ob->distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)));
+        ++evaluations;
+      }
+    }
+  return d;
+}
+
+double smallest(const PartDistances& d) { return *std::min_element(d.begin(), d.end()); }
+
+struct Interval {
+  double s0, s1;
+  PartDistances d0, d1;
+  double bound;  // lower bound of the smallest distance minus arm_radius on [s0, s1]
+};
+struct HigherBound {
+  bool operator()(const Interval& x, const Interval& y) const {
+    return x.bound > y.bound || (x.bound == y.bound && x.s0 > y.s0);
+  }
+};
+
+class MotionSearch {
+ public:
+  MotionSearch(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot, const ObstacleList& obstacles,
+               double arm_radius)
+      : a_(a), b_(b), robot_(robot), obstacles_(obstacles), arm_radius_(arm_radius) {
+    MotionSpeedBound speed = motionSpeedBound(a, b, robot);
+    for (int j = 0; j < kSections; ++j) {
+      speed_[2 * j] = speed.arc[j];
+      speed_[2 * j + 1] = speed.joint[j];
+    }
+    max_speed_ = *std::max_element(speed_.begin(), speed_.end());
+  }
+
+  // Branch and bound on [0, 1]. Stops when the interval of lowest bound is certified (bound > 0) and
+  // that bound is within tolerance of min(cap, smallest sampled clearance).
+  MotionClearance run(double cap, double tolerance) {
+    MotionClearance out;
+    PartDistances d0 = distancesAt(0.0, out), d1 = distancesAt(1.0, out);
+    upper_ = std::min(smallest(d0), smallest(d1)) - arm_radius_;
+    if (upper_ < 0) return collided(out);
+    std::priority_queue<Interval, std::vector<Interval>, HigherBound> open;
+    open.push(interval(0.0, 1.0, d0, d1));
+    for (uint64_t splits = 0;; ++splits) {
+      Interval top = open.top();
+      bool undecidable = max_speed_ * (top.s1 - top.s0) < kSmallestDisplacement || splits >= kMaxSplits;
+      if (top.bound > 0 && (undecidable || top.bound >= std::min(cap, upper_) - tolerance)) {
+        out.min_clearance = top.bound;
+        return out;
+      }
+      if (undecidable) {
+        out.clear = false;
+        out.min_clearance = std::min(top.bound, 0.0);
+        return out;
+      }
+      open.pop();
+      double mid = 0.5 * (top.s0 + top.s1);
+      PartDistances dm = distancesAt(mid, out);
+      upper_ = std::min(upper_, smallest(dm) - arm_radius_);
+      if (upper_ < 0) return collided(out);
+      open.push(interval(top.s0, mid, top.d0, dm));
+      open.push(interval(mid, top.s1, dm, top.d1));
+    }
+  }
+
+  double sampledClearance() const { return upper_; }
+
+ private:
+  PartDistances distancesAt(double s, MotionClearance& out) const {
+    return partDistances(interpolateLengths(a_, b_, s), robot_, obstacles_, out.evaluations);
+  }
+
+  // A part's distance is speed-Lipschitz in s, so on [s0, s1] it is at least (d0 + d1 - speed (s1 - s0)) / 2.
+  Interval interval(double s0, double s1, const PartDistances& d0, const PartDistances& d1) const {
+    Interval iv{s0, s1, d0, d1, kInf};
+    for (int k = 0; k < kParts; ++k) {
+      if (d0[k] == kInf) continue;
+      double lower = std::min({0.5 * (d0[k] + d1[k] - speed_[k] * (s1 - s0)), d0[k], d1[k]});
+      iv.bound = std::min(iv.bound, lower - arm_radius_ - kDistanceSlack);
+    }
+    return iv;
+  }
+
+  MotionClearance collided(MotionClearance out) const {
+    out.clear = false;
+    out.min_clearance = upper_;
+    return out;
+  }
+
+  const ArmLengths& a_;
+  const ArmLengths& b_;
+  const RobotDescription& robot_;
+  const ObstacleList& obstacles_;
+  double arm_radius_;
+  std::array<double, kParts> speed_{};
+  double max_speed_ = 0;
+  double upper_ = kInf;
+};
+
+}  // namespace
+
+ArmLengths interpolateLengths(const ArmLengths& a, const ArmLengths& b, double s) {
+  ArmLengths q;
+  for (int j = 0; j < kSections; ++j)
+    for (int k = 0; k < 2; ++k) q[j][k] = s == 1.0 ? b[j][k] : a[j][k] + s * (b[j][k] - a[j][k]);
+  return q;
+}
+
+MotionSpeedBound motionSpeedBound(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot) {
+  MotionSpeedBound bound;
+  double turned = 0;  // A_j: bound of the turning rate of the frame at section j's base
+  double moved = 0;   // B_j: bound of the speed of section j's base point
+  for (int j = 0; j < kSections; ++j) {
+    double d1 = b[j][0] - a[j][0], d2 = b[j][1] - a[j][1];
+    double w = 2.0 / (std::sqrt(3.0) * robot.r) * std::sqrt(std::max(0.0, d1 * d1 - d1 * d2 + d2 * d2));
+    bound.arc[j] = moved + robot.L * turned + 0.5 * robot.L * w;
+    turned += w;
+    bound.joint[j] = bound.arc[j] + robot.sigma * turned;
+    moved = bound.joint[j];
+  }
+  // Relative rounding margin: the constants bound speeds; distances are compared with them.
+  for (int j = 0; j < kSections; ++j) {
+    bound.arc[j] *= 1.0 + 1e-12;
+    bound.joint[j] *= 1.0 + 1e-12;
+  }
+  return bound;
+}
+
+MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
+                            const ObstacleList& obstacles, double arm_radius) {
+  if (obstacles.empty()) return {};
+  return MotionSearch(a, b, robot, obstacles, arm_radius).run(kInf, kClearanceTolerance);
+}
+
+MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
+                              const ObstacleList& obstacles, double arm_radius) {
+  if (obstacles.empty()) return {};
+  return MotionSearch(a, b, robot, obstacles, arm_radius).run(0.0, kClearanceTolerance);
+}
+
+MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
+                          const ObstacleList& obstacles, double arm_radius) {
+  MotionClearance total;
+  if (obstacles.empty() || path.empty()) return total;
+  if (path.size() == 1) return checkMotion(path[0], path[0], robot, obstacles, arm_radius);
+  // First certify every motion; then sharpen only the motions whose bound may hold the path's minimum.
+  std::vector<MotionClearance> first(path.size() - 1);
+  double sampled = kInf;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius);
+    first[i] = search.run(0.0, kClearanceTolerance);
+    total.evaluations += first[i].evaluations;
+    sampled = std::min(sampled, search.sampledClearance());
+    if (!first[i].clear) {
+      total.clear = false;
+      total.min_clearance = first[i].min_clearance;
+      return total;
+    }
+  }
+  total.min_clearance = sampled;
+  for (size_t i = 0; i + 1 < path.size(); ++i) {
+    MotionClearance c = first[i];
+    if (c.min_clearance < sampled - kClearanceTolerance) {
+      c = MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius).run(sampled, kClearanceTolerance);
+      total.evaluations += c.evaluations;
+    }
+    total.min_clearance = std::min(total.min_clearance, c.min_clearance);
+  }
+  return total;
+}
+
+}  // namespace roadmap
