@@ -16,6 +16,7 @@ add_library(roadmap
   plan/planner.cpp
   plan/ik_baseline.cpp
   plan/motion_check.cpp
+  plan/clear_layered_search.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)

@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 
+#include <cstdio>
 #include <map>
 #include <queue>
 #include <random>
@@ -117,37 +118,108 @@ class PlannerTest : public ::testing::Test {
     }
     return -1;
   }
-  // All-pairs relaxation over the given cube path, from the weights of referenceWeight.
-  double bruteForceCost(const PlanQuery& q, const std::vector<CubeKey>& path) {
-    std::vector<std::vector<uint32_t>> layers;
-    if (q.start_id) layers.push_back({*q.start_id});
+  // Smallest exact obstacle distance minus arm_radius over 4001 configurations of the linear motion.
+  double motionClearanceBySampling(const PlanQuery& q, uint32_t from, uint32_t to) {
+    const RobotDescription& robot = rm().robot();
+    ArmLengths a = rm().lengths(from), b = rm().lengths(to);
+    const int n = 4000;
+    double best = 1e300;
+    for (int k = 0; k <= n; ++k) {
+      ArmLengths l;
+      for (int s = 0; s < 3; ++s)
+        for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * k / n;
+      ArmPose pose = forwardKinematics(l, robot);
+      for (const auto& o : q.obstacles)
+        for (int s = 0; s < 3; ++s)
+          best = std::min(best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.L) - q.options.arm_radius);
+    }
+    return best;
+  }
+  // All-pairs relaxation over the given cube path, from the weights of referenceWeight, over the pairs whose
+  // motion keeps a sampled clearance of at least `clearance` (none excluded without obstacles). Lazy: the
+  // answer's own motions are sampled, failing pairs excluded, and the layers relaxed again.
+  struct ReferencePoint {
+    uint32_t id;
+    ArmLengths lengths;
+    ArcParams arcs[3];
+    int j[6];
+  };
+  ReferencePoint referencePoint(uint32_t id) {
+    ReferencePoint p{id, rm().lengths(id), {}, {}};
+    SectionOrdinals o = rm().ordinals(id);
+    for (int s = 0; s < 3; ++s) {
+      p.arcs[s] = arcFromLengths(p.lengths[s][0], p.lengths[s][1], rm().robot().r);
+      p.j[2 * s] = rm().samples()[o.s[s]].j1;
+      p.j[2 * s + 1] = rm().samples()[o.s[s]].j2;
+    }
+    return p;
+  }
+  // referenceWeight on precomputed arcs.
+  static double pairWeight(const ReferencePoint& a, const ReferencePoint& b, Metric metric) {
+    if (metric == Metric::Actuator) return referenceWeight(a.lengths, b.lengths, metric, 0.0);
+    double sum = 0;
+    for (int i = 0; i < 3; ++i) {
+      double dt = std::remainder(a.arcs[i].theta - b.arcs[i].theta, 2 * M_PI);
+      sum += dt * dt + (a.arcs[i].phi - b.arcs[i].phi) * (a.arcs[i].phi - b.arcs[i].phi);
+    }
+    return std::sqrt(sum);
+  }
+  static bool withinMaxStep(const PlanQuery& q, const ReferencePoint& a, const ReferencePoint& b) {
+    if (!q.options.max_step) return true;
+    for (int k = 0; k < 6; ++k)
+      if (std::abs(a.j[k] - b.j[k]) > *q.options.max_step) return false;
+    return true;
+  }
+  // All-pairs relaxation over the given cube path, from the weights of referenceWeight, over the pairs whose
+  // motion keeps a sampled clearance of at least `clearance` (none excluded without obstacles). Lazy: the
+  // answer's own motions are sampled, failing pairs excluded, and the layers relaxed again.
+  double bruteForceCost(const PlanQuery& q, const std::vector<CubeKey>& path, double clearance = 0.0) {
+    std::vector<std::vector<ReferencePoint>> layers;
+    if (q.start_id) layers.push_back({referencePoint(*q.start_id)});
     for (size_t i = q.start_id ? 1 : 0; i < path.size(); ++i) {
-      std::vector<uint32_t> l;
+      std::vector<ReferencePoint> l;
       for (uint32_t id : rm().configsIn(path[i]))
-        if (freeConfig(id, q.obstacles, q.options.arm_radius)) l.push_back(id);
+        if (freeConfig(id, q.obstacles, q.options.arm_radius)) l.push_back(referencePoint(id));
       layers.push_back(l);
     }
-    std::vector<double> cost(layers[0].size(), 0.0);
-    for (size_t i = 1; i < layers.size(); ++i) {
-      std::vector<double> next(layers[i].size(), 1e300);
-      for (size_t v = 0; v < layers[i].size(); ++v)
-        for (size_t u = 0; u < layers[i - 1].size(); ++u) {
-          if (q.options.max_step) {
-            SectionOrdinals a = rm().ordinals(layers[i - 1][u]), b = rm().ordinals(layers[i][v]);
-            bool ok = true;
-            for (int s = 0; s < 3; ++s)
-              ok = ok && std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1) <= *q.options.max_step &&
-                   std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2) <= *q.options.max_step;
-            if (!ok) continue;
+    std::set<std::pair<uint32_t, uint32_t>> excluded, sampled;
+    for (;;) {
+      std::vector<std::vector<double>> cost(layers.size());
+      std::vector<std::vector<size_t>> pred(layers.size());
+      cost[0].assign(layers[0].size(), 0.0);
+      for (size_t i = 1; i < layers.size(); ++i) {
+        cost[i].assign(layers[i].size(), 1e300);
+        pred[i].assign(layers[i].size(), 0);
+        for (size_t v = 0; v < layers[i].size(); ++v)
+          for (size_t u = 0; u < layers[i - 1].size(); ++u) {
+            const ReferencePoint &from = layers[i - 1][u], &to = layers[i][v];
+            if (!withinMaxStep(q, from, to) || (!excluded.empty() && excluded.count({from.id, to.id}))) continue;
+            double c = cost[i - 1][u] + pairWeight(from, to, q.options.metric);
+            if (c < cost[i][v]) {
+              cost[i][v] = c;
+              pred[i][v] = u;
+            }
           }
-          next[v] = std::min(next[v], cost[u] + referenceWeight(rm().lengths(layers[i - 1][u]),
-                                                                rm().lengths(layers[i][v]), q.options.metric,
-                                                                rm().robot().r));
+      }
+      size_t v = std::min_element(cost.back().begin(), cost.back().end()) - cost.back().begin();
+      double best = cost.back()[v];
+      if (best >= 1e299 || q.obstacles.empty()) return best;
+      bool all_clear = true;
+      for (size_t i = layers.size() - 1; i > 0; --i) {
+        size_t u = pred[i][v];
+        std::pair<uint32_t, uint32_t> pair{layers[i - 1][u].id, layers[i][v].id};
+        if (sampled.insert(pair).second && motionClearanceBySampling(q, pair.first, pair.second) < clearance) {
+          excluded.insert(pair);
+          all_clear = false;
         }
-      cost = next;
+        v = u;
+      }
+      if (all_clear) return best;
     }
-    return *std::min_element(cost.begin(), cost.end());
   }
+  // Sampling is decisive only away from zero: between the pairs whose sampled clearance is >= 0 (some of
+  // which may collide between samples) and those >= 2 mm (all clear), the exact answer's cost is bracketed.
+  static constexpr double kSamplingMargin = 0.002;
 
   void checkAnswer(const PlanQuery& q, const PlanResult& r) {
     const double d = rm().cubeSize();
@@ -171,10 +243,10 @@ class PlannerTest : public ::testing::Test {
       }
       return;
     }
-    if (q.options.max_step && r.status == PlanStatus::NoPath) {
-      EXPECT_EQ(r.reason, NoPathReason::Disconnected);
-      ASSERT_FALSE(r.cube_path.empty());
-      EXPECT_GE(bruteForceCost(q, r.cube_path), 1e299);
+    if ((q.options.max_step || !q.obstacles.empty()) && r.status == PlanStatus::NoPath &&
+        r.reason == NoPathReason::Disconnected && !r.cube_path.empty()) {
+      // The cube path exists, but no sequence along it keeps within max_step with clear motions.
+      EXPECT_GE(bruteForceCost(q, r.cube_path, kSamplingMargin), 1e299);
       return;
     }
     ASSERT_EQ(r.status, PlanStatus::Ok) << "brute force finds a path of length " << ref_len;
@@ -215,7 +287,24 @@ class PlannerTest : public ::testing::Test {
     }
     EXPECT_NEAR(r.cost, sum, 1e-9);
     EXPECT_EQ(r.cost, pathCost(planner(), r.waypoints, q.options.metric));
-    EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path), 1e-9);
+    if (q.obstacles.empty()) {
+      EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path), 1e-9);
+      EXPECT_EQ(r.stats.edges_checked, 0u);
+      EXPECT_EQ(r.stats.min_clearance, INFINITY);
+      return;
+    }
+    EXPECT_GE(r.cost, bruteForceCost(q, r.cube_path, 0.0) - 1e-9);
+    EXPECT_LE(r.cost, bruteForceCost(q, r.cube_path, kSamplingMargin) + 1e-9);
+    // Every motion of the answer is clear under sampling, and the reported clearance is below the sampled one.
+    double clearance = 1e300;
+    for (size_t i = 1; i < r.waypoints.size(); ++i)
+      clearance = std::min(clearance, motionClearanceBySampling(q, r.waypoints[i - 1], r.waypoints[i]));
+    EXPECT_GT(clearance, 0.0);
+    if (r.waypoints.size() > 1) {
+      EXPECT_LE(r.stats.min_clearance, clearance + 1e-12);
+      EXPECT_GE(r.stats.min_clearance, clearance - 0.002);
+    }
+    EXPECT_GE(r.stats.edges_checked, r.waypoints.size() - 1);
   }
 
   PlanQuery randomQuery(std::mt19937_64& rng, int spheres, bool point_start) {
@@ -248,6 +337,7 @@ TEST_F(PlannerTest, MatchesBruteForceWithoutObstacles) {
 TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
   std::mt19937_64 rng(202);
   int no_path = 0, ok = 0;
+  uint64_t rejected = 0;
   for (int i = 0; i < 120; ++i) {
     PlanQuery q = randomQuery(rng, 2 + i % 2, i % 5 == 4);
     PlanResult r = planner().plan(q);
@@ -255,10 +345,46 @@ TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
     checkAnswer(q, r);
     no_path += r.status == PlanStatus::NoPath;
     ok += r.status == PlanStatus::Ok;
+    rejected += r.stats.edges_rejected;
   }
+  std::printf("%d ok, %d no path, %llu motions rejected\n", ok, no_path, static_cast<unsigned long long>(rejected));
+  // Motions through obstacles occur on this coarse roadmap and are excluded.
+  EXPECT_GT(rejected, 10u);
   // Both outcomes must be exercised for the comparison to mean anything.
   EXPECT_GT(no_path, 5);
   EXPECT_GT(ok, 20);
+}
+
+TEST_F(PlannerTest, ExcludesMotionsThroughObstaclesExactly) {
+  // Small spheres on the arm midway through motions of the obstacle-free answer: the waypoints may stay free
+  // while their motions collide, so the answer has to change.
+  std::mt19937_64 rng(252);
+  std::uniform_real_distribution<double> unit(0, 1);
+  uint64_t rejected = 0;
+  int changed = 0, ok = 0;
+  for (int i = 0; i < 24; ++i) {
+    PlanQuery q = randomQuery(rng, 0, i % 4 == 3);
+    PlanResult free = planner().plan(q);
+    if (free.status != PlanStatus::Ok || free.waypoints.size() < 3) continue;
+    for (int k = 0; k < 2; ++k) {
+      size_t e = 1 + rng() % (free.waypoints.size() - 1);
+      ArmLengths a = rm().lengths(free.waypoints[e - 1]), b = rm().lengths(free.waypoints[e]), m;
+      for (int s = 0; s < 3; ++s)
+        for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (a[s][c] + b[s][c]);
+      std::vector<Eigen::Vector3d> pts = backbonePoints(forwardKinematics(m, rm().robot()), rm().robot(), 10);
+      q.obstacles.push_back(std::make_shared<Sphere>(pts[10 + rng() % 21], 0.004 + 0.01 * unit(rng)));
+    }
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+    rejected += r.stats.edges_rejected;
+    ok += r.status == PlanStatus::Ok;
+    changed += r.status == PlanStatus::Ok && r.cost > free.cost;
+  }
+  std::printf("%d ok, %d costlier than without obstacles, %llu motions rejected\n", ok, changed,
+              static_cast<unsigned long long>(rejected));
+  EXPECT_GT(rejected, 12u);
+  EXPECT_GT(changed, 5);
 }
 
 TEST_F(PlannerTest, MaxStepMatchesBruteForce) {

@@ -5,6 +5,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "plan/clear_layered_search.h"
 #include "roadmap/cube_path.h"
 
 namespace roadmap {
@@ -136,17 +137,6 @@ class QueryContext {
   std::unordered_set<uint64_t> blocked_;
 };
 
-LayerPoints layerPoints(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
-  LayerPoints p;
-  p.features.resize(ids.size());
-  for (size_t i = 0; i < ids.size(); ++i) p.features[i] = planner.feature(ids[i], opt.metric);
-  if (opt.max_step) {
-    p.steps.resize(ids.size());
-    for (size_t i = 0; i < ids.size(); ++i) p.steps[i] = planner.steps(ids[i]);
-  }
-  return p;
-}
-
 PlanResult noPath(NoPathReason reason, std::string detail) {
   PlanResult r;
   r.status = PlanStatus::NoPath;
@@ -199,60 +189,37 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
     if (all_free) break;
   }
 
-  // Layers and the relaxation; only the current costs and one predecessor per entry are kept.
+  // Layers, and the minimum-cost layered path over the pairs whose motion is clear.
   const size_t r = path->cubes.size() - 1;
   std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
   std::vector<uint32_t> start_layer;
   if (q.start_id) start_layer = {*q.start_id};
   layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(qs_index);
   for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+  for (const auto* ids : layer_ids) stats.configs += ids->size();
+  ctx.checkDeadline();
 
-  RelaxationControl control;
-  control.metric = q.options.metric;
-  control.max_step = q.options.max_step;
-  control.pool = pool;
-  control.deadline = deadline;
-  std::vector<std::vector<int32_t>> pred(r + 1);
-  std::vector<double> cost(layer_ids[0]->size(), 0.0);
-  LayerPoints current = layerPoints(planner, *layer_ids[0], q.options);
-  stats.configs = layer_ids[0]->size();
-  for (size_t i = 1; i <= r; ++i) {
-    ctx.checkDeadline();
-    LayerPoints next = layerPoints(planner, *layer_ids[i], q.options);
-    RelaxationOutput out;
-    if (q.options.reference_relaxation) {
-      relaxLayerAllPairs(current, cost, next, control, out);
-    } else if (!relaxLayer(current, cost, next, control, out)) {
-      throw Timeout{};
-    }
-    stats.relaxations += out.evaluations;
-    stats.configs += layer_ids[i]->size();
-    cost = std::move(out.cost);
-    pred[i] = std::move(out.pred);
-    current = std::move(next);
-  }
-
-  size_t best = 0;
-  for (size_t k = 1; k < cost.size(); ++k)
-    if (cost[k] < cost[best]) best = k;
-  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
+  ClearLayeredPath found = searchClearLayeredPath(planner, layer_ids, q, pool, deadline);
+  stats.relaxations += found.relaxations;
+  stats.edges_checked = found.edges_checked;
+  stats.edges_rejected = found.edges_rejected;
+  stats.min_clearance = found.min_clearance;
+  if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
+  if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
     PlanResult none = noPath(NoPathReason::Disconnected,
-                             "no sequence of configurations along the cube path keeps within max_step");
+                             found.edges_rejected > 0
+                                 ? "no sequence of configurations along the cube path keeps within max_step "
+                                   "with every motion collision-free"
+                                 : "no sequence of configurations along the cube path keeps within max_step");
     none.cube_path = path->cubes;
     return none;
   }
 
   PlanResult res;
   res.status = PlanStatus::Ok;
-  res.cost = cost[best];
+  res.cost = found.cost;
   res.cube_path = path->cubes;
-  res.waypoints.resize(r + 1);
-  size_t idx = best;
-  for (size_t i = r; i > 0; --i) {
-    res.waypoints[i] = (*layer_ids[i])[idx];
-    idx = static_cast<size_t>(pred[i][idx]);
-  }
-  res.waypoints[0] = (*layer_ids[0])[idx];
+  res.waypoints = std::move(found.waypoints);
   stats.layers = r + 1;
   return res;
 }

@@ -53,6 +53,9 @@ struct PlanStats {
   uint64_t relaxations = 0;    // edge weights evaluated
   uint64_t cube_searches = 0;  // cube path searches (more than one when cubes turned out blocked)
   uint64_t cubes_blocked = 0;  // cubes left out because none of their configurations is free
+  uint64_t edges_checked = 0;  // motions between waypoints given to the certified motion check (SPEC 10.1)
+  uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
+  double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
   double time_ms = 0;
 };
 
