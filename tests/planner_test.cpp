@@ -516,15 +516,67 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
   std::mt19937_64 rng(78);
   std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
   const RobotDescription& robot = rm().robot();
+  int successes = 0, failures = 0;
   for (int i = 0; i < 30; ++i) {
     uint32_t a = id(rng);
     ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
     IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
                                Metric::Angles, IkOptions{});
-    if (!r.success) continue;
-    for (const ArmLengths& l : r.iterates)
-      EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+    if (!r.success) {
+      failures += r.reason == "collision";
+      continue;
+    }
+    ++successes;
+    // Clear along the motion between iterates too, by sampling each motion.
+    for (size_t k = 0; k < r.iterates.size(); ++k) {
+      const ArmLengths& b = r.iterates[k];
+      const ArmLengths& a = r.iterates[k > 0 ? k - 1 : 0];
+      for (int t = 1; t <= 20; ++t) {
+        ArmLengths l;
+        for (int s = 0; s < 3; ++s)
+          for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * t / 20;
+        EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+      }
+    }
+    EXPECT_GT(r.min_clearance, 0.0);
   }
+  EXPECT_GT(successes, 3);
+  EXPECT_GT(failures, 3);
+}
+
+TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
+  // Wide steps, and a small sphere on the tip midway through the widest one: every iterate is free, the
+  // motion is not. Without penalty the obstacle does not change the iterates.
+  const RobotDescription& robot = rm().robot();
+  Discretization disc = rm().record().disc;
+  ArmLengths start{{{0.03, 0.0}, {0.02, -0.01}, {0, 0}}}, other{{{-0.03, 0.0}, {0, 0.02}, {0.01, 0}}};
+  Eigen::Vector3d goal = forwardKinematics(other, robot).tip;
+  IkOptions opt;
+  opt.max_step = 0.03;
+  opt.penalty_weight = 0;
+  IkResult clear = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, opt);
+  ASSERT_TRUE(clear.success) << clear.reason;
+  double widest = 0;
+  Eigen::Vector3d centre;
+  for (size_t k = 1; k < clear.iterates.size(); ++k) {
+    ArmLengths m;
+    for (int s = 0; s < 3; ++s)
+      for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (clear.iterates[k - 1][s][c] + clear.iterates[k][s][c]);
+    Eigen::Vector3d tip = forwardKinematics(m, robot).tip;
+    double gap = std::min((tip - forwardKinematics(clear.iterates[k - 1], robot).tip).norm(),
+                          (tip - forwardKinematics(clear.iterates[k], robot).tip).norm());
+    if (gap > widest) {
+      widest = gap;
+      centre = tip;
+    }
+  }
+  ObstacleList obs = {std::make_shared<Sphere>(centre, 0.002)};
+  IkResult blocked = runIkBaseline(robot, disc, start, goal, obs, 0.0, Metric::Angles, opt);
+  ASSERT_EQ(blocked.iterates.size(), clear.iterates.size());
+  for (const ArmLengths& l : blocked.iterates) ASSERT_FALSE(inCollision(forwardKinematics(l, robot), robot, obs, 0.0));
+  EXPECT_FALSE(blocked.success);
+  EXPECT_EQ(blocked.reason, "collision");
+  EXPECT_LE(blocked.min_clearance, 0.0);
 }
 
 TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {

@@ -1,5 +1,7 @@
 #include "roadmap/ik_baseline.h"
 
+#include "roadmap/motion_check.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -96,7 +98,6 @@ IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc
   }
   Residual residual(robot, goal, obstacles, arm_radius, opt);
   res.iterates.push_back(toLengths(q));
-  bool collided = inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
   const double h = 1e-7;
   for (;;) {
     Eigen::VectorXd r = residual(q);
@@ -131,11 +132,13 @@ IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc
     }
     q = next;
     res.iterates.push_back(toLengths(q));
-    collided = collided || inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
   }
   res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
   if (res.reason.empty() && res.final_error > tolerance) res.reason = "local_minimum";
-  if (collided) res.reason = "collision";
+  // The verdict covers the motion between iterates, not only the iterates (SPEC 10.1).
+  MotionClearance motion = checkPath(res.iterates, robot, obstacles, arm_radius);
+  res.min_clearance = motion.min_clearance;
+  if (!motion.clear) res.reason = "collision";
   res.success = res.reason.empty();
   for (size_t i = 1; i < res.iterates.size(); ++i)
     res.cost = res.cost + edgeWeight(featureOfLengths(res.iterates[i - 1], robot, metric),

@@ -29,10 +29,12 @@ struct IkOptions {
 
 struct IkResult {
   bool success = false;
-  std::string reason;              // why it failed: local_minimum, iteration_limit, collision, timeout
+  std::string reason;              // why it failed: local_minimum, iteration_limit, collision (anywhere along the
+                                   // motion through the iterates, certified as in motion_check.h), timeout
   std::vector<ArmLengths> iterates;  // the path, starting with the start configuration
   double cost = 0;                 // sum of the metric's weights between consecutive iterates
   double final_error = 0;          // distance from the last tip to the goal
+  double min_clearance = INFINITY; // certified along the motion through the iterates (<= 0: collides); +inf without obstacles
   int iterations = 0;
   double time_ms = 0;
 };
