@@ -1,2 +1,15 @@
 add_executable(roadmap-bench bench_main.cpp cases.cpp)
 target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)
+
+# The OMPL peer (issue 9): a benchmark comparison only, never a dependency of the server.
+option(ROADMAP_WITH_OMPL "Build the OMPL RRT-Connect peer into roadmap-bench (--peer ompl)" OFF)
+if(ROADMAP_WITH_OMPL)
+  find_package(ompl REQUIRED)
+  target_sources(roadmap-bench PRIVATE ompl_peer.cpp)
+  target_include_directories(roadmap-bench SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  # Only libompl itself: Debian's OMPL_LIBRARIES also names Boost's development symlinks, which libompl-dev
+  # does not pull in; libompl.so brings its Boost runtime libraries along.
+  list(GET OMPL_LIBRARIES 0 OMPL_CORE_LIBRARY)
+  target_link_libraries(roadmap-bench PRIVATE ${OMPL_CORE_LIBRARY})
+  target_compile_definitions(roadmap-bench PRIVATE ROADMAP_WITH_OMPL)
+endif()

@@ -12,6 +12,9 @@
 #include "roadmap/builder.h"
 #include "roadmap/cli.h"
 #include "roadmap/ik_baseline.h"
+#ifdef ROADMAP_WITH_OMPL
+#include "ompl_peer.h"
+#endif
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>
 
@@ -24,7 +27,7 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
-    "                     [--server HOST:PORT]\n"
+    "                     [--server HOST:PORT] [--peer ompl] [--peer-deadline-ms MS]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -33,7 +36,9 @@ const char* kUsage =
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
-    "                 and time the HTTP round trips; --data must be the server's store\n";
+    "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
+    "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -92,12 +97,44 @@ void progress(const std::string& set, size_t done, size_t total) {
   }
 }
 
+// The OMPL peer on one case, into the case's record; its seconds, or a negative value without the peer.
+double runPeer(const Roadmap& rm, const BenchCase& c, const ObstacleList& obstacles, double deadline_ms, json& rec) {
+#ifdef ROADMAP_WITH_OMPL
+  PeerResult p = runOmplPeer(rm, rm.lengths(c.start_id), c.goal, obstacles, 0.0, Metric::Angles, deadline_ms);
+  rec["peer_s"] = p.time_ms / 1000.0;
+  rec["peer_status"] = p.status;
+  rec["peer_goal_samples"] = p.goal_samples;
+  if (p.success) {
+    rec["peer_cost"] = p.cost;
+    rec["peer_waypoints"] = p.waypoints;
+  }
+  return p.time_ms / 1000.0;
+#else
+  (void)rm, (void)c, (void)obstacles, (void)deadline_ms, (void)rec;
+  throw std::invalid_argument("--peer ompl needs a build with -DROADMAP_WITH_OMPL=ON");
+#endif
+}
+
+// Median of peer cost / roadmap cost over the cases both solved, and the share of those the peer solves cheaper.
+json peerCostFigures(const json& per_case) {
+  std::vector<double> ratio;
+  size_t cheaper = 0;
+  for (const json& rec : per_case)
+    if (rec.contains("peer_cost") && rec.contains("alg_cost") && rec["alg_cost"].get<double>() > 0) {
+      ratio.push_back(rec["peer_cost"].get<double>() / rec["alg_cost"].get<double>());
+      cheaper += ratio.back() < 1.0;
+    }
+  Summary s = summarize(ratio);
+  return {{"both_ok", ratio.size()}, {"median_cost_ratio_to_alg", s.median}, {"p95_cost_ratio_to_alg", s.p95},
+          {"share_cheaper_than_alg", ratio.empty() ? 0.0 : static_cast<double>(cheaper) / ratio.size()}};
+}
+
 json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
-           HttpPlanner* http) {
+           HttpPlanner* http, double peer_deadline_ms) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
   const Roadmap& rm = planner.roadmap();
-  std::vector<double> alg_s, ik_s;
-  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
+  std::vector<double> alg_s, ik_s, peer_s;
+  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0, peer_ok = 0;
   json per_case = json::array();
   for (size_t i = 0; i < cases.size(); ++i) {
     const BenchCase& c = cases[i];
@@ -116,8 +153,10 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     } else {
       PlanResult r = planner.plan(q);
       outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+                 {"cost", r.cost},
                  {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
-                            {"relaxations", r.stats.relaxations}}}};
+                            {"relaxations", r.stats.relaxations}, {"edges_checked", r.stats.edges_checked},
+                            {"edges_rejected", r.stats.edges_rejected}}}};
       if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
     }
     double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -126,7 +165,9 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", request["obstacles"]}, {"alg_s", t},
                 {"alg_status", status}};
     if (outcome.contains("stats"))
-      for (const char* k : {"layers", "configs", "relaxations"}) rec[k] = outcome["stats"][k];
+      for (const char* k : {"layers", "configs", "relaxations", "edges_checked", "edges_rejected"})
+        if (outcome["stats"].contains(k)) rec[k] = outcome["stats"][k];
+    if (status == "ok") rec["alg_cost"] = outcome["cost"];
     if (status == "no_path") {
       ++no_path;
       rec["reason"] = outcome["reason"];
@@ -150,6 +191,11 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
         ik_ok += k.success;
         rec["ik_s"] = k.time_ms / 1000.0;
         rec["ik_status"] = k.success ? "ok" : k.reason;
+        if (k.success) rec["ik_cost"] = k.cost;
+      }
+      if (peer_deadline_ms > 0) {
+        peer_s.push_back(runPeer(rm, c, q.obstacles, peer_deadline_ms, rec));
+        peer_ok += rec["peer_status"] == "ok";
       }
     }
     per_case.push_back(rec);
@@ -165,6 +211,17 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
               {"alg_timeouts", alg_timeout},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
+  if (peer_deadline_ms > 0) {
+    out["peer"] = stats(summarize(peer_s), peer_ok / denom);
+    out["peer"]["name"] = "ompl-rrtconnect+simplifier";
+    out["peer"].update(peerCostFigures(per_case));
+  }
+  uint64_t checked = 0, rejected = 0;
+  for (const json& rec : per_case) {
+    checked += rec.value("edges_checked", uint64_t{0});
+    rejected += rec.value("edges_rejected", uint64_t{0});
+  }
+  out["motions"] = {{"edges_checked", checked}, {"edges_rejected", rejected}};
   return out;
 }
 
@@ -176,7 +233,7 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "peer", "peer-deadline-ms"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -212,9 +269,18 @@ int main(int argc, char** argv) {
     report["threads"] = pool.size();
     report["seed"] = seed;
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
+    double peer_deadline_ms = 0;
+    if (cl.has("peer")) {
+      if (cl.str("peer", "") != "ompl") throw std::invalid_argument("--peer must be ompl");
+      peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
+#ifdef ROADMAP_WITH_OMPL
+      seedOmplPeer(static_cast<uint32_t>(seed));
+#endif
+    }
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get());
+        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get(),
+                                     peer_deadline_ms);
     for (auto& [name, set] : report["sets"].items()) {
       std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
@@ -224,7 +290,13 @@ int main(int argc, char** argv) {
         std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
                     100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
                     set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
-      std::printf("\n");
+      if (set.contains("peer"))
+        std::printf("  |  ompl %.1f%%  median %.4f s  p95 %.4f s  cost/alg median %.3f",
+                    100 * set["peer"]["success_rate"].get<double>(), set["peer"]["median_s"].get<double>(),
+                    set["peer"]["p95_s"].get<double>(), set["peer"]["median_cost_ratio_to_alg"].get<double>());
+      std::printf("  |  motions rejected %llu of %llu\n",
+                  static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
+                  static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
     }
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

@@ -2,5 +2,5 @@
 # Configures and builds the project (Release) into build/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROADMAP_WITH_OMPL=ON >/dev/null
 cmake --build build -j"$(nproc)"

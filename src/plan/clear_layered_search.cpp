@@ -28,7 +28,7 @@ class ClearLayeredSearch {
  public:
   ClearLayeredSearch(const Planner& planner, const std::vector<const std::vector<uint32_t>*>& layers,
                      const PlanQuery& q, ThreadPool* pool, std::chrono::steady_clock::time_point deadline)
-      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), cost_(layers.size()),
+      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_(layers.size()),
         pred_(layers.size()) {
     control_.metric = q.options.metric;
     control_.max_step = q.options.max_step;
@@ -40,53 +40,90 @@ class ClearLayeredSearch {
   }
 
   ClearLayeredPath run() {
-    size_t first_changed = 1;
+    if (!relaxAll()) return timedOut();
     for (;;) {
-      if (!relaxFrom(first_changed)) return timedOut();
       ++out_.rounds;
       std::vector<size_t> path = bestPath();
       if (path.empty()) return out_;  // NoPath
-      first_changed = checkMotions(path);
-      if (first_changed < layers_.size()) continue;
-      return found(path);
+      size_t first_changed = checkMotions(path);
+      if (first_changed == layers_.size()) return found(path);
+      if (!relaxAgain(first_changed)) return timedOut();
     }
   }
 
  private:
-  bool relaxFrom(size_t first) {
-    for (size_t i = first; i < layers_.size(); ++i) {
+  bool relaxAll() {
+    for (size_t i = 1; i < layers_.size(); ++i) {
       if (std::chrono::steady_clock::now() > control_.deadline) return false;
       RelaxationOutput r;
-      if (q_.options.reference_relaxation) {
-        relaxLayerAllPairs(points_[i - 1], cost_[i - 1], points_[i], control_, r);
-      } else if (!relaxLayer(points_[i - 1], cost_[i - 1], points_[i], control_, r)) {
-        return false;
-      }
-      out_.relaxations += r.evaluations;
-      applyExclusions(i, r);
+      if (!relax(i, points_[i], r)) return false;
       cost_[i] = std::move(r.cost);
       pred_[i] = std::move(r.pred);
     }
     return true;
   }
 
+  bool relax(size_t layer, const LayerPoints& targets, RelaxationOutput& r) {
+    if (q_.options.reference_relaxation) {
+      relaxLayerAllPairs(points_[layer - 1], cost_[layer - 1], targets, control_, r);
+    } else if (!relaxLayer(points_[layer - 1], cost_[layer - 1], targets, control_, r)) {
+      return false;
+    }
+    out_.relaxations += r.evaluations;
+    return true;
+  }
+
+  // After new exclusions, only targets that lost their best pair or whose predecessor's cost rose can
+  // change (costs only rise). Those are relaxed again, layer by layer.
+  bool relaxAgain(size_t first) {
+    std::vector<char> rose;  // per configuration of the previous layer: its cost rose this round
+    for (size_t i = first; i < layers_.size(); ++i) {
+      if (std::chrono::steady_clock::now() > control_.deadline) return false;
+      std::vector<int32_t> affected = std::move(fresh_[i]);
+      fresh_[i].clear();
+      if (!rose.empty())
+        for (size_t v = 0; v < pred_[i].size(); ++v)
+          if (pred_[i][v] >= 0 && rose[pred_[i][v]]) affected.push_back(static_cast<int32_t>(v));
+      std::sort(affected.begin(), affected.end());
+      affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+      rose.assign(affected.empty() ? 0 : layers_[i]->size(), 0);
+      if (affected.empty()) continue;
+      LayerPoints subset;
+      for (int32_t v : affected) {
+        subset.features.push_back(points_[i].features[v]);
+        if (control_.max_step) subset.steps.push_back(points_[i].steps[v]);
+      }
+      RelaxationOutput r;
+      if (!relax(i, subset, r)) return false;
+      for (size_t k = 0; k < affected.size(); ++k) {
+        const int32_t v = affected[k];
+        excludeFor(i, v, r.cost[k], r.pred[k]);
+        rose[v] = r.cost[k] != cost_[i][v];
+        cost_[i][v] = r.cost[k];
+        pred_[i][v] = r.pred[k];
+      }
+    }
+    return true;
+  }
+
   // A target whose best source is an excluded pair gets the all-pairs minimum over its other sources.
-  void applyExclusions(size_t layer, RelaxationOutput& r) {
+  void excludeFor(size_t layer, int32_t v, double& cost, int32_t& pred) {
+    auto it = excluded_[layer].find(v);
+    if (it == excluded_[layer].end() || pred < 0) return;
+    const std::vector<int32_t>& sources = it->second;
+    if (!std::binary_search(sources.begin(), sources.end(), pred)) return;
     const LayerPoints& src = points_[layer - 1];
     const LayerPoints& dst = points_[layer];
-    for (const auto& [v, sources] : excluded_[layer]) {
-      if (r.pred[v] < 0 || !std::binary_search(sources.begin(), sources.end(), r.pred[v])) continue;
-      r.cost[v] = kInf;
-      r.pred[v] = -1;
-      for (size_t u = 0; u < src.features.size(); ++u) {
-        if (!(cost_[layer - 1][u] < kInf) || std::binary_search(sources.begin(), sources.end(), int32_t(u))) continue;
-        if (control_.max_step && !withinSteps(src.steps[u], dst.steps[v], *control_.max_step)) continue;
-        double w = cost_[layer - 1][u] + edgeWeight(src.features[u], dst.features[v], control_.metric);
-        ++out_.relaxations;
-        if (w < r.cost[v]) {
-          r.cost[v] = w;
-          r.pred[v] = static_cast<int32_t>(u);
-        }
+    cost = kInf;
+    pred = -1;
+    for (size_t u = 0; u < src.features.size(); ++u) {
+      if (!(cost_[layer - 1][u] < kInf) || std::binary_search(sources.begin(), sources.end(), int32_t(u))) continue;
+      if (control_.max_step && !withinSteps(src.steps[u], dst.steps[v], *control_.max_step)) continue;
+      double w = cost_[layer - 1][u] + edgeWeight(src.features[u], dst.features[v], control_.metric);
+      ++out_.relaxations;
+      if (w < cost) {
+        cost = w;
+        pred = static_cast<int32_t>(u);
       }
     }
   }
@@ -119,6 +156,7 @@ class ClearLayeredSearch {
       ++out_.edges_rejected;
       auto& sources = excluded_[i][static_cast<int32_t>(path[i])];
       sources.insert(std::upper_bound(sources.begin(), sources.end(), int32_t(path[i - 1])), int32_t(path[i - 1]));
+      fresh_[i].push_back(static_cast<int32_t>(path[i]));
       first = std::min(first, i);
     }
     return first;
@@ -150,6 +188,7 @@ class ClearLayeredSearch {
   std::vector<LayerPoints> points_;
   // Per layer: target index -> sorted source indices whose motion to it is not clear.
   std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
+  std::vector<std::vector<int32_t>> fresh_;  // per layer: targets given a new exclusion since the last relaxation
   std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;
