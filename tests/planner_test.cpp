@@ -364,6 +364,7 @@ TEST_F(PlannerTest, ExcludesMotionsThroughObstaclesExactly) {
   int changed = 0, ok = 0;
   for (int i = 0; i < 24; ++i) {
     PlanQuery q = randomQuery(rng, 0, i % 4 == 3);
+    if (i % 3 == 2) q.options.max_step = 4;
     PlanResult free = planner().plan(q);
     if (free.status != PlanStatus::Ok || free.waypoints.size() < 3) continue;
     for (int k = 0; k < 2; ++k) {

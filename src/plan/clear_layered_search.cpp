@@ -5,6 +5,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "plan/relaxation_kernels.h"
 #include "roadmap/motion_check.h"
 
 namespace roadmap {
@@ -12,6 +13,9 @@ namespace roadmap {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+// Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
+// (measured on the obstacle cases of roadmap-bench).
+constexpr size_t kTreeWorthTargets = 64;
 
 LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
   LayerPoints p;
@@ -94,10 +98,17 @@ class ClearLayeredSearch {
         if (control_.max_step) subset.steps.push_back(points_[i].steps[v]);
       }
       RelaxationOutput r;
-      if (!relax(i, subset, r)) return false;
+      const bool plain = affected.size() * kTreeWorthTargets < points_[i - 1].features.size();
+      if (plain) {  // cheaper than building the sources' tree
+        r.cost.resize(affected.size());
+        r.pred.resize(affected.size());
+        for (size_t k = 0; k < affected.size(); ++k) bestSource(i, affected[k], r.cost[k], r.pred[k]);
+      } else if (!relax(i, subset, r)) {
+        return false;
+      }
       for (size_t k = 0; k < affected.size(); ++k) {
         const int32_t v = affected[k];
-        excludeFor(i, v, r.cost[k], r.pred[k]);
+        if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
         cost_[i][v] = r.cost[k];
         pred_[i][v] = r.pred[k];
@@ -110,22 +121,66 @@ class ClearLayeredSearch {
   void excludeFor(size_t layer, int32_t v, double& cost, int32_t& pred) {
     auto it = excluded_[layer].find(v);
     if (it == excluded_[layer].end() || pred < 0) return;
-    const std::vector<int32_t>& sources = it->second;
-    if (!std::binary_search(sources.begin(), sources.end(), pred)) return;
+    if (std::binary_search(it->second.begin(), it->second.end(), pred)) bestSource(layer, v, cost, pred);
+  }
+
+  // The all-pairs minimum of cost(u) + w(u, v) over the sources u not excluded for v (ties: lowest u), in the
+  // relaxation's vector kernel (bit-identical weights).
+  void bestSource(size_t layer, int32_t v, double& cost, int32_t& pred) {
+    static const std::vector<int32_t> kNone;
+    auto it = excluded_[layer].find(v);
+    const std::vector<int32_t>& excluded = it == excluded_[layer].end() ? kNone : it->second;
     const LayerPoints& src = points_[layer - 1];
-    const LayerPoints& dst = points_[layer];
+    const std::vector<double>& c = cost_[layer - 1];
+    const size_t n = src.features.size();
     cost = kInf;
     pred = -1;
-    for (size_t u = 0; u < src.features.size(); ++u) {
-      if (!(cost_[layer - 1][u] < kInf) || std::binary_search(sources.begin(), sources.end(), int32_t(u))) continue;
-      if (control_.max_step && !withinSteps(src.steps[u], dst.steps[v], *control_.max_step)) continue;
-      double w = cost_[layer - 1][u] + edgeWeight(src.features[u], dst.features[v], control_.metric);
-      ++out_.relaxations;
-      if (w < cost) {
+    auto consider = [&](size_t u, double w) {
+      if (w < cost && !std::binary_search(excluded.begin(), excluded.end(), static_cast<int32_t>(u))) {
         cost = w;
         pred = static_cast<int32_t>(u);
       }
+    };
+    if (control_.max_step) {
+      const GridSteps& ts = points_[layer].steps[v];
+      for (size_t u = 0; u < n; ++u)
+        if (c[u] < kInf && withinSteps(src.steps[u], ts, *control_.max_step))
+          consider(u, c[u] + edgeWeight(src.features[u], points_[layer].features[v], control_.metric));
+      out_.relaxations += n;
+      return;
     }
+    const SourceColumns& cols = columns(layer - 1);
+    constexpr uint32_t kBlock = 256;
+    double w[kBlock + kernels::kLane];
+    const double* t = points_[layer].features[v].v;
+    for (size_t b = 0; b < n; b += kBlock) {
+      uint32_t m = static_cast<uint32_t>(std::min<size_t>(kBlock, n - b));
+      const double* soa[6];
+      for (int k = 0; k < 6; ++k) soa[k] = cols.soa[k].data() + b;
+      if (control_.metric == Metric::Angles) kernels::leafWeightsAngles(soa, cols.cost.data() + b, m, t, w);
+      else kernels::leafWeightsActuator(soa, cols.cost.data() + b, m, t, w);
+      for (uint32_t i = 0; i < m; ++i) consider(b + i, w[i]);
+    }
+    out_.relaxations += n;
+  }
+
+  // A layer's features by coordinate and its current costs, padded for the kernels; rebuilt when stale.
+  struct SourceColumns {
+    std::vector<double> soa[6], cost;
+    uint64_t round = ~uint64_t{0};
+  };
+  const SourceColumns& columns(size_t layer) {
+    SourceColumns& cols = columns_[layer];
+    if (cols.round == out_.rounds) return cols;
+    const size_t n = points_[layer].features.size();
+    for (int k = 0; k < 6; ++k) {
+      cols.soa[k].assign(n + kernels::kLane, 0.0);
+      for (size_t u = 0; u < n; ++u) cols.soa[k][u] = points_[layer].features[u].v[k];
+    }
+    cols.cost.assign(n + kernels::kLane, kInf);
+    std::copy(cost_[layer].begin(), cost_[layer].end(), cols.cost.begin());
+    cols.round = out_.rounds;
+    return cols;
   }
 
   // Index per layer of the cheapest path (ties: the lowest index of the last layer); empty if none.
@@ -188,7 +243,8 @@ class ClearLayeredSearch {
   std::vector<LayerPoints> points_;
   // Per layer: target index -> sorted source indices whose motion to it is not clear.
   std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
-  std::vector<std::vector<int32_t>> fresh_;  // per layer: targets given a new exclusion since the last relaxation
+  std::vector<std::vector<int32_t>> fresh_;
+  std::unordered_map<size_t, SourceColumns> columns_;  // per layer: targets given a new exclusion since the last relaxation
   std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;
