@@ -229,6 +229,9 @@ json startInfo(const ConfigSpec& s) {
   return j;
 }
 
+// A clearance without obstacles is +inf: null in JSON.
+json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
 }  // namespace
 
 Engine::Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits)
@@ -250,7 +253,10 @@ json Engine::plan(const json& req) const {
                 {"relaxations", r.stats.relaxations},
                 {"cube_searches", r.stats.cube_searches},
                 {"cubes_blocked", r.stats.cubes_blocked},
-                {"time_ms", r.stats.time_ms}};
+                {"time_ms", r.stats.time_ms},
+                {"edges_checked", r.stats.edges_checked},
+                {"edges_rejected", r.stats.edges_rejected},
+                {"min_clearance", finiteOrNull(r.stats.min_clearance)}};
   json out;
   if (r.status == PlanStatus::NoPath) {
     out = {{"status", "no_path"}, {"reason", reasonName(r.reason)}, {"message", r.detail}};
@@ -290,7 +296,8 @@ json Engine::ik(const json& req) const {
   }
   json out = {{"status", r.success ? "ok" : "failed"}, {"cost", r.cost}, {"metric", metricName(pq.options.metric)},
               {"cube_path", cubes}, {"waypoints", waypoints}, {"start", startInfo(pq.start)},
-              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms}}},
+              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
+                         {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", roadmap_->id()}};
   if (!r.success) out["reason"] = r.reason;
   return out;

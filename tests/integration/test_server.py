@@ -112,6 +112,36 @@ class ServerTest(unittest.TestCase):
                 self.assertEqual(len(ans["waypoints"]), len(ans["cube_path"]))
                 self.assertEqual(ans["waypoints"][0]["id"], req["start"]["id"])
 
+    def test_motion_statistics(self):
+        with_obstacles = 0
+        for req in self.requests:
+            status, _, ans = self.plan(req)
+            self.assertEqual(status, 200, ans)
+            st = ans["stats"]
+            if not req.get("obstacles"):
+                self.assertIsNone(st["min_clearance"])
+                self.assertEqual(st["edges_checked"], 0)
+                continue
+            if ans["status"] != "ok":
+                continue
+            with_obstacles += 1
+            # Every motion of the answer was checked; the clearance is positive and at most the waypoints' own.
+            self.assertGreaterEqual(st["edges_checked"], len(ans["waypoints"]) - 1)
+            self.assertLessEqual(st["edges_rejected"], st["edges_checked"])
+            self.assertGreater(st["min_clearance"], 0)
+            sphere = req["obstacles"][0]
+            for w in ans["waypoints"]:
+                _, _, fk = h.request_json(self.port, "POST", "/v1/fk", {"config": {"id": w["id"]}})
+                nearest = min(sum((a - b) ** 2 for a, b in zip(p, sphere["center"])) ** 0.5 for p in fk["backbone"])
+                self.assertLessEqual(st["min_clearance"], nearest - sphere["radius"] + 1e-9)
+            # An arm radius the answer clears leaves it optimal: the same path, its clearance less by the radius.
+            if st["min_clearance"] > 0.005 + 1e-4:
+                status, _, wider = self.plan(dict(req, options=dict(req.get("options", {}), arm_radius=0.005)))
+                self.assertEqual(status, 200, wider)
+                self.assertEqual(wider["cost"], ans["cost"])
+                self.assertAlmostEqual(wider["stats"]["min_clearance"], st["min_clearance"] - 0.005, delta=2e-5)
+        self.assertGreater(with_obstacles, 0)
+
     def test_bad_inputs_get_their_documented_errors(self):
         good = {"start": {"id": 1}, "goal": {"point": [0.0, 0.0, 0.3]}}
         self.assertError(self.plan(b'{"start": {"id": 1}, "goal":'), 400, "malformed_json")
