@@ -1,5 +1,5 @@
 add_executable(roadmap-bench bench_main.cpp cases.cpp)
-target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)
+target_link_libraries(roadmap-bench PRIVATE roadmap_api httplib::httplib)
 
 # The OMPL peer (issue 9): a benchmark comparison only, never a dependency of the server.
 option(ROADMAP_WITH_OMPL "Build the OMPL RRT-Connect peer into roadmap-bench (--peer ompl)" OFF)

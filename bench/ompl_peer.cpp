@@ -106,7 +106,7 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
     }
     opt.timeout_ms = std::chrono::duration<double, std::milli>(until - Clock::now()).count();
     IkResult k = runIkBaseline(p.robot, p.disc, seed_lengths, centre, p.obstacles, p.arm_radius, metric, opt);
-    const ArmLengths& end = k.iterates.back();
+    const ArmLengths& end = k.path.waypoints.back().lengths;
     if (!p.valid(end) || !(cubeOf(forwardKinematics(end, p.robot).tip, d) == cube)) continue;
     ob::ScopedState<> g(ss.getStateSpace());
     setLengths(g.get(), end);
@@ -115,11 +115,9 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
 }
 
 double pathCostOf(const og::PathGeometric& path, const RobotDescription& robot, Metric metric) {
-  double cost = 0;
-  for (size_t i = 1; i < path.getStateCount(); ++i)
-    cost = cost + edgeWeight(featureOfLengths(lengthsOf(path.getState(i - 1)), robot, metric),
-                             featureOfLengths(lengthsOf(path.getState(i)), robot, metric), metric);
-  return cost;
+  Path p;
+  for (size_t i = 0; i < path.getStateCount(); ++i) p.waypoints.push_back({lengthsOf(path.getState(i)), std::nullopt});
+  return pathCost(p, robot, metric);
 }
 
 double secondsUntil(Clock::time_point t) {

@@ -1,11 +1,11 @@
-#include "plan/clear_layered_search.h"
+#include "clear_layered_search.h"
 
 #include <algorithm>
 #include <limits>
 #include <map>
 #include <unordered_map>
 
-#include "plan/relaxation_kernels.h"
+#include "relaxation_kernels.h"
 #include "roadmap/motion_check.h"
 
 namespace roadmap {
@@ -157,8 +157,9 @@ class ClearLayeredSearch {
       uint32_t m = static_cast<uint32_t>(std::min<size_t>(kBlock, n - b));
       const double* soa[6];
       for (int k = 0; k < 6; ++k) soa[k] = cols.soa[k].data() + b;
-      if (control_.metric == Metric::Angles) kernels::leafWeightsAngles(soa, cols.cost.data() + b, m, t, w);
-      else kernels::leafWeightsActuator(soa, cols.cost.data() + b, m, t, w);
+      withMetric(control_.metric, [&](auto metric) {
+        kernels::leafWeights<decltype(metric)>(soa, cols.cost.data() + b, m, t, w);
+      });
       for (uint32_t i = 0; i < m; ++i) consider(b + i, w[i]);
     }
     out_.relaxations += n;
