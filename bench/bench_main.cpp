@@ -16,6 +16,9 @@
 #include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
 #include "roadmap/progress_bar.h"
+#ifdef ROADMAP_WITH_OMPL
+#include "ompl_peer.h"
+#endif
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>
 
@@ -29,7 +32,7 @@ const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
-    "                     [--cloud-points N]\n"
+    "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -41,7 +44,9 @@ const char* kUsage =
     "                 and time the HTTP round trips; --data must be the server's store\n"
     "  --obstacle-kind K[,K...]  run the obstacle set with each sphere replaced by a box, a capsule\n"
     "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
-    "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n";
+    "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n"
+    "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
+    "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -86,12 +91,45 @@ Summary summarize(std::vector<double> v) {
   return s;
 }
 
+// The OMPL peer on one case, into the case's record; its seconds, or a negative value without the peer.
+double runPeer(const Roadmap& rm, const BenchCase& c, const ObstacleList& obstacles, double deadline_ms, json& rec) {
+#ifdef ROADMAP_WITH_OMPL
+  PeerResult p = runOmplPeer(rm, rm.lengths(c.start_id), c.goal, obstacles, 0.0, Metric::Angles, deadline_ms);
+  rec["peer_s"] = p.time_ms / 1000.0;
+  rec["peer_status"] = p.status;
+  rec["peer_goal_samples"] = p.goal_samples;
+  if (p.success) {
+    rec["peer_cost"] = p.cost;
+    rec["peer_waypoints"] = p.waypoints;
+  }
+  return p.time_ms / 1000.0;
+#else
+  (void)rm, (void)c, (void)obstacles, (void)deadline_ms, (void)rec;
+  throw std::invalid_argument("--peer ompl needs a build with -DROADMAP_WITH_OMPL=ON");
+#endif
+}
+
+// Median of peer cost / roadmap cost over the cases both solved, and the share of those the peer solves cheaper.
+json peerCostFigures(const json& per_case) {
+  std::vector<double> ratio;
+  size_t cheaper = 0;
+  for (const json& rec : per_case)
+    if (rec.contains("peer_cost") && rec.contains("alg_cost") && rec["alg_cost"].get<double>() > 0) {
+      ratio.push_back(rec["peer_cost"].get<double>() / rec["alg_cost"].get<double>());
+      cheaper += ratio.back() < 1.0;
+    }
+  Summary s = summarize(ratio);
+  return {{"both_ok", ratio.size()}, {"median_cost_ratio_to_alg", s.median}, {"p95_cost_ratio_to_alg", s.p95},
+          {"share_cheaper_than_alg", ratio.empty() ? 0.0 : static_cast<double>(cheaper) / ratio.size()}};
+}
+
 struct RunOptions {
   bool ik = true, reference = false;
   HttpPlanner* http = nullptr;
   std::vector<ObstacleKind> kinds{ObstacleKind::Sphere};
   size_t cloud_points = 0;
   uint64_t seed = 1;
+  double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
 };
 
 // One case with one obstacle kind, through the planner in process or over HTTP; the record of
@@ -112,8 +150,10 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     q.options.reference_relaxation = opt.reference;
     PlanResult r = planner.plan(q);
     outcome = {{"status", statusName(r.status)},
+               {"cost", r.cost},
                {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
-                          {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged}}}};
+                          {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged},
+                          {"edges_checked", r.stats.edges_checked}, {"edges_rejected", r.stats.edges_rejected}}}};
     if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
   }
   double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -124,8 +164,11 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   if (obs.points) rec["cloud_points"] = obs.points;
   if (outcome.contains("stats"))
     for (const auto& [k, v] : outcome["stats"].items()) rec[k] = v;
+  if (status == "ok") rec["alg_cost"] = outcome["cost"];
   if (status == "no_path") rec["reason"] = outcome["reason"];
-  if (status == "no_path" || !opt.ik) return rec;
+  if (status == "no_path") return rec;
+  if (opt.peer_deadline_ms > 0) runPeer(rm, c, obs.list, opt.peer_deadline_ms, rec);
+  if (!opt.ik) return rec;
   if (opt.http) {
     auto t1 = std::chrono::steady_clock::now();
     json a = opt.http->post("/v1/ik", request);
@@ -137,13 +180,15 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
                                Metric::Angles, io);
     rec["ik_s"] = k.time_ms / 1000.0;
     rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
+    if (k.status == PlanStatus::Ok) rec["ik_cost"] = k.cost;
   }
   return rec;
 }
 
-json summarizeSet(const json& per_case, bool ik) {
-  std::vector<double> alg_s, ik_s;
-  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0;
+json summarizeSet(const json& per_case, bool ik, bool peer) {
+  std::vector<double> alg_s, ik_s, peer_s;
+  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, peer_ok = 0;
+  uint64_t checked = 0, rejected = 0;
   for (const json& rec : per_case) {
     alg_s.push_back(rec["alg_s"]);
     const std::string status = rec["alg_status"];
@@ -157,6 +202,12 @@ json summarizeSet(const json& per_case, bool ik) {
       ik_s.push_back(rec["ik_s"]);
       ik_ok += rec["ik_status"] == "ok";
     }
+    if (rec.contains("peer_s")) {
+      peer_s.push_back(rec["peer_s"]);
+      peer_ok += rec["peer_status"] == "ok";
+    }
+    checked += rec.value("edges_checked", uint64_t{0});
+    rejected += rec.value("edges_rejected", uint64_t{0});
   }
   auto stats = [](const Summary& s, double rate) {
     return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
@@ -169,6 +220,12 @@ json summarizeSet(const json& per_case, bool ik) {
               {"alg_timeouts", alg_timeout},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
+  if (peer) {
+    out["peer"] = stats(summarize(peer_s), peer_ok / denom);
+    out["peer"]["name"] = "ompl-rrtconnect+simplifier";
+    out["peer"].update(peerCostFigures(per_case));
+  }
+  out["motions"] = {{"edges_checked", checked}, {"edges_rejected", rejected}};
   return out;
 }
 
@@ -188,7 +245,7 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   }
   for (size_t k = 0; k < kinds.size(); ++k) {
     std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
-    sets[key] = summarizeSet(per_case[k], opt.ik);
+    sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0);
     if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
   }
 }
@@ -202,7 +259,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points"},
+                    "cloud-points", "peer", "peer-deadline-ms"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -243,6 +300,13 @@ int main(int argc, char** argv) {
     run.http = http.get();
     run.seed = seed;
     run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
+    if (cl.has("peer")) {
+      if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
+      run.peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
+#ifdef ROADMAP_WITH_OMPL
+      seedOmplPeer(static_cast<uint32_t>(seed));
+#endif
+    }
     run.kinds.clear();
     std::string kinds = cl.str("obstacle-kind", "sphere");
     for (size_t at = 0; at <= kinds.size();) {
@@ -263,7 +327,13 @@ int main(int argc, char** argv) {
         std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
                     100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
                     set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
-      std::printf("\n");
+      if (set.contains("peer"))
+        std::printf("  |  ompl %.1f%%  median %.4f s  p95 %.4f s  cost/alg median %.3f",
+                    100 * set["peer"]["success_rate"].get<double>(), set["peer"]["median_s"].get<double>(),
+                    set["peer"]["p95_s"].get<double>(), set["peer"]["median_cost_ratio_to_alg"].get<double>());
+      std::printf("  |  motions rejected %llu of %llu\n",
+                  static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
+                  static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
     }
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

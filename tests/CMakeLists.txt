@@ -20,6 +20,7 @@ roadmap_test(store_test)
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
 roadmap_test(obstacles_test)
+roadmap_test(motion_check_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp

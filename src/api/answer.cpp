@@ -1,5 +1,7 @@
 #include "answer.h"
 
+#include <cmath>
+
 #include "roadmap/robot_json.h"
 
 namespace roadmap {
@@ -47,6 +49,9 @@ void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path,
   out["waypoints"] = std::move(waypoints);
 }
 
+// A clearance without obstacles is +inf: null in JSON.
+json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
 json planStats(const PlanStats& s) {
   return {{"layers", s.layers},
           {"configs", s.configs},
@@ -54,7 +59,10 @@ json planStats(const PlanStats& s) {
           {"relaxations", s.relaxations},
           {"cube_searches", s.cube_searches},
           {"cubes_blocked", s.cubes_blocked},
-          {"time_ms", s.time_ms}};
+          {"time_ms", s.time_ms},
+          {"edges_checked", s.edges_checked},
+          {"edges_rejected", s.edges_rejected},
+          {"min_clearance", finiteOrNull(s.min_clearance)}};
 }
 
 json startInfo(const ConfigSpec& s) {
@@ -84,7 +92,8 @@ json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm) {
 json ikAnswer(const IkResult& r, const QueryRequest& q, const Roadmap& rm) {
   json out = {{"status", statusName(r.status)}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
               {"start", startInfo(q.start)},
-              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms}}},
+              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
+                         {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", rm.id()}};
   addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);

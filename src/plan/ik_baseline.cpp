@@ -1,5 +1,7 @@
 #include "roadmap/ik_baseline.h"
 
+#include "roadmap/motion_check.h"
+
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -106,7 +108,6 @@ IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc
   }
   Residual residual(robot, goal, obstacles, arm_radius, opt);
   res.path.waypoints.push_back({toLengths(q), std::nullopt});
-  bool collided = inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
   bool timed_out = false;
   for (;;) {
     Eigen::VectorXd r = residual(q);
@@ -129,11 +130,15 @@ IkResult runIkBaseline(const RobotDescription& robot, const Discretization& disc
     }
     q = next;
     res.path.waypoints.push_back({toLengths(q), std::nullopt});
-    collided = collided || inCollision(forwardKinematics(toLengths(q), robot), robot, obstacles, arm_radius);
   }
   res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
   if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
-  if (collided) {  // a collision is the verdict, whatever else stopped the solver
+  // The verdict covers the motion between iterates, not only the iterates (SPEC 10.1).
+  std::vector<ArmLengths> iterates;
+  for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
+  MotionClearance motion = checkPath(iterates, robot, obstacles, arm_radius);
+  res.min_clearance = motion.min_clearance;
+  if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
     res.reason = PlanReason::Collision;
     timed_out = false;
   }

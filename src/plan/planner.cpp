@@ -5,6 +5,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "clear_layered_search.h"
 #include "roadmap/cube_path.h"
 
 namespace roadmap {
@@ -116,17 +117,6 @@ class QueryContext {
   std::unordered_set<uint64_t> blocked_;
 };
 
-LayerPoints layerPoints(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
-  LayerPoints p;
-  p.features.resize(ids.size());
-  for (size_t i = 0; i < ids.size(); ++i) p.features[i] = planner.feature(ids[i], opt.metric);
-  if (opt.max_step) {
-    p.steps.resize(ids.size());
-    for (size_t i = 0; i < ids.size(); ++i) p.steps[i] = planner.steps(ids[i]);
-  }
-  return p;
-}
-
 PlanResult noPath(PlanReason reason, std::string detail) {
   PlanResult r;
   r.status = PlanStatus::NoPath;
@@ -175,50 +165,8 @@ std::optional<CubePath> findCubePath(const CubeGrid& grid, QueryContext& ctx, co
   }
 }
 
-// The layers' costs after the last relaxation and one predecessor array per layer.
-struct Relaxed {
-  std::vector<double> cost;
-  std::vector<std::vector<int32_t>> pred;
-};
-
-// Layers and the relaxation; only the current costs and one predecessor per entry are kept.
-Relaxed relaxLayers(const Planner& planner, const PlanQuery& q, const std::vector<const std::vector<uint32_t>*>& layer_ids,
-                    const RelaxationControl& control, QueryContext& ctx, PlanStats& stats) {
-  const size_t r = layer_ids.size() - 1;
-  Relaxed out;
-  out.pred.resize(r + 1);
-  out.cost.assign(layer_ids[0]->size(), 0.0);
-  LayerPoints current = layerPoints(planner, *layer_ids[0], q.options);
-  stats.configs = layer_ids[0]->size();
-  for (size_t i = 1; i <= r; ++i) {
-    ctx.checkDeadline();
-    LayerPoints next = layerPoints(planner, *layer_ids[i], q.options);
-    RelaxationOutput step;
-    if (q.options.reference_relaxation) {
-      relaxLayerAllPairs(current, out.cost, next, control, step);
-    } else if (!relaxLayer(current, out.cost, next, control, step)) {
-      throw Timeout{};
-    }
-    stats.relaxations += step.evaluations;
-    stats.configs += layer_ids[i]->size();
-    out.cost = std::move(step.cost);
-    out.pred[i] = std::move(step.pred);
-    current = std::move(next);
-  }
-  return out;
-}
-
-// The path ending in layer entry `best`, back through the predecessors.
-Path tracePath(const Roadmap& rm, const std::vector<const std::vector<uint32_t>*>& layer_ids, const Relaxed& relaxed,
-               size_t best) {
-  const size_t r = layer_ids.size() - 1;
-  std::vector<uint32_t> ids(r + 1);
-  size_t idx = best;
-  for (size_t i = r; i > 0; --i) {
-    ids[i] = (*layer_ids[i])[idx];
-    idx = static_cast<size_t>(relaxed.pred[i][idx]);
-  }
-  ids[0] = (*layer_ids[0])[idx];
+// The path of roadmap configurations `ids`.
+Path pathOf(const Roadmap& rm, const std::vector<uint32_t>& ids) {
   Path path;
   for (uint32_t id : ids) path.waypoints.push_back({rm.lengths(id), id});
   return path;
@@ -243,28 +191,30 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   if (q.start_id) start_layer = {*q.start_id};
   layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs));
   for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
-  RelaxationControl control;
-  control.metric = q.options.metric;
-  control.max_step = q.options.max_step;
-  control.pool = pool;
-  control.deadline = deadline;
-  const Relaxed relaxed = relaxLayers(planner, q, layer_ids, control, ctx, stats);
+  for (const auto* ids : layer_ids) stats.configs += ids->size();
+  ctx.checkDeadline();
 
-  const std::vector<double>& cost = relaxed.cost;
-  size_t best = 0;
-  for (size_t k = 1; k < cost.size(); ++k)
-    if (cost[k] < cost[best]) best = k;
-  if (cost.empty() || !(cost[best] < std::numeric_limits<double>::infinity())) {
-    PlanResult none =
-        noPath(PlanReason::Disconnected, "no sequence of configurations along the cube path keeps within max_step");
+  // The minimum-cost layered path over the pairs whose motion is clear (SPEC 10.1).
+  ClearLayeredPath found = searchClearLayeredPath(planner, layer_ids, q, pool, deadline);
+  stats.relaxations += found.relaxations;
+  stats.edges_checked = found.edges_checked;
+  stats.edges_rejected = found.edges_rejected;
+  stats.min_clearance = found.min_clearance;
+  if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
+  if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
+    PlanResult none = noPath(PlanReason::Disconnected,
+                             found.edges_rejected > 0
+                                 ? "no sequence of configurations along the cube path keeps within max_step "
+                                   "with every motion collision-free"
+                                 : "no sequence of configurations along the cube path keeps within max_step");
     none.cube_path = path->cubes;
     return none;
   }
   PlanResult res;
   res.status = PlanStatus::Ok;
-  res.cost = cost[best];
+  res.cost = found.cost;
   res.cube_path = path->cubes;
-  res.path = tracePath(rm, layer_ids, relaxed, best);
+  res.path = pathOf(rm, found.waypoints);
   stats.layers = r + 1;
   return res;
 }

@@ -33,10 +33,12 @@ struct IkOptions {
 struct IkResult {
   PlanStatus status = PlanStatus::Failed;  // Ok, Failed or Timeout
   PlanReason reason = PlanReason::None;    // for Failed: LocalMinimum, IterationLimit or Collision
+                                           // (anywhere along the motion through the iterates, motion_check.h)
   Path path;                               // the iterates (no roadmap ids), starting with the start configuration
   std::vector<CubeKey> cube_path;          // the cube of each iterate's tip
   double cost = 0;                         // pathCost(path)
   double final_error = 0;          // distance from the last tip to the goal
+  double min_clearance = INFINITY; // certified along the motion through the iterates (<= 0: collides); +inf without obstacles
   int iterations = 0;
   double time_ms = 0;
 };

@@ -1,0 +1,263 @@
+#include "clear_layered_search.h"
+
+#include <algorithm>
+#include <limits>
+#include <map>
+#include <unordered_map>
+
+#include "relaxation_kernels.h"
+#include "roadmap/motion_check.h"
+
+namespace roadmap {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
+// (measured on the obstacle cases of roadmap-bench).
+constexpr size_t kTreeWorthTargets = 64;
+
+LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
+  LayerPoints p;
+  p.features.resize(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) p.features[i] = planner.feature(ids[i], opt.metric);
+  if (opt.max_step) {
+    p.steps.resize(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) p.steps[i] = planner.steps(ids[i]);
+  }
+  return p;
+}
+
+class ClearLayeredSearch {
+ public:
+  ClearLayeredSearch(const Planner& planner, const std::vector<const std::vector<uint32_t>*>& layers,
+                     const PlanQuery& q, ThreadPool* pool, std::chrono::steady_clock::time_point deadline)
+      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_(layers.size()),
+        pred_(layers.size()) {
+    control_.metric = q.options.metric;
+    control_.max_step = q.options.max_step;
+    control_.pool = pool;
+    control_.deadline = deadline;
+    points_.reserve(layers.size());
+    for (const auto* ids : layers) points_.push_back(pointsOf(planner, *ids, q.options));
+    cost_[0].assign(layers[0]->size(), 0.0);
+  }
+
+  ClearLayeredPath run() {
+    if (!relaxAll()) return timedOut();
+    for (;;) {
+      ++out_.rounds;
+      std::vector<size_t> path = bestPath();
+      if (path.empty()) return out_;  // NoPath
+      size_t first_changed = checkMotions(path);
+      if (first_changed == layers_.size()) return found(path);
+      if (!relaxAgain(first_changed)) return timedOut();
+    }
+  }
+
+ private:
+  bool relaxAll() {
+    for (size_t i = 1; i < layers_.size(); ++i) {
+      if (std::chrono::steady_clock::now() > control_.deadline) return false;
+      RelaxationOutput r;
+      if (!relax(i, points_[i], r)) return false;
+      cost_[i] = std::move(r.cost);
+      pred_[i] = std::move(r.pred);
+    }
+    return true;
+  }
+
+  bool relax(size_t layer, const LayerPoints& targets, RelaxationOutput& r) {
+    if (q_.options.reference_relaxation) {
+      relaxLayerAllPairs(points_[layer - 1], cost_[layer - 1], targets, control_, r);
+    } else if (!relaxLayer(points_[layer - 1], cost_[layer - 1], targets, control_, r)) {
+      return false;
+    }
+    out_.relaxations += r.evaluations;
+    return true;
+  }
+
+  // After new exclusions, only targets that lost their best pair or whose predecessor's cost rose can
+  // change (costs only rise). Those are relaxed again, layer by layer.
+  bool relaxAgain(size_t first) {
+    std::vector<char> rose;  // per configuration of the previous layer: its cost rose this round
+    for (size_t i = first; i < layers_.size(); ++i) {
+      if (std::chrono::steady_clock::now() > control_.deadline) return false;
+      std::vector<int32_t> affected = std::move(fresh_[i]);
+      fresh_[i].clear();
+      if (!rose.empty())
+        for (size_t v = 0; v < pred_[i].size(); ++v)
+          if (pred_[i][v] >= 0 && rose[pred_[i][v]]) affected.push_back(static_cast<int32_t>(v));
+      std::sort(affected.begin(), affected.end());
+      affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
+      rose.assign(affected.empty() ? 0 : layers_[i]->size(), 0);
+      if (affected.empty()) continue;
+      LayerPoints subset;
+      for (int32_t v : affected) {
+        subset.features.push_back(points_[i].features[v]);
+        if (control_.max_step) subset.steps.push_back(points_[i].steps[v]);
+      }
+      RelaxationOutput r;
+      const bool plain = affected.size() * kTreeWorthTargets < points_[i - 1].features.size();
+      if (plain) {  // cheaper than building the sources' tree
+        r.cost.resize(affected.size());
+        r.pred.resize(affected.size());
+        for (size_t k = 0; k < affected.size(); ++k) bestSource(i, affected[k], r.cost[k], r.pred[k]);
+      } else if (!relax(i, subset, r)) {
+        return false;
+      }
+      for (size_t k = 0; k < affected.size(); ++k) {
+        const int32_t v = affected[k];
+        if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
+        rose[v] = r.cost[k] != cost_[i][v];
+        cost_[i][v] = r.cost[k];
+        pred_[i][v] = r.pred[k];
+      }
+    }
+    return true;
+  }
+
+  // A target whose best source is an excluded pair gets the all-pairs minimum over its other sources.
+  void excludeFor(size_t layer, int32_t v, double& cost, int32_t& pred) {
+    auto it = excluded_[layer].find(v);
+    if (it == excluded_[layer].end() || pred < 0) return;
+    if (std::binary_search(it->second.begin(), it->second.end(), pred)) bestSource(layer, v, cost, pred);
+  }
+
+  // The all-pairs minimum of cost(u) + w(u, v) over the sources u not excluded for v (ties: lowest u), in the
+  // relaxation's vector kernel (bit-identical weights).
+  void bestSource(size_t layer, int32_t v, double& cost, int32_t& pred) {
+    static const std::vector<int32_t> kNone;
+    auto it = excluded_[layer].find(v);
+    const std::vector<int32_t>& excluded = it == excluded_[layer].end() ? kNone : it->second;
+    const LayerPoints& src = points_[layer - 1];
+    const std::vector<double>& c = cost_[layer - 1];
+    const size_t n = src.features.size();
+    cost = kInf;
+    pred = -1;
+    auto consider = [&](size_t u, double w) {
+      if (w < cost && !std::binary_search(excluded.begin(), excluded.end(), static_cast<int32_t>(u))) {
+        cost = w;
+        pred = static_cast<int32_t>(u);
+      }
+    };
+    if (control_.max_step) {
+      const GridSteps& ts = points_[layer].steps[v];
+      for (size_t u = 0; u < n; ++u)
+        if (c[u] < kInf && withinSteps(src.steps[u], ts, *control_.max_step))
+          consider(u, c[u] + edgeWeight(src.features[u], points_[layer].features[v], control_.metric));
+      out_.relaxations += n;
+      return;
+    }
+    const SourceColumns& cols = columns(layer - 1);
+    constexpr uint32_t kBlock = 256;
+    double w[kBlock + kernels::kLane];
+    const double* t = points_[layer].features[v].v;
+    for (size_t b = 0; b < n; b += kBlock) {
+      uint32_t m = static_cast<uint32_t>(std::min<size_t>(kBlock, n - b));
+      const double* soa[6];
+      for (int k = 0; k < 6; ++k) soa[k] = cols.soa[k].data() + b;
+      withMetric(control_.metric, [&](auto metric) {
+        kernels::leafWeights<decltype(metric)>(soa, cols.cost.data() + b, m, t, w);
+      });
+      for (uint32_t i = 0; i < m; ++i) consider(b + i, w[i]);
+    }
+    out_.relaxations += n;
+  }
+
+  // A layer's features by coordinate and its current costs, padded for the kernels; rebuilt when stale.
+  struct SourceColumns {
+    std::vector<double> soa[6], cost;
+    uint64_t round = ~uint64_t{0};
+  };
+  const SourceColumns& columns(size_t layer) {
+    SourceColumns& cols = columns_[layer];
+    if (cols.round == out_.rounds) return cols;
+    const size_t n = points_[layer].features.size();
+    for (int k = 0; k < 6; ++k) {
+      cols.soa[k].assign(n + kernels::kLane, 0.0);
+      for (size_t u = 0; u < n; ++u) cols.soa[k][u] = points_[layer].features[u].v[k];
+    }
+    cols.cost.assign(n + kernels::kLane, kInf);
+    std::copy(cost_[layer].begin(), cost_[layer].end(), cols.cost.begin());
+    cols.round = out_.rounds;
+    return cols;
+  }
+
+  // Index per layer of the cheapest path (ties: the lowest index of the last layer); empty if none.
+  std::vector<size_t> bestPath() const {
+    const std::vector<double>& last = cost_.back();
+    size_t best = 0;
+    for (size_t k = 1; k < last.size(); ++k)
+      if (last[k] < last[best]) best = k;
+    if (last.empty() || !(last[best] < kInf)) return {};
+    std::vector<size_t> path(layers_.size());
+    path.back() = best;
+    for (size_t i = layers_.size() - 1; i > 0; --i) path[i - 1] = static_cast<size_t>(pred_[i][path[i]]);
+    return path;
+  }
+
+  // Checks the path's motions not seen before; returns the first layer given a new exclusion (or the count).
+  size_t checkMotions(const std::vector<size_t>& path) {
+    size_t first = layers_.size();
+    if (q_.obstacles.empty()) return first;
+    const Roadmap& rm = planner_.roadmap();
+    for (size_t i = 1; i < layers_.size(); ++i) {
+      uint32_t from = (*layers_[i - 1])[path[i - 1]], to = (*layers_[i])[path[i]];
+      auto [it, fresh] = verdicts_.try_emplace({from, to}, true);
+      if (!fresh) continue;  // checked and clear: a rejected pair is excluded and never returns
+      ++out_.edges_checked;
+      it->second = certifyMotion(rm.lengths(from), rm.lengths(to), rm.robot(), q_.obstacles, q_.options.arm_radius).clear;
+      if (it->second) continue;
+      ++out_.edges_rejected;
+      auto& sources = excluded_[i][static_cast<int32_t>(path[i])];
+      sources.insert(std::upper_bound(sources.begin(), sources.end(), int32_t(path[i - 1])), int32_t(path[i - 1]));
+      fresh_[i].push_back(static_cast<int32_t>(path[i]));
+      first = std::min(first, i);
+    }
+    return first;
+  }
+
+  ClearLayeredPath found(const std::vector<size_t>& path) {
+    out_.outcome = ClearLayeredPath::Outcome::Found;
+    out_.cost = cost_.back()[path.back()];
+    out_.waypoints.resize(path.size());
+    for (size_t i = 0; i < path.size(); ++i) out_.waypoints[i] = (*layers_[i])[path[i]];
+    if (!q_.obstacles.empty()) {
+      const Roadmap& rm = planner_.roadmap();
+      std::vector<ArmLengths> lengths;
+      for (uint32_t id : out_.waypoints) lengths.push_back(rm.lengths(id));
+      out_.min_clearance = checkPath(lengths, rm.robot(), q_.obstacles, q_.options.arm_radius).min_clearance;
+    }
+    return out_;
+  }
+
+  ClearLayeredPath timedOut() {
+    out_.outcome = ClearLayeredPath::Outcome::Timeout;
+    return out_;
+  }
+
+  const Planner& planner_;
+  const std::vector<const std::vector<uint32_t>*>& layers_;
+  const PlanQuery& q_;
+  RelaxationControl control_;
+  std::vector<LayerPoints> points_;
+  // Per layer: target index -> sorted source indices whose motion to it is not clear.
+  std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
+  std::vector<std::vector<int32_t>> fresh_;
+  std::unordered_map<size_t, SourceColumns> columns_;  // per layer: targets given a new exclusion since the last relaxation
+  std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
+  std::vector<std::vector<double>> cost_;
+  std::vector<std::vector<int32_t>> pred_;
+  ClearLayeredPath out_;
+};
+
+}  // namespace
+
+ClearLayeredPath searchClearLayeredPath(const Planner& planner, const std::vector<const std::vector<uint32_t>*>& layers,
+                                        const PlanQuery& query, ThreadPool* pool,
+                                        std::chrono::steady_clock::time_point deadline) {
+  return ClearLayeredSearch(planner, layers, query, pool, deadline).run();
+}
+
+}  // namespace roadmap
