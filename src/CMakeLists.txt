@@ -15,6 +15,9 @@ add_library(roadmap
   plan/relaxation_kernels.cpp
   plan/planner.cpp
   plan/ik_baseline.cpp
+  plan/trajectory.cpp
+  plan/trajectory_path.cpp
+  plan/trajectory_timing.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)

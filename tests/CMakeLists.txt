@@ -17,6 +17,8 @@ include(GoogleTest)
 roadmap_test(kinematics_test)
 roadmap_test(store_test)
 roadmap_test(planner_test)
+roadmap_test(trajectory_test)
+target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -1,0 +1,76 @@
+// Corner blending of the waypoint polyline (SPEC 10.4).
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "roadmap/trajectory.h"
+
+namespace roadmap {
+
+namespace {
+
+constexpr double kSameDirection = 1e-12;  // max |u_out - u_in| below which a corner is no corner
+
+PathPiece linePiece(const ActuatorVector& from, const ActuatorVector& to) {
+  PathPiece p;
+  p.start = from;
+  p.length = (to - from).norm();
+  p.tangent0 = (to - from) / p.length;
+  p.curvature.setZero();
+  return p;
+}
+
+// The parabola from w - d u_in to w + d u_out, tangent to both lines; at its middle it
+// passes d |u_out - u_in| / 4 from w, per actuator.
+PathPiece blendPiece(const ActuatorVector& w, const ActuatorVector& u_in, const ActuatorVector& u_out, double d,
+                     int corner) {
+  PathPiece p;
+  p.start = w - d * u_in;
+  p.tangent0 = u_in;
+  p.length = 2 * d;
+  p.curvature = (u_out - u_in) / p.length;
+  p.corner = corner;
+  return p;
+}
+
+}  // namespace
+
+BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector<double>& corner_tolerance) {
+  if (corner_tolerance.size() != w.size()) throw std::invalid_argument("one corner tolerance per waypoint");
+  BlendedPath path;
+  const size_t n = w.size();
+  if (n < 2) return path;
+  std::vector<ActuatorVector> dir(n - 1);
+  std::vector<double> seg(n - 1), blend(n, 0.0);
+  for (size_t k = 0; k + 1 < n; ++k) {
+    seg[k] = (w[k + 1] - w[k]).norm();
+    if (!(seg[k] > 0)) throw std::invalid_argument("waypoints " + std::to_string(k) + " and " +
+                                                   std::to_string(k + 1) + " coincide");
+    dir[k] = (w[k + 1] - w[k]) / seg[k];
+  }
+  std::vector<bool> sharp(n, false);
+  for (size_t k = 1; k + 1 < n; ++k) {
+    double turn = (dir[k] - dir[k - 1]).cwiseAbs().maxCoeff();
+    if (turn < kSameDirection) continue;
+    if (!(corner_tolerance[k] > 0)) {
+      sharp[k] = true;
+      continue;
+    }
+    blend[k] = std::min({4 * corner_tolerance[k] / turn, 0.5 * seg[k - 1], 0.5 * seg[k]});
+  }
+  for (size_t k = 0; k + 1 < n; ++k) {
+    ActuatorVector from = w[k] + blend[k] * dir[k], to = w[k + 1] - blend[k + 1] * dir[k];
+    if (seg[k] - blend[k] - blend[k + 1] > 1e-9 * seg[k]) {
+      path.pieces.push_back(linePiece(from, to));
+      path.stop_after.push_back(sharp[k + 1]);
+    }
+    if (k + 2 < n && blend[k + 1] > 0) {
+      path.pieces.push_back(blendPiece(w[k + 1], dir[k], dir[k + 1], blend[k + 1], static_cast<int>(k + 1)));
+      path.stop_after.push_back(false);
+    }
+  }
+  return path;
+}
+
+}  // namespace roadmap
