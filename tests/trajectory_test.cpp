@@ -198,3 +198,139 @@ TEST(Trajectory, UnblendedCornerStopsThere) {
     closest = std::min(closest, (m.at(m.duration() * i / 20000).lengths - w[1]).cwiseAbs().maxCoeff());
   EXPECT_LT(closest, 1e-6);
 }
+
+namespace {
+
+// The exact reference: the time-optimal motion over discretized time, by linear
+// programming (GLPK). Axes are independent lengths; `actuators` maps them to the
+// constrained actuators (rows of coefficients). M steps of h: positions y_0..y_M with
+// |y_i+1 - y_i| <= v h, second differences <= a h^2, at rest before y_0 and after y_M
+// (the C1 motion whose velocity interpolates the differences lasts (M + 1) h and stays
+// within v h / 2 of the y_i), y_m within e of the interior waypoint, and every y_i within e
+// of the polyline (per actuator): y_i = w_k + lambda_i (w_k+1 - w_k) + r_i, |r_i| <= e,
+// 0 <= lambda_i <= 1, for the steps between the passings of w_k and w_k+1. The same problem
+// as the blended path's (which stays within e of the polyline), without fixing the path.
+struct DiscreteProblem {
+  std::vector<std::vector<double>> waypoints;  // per waypoint, one value per axis
+  std::vector<std::vector<double>> actuators;  // per actuator, one coefficient per axis
+  double v, a, e;
+};
+
+bool discreteFeasible(const DiscreteProblem& p, int steps, double h, const std::vector<int>& pass_step) {
+  const int axes = static_cast<int>(p.waypoints[0].size()), n = steps + 1;
+  glp_prob* lp = glp_create_prob();
+  glp_add_cols(lp, (axes + 1) * n);
+  auto col = [&](int axis, int i) { return 1 + axis * n + i; };  // axis == axes: lambda_i
+  for (int i = 0; i < n; ++i) glp_set_col_bnds(lp, col(axes, i), GLP_DB, 0, 1);
+  for (int ax = 0; ax < axes; ++ax)
+    for (int i = 0; i < n; ++i) {
+      if (i == 0) glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.front()[ax], 0);
+      else if (i == steps) glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.back()[ax], 0);
+      else glp_set_col_bnds(lp, col(ax, i), GLP_FR, 0, 0);
+    }
+  // One row: sum_k w_k * (actuator value at step i_k) within [lo, hi].
+  auto addRow = [&](const std::vector<double>& c, std::vector<std::pair<int, double>> terms, double lo, double hi) {
+    int row = glp_add_rows(lp, 1);
+    std::vector<int> idx{0};
+    std::vector<double> val{0};
+    for (auto [i, w] : terms)
+      for (int ax = 0; ax < axes; ++ax)
+        if (c[ax] != 0) idx.push_back(col(ax, i)), val.push_back(w * c[ax]);
+    glp_set_mat_row(lp, row, static_cast<int>(idx.size()) - 1, idx.data(), val.data());
+    glp_set_row_bnds(lp, row, GLP_DB, lo, hi);
+  };
+  std::vector<int> passings = pass_step;
+  passings.insert(passings.begin(), 0);
+  passings.push_back(steps + 1);
+  for (const std::vector<double>& c : p.actuators) {
+    for (size_t k = 0; k + 1 < passings.size(); ++k) {
+      double from = 0, along = 0;
+      for (int ax = 0; ax < axes; ++ax)
+        from += c[ax] * p.waypoints[k][ax], along += c[ax] * (p.waypoints[k + 1][ax] - p.waypoints[k][ax]);
+      for (int i = passings[k]; i < passings[k + 1]; ++i) {
+        int row = glp_add_rows(lp, 1);
+        std::vector<int> idx{0};
+        std::vector<double> val{0};
+        for (int ax = 0; ax < axes; ++ax)
+          if (c[ax] != 0) idx.push_back(col(ax, i)), val.push_back(c[ax]);
+        idx.push_back(col(axes, i)), val.push_back(-along);
+        glp_set_mat_row(lp, row, static_cast<int>(idx.size()) - 1, idx.data(), val.data());
+        glp_set_row_bnds(lp, row, GLP_DB, from - p.e, from + p.e);
+      }
+    }
+    for (int i = 0; i < steps; ++i) addRow(c, {{i + 1, 1}, {i, -1}}, -p.v * h, p.v * h);
+    for (int i = 1; i < steps; ++i) addRow(c, {{i + 1, 1}, {i, -2}, {i - 1, 1}}, -p.a * h * h, p.a * h * h);
+    addRow(c, {{1, 1}, {0, -1}}, -p.a * h * h, p.a * h * h);
+    addRow(c, {{steps, 1}, {steps - 1, -1}}, -p.a * h * h, p.a * h * h);
+    for (size_t k = 0; k < pass_step.size(); ++k) {
+      double target = 0;
+      for (int ax = 0; ax < axes; ++ax) target += c[ax] * p.waypoints[k + 1][ax];
+      addRow(c, {{pass_step[k], 1}}, target - p.e, target + p.e);
+    }
+  }
+  glp_smcp parm;
+  glp_init_smcp(&parm);
+  parm.msg_lev = GLP_MSG_OFF;
+  parm.presolve = GLP_ON;
+  bool ok = glp_simplex(lp, &parm) == 0 && glp_get_status(lp) == GLP_OPT;
+  glp_delete_prob(lp);
+  return ok;
+}
+
+// The least (M + 1) h over passing steps m (brute force) and h (bisection), one interior
+// waypoint. Solved in millimetres: in metres the bounds a h^2 come near GLPK's tolerances.
+double discreteOptimum(DiscreteProblem p, int steps) {
+  for (std::vector<double>& w : p.waypoints)
+    for (double& x : w) x *= 1000;
+  p.v *= 1000, p.a *= 1000, p.e *= 1000;
+  double best_h = 1e3;
+  for (int m = 1; m < steps; ++m) {
+    if (!discreteFeasible(p, steps, best_h, {m})) continue;
+    double lo = 0, hi = best_h;
+    while (hi - lo > 1e-4 * hi) {
+      double mid = 0.5 * (lo + hi);
+      (discreteFeasible(p, steps, mid, {m}) ? hi : lo) = mid;
+    }
+    best_h = hi;
+  }
+  return (steps + 1) * best_h;
+}
+
+}  // namespace
+
+TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
+  // Two independent axes (s1.l1 and s2.l1, their l3 mirror them), and two coupled ones
+  // (s1.l1, s1.l2 with l3 = -(l1 + l2) limited too); one corner each.
+  struct Case {
+    std::array<int, 2> axis;  // indices into the six independent lengths
+    std::vector<std::vector<double>> w;
+    double e;
+  };
+  const std::vector<Case> cases = {
+      {{0, 2}, {{0, 0}, {0.02, 0}, {0.02, 0.02}}, 0.0005},
+      {{0, 2}, {{0, 0}, {0.02, 0.005}, {0.0, 0.015}}, 0.001},
+      {{0, 1}, {{0, 0}, {0.015, -0.005}, {0.01, 0.01}}, 0.0005},
+  };
+  const double v = 0.01, a = 0.02;
+  for (size_t c = 0; c < cases.size(); ++c) {
+    const Case& k = cases[c];
+    DiscreteProblem p{k.w, {}, v, a, k.e};
+    if (k.axis[1] == 1) p.actuators = {{1, 0}, {0, 1}, {-1, -1}};
+    else p.actuators = {{1, 0}, {0, 1}};
+    std::vector<ActuatorVector> w;
+    for (const std::vector<double>& q : k.w) {
+      std::array<double, 6> six{};
+      six[k.axis[0]] = q[0];
+      six[k.axis[1]] = q[1];
+      w.push_back(actuators(six));
+    }
+    TrajectoryLimits l = limitsOf(v, a, 0.01, k.e);
+    double ours = timeWaypoints(w, l).duration(), exact = discreteOptimum(p, 60);
+    double bound = durationLowerBound(w, l);
+    RecordProperty("case" + std::to_string(c), std::to_string(ours / exact));
+    std::printf("case %zu: ours %.4f s, exact discrete %.4f s, lower bound %.4f s\n", c, ours, exact, bound);
+    EXPECT_GE(ours, exact * 0.97) << "case " << c;  // the discrete optimum is within a few % of the continuous one
+    EXPECT_LE(ours, exact * 1.06) << "case " << c;  // measured: 1.00 to 1.03
+    EXPECT_LE(bound, exact * 1.01) << "case " << c;
+  }
+}
