@@ -18,6 +18,7 @@ add_library(roadmap
   plan/trajectory.cpp
   plan/trajectory_path.cpp
   plan/trajectory_timing.cpp
+  plan/trajectory_check.cpp
   plan/motion_check.cpp
   api/engine.cpp
 )

@@ -334,3 +334,94 @@ TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
     EXPECT_LE(bound, exact * 1.01) << "case " << c;
   }
 }
+
+namespace {
+
+// Smallest distance from the sphere to the arm minus arm_radius, by dense sampling of the arcs.
+double sampledClearance(const ArmLengths& l, const RobotDescription& robot, const Sphere& s, double arm_radius) {
+  ArmPose pose = forwardKinematics(l, robot);
+  double best = 1e300;
+  for (int i = 0; i < kSections; ++i)
+    for (int k = 0; k <= 200; ++k) {
+      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, k / 200.0));
+      best = std::min(best, (p - s.center()).norm() - s.radius() - arm_radius);
+    }
+  return best;
+}
+
+double motionClearance(const TimedPath& m, const RobotDescription& robot, const Sphere& s, double arm_radius,
+                       int n) {
+  double best = 1e300;
+  for (int i = 0; i <= n; ++i)
+    best = std::min(best, sampledClearance(armLengths(m.at(m.duration() * i / n).lengths), robot, s, arm_radius));
+  return best;
+}
+
+double polylineClearance(const std::vector<ActuatorVector>& w, const RobotDescription& robot, const Sphere& s,
+                         double arm_radius, int per_segment) {
+  double best = 1e300;
+  for (size_t k = 0; k + 1 < w.size(); ++k)
+    for (int i = 0; i <= per_segment; ++i)
+      best = std::min(best, sampledClearance(armLengths(w[k] + (w[k + 1] - w[k]) * (double(i) / per_segment)), robot,
+                                             s, arm_radius));
+  return best;
+}
+
+}  // namespace
+
+TEST(Trajectory, BlendThatWouldCollideIsShrunk) {
+  // A sphere on the arm where the blend of a wide tolerance cuts the corner, clear of the
+  // polyline: the blend must shrink and the motion stay clear (dense sampling).
+  const RobotDescription robot;
+  const double arm_radius = 0.005;
+  std::mt19937 rng(5);
+  int tried = 0, found = 0;
+  for (; tried < 200 && found < 3; ++tried) {
+    std::vector<ActuatorVector> w = randomWaypoints(rng, 3, 0.02);
+    TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.004);
+    BlendedPath wide = blendCorners(w, std::vector<double>(3, l.path_tolerance));
+    const PathPiece* blend = nullptr;
+    for (const PathPiece& p : wide.pieces) blend = p.corner == 1 ? &p : blend;
+    if (!blend) continue;
+    ArmPose mid = forwardKinematics(armLengths(blend->at(blend->length / 2)), robot);
+    auto sphere = std::make_shared<Sphere>(applyFrame(mid.section_base[2], sectionPoint(mid.arcs[2], robot.L, 0.7)),
+                                           0.004);
+    if (polylineClearance(w, robot, *sphere, arm_radius, 400) < 0.002) continue;  // the polyline must be clear
+    ++found;
+    PlannedMotion pm = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l, robot, {sphere},
+                                  arm_radius);
+    EXPECT_TRUE(pm.clearance.clear);
+    EXPECT_EQ(pm.corners_reduced, 1);
+    EXPECT_LT(pm.corner_tolerance[1], l.path_tolerance);
+    EXPECT_GT(motionClearance(pm.motion, robot, *sphere, arm_radius, 4000), 0);
+    EXPECT_GT(pm.clearance.min_clearance, 0);
+    // Without the sphere the blend keeps its tolerance.
+    PlannedMotion free = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l, robot, {}, arm_radius);
+    EXPECT_EQ(free.corners_reduced, 0);
+    EXPECT_LT(free.motion.duration(), pm.motion.duration());
+  }
+  EXPECT_EQ(found, 3) << "after " << tried << " random corners";
+}
+
+TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
+  // Random paths and spheres: whenever the motion is certified clear, dense sampling agrees;
+  // and the certified clearance never exceeds the sampled one.
+  const RobotDescription robot;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> c(-0.25, 0.25), r(0.01, 0.05);
+  int clear = 0;
+  for (int trial = 0; trial < 25; ++trial) {
+    std::vector<ActuatorVector> w = randomWaypoints(rng, 6, 0.01);
+    auto sphere = std::make_shared<Sphere>(Eigen::Vector3d(c(rng), c(rng), 0.2 + c(rng)), r(rng));
+    TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.002);
+    std::vector<ArmLengths> lengths;
+    for (const ActuatorVector& v : w) lengths.push_back(armLengths(v));
+    PlannedMotion pm = planMotion(lengths, l, robot, {sphere}, 0.003);
+    if (!pm.clearance.clear) continue;
+    ++clear;
+    double sampled = motionClearance(pm.motion, robot, *sphere, 0.003, 1500);
+    EXPECT_GT(sampled, 0) << "trial " << trial;
+    EXPECT_LE(pm.clearance.min_clearance, sampled + 1e-9) << "trial " << trial;
+  }
+  EXPECT_GE(clear, 8);
+}

@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 
 #include "roadmap/kinematics.h"
+#include "roadmap/motion_check.h"
+#include "roadmap/obstacles.h"
 
 namespace roadmap {
 
@@ -76,14 +78,6 @@ class TimedPath {
   std::vector<double> interval_length_, interval_accel_;
 };
 
-struct Trajectory {
-  std::vector<TrajectorySample> points;  // every dt from 0, plus the exact end
-  double dt = 0, duration = 0;
-  double lower_bound = 0;                // no motion within the limits and tolerance is faster (s)
-  std::vector<double> corner_tolerance;  // per deduplicated waypoint, as used
-  int corners_reduced = 0;               // corners whose blend was shrunk to clear obstacles
-};
-
 // Lower bound on the duration of any motion at rest at both ends, within the limits,
 // that passes within `tolerance` of every waypoint in order (every actuator at once) and
 // starts and ends exactly at the first and last. See docs/trajectories.md.
@@ -91,6 +85,31 @@ double durationLowerBound(const std::vector<ActuatorVector>& waypoints, const Tr
 
 // Consecutive waypoints closer than 1e-12 m merged.
 std::vector<ActuatorVector> distinctWaypoints(const std::vector<ArmLengths>& waypoints);
+
+// Certified check (SPEC 10.1) of the continuous motion along `path`: lines exactly, each
+// blend as chords close enough to it, checked with the arm radius grown by how far the arm
+// can move for that deviation. piece_clear[k] for piece k.
+struct PathClearance {
+  std::vector<bool> piece_clear;
+  MotionClearance total;
+};
+PathClearance checkBlendedPath(const BlendedPath& path, const RobotDescription& robot, const ObstacleList& obstacles,
+                               double arm_radius);
+
+// A timed motion through `waypoints` (their order; repeats merged) within `limits`, its
+// blends shrunk where they would collide: a corner's tolerance is divided by 4 up to three
+// times, then the corner is kept (the polyline there, which the planner validated).
+struct PlannedMotion {
+  TimedPath motion;
+  ActuatorVector end;                    // the last waypoint
+  double lower_bound = 0;                // durationLowerBound with the requested tolerance
+  std::vector<double> corner_tolerance;  // per distinct waypoint, as used
+  int corners_reduced = 0;               // corners whose blend was shrunk to clear obstacles
+  MotionClearance clearance;             // of the whole motion (clear false: even the polyline collides)
+};
+// Precondition: validate(limits) passes, waypoints not empty. Deterministic; thread-safe.
+PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                         const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius);
 
 // Samples of `motion` every dt from 0, plus the exact end (the last waypoint, at rest).
 // Precondition: the result has at most max_points points (see sampleCount).
