@@ -21,6 +21,7 @@ add_library(roadmap
   plan/trajectory_check.cpp
   plan/motion_check.cpp
   api/engine.cpp
+  api/trajectory_json.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
 target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads

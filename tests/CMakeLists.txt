@@ -20,6 +20,7 @@ roadmap_test(planner_test)
 roadmap_test(trajectory_test)
 target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 roadmap_test(motion_check_test)
+roadmap_test(trajectory_api_test)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
 find_program(DEBIAN_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)

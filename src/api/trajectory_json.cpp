@@ -1,0 +1,95 @@
+#include "roadmap/trajectory_json.h"
+
+#include <chrono>
+#include <string>
+
+#include "api/request_fields.h"
+
+namespace roadmap {
+
+using nlohmann::json;
+
+namespace {
+
+constexpr double kMaxVelocity = 10.0;       // m/s: anything faster is a unit mistake
+constexpr double kMaxAcceleration = 1000.0; // m/s^2
+constexpr double kMaxDt = 10.0;             // s
+constexpr double kMaxTolerance = 0.01;      // m: a centimetre of actuator length is a quarter of its range
+
+double positiveNumber(const json& j, const std::string& path, double max) {
+  double v = finiteNumber(j, path, 0.0, max);
+  if (!(v > 0)) invalid("invalid_field", path + " must be > 0");
+  return v;
+}
+
+// One number for all nine actuators or an array of nine.
+ActuatorVector perActuator(const json& j, const std::string& path, double max) {
+  ActuatorVector v;
+  if (j.is_array()) {
+    if (j.size() != kActuators)
+      invalid("invalid_field", path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
+                                   std::to_string(j.size()));
+    for (int k = 0; k < kActuators; ++k) v[k] = positiveNumber(j[k], path + "[" + std::to_string(k) + "]", max);
+  } else {
+    v.setConstant(positiveNumber(j, path, max));
+  }
+  return v;
+}
+
+json numbers(const ActuatorVector& v) {
+  json a = json::array();
+  for (int k = 0; k < kActuators; ++k) a.push_back(v[k]);
+  return a;
+}
+
+}  // namespace
+
+TrajectoryLimits parseTrajectoryOptions(const json& j) {
+  const std::string p = "options.trajectory";
+  expectObject(j, p, {"max_velocity", "max_acceleration", "dt", "path_tolerance"});
+  TrajectoryLimits l;
+  l.max_velocity = perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", kMaxVelocity);
+  l.max_acceleration = perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMaxAcceleration);
+  if (const json* dt = field(j, "dt")) l.dt = positiveNumber(*dt, p + ".dt", kMaxDt);
+  if (const json* e = field(j, "path_tolerance")) l.path_tolerance = finiteNumber(*e, p + ".path_tolerance", 0.0, kMaxTolerance);
+  return l;
+}
+
+json trajectoryJointNames() {
+  json names = json::array();
+  for (int s = 1; s <= kSections; ++s)
+    for (int l = 1; l <= 3; ++l) names.push_back("s" + std::to_string(s) + ".l" + std::to_string(l));
+  return names;
+}
+
+json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                    const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius,
+                    size_t max_points) {
+  auto t0 = std::chrono::steady_clock::now();
+  PlannedMotion m = planMotion(waypoints, limits, robot, obstacles, arm_radius);
+  const size_t count = sampleCount(m.motion.duration(), limits.dt);
+  if (count > max_points)
+    invalid("too_many_points", "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
+                                   (count > 1e12 ? std::string("too many") : std::to_string(count)) +
+                                   " points over the trajectory's " + json(m.motion.duration()).dump() +
+                                   " s, more than the limit of " + std::to_string(max_points) + ": raise dt");
+  json points = json::array();
+  for (const TrajectorySample& s : sampleMotion(m.motion, limits.dt, m.end))
+    points.push_back({{"t", s.t}, {"lengths", numbers(s.lengths)}, {"velocities", numbers(s.velocities)},
+                      {"accelerations", numbers(s.accelerations)}});
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  json out = {{"joint_names", trajectoryJointNames()},
+              {"dt", limits.dt},
+              {"duration", m.motion.duration()},
+              {"points", std::move(points)},
+              {"lower_bound_s", m.lower_bound},
+              {"path_tolerance", limits.path_tolerance},
+              {"corners_reduced", m.corners_reduced},
+              {"clear", m.clearance.clear},
+              {"min_clearance", nullptr},
+              {"compute_ms", ms}};
+  if (std::isfinite(m.clearance.min_clearance)) out["min_clearance"] = m.clearance.min_clearance;
+  return out;
+}
+
+}  // namespace roadmap
