@@ -1,2 +1,4 @@
 add_executable(roadmap-bench bench_main.cpp cases.cpp)
 target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)
+add_executable(roadmap-trajectory-bench trajectory_bench.cpp cases.cpp)
+target_link_libraries(roadmap-trajectory-bench PRIVATE roadmap)

@@ -32,7 +32,7 @@ void merge(MotionClearance& total, const MotionClearance& part) {
 
 MotionClearance checkPiece(const PathPiece& p, const RobotDescription& robot, const ObstacleList& obstacles,
                            double arm_radius) {
-  if (p.corner < 0) return checkMotion(armLengths(p.at(0)), armLengths(p.at(p.length)), robot, obstacles, arm_radius);
+  if (p.corner < 0) return certifyMotion(armLengths(p.at(0)), armLengths(p.at(p.length)), robot, obstacles, arm_radius);
   // A chord of length h deviates from the parabola by |q''| h^2 / 8.
   const double bend = p.curvature.cwiseAbs().maxCoeff();
   const int chords = std::max(1, static_cast<int>(std::ceil(p.length * std::sqrt(bend / (8 * kChordDeviation)))));
@@ -40,7 +40,7 @@ MotionClearance checkPiece(const PathPiece& p, const RobotDescription& robot, co
   const double grow = armDisplacementBound(bend * h * h / 8, robot);
   MotionClearance total;
   for (int i = 0; i < chords && total.clear; ++i)
-    merge(total, checkMotion(armLengths(p.at(i * h)), armLengths(p.at(i + 1 == chords ? p.length : (i + 1) * h)),
+    merge(total, certifyMotion(armLengths(p.at(i * h)), armLengths(p.at(i + 1 == chords ? p.length : (i + 1) * h)),
                              robot, obstacles, arm_radius + grow));
   return total;
 }
