@@ -169,7 +169,8 @@ TEST(Trajectory, OneAxisReversalsMeetTheOptimum) {
     TimedPath m = timeWaypoints(w, l);
     EXPECT_GE(m.duration(), optimum * (1 - 1e-6)) << "e " << e;
     EXPECT_LE(m.duration(), optimum * 1.02) << "e " << e;
-    EXPECT_LE(durationLowerBound(w, l), optimum * (1 + 1e-9));
+    // In one axis the bound is the optimum itself.
+    EXPECT_NEAR(durationLowerBound(w, l), optimum, 1e-9 * optimum);
   }
 }
 

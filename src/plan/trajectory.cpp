@@ -54,27 +54,37 @@ double restToRestTime(double d, double vmax, double amax) {
   return d >= vmax * vmax / amax ? d / vmax + vmax / amax : 2 * std::sqrt(d / amax);
 }
 
-// Smallest total variation of y_0 .. y_n with y_0 = x_0, y_n = x_n and |y_k - x_k| <= e
-// in between. The cheapest cost to be at y after step k is m + dist(y, [lo, hi]).
-double minTotalVariation(const std::vector<double>& x, double e) {
-  double lo = x.front(), hi = x.front(), m = 0;
+// The runs of the tautest sequence y_0 .. y_n with y_0 = x_0, y_n = x_n, |y_k - x_k| <= e in
+// between: [lo, hi] are the positions still open since the last forced move; a move forced
+// against the current direction turns at the end of [lo, hi] nearest to where it goes.
+std::vector<double> forcedRuns(const std::vector<double>& x, double e) {
+  std::vector<double> runs;
+  double lo = x.front(), hi = x.front(), turn = x.front();
+  int dir = 0;
   for (size_t k = 1; k < x.size(); ++k) {
-    double tol = k + 1 == x.size() ? 0.0 : e;
-    double a = x[k] - tol, b = x[k] + tol;
-    if (b < lo) m += lo - b, lo = hi = b;
-    else if (a > hi) m += a - hi, lo = hi = a;
-    else lo = std::max(lo, a), hi = std::min(hi, b);
+    const double tol = k + 1 == x.size() ? 0.0 : e, a = x[k] - tol, b = x[k] + tol;
+    if (b < lo) {
+      if (dir > 0) runs.push_back(lo - turn), turn = lo;
+      lo = hi = b, dir = -1;
+    } else if (a > hi) {
+      if (dir < 0) runs.push_back(turn - hi), turn = hi;
+      lo = hi = a, dir = 1;
+    } else {
+      lo = std::max(lo, a), hi = std::min(hi, b);
+    }
   }
-  return m;
+  runs.push_back(std::abs(x.back() - turn));
+  return runs;
 }
 
 }  // namespace
 
 // Two bounds, the larger wins. (1) Between passing waypoints k and k+1 actuator j moves at
 // least |w_k+1 - w_k| - 2e (no slack at the exact ends), at most at its velocity limit.
-// (2) Actuator j's motion splits into monotone runs that start and end at rest; their
-// lengths add up to at least its smallest total variation, and the rest-to-rest time is
-// subadditive, so the whole takes at least the rest-to-rest time of that variation.
+// (2) Where the waypoints force actuator j to turn (up by more than 2e, then down by more
+// than 2e), any motion has a local extremum, at rest, beyond the turning value of the
+// tautest sequence; between consecutive ones it moves rest to rest at least that run, which
+// takes at least the bang-bang time of the run.
 double durationLowerBound(const std::vector<ActuatorVector>& w, const TrajectoryLimits& limits) {
   if (w.size() < 2) return 0;
   const double e = limits.path_tolerance;
@@ -89,8 +99,9 @@ double durationLowerBound(const std::vector<ActuatorVector>& w, const Trajectory
   for (int j = 0; j < kActuators; ++j) {
     std::vector<double> x;
     for (const ActuatorVector& p : w) x.push_back(p[j]);
-    by_actuator = std::max(by_actuator, restToRestTime(minTotalVariation(x, e), limits.max_velocity[j],
-                                                       limits.max_acceleration[j]));
+    double t = 0;
+    for (double run : forcedRuns(x, e)) t += restToRestTime(run, limits.max_velocity[j], limits.max_acceleration[j]);
+    by_actuator = std::max(by_actuator, t);
   }
   return std::max(by_segments, by_actuator);
 }
