@@ -151,7 +151,7 @@ TEST(Trajectory, StraightLineIsTheBangBangOptimum) {
     // l3 of section 1 moves 0.045, the most of any actuator.
     double optimum = bangBang(0.045, v, 0.02);
     EXPECT_GE(m.duration(), optimum * (1 - 1e-9));
-    EXPECT_LE(m.duration(), optimum * 1.01) << "v " << v;
+    EXPECT_LE(m.duration(), optimum * 1.001) << "v " << v;
     EXPECT_NEAR(durationLowerBound(w, l), optimum, 1e-9 * optimum);
   }
 }
@@ -168,7 +168,7 @@ TEST(Trajectory, OneAxisReversalsMeetTheOptimum) {
                      bangBang(0.025 - 2 * e, 0.01, 0.02) + bangBang(0.01 - e, 0.01, 0.02);
     TimedPath m = timeWaypoints(w, l);
     EXPECT_GE(m.duration(), optimum * (1 - 1e-6)) << "e " << e;
-    EXPECT_LE(m.duration(), optimum * 1.02) << "e " << e;
+    EXPECT_LE(m.duration(), optimum * 1.001) << "e " << e;
     // In one axis the bound is the optimum itself.
     EXPECT_NEAR(durationLowerBound(w, l), optimum, 1e-9 * optimum);
   }
@@ -192,7 +192,7 @@ TEST(Trajectory, UnblendedCornerStopsThere) {
   }
   TimedPath m = timeWaypoints(w, l);
   EXPECT_GE(m.duration(), optimum * (1 - 1e-6));
-  EXPECT_LE(m.duration(), optimum * 1.01);
+  EXPECT_LE(m.duration(), optimum * 1.001);
   // At rest at the corner: the motion passes exactly through it.
   double closest = 1e300;
   for (int i = 0; i <= 20000; ++i)
