@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "api/request_fields.h"
+#include "roadmap/trajectory_json.h"
 
 namespace roadmap {
 
@@ -141,6 +142,7 @@ ObstacleList parseObstacles(const json* j, size_t max_obstacles) {
 struct RequestOptions {
   PlanOptions plan;
   bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
+  std::optional<TrajectoryLimits> trajectory;
 };
 
 RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
@@ -148,7 +150,7 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
   PlanOptions& o = r.plan;
   o.timeout_ms = limits.default_timeout_ms;
   if (!j || j->is_null()) return r;
-  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone"});
+  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone", "trajectory"});
   if (const json* m = field(*j, "metric")) {
     if (!m->is_string()) invalid("invalid_field", "options.metric must be \"angles\" or \"actuator\"");
     std::string s = m->get<std::string>();
@@ -167,6 +169,7 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
     if (!b->is_boolean()) invalid("invalid_field", "options.include_backbone must be true or false");
     r.include_backbone = b->get<bool>();
   }
+  if (const json* t = field(*j, "trajectory"); t && !t->is_null()) r.trajectory = parseTrajectoryOptions(*t);
   return r;
 }
 
@@ -208,6 +211,7 @@ struct ParsedQuery {
   ObstacleList obstacles;
   PlanOptions options;
   bool include_backbone = false;
+  std::optional<TrajectoryLimits> trajectory;
 };
 
 ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& limits) {
@@ -220,6 +224,7 @@ ParsedQuery parseQuery(const json& req, const Roadmap& rm, const EngineLimits& l
   RequestOptions options = parseOptions(field(req, "options"), limits);
   q.options = options.plan;
   q.include_backbone = options.include_backbone;
+  q.trajectory = options.trajectory;
   return q;
 }
 
@@ -259,6 +264,12 @@ json Engine::plan(const json& req) const {
     for (const CubeKey& k : r.cube_path) cubes.push_back(cubeJson(k));
     for (uint32_t id : r.waypoints) waypoints.push_back(waypointJson(*roadmap_, id, pq.include_backbone));
     out = {{"status", "ok"}, {"cost", r.cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
+    if (pq.trajectory) {
+      std::vector<ArmLengths> lengths;
+      for (uint32_t id : r.waypoints) lengths.push_back(roadmap_->lengths(id));
+      out["trajectory"] = trajectoryJson(lengths, *pq.trajectory, roadmap_->robot(), q.obstacles,
+                                         q.options.arm_radius, limits_.max_trajectory_points);
+    }
   }
   out["metric"] = metricName(q.options.metric);
   out["start"] = startInfo(pq.start);
@@ -293,6 +304,9 @@ json Engine::ik(const json& req) const {
               {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms}}},
               {"roadmap", roadmap_->id()}};
   if (!r.success) out["reason"] = r.reason;
+  if (pq.trajectory && !r.iterates.empty())
+    out["trajectory"] = trajectoryJson(r.iterates, *pq.trajectory, roadmap_->robot(), pq.obstacles,
+                                       pq.options.arm_radius, limits_.max_trajectory_points);
   return out;
 }
 

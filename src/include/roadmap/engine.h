@@ -31,6 +31,7 @@ struct EngineLimits {
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
   int ik_max_iterations = 500;
+  size_t max_trajectory_points = 10000;  // points of one answer's trajectory
 };
 
 // Parses a request body without exceptions: malformed JSON or nesting deeper than
