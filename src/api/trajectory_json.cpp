@@ -73,11 +73,12 @@ json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLi
                                    (count > 1e12 ? std::string("too many") : std::to_string(count)) +
                                    " points over the trajectory's " + json(m.motion.duration()).dump() +
                                    " s, more than the limit of " + std::to_string(max_points) + ": raise dt");
+  const std::vector<TrajectorySample> samples = sampleMotion(m.motion, limits.dt, m.end);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   json points = json::array();
-  for (const TrajectorySample& s : sampleMotion(m.motion, limits.dt, m.end))
+  for (const TrajectorySample& s : samples)
     points.push_back({{"t", s.t}, {"lengths", numbers(s.lengths)}, {"velocities", numbers(s.velocities)},
                       {"accelerations", numbers(s.accelerations)}});
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   json out = {{"joint_names", trajectoryJointNames()},
               {"dt", limits.dt},
               {"duration", m.motion.duration()},
