@@ -27,8 +27,9 @@ ActuatorVector actuators(std::array<double, 6> six) {
   return actuatorVector({SectionLengths{six[0], six[1]}, {six[2], six[3]}, {six[4], six[5]}});
 }
 
-TimedPath timeWaypoints(const std::vector<ActuatorVector>& w, const TrajectoryLimits& l) {
-  std::vector<double> tol(w.size(), l.path_tolerance);
+TimedPath timeWaypoints(const std::vector<ActuatorVector>& w, const TrajectoryLimits& l,
+                        std::vector<double> tol = {}) {
+  if (tol.empty()) tol.assign(w.size(), l.path_tolerance);
   return TimedPath(blendCorners(w, tol), l.max_velocity, l.max_acceleration);
 }
 
@@ -111,7 +112,10 @@ TEST(Trajectory, RandomPathsStayWithinLimitsAndPassEveryWaypoint) {
   for (int trial = 0; trial < 30; ++trial) {
     std::vector<ActuatorVector> w = randomWaypoints(rng, 3 + trial % 12, 0.004);
     TrajectoryLimits l = randomLimits(rng);
-    TimedPath m = timeWaypoints(w, l);
+    std::vector<double> tol(w.size(), l.path_tolerance);
+    if (trial % 3 == 0)  // some corners kept, as when blends are shrunk away
+      for (size_t k = 1; k < w.size(); k += 2) tol[k] = 0;
+    TimedPath m = timeWaypoints(w, l, tol);
     std::vector<TrajectorySample> pts = sampleMotion(m, l.dt, w.back());
     ASSERT_EQ(pts.size(), sampleCount(m.duration(), l.dt));
     expectWithinLimits(pts, l);

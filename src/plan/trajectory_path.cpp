@@ -49,16 +49,23 @@ BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector
                                                    std::to_string(k + 1) + " coincide");
     dir[k] = (w[k + 1] - w[k]) / seg[k];
   }
+  // The blend each corner wants (tolerance-limited), then each segment shared between its
+  // two corners in proportion; a segment that ends at the start, the end or a kept corner
+  // keeps a tenth as a line (the motion starts, ends or stops on it).
   std::vector<bool> sharp(n, false);
+  std::vector<double> want(n, 0.0);
   for (size_t k = 1; k + 1 < n; ++k) {
     double turn = (dir[k] - dir[k - 1]).cwiseAbs().maxCoeff();
     if (turn < kSameDirection) continue;
-    if (!(corner_tolerance[k] > 0)) {
-      sharp[k] = true;
-      continue;
-    }
-    blend[k] = std::min({4 * corner_tolerance[k] / turn, 0.5 * seg[k - 1], 0.5 * seg[k]});
+    if (!(corner_tolerance[k] > 0)) sharp[k] = true;
+    else want[k] = 4 * corner_tolerance[k] / turn;
   }
+  auto share = [&](size_t corner, size_t segment) {
+    size_t other = segment == corner ? segment + 1 : segment;
+    double usable = (other == 0 || other + 1 == n || sharp[other]) ? 0.9 * seg[segment] : seg[segment];
+    return want[corner] + want[other] > usable ? usable * want[corner] / (want[corner] + want[other]) : want[corner];
+  };
+  for (size_t k = 1; k + 1 < n; ++k) blend[k] = std::min(share(k, k - 1), share(k, k));
   for (size_t k = 0; k + 1 < n; ++k) {
     ActuatorVector from = w[k] + blend[k] * dir[k], to = w[k + 1] - blend[k + 1] * dir[k];
     if (seg[k] - blend[k] - blend[k + 1] > 1e-9 * seg[k]) {
