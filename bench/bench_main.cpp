@@ -8,10 +8,13 @@
 #include <fstream>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cases.h"
 #include "roadmap/builder.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
+#include "roadmap/progress_bar.h"
 // Last: <resolv.h>, which httplib includes, defines a macro `_res` that breaks Eigen's headers.
 #include <httplib.h>
 
@@ -40,7 +43,7 @@ class HttpPlanner {
  public:
   explicit HttpPlanner(const std::string& hostport) {
     auto colon = hostport.rfind(':');
-    if (colon == std::string::npos) throw std::invalid_argument("--server must be HOST:PORT");
+    if (colon == std::string::npos) throw UsageError("--server must be HOST:PORT");
     client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
@@ -81,17 +84,6 @@ Summary summarize(std::vector<double> v) {
   return s;
 }
 
-void progress(const std::string& set, size_t done, size_t total) {
-  if (isatty(2)) {
-    int fill = static_cast<int>(25 * done / total);
-    std::fprintf(stderr, "\r%-13s [%.*s%*s] %zu/%zu", set.c_str(), fill, "#########################", 25 - fill, "",
-                 done, total);
-    if (done == total) std::fputc('\n', stderr);
-  } else if (done == total || done % std::max<size_t>(1, total / 10) == 0) {
-    std::fprintf(stderr, "%s %zu/%zu\n", set.c_str(), done, total);
-  }
-}
-
 json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
            HttpPlanner* http) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
@@ -99,6 +91,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
   std::vector<double> alg_s, ik_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
   json per_case = json::array();
+  ProgressBar bar;
   for (size_t i = 0; i < cases.size(); ++i) {
     const BenchCase& c = cases[i];
     PlanQuery q;
@@ -115,7 +108,7 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
       outcome = http->post("/v1/plan", request);
     } else {
       PlanResult r = planner.plan(q);
-      outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
+      outcome = {{"status", statusName(r.status)},
                  {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
                             {"relaxations", r.stats.relaxations}}}};
       if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
@@ -147,13 +140,13 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
         IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
                                    Metric::Angles, opt);
         ik_s.push_back(k.time_ms / 1000.0);
-        ik_ok += k.success;
+        ik_ok += k.status == PlanStatus::Ok;
         rec["ik_s"] = k.time_ms / 1000.0;
-        rec["ik_status"] = k.success ? "ok" : k.reason;
+        rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
       }
     }
     per_case.push_back(rec);
-    progress(name, i + 1, cases.size());
+    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   auto stats = [](const Summary& s, double rate) {
     return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
@@ -171,14 +164,14 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return runTool("roadmap-bench", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
                    {"build", "no-ik", "reference"});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
     const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
@@ -232,11 +225,5 @@ int main(int argc, char** argv) {
       if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
     }
     return 0;
-  } catch (const std::invalid_argument& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n%s", e.what(), kUsage);
-    return 2;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-bench: %s\n", e.what());
-    return 1;
-  }
+  });
 }

@@ -7,8 +7,10 @@
 #include <fstream>
 #include <iostream>
 
+#include <nlohmann/json.hpp>
+
 #include "cases.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 #include "roadmap/trajectory.h"
 
 using namespace roadmap;
@@ -47,7 +49,7 @@ json runSet(const Planner& planner, bool obstacles, size_t count, uint64_t seed,
     PlanResult r = planner.plan(q);
     if (r.status != PlanStatus::Ok) continue;
     std::vector<ArmLengths> w;
-    for (uint32_t id : r.waypoints) w.push_back(planner.roadmap().lengths(id));
+    for (const Waypoint& p : r.path.waypoints) w.push_back(p.lengths);
     auto t0 = std::chrono::steady_clock::now();
     PlannedMotion m = planMotion(w, limits, planner.roadmap().robot(), q.obstacles, arm_radius);
     std::vector<TrajectorySample> pts = sampleMotion(m.motion, limits.dt, m.end);
@@ -70,14 +72,14 @@ json runSet(const Planner& planner, bool obstacles, size_t count, uint64_t seed,
 }  // namespace
 
 int main(int argc, char** argv) {
-  try {
+  return runTool("roadmap-trajectory-bench", kUsage, [&]() -> int {
     if (CommandLine::wantsHelp(argc, argv)) {
       std::cout << kUsage;
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "velocity", "acceleration", "dt", "tolerance", "arm-radius",
                                 "json"}, {});
-    if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
     TrajectoryLimits limits;
     limits.max_velocity.setConstant(cl.number("velocity", 0.01, 1e-6, 10));
     limits.max_acceleration.setConstant(cl.number("acceleration", 0.05, 1e-6, 1000));
@@ -97,8 +99,5 @@ int main(int argc, char** argv) {
     std::cout << report.dump(2) << "\n";
     if (cl.has("json")) std::ofstream(cl.str("json", "")) << report.dump(2) << "\n";
     return 0;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "roadmap-trajectory-bench: %s\n", e.what());
-    return 2;
-  }
+  });
 }

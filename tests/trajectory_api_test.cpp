@@ -1,7 +1,7 @@
 // options.trajectory parsing and the answer's trajectory field.
 #include <gtest/gtest.h>
 
-#include "roadmap/engine.h"
+#include "roadmap/error.h"
 #include "roadmap/trajectory_json.h"
 
 using namespace roadmap;
@@ -9,11 +9,11 @@ using nlohmann::json;
 
 namespace {
 
-// The ApiError a request's options.trajectory raises, or none.
-std::optional<ApiError> errorOf(const json& j) {
+// The error a request's options.trajectory raises, or none.
+std::optional<RequestError> errorOf(const json& j) {
   try {
     parseTrajectoryOptions(j);
-  } catch (const ApiError& e) {
+  } catch (const RequestError& e) {
     return e;
   }
   return std::nullopt;
@@ -21,7 +21,7 @@ std::optional<ApiError> errorOf(const json& j) {
 
 }  // namespace
 
-TEST(TrajectoryOptions, BadLimitsAre400NamingTheField) {
+TEST(TrajectoryOptions, BadLimitsAreErrorsNamingTheField) {
   const json ok = {{"max_velocity", 0.01}, {"max_acceleration", 0.05}};
   struct Bad {
     json patch;
@@ -50,23 +50,22 @@ TEST(TrajectoryOptions, BadLimitsAre400NamingTheField) {
   for (const Bad& b : bad) {
     json j = ok;
     j.update(b.patch);
-    std::optional<ApiError> e = errorOf(j);
+    std::optional<RequestError> e = errorOf(j);
     ASSERT_TRUE(e) << j.dump();
-    EXPECT_EQ(e->status, 400) << j.dump();
-    EXPECT_EQ(e->code, b.code) << j.dump();
+    EXPECT_EQ(errorCodeName(e->code), b.code) << j.dump();
     EXPECT_NE(std::string(e->what()).find(b.field), std::string::npos) << e->what();
   }
   for (const char* missing : {"max_velocity", "max_acceleration"}) {
     json j = ok;
     j.erase(missing);
-    std::optional<ApiError> e = errorOf(j);
+    std::optional<RequestError> e = errorOf(j);
     ASSERT_TRUE(e);
-    EXPECT_EQ(e->code, "missing_field");
+    EXPECT_EQ(errorCodeName(e->code), std::string("missing_field"));
     EXPECT_NE(std::string(e->what()).find(std::string("options.trajectory.") + missing), std::string::npos);
   }
-  std::optional<ApiError> e = errorOf(json::array());
+  std::optional<RequestError> e = errorOf(json::array());
   ASSERT_TRUE(e);
-  EXPECT_EQ(e->code, "invalid_field");
+  EXPECT_EQ(errorCodeName(e->code), std::string("invalid_field"));
 }
 
 TEST(TrajectoryOptions, OneValueOrNine) {
@@ -82,16 +81,15 @@ TEST(TrajectoryOptions, OneValueOrNine) {
   EXPECT_EQ(l.path_tolerance, 0.0);
 }
 
-TEST(TrajectoryOptions, TooManyPointsIs400NamingDt) {
+TEST(TrajectoryOptions, TooManyPointsIsAnErrorNamingDt) {
   const std::vector<ArmLengths> w = {ArmLengths{}, ArmLengths{{{0.02, 0}, {0, 0}, {0, 0}}}};
   TrajectoryLimits l = parseTrajectoryOptions({{"max_velocity", 0.01}, {"max_acceleration", 0.05}, {"dt", 0.01}});
   // 0.02 at 0.01 m/s takes more than 2 s: over 200 points at 100 Hz.
   try {
     trajectoryJson(w, l, RobotDescription{}, {}, 0.0, 150);
     FAIL() << "no error";
-  } catch (const ApiError& e) {
-    EXPECT_EQ(e.status, 400);
-    EXPECT_EQ(e.code, "too_many_points");
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code, ErrorCode::TooManyPoints);
     EXPECT_NE(std::string(e.what()).find("options.trajectory.dt"), std::string::npos);
   }
   json t = trajectoryJson(w, l, RobotDescription{}, {}, 0.0, 1000);

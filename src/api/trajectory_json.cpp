@@ -3,7 +3,7 @@
 #include <chrono>
 #include <string>
 
-#include "api/request_fields.h"
+#include "request_fields.h"
 
 namespace roadmap {
 
@@ -18,7 +18,7 @@ constexpr double kMaxTolerance = 0.01;      // m: a centimetre of actuator lengt
 
 double positiveNumber(const json& j, const std::string& path, double max) {
   double v = finiteNumber(j, path, 0.0, max);
-  if (!(v > 0)) invalid("invalid_field", path + " must be > 0");
+  if (!(v > 0)) invalid(path + " must be > 0");
   return v;
 }
 
@@ -27,7 +27,7 @@ ActuatorVector perActuator(const json& j, const std::string& path, double max) {
   ActuatorVector v;
   if (j.is_array()) {
     if (j.size() != kActuators)
-      invalid("invalid_field", path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
+      invalid(path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
                                    std::to_string(j.size()));
     for (int k = 0; k < kActuators; ++k) v[k] = positiveNumber(j[k], path + "[" + std::to_string(k) + "]", max);
   } else {
@@ -69,7 +69,7 @@ json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLi
   PlannedMotion m = planMotion(waypoints, limits, robot, obstacles, arm_radius);
   const size_t count = sampleCount(m.motion.duration(), limits.dt);
   if (count > max_points)
-    invalid("too_many_points", "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
+    invalid(ErrorCode::TooManyPoints, "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
                                    (count > 1e12 ? std::string("too many") : std::to_string(count)) +
                                    " points over the trajectory's " + json(m.motion.duration()).dump() +
                                    " s, more than the limit of " + std::to_string(max_points) + ": raise dt");

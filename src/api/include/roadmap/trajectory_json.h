@@ -8,7 +8,7 @@
 
 namespace roadmap {
 
-// Parses options.trajectory. Throws ApiError 400 naming the field (invalid_field,
+// Parses options.trajectory. Throws RequestError naming the field (invalid_field,
 // missing_field, unknown_field).
 TrajectoryLimits parseTrajectoryOptions(const nlohmann::json& j);
 
@@ -16,7 +16,7 @@ TrajectoryLimits parseTrajectoryOptions(const nlohmann::json& j);
 nlohmann::json trajectoryJointNames();
 
 // Plans, validates and samples the motion through `waypoints` and renders it. Throws
-// ApiError 400 too_many_points (naming options.trajectory.dt) when the samples would be more
+// RequestError too_many_points (naming options.trajectory.dt) when the samples would be more
 // than max_points.
 nlohmann::json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                               const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius,
