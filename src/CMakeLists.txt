@@ -27,9 +27,10 @@ roadmap_layer(plan
   SOURCES plan/obstacles.cpp plan/obstacle_box.cpp plan/obstacle_capsule.cpp plan/obstacle_points.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
           plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
           plan/motion_check.cpp plan/clear_layered_search.cpp
+          plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
   PUBLIC_DEPS roadmap_store)
 roadmap_layer(api
-  SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp
+  SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp
   PUBLIC_DEPS roadmap_plan)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.

@@ -21,6 +21,9 @@ target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
 roadmap_test(obstacles_test)
 roadmap_test(motion_check_test)
+roadmap_test(trajectory_test)
+target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
+roadmap_test(trajectory_api_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
@@ -39,7 +42,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_nginx test_cli test_obstacles)
+foreach(suite test_server test_nginx test_cli test_obstacles test_trajectory)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "roadmap/robot_json.h"
+#include "roadmap/trajectory_json.h"
 
 namespace roadmap {
 
@@ -51,6 +52,14 @@ void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path,
 
 // A clearance without obstacles is +inf: null in JSON.
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+// "trajectory" when the request asks for it (options.trajectory) and the path has waypoints.
+void addTrajectory(json& out, const Path& path, const QueryRequest& q, const Roadmap& rm) {
+  if (!q.options.trajectory || path.empty()) return;
+  std::vector<ArmLengths> lengths;
+  for (const Waypoint& w : path.waypoints) lengths.push_back(w.lengths);
+  out["trajectory"] = trajectoryJson(lengths, *q.options.trajectory, rm.robot(), q.obstacles,
+                                     q.options.plan.arm_radius, q.options.max_trajectory_points);
+}
 
 json planStats(const PlanStats& s) {
   return {{"layers", s.layers},
@@ -81,6 +90,7 @@ json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm) {
   } else {
     out["cost"] = r.cost;
     addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
+    addTrajectory(out, r.path, q, rm);
   }
   out["metric"] = metricName(q.options.plan.metric);
   out["start"] = startInfo(q.start);
@@ -96,6 +106,7 @@ json ikAnswer(const IkResult& r, const QueryRequest& q, const Roadmap& rm) {
                          {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", rm.id()}};
   addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
+  addTrajectory(out, r.path, q, rm);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
   return out;
 }

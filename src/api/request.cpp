@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "request_fields.h"
+#include "roadmap/trajectory_json.h"
 
 namespace roadmap {
 
@@ -125,11 +126,15 @@ void parseIncludeBackbone(const json& b, const EngineLimits&, RequestOptions& ou
   out.include_backbone = b.get<bool>();
 }
 
+void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
+  if (!t.is_null()) out.trajectory = parseTrajectoryOptions(t);
+}
 const OptionField kOptionFields[] = {{"metric", parseMetric},
                                      {"max_step", parseMaxStep},
                                      {"arm_radius", parseArmRadius},
                                      {"timeout_ms", parseTimeout},
-                                     {"include_backbone", parseIncludeBackbone}};
+                                     {"include_backbone", parseIncludeBackbone},
+                                     {"trajectory", parseTrajectory}};
 
 }  // namespace
 
@@ -151,6 +156,7 @@ ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point,
 
 RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
   RequestOptions r;
+  r.max_trajectory_points = limits.max_trajectory_points;
   r.plan.timeout_ms = limits.default_timeout_ms;
   if (!j || j->is_null()) return r;
   std::vector<const char*> names;

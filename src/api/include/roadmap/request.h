@@ -15,6 +15,7 @@
 #include "roadmap/obstacles.h"
 #include "roadmap/planner.h"
 #include "roadmap/reader.h"
+#include "roadmap/trajectory.h"
 
 namespace roadmap {
 
@@ -25,6 +26,7 @@ struct EngineLimits {
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
   int ik_max_iterations = 500;
+  size_t max_trajectory_points = 10000;  // points of one answer's trajectory
 };
 
 // A configuration as a request names it: {"id"}, {"lengths"} (snapped to the nearest
@@ -40,6 +42,8 @@ struct ConfigSpec {
 struct RequestOptions {
   PlanOptions plan;
   bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
+  std::optional<TrajectoryLimits> trajectory;  // options.trajectory: answer with a timed motion
+  size_t max_trajectory_points = 0;             // EngineLimits::max_trajectory_points
 };
 
 // The body of /v1/plan and /v1/ik.
