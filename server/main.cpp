@@ -3,6 +3,8 @@
 #include <signal.h>
 
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 #include <iostream>
 #include <thread>
 
@@ -15,8 +17,10 @@ const char* kUsage =
     "  --data DIR             roadmap store (built by roadmap-build)\n"
     "  --host H --port P      listening address (default 127.0.0.1:8080; port 0: any free port)\n"
     "  --threads N            relaxation threads shared by all queries (default: every core)\n"
-    "  --http-threads N       connections served at once (default 16)\n"
-    "  --max-in-flight N      plan/ik/fk queries answered at once, beyond: 503 (default 8)\n"
+    "  --http-threads N       connections served at once (default max-in-flight + max-queue + 16)\n"
+    "  --max-in-flight N      plan/ik/fk queries computed at once; beyond, they wait (default 8)\n"
+    "  --max-queue N          queries waiting FIFO for a slot; beyond: 503 at once (default 128)\n"
+    "  --queue-timeout-ms MS  longest wait in the queue, then 503 (default 60000)\n"
     "  --max-body BYTES       request body limit (default 1048576)\n"
     "  --max-obstacles N      obstacles per query (default 64)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
@@ -24,8 +28,19 @@ const char* kUsage =
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
     "  --read-timeout S --write-timeout S --keep-alive-timeout S   socket timeouts (5, 10, 5)\n"
     "  --no-verify            skip the checksum pass over the shards at load\n"
-    "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n";
+    "  --port-file PATH       write the bound port to PATH once listening (for port 0)\n"
+    "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n"
+    "Safe for trusted clients only (no header-size limit, one thread per connection): in production run it\n"
+    "behind scripts/serve.sh, which puts nginx in front (docs/deployment.md).\n";
+
+// Written to a temporary name and renamed, so a reader never sees a partial number.
+void writePortFile(const std::string& path, int port) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f || std::fprintf(f, "%d\n", port) < 0 || std::fclose(f) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0)
+    throw std::runtime_error("cannot write the port file " + path);
 }
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace roadmap;
@@ -36,9 +51,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv,
-                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-body", "max-obstacles",
+                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-body", "max-obstacles",
                     "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
-                    "keep-alive-timeout"},
+                    "keep-alive-timeout", "port-file"},
                    {"no-verify"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     ServerConfig c;
@@ -46,8 +61,10 @@ int main(int argc, char** argv) {
     c.host = cl.str("host", "127.0.0.1");
     c.port = static_cast<int>(cl.integer("port", 8080, 0, 65535));
     c.planner_threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-    c.http_threads = static_cast<int>(cl.integer("http-threads", 16, 1, 4096));
+    c.http_threads = static_cast<int>(cl.integer("http-threads", 0, 1, 8192));
     c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
+    c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
+    c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
     c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 1 << 20, 64, 1ll << 30));
     c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
     c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
@@ -72,6 +89,7 @@ int main(int argc, char** argv) {
     QueryServer server(c);
     int port = server.bind();
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
+    if (cl.has("port-file")) writePortFile(cl.str("port-file", ""), port);
     std::thread([&server] {
       try {
         std::fprintf(stderr, "roadmap-server: %s\n", server.reload().c_str());

@@ -4,9 +4,12 @@
 
 #include <cctype>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 
 #include "roadmap/catalog.h"
+#include "roadmap/text.h"
 
 namespace roadmap::server {
 namespace {
@@ -27,9 +30,10 @@ const Route* findRoute(const std::string& path) {
   return nullptr;
 }
 
+// Invalid UTF-8 never reaches a message (they echo through printable()); `replace` is the last guard.
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 void replyError(httplib::Response& res, int status, const std::string& code, const std::string& message) {
   reply(res, status, errorBody(code, message));
@@ -57,7 +61,9 @@ thread_local bool t_active = false;
 
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
+      admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
       started_(Clock::now()) {
+  if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
   installRoutes();
 }
 
@@ -84,13 +90,33 @@ int QueryServer::bind() {
     port = http_->bind_to_any_port(config_.host);
     if (port <= 0) throw std::runtime_error("cannot bind " + config_.host + " to a free port");
   } else if (!http_->bind_to_port(config_.host, port)) {
-    throw std::runtime_error("cannot bind " + config_.host + ":" + std::to_string(port));
+    throw std::runtime_error("cannot bind " + config_.host + ":" + std::to_string(port) + ": " + std::strerror(errno) +
+                             " (is another server on this port?)");
   }
   return port;
 }
 
 void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
+
+// On the connection's own thread: waits in the FIFO queue or answers 503 with Retry-After at once.
+AdmissionSlot QueryServer::admit(httplib::Response& res) {
+  double waited = 0;
+  switch (admission_.acquire(&waited)) {
+    case Admission::Outcome::admitted:
+      return AdmissionSlot(&admission_);
+    case Admission::Outcome::queue_full:
+      replyError(res, 503, "overloaded",
+                 std::to_string(config_.max_in_flight) + " queries computing and " + std::to_string(config_.max_queue) +
+                     " waiting (the queue is full); retry later");
+      break;
+    case Admission::Outcome::wait_expired:
+      replyError(res, 503, "overloaded",
+                 "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
+      break;
+  }
+  return AdmissionSlot();
+}
 
 void QueryServer::installRoutes() {
   httplib::Server& s = *http_;
@@ -102,20 +128,40 @@ void QueryServer::installRoutes() {
   s.set_keep_alive_timeout(config_.keep_alive_timeout_s);
   s.set_keep_alive_max_count(config_.keep_alive_max_requests);
   s.set_tcp_nodelay(true);
+  // cpp-httplib's default sets SO_REUSEPORT, which lets a second server bind a port in use and take half
+  // of its connections. SO_REUSEADDR alone still allows a restart over connections in TIME_WAIT.
+  s.set_socket_options([](int sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
 
   // Everything that can be refused from the headers alone is refused before the body is read.
   s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     t_started = Clock::now();
     t_active = true;
     res.set_header("X-Request-Id", requestId(req, ++request_counter_));
-    const Route* route = findRoute(req.path);
-    if (!route) {
-      replyError(res, 404, "not_found", "no such endpoint: " + req.path);
+    if (!validUtf8(req.path)) {
+      replyError(res, 400, "invalid_path", "the path is not valid UTF-8: " + printable(req.path));
       return httplib::Server::HandlerResponse::Handled;
     }
-    if (req.method != route->method) {
-      res.set_header("Allow", route->method);
-      replyError(res, 405, "method_not_allowed", req.path + " accepts " + route->method + " only");
+    for (const auto& [name, value] : req.headers)
+      if (!validUtf8(value) || !validUtf8(name)) {
+        replyError(res, 400, "invalid_header", "the header " + printable(name) + " is not valid UTF-8");
+        return httplib::Server::HandlerResponse::Handled;
+      }
+    if (req.get_header_value_count("Content-Length") > 1) {
+      replyError(res, 400, "invalid_header", "more than one Content-Length header");
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const Route* route = findRoute(req.path);
+    if (!route) {
+      replyError(res, 404, "not_found", "no such endpoint: " + printable(req.path));
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    const bool head_of_get = req.method == "HEAD" && std::string(route->method) == "GET";  // GET without body
+    if (req.method != route->method && !head_of_get) {
+      res.set_header("Allow", std::string(route->method) == "GET" ? "GET, HEAD" : route->method);
+      replyError(res, 405, "method_not_allowed", req.path + " accepts " + res.get_header_value("Allow") + " only");
       return httplib::Server::HandlerResponse::Handled;
     }
     if (std::string(route->method) != "POST") return httplib::Server::HandlerResponse::Unhandled;
@@ -125,7 +171,7 @@ void QueryServer::installRoutes() {
     }
     std::string encoding = lower(req.get_header_value("Content-Encoding"));
     if (!encoding.empty() && encoding != "identity") {
-      replyError(res, 415, "unsupported_content_encoding", "request bodies must not be compressed (Content-Encoding: " + encoding + ")");
+      replyError(res, 415, "unsupported_content_encoding", "request bodies must not be compressed (Content-Encoding: " + printable(encoding) + ")");
       return httplib::Server::HandlerResponse::Handled;
     }
     std::string type = lower(req.get_header_value("Content-Type"));
@@ -133,7 +179,7 @@ void QueryServer::installRoutes() {
     while (!media.empty() && media.back() == ' ') media.pop_back();
     if (media != "application/json") {
       replyError(res, 415, "unsupported_media_type",
-                 "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + type));
+                 "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + printable(type)));
       return httplib::Server::HandlerResponse::Handled;
     }
     if (!req.has_header("Content-Length")) {
@@ -141,12 +187,13 @@ void QueryServer::installRoutes() {
       return httplib::Server::HandlerResponse::Handled;
     }
     const std::string length = req.get_header_value("Content-Length");
-    char* end = nullptr;
-    unsigned long long n = std::strtoull(length.c_str(), &end, 10);
-    if (length.empty() || *end != '\0') {
-      replyError(res, 400, "invalid_header", "Content-Length is not a number");
+    const bool digits = !length.empty() && length.size() <= 18 &&
+                        length.find_first_not_of("0123456789") == std::string::npos;  // no sign, no blanks
+    if (!digits) {
+      replyError(res, 400, "invalid_header", "Content-Length must be a non-negative decimal integer");
       return httplib::Server::HandlerResponse::Handled;
     }
+    const unsigned long long n = std::stoull(length);
     if (n > config_.max_body_bytes) {
       replyError(res, 413, "payload_too_large",
                  "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
@@ -171,8 +218,8 @@ void QueryServer::installRoutes() {
       what = e.what();
     } catch (...) {
     }
-    std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", req.method.c_str(), req.path.c_str(),
-                 what.c_str());
+    std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", printable(req.method).c_str(),
+                 printable(req.path).c_str(), printable(what).c_str());
     replyError(res, 500, "internal", "internal error; see the server log");
   });
 
@@ -182,8 +229,8 @@ void QueryServer::installRoutes() {
     const Route* route = findRoute(req.path);
     metrics_.observe(route ? route->path : "other", res.status, seconds);
     std::string rid = res.get_header_value("X-Request-Id");
-    std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), req.method.c_str(),
-                 req.path.c_str(), res.status, seconds * 1000.0);
+    std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
+                 printable(req.path).c_str(), res.status, seconds * 1000.0);
   });
 
   s.Get("/v1/health", [this](const httplib::Request&, httplib::Response& res) {
@@ -191,7 +238,8 @@ void QueryServer::installRoutes() {
     json body = {{"ready", eng != nullptr},
                  {"status", eng ? "ok" : "loading"},
                  {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
-                 {"in_flight", in_flight_.load()},
+                 {"in_flight", admission_.inFlight()},
+                 {"queued", admission_.queued()},
                  {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
     if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
     reply(res, eng ? 200 : 503, body);
@@ -203,7 +251,7 @@ void QueryServer::installRoutes() {
   });
   s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
     auto eng = engine();
-    res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", in_flight_.load()),
+    res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", admission_.inFlight()) + admission_.render(),
                     "text/plain; version=0.0.4");
   });
 
@@ -212,20 +260,16 @@ void QueryServer::installRoutes() {
     return [this, call](const httplib::Request& req, httplib::Response& res) {
       std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
       if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-      if (in_flight_.fetch_add(1) >= config_.max_in_flight) {
-        in_flight_.fetch_sub(1);
-        return replyError(res, 503, "overloaded",
-                          "more than " + std::to_string(config_.max_in_flight) + " queries in flight; retry later");
-      }
-      struct Release {
-        std::atomic<long>& n;
-        ~Release() { n.fetch_sub(1); }
-      } release{in_flight_};
+      AdmissionSlot slot = admit(res);
+      if (res.status == 503) return;
       try {
         json request = parseRequestBody(req.body, eng->limits().max_json_depth);
         reply(res, 200, ((*eng).*call)(request));
       } catch (const ApiError& e) {
         replyError(res, e.status, e.code, e.what());
+      } catch (const StoreDamaged& e) {
+        std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
+        replyError(res, 500, "store_damaged", std::string("the roadmap store is damaged: ") + e.what());
       }
     };
   };

@@ -7,11 +7,13 @@
 #include <mutex>
 #include <string>
 
+#include "admission.h"
 #include "metrics.h"
 #include "roadmap/engine.h"
 
 namespace httplib {
 class Server;
+struct Response;
 }
 
 namespace roadmap::server {
@@ -21,9 +23,11 @@ struct ServerConfig {
   std::string host = "127.0.0.1";
   int port = 8080;                 // 0: any free port
   int planner_threads = 0;         // relaxation workers shared by all queries; 0: every core
-  int http_threads = 16;           // connections served at once
+  int http_threads = 0;            // connections served at once; 0: max_in_flight + max_queue + 16
   size_t max_body_bytes = 1 << 20;
-  int max_in_flight = 8;           // plan/ik/fk queries answered at once; beyond: 503
+  int max_in_flight = 8;           // plan/ik/fk queries computed at once; beyond: they wait in the queue
+  int max_queue = 128;             // queries waiting; beyond: 503 at once
+  int queue_timeout_ms = 60000;    // longest wait in the queue; then 503
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;
   bool verify_checksums = true;
@@ -50,13 +54,14 @@ class QueryServer {
   ThreadPool pool_;
   std::shared_ptr<const Engine> engine_;  // read and written with std::atomic_load/store
   std::mutex reload_mu_;
-  std::atomic<long> in_flight_{0};
+  Admission admission_;
   std::atomic<uint64_t> request_counter_{0};
   Metrics metrics_;
   std::chrono::steady_clock::time_point started_;
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
+  AdmissionSlot admit(httplib::Response& res);
 };
 
 }  // namespace roadmap::server

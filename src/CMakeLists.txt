@@ -16,6 +16,8 @@ add_library(roadmap
   plan/planner.cpp
   plan/ik_baseline.cpp
   api/engine.cpp
+  api/request_body.cpp
+  api/text.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
 target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads

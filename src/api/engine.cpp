@@ -14,50 +14,6 @@ json errorBody(const std::string& code, const std::string& message) {
 }
 
 namespace {
-// A SAX consumer that keeps nothing but the parser's error, to name what is wrong.
-struct ErrorOnlySax : nlohmann::json_sax<json> {
-  std::string message;
-  bool null() override { return true; }
-  bool boolean(bool) override { return true; }
-  bool number_integer(number_integer_t) override { return true; }
-  bool number_unsigned(number_unsigned_t) override { return true; }
-  bool number_float(number_float_t, const string_t&) override { return true; }
-  bool string(string_t&) override { return true; }
-  bool binary(binary_t&) override { return true; }
-  bool start_object(std::size_t) override { return true; }
-  bool key(string_t&) override { return true; }
-  bool end_object() override { return true; }
-  bool start_array(std::size_t) override { return true; }
-  bool end_array() override { return true; }
-  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
-    message = e.what();
-    return false;
-  }
-};
-}  // namespace
-
-json parseRequestBody(const std::string& body, int max_depth) {
-  bool too_deep = false;
-  json::parser_callback_t limit = [&](int depth, json::parse_event_t event, json&) {
-    if ((event == json::parse_event_t::object_start || event == json::parse_event_t::array_start) &&
-        depth >= max_depth) {
-      too_deep = true;
-      return false;
-    }
-    return !too_deep;
-  };
-  json j = json::parse(body, limit, /*allow_exceptions=*/false);
-  if (too_deep) invalid("nesting_too_deep", "JSON nesting is deeper than " + std::to_string(max_depth) + " levels");
-  if (j.is_discarded()) {
-    ErrorOnlySax sax;
-    json::sax_parse(body, &sax);
-    invalid("malformed_json", "the request body is not valid JSON: " + sax.message);
-  }
-  if (!j.is_object()) invalid("invalid_field", "the request must be a JSON object");
-  return j;
-}
-
-namespace {
 
 struct ConfigSpec {
   bool is_point = false;

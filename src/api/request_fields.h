@@ -49,15 +49,10 @@ inline double finiteNumber(const nlohmann::json& j, const std::string& path, dou
   return v;
 }
 
+// Integers only as JSON integers: 1.0 and 1e2 are refused (a reader in another language may round them).
 inline int64_t integerNumber(const nlohmann::json& j, const std::string& path, int64_t min, int64_t max) {
-  if (j.is_number_float()) {
-    double v = j.get<double>();
-    if (!std::isfinite(v) || v != std::floor(v) || std::abs(v) > 9e15)
-      invalid("invalid_field", path + " must be an integer");
-    if (v < static_cast<double>(min) || v > static_cast<double>(max))
-      invalid("invalid_field", path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
-    return static_cast<int64_t>(v);
-  }
+  if (j.is_number_float())
+    invalid("invalid_field", path + " must be an integer written without a fraction or exponent, got " + j.dump());
   if (j.is_number_unsigned()) {
     uint64_t v = j.get<uint64_t>();
     if (v > static_cast<uint64_t>(max))

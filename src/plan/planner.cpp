@@ -85,7 +85,9 @@ class QueryContext {
   const std::vector<uint32_t>& freeConfigs(uint64_t cube) {
     auto it = free_.find(cube);
     if (it != free_.end()) return it->second;
-    IdSpan ids = rm_.configsIn(rm_.grid().key(cube));
+    const CubeKey key = rm_.grid().key(cube);
+    IdSpan ids = rm_.configsIn(key);
+    rm_.checkIds(ids, key);  // once per cube and query; every id used later comes from here
     std::vector<uint32_t> out;
     if (q_.obstacles.empty()) {
       out.assign(ids.begin(), ids.end());

@@ -81,8 +81,17 @@ IdSpan Roadmap::configsIn(const CubeKey& cube) const {
   uint64_t c = record_.grid.index(cube);
   auto it = std::upper_bound(shards_.begin(), shards_.end(), c,
                              [](uint64_t v, const std::unique_ptr<MappedShard>& s) { return v < s->cubeEnd(); });
-  const MappedShard& s = **it;
-  return {s.idsBegin(c), s.idsEnd(c)};
+  return (*it)->ids(c);
+}
+
+void Roadmap::checkIds(const IdSpan& ids, const CubeKey& cube) const {
+  const uint64_t n = configurationCount();
+  uint32_t worst = 0;
+  for (uint32_t id : ids) worst = std::max(worst, id);  // branch-free; vectorizes
+  if (!ids.empty() && worst >= n)
+    throw StoreDamaged(id() + ": cube (" + std::to_string(cube.x) + ", " + std::to_string(cube.y) + ", " +
+                       std::to_string(cube.z) + ") holds configuration id " + std::to_string(worst) +
+                       ", beyond the roadmap's " + std::to_string(n) + " configurations (store damaged)");
 }
 
 }  // namespace roadmap

@@ -166,6 +166,7 @@ MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : p
     for (uint64_t i = 0; i < cubes; ++i)
       if (offsets_[i] > offsets_[i + 1]) refuse("offsets table is not monotonic at cube " + std::to_string(h.cube_begin + i));
     begin_ = h.cube_begin;
+    id_count_ = e.id_count;
     end_ = h.cube_end;
   } catch (...) {
     ::munmap(data_, size_);
@@ -175,6 +176,16 @@ MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : p
 
 MappedShard::~MappedShard() {
   if (data_) ::munmap(data_, size_);
+}
+
+IdSpan MappedShard::ids(uint64_t cube) const {
+  const volatile uint32_t* offsets = offsets_;  // one read each: the bytes may change under us
+  const uint64_t first = offsets[cube - begin_], last = offsets[cube - begin_ + 1];
+  if (first > last || last > id_count_)
+    throw StoreDamaged(path_ + ": offsets of cube " + std::to_string(cube) + " are [" + std::to_string(first) + ", " +
+                       std::to_string(last) + "), beyond the " + std::to_string(id_count_) +
+                       " ids of the file (changed after it was loaded?)");
+  return {ids_ + first, ids_ + last};
 }
 
 }  // namespace roadmap

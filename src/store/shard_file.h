@@ -6,6 +6,7 @@
 
 #include "roadmap/cube.h"
 #include "roadmap/format.h"
+#include "roadmap/reader.h"
 
 namespace roadmap {
 
@@ -48,9 +49,10 @@ class MappedShard {
 
   uint64_t cubeBegin() const { return begin_; }
   uint64_t cubeEnd() const { return end_; }
-  // Ids of the cube with linear index `cube` (cubeBegin() <= cube < cubeEnd()).
-  const uint32_t* idsBegin(uint64_t cube) const { return ids_ + offsets_[cube - begin_]; }
-  const uint32_t* idsEnd(uint64_t cube) const { return ids_ + offsets_[cube - begin_ + 1]; }
+  // Ids of the cube with linear index `cube` (cubeBegin() <= cube < cubeEnd()). The offsets are read
+  // from the mapping at every call and checked, so a file changed after it was mapped is never read
+  // out of range: throws StoreDamaged instead.
+  IdSpan ids(uint64_t cube) const;
   const void* data() const { return data_; }
   uint64_t size() const { return size_; }
   const std::string& path() const { return path_; }
@@ -58,7 +60,7 @@ class MappedShard {
  private:
   std::string path_;
   void* data_ = nullptr;
-  uint64_t size_ = 0, begin_ = 0, end_ = 0;
+  uint64_t size_ = 0, begin_ = 0, end_ = 0, id_count_ = 0;
   const uint32_t* offsets_ = nullptr;
   const uint32_t* ids_ = nullptr;
 };

@@ -226,8 +226,8 @@ class ReloadAndDrainTest(unittest.TestCase):
         cls.slow_store = h.fresh_dir("slow")
         h.build_roadmap(cls.slow_store, samples=16, cube=0.04)
 
-    def test_queries_beyond_the_in_flight_limit_get_503(self):
-        server = h.Server(self.slow_store, "--max-in-flight", "1", "--threads", "1")
+    def test_queries_beyond_the_in_flight_limit_without_a_queue_get_503(self):
+        server = h.Server(self.slow_store, "--max-in-flight", "1", "--max-queue", "0", "--threads", "1")
         try:
             barrier, results = threading.Barrier(6), []
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,12 @@
 namespace roadmap {
 
 class MappedShard;
+
+// Data of a mapped roadmap that contradict its catalog (an id beyond the configuration count, offsets
+// beyond the file): the store was damaged, e.g. changed after it was loaded or loaded with --no-verify.
+struct StoreDamaged : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
 
 struct IdSpan {
   const uint32_t* first = nullptr;
@@ -46,8 +53,11 @@ class Roadmap {
   const CubeGrid& grid() const { return record_.grid; }
   uint64_t configurationCount() const { return record_.configurations; }
 
-  // The ids of the configurations whose tip lies in `cube`, increasing; no copy.
+  // The ids of the configurations whose tip lies in `cube`, increasing; no copy. The span lies within
+  // its file (throws StoreDamaged otherwise), but the ids are not checked: see checkIds().
   IdSpan configsIn(const CubeKey& cube) const;
+  // Throws StoreDamaged if an id of `ids` is not below configurationCount(). Call before decoding them.
+  void checkIds(const IdSpan& ids, const CubeKey& cube) const;
 
   SectionOrdinals ordinals(uint32_t id) const { return samples_.decode(id); }
   ArmLengths lengths(uint32_t id) const { return samples_.lengths(samples_.decode(id)); }

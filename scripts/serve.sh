@@ -1,0 +1,101 @@
+#!/usr/bin/env bash
+# The default deployment, in the foreground: Debian's nginx (docker/nginx.conf) on HOST:PORT in front of
+# one roadmap-server on a loopback port of its own choosing, from an existing build and store.
+#   BUILD=build DATA=data HOST=127.0.0.1 PORT=8080 scripts/serve.sh [extra roadmap-server flags]
+# SIGTERM/SIGINT: nginx stops accepting and finishes what it has, then the server drains; exit 0.
+# SIGHUP: the server reloads the newest complete roadmap, nginx re-reads its configuration.
+# Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, MAX_TIMEOUT_MS, MAX_BODY,
+# PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
+set -euo pipefail
+ROOT="$(cd "$(dirname "$0")/.." && pwd)"
+BUILD="${BUILD:-$ROOT/build}"
+DATA="${DATA:-$ROOT/data}"
+HOST="${HOST:-127.0.0.1}"
+PORT="${PORT:-8080}"
+MAX_IN_FLIGHT="${MAX_IN_FLIGHT:-8}"
+MAX_QUEUE="${MAX_QUEUE:-128}"
+QUEUE_TIMEOUT_MS="${QUEUE_TIMEOUT_MS:-60000}"
+MAX_TIMEOUT_MS="${MAX_TIMEOUT_MS:-60000}"
+MAX_BODY="${MAX_BODY:-1048576}"
+PER_CLIENT="${PER_CLIENT:-512}"
+CONTROL_CONNS=16
+NGINX="${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}"
+TEMPLATE="${TEMPLATE:-$ROOT/docker/nginx.conf}"
+SERVER="$BUILD/server/roadmap-server"
+
+log() { echo "serve: $*" >&2; }
+[ -x "$SERVER" ] || { log "no roadmap-server at $SERVER (set BUILD)"; exit 2; }
+[ -x "$NGINX" ] || { log "no nginx at $NGINX (scripts/install-deps.sh installs nginx-light)"; exit 2; }
+[ -d "$DATA" ] || { log "no store at $DATA (set DATA; roadmap-build --out DIR builds one)"; exit 2; }
+
+RUN_DIR="${RUN_DIR:-$(mktemp -d /tmp/roadmap-serve.XXXXXX)}"
+mkdir -p "$RUN_DIR"/{body,proxy,fastcgi,uwsgi,scgi}
+USER_LINE=""
+if [ "$(id -u)" = 0 ]; then  # nginx workers drop root; they only need the temp directories
+  USER_LINE="user nobody nogroup;"
+  chown nobody "$RUN_DIR"/{body,proxy,fastcgi,uwsgi,scgi}
+  chmod 755 "$RUN_DIR"
+fi
+
+query_conns=$((MAX_IN_FLIGHT + MAX_QUEUE))
+read_timeout_s=$(((QUEUE_TIMEOUT_MS + MAX_TIMEOUT_MS) / 1000 + 10))
+server_pid="" nginx_pid="" stopping=0
+cleanup() { rm -rf "$RUN_DIR"; }
+trap cleanup EXIT
+
+"$SERVER" --data "$DATA" --host 127.0.0.1 --port 0 --port-file "$RUN_DIR/upstream.port" \
+  --http-threads $((query_conns + CONTROL_CONNS + 8)) --max-in-flight "$MAX_IN_FLIGHT" --max-queue "$MAX_QUEUE" \
+  --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" --max-body "$MAX_BODY" \
+  ${THREADS:+--threads "$THREADS"} "$@" &
+server_pid=$!
+for _ in $(seq 200); do
+  [ -s "$RUN_DIR/upstream.port" ] && break
+  kill -0 "$server_pid" 2>/dev/null || { wait "$server_pid" || exit $?; exit 1; }
+  sleep 0.05
+done
+[ -s "$RUN_DIR/upstream.port" ] || { log "roadmap-server did not bind"; kill -TERM "$server_pid"; exit 1; }
+upstream="127.0.0.1:$(cat "$RUN_DIR/upstream.port")"
+
+sed -e "s|@USER@|$USER_LINE|" -e "s|@RUN@|$RUN_DIR|g" -e "s|@LISTEN@|$HOST:$PORT|" -e "s|@UPSTREAM@|$upstream|g" \
+    -e "s|@QUERY_CONNS@|$query_conns|" -e "s|@CONTROL_CONNS@|$CONTROL_CONNS|" -e "s|@PER_CLIENT@|$PER_CLIENT|g" \
+    -e "s|@MAX_BODY@|$MAX_BODY|g" -e "s|@READ_TIMEOUT@|${read_timeout_s}s|" "$TEMPLATE" >"$RUN_DIR/nginx.conf"
+if grep -q "@[A-Z_]*@" "$RUN_DIR/nginx.conf"; then log "unreplaced placeholder in $TEMPLATE"; kill -TERM "$server_pid"; exit 1; fi
+
+"$NGINX" -p "$RUN_DIR" -c "$RUN_DIR/nginx.conf" -e stderr -g "daemon off;" &
+nginx_pid=$!
+log "nginx on $HOST:$PORT -> roadmap-server on $upstream (pids $nginx_pid, $server_pid), store $DATA"
+
+# SIGTERM: nginx first (graceful: no new connections, its requests finish), then the server drains.
+stop() {
+  [ "$stopping" = 0 ] || return 0
+  stopping=1
+  log "stopping: nginx finishes its requests, then roadmap-server drains"
+  kill -QUIT "$nginx_pid" 2>/dev/null || true
+}
+reload() {
+  log "SIGHUP: reloading the roadmap and the nginx configuration"
+  kill -HUP "$server_pid" "$nginx_pid" 2>/dev/null || true
+}
+trap stop TERM INT
+trap reload HUP
+
+# Until both have exited. One that exits on its own (not after stop) stops the other and fails the script.
+server_rc="" nginx_rc=""
+while [ -z "$server_rc" ] || [ -z "$nginx_rc" ]; do
+  pids=()
+  [ -n "$server_rc" ] || pids+=("$server_pid")
+  [ -n "$nginx_rc" ] || pids+=("$nginx_pid")
+  done_pid="" rc=0
+  wait -n -p done_pid "${pids[@]}" || rc=$?
+  [ -n "${done_pid:-}" ] || continue  # a signal interrupted the wait
+  if [ "$done_pid" = "$server_pid" ]; then server_rc=$rc; else nginx_rc=$rc; fi
+  if [ "$stopping" = 0 ]; then
+    stopping=2
+    log "pid $done_pid exited on its own (status $rc); stopping the other"
+  fi
+  [ -n "$nginx_rc" ] || kill -QUIT "$nginx_pid" 2>/dev/null || true
+  [ -n "$server_rc" ] || [ -z "$nginx_rc" ] || kill -TERM "$server_pid" 2>/dev/null || true
+done
+if [ "$stopping" = 1 ] && [ "$server_rc" = 0 ]; then log "stopped"; exit 0; fi
+log "exited abnormally (roadmap-server status $server_rc, nginx status $nginx_rc)"
+exit 1

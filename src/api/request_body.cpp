@@ -1,0 +1,104 @@
+// Request bodies are refused with a named reason whenever two readers could read them differently:
+// invalid UTF-8, a NUL byte, a key given twice, nesting beyond the limit, or anything not JSON.
+#include <set>
+#include <vector>
+
+#include "api/request_fields.h"
+#include "roadmap/engine.h"
+#include "roadmap/text.h"
+
+namespace roadmap {
+
+using nlohmann::json;
+
+namespace {
+
+// One SAX pass that keeps nothing but what is needed to name the first problem found.
+class StrictnessCheck : public nlohmann::json_sax<json> {
+ public:
+  explicit StrictnessCheck(int max_depth) : max_depth_(max_depth) {}
+  std::string code, message;
+
+  bool null() override { return value(); }
+  bool boolean(bool) override { return value(); }
+  bool number_integer(number_integer_t) override { return value(); }
+  bool number_unsigned(number_unsigned_t) override { return value(); }
+  bool number_float(number_float_t, const string_t&) override { return value(); }
+  bool string(string_t&) override { return value(); }
+  bool binary(binary_t&) override { return value(); }
+  bool start_object(std::size_t) override { return open(false); }
+  bool start_array(std::size_t) override { return open(true); }
+  bool end_object() override { return close(); }
+  bool end_array() override { return close(); }
+  bool key(string_t& k) override {
+    Frame& f = frames_.back();
+    if (!f.keys.insert(k).second) {
+      code = "duplicate_key";
+      message = "the key " + json(k).dump() + " appears twice in " + (frames_.size() == 1 ? "the request" : path()) +
+                "; each key may appear once";
+      return false;
+    }
+    f.key = k;
+    return true;
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
+    code = "malformed_json";
+    message = "the request body is not valid JSON: " + printable(e.what());
+    return false;
+  }
+
+ private:
+  struct Frame {
+    bool is_array = false;
+    size_t index = 0;
+    std::string key;
+    std::set<std::string> keys;
+  };
+  bool value() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+    return true;
+  }
+  bool open(bool is_array) {
+    if (static_cast<int>(frames_.size()) >= max_depth_) {
+      code = "nesting_too_deep";
+      message = "JSON nesting is deeper than " + std::to_string(max_depth_) + " levels";
+      return false;
+    }
+    frames_.push_back(Frame{is_array, 0, {}, {}});
+    return true;
+  }
+  bool close() {
+    frames_.pop_back();
+    return value();
+  }
+  // Where the current object sits, as "options" or "obstacles[2]".
+  std::string path() const {
+    std::string p;
+    for (size_t i = 0; i + 1 < frames_.size(); ++i)
+      p += frames_[i].is_array ? "[" + std::to_string(frames_[i].index) + "]"
+                               : (p.empty() ? "" : ".") + printable(frames_[i].key);
+    return p;
+  }
+  const int max_depth_;
+  std::vector<Frame> frames_;
+};
+
+}  // namespace
+
+json parseRequestBody(const std::string& body, int max_depth) {
+  size_t bad = 0;
+  if (!validUtf8(body, &bad))
+    invalid("invalid_utf8", "the request body is not valid UTF-8 (byte " + std::to_string(bad) + ")");
+  if (size_t nul = body.find('\0'); nul != std::string::npos)
+    invalid("nul_in_body", "the request body contains a NUL byte (byte " + std::to_string(nul) + ")");
+  StrictnessCheck check(max_depth);
+  if (!json::sax_parse(body, &check) || !check.code.empty())
+    invalid(check.code.empty() ? "malformed_json" : check.code,
+            check.message.empty() ? "the request body is not valid JSON" : check.message);
+  json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) invalid("malformed_json", "the request body is not valid JSON");
+  if (!j.is_object()) invalid("invalid_field", "the request must be a JSON object");
+  return j;
+}
+
+}  // namespace roadmap
