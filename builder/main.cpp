@@ -9,12 +9,14 @@
 
 #include "roadmap/builder.h"
 #include "roadmap/cli.h"
+#include "roadmap/maintenance.h"
 
 namespace {
 
 const char* kUsage =
     "usage: roadmap-build --out DIR [--robot FILE] [--samples N] [--range MIN,MAX] [--cube D]\n"
-    "                     [--threads N] [--shard-ids N] [--if-missing] [--json]\n"
+    "                     [--threads N] [--shard-ids N] [--keep N] [--if-missing] [--json]\n"
+    "       roadmap-build --out DIR --list [--json]\n"
     "  --out DIR        roadmap store (catalog.sqlite + roadmaps/); created if missing\n"
     "  --robot FILE     robot description JSON (default: SPEC section 1)\n"
     "  --samples N      samples per actuator (default 32)\n"
@@ -24,7 +26,38 @@ const char* kUsage =
     "  --shard-ids N    at most N ids per shard file (default 67108864)\n"
     "  --if-missing     do nothing but print the summary if the store already holds a complete\n"
     "                   roadmap with the same fingerprint\n"
-    "  --json           print the summary as JSON on stdout\n";
+    "  --keep N         after the build keep the N newest complete roadmaps, remove the others\n"
+    "                   (default 2; the newest, the one servers load, is always kept)\n"
+    "  --list           list the store's roadmaps (every status) and exit\n"
+    "  --json           print the summary (or the list) as JSON on stdout\n"
+    "An unreadable catalog.sqlite is moved aside and rebuilt from the roadmap directories that verify.\n";
+
+// The store's roadmaps, newest last, with their size on disk.
+int listStore(const std::string& store, bool as_json) {
+  using namespace roadmap;
+  if (::access((store + "/" + kCatalogFile).c_str(), F_OK) != 0) throw std::runtime_error(store + ": no catalog");
+  nlohmann::json rows = nlohmann::json::array();
+  for (const RoadmapRecord& r : Catalog(store, false).list()) {
+    uint64_t bytes = 0;
+    for (const ShardRecord& s : r.shards) bytes += s.bytes;
+    rows.push_back({{"id", r.id}, {"status", r.status}, {"created_at", r.created_at},
+                    {"completed_at", r.completed_at}, {"fingerprint", r.fingerprint},
+                    {"samples_per_actuator", r.disc.samples_per_actuator}, {"cube_size", r.disc.cube_size},
+                    {"configurations", r.configurations}, {"shards", r.shards.size()}, {"bytes", bytes},
+                    {"on_disk", ::access((store + "/" + r.directory).c_str(), F_OK) == 0}});
+  }
+  if (as_json) {
+    std::cout << nlohmann::json{{"store", store}, {"roadmaps", rows}}.dump(2) << "\n";
+    return 0;
+  }
+  std::printf("%-32s %-9s %-24s %-16s %12s %10s\n", "id", "status", "completed", "fingerprint", "configs", "MB");
+  for (const auto& r : rows)
+    std::printf("%-32s %-9s %-24s %-16s %12llu %10.1f\n", r["id"].get<std::string>().c_str(),
+                r["status"].get<std::string>().c_str(), r["completed_at"].get<std::string>().c_str(),
+                r["fingerprint"].get<std::string>().c_str(), r["configurations"].get<unsigned long long>(),
+                r["bytes"].get<double>() / 1e6);
+  return 0;
+}
 
 class ProgressBar {
  public:
@@ -59,8 +92,11 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"out", "robot", "samples", "range", "cube", "threads", "shard-ids"}, {"json", "if-missing"});
+    CommandLine cl(argc, argv, {"out", "robot", "samples", "range", "cube", "threads", "shard-ids", "keep"},
+                   {"json", "if-missing", "list"});
     if (!cl.has("out")) throw std::invalid_argument("--out DIR is required");
+    if (cl.has("list")) return listStore(cl.str("out", ""), cl.has("json"));
+    const int keep = static_cast<int>(cl.integer("keep", 2, 1, 1000000));
     BuildOptions opt;
     opt.store_dir = cl.str("out", "");
     if (cl.has("robot")) {
@@ -89,10 +125,17 @@ int main(int argc, char** argv) {
     validate(opt.disc);
     ProgressBar bar;
     opt.progress = [&](double f, const char* stage) { bar(f, stage); };
+    opt.notice = [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); };
 
     BuildResult res;
     std::optional<RoadmapRecord> existing;
     if (cl.has("if-missing") && ::access((opt.store_dir + "/" + kCatalogFile).c_str(), F_OK) == 0) {
+      auto notes = setAsideUnreadableCatalog(opt.store_dir);  // then recover before looking
+      for (const std::string& note : notes) opt.notice(note);
+      if (!notes.empty()) {
+        Catalog catalog(opt.store_dir, true);
+        for (const std::string& note : adoptOrphanRoadmaps(catalog, opt.store_dir)) opt.notice(note);
+      }
       for (RoadmapRecord& r : Catalog(opt.store_dir, false).list())
         if (r.status == "complete" && r.fingerprint == fingerprintHex(fingerprint(opt.robot, opt.disc))) existing = r;
     }
@@ -103,6 +146,9 @@ int main(int argc, char** argv) {
                    existing->id.c_str());
     } else {
       res = buildRoadmap(opt);
+      Catalog catalog(opt.store_dir, true);
+      for (const std::string& note : applyRetention(catalog, opt.store_dir, keep))
+        std::fprintf(stderr, "roadmap-build: %s\n", note.c_str());
     }
     const RoadmapRecord& r = res.record;
     rusage ru{};

@@ -1,9 +1,11 @@
--- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (1).
+-- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (2).
+-- Version 2 adds status 'removed' (a complete roadmap deleted by retention, roadmap-build --keep);
+-- a builder migrates a version 1 catalog, readers read both.
 -- A roadmap is served only when status = 'complete'; that update and its shard rows
 -- are written in one transaction after the shard directory has been synced and renamed.
 CREATE TABLE IF NOT EXISTS roadmaps (
   id                   TEXT PRIMARY KEY,
-  status               TEXT NOT NULL CHECK (status IN ('building', 'complete', 'failed', 'abandoned')),
+  status               TEXT NOT NULL CHECK (status IN ('building', 'complete', 'failed', 'abandoned', 'removed')),
   directory            TEXT NOT NULL,          -- relative to the store: roadmaps/<id>
   created_at           TEXT NOT NULL,          -- UTC, ISO 8601
   completed_at         TEXT,

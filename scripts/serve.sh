@@ -37,7 +37,7 @@ if [ "$(id -u)" = 0 ]; then  # nginx workers drop root; they only need the temp 
   chmod 755 "$RUN_DIR"
 fi
 
-query_conns=$((MAX_IN_FLIGHT + MAX_QUEUE))
+query_conns=$((MAX_IN_FLIGHT + MAX_QUEUE + 32))  # beyond the queue: the server refuses at once itself
 read_timeout_s=$(((QUEUE_TIMEOUT_MS + MAX_TIMEOUT_MS) / 1000 + 10))
 server_pid="" nginx_pid="" stopping=0
 cleanup() { rm -rf "$RUN_DIR"; }

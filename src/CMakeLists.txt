@@ -8,6 +8,7 @@ add_library(roadmap
   store/shard_file.cpp
   store/builder.cpp
   store/reader.cpp
+  store/maintenance.cpp
   plan/obstacles.cpp
   plan/cube_path.cpp
   plan/thread_pool.cpp

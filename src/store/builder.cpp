@@ -18,6 +18,7 @@
 
 #include "roadmap/cube.h"
 #include "roadmap/discretization.h"
+#include "roadmap/maintenance.h"
 #include "store/shard_file.h"
 
 namespace roadmap {
@@ -29,17 +30,6 @@ void fsyncPath(const std::string& path) {
   int rc = ::fsync(fd);
   ::close(fd);
   if (rc != 0) throw std::runtime_error(path + ": fsync: " + std::strerror(errno));
-}
-
-void removeTree(const std::string& dir) {
-  if (DIR* d = ::opendir(dir.c_str())) {
-    while (dirent* e = ::readdir(d)) {
-      std::string name = e->d_name;
-      if (name != "." && name != "..") ::unlink((dir + "/" + name).c_str());
-    }
-    ::closedir(d);
-  }
-  ::rmdir(dir.c_str());
 }
 
 std::string newRoadmapId(uint64_t fp) {
@@ -102,15 +92,20 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
     if (opt.progress) opt.progress(f, stage);
   };
 
+  auto notify = [&](const std::vector<std::string>& notes) {
+    for (const std::string& n : notes) opt.notice ? opt.notice(n) : (void)std::fprintf(stderr, "%s\n", n.c_str());
+  };
+  notify(setAsideUnreadableCatalog(opt.store_dir));
   Catalog catalog(opt.store_dir, true);
   catalog.abandonStaleBuilds();
+  notify(adoptOrphanRoadmaps(catalog, opt.store_dir));
   const std::string roadmaps_dir = opt.store_dir + "/" + kRoadmapsDir;
   // Directories of killed or failed builds are never referenced by a complete row: remove them.
   if (DIR* dir = ::opendir(roadmaps_dir.c_str())) {
     std::vector<std::string> doomed;
     while (dirent* e = ::readdir(dir)) {
       std::string name = e->d_name;
-      if (name == "." || name == "..") continue;
+      if (name == "." || name == ".." || name.rfind(".unrecovered-", 0) == 0) continue;
       auto rec = catalog.find(name.rfind(".tmp-", 0) == 0 ? name.substr(5) : name);
       if (!rec || (rec->status != "complete" && rec->status != "building")) doomed.push_back(name);
     }
@@ -262,16 +257,17 @@ BuildResult buildRoadmap(const BuildOptions& opt) {
     ids.release();
     catalog.log(rec.id, "info", "writing done at " + std::to_string(elapsed()) + " s");
 
-    // Publication: synced files, synced rename, then one catalog transaction.
-    fsyncPath(tmp_dir);
-    if (::rename(tmp_dir.c_str(), final_dir.c_str()) != 0)
-      throw std::runtime_error(final_dir + ": rename: " + std::strerror(errno));
-    fsyncPath(roadmaps_dir);
+    // Publication: synced files and manifest, synced rename, then one catalog transaction.
     rec.samples_per_section = static_cast<uint64_t>(n);
     rec.configurations = total;
     rec.status = "complete";
     rec.completed_at = utcNow();
     rec.build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    writeManifest(tmp_dir, rec);
+    fsyncPath(tmp_dir);
+    if (::rename(tmp_dir.c_str(), final_dir.c_str()) != 0)
+      throw std::runtime_error(final_dir + ": rename: " + std::strerror(errno));
+    fsyncPath(roadmaps_dir);
     catalog.publish(rec);
     catalog.log(rec.id, "info", "published: " + std::to_string(rec.nonempty_cubes) + " non-empty cubes, " +
                                     std::to_string(rec.shards.size()) + " shards, " + std::to_string(written) +

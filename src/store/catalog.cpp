@@ -113,13 +113,67 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
     exec(kCatalogSql);
     exec("PRAGMA user_version = " + std::to_string(kCatalogSchemaVersion));
     exec("COMMIT");
-  } else if (v != kCatalogSchemaVersion) {
+  } else if (v == 1 && create) {
+    migrateFrom1();
+  } else if (v != kCatalogSchemaVersion && !(v == 1 && !create)) {
     throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads " +
                              std::to_string(kCatalogSchemaVersion));
   }
 }
 
 Catalog::~Catalog() { sqlite3_close(db_); }
+
+// Version 2 only widens the status CHECK; SQLite cannot alter a CHECK, so the table is rebuilt.
+void Catalog::migrateFrom1() {
+  std::string ddl = kCatalogSql;
+  const std::string head = "CREATE TABLE IF NOT EXISTS roadmaps (";
+  const size_t begin = ddl.find(head), end = ddl.find(");", begin);
+  if (begin == std::string::npos || end == std::string::npos) throw std::logic_error("catalog DDL has no roadmaps table");
+  std::string table = "CREATE TABLE roadmaps_v2 (" + ddl.substr(begin + head.size(), end + 2 - begin - head.size());
+  exec("BEGIN IMMEDIATE");
+  try {
+    exec(table);
+    exec("INSERT INTO roadmaps_v2 SELECT * FROM roadmaps");
+    exec("DROP TABLE roadmaps");
+    exec("ALTER TABLE roadmaps_v2 RENAME TO roadmaps");
+    exec("CREATE INDEX IF NOT EXISTS roadmaps_by_status ON roadmaps (status, completed_at)");
+    exec("PRAGMA user_version = " + std::to_string(kCatalogSchemaVersion));
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+}
+
+// A row in 'building' first, then published as a build is: a failure in between leaves a row that the
+// next build marks abandoned, never a half-listed roadmap.
+void Catalog::adopt(const RoadmapRecord& r) {
+  beginBuild(r);
+  publish(r);
+  log(r.id, "warning", "recovered from " + r.directory + " after the catalog was found unreadable");
+}
+
+void Catalog::markRemoved(const std::vector<std::string>& ids) {
+  exec("BEGIN IMMEDIATE");
+  try {
+    for (const std::string& id : ids) {
+      Statement s(db_, "UPDATE roadmaps SET status = 'removed' WHERE id = ? AND status = 'complete'", path_);
+      s.bind(1, id).step();
+    }
+    exec("COMMIT");
+  } catch (...) {
+    sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    throw;
+  }
+  for (const std::string& id : ids) log(id, "info", "removed by retention (roadmap-build --keep)");
+}
+
+std::string Catalog::integrityCheck() {
+  Statement s(db_, "PRAGMA quick_check", path_);
+  std::string out;
+  while (s.step()) out += (out.empty() ? "" : "; ") + s.text(0);
+  return out;
+}
 
 void Catalog::exec(const std::string& sql) {
   char* err = nullptr;

@@ -19,6 +19,8 @@ struct BuildOptions {
   uint64_t shard_ids = kDefaultShardIds;   // at most this many ids per shard (a bigger cube gets its own)
   // Called from the building thread with the finished fraction in [0, 1] and a stage name.
   std::function<void(double fraction, const char* stage)> progress;
+  // Called with what the build did to the store besides building (catalog recovery); default: stderr.
+  std::function<void(const std::string& notice)> notice;
 };
 
 struct BuildResult {
@@ -26,7 +28,8 @@ struct BuildResult {
   uint64_t bytes_on_disk = 0;
 };
 
-// Builds and atomically publishes a new roadmap. On failure the catalog row is
+// Builds and atomically publishes a new roadmap. First, an unreadable catalog is moved aside and rebuilt
+// from the roadmap directories that verify (roadmap/maintenance.h). On failure the catalog row is
 // marked 'failed', the temporary directory removed, and the exception rethrown.
 // The ids of each cube are in increasing order, so the files are byte-identical
 // for any thread count.

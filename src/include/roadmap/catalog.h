@@ -57,6 +57,12 @@ class Catalog {
   void log(const std::string& id, const std::string& level, const std::string& message);
   // Marks 'building' rows of this host whose builder process is gone as 'abandoned'.
   int abandonStaleBuilds();
+  // Inserts a complete roadmap found on disk (catalog recovery), with its shard rows, in one transaction.
+  void adopt(const RoadmapRecord& record);
+  // One transaction: these complete roadmaps become 'removed' (their files are deleted after it).
+  void markRemoved(const std::vector<std::string>& ids);
+  // SQLite's own integrity check; "ok" when the file is sound.
+  std::string integrityCheck();
 
   std::optional<RoadmapRecord> newestComplete();
   std::optional<RoadmapRecord> find(const std::string& id);
@@ -68,6 +74,7 @@ class Catalog {
   std::string path_;
   sqlite3* db_ = nullptr;
   void exec(const std::string& sql);
+  void migrateFrom1();
   std::vector<RoadmapRecord> query(const std::string& where, const std::string* param);
 };
 

@@ -1,0 +1,38 @@
+// Upkeep of a store, done by its builder (roadmap-build): recovery from a lost or corrupt catalog, and
+// retention of old roadmaps. Each call is safe beside servers reading the store; builders serialize on
+// the catalog (SQLite locks).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "roadmap/catalog.h"
+
+namespace roadmap {
+
+// Each roadmap directory holds its own catalog row and shard rows as JSON, written before publication,
+// so that a catalog can be rebuilt from the directories (schema/roadmap_format.md).
+constexpr const char* kManifestFile = "roadmap.json";
+nlohmann::json manifestJson(const RoadmapRecord& record);
+RoadmapRecord manifestRecord(const nlohmann::json& manifest);  // throws std::runtime_error naming what is missing
+void writeManifest(const std::string& dir, const RoadmapRecord& record);  // written and fsynced
+
+// If DIR/catalog.sqlite exists and SQLite cannot read it (not a database, or its integrity check fails),
+// renames it (and its journal) to catalog.sqlite.corrupt-<UTC time>. Returns what it did, one line each.
+std::vector<std::string> setAsideUnreadableCatalog(const std::string& store_dir);
+
+// Registers every roadmap directory the catalog has no row for, if its manifest, shard headers and checksums
+// verify; a directory that does not verify is renamed to .unrecovered-<name> (kept, never served).
+std::vector<std::string> adoptOrphanRoadmaps(Catalog& catalog, const std::string& store_dir);
+
+// Keeps the `keep` (>= 1) newest complete roadmaps, so the one servers load is always kept. The others are
+// marked 'removed' in one transaction first (no server starting or reloading picks them after it), then
+// their directories deleted; a server still mapping one keeps its mapping (unlink never unmaps).
+std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, int keep);
+
+// A directory and the files in it (roadmap directories hold no subdirectories).
+void removeTree(const std::string& dir);
+
+}  // namespace roadmap
