@@ -1,4 +1,5 @@
-# Multi-stage build: the build stage runs the same scripts CI runs.
+# Multi-stage build: the build stage runs the same scripts CI runs; the runtime stage runs the default
+# deployment (scripts/serve.sh: Debian's nginx with docker/nginx.conf in front of roadmap-server).
 FROM debian:bookworm AS build
 WORKDIR /src
 COPY . .
@@ -6,12 +7,18 @@ RUN scripts/install-deps.sh && scripts/build.sh
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq \
- && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 ca-certificates \
+ && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 nginx-light ca-certificates \
  && rm -rf /var/lib/apt/lists/*
-COPY --from=build /src/build/builder/roadmap-build /src/build/server/roadmap-server /src/build/server/roadmap-query \
-     /src/build/bench/roadmap-bench /usr/local/bin/
-RUN useradd --system --uid 10001 roadmap
+COPY --from=build /src/build/builder/roadmap-build /opt/roadmap/build/builder/
+COPY --from=build /src/build/server/roadmap-server /src/build/server/roadmap-query /opt/roadmap/build/server/
+COPY --from=build /src/build/bench/roadmap-bench /opt/roadmap/build/bench/
+COPY scripts/serve.sh /opt/roadmap/scripts/
+COPY docker/nginx.conf /opt/roadmap/docker/
+RUN useradd --system --uid 10001 roadmap && ln -s /opt/roadmap/build/builder/roadmap-build /usr/local/bin/ \
+ && mkdir /data && chown roadmap /data
+
 USER roadmap
+ENV BUILD=/opt/roadmap/build DATA=/data HOST=0.0.0.0 PORT=8080
 EXPOSE 8080
-# The store is mounted at /data (read-only for the servers).
-ENTRYPOINT ["roadmap-server", "--host", "0.0.0.0", "--port", "8080", "--data", "/data"]
+# The store is mounted at /data (read-only for the server).
+ENTRYPOINT ["/opt/roadmap/scripts/serve.sh"]

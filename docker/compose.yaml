@@ -1,16 +1,17 @@
-# Two server replicas behind nginx over one read-only roadmap volume.
+# The default deployment in a container: the same scripts/serve.sh and docker/nginx.conf as scripts/run.sh
+# (nginx in front of one roadmap-server on a loopback port inside the container).
 #   docker compose -f docker/compose.yaml up --build
 # The one-shot `roadmap` service builds the default roadmap into the volume if it has none.
 services:
   roadmap:
     build: {context: .., dockerfile: docker/Dockerfile}
     entrypoint: ["roadmap-build", "--out", "/data", "--if-missing"]
-    user: "10001"
     volumes: ["roadmap-data:/data"]
 
-  replica-1: &replica
+  server:
     build: {context: .., dockerfile: docker/Dockerfile}
-    command: ["--threads", "2", "--max-in-flight", "8"]
+    environment: {MAX_IN_FLIGHT: "8", MAX_QUEUE: "128"}
+    ports: ["8080:8080"]
     volumes: ["roadmap-data:/data:ro"]
     depends_on: {roadmap: {condition: service_completed_successfully}}
     healthcheck:
@@ -18,18 +19,8 @@ services:
       interval: 5s
       retries: 12
     stop_signal: SIGTERM
-    stop_grace_period: 70s
+    stop_grace_period: 130s  # nginx finishes its requests (queue wait + deadline), then the server drains
     restart: unless-stopped
-
-  replica-2: *replica
-
-  nginx:
-    image: nginx:1.22
-    ports: ["8080:8080"]
-    volumes: ["./nginx.conf:/etc/nginx/nginx.conf:ro"]
-    depends_on:
-      replica-1: {condition: service_healthy}
-      replica-2: {condition: service_healthy}
 
 volumes:
   roadmap-data: {}

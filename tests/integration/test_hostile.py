@@ -332,6 +332,16 @@ class HostileClientTest(unittest.TestCase):
             self.assertNotIn(b"root:", got[0][2])
             self.assertNotIn(b"SQLite", got[0][2])
 
+    def test_p_answers_through_the_proxy_equal_roadmap_query(self):
+        for i in range(6):
+            req = {"start": {"id": 1000 + 37 * i}, "goal": {"id": 5000 + 11 * i}}
+            status, headers, ans = h.request_json(self.port, "POST", "/v1/plan", req)
+            self.assertEqual(status, 200, ans)
+            code, cli = h.query_cli(self.store, "plan", req)
+            self.assertEqual(h.without_times(ans), h.without_times(cli))
+        status, _, ans = h.request_json(self.port, "POST", "/v1/plan", b" " * (2 << 20))
+        self.assertEqual((status, ans["error"]["code"]), (413, "payload_too_large"))
+
     # A short load run: 32 closed-loop clients for three seconds, every answer 200 (the queue absorbs them).
     def test_p_short_load_run_answers_everything(self):
         statuses, lock, end = {}, threading.Lock(), time.monotonic() + 3
