@@ -21,6 +21,7 @@ const char* kUsage =
     "  --max-in-flight N      plan/ik/fk queries computed at once; beyond, they wait (default 8)\n"
     "  --max-queue N          queries waiting FIFO for a slot; beyond: 503 at once (default 128)\n"
     "  --queue-timeout-ms MS  longest wait in the queue, then 503 (default 60000)\n"
+    "  --max-batch N          queries per POST /v1/plan/batch (default 64)\n"
     "  --max-body BYTES       request body limit (default 1048576)\n"
     "  --max-obstacles N      obstacles per query (default 64)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
@@ -51,7 +52,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv,
-                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-body", "max-obstacles",
+                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-body", "max-obstacles",
                     "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file"},
                    {"no-verify"});
@@ -65,6 +66,7 @@ int main(int argc, char** argv) {
     c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
     c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
     c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
+    c.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
     c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 1 << 20, 64, 1ll << 30));
     c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
     c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "batch.h"
 #include "roadmap/catalog.h"
 #include "roadmap/text.h"
 
@@ -22,7 +23,8 @@ struct Route {
   const char* method;
 };
 constexpr Route kRoutes[] = {{"/v1/health", "GET"}, {"/v1/roadmap", "GET"}, {"/metrics", "GET"},
-                             {"/v1/fk", "POST"},    {"/v1/plan", "POST"},   {"/v1/ik", "POST"}};
+                             {"/v1/fk", "POST"},    {"/v1/plan", "POST"},   {"/v1/ik", "POST"},
+                             {"/v1/plan/batch", "POST"}};
 
 const Route* findRoute(const std::string& path) {
   for (const Route& r : kRoutes)
@@ -276,6 +278,19 @@ void QueryServer::installRoutes() {
   s.Post("/v1/fk", query(&Engine::fk));
   s.Post("/v1/plan", query(&Engine::plan));
   s.Post("/v1/ik", query(&Engine::ik));
+  // Not admitted as a whole: each of its queries takes a slot like a single query (server/batch.h).
+  s.Post("/v1/plan/batch", [this](const httplib::Request& req, httplib::Response& res) {
+    std::shared_ptr<const Engine> eng = engine();
+    if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
+    try {
+      json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+      BatchOutcome out = runBatch(*eng, request, config_.max_batch, admission_, pool_);
+      if (out.overloaded > 0) res.set_header("Retry-After", "1");
+      reply(res, 200, out.body);
+    } catch (const ApiError& e) {
+      replyError(res, e.status, e.code, e.what());
+    }
+  });
 }
 
 }  // namespace roadmap::server

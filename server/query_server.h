@@ -28,6 +28,7 @@ struct ServerConfig {
   int max_in_flight = 8;           // plan/ik/fk queries computed at once; beyond: they wait in the queue
   int max_queue = 128;             // queries waiting; beyond: 503 at once
   int queue_timeout_ms = 60000;    // longest wait in the queue; then 503
+  size_t max_batch = 64;           // queries per POST /v1/plan/batch
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;
   bool verify_checksums = true;
