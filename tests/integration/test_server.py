@@ -160,6 +160,37 @@ class ServerTest(unittest.TestCase):
         self.assertEqual((status, ans["status"], ans["reason"]), (200, "no_path", "start_in_collision"))
         self.assertNotIn("e.what", self.server.log_text())
 
+    def test_batch_answers_each_query_in_order_with_its_own_errors(self):
+        queries = [dict(q) for q in self.requests[:5]]
+        queries.insert(2, {"start": {"id": 1.0}, "goal": {"id": 2}})         # its own 400
+        queries.insert(4, {"start": {"id": self.n}, "goal": {"id": 2}})       # its own 422
+        queries.append({"start": {"id": 5}, "goal": {"id": 900}, "options": {"metric": "angles"}})
+        body = {"queries": queries, "options": {"metric": "actuator"}}
+        validate(body, "batch_request.json")
+        status, _, ans = h.request_json(self.port, "POST", "/v1/plan/batch", body)
+        self.assertEqual(status, 200, ans)
+        validate(ans, "batch_response.json")
+        self.assertEqual(len(ans["results"]), len(queries))
+        for i, (q, r) in enumerate(zip(queries, ans["results"])):
+            if i == 2:
+                self.assertEqual(r["error"]["code"], "invalid_field")
+                self.assertIn("queries[2]", r["error"]["message"])
+                continue
+            if i == 4:
+                self.assertEqual(r["error"]["code"], "unknown_configuration")
+                continue
+            single = dict(q, options=dict({"metric": "actuator"}, **q.get("options", {})))
+            code, cli = h.query_cli(self.store, "plan", single)
+            self.assertEqual(code, 0)
+            self.assertEqual(h.without_times(r), h.without_times(cli), i)
+        self.assertEqual(ans["results"][-1]["metric"], "angles")  # a query's own option beats the batch's
+        self.assertEqual(ans["results"][0]["metric"], "actuator")
+        too_many = {"queries": [{"start": {"id": 1}, "goal": {"id": 2}}] * 65}
+        self.assertError(h.request_json(self.port, "POST", "/v1/plan/batch", too_many), 400, "batch_too_large")
+        self.assertError(h.request_json(self.port, "POST", "/v1/plan/batch", {"queries": []}), 400, "invalid_field")
+        self.assertError(h.request_json(self.port, "POST", "/v1/plan/batch", {"queries": [{}], "x": 1}), 400,
+                         "unknown_field")
+
     def test_thirty_two_concurrent_clients_get_correct_answers(self):
         expected = [h.without_times(self.plan(r)[2]) for r in self.requests]
         failures = []
@@ -250,6 +281,26 @@ class ReloadAndDrainTest(unittest.TestCase):
             self.assertTrue(all(r[0] in (200, 503) for r in results))
         finally:
             self.assertEqual(server.stop(), 0)
+
+    def test_batch_queries_are_admitted_one_by_one(self):
+        body = {"queries": [self.SLOW[k % 2] for k in range(4)]}
+        server = h.Server(self.slow_store, "--max-in-flight", "1", "--max-queue", "0", "--threads", "2")
+        try:
+            status, headers, ans = h.request_json(server.port, "POST", "/v1/plan/batch", body, timeout=60)
+            self.assertEqual(status, 200, ans)
+            codes = [r.get("error", {}).get("code") or r["status"] for r in ans["results"]]
+            self.assertIn("ok", codes)
+            self.assertIn("overloaded", codes, "two queries of a batch ran at once against one slot and no queue")
+            self.assertEqual(headers.get("retry-after"), "1")
+        finally:
+            server.stop()
+        server = h.Server(self.slow_store, "--max-in-flight", "1", "--max-queue", "4", "--threads", "2")
+        try:
+            status, headers, ans = h.request_json(server.port, "POST", "/v1/plan/batch", body, timeout=60)
+            self.assertEqual([r["status"] for r in ans["results"]], ["ok"] * 4)
+            self.assertNotIn("retry-after", headers)
+        finally:
+            server.stop()
 
     def test_sigterm_drains_in_flight_queries(self):
         server = h.Server(self.slow_store, "--max-in-flight", "64", "--threads", "1")
