@@ -24,7 +24,7 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
-    "                     [--server HOST:PORT]\n"
+    "                     [--server HOST:PORT [--batch N]]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -33,7 +33,9 @@ const char* kUsage =
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
-    "                 and time the HTTP round trips; --data must be the server's store\n";
+    "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --batch N      with --server: send the plans N at a time through POST /v1/plan/batch; each case\n"
+    "                 is timed as its batch's round trip divided by the batch size\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -44,6 +46,7 @@ class HttpPlanner {
     client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
+    client_->set_tcp_nodelay(true);  // else small requests wait for delayed ACKs (40 ms)
   }
   // The answer body; a deadline answer (504) is returned as {"status": "timeout"}.
   json post(const std::string& path, const json& body) {
@@ -52,6 +55,23 @@ class HttpPlanner {
     if (res->status == 504) return {{"status", "timeout"}};
     if (res->status != 200) throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
     return json::parse(res->body);
+  }
+  // Plans through POST /v1/plan/batch, `size` at a time: the outcome of each (as post() gives it) and
+  // its share of its batch's round trip.
+  std::vector<std::pair<json, double>> planBatches(const std::vector<json>& requests, size_t size) {
+    std::vector<std::pair<json, double>> out;
+    for (size_t b = 0; b < requests.size(); b += size) {
+      json queries(std::vector<json>(requests.begin() + b, requests.begin() + std::min(requests.size(), b + size)));
+      auto t0 = std::chrono::steady_clock::now();
+      json answer = post("/v1/plan/batch", {{"queries", queries}});
+      double share = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / queries.size();
+      for (const json& r : answer.at("results")) {
+        if (r.contains("error") && r["error"]["code"] != "deadline_exceeded")
+          throw std::runtime_error("a batch query failed: " + r.dump());
+        out.emplace_back(r.contains("error") ? json{{"status", "timeout"}} : r, share);
+      }
+    }
+    return out;
   }
 
  private:
@@ -93,8 +113,14 @@ void progress(const std::string& set, size_t done, size_t total) {
 }
 
 json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
-           HttpPlanner* http) {
+           HttpPlanner* http, size_t batch) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
+  std::vector<std::pair<json, double>> batched;
+  if (http && batch > 1) {
+    std::vector<json> requests;
+    for (const BenchCase& c : cases) requests.push_back(requestOf(c));
+    batched = http->planBatches(requests, batch);
+  }
   const Roadmap& rm = planner.roadmap();
   std::vector<double> alg_s, ik_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0;
@@ -111,7 +137,10 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     const json request = requestOf(c);
     auto t0 = std::chrono::steady_clock::now();
     json outcome;
-    if (http) {
+    double t = 0;
+    if (!batched.empty()) {
+      outcome = batched[i].first;
+    } else if (http) {
       outcome = http->post("/v1/plan", request);
     } else {
       PlanResult r = planner.plan(q);
@@ -120,7 +149,8 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
                             {"relaxations", r.stats.relaxations}}}};
       if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
     }
-    double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    t = batched.empty() ? std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()
+                        : batched[i].second;
     alg_s.push_back(t);
     const std::string status = outcome["status"];
     json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", request["obstacles"]}, {"alg_s", t},
@@ -176,7 +206,7 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "batch"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -207,14 +237,15 @@ int main(int argc, char** argv) {
     Planner planner(rm, &pool);
     std::unique_ptr<HttpPlanner> http;
     if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
-    report["transport"] = http ? "http" : "in-process";
+    report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get());
+        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get(),
+                                      static_cast<size_t>(cl.integer("batch", 1, 1, 4096)));
     for (auto& [name, set] : report["sets"].items()) {
       std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),

@@ -65,6 +65,29 @@ class CliTest(unittest.TestCase):
         out = run(h.QUERY, "--data", store, "--endpoint", "teleport")
         self.assertEqual(out.returncode, 2)
 
+    def test_bench_sends_its_cases_as_batches(self):
+        store = h.fresh_dir("cli-bench")
+        h.build_roadmap(store, samples=8)
+        bench = os.path.join(h.BIN, "bench", "roadmap-bench")
+        server = h.Server(store)
+        try:
+            runs = {}
+            for label, extra in (("local", []), ("single", ["--server", "127.0.0.1:%d" % server.port]),
+                                 ("batch", ["--server", "127.0.0.1:%d" % server.port, "--batch", "4"])):
+                path = os.path.join(store, label + ".json")
+                out = run(bench, "--data", store, "--cases", "10", "--no-ik", "--json", path, *extra)
+                self.assertEqual(out.returncode, 0, out.stderr)
+                runs[label] = json.load(open(path))
+        finally:
+            server.stop()
+        self.assertEqual(runs["batch"]["transport"], "http-batch")
+        self.assertRegex(server.log_text(), r"POST /v1/plan/batch 200")
+        for name in ("no_obstacles", "obstacles"):
+            want = [(c["alg_status"], c.get("configs")) for c in runs["local"]["sets"][name]["per_case"]]
+            for label in ("single", "batch"):
+                got = [(c["alg_status"], c.get("configs")) for c in runs[label]["sets"][name]["per_case"]]
+                self.assertEqual(got, want, label)
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
