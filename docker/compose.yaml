@@ -10,7 +10,7 @@ services:
 
   server:
     build: {context: .., dockerfile: docker/Dockerfile}
-    environment: {MAX_IN_FLIGHT: "8", MAX_QUEUE: "128"}
+    environment: {MAX_QUEUE: "128"}  # MAX_IN_FLIGHT: one per core by default
     ports: ["8080:8080"]
     volumes: ["roadmap-data:/data:ro"]
     depends_on: {roadmap: {condition: service_completed_successfully}}
