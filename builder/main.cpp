@@ -8,8 +8,10 @@
 #include <optional>
 
 #include "roadmap/builder.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
+#include "roadmap/fingerprint.h"
 #include "roadmap/maintenance.h"
+#include "roadmap/robot_json.h"
 
 namespace {
 

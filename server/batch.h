@@ -16,7 +16,7 @@ struct BatchOutcome {
   size_t overloaded = 0;     // queries refused by admission (queue full or wait expired)
 };
 
-// `request` is a parsed body {"queries": [...], "options": {...}}; throws ApiError 400 for a malformed
+// `request` is a parsed body {"queries": [...], "options": {...}}; throws RequestError for a malformed
 // batch (not an object, no queries, more than max_batch). One bad query never fails the others.
 // Thread-safe; blocks while its queries wait for admission.
 BatchOutcome runBatch(const Engine& engine, const nlohmann::json& request, size_t max_batch, Admission& admission,

@@ -2,15 +2,19 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+
 #include <cctype>
-#include <chrono>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 
 #include "batch.h"
-#include "roadmap/catalog.h"
+#include "http_status.h"
+#include "roadmap/clock.h"
 #include "roadmap/text.h"
+#include "routes.h"
 
 namespace roadmap::server {
 namespace {
@@ -18,26 +22,13 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
-struct Route {
-  const char* path;
-  const char* method;
-};
-constexpr Route kRoutes[] = {{"/v1/health", "GET"}, {"/v1/roadmap", "GET"}, {"/metrics", "GET"},
-                             {"/v1/fk", "POST"},    {"/v1/plan", "POST"},   {"/v1/ik", "POST"},
-                             {"/v1/plan/batch", "POST"}};
-
-const Route* findRoute(const std::string& path) {
-  for (const Route& r : kRoutes)
-    if (path == r.path) return &r;
-  return nullptr;
-}
-
 // Invalid UTF-8 never reaches a message (they echo through printable()); `replace` is the last guard.
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
   res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
-void replyError(httplib::Response& res, int status, const std::string& code, const std::string& message) {
+void replyError(httplib::Response& res, ErrorCode code, const std::string& message) {
+  const int status = httpStatus(code);
   reply(res, status, errorBody(code, message));
   if (status == 503) res.set_header("Retry-After", "1");
 }
@@ -101,26 +92,33 @@ int QueryServer::bind() {
 void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
 
-// On the connection's own thread: waits in the FIFO queue or answers 503 with Retry-After at once.
-AdmissionSlot QueryServer::admit(httplib::Response& res) {
-  double waited = 0;
-  switch (admission_.acquire(&waited)) {
-    case Admission::Outcome::admitted:
-      return AdmissionSlot(&admission_);
-    case Admission::Outcome::queue_full:
-      replyError(res, 503, "overloaded",
-                 std::to_string(config_.max_in_flight) + " queries computing and " + std::to_string(config_.max_queue) +
-                     " waiting (the queue is full); retry later");
-      break;
-    case Admission::Outcome::wait_expired:
-      replyError(res, 503, "overloaded",
-                 "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
-      break;
+void QueryServer::installRoutes() {
+  configureTransport();
+  // Everything that can be refused from the headers alone is refused before the body is read.
+  http_->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+    t_started = Clock::now();
+    t_active = true;
+    res.set_header("X-Request-Id", requestId(req, ++request_counter_));
+    return refuseFromHeaders(req, res) ? httplib::Server::HandlerResponse::Handled
+                                       : httplib::Server::HandlerResponse::Unhandled;
+  });
+  installErrorHandlers();
+  http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) { logRequest(req, res); });
+  for (const Route& route : routes()) {
+    httplib::Server::Handler handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
+      switch (route.responder) {
+        case Responder::Engine: return answer(route, req, res);
+        case Responder::Health: return health(res);
+        case Responder::Metrics: return metrics(res);
+        case Responder::Batch: return batch(req, res);
+      }
+    };
+    if (route.method == Method::Get) http_->Get(route.path, handler);
+    else http_->Post(route.path, handler);
   }
-  return AdmissionSlot();
 }
 
-void QueryServer::installRoutes() {
+void QueryServer::configureTransport() {
   httplib::Server& s = *http_;
   const int http_threads = config_.http_threads;
   s.new_task_queue = [http_threads] { return new httplib::ThreadPool(static_cast<size_t>(http_threads)); };
@@ -136,83 +134,96 @@ void QueryServer::installRoutes() {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
+}
 
-  // Everything that can be refused from the headers alone is refused before the body is read.
-  s.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
-    t_started = Clock::now();
-    t_active = true;
-    res.set_header("X-Request-Id", requestId(req, ++request_counter_));
-    if (!validUtf8(req.path)) {
-      replyError(res, 400, "invalid_path", "the path is not valid UTF-8: " + printable(req.path));
-      return httplib::Server::HandlerResponse::Handled;
+// Bytes that are not UTF-8 anywhere in the path or a header: refused, never echoed.
+static bool refuseNonUtf8(const httplib::Request& req, httplib::Response& res) {
+  if (!validUtf8(req.path)) {
+    replyError(res, ErrorCode::InvalidPath, "the path is not valid UTF-8: " + printable(req.path));
+    return true;
+  }
+  for (const auto& [name, value] : req.headers)
+    if (!validUtf8(value) || !validUtf8(name)) {
+      replyError(res, ErrorCode::InvalidHeader, "the header " + printable(name) + " is not valid UTF-8");
+      return true;
     }
-    for (const auto& [name, value] : req.headers)
-      if (!validUtf8(value) || !validUtf8(name)) {
-        replyError(res, 400, "invalid_header", "the header " + printable(name) + " is not valid UTF-8");
-        return httplib::Server::HandlerResponse::Handled;
-      }
-    if (req.get_header_value_count("Content-Length") > 1) {
-      replyError(res, 400, "invalid_header", "more than one Content-Length header");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    const Route* route = findRoute(req.path);
-    if (!route) {
-      replyError(res, 404, "not_found", "no such endpoint: " + printable(req.path));
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    const bool head_of_get = req.method == "HEAD" && std::string(route->method) == "GET";  // GET without body
-    if (req.method != route->method && !head_of_get) {
-      res.set_header("Allow", std::string(route->method) == "GET" ? "GET, HEAD" : route->method);
-      replyError(res, 405, "method_not_allowed", req.path + " accepts " + res.get_header_value("Allow") + " only");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (std::string(route->method) != "POST") return httplib::Server::HandlerResponse::Unhandled;
-    if (req.has_header("Transfer-Encoding")) {
-      replyError(res, 411, "length_required", "chunked or other transfer encodings are not accepted; send Content-Length");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    std::string encoding = lower(req.get_header_value("Content-Encoding"));
-    if (!encoding.empty() && encoding != "identity") {
-      replyError(res, 415, "unsupported_content_encoding", "request bodies must not be compressed (Content-Encoding: " + printable(encoding) + ")");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    std::string type = lower(req.get_header_value("Content-Type"));
-    std::string media = type.substr(0, type.find(';'));
-    while (!media.empty() && media.back() == ' ') media.pop_back();
-    if (media != "application/json") {
-      replyError(res, 415, "unsupported_media_type",
-                 "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + printable(type)));
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    if (!req.has_header("Content-Length")) {
-      replyError(res, 411, "length_required", "a Content-Length header is required");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    const std::string length = req.get_header_value("Content-Length");
-    const bool digits = !length.empty() && length.size() <= 18 &&
-                        length.find_first_not_of("0123456789") == std::string::npos;  // no sign, no blanks
-    if (!digits) {
-      replyError(res, 400, "invalid_header", "Content-Length must be a non-negative decimal integer");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    const unsigned long long n = std::stoull(length);
-    if (n > config_.max_body_bytes) {
-      replyError(res, 413, "payload_too_large",
-                 "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
-      res.set_header("Connection", "close");
-      return httplib::Server::HandlerResponse::Handled;
-    }
-    return httplib::Server::HandlerResponse::Unhandled;
-  });
+  return false;
+}
 
+bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const {
+  if (refuseNonUtf8(req, res)) return true;
+  if (req.get_header_value_count("Content-Length") > 1) {
+    replyError(res, ErrorCode::InvalidHeader, "more than one Content-Length header");
+    return true;
+  }
+  const Route* route = findRoute(req.path);
+  if (!route) {
+    replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
+    return true;
+  }
+  const std::string method = methodName(route->method);
+  const bool head_of_get = req.method == "HEAD" && route->method == Method::Get;  // GET without the body
+  if (req.method != method && !head_of_get) {
+    const std::string allow = route->method == Method::Get ? "GET, HEAD" : method;
+    res.set_header("Allow", allow);
+    replyError(res, ErrorCode::MethodNotAllowed, req.path + " accepts " + allow + " only");
+    return true;
+  }
+  return route->method == Method::Post && refuseBody(req, res);
+}
+
+// A POST body must be plain JSON of a declared, acceptable length.
+bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res) const {
+  if (req.has_header("Transfer-Encoding")) {
+    replyError(res, ErrorCode::LengthRequired,
+               "chunked or other transfer encodings are not accepted; send Content-Length");
+    return true;
+  }
+  std::string encoding = lower(req.get_header_value("Content-Encoding"));
+  if (!encoding.empty() && encoding != "identity") {
+    replyError(res, ErrorCode::UnsupportedContentEncoding,
+               "request bodies must not be compressed (Content-Encoding: " + printable(encoding) + ")");
+    return true;
+  }
+  std::string type = lower(req.get_header_value("Content-Type"));
+  std::string media = type.substr(0, type.find(';'));
+  while (!media.empty() && media.back() == ' ') media.pop_back();
+  if (media != "application/json") {
+    replyError(res, ErrorCode::UnsupportedMediaType,
+               "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + printable(type)));
+    return true;
+  }
+  if (!req.has_header("Content-Length")) {
+    replyError(res, ErrorCode::LengthRequired, "a Content-Length header is required");
+    return true;
+  }
+  const std::string length = req.get_header_value("Content-Length");
+  const bool digits = !length.empty() && length.size() <= 18 &&
+                      length.find_first_not_of("0123456789") == std::string::npos;  // no sign, no blanks
+  if (!digits) {
+    replyError(res, ErrorCode::InvalidHeader, "Content-Length must be a non-negative decimal integer");
+    return true;
+  }
+  const unsigned long long n = std::stoull(length);
+  if (n > config_.max_body_bytes) {
+    replyError(res, ErrorCode::PayloadTooLarge,
+               "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
+    res.set_header("Connection", "close");
+    return true;
+  }
+  return false;
+}
+
+void QueryServer::installErrorHandlers() {
   // httplib answers some errors itself (bad request line, body over the limit) with an empty body.
-  s.set_error_handler([](const httplib::Request&, httplib::Response& res) {
+  http_->set_error_handler([](const httplib::Request&, httplib::Response& res) {
     if (!res.body.empty()) return;
-    const char* code = res.status == 413 ? "payload_too_large" : res.status == 404 ? "not_found" : "bad_request";
-    replyError(res, res.status, code, "the request was refused with HTTP status " + std::to_string(res.status));
+    ErrorCode code = res.status == 413   ? ErrorCode::PayloadTooLarge
+                     : res.status == 404 ? ErrorCode::NotFound
+                                         : ErrorCode::BadRequest;
+    reply(res, res.status, errorBody(code, "the request was refused with HTTP status " + std::to_string(res.status)));
   });
-
-  s.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+  http_->set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
     std::string what = "unknown exception";
     try {
       if (ep) std::rethrow_exception(ep);
@@ -222,75 +233,87 @@ void QueryServer::installRoutes() {
     }
     std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", printable(req.method).c_str(),
                  printable(req.path).c_str(), printable(what).c_str());
-    replyError(res, 500, "internal", "internal error; see the server log");
+    replyError(res, ErrorCode::Internal, "internal error; see the server log");
   });
+}
 
-  s.set_logger([this](const httplib::Request& req, const httplib::Response& res) {
-    double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
-    t_active = false;
-    const Route* route = findRoute(req.path);
-    metrics_.observe(route ? route->path : "other", res.status, seconds);
-    std::string rid = res.get_header_value("X-Request-Id");
-    std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
-                 printable(req.path).c_str(), res.status, seconds * 1000.0);
-  });
+void QueryServer::logRequest(const httplib::Request& req, const httplib::Response& res) {
+  double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
+  t_active = false;
+  const Route* route = findRoute(req.path);
+  metrics_.observe(route ? route->path : "other", res.status, seconds);
+  std::string rid = res.get_header_value("X-Request-Id");
+  std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
+               printable(req.path).c_str(), res.status, seconds * 1000.0);
+}
 
-  s.Get("/v1/health", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    json body = {{"ready", eng != nullptr},
-                 {"status", eng ? "ok" : "loading"},
-                 {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
-                 {"in_flight", admission_.inFlight()},
-                 {"queued", admission_.queued()},
-                 {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
-    if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
-    reply(res, eng ? 200 : 503, body);
-  });
-  s.Get("/v1/roadmap", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-    reply(res, 200, eng->roadmapInfo());
-  });
-  s.Get("/metrics", [this](const httplib::Request&, httplib::Response& res) {
-    auto eng = engine();
-    res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", admission_.inFlight()) + admission_.render(),
-                    "text/plain; version=0.0.4");
-  });
+void QueryServer::health(httplib::Response& res) const {
+  auto eng = engine();
+  json body = {{"ready", eng != nullptr},
+               {"status", eng ? "ok" : "loading"},
+               {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
+               {"in_flight", admission_.inFlight()},
+               {"queued", admission_.queued()},
+               {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
+  if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
+  reply(res, eng ? 200 : 503, body);
+}
 
-  using Call = json (Engine::*)(const json&) const;
-  auto query = [this](Call call) {
-    return [this, call](const httplib::Request& req, httplib::Response& res) {
-      std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
-      if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-      AdmissionSlot slot = admit(res);
-      if (res.status == 503) return;
-      try {
-        json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-        reply(res, 200, ((*eng).*call)(request));
-      } catch (const ApiError& e) {
-        replyError(res, e.status, e.code, e.what());
-      } catch (const StoreDamaged& e) {
-        std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
-        replyError(res, 500, "store_damaged", std::string("the roadmap store is damaged: ") + e.what());
-      }
-    };
-  };
-  s.Post("/v1/fk", query(&Engine::fk));
-  s.Post("/v1/plan", query(&Engine::plan));
-  s.Post("/v1/ik", query(&Engine::ik));
-  // Not admitted as a whole: each of its queries takes a slot like a single query (server/batch.h).
-  s.Post("/v1/plan/batch", [this](const httplib::Request& req, httplib::Response& res) {
-    std::shared_ptr<const Engine> eng = engine();
-    if (!eng) return replyError(res, 503, "not_ready", "the roadmap is still loading");
-    try {
-      json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-      BatchOutcome out = runBatch(*eng, request, config_.max_batch, admission_, pool_);
-      if (out.overloaded > 0) res.set_header("Retry-After", "1");
-      reply(res, 200, out.body);
-    } catch (const ApiError& e) {
-      replyError(res, e.status, e.code, e.what());
-    }
-  });
+void QueryServer::metrics(httplib::Response& res) const {
+  auto eng = engine();
+  res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", admission_.inFlight()) + admission_.render(),
+                  "text/plain; version=0.0.4");
+}
+
+// On the connection's own thread: waits in the FIFO queue, or answers 503 with Retry-After at once.
+AdmissionSlot QueryServer::admit(httplib::Response& res) {
+  double waited = 0;
+  switch (admission_.acquire(&waited)) {
+    case Admission::Outcome::admitted:
+      return AdmissionSlot(&admission_);
+    case Admission::Outcome::queue_full:
+      replyError(res, ErrorCode::Overloaded,
+                 std::to_string(config_.max_in_flight) + " queries computing and " + std::to_string(config_.max_queue) +
+                     " waiting (the queue is full); retry later");
+      break;
+    case Admission::Outcome::wait_expired:
+      replyError(res, ErrorCode::Overloaded,
+                 "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
+      break;
+  }
+  return AdmissionSlot();
+}
+
+// An engine route; POST queries take an admission slot (server/admission.h).
+void QueryServer::answer(const Route& route, const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
+  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
+  AdmissionSlot slot = admit(res);
+  if (res.status == 503) return;
+  try {
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    reply(res, 200, ((*eng).*route.call)(request));
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+  } catch (const StoreDamaged& e) {
+    std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
+    replyError(res, ErrorCode::StoreDamaged, std::string("the roadmap store is damaged: ") + e.what());
+  }
+}
+
+// Not admitted as a whole: each of its queries takes a slot like a single query (server/batch.h).
+void QueryServer::batch(const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engine();
+  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+  try {
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    BatchOutcome out = runBatch(*eng, request, config_.max_batch, admission_, pool_);
+    if (out.overloaded > 0) res.set_header("Retry-After", "1");
+    reply(res, 200, out.body);
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+  }
 }
 
 }  // namespace roadmap::server

@@ -10,9 +10,11 @@
 #include "admission.h"
 #include "metrics.h"
 #include "roadmap/engine.h"
+#include "routes.h"
 
 namespace httplib {
 class Server;
+struct Request;
 struct Response;
 }
 
@@ -62,7 +64,17 @@ class QueryServer {
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
+  void configureTransport();
+  void installErrorHandlers();
+  // Each true when it has answered the request with a refusal.
+  bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
+  bool refuseBody(const httplib::Request& req, httplib::Response& res) const;
+  void logRequest(const httplib::Request& req, const httplib::Response& res);
+  void health(httplib::Response& res) const;
+  void metrics(httplib::Response& res) const;
+  void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
   AdmissionSlot admit(httplib::Response& res);
+  void batch(const httplib::Request& req, httplib::Response& res);
 };
 
 }  // namespace roadmap::server

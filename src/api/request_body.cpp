@@ -1,10 +1,11 @@
 // Request bodies are refused with a named reason whenever two readers could read them differently:
 // invalid UTF-8, a NUL byte, a key given twice, nesting beyond the limit, or anything not JSON.
+#include <optional>
 #include <set>
 #include <vector>
 
-#include "api/request_fields.h"
-#include "roadmap/engine.h"
+#include "request_fields.h"
+#include "roadmap/request.h"
 #include "roadmap/text.h"
 
 namespace roadmap {
@@ -17,7 +18,8 @@ namespace {
 class StrictnessCheck : public nlohmann::json_sax<json> {
  public:
   explicit StrictnessCheck(int max_depth) : max_depth_(max_depth) {}
-  std::string code, message;
+  std::optional<ErrorCode> code;
+  std::string message;
 
   bool null() override { return value(); }
   bool boolean(bool) override { return value(); }
@@ -33,7 +35,7 @@ class StrictnessCheck : public nlohmann::json_sax<json> {
   bool key(string_t& k) override {
     Frame& f = frames_.back();
     if (!f.keys.insert(k).second) {
-      code = "duplicate_key";
+      code = ErrorCode::DuplicateKey;
       message = "the key " + json(k).dump() + " appears twice in " + (frames_.size() == 1 ? "the request" : path()) +
                 "; each key may appear once";
       return false;
@@ -42,7 +44,7 @@ class StrictnessCheck : public nlohmann::json_sax<json> {
     return true;
   }
   bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) override {
-    code = "malformed_json";
+    code = ErrorCode::MalformedJson;
     message = "the request body is not valid JSON: " + printable(e.what());
     return false;
   }
@@ -60,7 +62,7 @@ class StrictnessCheck : public nlohmann::json_sax<json> {
   }
   bool open(bool is_array) {
     if (static_cast<int>(frames_.size()) >= max_depth_) {
-      code = "nesting_too_deep";
+      code = ErrorCode::NestingTooDeep;
       message = "JSON nesting is deeper than " + std::to_string(max_depth_) + " levels";
       return false;
     }
@@ -88,16 +90,16 @@ class StrictnessCheck : public nlohmann::json_sax<json> {
 json parseRequestBody(const std::string& body, int max_depth) {
   size_t bad = 0;
   if (!validUtf8(body, &bad))
-    invalid("invalid_utf8", "the request body is not valid UTF-8 (byte " + std::to_string(bad) + ")");
+    invalid(ErrorCode::InvalidUtf8, "the request body is not valid UTF-8 (byte " + std::to_string(bad) + ")");
   if (size_t nul = body.find('\0'); nul != std::string::npos)
-    invalid("nul_in_body", "the request body contains a NUL byte (byte " + std::to_string(nul) + ")");
+    invalid(ErrorCode::NulInBody, "the request body contains a NUL byte (byte " + std::to_string(nul) + ")");
   StrictnessCheck check(max_depth);
-  if (!json::sax_parse(body, &check) || !check.code.empty())
-    invalid(check.code.empty() ? "malformed_json" : check.code,
+  if (!json::sax_parse(body, &check) || check.code)
+    invalid(check.code.value_or(ErrorCode::MalformedJson),
             check.message.empty() ? "the request body is not valid JSON" : check.message);
   json j = json::parse(body, nullptr, /*allow_exceptions=*/false);
-  if (j.is_discarded()) invalid("malformed_json", "the request body is not valid JSON");
-  if (!j.is_object()) invalid("invalid_field", "the request must be a JSON object");
+  if (j.is_discarded()) invalid(ErrorCode::MalformedJson, "the request body is not valid JSON");
+  if (!j.is_object()) invalid("the request must be a JSON object");
   return j;
 }
 

@@ -11,8 +11,10 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "roadmap/format.h"
+#include "format.h"
+#include "roadmap/clock.h"
 #include "roadmap/reader.h"
+#include "roadmap/robot_json.h"
 
 namespace roadmap {
 
