@@ -13,8 +13,9 @@ function(roadmap_layer name)
 endfunction()
 
 roadmap_layer(util
-  SOURCES util/clock.cpp util/command_line.cpp util/thread_pool.cpp util/text.cpp
-  PUBLIC_DEPS Threads::Threads)
+  SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp util/text.cpp
+  PUBLIC_DEPS Threads::Threads
+  PRIVATE_DEPS CLI11::CLI11)
 roadmap_layer(model
   SOURCES model/robot.cpp model/robot_json.cpp model/kinematics.cpp model/discretization.cpp
   PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)
