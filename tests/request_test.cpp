@@ -92,7 +92,8 @@ TEST_F(RequestTest, ConfigurationsById) {
   EXPECT_EQ(queryCode(R"({"start": {"id": -1}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": 1.5}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": "1"}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
-  EXPECT_EQ(query(R"({"start": {"id": 3.0}, "goal": {"id": 0}})").start.id, 3u);
+  // An integer written as 3.0 is refused (issue 11: a reader in another language may round it).
+  EXPECT_EQ(queryCode(R"({"start": {"id": 3.0}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
 }
 
 TEST_F(RequestTest, ConfigurationsByLengthsSnapToTheirSample) {
@@ -221,7 +222,7 @@ TEST(ErrorCodes, NamesAreDistinctAndSnakeCase) {
   for (int c = 0; c <= static_cast<int>(ErrorCode::Internal); ++c) {
     std::string name = errorCodeName(static_cast<ErrorCode>(c));
     EXPECT_TRUE(names.insert(name).second) << name;
-    for (char ch : name) EXPECT_TRUE((ch >= 'a' && ch <= 'z') || ch == '_') << name;
+    for (char ch : name) EXPECT_TRUE((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_') << name;
   }
   EXPECT_EQ(errorBody(ErrorCode::InvalidField, "x").dump(), R"({"error":{"code":"invalid_field","message":"x"}})");
 }
