@@ -32,7 +32,7 @@ const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
-    "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS]\n"
+    "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -42,6 +42,8 @@ const char* kUsage =
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
     "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --batch N      with --server: send the plans N at a time through POST /v1/plan/batch; each case\n"
+    "                 is timed as its batch's round trip divided by the batch size\n"
     "  --obstacle-kind K[,K...]  run the obstacle set with each sphere replaced by a box, a capsule\n"
     "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
     "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n"
@@ -57,6 +59,7 @@ class HttpPlanner {
     client_ = std::make_unique<httplib::Client>(hostport.substr(0, colon), std::stoi(hostport.substr(colon + 1)));
     client_->set_read_timeout(120, 0);
     client_->set_keep_alive(true);
+    client_->set_tcp_nodelay(true);  // else small requests wait for delayed ACKs (40 ms)
   }
   // The answer body; a deadline answer (504) is returned as {"status": "timeout"}.
   json post(const std::string& path, const json& body) {
@@ -65,6 +68,24 @@ class HttpPlanner {
     if (res->status == 504) return {{"status", "timeout"}};
     if (res->status != 200) throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
     return json::parse(res->body);
+  }
+
+  // Plans through POST /v1/plan/batch, `size` at a time: the outcome of each (as post() gives it) and
+  // its share of its batch's round trip.
+  std::vector<std::pair<json, double>> planBatches(const std::vector<json>& requests, size_t size) {
+    std::vector<std::pair<json, double>> out;
+    for (size_t b = 0; b < requests.size(); b += size) {
+      json queries(std::vector<json>(requests.begin() + b, requests.begin() + std::min(requests.size(), b + size)));
+      auto t0 = std::chrono::steady_clock::now();
+      json answer = post("/v1/plan/batch", {{"queries", queries}});
+      double share = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / queries.size();
+      for (const json& r : answer.at("results")) {
+        if (r.contains("error") && r["error"]["code"] != "deadline_exceeded")
+          throw std::runtime_error("a batch query failed: " + r.dump());
+        out.emplace_back(r.contains("error") ? json{{"status", "timeout"}} : r, share);
+      }
+    }
+    return out;
   }
 
  private:
@@ -130,16 +151,26 @@ struct RunOptions {
   size_t cloud_points = 0;
   uint64_t seed = 1;
   double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
+  size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
+};
+
+// An outcome fetched ahead (a batch's answer) and its share of the batch's round trip.
+struct Prefetched {
+  json outcome;
+  double seconds = 0;
 };
 
 // One case with one obstacle kind, through the planner in process or over HTTP; the record of
 // per_case, with the outcome in the server's vocabulary.
-json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt) {
+json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt,
+            const Prefetched* prefetched) {
   const Roadmap& rm = planner.roadmap();
   const json request = requestOf(c, obs.json);
   auto t0 = std::chrono::steady_clock::now();
   json outcome;
-  if (opt.http) {
+  if (prefetched) {
+    outcome = prefetched->outcome;
+  } else if (opt.http) {
     outcome = opt.http->post("/v1/plan", request);
   } else {
     PlanQuery q;
@@ -156,7 +187,8 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
                           {"edges_checked", r.stats.edges_checked}, {"edges_rejected", r.stats.edges_rejected}}}};
     if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
   }
-  double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double t = prefetched ? prefetched->seconds
+                        : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string status = outcome["status"];
   json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", t}, {"alg_status", status}};
   // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
@@ -236,11 +268,21 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   const std::vector<ObstacleKind> kinds =
       name == "obstacles" ? opt.kinds : std::vector<ObstacleKind>{ObstacleKind::Sphere};
   std::vector<json> per_case(kinds.size(), json::array());
+  std::vector<std::vector<Prefetched>> batched(kinds.size());
+  if (opt.http && opt.batch > 1)
+    for (size_t k = 0; k < kinds.size(); ++k) {
+      std::vector<json> requests;
+      for (size_t i = 0; i < cases.size(); ++i)
+        requests.push_back(requestOf(cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i).json));
+      for (auto& [outcome, seconds] : opt.http->planBatches(requests, opt.batch))
+        batched[k].push_back({outcome, seconds});
+    }
   ProgressBar bar;
   for (size_t i = 0; i < cases.size(); ++i) {
     for (size_t k = 0; k < kinds.size(); ++k)
-      per_case[k].push_back(
-          runCase(planner, cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt));
+      per_case[k].push_back(runCase(planner, cases[i],
+                                    caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt,
+                                    batched[k].empty() ? nullptr : &batched[k][i]));
     bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   for (size_t k = 0; k < kinds.size(); ++k) {
@@ -259,7 +301,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points", "peer", "peer-deadline-ms"},
+                    "cloud-points", "peer", "peer-deadline-ms", "batch"},
                    {"build", "no-ik", "reference"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -290,7 +332,7 @@ int main(int argc, char** argv) {
     Planner planner(rm, &pool);
     std::unique_ptr<HttpPlanner> http;
     if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
-    report["transport"] = http ? "http" : "in-process";
+    report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
@@ -299,6 +341,7 @@ int main(int argc, char** argv) {
     run.reference = cl.has("reference");
     run.http = http.get();
     run.seed = seed;
+    run.batch = static_cast<size_t>(cl.integer("batch", 1, 1, 4096));
     run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
     if (cl.has("peer")) {
       if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");

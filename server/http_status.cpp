@@ -11,6 +11,11 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::UnknownField:
     case ErrorCode::TooManyObstacles:
     case ErrorCode::TooManyPoints:
+    case ErrorCode::InvalidUtf8:
+    case ErrorCode::NulInBody:
+    case ErrorCode::DuplicateKey:
+    case ErrorCode::BatchTooLarge:
+    case ErrorCode::InvalidPath:
     case ErrorCode::InvalidHeader:
     case ErrorCode::BadRequest: return 400;
     case ErrorCode::NotFound: return 404;
@@ -25,6 +30,7 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::Overloaded:
     case ErrorCode::NotReady: return 503;
     case ErrorCode::DeadlineExceeded: return 504;
+    case ErrorCode::StoreDamaged:
     case ErrorCode::Internal: return 500;
   }
   return 500;

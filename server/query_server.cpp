@@ -2,12 +2,18 @@
 
 #include <httplib.h>
 
+#include <sys/socket.h>
+
 #include <cctype>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 
+#include "batch.h"
 #include "http_status.h"
 #include "roadmap/clock.h"
+#include "roadmap/text.h"
 #include "routes.h"
 
 namespace roadmap::server {
@@ -16,9 +22,10 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using nlohmann::json;
 
+// Invalid UTF-8 never reaches a message (they echo through printable()); `replace` is the last guard.
 void reply(httplib::Response& res, int status, const json& body) {
   res.status = status;
-  res.set_content(body.dump(), "application/json");
+  res.set_content(body.dump(-1, ' ', false, json::error_handler_t::replace), "application/json");
 }
 void replyError(httplib::Response& res, ErrorCode code, const std::string& message) {
   const int status = httpStatus(code);
@@ -47,7 +54,9 @@ thread_local bool t_active = false;
 
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
+      admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
       started_(Clock::now()) {
+  if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
   installRoutes();
 }
 
@@ -74,7 +83,8 @@ int QueryServer::bind() {
     port = http_->bind_to_any_port(config_.host);
     if (port <= 0) throw std::runtime_error("cannot bind " + config_.host + " to a free port");
   } else if (!http_->bind_to_port(config_.host, port)) {
-    throw std::runtime_error("cannot bind " + config_.host + ":" + std::to_string(port));
+    throw std::runtime_error("cannot bind " + config_.host + ":" + std::to_string(port) + ": " + std::strerror(errno) +
+                             " (is another server on this port?)");
   }
   return port;
 }
@@ -100,6 +110,7 @@ void QueryServer::installRoutes() {
         case Responder::Engine: return answer(route, req, res);
         case Responder::Health: return health(res);
         case Responder::Metrics: return metrics(res);
+        case Responder::Batch: return batch(req, res);
       }
     };
     if (route.method == Method::Get) http_->Get(route.path, handler);
@@ -117,18 +128,45 @@ void QueryServer::configureTransport() {
   s.set_keep_alive_timeout(config_.keep_alive_timeout_s);
   s.set_keep_alive_max_count(config_.keep_alive_max_requests);
   s.set_tcp_nodelay(true);
+  // cpp-httplib's default sets SO_REUSEPORT, which lets a second server bind a port in use and take half
+  // of its connections. SO_REUSEADDR alone still allows a restart over connections in TIME_WAIT.
+  s.set_socket_options([](int sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
+}
+
+// Bytes that are not UTF-8 anywhere in the path or a header: refused, never echoed.
+static bool refuseNonUtf8(const httplib::Request& req, httplib::Response& res) {
+  if (!validUtf8(req.path)) {
+    replyError(res, ErrorCode::InvalidPath, "the path is not valid UTF-8: " + printable(req.path));
+    return true;
+  }
+  for (const auto& [name, value] : req.headers)
+    if (!validUtf8(value) || !validUtf8(name)) {
+      replyError(res, ErrorCode::InvalidHeader, "the header " + printable(name) + " is not valid UTF-8");
+      return true;
+    }
+  return false;
 }
 
 bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const {
+  if (refuseNonUtf8(req, res)) return true;
+  if (req.get_header_value_count("Content-Length") > 1) {
+    replyError(res, ErrorCode::InvalidHeader, "more than one Content-Length header");
+    return true;
+  }
   const Route* route = findRoute(req.path);
   if (!route) {
-    replyError(res, ErrorCode::NotFound, "no such endpoint: " + req.path);
+    replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
     return true;
   }
   const std::string method = methodName(route->method);
-  if (req.method != method) {
-    res.set_header("Allow", method);
-    replyError(res, ErrorCode::MethodNotAllowed, req.path + " accepts " + method + " only");
+  const bool head_of_get = req.method == "HEAD" && route->method == Method::Get;  // GET without the body
+  if (req.method != method && !head_of_get) {
+    const std::string allow = route->method == Method::Get ? "GET, HEAD" : method;
+    res.set_header("Allow", allow);
+    replyError(res, ErrorCode::MethodNotAllowed, req.path + " accepts " + allow + " only");
     return true;
   }
   return route->method == Method::Post && refuseBody(req, res);
@@ -144,7 +182,7 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
   std::string encoding = lower(req.get_header_value("Content-Encoding"));
   if (!encoding.empty() && encoding != "identity") {
     replyError(res, ErrorCode::UnsupportedContentEncoding,
-               "request bodies must not be compressed (Content-Encoding: " + encoding + ")");
+               "request bodies must not be compressed (Content-Encoding: " + printable(encoding) + ")");
     return true;
   }
   std::string type = lower(req.get_header_value("Content-Type"));
@@ -152,7 +190,7 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
   while (!media.empty() && media.back() == ' ') media.pop_back();
   if (media != "application/json") {
     replyError(res, ErrorCode::UnsupportedMediaType,
-               "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + type));
+               "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + printable(type)));
     return true;
   }
   if (!req.has_header("Content-Length")) {
@@ -160,12 +198,13 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
     return true;
   }
   const std::string length = req.get_header_value("Content-Length");
-  char* end = nullptr;
-  unsigned long long n = std::strtoull(length.c_str(), &end, 10);
-  if (length.empty() || *end != '\0') {
-    replyError(res, ErrorCode::InvalidHeader, "Content-Length is not a number");
+  const bool digits = !length.empty() && length.size() <= 18 &&
+                      length.find_first_not_of("0123456789") == std::string::npos;  // no sign, no blanks
+  if (!digits) {
+    replyError(res, ErrorCode::InvalidHeader, "Content-Length must be a non-negative decimal integer");
     return true;
   }
+  const unsigned long long n = std::stoull(length);
   if (n > config_.max_body_bytes) {
     replyError(res, ErrorCode::PayloadTooLarge,
                "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
@@ -192,8 +231,8 @@ void QueryServer::installErrorHandlers() {
       what = e.what();
     } catch (...) {
     }
-    std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", req.method.c_str(), req.path.c_str(),
-                 what.c_str());
+    std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", printable(req.method).c_str(),
+                 printable(req.path).c_str(), printable(what).c_str());
     replyError(res, ErrorCode::Internal, "internal error; see the server log");
   });
 }
@@ -204,8 +243,8 @@ void QueryServer::logRequest(const httplib::Request& req, const httplib::Respons
   const Route* route = findRoute(req.path);
   metrics_.observe(route ? route->path : "other", res.status, seconds);
   std::string rid = res.get_header_value("X-Request-Id");
-  std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), req.method.c_str(),
-               req.path.c_str(), res.status, seconds * 1000.0);
+  std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
+               printable(req.path).c_str(), res.status, seconds * 1000.0);
 }
 
 void QueryServer::health(httplib::Response& res) const {
@@ -213,7 +252,8 @@ void QueryServer::health(httplib::Response& res) const {
   json body = {{"ready", eng != nullptr},
                {"status", eng ? "ok" : "loading"},
                {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
-               {"in_flight", in_flight_.load()},
+               {"in_flight", admission_.inFlight()},
+               {"queued", admission_.queued()},
                {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
   if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
   reply(res, eng ? 200 : 503, body);
@@ -221,26 +261,56 @@ void QueryServer::health(httplib::Response& res) const {
 
 void QueryServer::metrics(httplib::Response& res) const {
   auto eng = engine();
-  res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", in_flight_.load()), "text/plain; version=0.0.4");
+  res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", admission_.inFlight()) + admission_.render(),
+                  "text/plain; version=0.0.4");
 }
 
-// An engine route; POST queries count against max_in_flight.
+// On the connection's own thread: waits in the FIFO queue, or answers 503 with Retry-After at once.
+AdmissionSlot QueryServer::admit(httplib::Response& res) {
+  double waited = 0;
+  switch (admission_.acquire(&waited)) {
+    case Admission::Outcome::admitted:
+      return AdmissionSlot(&admission_);
+    case Admission::Outcome::queue_full:
+      replyError(res, ErrorCode::Overloaded,
+                 std::to_string(config_.max_in_flight) + " queries computing and " + std::to_string(config_.max_queue) +
+                     " waiting (the queue is full); retry later");
+      break;
+    case Admission::Outcome::wait_expired:
+      replyError(res, ErrorCode::Overloaded,
+                 "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
+      break;
+  }
+  return AdmissionSlot();
+}
+
+// An engine route; POST queries take an admission slot (server/admission.h).
 void QueryServer::answer(const Route& route, const httplib::Request& req, httplib::Response& res) {
   std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
   if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
   if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
-  if (in_flight_.fetch_add(1) >= config_.max_in_flight) {
-    in_flight_.fetch_sub(1);
-    return replyError(res, ErrorCode::Overloaded,
-                      "more than " + std::to_string(config_.max_in_flight) + " queries in flight; retry later");
-  }
-  struct Release {
-    std::atomic<long>& n;
-    ~Release() { n.fetch_sub(1); }
-  } release{in_flight_};
+  AdmissionSlot slot = admit(res);
+  if (res.status == 503) return;
   try {
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     reply(res, 200, ((*eng).*route.call)(request));
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+  } catch (const StoreDamaged& e) {
+    std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
+    replyError(res, ErrorCode::StoreDamaged, std::string("the roadmap store is damaged: ") + e.what());
+  }
+}
+
+// Not admitted as a whole: each of its queries takes a slot like a single query (server/batch.h).
+void QueryServer::batch(const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engine();
+  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+  try {
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    BatchOutcome out = runBatch(*eng, request, config_.max_batch, admission_, pool_);
+    if (out.overloaded > 0) res.set_header("Retry-After", "1");
+    reply(res, 200, out.body);
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());
   }

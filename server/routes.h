@@ -14,7 +14,7 @@ enum class Method { Get, Post };
 const char* methodName(Method m);
 
 // Who answers a route: the engine (transport-neutral), or the server itself.
-enum class Responder { Engine, Health, Metrics };
+enum class Responder { Engine, Health, Metrics, Batch };
 
 using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
 

@@ -13,7 +13,7 @@ function(roadmap_layer name)
 endfunction()
 
 roadmap_layer(util
-  SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp
+  SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp util/text.cpp
   PUBLIC_DEPS Threads::Threads
   PRIVATE_DEPS CLI11::CLI11)
 roadmap_layer(model
@@ -21,6 +21,7 @@ roadmap_layer(model
   PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)
 roadmap_layer(store
   SOURCES store/hash.cpp store/fingerprint.cpp store/catalog.cpp store/shard_file.cpp store/builder.cpp store/reader.cpp
+          store/maintenance.cpp
   PUBLIC_DEPS roadmap_model
   PRIVATE_DEPS SQLite::SQLite3)
 roadmap_layer(plan
@@ -30,7 +31,7 @@ roadmap_layer(plan
           plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
   PUBLIC_DEPS roadmap_store)
 roadmap_layer(api
-  SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp
+  SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
   PUBLIC_DEPS roadmap_plan)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.

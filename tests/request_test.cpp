@@ -55,6 +55,27 @@ TEST_F(RequestTest, BodyErrors) {
   EXPECT_EQ(parseRequestBody("{\"a\": 1}", 32)["a"], 1);
 }
 
+// Bodies two readers could read differently are refused, each with its own code (issue 11).
+TEST_F(RequestTest, AmbiguousBodiesAreRefused) {
+  std::string message;
+  EXPECT_EQ(codeOf([] { parseRequestBody(std::string("{\"a\": 1}\0junk", 13), 32); }, &message), ErrorCode::NulInBody);
+  EXPECT_NE(message.find("byte 8"), std::string::npos) << message;
+  EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xff\"}", 32); }, &message), ErrorCode::InvalidUtf8);
+  EXPECT_EQ(message.find('\xff'), std::string::npos) << "the raw byte is echoed";
+  EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xed\xa0\x80\"}", 32); }), ErrorCode::InvalidUtf8);  // surrogate
+  EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xc0\xaf\"}", 32); }), ErrorCode::InvalidUtf8);  // overlong
+  EXPECT_NO_THROW(parseRequestBody("{\"a\": \"\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80\"}", 32));
+  EXPECT_EQ(codeOf([] { parseRequestBody(R"({"a": 1, "b": 2, "a": 3})", 32); }, &message), ErrorCode::DuplicateKey);
+  EXPECT_NE(message.find("\"a\""), std::string::npos) << message;
+  EXPECT_EQ(codeOf([] { parseRequestBody(R"({"o": [{"k": 1}, {"k": 1, "k": 2}]})", 32); }, &message),
+            ErrorCode::DuplicateKey);
+  EXPECT_NE(message.find("o[1]"), std::string::npos) << message;
+  EXPECT_NO_THROW(parseRequestBody(R"({"o": [{"k": 1}, {"k": 2}], "p": {"k": 3}})", 32));
+  for (const char* id : {"1.0", "1e2", "2E0", "-0.0"})
+    EXPECT_EQ(queryCode(std::string(R"({"start": {"id": )") + id + R"(}, "goal": {"id": 2}})"), ErrorCode::InvalidField)
+        << id;
+}
+
 TEST_F(RequestTest, ConfigurationsById) {
   QueryRequest q = query(R"({"start": {"id": 7}, "goal": {"id": 11}})");
   EXPECT_FALSE(q.start.is_point);
@@ -71,7 +92,8 @@ TEST_F(RequestTest, ConfigurationsById) {
   EXPECT_EQ(queryCode(R"({"start": {"id": -1}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": 1.5}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": "1"}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
-  EXPECT_EQ(query(R"({"start": {"id": 3.0}, "goal": {"id": 0}})").start.id, 3u);
+  // An integer written as 3.0 is refused (issue 11: a reader in another language may round it).
+  EXPECT_EQ(queryCode(R"({"start": {"id": 3.0}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
 }
 
 TEST_F(RequestTest, ConfigurationsByLengthsSnapToTheirSample) {
@@ -209,7 +231,7 @@ TEST(ErrorCodes, NamesAreDistinctAndSnakeCase) {
   for (int c = 0; c <= static_cast<int>(ErrorCode::Internal); ++c) {
     std::string name = errorCodeName(static_cast<ErrorCode>(c));
     EXPECT_TRUE(names.insert(name).second) << name;
-    for (char ch : name) EXPECT_TRUE((ch >= 'a' && ch <= 'z') || ch == '_') << name;
+    for (char ch : name) EXPECT_TRUE((ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_') << name;
   }
   EXPECT_EQ(errorBody(ErrorCode::InvalidField, "x").dump(), R"({"error":{"code":"invalid_field","message":"x"}})");
 }

@@ -11,6 +11,12 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::UnknownField: return "unknown_field";
     case ErrorCode::TooManyObstacles: return "too_many_obstacles";
     case ErrorCode::TooManyPoints: return "too_many_points";
+    case ErrorCode::InvalidUtf8: return "invalid_utf8";
+    case ErrorCode::NulInBody: return "nul_in_body";
+    case ErrorCode::DuplicateKey: return "duplicate_key";
+    case ErrorCode::BatchTooLarge: return "batch_too_large";
+    case ErrorCode::InvalidPath: return "invalid_path";
+    case ErrorCode::StoreDamaged: return "store_damaged";
     case ErrorCode::UnknownConfiguration: return "unknown_configuration";
     case ErrorCode::ConfigurationNotOnRobot: return "configuration_not_on_robot";
     case ErrorCode::StartConfigurationRequired: return "start_configuration_required";

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -20,6 +21,7 @@
 #include "roadmap/discretization.h"
 #include "roadmap/clock.h"
 #include "roadmap/fingerprint.h"
+#include "roadmap/maintenance.h"
 #include "roadmap/thread_pool.h"
 #include "shard_file.h"
 
@@ -32,17 +34,6 @@ void fsyncPath(const std::string& path) {
   int rc = ::fsync(fd);
   ::close(fd);
   if (rc != 0) throw std::runtime_error(path + ": fsync: " + std::strerror(errno));
-}
-
-void removeTree(const std::string& dir) {
-  if (DIR* d = ::opendir(dir.c_str())) {
-    while (dirent* e = ::readdir(d)) {
-      std::string name = e->d_name;
-      if (name != "." && name != "..") ::unlink((dir + "/" + name).c_str());
-    }
-    ::closedir(d);
-  }
-  ::rmdir(dir.c_str());
 }
 
 std::string newRoadmapId(uint64_t fp) {
@@ -98,6 +89,10 @@ CubeGrid enclosingGrid(const RobotDescription& robot, double d) {
   return outer;
 }
 
+void notify(const BuildOptions& opt, const std::vector<std::string>& notes) {
+  for (const std::string& n : notes) opt.notice ? opt.notice(n) : (void)std::fprintf(stderr, "%s\n", n.c_str());
+}
+
 // One build: its inputs, its catalog row and its directories.
 class Build {
  public:
@@ -108,6 +103,7 @@ class Build {
 
   BuildResult run() {
     catalog_.abandonStaleBuilds();
+    notify(opt_, adoptOrphanRoadmaps(catalog_, opt_.store_dir));  // after a lost catalog: what verifies
     removeDeadBuilds();
     beginRecord();
     try {
@@ -153,7 +149,7 @@ class Build {
     std::vector<std::string> doomed;
     while (dirent* e = ::readdir(dir)) {
       std::string name = e->d_name;
-      if (name == "." || name == "..") continue;
+      if (name == "." || name == ".." || name.rfind(".unrecovered-", 0) == 0) continue;
       auto rec = catalog_.find(name.rfind(".tmp-", 0) == 0 ? name.substr(5) : name);
       if (!rec || (rec->status != "complete" && rec->status != "building")) doomed.push_back(name);
     }
@@ -322,15 +318,17 @@ class Build {
   }
 
   // Publication: synced files, synced rename, then one catalog transaction.
+  // Synced files and manifest, synced rename, then one catalog transaction.
   void publish(uint64_t written) {
-    fsyncPath(tmp_dir_);
-    if (::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
-      throw std::runtime_error(final_dir_ + ": rename: " + std::strerror(errno));
-    fsyncPath(roadmaps_dir_);
     rec_.samples_per_section = static_cast<uint64_t>(n_);
     rec_.status = "complete";
     rec_.completed_at = utcNow();
     rec_.build_seconds = elapsed();
+    writeManifest(tmp_dir_, rec_);
+    fsyncPath(tmp_dir_);
+    if (::rename(tmp_dir_.c_str(), final_dir_.c_str()) != 0)
+      throw std::runtime_error(final_dir_ + ": rename: " + std::strerror(errno));
+    fsyncPath(roadmaps_dir_);
     catalog_.publish(rec_);
     catalog_.log(rec_.id, "info", "published: " + std::to_string(rec_.nonempty_cubes) + " non-empty cubes, " +
                                       std::to_string(rec_.shards.size()) + " shards, " + std::to_string(written) +
@@ -342,6 +340,7 @@ class Build {
 
 BuildResult buildRoadmap(const BuildOptions& opt) {
   validate(opt.disc);
+  notify(opt, setAsideUnreadableCatalog(opt.store_dir));  // before Build opens the catalog
   return Build(opt).run();
 }
 

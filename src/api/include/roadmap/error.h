@@ -18,6 +18,10 @@ enum class ErrorCode {
   UnknownField,
   TooManyObstacles,
   TooManyPoints,
+  InvalidUtf8,
+  NulInBody,
+  DuplicateKey,
+  BatchTooLarge,
   // Well-formed, but not answerable on this roadmap.
   UnknownConfiguration,
   ConfigurationNotOnRobot,
@@ -25,6 +29,7 @@ enum class ErrorCode {
   DeadlineExceeded,
   // Raised by the transport (the server), named here so that every code has one spelling.
   InvalidHeader,
+  InvalidPath,
   BadRequest,
   NotFound,
   MethodNotAllowed,
@@ -34,6 +39,7 @@ enum class ErrorCode {
   UnsupportedContentEncoding,
   Overloaded,
   NotReady,
+  StoreDamaged,
   Internal,
 };
 
