@@ -24,6 +24,7 @@ const char* kUsage =
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
     "  --read-timeout S --write-timeout S --keep-alive-timeout S   socket timeouts (5, 10, 5)\n"
     "  --no-verify            skip the checksum pass over the shards at load\n"
+    "  --web DIR              the viewer's static files, served at / (default: the project's web/)\n"
     "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n";
 }
 
@@ -38,7 +39,7 @@ int main(int argc, char** argv) {
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-body", "max-obstacles",
                     "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
-                    "keep-alive-timeout"},
+                    "keep-alive-timeout", "web"},
                    {"no-verify"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     ServerConfig c;
@@ -57,6 +58,9 @@ int main(int argc, char** argv) {
     c.write_timeout_s = static_cast<int>(cl.integer("write-timeout", 10, 1, 3600));
     c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
     c.verify_checksums = !cl.has("no-verify");
+    c.web_dir = cl.has("web") ? cl.str("web", "") : defaultWebDir(argv[0]);
+    if (cl.has("web") && !StaticFiles(c.web_dir).enabled())
+      throw std::invalid_argument("--web " + c.web_dir + " is not a directory");
     if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
       throw std::invalid_argument("--timeout-ms exceeds --max-timeout-ms");
 
@@ -72,6 +76,7 @@ int main(int argc, char** argv) {
     QueryServer server(c);
     int port = server.bind();
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
+    std::fprintf(stderr, "roadmap-server: viewer %s\n", c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
     std::thread([&server] {
       try {
         std::fprintf(stderr, "roadmap-server: %s\n", server.reload().c_str());

@@ -57,7 +57,7 @@ thread_local bool t_active = false;
 
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
-      started_(Clock::now()) {
+      started_(Clock::now()), static_files_(config_.web_dir) {
   installRoutes();
 }
 
@@ -92,6 +92,22 @@ int QueryServer::bind() {
 void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
 
+// GET and HEAD of the viewer's files; other methods on them are 405.
+bool QueryServer::serveStatic(const httplib::Request& req, httplib::Response& res) const {
+  std::optional<StaticFile> file = static_files_.find(req.path);
+  if (!file) return false;
+  if (req.method != "GET" && req.method != "HEAD") {
+    res.set_header("Allow", "GET");
+    replyError(res, 405, "method_not_allowed", req.path + " accepts GET only");
+    return true;
+  }
+  res.status = 200;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content(std::move(file->body), file->content_type);
+  return true;
+}
+
 void QueryServer::installRoutes() {
   httplib::Server& s = *http_;
   const int http_threads = config_.http_threads;
@@ -109,6 +125,7 @@ void QueryServer::installRoutes() {
     t_active = true;
     res.set_header("X-Request-Id", requestId(req, ++request_counter_));
     const Route* route = findRoute(req.path);
+    if (!route && serveStatic(req, res)) return httplib::Server::HandlerResponse::Handled;
     if (!route) {
       replyError(res, 404, "not_found", "no such endpoint: " + req.path);
       return httplib::Server::HandlerResponse::Handled;
@@ -180,7 +197,8 @@ void QueryServer::installRoutes() {
     double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
     t_active = false;
     const Route* route = findRoute(req.path);
-    metrics_.observe(route ? route->path : "other", res.status, seconds);
+    const bool viewer = !route && res.status == 200;  // only served static files answer 200 off the table
+    metrics_.observe(route ? route->path : viewer ? "static" : "other", res.status, seconds);
     std::string rid = res.get_header_value("X-Request-Id");
     std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), req.method.c_str(),
                  req.path.c_str(), res.status, seconds * 1000.0);

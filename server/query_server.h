@@ -8,10 +8,13 @@
 #include <string>
 
 #include "metrics.h"
+#include "static_files.h"
 #include "roadmap/engine.h"
 
 namespace httplib {
 class Server;
+struct Request;
+struct Response;
 }
 
 namespace roadmap::server {
@@ -27,6 +30,7 @@ struct ServerConfig {
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;
   bool verify_checksums = true;
+  std::string web_dir;             // the viewer's static files; empty: none
   EngineLimits limits;
 };
 
@@ -54,9 +58,11 @@ class QueryServer {
   std::atomic<uint64_t> request_counter_{0};
   Metrics metrics_;
   std::chrono::steady_clock::time_point started_;
+  StaticFiles static_files_;
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
+  bool serveStatic(const httplib::Request& req, httplib::Response& res) const;
 };
 
 }  // namespace roadmap::server

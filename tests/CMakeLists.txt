@@ -35,3 +35,8 @@ foreach(suite test_server test_nginx test_cli)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
   set_tests_properties(integration.${suite} PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)
 endforeach()
+
+# The viewer in Debian's chromium (headless, WebGL through SwiftShader), driven by playwright-core from npm.
+add_test(NAME browser.viewer
+         COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py)
+set_tests_properties(browser.viewer PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)

@@ -1,0 +1,47 @@
+// The public HTTP API (docs/http.md), nothing else.
+
+export class ApiError extends Error {
+  constructor(status, code, message) {
+    super(`${code}: ${message} (HTTP ${status})`);
+    this.status = status;
+    this.code = code;
+  }
+}
+
+async function call(method, path, body) {
+  const init = { method, headers: {} };
+  if (body !== undefined) {
+    init.headers["Content-Type"] = "application/json";
+    init.body = JSON.stringify(body);
+  }
+  const res = await fetch(path, init);
+  const data = await res.json().catch(() => null);
+  if (!res.ok) {
+    const e = (data && data.error) || { code: "http_" + res.status, message: res.statusText };
+    throw new ApiError(res.status, e.code, e.message);
+  }
+  return data;
+}
+
+export const roadmapInfo = () => call("GET", "/v1/roadmap");
+export const fk = (config) => call("POST", "/v1/fk", { config });
+
+// Options a server may not know yet (other branches add them); a server that refuses one as unknown gets
+// the request again without it, and the caller learns which were dropped.
+const OPTIONAL_OPTIONS = ["refine", "trajectory"];
+
+export async function query(endpoint, request) {
+  const req = structuredClone(request);
+  const dropped = [];
+  for (;;) {
+    try {
+      return { answer: await call("POST", "/v1/" + endpoint, req), dropped };
+    } catch (e) {
+      const name = OPTIONAL_OPTIONS.find((o) => req.options && o in req.options &&
+        e.code === "unknown_field" && e.message.includes("options." + o));
+      if (!name) throw e;
+      delete req.options[name];
+      dropped.push(name);
+    }
+  }
+}

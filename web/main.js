@@ -1,0 +1,275 @@
+// The viewer's controls: pose a query, send it to /v1/plan and /v1/ik, draw and play the answers.
+import * as api from "./api.js";
+import { armShape } from "./kinematics.js";
+import { Motion } from "./motion.js";
+import { COLORS, Scene3D } from "./scene.js";
+
+const $ = (id) => document.getElementById(id);
+const TRAJECTORY_DT = 0.02;  // seconds between trajectory samples asked of the server
+const MAX_PATH_POINTS = 600;  // tip path samples drawn per motion
+
+const state = {
+  info: null, robot: null, cubeSize: 0.01,
+  start: { kind: "id", id: 0 }, startLengths: null,
+  goal: [0.1, 0.2, 0.3],
+  obstacles: [], selected: -1,
+  answers: { plan: null, ik: null }, motions: { plan: null, ik: null },
+  which: "plan", t: 0, playing: false, shown: null,
+};
+const scene = new Scene3D($("view"));
+window.viewer = { state, scene };  // read by the browser test
+
+function setBusy(kind, text) {
+  document.body.dataset.state = kind;
+  $("message").textContent = text || "";
+  $("message").className = kind === "error" ? "error" : "muted";
+}
+
+function armRadius() {
+  const r = Number($("arm-radius").value);
+  return Number.isFinite(r) && r >= 0 ? r : 0;
+}
+
+function showPose(lengths) {
+  state.shown = lengths;
+  scene.setArm(lengths, armRadius());
+}
+
+// ---- start ----
+async function setStartId(id) {
+  const answer = await api.fk({ id });
+  state.start = { kind: "id", id };
+  state.startLengths = answer.lengths;
+  $("start-id").value = id;
+  $("start-mode").textContent = `tip (${answer.tip.map((x) => x.toFixed(3)).join(", ")})`;
+  scene.setStartTip(answer.tip);
+  clearAnswers();
+  showPose(answer.lengths);
+}
+
+function useCurrentPose() {
+  if (!state.shown) return;
+  const lengths = state.shown.map((s) => s.slice(0, 2));
+  state.start = { kind: "lengths", lengths };
+  state.startLengths = state.shown;
+  $("start-mode").textContent = "current pose (lengths)";
+  scene.setStartTip(armShape(state.shown, state.robot).tip);
+  clearAnswers();
+  showPose(state.shown);
+}
+
+// ---- goal ----
+function setGoal(point) {
+  state.goal = point.map((x) => Math.round(x * 1e4) / 1e4);
+  ["goal-x", "goal-y", "goal-z"].forEach((id, i) => ($(id).value = state.goal[i]));
+  scene.setGoal(state.goal, state.cubeSize);
+  if (scene.pickingGoal) scene.setPickingGoal(true, state.goal[2]);
+}
+
+function goalFromInputs() {
+  const p = ["goal-x", "goal-y", "goal-z"].map((id) => Number($(id).value));
+  if (p.every(Number.isFinite)) setGoal(p);
+}
+
+function togglePicking() {
+  const on = !scene.pickingGoal;
+  scene.setPickingGoal(on, state.goal[2]);
+  $("goal-pick").classList.toggle("active", on);
+}
+
+// ---- obstacles ----
+function redrawObstacles() {
+  scene.setObstacles(state.obstacles, state.selected);
+  const list = state.obstacles.map((o, i) => `${i === state.selected ? "▸ " : ""}${o.type} ` +
+    `(${o.center.map((x) => x.toFixed(3)).join(", ")}) r ${o.radius.toFixed(3)}`);
+  $("obstacle-list").innerHTML = list.length ? list.join("<br>") : "none; drag a sphere to move it";
+}
+
+function addSphere() {
+  const startTip = state.startLengths ? armShape(state.startLengths, state.robot).tip : [0, 0, 0.3];
+  const center = startTip.map((x, k) => Math.round(((x + state.goal[k]) / 2) * 1e3) / 1e3);
+  const radius = Math.max(Number($("sphere-radius").value) || 0.05, 0.005);
+  state.obstacles.push({ type: "sphere", center, radius });
+  state.selected = state.obstacles.length - 1;
+  redrawObstacles();
+}
+
+function selectSphere(i) {
+  state.selected = i;
+  $("sphere-radius").value = state.obstacles[i].radius;
+  redrawObstacles();
+}
+
+// ---- query ----
+function buildRequest() {
+  const start = state.start.kind === "id" ? { id: state.start.id } : { lengths: state.start.lengths };
+  const v = Number($("vmax").value), a = Number($("amax").value);
+  return {
+    start, goal: { point: state.goal }, obstacles: state.obstacles,
+    options: { metric: $("metric").value, refine: $("refine").value, arm_radius: armRadius(),
+               trajectory: { max_velocity: v, max_acceleration: a, dt: TRAJECTORY_DT } },
+  };
+}
+
+async function plan() {
+  const request = buildRequest();
+  setBusy("planning", "planning...");
+  $("plan").disabled = true;
+  try {
+    const ikRequest = structuredClone(request);
+    delete ikRequest.options.refine;  // a planner option; IK answers are its own iterates
+    const [roadmap, ik] = await Promise.all([api.query("plan", request), api.query("ik", ikRequest)]);
+    state.answers = { plan: roadmap.answer, ik: ik.answer };
+    state.motions = { plan: Motion.fromAnswer(roadmap.answer), ik: Motion.fromAnswer(ik.answer) };
+    showAnswers();
+    const dropped = [...new Set([...roadmap.dropped, ...ik.dropped])];
+    setBusy("done", dropped.length ? `this server has no option ${dropped.join(", ")}; shown without` : "");
+  } catch (e) {
+    setBusy("error", e.message);
+  } finally {
+    $("plan").disabled = false;
+  }
+}
+
+function clearAnswers() {
+  state.answers = { plan: null, ik: null };
+  state.motions = { plan: null, ik: null };
+  scene.setCubes([], state.cubeSize);
+  scene.setPaths([]);
+  for (const k of ["plan", "ik"]) for (const row of ["status", "cost", "time", "waypoints", "duration", "clearance"])
+    $(`${k}-${row}`).textContent = "-";
+  setPlayer();
+}
+
+function tipPath(motion, color) {
+  if (!motion) return null;
+  const n = Math.min(MAX_PATH_POINTS, Math.max(2, Math.ceil(motion.duration / 0.02)));
+  const points = [];
+  for (let k = 0; k <= n; k++) points.push(armShape(motion.at((motion.duration * k) / n), state.robot).tip);
+  return { points, color };
+}
+
+function showAnswers() {
+  for (const k of ["plan", "ik"]) fillColumn(k, state.answers[k]);
+  scene.setCubes(state.answers.plan.cube_path || [], state.cubeSize);
+  scene.setPaths([tipPath(state.motions.ik, COLORS.ikPath), tipPath(state.motions.plan, COLORS.roadmapPath)]
+    .filter(Boolean));
+  state.t = 0;
+  setPlayer();
+  state.playing = currentMotion() !== null;
+}
+
+const fmt = (x, digits = 3) => (typeof x === "number" ? x.toFixed(digits) : "-");
+
+function fillColumn(k, a) {
+  const s = a.stats || {};
+  $(`${k}-status`).textContent = a.status + (a.reason ? ` (${a.reason})` : "");
+  $(`${k}-cost`).textContent = fmt(a.cost) + (typeof s.roadmap_cost === "number" ? ` (roadmap ${fmt(s.roadmap_cost)})` : "");
+  $(`${k}-time`).textContent = typeof s.time_ms === "number" ? `${s.time_ms.toFixed(1)} ms` : "-";
+  $(`${k}-waypoints`).textContent = a.waypoints ? a.waypoints.length : "-";
+  $(`${k}-duration`).textContent = a.trajectory ? `${fmt(a.trajectory.duration, 2)} s` : a.waypoints ? "uniform" : "-";
+  $(`${k}-clearance`).textContent = typeof s.min_clearance === "number" ? `${(s.min_clearance * 1000).toFixed(1)} mm` : "-";
+}
+
+// ---- playback ----
+function currentMotion() {
+  return state.motions[state.which] || null;
+}
+
+function setPlayer() {
+  const m = currentMotion();
+  $("play").disabled = !m;
+  $("time").disabled = !m;
+  $("time").max = m ? m.duration : 1;
+  state.playing = false;
+  showTime();
+}
+
+function showTime() {
+  const m = currentMotion();
+  $("time").value = state.t;
+  $("time-label").textContent = `${state.t.toFixed(2)} / ${(m ? m.duration : 0).toFixed(2)} s`;
+  $("play").textContent = state.playing ? "pause" : "play";
+  if (m) showPose(m.at(state.t));
+}
+
+let last = performance.now();
+function tick(now) {
+  const m = currentMotion();
+  if (state.playing && m) {
+    state.t = Math.min(m.duration, state.t + (now - last) / 1000);
+    if (state.t >= m.duration) state.playing = false;
+    showTime();
+  }
+  last = now;
+  requestAnimationFrame(tick);
+}
+
+function togglePlay() {
+  const m = currentMotion();
+  if (!m) return;
+  if (!state.playing && state.t >= m.duration) state.t = 0;
+  state.playing = !state.playing;
+  showTime();
+}
+
+// ---- wiring ----
+function wire() {
+  $("start-id").addEventListener("change", () => setStartId(Number($("start-id").value)).catch((e) => setBusy("error", e.message)));
+  $("start-random").addEventListener("click", () =>
+    setStartId(Math.floor(Math.random() * state.info.configurations)).catch((e) => setBusy("error", e.message)));
+  $("start-current").addEventListener("click", useCurrentPose);
+  for (const id of ["goal-x", "goal-y", "goal-z"]) $(id).addEventListener("change", goalFromInputs);
+  $("goal-pick").addEventListener("click", togglePicking);
+  $("sphere-add").addEventListener("click", addSphere);
+  $("sphere-delete").addEventListener("click", () => {
+    if (state.selected < 0) return;
+    state.obstacles.splice(state.selected, 1);
+    state.selected = state.obstacles.length - 1;
+    redrawObstacles();
+  });
+  $("sphere-radius").addEventListener("change", () => {
+    const r = Number($("sphere-radius").value);
+    if (state.selected >= 0 && r > 0) state.obstacles[state.selected].radius = r;
+    redrawObstacles();
+  });
+  $("arm-radius").addEventListener("change", () => state.shown && showPose(state.shown));
+  $("plan").addEventListener("click", plan);
+  $("play").addEventListener("click", togglePlay);
+  $("time").addEventListener("input", () => {
+    state.t = Number($("time").value);
+    state.playing = false;
+    showTime();
+  });
+  for (const r of document.querySelectorAll("input[name=play-which]"))
+    r.addEventListener("change", () => {
+      state.which = r.value;
+      state.t = 0;
+      setPlayer();
+    });
+  scene.onGoalPicked = (p) => setGoal(p);
+  scene.onSphereSelected = selectSphere;
+  scene.onSphereMoved = (i, c) => {
+    state.obstacles[i].center = c.map((x) => Math.round(x * 1e4) / 1e4);
+    redrawObstacles();
+  };
+}
+
+async function init() {
+  wire();
+  setBusy("loading", "");
+  state.info = await api.roadmapInfo();
+  state.robot = state.info.robot;
+  state.cubeSize = state.info.cube_size;
+  scene.setRobot(state.robot);
+  $("roadmap-info").textContent = `${state.info.id}: ${state.info.configurations.toLocaleString("en")} ` +
+    `configurations, ${state.info.nonempty_cubes.toLocaleString("en")} cubes of ${state.cubeSize * 100} cm`;
+  const n = state.info.configurations;
+  await setStartId(n > 123456789 ? 123456789 : Math.floor(n / 3));
+  setGoal(state.goal);
+  redrawObstacles();
+  setBusy("idle", "");
+  requestAnimationFrame(tick);
+}
+
+init().catch((e) => setBusy("error", "cannot reach the roadmap server: " + e.message));

@@ -1,0 +1,290 @@
+// The 3D scene: arm, obstacles, cube path, tip paths, goal; picking a goal on a plane and dragging spheres.
+// World frame of the robot: z up, base at the origin.
+import * as THREE from "three";
+import { OrbitControls } from "three/addons/controls/OrbitControls.js";
+import { armShape } from "./kinematics.js";
+
+export const COLORS = {
+  background: 0x11151c,
+  arm: [0xff8a1c, 0xffa43d, 0xffbe5c],  // sections 1..3, one orange hue
+  roadmapPath: 0x1ec8ff,
+  ikPath: 0xb27cff,
+  cubes: 0x1ec8ff,
+  obstacle: 0xe5484d,
+  obstacleSelected: 0xff8f8f,
+  goal: 0x3ddc84,
+  start: 0xf2f2f2,
+};
+
+const TUBE_SEGMENTS = 16;
+
+export class Scene3D {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(window.devicePixelRatio);
+    container.appendChild(this.renderer.domElement);
+    this.scene = new THREE.Scene();
+    this.scene.background = new THREE.Color(COLORS.background);
+    this.camera = new THREE.PerspectiveCamera(40, 1, 0.005, 20);
+    this.camera.up.set(0, 0, 1);
+    this.camera.position.set(0.62, -0.78, 0.42);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.target.set(0.02, 0.04, 0.1);
+    this.controls.update();
+    this.addLightsAndFloor();
+    this.groups = {};
+    for (const name of ["arm", "obstacles", "cubes", "paths", "goal", "start", "pickPlane"]) {
+      this.groups[name] = new THREE.Group();
+      this.scene.add(this.groups[name]);
+    }
+    this.robot = null;
+    this.obstacleMeshes = [];
+    this.onGoalPicked = null;     // (point) => void
+    this.onSphereMoved = null;    // (index, center) => void
+    this.onSphereSelected = null; // (index) => void
+    this.pickingGoal = false;
+    this.installPointer();
+    new ResizeObserver(() => this.resize()).observe(container);
+    this.resize();
+    this.renderer.setAnimationLoop(() => this.renderer.render(this.scene, this.camera));
+  }
+
+  addLightsAndFloor() {
+    this.scene.add(new THREE.HemisphereLight(0xdde8ff, 0x202020, 1.6));
+    const sun = new THREE.DirectionalLight(0xffffff, 2.2);
+    sun.position.set(1, -1.5, 2);
+    this.scene.add(sun);
+    const grid = new THREE.GridHelper(1, 20, 0x3a4556, 0x232b36);
+    grid.rotation.x = Math.PI / 2;  // into the xy plane
+    this.scene.add(grid);
+    const base = new THREE.Mesh(new THREE.CylinderGeometry(0.045, 0.045, 0.012, 32),
+                                new THREE.MeshStandardMaterial({ color: 0x6b7380, metalness: 0.3, roughness: 0.6 }));
+    base.rotation.x = Math.PI / 2;
+    base.position.z = -0.006;
+    this.scene.add(base);
+    const axes = new THREE.AxesHelper(0.08);
+    axes.position.z = 0.001;
+    this.scene.add(axes);
+  }
+
+  resize() {
+    const w = this.container.clientWidth || 1, h = this.container.clientHeight || 1;
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+  }
+
+  setRobot(robot) {
+    this.robot = robot;
+  }
+
+  static clear(group) {
+    for (const child of [...group.children]) {
+      group.remove(child);
+      child.traverse((o) => {
+        if (o.geometry) o.geometry.dispose();
+        if (o.material) o.material.dispose();
+      });
+    }
+  }
+
+  // The arm in configuration `lengths`, its sections as tubes of `radius`.
+  setArm(lengths, radius) {
+    const g = this.groups.arm;
+    Scene3D.clear(g);
+    if (!lengths || !this.robot) return;
+    const shape = armShape(lengths, this.robot, TUBE_SEGMENTS);
+    const r = Math.max(radius, 0.003);
+    shape.sections.forEach((pts, i) => {
+      const curve = new THREE.CatmullRomCurve3(pts.map((p) => new THREE.Vector3(...p)));
+      const mat = new THREE.MeshStandardMaterial({ color: COLORS.arm[i], roughness: 0.45, metalness: 0.05 });
+      g.add(new THREE.Mesh(new THREE.TubeGeometry(curve, TUBE_SEGMENTS, r, 16, false), mat));
+      const cap = new THREE.Mesh(new THREE.SphereGeometry(r * 1.08, 16, 12), mat.clone());
+      cap.position.set(...pts[pts.length - 1]);
+      g.add(cap);
+    });
+    for (const [a, b] of shape.joints) g.add(tube([a, b], r * 0.8, 0x9aa3b0, false));
+    return shape.tip;
+  }
+
+  // obstacles: API obstacle objects; spheres can be dragged, other kinds are drawn only.
+  setObstacles(obstacles, selected) {
+    const g = this.groups.obstacles;
+    Scene3D.clear(g);
+    this.obstacleMeshes = [];
+    obstacles.forEach((o, i) => {
+      const mesh = obstacleMesh(o, i === selected);
+      if (!mesh) return;
+      mesh.userData.index = i;
+      g.add(mesh);
+      if (o.type === "sphere") this.obstacleMeshes.push(mesh);
+    });
+  }
+
+  setCubes(cubes, size) {
+    const g = this.groups.cubes;
+    Scene3D.clear(g);
+    if (!cubes || !cubes.length) return;
+    const box = new THREE.EdgesGeometry(new THREE.BoxGeometry(size, size, size));
+    const mat = new THREE.LineBasicMaterial({ color: COLORS.cubes, transparent: true, opacity: 0.28 });
+    for (const c of cubes) {
+      const e = new THREE.LineSegments(box, mat);
+      e.position.set((c[0] + 0.5) * size, (c[1] + 0.5) * size, (c[2] + 0.5) * size);
+      g.add(e);
+    }
+  }
+
+  // paths: [{points: [[x,y,z]...], color}] drawn as thin unlit tubes.
+  setPaths(paths) {
+    const g = this.groups.paths;
+    Scene3D.clear(g);
+    for (const p of paths) if (p.points.length >= 2) g.add(tube(p.points, p.radius || 0.0022, p.color, true));
+  }
+
+  setGoal(point, cubeSize) {
+    const g = this.groups.goal;
+    Scene3D.clear(g);
+    if (!point) return;
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.009, 20, 14), new THREE.MeshBasicMaterial({ color: COLORS.goal }));
+    m.position.set(...point);
+    g.add(m);
+    if (cubeSize) {
+      const c = point.map((x) => (Math.floor(x / cubeSize) + 0.5) * cubeSize);
+      const box = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(cubeSize, cubeSize, cubeSize)),
+                                         new THREE.LineBasicMaterial({ color: COLORS.goal }));
+      box.position.set(...c);
+      g.add(box);
+    }
+  }
+
+  setStartTip(point) {
+    const g = this.groups.start;
+    Scene3D.clear(g);
+    if (!point) return;
+    const m = new THREE.Mesh(new THREE.SphereGeometry(0.007, 16, 12), new THREE.MeshBasicMaterial({ color: COLORS.start }));
+    m.position.set(...point);
+    g.add(m);
+  }
+
+  // While picking, a translucent plane at height z takes clicks as goal points.
+  setPickingGoal(on, z) {
+    this.pickingGoal = on;
+    this.pickZ = z;
+    const g = this.groups.pickPlane;
+    Scene3D.clear(g);
+    if (!on) return;
+    const plane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
+      new THREE.MeshBasicMaterial({ color: COLORS.goal, transparent: true, opacity: 0.12, side: THREE.DoubleSide,
+                                    depthWrite: false }));
+    plane.position.z = z;
+    g.add(plane);
+    g.add(new THREE.LineSegments(new THREE.EdgesGeometry(plane.geometry), new THREE.LineBasicMaterial({ color: COLORS.goal })));
+    g.children[1].position.z = z;
+  }
+
+  // Client (CSS pixel) coordinates of a world point, for tests that drive the pointer.
+  screenPosition(point) {
+    const v = new THREE.Vector3(...point).project(this.camera);
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    return { x: rect.left + ((v.x + 1) / 2) * rect.width, y: rect.top + ((1 - v.y) / 2) * rect.height };
+  }
+
+  ray(event) {
+    const rect = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((event.clientX - rect.left) / rect.width) * 2 - 1,
+                                  -((event.clientY - rect.top) / rect.height) * 2 + 1);
+    const caster = new THREE.Raycaster();
+    caster.setFromCamera(ndc, this.camera);
+    return caster;
+  }
+
+  installPointer() {
+    const el = this.renderer.domElement;
+    let drag = null, down = null;
+    el.addEventListener("pointerdown", (ev) => {
+      down = { x: ev.clientX, y: ev.clientY };
+      const caster = this.ray(ev);
+      const hit = caster.intersectObjects(this.obstacleMeshes, false)[0];
+      if (!hit) return;
+      const index = hit.object.userData.index;
+      const normal = this.camera.getWorldDirection(new THREE.Vector3());
+      drag = { index, plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, hit.object.position),
+               offset: hit.point.clone().sub(hit.object.position) };
+      this.controls.enabled = false;
+      el.setPointerCapture(ev.pointerId);
+      if (this.onSphereSelected) this.onSphereSelected(index);
+    });
+    el.addEventListener("pointermove", (ev) => {
+      if (!drag) return;
+      const p = this.ray(ev).ray.intersectPlane(drag.plane, new THREE.Vector3());
+      if (p && this.onSphereMoved) this.onSphereMoved(drag.index, p.sub(drag.offset).toArray());
+    });
+    el.addEventListener("pointerup", (ev) => {
+      const moved = down && Math.hypot(ev.clientX - down.x, ev.clientY - down.y) > 4;
+      if (drag) {
+        drag = null;
+        this.controls.enabled = true;
+      } else if (this.pickingGoal && !moved) {
+        const plane = new THREE.Plane(new THREE.Vector3(0, 0, 1), -this.pickZ);
+        const p = this.ray(ev).ray.intersectPlane(plane, new THREE.Vector3());
+        if (p && this.onGoalPicked) this.onGoalPicked(p.toArray());
+      }
+      down = null;
+    });
+  }
+}
+
+function tube(points, radius, color, unlit) {
+  const curve = new THREE.CurvePath();
+  const v = points.map((p) => new THREE.Vector3(...p));
+  for (let i = 1; i < v.length; i++) curve.add(new THREE.LineCurve3(v[i - 1], v[i]));
+  const mat = unlit ? new THREE.MeshBasicMaterial({ color }) : new THREE.MeshStandardMaterial({ color });
+  return new THREE.Mesh(new THREE.TubeGeometry(curve, Math.max(2 * (v.length - 1), 2), radius, 8, false), mat);
+}
+
+function obstacleMaterial(selected) {
+  return new THREE.MeshStandardMaterial({ color: selected ? COLORS.obstacleSelected : COLORS.obstacle,
+                                          transparent: true, opacity: 0.6, roughness: 0.5, depthWrite: false });
+}
+
+// Spheres of the API, and the other kinds of SPEC section 4 as far as their fields are known.
+function obstacleMesh(o, selected) {
+  const mat = obstacleMaterial(selected);
+  if (o.type === "sphere") {
+    const m = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 32, 20), mat);
+    m.position.set(...o.center);
+    return m;
+  }
+  if (o.type === "box" && o.center) {
+    const half = o.half_extents || (o.size && o.size.map((s) => s / 2));
+    if (!half) return null;
+    const m = new THREE.Mesh(new THREE.BoxGeometry(2 * half[0], 2 * half[1], 2 * half[2]), mat);
+    m.position.set(...o.center);
+    return m;
+  }
+  if (o.type === "capsule") {
+    const a = o.a || o.p0 || o.start, b = o.b || o.p1 || o.end;
+    if (!a || !b) return null;
+    const group = new THREE.Group();
+    group.add(tube([a, b], o.radius, mat.color.getHex(), false));
+    for (const p of [a, b]) {
+      const s = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 24, 16), mat);
+      s.position.set(...p);
+      group.add(s);
+    }
+    group.children[0].material = mat;
+    return group;
+  }
+  if (o.type === "points" && Array.isArray(o.points)) {
+    const group = new THREE.Group();
+    const geo = new THREE.SphereGeometry(Math.max(o.radius || 0, 0.002), 10, 8);
+    for (const p of o.points) {
+      const s = new THREE.Mesh(geo, mat);
+      s.position.set(...p);
+      group.add(s);
+    }
+    return group;
+  }
+  return null;
+}
