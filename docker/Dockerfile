@@ -10,6 +10,8 @@ RUN apt-get update -qq \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/builder/roadmap-build /src/build/server/roadmap-server /src/build/server/roadmap-query \
      /src/build/bench/roadmap-bench /usr/local/bin/
+# The viewer's static files; roadmap-server finds them at ../share/continuum-roadmap/web from its binary.
+COPY --from=build /src/web /usr/local/share/continuum-roadmap/web
 RUN useradd --system --uid 10001 roadmap
 USER roadmap
 EXPOSE 8080

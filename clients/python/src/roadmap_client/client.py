@@ -1,0 +1,123 @@
+"""The HTTP client. Standard library only (urllib); one instance may be shared by threads."""
+import email.utils
+import json
+import socket
+import time
+import urllib.error
+import urllib.request
+from typing import Any, Callable, List, Mapping, Optional, Sequence, Union
+
+from .errors import ApiError, TransportError
+from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, RoadmapInfo
+
+RequestLike = Union[PlanRequest, Mapping[str, Any]]
+
+
+class RoadmapClient:
+    """A client of roadmap-server's API v1.
+
+    timeout: seconds for connecting and for each read of one HTTP exchange (a socket timeout).
+    retries: how often a 503 (overloaded, not_ready) is retried, after waiting its Retry-After
+             (default 1 s if absent). A Retry-After longer than max_retry_wait is not waited for: the
+             503 is raised at once as ApiError.
+    """
+
+    def __init__(self, base_url: str = "http://127.0.0.1:8080", timeout: float = 30.0, retries: int = 3,
+                 max_retry_wait: float = 10.0, sleep: Callable[[float], None] = time.sleep):
+        self.base_url = base_url.rstrip("/")
+        self.timeout = timeout
+        self.retries = retries
+        self.max_retry_wait = max_retry_wait
+        self._sleep = sleep
+
+    # ---- endpoints ----
+
+    def health(self) -> Health:
+        return Health.from_json(self._call("GET", "/v1/health"))
+
+    def roadmap(self) -> RoadmapInfo:
+        return RoadmapInfo.from_json(self._call("GET", "/v1/roadmap"))
+
+    def fk(self, config: Config) -> FkAnswer:
+        return FkAnswer.from_json(self._call("POST", "/v1/fk", {"config": config.to_json()}))
+
+    def plan(self, request: RequestLike) -> PlanAnswer:
+        return PlanAnswer.from_json(self._call("POST", "/v1/plan", _request_json(request)))
+
+    def ik(self, request: RequestLike) -> PlanAnswer:
+        return PlanAnswer.from_json(self._call("POST", "/v1/ik", _request_json(request)))
+
+    def plan_batch(self, queries: Sequence[RequestLike],
+                   options: Optional[Options] = None) -> List[Union[PlanAnswer, ApiError]]:
+        """POST /v1/plan/batch (SPEC 10.5): one result per query, in order; a query the server refused is
+        an ApiError in its place (http_status 0: it has no HTTP status of its own), never raised."""
+        body: dict = {"queries": [_request_json(q) for q in queries]}
+        if options is not None:
+            body["options"] = options.to_json()
+        answer = self._call("POST", "/v1/plan/batch", body)
+        results = answer.get("results")
+        if not isinstance(results, list) or len(results) != len(queries):
+            raise TransportError("batch answer without one result per query")
+        return [ApiError.from_body(r, 0) if "error" in r else PlanAnswer.from_json(r) for r in results]
+
+    # ---- transport ----
+
+    def _call(self, method: str, path: str, body: Optional[dict] = None) -> dict:
+        attempt = 0
+        while True:
+            try:
+                return self._exchange(method, path, body)
+            except ApiError as e:
+                if e.http_status != 503 or attempt >= self.retries:
+                    raise
+                wait = 1.0 if e.retry_after is None else e.retry_after
+                if wait > self.max_retry_wait:
+                    raise
+                attempt += 1
+                self._sleep(wait)
+
+    def _exchange(self, method: str, path: str, body: Optional[dict]) -> dict:
+        data = None if body is None else json.dumps(body).encode("utf-8")
+        req = urllib.request.Request(self.base_url + path, data=data, method=method)
+        req.add_header("Accept", "application/json")
+        if data is not None:
+            req.add_header("Content-Type", "application/json")
+        try:
+            with urllib.request.urlopen(req, timeout=self.timeout) as res:
+                return _parse(res.read(), res.status)
+        except urllib.error.HTTPError as e:
+            with e:
+                payload = e.read()
+            try:
+                parsed = json.loads(payload) if payload else {}
+            except ValueError:
+                parsed = {}
+            raise ApiError.from_body(parsed, e.code, _retry_after(e.headers.get("Retry-After"))) from None
+        except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as e:
+            reason = getattr(e, "reason", e)
+            raise TransportError("%s %s%s: %s" % (method, self.base_url, path, reason)) from e
+
+
+def _request_json(request: RequestLike) -> dict:
+    return request.to_json() if isinstance(request, PlanRequest) else dict(request)
+
+
+def _parse(payload: bytes, status: int) -> dict:
+    try:
+        return json.loads(payload)
+    except ValueError as e:
+        raise TransportError("HTTP %d answer is not JSON" % status) from e
+
+
+def _retry_after(value: Optional[str]) -> Optional[float]:
+    """Retry-After as seconds: delta-seconds or an HTTP date (RFC 9110, 10.2.3)."""
+    if not value:
+        return None
+    value = value.strip()
+    if value.isdigit():
+        return float(value)
+    try:
+        when = email.utils.parsedate_to_datetime(value)
+    except (TypeError, ValueError):
+        return None
+    return max(0.0, when.timestamp() - time.time())

@@ -1,0 +1,28 @@
+"""Errors of the client: the API's own (with its stable code and the HTTP status) and transport failures."""
+from typing import Optional
+
+
+class RoadmapError(Exception):
+    """Base class of every error this client raises."""
+
+
+class ApiError(RoadmapError):
+    """The server answered with an error body {"error": {"code", "message"}} (docs/http.md, "Errors")."""
+
+    def __init__(self, code: str, message: str, http_status: int, retry_after: Optional[float] = None):
+        super().__init__("%s: %s (HTTP %d)" % (code, message, http_status))
+        self.code = code
+        self.message = message
+        self.http_status = http_status
+        self.retry_after = retry_after  # seconds, from Retry-After (503 only)
+
+    @classmethod
+    def from_body(cls, body: dict, http_status: int, retry_after: Optional[float] = None) -> "ApiError":
+        err = body.get("error") if isinstance(body, dict) else None
+        if not isinstance(err, dict):
+            return cls("http_%d" % http_status, "the server answered without an error body", http_status, retry_after)
+        return cls(str(err.get("code", "unknown")), str(err.get("message", "")), http_status, retry_after)
+
+
+class TransportError(RoadmapError):
+    """No usable answer: connection refused or reset, a timeout, or a body that is not JSON."""

@@ -1,0 +1,247 @@
+"""Typed requests and answers of the HTTP API v1 (docs/http.md, schema/http/).
+
+Requests turn into JSON with `to_json()`; answers are built from JSON with `from_json()`, keep the whole
+JSON in `raw`, and ignore fields they do not know (a newer server may add some)."""
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional, Sequence, Union
+
+Vec3 = List[float]
+SectionLengths = List[List[float]]  # three sections of [l1, l2(, l3)]
+
+
+# ---- requests ----
+
+@dataclass(frozen=True)
+class ConfigId:
+    """A roadmap configuration by id."""
+    id: int
+
+    def to_json(self) -> dict:
+        return {"id": self.id}
+
+
+@dataclass(frozen=True)
+class ConfigLengths:
+    """A configuration by actuator lengths, snapped by the server to the nearest roadmap sample."""
+    lengths: Sequence[Sequence[float]]
+
+    def to_json(self) -> dict:
+        return {"lengths": [list(s) for s in self.lengths]}
+
+
+@dataclass(frozen=True)
+class Point:
+    """A point in metres: a goal, or a start (every usable configuration of its cube)."""
+    x: float
+    y: float
+    z: float
+
+    def to_json(self) -> dict:
+        return {"point": [self.x, self.y, self.z]}
+
+
+Config = Union[ConfigId, ConfigLengths]
+Target = Union[ConfigId, ConfigLengths, Point]
+
+
+@dataclass(frozen=True)
+class Sphere:
+    center: Sequence[float]
+    radius: float
+
+    def to_json(self) -> dict:
+        return {"type": "sphere", "center": list(self.center), "radius": self.radius}
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """Any obstacle kind the server knows, as its JSON fields (e.g. {"type": "box", ...})."""
+    fields: Dict[str, Any]
+
+    def to_json(self) -> dict:
+        return dict(self.fields)
+
+
+@dataclass(frozen=True)
+class TrajectoryOptions:
+    """SPEC 10.4: limits per actuator (one for all nine, or nine), sampling period, corner tolerance."""
+    max_velocity: Union[float, Sequence[float]]
+    max_acceleration: Union[float, Sequence[float]]
+    dt: float
+    path_tolerance: Optional[float] = None
+
+    def to_json(self) -> dict:
+        out = {"max_velocity": _number_or_list(self.max_velocity),
+               "max_acceleration": _number_or_list(self.max_acceleration), "dt": self.dt}
+        if self.path_tolerance is not None:
+            out["path_tolerance"] = self.path_tolerance
+        return out
+
+
+@dataclass(frozen=True)
+class Options:
+    """Query options; None leaves the server's default."""
+    metric: Optional[str] = None            # "angles" | "actuator"
+    refine: Optional[str] = None            # "none" | "cubes" | "free"
+    max_step: Optional[int] = None
+    arm_radius: Optional[float] = None
+    timeout_ms: Optional[float] = None
+    include_backbone: Optional[bool] = None
+    trajectory: Optional[TrajectoryOptions] = None
+
+    def to_json(self) -> dict:
+        out = {}
+        for name in ("metric", "refine", "max_step", "arm_radius", "timeout_ms", "include_backbone"):
+            value = getattr(self, name)
+            if value is not None:
+                out[name] = value
+        if self.trajectory is not None:
+            out["trajectory"] = self.trajectory.to_json()
+        return out
+
+
+@dataclass(frozen=True)
+class PlanRequest:
+    """A request of POST /v1/plan and POST /v1/ik (IK needs a configuration as start)."""
+    start: Target
+    goal: Target
+    obstacles: Sequence[Union[Sphere, Obstacle]] = ()
+    options: Optional[Options] = None
+
+    def to_json(self) -> dict:
+        out = {"start": self.start.to_json(), "goal": self.goal.to_json()}
+        if self.obstacles:
+            out["obstacles"] = [o.to_json() for o in self.obstacles]
+        if self.options is not None:
+            out["options"] = self.options.to_json()
+        return out
+
+
+def _number_or_list(v):
+    return float(v) if isinstance(v, (int, float)) else [float(x) for x in v]
+
+
+# ---- answers ----
+
+@dataclass
+class Arc:
+    theta: float
+    phi: float
+
+
+@dataclass
+class Waypoint:
+    id: Optional[int]            # None: not a roadmap sample (refined waypoints, IK iterates)
+    lengths: SectionLengths      # [[l1, l2, l3] x 3]
+    arcs: List[Arc]
+    tip: Vec3
+    backbone: Optional[List[Vec3]] = None
+
+    @classmethod
+    def from_json(cls, j: dict) -> "Waypoint":
+        return cls(j.get("id"), j["lengths"], [Arc(a["theta"], a["phi"]) for a in j["arcs"]], j["tip"],
+                   j.get("backbone"))
+
+
+@dataclass
+class TrajectoryPoint:
+    t: float
+    lengths: List[float]         # nine, in the order of Trajectory.joint_names
+    velocities: List[float]
+
+
+@dataclass
+class Trajectory:
+    joint_names: List[str]
+    dt: float
+    duration: float
+    points: List[TrajectoryPoint]
+
+    @classmethod
+    def from_json(cls, j: dict) -> "Trajectory":
+        pts = [TrajectoryPoint(p["t"], p["lengths"], p.get("velocities", [])) for p in j.get("points", [])]
+        return cls(j.get("joint_names", []), j.get("dt", 0.0), j.get("duration", 0.0), pts)
+
+
+@dataclass
+class PlanAnswer:
+    """An answer of /v1/plan (status "ok" | "no_path") or /v1/ik ("ok" | "failed")."""
+    status: str
+    metric: str
+    roadmap: str
+    stats: Dict[str, Any]
+    cost: Optional[float] = None
+    reason: Optional[str] = None
+    message: Optional[str] = None
+    cube_path: List[List[int]] = field(default_factory=list)
+    waypoints: List[Waypoint] = field(default_factory=list)
+    trajectory: Optional[Trajectory] = None
+    start: Dict[str, Any] = field(default_factory=dict)
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def time_ms(self) -> Optional[float]:
+        return self.stats.get("time_ms")
+
+    @classmethod
+    def from_json(cls, j: dict) -> "PlanAnswer":
+        traj = j.get("trajectory")
+        return cls(status=j["status"], metric=j.get("metric", ""), roadmap=j.get("roadmap", ""),
+                   stats=dict(j.get("stats", {})), cost=j.get("cost"), reason=j.get("reason"),
+                   message=j.get("message"), cube_path=j.get("cube_path", []),
+                   waypoints=[Waypoint.from_json(w) for w in j.get("waypoints", [])],
+                   trajectory=Trajectory.from_json(traj) if isinstance(traj, dict) else None,
+                   start=dict(j.get("start", {})), raw=j)
+
+
+@dataclass
+class FkAnswer:
+    id: Optional[int]
+    lengths: SectionLengths
+    arcs: List[Arc]
+    tip: Vec3
+    cube: List[int]
+    backbone: List[Vec3]
+    roadmap: str
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "FkAnswer":
+        return cls(j.get("id"), j["lengths"], [Arc(a["theta"], a["phi"]) for a in j["arcs"]], j["tip"],
+                   j.get("cube", []), j.get("backbone", []), j.get("roadmap", ""), j)
+
+
+@dataclass
+class Health:
+    ready: bool
+    status: str
+    roadmap: Optional[str]
+    in_flight: int
+    uptime_s: float
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "Health":
+        return cls(bool(j.get("ready")), j.get("status", ""), j.get("roadmap"), int(j.get("in_flight", 0)),
+                   float(j.get("uptime_s", 0.0)), j)
+
+
+@dataclass
+class RoadmapInfo:
+    id: str
+    fingerprint: str
+    configurations: int
+    nonempty_cubes: int
+    cube_size: float
+    robot: Dict[str, Any]
+    bounding_box: Dict[str, Vec3]
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "RoadmapInfo":
+        return cls(j["id"], j.get("fingerprint", ""), int(j["configurations"]), int(j.get("nonempty_cubes", 0)),
+                   float(j["cube_size"]), dict(j.get("robot", {})), dict(j.get("bounding_box", {})), j)
