@@ -32,6 +32,7 @@ export class Scene3D {
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.target.set(0.02, 0.04, 0.1);
     this.controls.update();
+    this.controls.addEventListener("change", () => this.requestRender());
     this.addLightsAndFloor();
     this.groups = {};
     for (const name of ["arm", "obstacles", "cubes", "paths", "goal", "start", "pickPlane"]) {
@@ -47,7 +48,17 @@ export class Scene3D {
     this.installPointer();
     new ResizeObserver(() => this.resize()).observe(container);
     this.resize();
-    this.renderer.setAnimationLoop(() => this.renderer.render(this.scene, this.camera));
+  }
+
+  // Renders once at the next animation frame; the scene is drawn only when something changed (software
+  // WebGL on a busy machine has no frames to spare).
+  requestRender() {
+    if (this.renderPending) return;
+    this.renderPending = true;
+    requestAnimationFrame(() => {
+      this.renderPending = false;
+      this.renderer.render(this.scene, this.camera);
+    });
   }
 
   addLightsAndFloor() {
@@ -73,13 +84,16 @@ export class Scene3D {
     this.renderer.setSize(w, h, false);
     this.camera.aspect = w / h;
     this.camera.updateProjectionMatrix();
+    this.requestRender();
   }
 
   setRobot(robot) {
     this.robot = robot;
   }
 
-  static clear(group) {
+  // Empties a group (every setter starts here) and schedules a render.
+  clear(group) {
+    this.requestRender();
     for (const child of [...group.children]) {
       group.remove(child);
       child.traverse((o) => {
@@ -92,7 +106,7 @@ export class Scene3D {
   // The arm in configuration `lengths`, its sections as tubes of `radius`.
   setArm(lengths, radius) {
     const g = this.groups.arm;
-    Scene3D.clear(g);
+    this.clear(g);
     if (!lengths || !this.robot) return;
     const shape = armShape(lengths, this.robot, TUBE_SEGMENTS);
     const r = Math.max(radius, 0.003);
@@ -111,7 +125,7 @@ export class Scene3D {
   // obstacles: API obstacle objects; spheres can be dragged, other kinds are drawn only.
   setObstacles(obstacles, selected) {
     const g = this.groups.obstacles;
-    Scene3D.clear(g);
+    this.clear(g);
     this.obstacleMeshes = [];
     obstacles.forEach((o, i) => {
       const mesh = obstacleMesh(o, i === selected);
@@ -124,7 +138,7 @@ export class Scene3D {
 
   setCubes(cubes, size) {
     const g = this.groups.cubes;
-    Scene3D.clear(g);
+    this.clear(g);
     if (!cubes || !cubes.length) return;
     const box = new THREE.EdgesGeometry(new THREE.BoxGeometry(size, size, size));
     const mat = new THREE.LineBasicMaterial({ color: COLORS.cubes, transparent: true, opacity: 0.28 });
@@ -138,13 +152,13 @@ export class Scene3D {
   // paths: [{points: [[x,y,z]...], color}] drawn as thin unlit tubes.
   setPaths(paths) {
     const g = this.groups.paths;
-    Scene3D.clear(g);
+    this.clear(g);
     for (const p of paths) if (p.points.length >= 2) g.add(tube(p.points, p.radius || 0.0022, p.color, true));
   }
 
   setGoal(point, cubeSize) {
     const g = this.groups.goal;
-    Scene3D.clear(g);
+    this.clear(g);
     if (!point) return;
     const m = new THREE.Mesh(new THREE.SphereGeometry(0.009, 20, 14), new THREE.MeshBasicMaterial({ color: COLORS.goal }));
     m.position.set(...point);
@@ -160,7 +174,7 @@ export class Scene3D {
 
   setStartTip(point) {
     const g = this.groups.start;
-    Scene3D.clear(g);
+    this.clear(g);
     if (!point) return;
     const m = new THREE.Mesh(new THREE.SphereGeometry(0.007, 16, 12), new THREE.MeshBasicMaterial({ color: COLORS.start }));
     m.position.set(...point);
@@ -172,7 +186,7 @@ export class Scene3D {
     this.pickingGoal = on;
     this.pickZ = z;
     const g = this.groups.pickPlane;
-    Scene3D.clear(g);
+    this.clear(g);
     if (!on) return;
     const plane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
       new THREE.MeshBasicMaterial({ color: COLORS.goal, transparent: true, opacity: 0.12, side: THREE.DoubleSide,

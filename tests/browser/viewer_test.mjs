@@ -16,8 +16,9 @@ const { values: args } = parseArgs({ options: {
 } });
 
 const failures = [];
+const t0 = Date.now();
 function check(ok, what) {
-  console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
+  console.log(`${ok ? "ok  " : "FAIL"} ${((Date.now() - t0) / 1000).toFixed(1).padStart(5)} s  ${what}`);
   if (!ok) failures.push(what);
 }
 
