@@ -58,8 +58,8 @@ def main():
         store, extra = h.fresh_dir("viewer"), []
         summary = h.build_roadmap(store, samples=12, cube=0.02)
         start, goal, sphere = solvable_query(store, summary["configurations"])
-    shot = args.screenshot or os.path.join(h.SCRATCH, "viewer-%d.png" % os.getpid())
-    server = h.Server(store, "--web", os.path.join(SOURCE, "web"), *extra)
+    shot = os.path.abspath(args.screenshot or os.path.join(h.SCRATCH, "viewer-%d.png" % os.getpid()))
+    server = h.Server(store, "--web", os.path.join(SOURCE, "web"), *extra, log_dir=h.fresh_dir("viewer-log"))
     try:
         cmd = ["node", os.path.join(HERE, "viewer_test.mjs"), "--url", "http://127.0.0.1:%d/" % server.port,
                "--start-id", str(start), "--goal", ",".join(map(str, goal)),
