@@ -91,6 +91,9 @@ class ClientTest(unittest.TestCase):
             self.assertEqual(without_times(answer.raw), without_times(raw))
             self.assertEqual(answer.status, raw["status"])
             self.assertEqual(answer.metric, metric)
+            self.assertIsInstance(answer.stats, rc.PlanStats)
+            self.assertEqual(answer.stats.layers, raw["stats"]["layers"])
+            self.assertEqual(answer.time_ms, answer.raw["stats"]["time_ms"])
             if answer.ok:
                 self.assertIsInstance(answer.waypoints[0], rc.Waypoint)
                 self.assertEqual(answer.waypoints[0].id, k * self.n // 5)
@@ -104,6 +107,8 @@ class ClientTest(unittest.TestCase):
             self.assertIn(ik.status, ("ok", "failed"))
             self.assertGreater(len(ik.waypoints), 0)
             self.assertTrue(all(w.id is None for w in ik.waypoints[1:]))
+            self.assertIsNone(ik.stats.layers)
+            self.assertEqual(ik.stats.iterations, ik.raw["stats"]["iterations"])
 
     def test_health_roadmap_fk(self):
         health = self.client.health()

@@ -9,9 +9,9 @@
 from .client import RoadmapClient
 from .errors import ApiError, RoadmapError, TransportError
 from .models import (Arc, ConfigId, ConfigLengths, FkAnswer, Health, Obstacle, Options, PlanAnswer, PlanRequest,
-                     Point, RoadmapInfo, Sphere, Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
+                     PlanStats, Point, RoadmapInfo, Sphere, Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
 
 __version__ = "1.0.0"
 __all__ = ["RoadmapClient", "ApiError", "RoadmapError", "TransportError", "Arc", "ConfigId", "ConfigLengths",
-           "FkAnswer", "Health", "Obstacle", "Options", "PlanAnswer", "PlanRequest", "Point", "RoadmapInfo",
+           "FkAnswer", "Health", "Obstacle", "Options", "PlanAnswer", "PlanRequest", "PlanStats", "Point", "RoadmapInfo",
            "Sphere", "Trajectory", "TrajectoryOptions", "TrajectoryPoint", "Waypoint"]

@@ -2,7 +2,7 @@
 
 Requests turn into JSON with `to_json()`; answers are built from JSON with `from_json()`, keep the whole
 JSON in `raw`, and ignore fields they do not know (a newer server may add some)."""
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Dict, List, Optional, Sequence, Union
 
 Vec3 = List[float]
@@ -164,12 +164,39 @@ class Trajectory:
 
 
 @dataclass
+class PlanStats:
+    """stats of a plan or IK answer; a field the answer does not carry is None (IK has no layers, a
+    server without refinement no roadmap_cost, ...); fields this client does not know are in `extra`."""
+    time_ms: Optional[float] = None
+    layers: Optional[int] = None
+    configs: Optional[int] = None
+    purged: Optional[int] = None
+    relaxations: Optional[int] = None
+    cube_searches: Optional[int] = None
+    cubes_blocked: Optional[int] = None
+    roadmap_cost: Optional[float] = None
+    refine_ms: Optional[float] = None
+    min_clearance: Optional[float] = None
+    edges_checked: Optional[int] = None
+    edges_rejected: Optional[int] = None
+    iterations: Optional[int] = None
+    final_error: Optional[float] = None
+    extra: Dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "PlanStats":
+        known = {f.name for f in fields(cls)} - {"extra"}
+        return cls(**{k: v for k, v in j.items() if k in known},
+                   extra={k: v for k, v in j.items() if k not in known})
+
+
+@dataclass
 class PlanAnswer:
     """An answer of /v1/plan (status "ok" | "no_path") or /v1/ik ("ok" | "failed")."""
     status: str
     metric: str
     roadmap: str
-    stats: Dict[str, Any]
+    stats: PlanStats
     cost: Optional[float] = None
     reason: Optional[str] = None
     message: Optional[str] = None
@@ -185,13 +212,13 @@ class PlanAnswer:
 
     @property
     def time_ms(self) -> Optional[float]:
-        return self.stats.get("time_ms")
+        return self.stats.time_ms
 
     @classmethod
     def from_json(cls, j: dict) -> "PlanAnswer":
         traj = j.get("trajectory")
         return cls(status=j["status"], metric=j.get("metric", ""), roadmap=j.get("roadmap", ""),
-                   stats=dict(j.get("stats", {})), cost=j.get("cost"), reason=j.get("reason"),
+                   stats=PlanStats.from_json(j.get("stats", {})), cost=j.get("cost"), reason=j.get("reason"),
                    message=j.get("message"), cube_path=j.get("cube_path", []),
                    waypoints=[Waypoint.from_json(w) for w in j.get("waypoints", [])],
                    trajectory=Trajectory.from_json(traj) if isinstance(traj, dict) else None,
