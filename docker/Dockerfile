@@ -11,7 +11,9 @@ RUN apt-get update -qq \
 COPY --from=build /src/build/builder/roadmap-build /src/build/server/roadmap-server /src/build/server/roadmap-query \
      /src/build/bench/roadmap-bench /usr/local/bin/
 # The viewer's static files; roadmap-server finds them at ../share/continuum-roadmap/web from its binary.
-COPY --from=build /src/web /usr/local/share/continuum-roadmap/web
+COPY --from=build /src/web/*.html /src/web/*.js /src/web/*.css /usr/local/share/continuum-roadmap/web/
+COPY --from=build /src/web/node_modules/three/build /usr/local/share/continuum-roadmap/web/node_modules/three/build
+COPY --from=build /src/web/node_modules/three/examples/jsm /usr/local/share/continuum-roadmap/web/node_modules/three/examples/jsm
 RUN useradd --system --uid 10001 roadmap
 USER roadmap
 EXPOSE 8080
