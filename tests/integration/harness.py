@@ -32,11 +32,11 @@ def build_roadmap(store, samples=10, cube=0.05):
 class Server:
     """A roadmap-server process on a free loopback port."""
 
-    def __init__(self, store, *extra, log_dir=None):
+    def __init__(self, store, *extra, log_dir=None, binary=SERVER):
         # log_dir: where the log goes when the store is read-only (default: the store itself)
         self.log_path = os.path.join(log_dir or store, "server-%d.log" % time.monotonic_ns())
         self.log = open(self.log_path, "w")
-        self.proc = subprocess.Popen([SERVER, "--data", store, "--port", "0"] + list(extra),
+        self.proc = subprocess.Popen([binary, "--data", store, "--port", "0"] + list(extra),
                                      stdout=self.log, stderr=self.log)
         self.port = None
         deadline = time.time() + 30

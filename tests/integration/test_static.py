@@ -1,6 +1,7 @@
 """The viewer's static files over real HTTP: what is served, with which type, and that nothing else is
 (path traversal, dot files, symlinks out of the web directory, other npm packages)."""
 import os
+import shutil
 import subprocess
 import unittest
 
@@ -85,6 +86,19 @@ class StaticFilesTest(unittest.TestCase):
                              capture_output=True, text=True, timeout=30)
         self.assertEqual(out.returncode, 2)
         self.assertIn("--web", out.stderr)
+
+    def test_an_installed_binary_finds_the_installed_viewer(self):
+        prefix = os.path.join(self.dir, "prefix")
+        os.makedirs(os.path.join(prefix, "bin"))
+        os.makedirs(os.path.join(prefix, "share", "continuum-roadmap", "web"))
+        with open(os.path.join(prefix, "share", "continuum-roadmap", "web", "index.html"), "w") as f:
+            f.write("installed viewer")
+        shutil.copy(h.SERVER, os.path.join(prefix, "bin", "roadmap-server"))
+        server = h.Server(self.store, binary=os.path.join(prefix, "bin", "roadmap-server"))
+        try:
+            self.assertEqual(h.request(server.port, "GET", "/")[::2], (200, b"installed viewer"))
+        finally:
+            server.stop()
 
     def test_the_project_viewer_is_the_default(self):
         server = h.Server(self.store)
