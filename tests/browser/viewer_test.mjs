@@ -124,6 +124,30 @@ async function checkPlayback(page) {
   await setSlider(at);
   const t3 = await page.evaluate(() => window.viewer.state.t);
   check(Math.abs(t3 - at) < 0.01, `the slider sets the time (${t3.toFixed(2)} s)`);
+  const { answer, shown } = await page.evaluate(() => ({ answer: window.viewer.state.answers.plan,
+                                                          shown: window.viewer.state.shown }));
+  const expected = poseAt(answer, t3);
+  const err = Math.max(...shown.flat().map((x, k) => Math.abs(x - expected[k])));
+  check(err < 1e-12, `the arm shown at ${t3.toFixed(2)} s is the answer's ${answer.trajectory ? "trajectory" :
+        "waypoints at uniform timing"} there (difference ${err.toExponential(1)} m)`);
+}
+
+// The nine lengths of an answer at time t: its trajectory, else its waypoints at uniform timing (0.25 s a
+// step, at most 10 s in all), linear in between (docs/viewer.md).
+function poseAt(answer, t) {
+  let times, samples;
+  if (answer.trajectory) {
+    times = answer.trajectory.points.map((p) => p.t);
+    samples = answer.trajectory.points.map((p) => p.lengths);
+  } else {
+    const n = answer.waypoints.length, step = Math.min(0.25, 10 / Math.max(n - 1, 1));
+    times = answer.waypoints.map((_, i) => i * step);
+    samples = answer.waypoints.map((w) => w.lengths.flat());
+  }
+  let i = 1;
+  while (i < times.length - 1 && times[i] < t) i++;
+  const u = Math.min(1, Math.max(0, (t - times[i - 1]) / (times[i] - times[i - 1])));
+  return samples[i - 1].map((x, k) => x + u * (samples[i][k] - x));
 }
 
 // Counts colour classes of the canvas region of a PNG, decoded by the browser itself.
