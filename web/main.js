@@ -236,6 +236,12 @@ function wire() {
   $("arm-radius").addEventListener("change", () => state.shown && showPose(state.shown));
   $("plan").addEventListener("click", plan);
   $("play").addEventListener("click", togglePlay);
+  document.addEventListener("keydown", (ev) => {
+    if (ev.code === "Space" && !["INPUT", "SELECT", "BUTTON"].includes(document.activeElement.tagName)) {
+      ev.preventDefault();
+      togglePlay();
+    }
+  });
   $("time").addEventListener("input", () => {
     state.t = Number($("time").value);
     state.playing = false;
