@@ -30,13 +30,21 @@ export const fk = (config) => call("POST", "/v1/fk", { config });
 // the request again without it, and the caller learns which were dropped.
 const OPTIONAL_OPTIONS = ["refine", "trajectory"];
 
+// A trajectory of more points than the server allows is asked again, sampled this much more coarsely.
+const COARSER_DT = 5;
+
 export async function query(endpoint, request) {
   const req = structuredClone(request);
   const dropped = [];
-  for (;;) {
+  for (let attempt = 0; attempt < 6; attempt++) {
     try {
       return { answer: await call("POST", "/v1/" + endpoint, req), dropped };
     } catch (e) {
+      const traj = req.options && req.options.trajectory;
+      if (e.code === "too_many_points" && traj) {
+        traj.dt *= COARSER_DT;
+        continue;
+      }
       const name = OPTIONAL_OPTIONS.find((o) => req.options && o in req.options &&
         e.code === "unknown_field" && e.message.includes("options." + o));
       if (!name) throw e;
@@ -44,4 +52,5 @@ export async function query(endpoint, request) {
       dropped.push(name);
     }
   }
+  throw new ApiError(0, "gave_up", "the server refused every variant of the request");
 }

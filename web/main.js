@@ -167,7 +167,9 @@ function fillColumn(k, a) {
   $(`${k}-cost`).textContent = fmt(a.cost) + (typeof s.roadmap_cost === "number" ? ` (roadmap ${fmt(s.roadmap_cost)})` : "");
   $(`${k}-time`).textContent = typeof s.time_ms === "number" ? `${s.time_ms.toFixed(1)} ms` : "-";
   $(`${k}-waypoints`).textContent = a.waypoints ? a.waypoints.length : "-";
-  $(`${k}-duration`).textContent = a.trajectory ? `${fmt(a.trajectory.duration, 2)} s` : a.waypoints ? "uniform" : "-";
+  const t = a.trajectory;
+  $(`${k}-duration`).textContent = t ? `${fmt(t.duration, 2)} s` + (typeof t.lower_bound_s === "number" ?
+    ` (≥ ${fmt(t.lower_bound_s, 2)})` : "") : a.waypoints ? "uniform" : "-";
   $(`${k}-clearance`).textContent = typeof s.min_clearance === "number" ? `${(s.min_clearance * 1000).toFixed(1)} mm` : "-";
 }
 

@@ -148,19 +148,29 @@ class TrajectoryPoint:
     t: float
     lengths: List[float]         # nine, in the order of Trajectory.joint_names
     velocities: List[float]
+    accelerations: Optional[List[float]] = None
 
 
 @dataclass
 class Trajectory:
+    """SPEC 10.4, after ROS trajectory_msgs/JointTrajectory; the optional fields are the server's extras."""
     joint_names: List[str]
     dt: float
     duration: float
     points: List[TrajectoryPoint]
+    lower_bound_s: Optional[float] = None   # no motion through the waypoints within the limits is faster
+    clear: Optional[bool] = None
+    min_clearance: Optional[float] = None
+    corners_reduced: Optional[int] = None
+    compute_ms: Optional[float] = None
 
     @classmethod
     def from_json(cls, j: dict) -> "Trajectory":
-        pts = [TrajectoryPoint(p["t"], p["lengths"], p.get("velocities", [])) for p in j.get("points", [])]
-        return cls(j.get("joint_names", []), j.get("dt", 0.0), j.get("duration", 0.0), pts)
+        pts = [TrajectoryPoint(p["t"], p["lengths"], p.get("velocities", []), p.get("accelerations"))
+               for p in j.get("points", [])]
+        return cls(j.get("joint_names", []), j.get("dt", 0.0), j.get("duration", 0.0), pts,
+                   j.get("lower_bound_s"), j.get("clear"), j.get("min_clearance"), j.get("corners_reduced"),
+                   j.get("compute_ms"))
 
 
 @dataclass
