@@ -170,7 +170,8 @@ function fillColumn(k, a) {
   const t = a.trajectory;
   $(`${k}-duration`).textContent = t ? `${fmt(t.duration, 2)} s` + (typeof t.lower_bound_s === "number" ?
     ` (≥ ${fmt(t.lower_bound_s, 2)})` : "") : a.waypoints ? "uniform" : "-";
-  $(`${k}-clearance`).textContent = typeof s.min_clearance === "number" ? `${(s.min_clearance * 1000).toFixed(1)} mm` : "-";
+  const clearance = typeof s.min_clearance === "number" ? s.min_clearance : t && t.min_clearance;
+  $(`${k}-clearance`).textContent = typeof clearance === "number" ? `${(clearance * 1000).toFixed(1)} mm` : "-";
 }
 
 // ---- playback ----

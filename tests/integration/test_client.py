@@ -270,6 +270,11 @@ class InstalledClientTest(unittest.TestCase):
         times = [float(r.split(",")[0]) for r in rows[1:]]
         self.assertEqual(times[0], 0.0)
         self.assertTrue(all(b > a for a, b in zip(times, times[1:])))
+        # It starts at the start configuration (the example's: a quarter into the ids).
+        n = rc.RoadmapClient(self.url).roadmap().configurations
+        start = [x for s in rc.RoadmapClient(self.url).fk(rc.ConfigId(n // 4)).lengths for x in s]
+        first = [float(x) for x in rows[1].split(",")[1:]]
+        self.assertLess(max(abs(a - b) for a, b in zip(first, start)), 1e-6)
 
 
 if __name__ == "__main__":
