@@ -9,7 +9,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config \
-  libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev \
+  libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libcli11-dev \
   sqlite3 curl nginx-light python3 python3-jsonschema \
   python3-pip python3-setuptools python3-wheel python3-venv chromium >/dev/null
 # Node.js: Debian's unless the machine has one already (any version >= 18).

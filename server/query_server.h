@@ -10,6 +10,7 @@
 #include "metrics.h"
 #include "static_files.h"
 #include "roadmap/engine.h"
+#include "routes.h"
 
 namespace httplib {
 class Server;
@@ -62,7 +63,18 @@ class QueryServer {
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
-  bool serveStatic(const httplib::Request& req, httplib::Response& res) const;
+  void configureTransport();
+  void installErrorHandlers();
+  // Each true when it has answered the request with a refusal.
+  bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
+  bool refuseBody(const httplib::Request& req, httplib::Response& res) const;
+  void logRequest(const httplib::Request& req, const httplib::Response& res);
+  void health(httplib::Response& res) const;
+  void metrics(httplib::Response& res) const;
+  void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
+  void serveStatic(const httplib::Request& req, httplib::Response& res) const;
+  // The route table's route of a path; the viewer's route for a file it serves.
+  const Route* routeOf(const std::string& path) const;
 };
 
 }  // namespace roadmap::server

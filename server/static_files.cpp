@@ -77,24 +77,30 @@ StaticFiles::StaticFiles(const std::string& web_dir) {
   if (!web_dir.empty() && isDirectory(web_dir)) root_ = canonical(web_dir);
 }
 
-std::optional<StaticFile> StaticFiles::find(const std::string& url_path) const {
+std::optional<std::string> StaticFiles::resolve(const std::string& url_path) const {
   if (root_.empty()) return std::nullopt;
   auto segs = plainSegments(url_path == "/" ? "/index.html" : url_path);
   if (!segs) return std::nullopt;
   std::string joined;
   for (const std::string& s : *segs) joined += (joined.empty() ? "" : "/") + s;
   if (!allowed(*segs, joined)) return std::nullopt;
-  // A symlink inside the web directory must not lead out of it (node_modules/three may be one, into the
-  // same tree, which is fine).
+  // A symlink inside the web directory must not lead out of it.
   std::string real = canonical(root_ + "/" + joined);
   if (real.empty() || !startsWith(real, root_ + "/")) return std::nullopt;
   struct stat st {};
   if (stat(real.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) return std::nullopt;
-  std::ifstream in(real, std::ios::binary);
+  return real;
+}
+
+std::optional<StaticFile> StaticFiles::find(const std::string& url_path) const {
+  std::optional<std::string> real = resolve(url_path);
+  if (!real) return std::nullopt;
+  std::ifstream in(*real, std::ios::binary);
   if (!in) return std::nullopt;
   std::ostringstream body;
   body << in.rdbuf();
-  return StaticFile{body.str(), contentType(joined)};
+  // The type follows the name asked for (allowed() has checked its extension), not the symlink target's.
+  return StaticFile{body.str(), contentType(url_path == "/" ? "/index.html" : url_path)};
 }
 
 std::string defaultWebDir(const char* argv0) {

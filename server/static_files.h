@@ -21,8 +21,10 @@ class StaticFiles {
   bool enabled() const { return !root_.empty(); }
   const std::string& root() const { return root_; }
 
-  // The file for a decoded URL path ("/" is index.html), or nullopt if that path is not served.
-  // Thread-safe: reads the file on every call, so edits show without a restart.
+  // The file's canonical path for a decoded URL path ("/" is index.html), or nullopt if that path is
+  // not served. Thread-safe.
+  std::optional<std::string> resolve(const std::string& url_path) const;
+  // The file itself; reads it on every call, so edits show without a restart. Thread-safe.
   std::optional<StaticFile> find(const std::string& url_path) const;
 
  private:

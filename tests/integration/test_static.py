@@ -73,9 +73,8 @@ class StaticFilesTest(unittest.TestCase):
         status, headers, _ = h.request(self.server.port, "POST", "/", b"{}")
         self.assertEqual(status, 405)
         self.assertEqual(headers.get("allow"), "GET")
-        status, headers, data = self.get("/app.js", "HEAD")
-        self.assertEqual(status, 200)
-        self.assertEqual(data, b"")
+        status, headers, _ = h.request(self.server.port, "POST", "/app.js", b"{}")
+        self.assertEqual((status, headers.get("allow")), (405, "GET"))
 
     def test_the_api_is_unchanged(self):
         self.assertEqual(self.get("/v1/health")[0], 200)
