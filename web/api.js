@@ -38,7 +38,7 @@ export async function query(endpoint, request) {
   const dropped = [];
   for (let attempt = 0; attempt < 6; attempt++) {
     try {
-      return { answer: await call("POST", "/v1/" + endpoint, req), dropped };
+      return { answer: await call("POST", "/v1/" + endpoint, req), dropped, refused: attempt };
     } catch (e) {
       const traj = req.options && req.options.trajectory;
       if (e.code === "too_many_points" && traj) {

@@ -15,6 +15,7 @@ const state = {
   obstacles: [], selected: -1,
   answers: { plan: null, ik: null }, motions: { plan: null, ik: null },
   which: "plan", t: 0, playing: false, shown: null,
+  refusedOnPurpose: 0,
 };
 const scene = new Scene3D($("view"));
 window.viewer = { state, scene };  // read by the browser test
@@ -119,6 +120,7 @@ async function plan() {
     const ikRequest = structuredClone(request);
     delete ikRequest.options.refine;  // a planner option; IK answers are its own iterates
     const [roadmap, ik] = await Promise.all([api.query("plan", request), api.query("ik", ikRequest)]);
+    state.refusedOnPurpose += roadmap.refused + ik.refused;  // 400s the page asked for and handled
     state.answers = { plan: roadmap.answer, ik: ik.answer };
     state.motions = { plan: Motion.fromAnswer(roadmap.answer), ik: Motion.fromAnswer(ik.answer) };
     showAnswers();

@@ -218,8 +218,16 @@ async function main() {
   } catch (e) {
     check(false, "unexpected: " + e.message);
   } finally {
+    // A server without options.refine or options.trajectory refuses them (400) and the page asks again
+    // without; the browser logs each such refusal, and the page counts them. Nothing else is excused.
+    const excused = await page.evaluate(() => window.viewer.state.refusedOnPurpose).catch(() => 0);
+    const refusal = /^console: Failed to load resource: the server responded with a status of 400/;
+    const refusals = errors.filter((e) => refusal.test(e)).length;
+    const others = errors.filter((e) => !refusal.test(e));
     for (const e of errors) console.log(e);
-    check(errors.length === 0, `no console or page errors (${errors.length})`);
+    if (excused) console.log(`the page retried ${excused} request(s) without an option this server lacks`);
+    check(others.length === 0 && refusals <= excused,
+          `no console or page errors (${others.length} others, ${refusals} refusals, ${excused} of them the page's fallback)`);
     await context.close();
     fs.rmSync(userDataDir, { recursive: true, force: true });
   }
