@@ -189,17 +189,18 @@ async function main() {
     executablePath: process.env.CHROMIUM || "/usr/bin/chromium", headless: true, args: chromiumArgs(),
     viewport: { width: Number(args.width), height: Number(args.height) } });
   const page = context.pages()[0] || (await context.newPage());
+  page.setDefaultTimeout(120000);  // software WebGL on a shared, loaded machine is slow
   const errors = [];
   page.on("console", (m) => { if (m.type() === "error") errors.push("console: " + m.text()); });
   page.on("pageerror", (e) => errors.push("page error: " + e.message));
   page.on("requestfailed", (r) => errors.push("request failed: " + r.url()));
   try {
-    await page.goto(args.url, { waitUntil: "load" });
-    check((await waitState(page, ["idle", "error"], 60000)) === "idle", "the page loads the roadmap and the start pose");
+    await page.goto(args.url, { waitUntil: "load", timeout: 240000 });
+    check((await waitState(page, ["idle", "error"], 240000)) === "idle", "the page loads the roadmap and the start pose");
     check(await page.evaluate(() => !!document.querySelector("#view canvas").getContext("webgl2")), "WebGL 2 is available");
     await checkKinematics(page);
     await poseQuery(page);
-    const state = await waitState(page, ["done", "error"], 120000);
+    const state = await waitState(page, ["done", "error"], 240000);
     check(state === "done", `the query is answered (${await page.textContent("#message")})`);
     const planStatus = await page.textContent("#plan-status"), ikStatus = await page.textContent("#ik-status");
     check(planStatus === "ok", `the roadmap answer is shown (status ${planStatus}, cost ${await page.textContent("#plan-cost")})`);
