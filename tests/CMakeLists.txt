@@ -19,6 +19,7 @@ roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
+roadmap_test(obstacles_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
@@ -37,7 +38,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_nginx test_cli test_client test_static)
+foreach(suite test_server test_nginx test_cli test_obstacles test_client test_static)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "request_fields.h"
+#include "roadmap/obstacle_shapes.h"
 #include "roadmap/request.h"
 
 namespace roadmap {
@@ -11,23 +12,81 @@ using nlohmann::json;
 
 namespace {
 
+// What one request may still spend on point clouds.
+struct ObstacleBudget {
+  size_t points_left = 0;
+  size_t max_points = 0;
+};
+
 // One obstacle kind of the API. `fields` are its keys besides "type"; `parse` reads an
-// object already known to have only those keys (path: "obstacles[k]" for messages).
+// object already known to have only those keys (path: "obstacles[k]" for messages) and
+// may return nullptr for an obstacle that is nowhere (an empty cloud).
 // A new kind is a row here and a class implementing Obstacle (roadmap/obstacles.h).
 struct ObstacleKind {
   const char* type;
   std::vector<const char*> fields;
-  std::shared_ptr<const Obstacle> (*parse)(const json& o, const std::string& path);
+  std::shared_ptr<const Obstacle> (*parse)(const json& o, const std::string& path, ObstacleBudget& budget);
 };
 
-std::shared_ptr<const Obstacle> parseSphere(const json& o, const std::string& p) {
-  Eigen::Vector3d c = pointField(requireField(o, p, "center"), p + ".center");
-  double r = finiteNumber(requireField(o, p, "radius"), p + ".radius", 0.0, 100.0);
-  if (!(r > 0)) invalid(p + ".radius must be > 0");
-  return std::make_shared<Sphere>(c, r);
+// Sizes: positive and within 100 m (anything larger is a unit mistake).
+double positiveSize(const json& j, const std::string& path) {
+  double v = finiteNumber(j, path, 0.0, 100.0);
+  if (!(v > 0)) invalid(path + " must be positive");
+  return v;
 }
 
-const ObstacleKind kObstacleKinds[] = {{"sphere", {"center", "radius"}, parseSphere}};
+std::shared_ptr<const Obstacle> parseSphere(const json& o, const std::string& p, ObstacleBudget&) {
+  Eigen::Vector3d c = pointField(requireField(o, p, "center"), p + ".center");
+  return std::make_shared<Sphere>(c, positiveSize(requireField(o, p, "radius"), p + ".radius"));
+}
+
+// The quaternion [w, x, y, z] is normalized; absent or null is the identity.
+Eigen::Quaterniond rotationField(const json* r, const std::string& rp) {
+  if (!r || r->is_null()) return Eigen::Quaterniond::Identity();
+  if (!r->is_array() || r->size() != 4) invalid(rp + " must be a quaternion [w, x, y, z]");
+  double v[4];
+  for (int k = 0; k < 4; ++k) v[k] = finiteNumber((*r)[k], rp + "[" + std::to_string(k) + "]", -1e3, 1e3);
+  Eigen::Quaterniond q(v[0], v[1], v[2], v[3]);
+  if (!(q.norm() > 1e-9)) invalid(rp + " must be a nonzero quaternion [w, x, y, z]");
+  return q.normalized();
+}
+
+std::shared_ptr<const Obstacle> parseBox(const json& o, const std::string& p, ObstacleBudget&) {
+  Eigen::Vector3d c = pointField(requireField(o, p, "center"), p + ".center");
+  const json& h = requireField(o, p, "half_extents");
+  if (!h.is_array() || h.size() != 3) invalid(p + ".half_extents must be an array of 3 numbers");
+  Eigen::Vector3d half;
+  for (int k = 0; k < 3; ++k) half[k] = positiveSize(h[k], p + ".half_extents[" + std::to_string(k) + "]");
+  return std::make_shared<Box>(c, half, rotationField(field(o, "rotation"), p + ".rotation"));
+}
+
+std::shared_ptr<const Obstacle> parseCapsule(const json& o, const std::string& p, ObstacleBudget&) {
+  Eigen::Vector3d a = pointField(requireField(o, p, "a"), p + ".a");
+  Eigen::Vector3d b = pointField(requireField(o, p, "b"), p + ".b");
+  return std::make_shared<Capsule>(a, b, positiveSize(requireField(o, p, "radius"), p + ".radius"));
+}
+
+// An empty point list is valid: nothing to avoid (nullptr).
+std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p, ObstacleBudget& budget) {
+  const json& pts = requireField(o, p, "points");
+  if (!pts.is_array()) invalid(p + ".points must be an array of [x, y, z] points");
+  if (pts.size() > budget.points_left)
+    invalid(ErrorCode::TooManyPoints, p + ".points brings the query's cloud points to " +
+                                          std::to_string(budget.max_points - budget.points_left + pts.size()) +
+                                          ", at most " + std::to_string(budget.max_points) + " are accepted");
+  budget.points_left -= pts.size();
+  double radius = positiveSize(requireField(o, p, "radius"), p + ".radius");
+  if (pts.empty()) return nullptr;
+  std::vector<Eigen::Vector3d> cloud;
+  cloud.reserve(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
+  return std::make_shared<PointCloud>(std::move(cloud), radius);
+}
+
+const ObstacleKind kObstacleKinds[] = {{"sphere", {"center", "radius"}, parseSphere},
+                                       {"box", {"center", "half_extents", "rotation"}, parseBox},
+                                       {"capsule", {"a", "b", "radius"}, parseCapsule},
+                                       {"points", {"points", "radius"}, parsePoints}};
 
 // "a", "a" or "b", "a", "b" or "c"
 std::string typeList() {
@@ -45,7 +104,7 @@ std::vector<std::string> fieldsOf(const ObstacleKind* kind) {
   return names;
 }
 
-std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& p) {
+std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& p, ObstacleBudget& budget) {
   expectObjectOf(o, p, fieldsOf(nullptr));  // keys no kind has are unknown whatever the type
   const json& type = requireField(o, p, "type");
   const ObstacleKind* kind = nullptr;
@@ -53,19 +112,21 @@ std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& 
     if (type.is_string() && type.get<std::string>() == k.type) kind = &k;
   if (!kind) invalid(p + ".type must be " + typeList());
   expectObjectOf(o, p, fieldsOf(kind));
-  return kind->parse(o, p);
+  return kind->parse(o, p, budget);
 }
 
 }  // namespace
 
-ObstacleList parseObstacles(const json* j, size_t max_obstacles) {
+ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_points) {
   ObstacleList out;
   if (!j || j->is_null()) return out;
   if (!j->is_array()) invalid("obstacles must be an array");
   if (j->size() > max_obstacles)
     invalid(ErrorCode::TooManyObstacles,
             "obstacles holds " + std::to_string(j->size()) + " entries, at most " + std::to_string(max_obstacles));
-  for (size_t k = 0; k < j->size(); ++k) out.push_back(parseObstacle((*j)[k], "obstacles[" + std::to_string(k) + "]"));
+  ObstacleBudget budget{max_points, max_points};
+  for (size_t k = 0; k < j->size(); ++k)
+    if (auto ob = parseObstacle((*j)[k], "obstacles[" + std::to_string(k) + "]", budget)) out.push_back(std::move(ob));
   return out;
 }
 

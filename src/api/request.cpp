@@ -167,7 +167,7 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
   ConfigSpec goal = parseConfig(requireField(req, "", "goal"), "goal", true, rm);
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
-  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles);
+  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points);
   q.options = parseOptions(field(req, "options"), limits);
   return q;
 }

@@ -17,6 +17,7 @@ enum class ErrorCode {
   MissingField,
   UnknownField,
   TooManyObstacles,
+  TooManyPoints,
   // Well-formed, but not answerable on this roadmap.
   UnknownConfiguration,
   ConfigurationNotOnRobot,

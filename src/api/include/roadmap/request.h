@@ -20,6 +20,7 @@ namespace roadmap {
 
 struct EngineLimits {
   size_t max_obstacles = 64;
+  size_t max_points = 100000;  // points of all "points" obstacles of one query
   int max_json_depth = 32;
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
@@ -61,6 +62,6 @@ ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap)
 ConfigSpec parseConfig(const nlohmann::json& j, const std::string& path, bool allow_point, const Roadmap& roadmap);
 RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits);  // nullptr: defaults
 // Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none.
-ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles);
+ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points);
 
 }  // namespace roadmap

@@ -8,21 +8,38 @@
 
 namespace roadmap {
 
-// One kind of obstacle: everything the planners, the collision check and the IK penalty
-// know of it. A new kind implements these four methods and adds a row to the request
-// parser's table (src/api/obstacle_json.cpp); nothing else changes. Distances are signed
-// (negative inside), in metres; implementations must be exact or err on the near side
-// (never report more clearance than there is). Immutable; thread-safe.
+// Arc distances of the kinds that bound them by branch and bound (box, capsule) are certified
+// lower bounds within this of the exact distance (docs/obstacles.md).
+constexpr double kArcDistanceTolerance = 1e-6;
+
+// One kind of obstacle: everything the planners, the collision check, the motion check and the
+// IK and refinement penalties know of it. A new kind implements the pure methods and adds a row
+// to the request parser's table (src/api/obstacle_json.cpp); nothing else changes. Distances are
+// signed (negative inside), in metres; implementations must be exact or err on the near side
+// (never report more clearance than there is). Kinds: Sphere here; Box, Capsule, PointCloud in
+// roadmap/obstacle_shapes.h. Immutable; thread-safe.
 class Obstacle {
  public:
   virtual ~Obstacle() = default;
   // Distance from the obstacle to the section arc `arc` (backbone length L) expressed in
-  // frame `base`; <= 0 when they touch or overlap.
+  // frame `base`: a lower bound d' with d - kArcDistanceTolerance <= d' <= d when apart,
+  // <= 0 when they touch or overlap.
   virtual double distanceToArc(const Frame& base, const ArcParams& arc, double L) const = 0;
+  // Conservative decision: true whenever the arc comes closer than `threshold` (it may also be
+  // true within kArcDistanceTolerance above it). The default compares distanceToArc.
+  virtual bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
+    return distanceToArc(base, arc, L) < threshold;
+  }
   // Distance from the obstacle to the straight segment a-b (a joint between sections).
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
+  // Cheap reject: true only when the obstacle is at least `distance` from p (false is always
+  // safe). The default compares distanceToPoint.
+  virtual bool fartherThan(const Eigen::Vector3d& p, double distance) const { return distanceToPoint(p) >= distance; }
   // Distance from the obstacle to the point p.
   virtual double distanceToPoint(const Eigen::Vector3d& p) const = 0;
+  // The same with its gradient in p (unit length where defined; any unit vector where it is not),
+  // for penalty terms of optimizers (IK, refinement).
+  virtual double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const = 0;
   // True only when every point of the axis-aligned cube (centre, half edge) lies closer than
   // `margin` to the obstacle, so no configuration with its tip there can be free; false is
   // always safe (the cube is then examined configuration by configuration).
@@ -35,6 +52,7 @@ class Sphere final : public Obstacle {
   double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
   double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const override;
   double distanceToPoint(const Eigen::Vector3d& p) const override { return (p - center_).norm() - radius_; }
+  double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
   const Eigen::Vector3d& center() const { return center_; }
   double radius() const { return radius_; }
