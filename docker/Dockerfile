@@ -14,6 +14,11 @@ COPY --from=build /src/build/server/roadmap-server /src/build/server/roadmap-que
 COPY --from=build /src/build/bench/roadmap-bench /opt/roadmap/build/bench/
 COPY scripts/serve.sh /opt/roadmap/scripts/
 COPY docker/nginx.conf /opt/roadmap/docker/
+# The viewer's static files; roadmap-server finds them at ../share/continuum-roadmap/web from its binary,
+# and is also given --web by serve.sh where that is set.
+COPY --from=build /src/web/*.html /src/web/*.js /src/web/*.css /opt/roadmap/share/continuum-roadmap/web/
+COPY --from=build /src/web/node_modules/three/build /opt/roadmap/share/continuum-roadmap/web/node_modules/three/build
+COPY --from=build /src/web/node_modules/three/examples/jsm /opt/roadmap/share/continuum-roadmap/web/node_modules/three/examples/jsm
 RUN useradd --system --uid 10001 roadmap && ln -s /opt/roadmap/build/builder/roadmap-build /usr/local/bin/ \
  && mkdir /data && chown roadmap /data
 

@@ -1,5 +1,6 @@
 add_executable(roadmap-query query_main.cpp routes.cpp)
 target_link_libraries(roadmap-query PRIVATE roadmap_api)
 
-add_executable(roadmap-server main.cpp query_server.cpp metrics.cpp routes.cpp http_status.cpp admission.cpp batch.cpp)
+add_executable(roadmap-server main.cpp query_server.cpp metrics.cpp routes.cpp http_status.cpp admission.cpp batch.cpp static_files.cpp)
 target_link_libraries(roadmap-server PRIVATE roadmap_api httplib::httplib)
+target_compile_definitions(roadmap-server PRIVATE ROADMAP_SOURCE_WEB_DIR="${PROJECT_SOURCE_DIR}/web")

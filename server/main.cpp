@@ -31,6 +31,7 @@ const char* kUsage =
     "  --read-timeout S --write-timeout S --keep-alive-timeout S   socket timeouts (5, 10, 5)\n"
     "  --no-verify            skip the checksum pass over the shards at load\n"
     "  --port-file PATH       write the bound port to PATH once listening (for port 0)\n"
+    "  --web DIR              the viewer's static files, served at / (default: the project's web/)\n"
     "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n"
     "Safe for trusted clients only (no header-size limit, one thread per connection): in production run it\n"
     "behind scripts/serve.sh, which puts nginx in front (docs/deployment.md).\n";
@@ -55,7 +56,7 @@ int main(int argc, char** argv) {
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-body", "max-obstacles",
                     "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
-                    "keep-alive-timeout", "port-file"},
+                    "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     ServerConfig c;
@@ -78,6 +79,9 @@ int main(int argc, char** argv) {
     c.write_timeout_s = static_cast<int>(cl.integer("write-timeout", 10, 1, 3600));
     c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
     c.verify_checksums = !cl.has("no-verify");
+    c.web_dir = cl.has("web") ? cl.str("web", "") : defaultWebDir(argv[0]);
+    if (cl.has("web") && !StaticFiles(c.web_dir).enabled())
+      throw UsageError("--web " + c.web_dir + " is not a directory");
     if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
       throw UsageError("--timeout-ms exceeds --max-timeout-ms");
 
@@ -93,6 +97,7 @@ int main(int argc, char** argv) {
     QueryServer server(c);
     int port = server.bind();
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
+    std::fprintf(stderr, "roadmap-server: viewer %s\n", c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
     if (cl.has("port-file")) writePortFile(cl.str("port-file", ""), port);
     std::thread([&server] {
       try {

@@ -55,7 +55,7 @@ thread_local bool t_active = false;
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
       admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
-      started_(Clock::now()) {
+      started_(Clock::now()), static_files_(config_.web_dir) {
   if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
   installRoutes();
 }
@@ -92,6 +92,20 @@ int QueryServer::bind() {
 void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
 
+const Route* QueryServer::routeOf(const std::string& path) const {
+  const Route* route = findRoute(path);
+  return route || !static_files_.resolve(path) ? route : findRoute("/");
+}
+
+void QueryServer::serveStatic(const httplib::Request& req, httplib::Response& res) const {
+  std::optional<StaticFile> file = static_files_.find(req.path);
+  if (!file) return replyError(res, ErrorCode::NotFound, "no such file: " + req.path + " (is the viewer installed?)");
+  res.status = 200;
+  res.set_header("Cache-Control", "no-cache");
+  res.set_header("X-Content-Type-Options", "nosniff");
+  res.set_content(std::move(file->body), file->content_type);
+}
+
 void QueryServer::installRoutes() {
   configureTransport();
   // Everything that can be refused from the headers alone is refused before the body is read.
@@ -111,11 +125,16 @@ void QueryServer::installRoutes() {
         case Responder::Health: return health(res);
         case Responder::Metrics: return metrics(res);
         case Responder::Batch: return batch(req, res);
+        case Responder::Static: return serveStatic(req, res);
       }
     };
+    if (route.responder == Responder::Static) continue;
     if (route.method == Method::Get) http_->Get(route.path, handler);
     else http_->Post(route.path, handler);
   }
+  // Last, so that it shadows no exact route: the viewer takes every GET the header checks let through
+  // as one of its files (routeOf).
+  http_->Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { serveStatic(req, res); });
 }
 
 void QueryServer::configureTransport() {
@@ -156,7 +175,7 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
     replyError(res, ErrorCode::InvalidHeader, "more than one Content-Length header");
     return true;
   }
-  const Route* route = findRoute(req.path);
+  const Route* route = routeOf(req.path);
   if (!route) {
     replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
     return true;
@@ -240,7 +259,7 @@ void QueryServer::installErrorHandlers() {
 void QueryServer::logRequest(const httplib::Request& req, const httplib::Response& res) {
   double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
   t_active = false;
-  const Route* route = findRoute(req.path);
+  const Route* route = routeOf(req.path);
   metrics_.observe(route ? route->path : "other", res.status, seconds);
   std::string rid = res.get_header_value("X-Request-Id");
   std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),

@@ -9,6 +9,7 @@
 
 #include "admission.h"
 #include "metrics.h"
+#include "static_files.h"
 #include "roadmap/engine.h"
 #include "routes.h"
 
@@ -34,6 +35,7 @@ struct ServerConfig {
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;
   bool verify_checksums = true;
+  std::string web_dir;             // the viewer's static files; empty: none
   EngineLimits limits;
 };
 
@@ -61,6 +63,7 @@ class QueryServer {
   std::atomic<uint64_t> request_counter_{0};
   Metrics metrics_;
   std::chrono::steady_clock::time_point started_;
+  StaticFiles static_files_;
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
@@ -75,6 +78,9 @@ class QueryServer {
   void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
   AdmissionSlot admit(httplib::Response& res);
   void batch(const httplib::Request& req, httplib::Response& res);
+  void serveStatic(const httplib::Request& req, httplib::Response& res) const;
+  // The route table's route of a path; the viewer's route for a file it serves.
+  const Route* routeOf(const std::string& path) const;
 };
 
 }  // namespace roadmap::server

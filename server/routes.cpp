@@ -13,6 +13,7 @@ const std::vector<Route>& routes() {
       {"/v1/plan", Method::Post, Responder::Engine, &Engine::plan, "plan"},
       {"/v1/ik", Method::Post, Responder::Engine, &Engine::ik, "ik"},
       {"/v1/plan/batch", Method::Post, Responder::Batch},
+      {"/", Method::Get, Responder::Static},
   };
   return table;
 }

@@ -13,8 +13,9 @@ namespace roadmap::server {
 enum class Method { Get, Post };
 const char* methodName(Method m);
 
-// Who answers a route: the engine (transport-neutral), or the server itself.
-enum class Responder { Engine, Health, Metrics, Batch };
+// Who answers a route: the engine (transport-neutral), or the server itself. Static is the viewer: its
+// row "/" also stands for every file the viewer's directory serves (static_files.h).
+enum class Responder { Engine, Health, Metrics, Batch, Static };
 
 using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
 

@@ -42,7 +42,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_hostile test_cli test_obstacles test_trajectory)
+foreach(suite test_server test_hostile test_cli test_obstacles test_trajectory test_client test_static)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -69,3 +69,8 @@ layering_probe(plan_includes_engine plan roadmap/engine.h TRUE)
 layering_probe(plan_includes_store_format plan format.h TRUE)
 layering_probe(model_includes_kinematics model roadmap/kinematics.h FALSE)
 layering_probe(api_includes_planner api roadmap/planner.h FALSE)
+
+# The viewer in Debian's chromium (headless, WebGL through SwiftShader), driven by playwright-core from npm.
+add_test(NAME browser.viewer
+         COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py)
+set_tests_properties(browser.viewer PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)

@@ -44,6 +44,9 @@ TEST(Routes, OneTableForPathsMethodsAndToolNames) {
   EXPECT_EQ(findToolRoute("plan"), findRoute("/v1/plan"));
   EXPECT_EQ(findToolRoute("roadmap"), findRoute("/v1/roadmap"));
   EXPECT_EQ(findToolRoute("health"), nullptr);  // answered by the server, not the engine
+  ASSERT_NE(findRoute("/"), nullptr);           // the viewer; its other files are the server's to find
+  EXPECT_EQ(findRoute("/")->responder, Responder::Static);
+  EXPECT_EQ(findRoute("/index.html"), nullptr);
   std::set<std::string> paths;
   for (const Route& r : routes()) {
     EXPECT_TRUE(paths.insert(r.path).second) << r.path;
