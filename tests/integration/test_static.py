@@ -72,9 +72,9 @@ class StaticFilesTest(unittest.TestCase):
     def test_other_methods_are_refused(self):
         status, headers, _ = h.request(self.server.port, "POST", "/", b"{}")
         self.assertEqual(status, 405)
-        self.assertEqual(headers.get("allow"), "GET")
+        self.assertEqual(headers.get("allow"), "GET, HEAD")
         status, headers, _ = h.request(self.server.port, "POST", "/app.js", b"{}")
-        self.assertEqual((status, headers.get("allow")), (405, "GET"))
+        self.assertEqual((status, headers.get("allow")), (405, "GET, HEAD"))
 
     def test_the_api_is_unchanged(self):
         self.assertEqual(self.get("/v1/health")[0], 200)
