@@ -13,6 +13,10 @@ add_library(roadmap
   plan/thread_pool.cpp
   plan/layered_relaxation.cpp
   plan/relaxation_kernels.cpp
+  plan/tiled_relaxation.cpp
+  plan/tile_kernels_avx512.cpp
+  plan/tile_kernels_avx2.cpp
+  plan/tile_kernels_baseline.cpp
   plan/planner.cpp
   plan/ik_baseline.cpp
   api/engine.cpp
@@ -26,3 +30,7 @@ file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)
 configure_file(store/catalog_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/store/catalog_sql.h @ONLY)
 target_include_directories(roadmap PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)
+
+# One translation unit per instruction set; tile::kernelsForThisCpu() picks one at run time.
+set_source_files_properties(plan/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
+set_source_files_properties(plan/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cstdlib>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -222,7 +223,8 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
     RelaxationOutput out;
     if (q.options.reference_relaxation) {
       relaxLayerAllPairs(current, cost, next, control, out);
-    } else if (!relaxLayer(current, cost, next, control, out)) {
+    } else if (!(std::getenv("ROADMAP_OLD_RELAX") ? relaxLayer(current, cost, next, control, out)
+                                                  : relaxLayerTiled(current, cost, next, control, out))) {
       throw Timeout{};
     }
     stats.relaxations += out.evaluations;

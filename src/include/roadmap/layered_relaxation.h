@@ -75,6 +75,10 @@ struct RelaxationControl {
 bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
                 const RelaxationControl& control, RelaxationOutput& out);
 
+// Tiles of targets against blocks of sources, vector kernels, box bounds per pair of them.
+bool relaxLayerTiled(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                     const RelaxationControl& control, RelaxationOutput& out);
+
 // The plain all-pairs loop: the reference the pruned search must equal.
 void relaxLayerAllPairs(const LayerPoints& sources, const std::vector<double>& source_cost,
                         const LayerPoints& targets, const RelaxationControl& control, RelaxationOutput& out);

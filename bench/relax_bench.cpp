@@ -1,0 +1,114 @@
+// relax-bench: times the layered relaxation alone, on the layers of real bench cases,
+// on one thread (CPU time of the calling thread, robust against a loaded machine).
+// Not part of the product: a measuring tool for docs/figures.md.
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "cases.h"
+#include "roadmap/cli.h"
+
+using namespace roadmap;
+
+namespace {
+
+double cpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+using RelaxFn = bool (*)(const LayerPoints&, const std::vector<double>&, const LayerPoints&, const RelaxationControl&,
+                         RelaxationOutput&);
+bool allPairs(const LayerPoints& s, const std::vector<double>& c, const LayerPoints& t, const RelaxationControl& k,
+              RelaxationOutput& o) {
+  relaxLayerAllPairs(s, c, t, k, o);
+  return true;
+}
+
+struct Run {
+  double seconds = 0;
+  uint64_t evaluations = 0;
+  std::vector<double> cost;
+  std::vector<std::vector<int32_t>> pred;
+};
+
+Run relaxChain(const std::vector<LayerPoints>& layers, RelaxFn fn, const RelaxationControl& control) {
+  Run r;
+  std::vector<double> cost(layers[0].features.size(), 0.0);
+  double t0 = cpuSeconds();
+  for (size_t i = 1; i < layers.size(); ++i) {
+    RelaxationOutput out;
+    fn(layers[i - 1], cost, layers[i], control, out);
+    r.evaluations += out.evaluations;
+    cost = std::move(out.cost);
+    r.pred.push_back(std::move(out.pred));
+  }
+  r.seconds = cpuSeconds() - t0;
+  r.cost = std::move(cost);
+  return r;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CommandLine cl(argc, argv, {"data", "cases", "seed", "metric", "max-step", "methods"}, {"obstacles"});
+  auto rm = Roadmap::openNewest(cl.str("data", ""), OpenOptions{});
+  Planner planner(rm, nullptr);
+  const size_t count = static_cast<size_t>(cl.integer("cases", 15, 1, 100000));
+  const std::string methods = "," + cl.str("methods", "old,tiled") + ",";
+  auto cases = bench::drawCases(planner, count, cl.has("obstacles"), static_cast<uint64_t>(cl.integer("seed", 1, 0, 1 << 30)));
+  RelaxationControl control;
+  control.metric = cl.str("metric", "angles") == "actuator" ? Metric::Actuator : Metric::Angles;
+  if (cl.has("max-step")) control.max_step = static_cast<int>(cl.integer("max-step", 2, 0, 64));
+  std::printf("case layers configs pairs");
+  const char* names[] = {"old", "tiled", "allpairs"};
+  RelaxFn fns[] = {relaxLayer, relaxLayerTiled, allPairs};
+  for (const char* n : names)
+    if (methods.find("," + std::string(n) + ",") != std::string::npos) std::printf(" %s_ms %s_evals", n, n);
+  std::printf(" equal\n");
+  for (size_t ci = 0; ci < cases.size(); ++ci) {
+    PlanQuery q;
+    q.start_id = cases[ci].start_id;
+    q.goal_point = cases[ci].goal;
+    q.options.metric = control.metric;
+    PlanResult res = planner.plan(q);
+    if (res.status != PlanStatus::Ok) continue;
+    std::vector<LayerPoints> layers;
+    uint64_t configs = 0, pairs = 0;
+    for (size_t i = 0; i < res.cube_path.size(); ++i) {
+      std::vector<uint32_t> ids;
+      if (i == 0) ids = {*q.start_id};
+      else {
+        IdSpan span = rm->configsIn(res.cube_path[i]);
+        ids.assign(span.begin(), span.end());
+      }
+      LayerPoints p;
+      for (uint32_t id : ids) {
+        p.features.push_back(planner.feature(id, control.metric));
+        p.steps.push_back(planner.steps(id));
+      }
+      configs += ids.size();
+      if (i > 0) pairs += layers.back().features.size() * ids.size();
+      layers.push_back(std::move(p));
+    }
+    std::printf("%zu %zu %llu %llu", ci, layers.size(), (unsigned long long)configs, (unsigned long long)pairs);
+    std::vector<Run> runs;
+    for (int m = 0; m < 3; ++m) {
+      if (methods.find("," + std::string(names[m]) + ",") == std::string::npos) continue;
+      runs.push_back(relaxChain(layers, fns[m], control));
+      std::printf(" %.2f %llu", runs.back().seconds * 1e3, (unsigned long long)runs.back().evaluations);
+    }
+    bool equal = true;
+    for (const Run& r : runs) {
+      equal = equal && r.pred == runs[0].pred && r.cost.size() == runs[0].cost.size() &&
+              std::memcmp(r.cost.data(), runs[0].cost.data(), r.cost.size() * sizeof(double)) == 0;
+    }
+    std::printf(" %s\n", equal ? "yes" : "NO");
+    std::fflush(stdout);
+  }
+  return 0;
+}

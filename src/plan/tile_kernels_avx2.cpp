@@ -1,0 +1,4 @@
+#define ROADMAP_TILE_LANES 4
+#define ROADMAP_TILE_KERNELS kKernelsAvx2
+#define ROADMAP_TILE_ISA "avx2"
+#include "plan/tile_kernels_impl.h"

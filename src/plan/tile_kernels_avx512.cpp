@@ -1,0 +1,4 @@
+#define ROADMAP_TILE_LANES 8
+#define ROADMAP_TILE_KERNELS kKernelsAvx512
+#define ROADMAP_TILE_ISA "avx512"
+#include "plan/tile_kernels_impl.h"

@@ -1,0 +1,4 @@
+#define ROADMAP_TILE_LANES 2
+#define ROADMAP_TILE_KERNELS kKernelsBaseline
+#define ROADMAP_TILE_ISA "baseline"
+#include "plan/tile_kernels_impl.h"

@@ -1,0 +1,226 @@
+// The body of the tile kernels, included by one translation unit per instruction set.
+// That unit defines ROADMAP_TILE_LANES (doubles per vector register) and ROADMAP_TILE_KERNELS
+// (the name of the Kernels table) and is compiled with the matching -m flags.
+#include <immintrin.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "plan/tile_kernels.h"
+
+namespace roadmap::tile {
+namespace {
+
+constexpr int kLanes = ROADMAP_TILE_LANES;
+constexpr int kVectors = kTile / kLanes;
+typedef double V __attribute__((vector_size(8 * kLanes)));
+typedef int64_t I __attribute__((vector_size(8 * kLanes)));
+typedef int8_t B __attribute__((vector_size(8 * kLanes)));
+
+inline V sqrtV(V x) {
+#if ROADMAP_TILE_LANES == 8
+  return (V)_mm512_sqrt_pd((__m512d)x);
+#elif ROADMAP_TILE_LANES == 4
+  return (V)_mm256_sqrt_pd((__m256d)x);
+#else
+  return (V)_mm_sqrt_pd((__m128d)x);
+#endif
+}
+inline bool anyLane(I m) {
+#if ROADMAP_TILE_LANES == 8
+  return _mm512_test_epi64_mask((__m512i)m, (__m512i)m) != 0;
+#elif ROADMAP_TILE_LANES == 4
+  return !_mm256_testz_si256((__m256i)m, (__m256i)m);
+#else
+  return _mm_movemask_pd((__m128d)m) != 0;
+#endif
+}
+inline V splat(double x) { return V{} + x; }
+inline V absV(V x) { return (V)((I)x & (I{} + INT64_MAX)); }
+// minV(a, b) is a < b ? a : b and maxV(a, b) is a > b ? a : b, NaN-free inputs.
+inline V minV(V a, V b) {
+#if ROADMAP_TILE_LANES == 8
+  return (V)_mm512_min_pd((__m512d)a, (__m512d)b);
+#elif ROADMAP_TILE_LANES == 4
+  return (V)_mm256_min_pd((__m256d)a, (__m256d)b);
+#else
+  return (V)_mm_min_pd((__m128d)a, (__m128d)b);
+#endif
+}
+inline V maxV(V a, V b) {
+#if ROADMAP_TILE_LANES == 8
+  return (V)_mm512_max_pd((__m512d)a, (__m512d)b);
+#elif ROADMAP_TILE_LANES == 4
+  return (V)_mm256_max_pd((__m256d)a, (__m256d)b);
+#else
+  return (V)_mm_max_pd((__m128d)a, (__m128d)b);
+#endif
+}
+template <typename T, typename S>
+inline T load(const S* p) {
+  T v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+template <typename T, typename S>
+inline void store(S* p, const T& v) {
+  std::memcpy(p, &v, sizeof v);
+}
+
+// Squared distance from a source to the targets of one vector, as edgeWeight computes
+// it. A wrapped difference has the magnitude min(|d|, 2 pi - |d|) exactly: wrapAngle
+// adds or subtracts 2 pi, and rounding is symmetric.
+template <bool kAngles>
+inline V squaredDistance(const V (&t)[6], const double* const* s, uint32_t j) {
+  const V two_pi = splat(2.0 * M_PI);
+  V sum = {};
+  for (int k = 0; k < 6; ++k) {
+    V d = t[k] - s[k][j];
+    if (kAngles && (k % 2) == 0) {
+      V e = absV(d);
+      d = minV(e, two_pi - e);
+    }
+    sum = k == 0 ? d * d : sum + d * d;
+  }
+  return sum;
+}
+
+// Lanes whose grid indices differ from source j's by more than max_step somewhere.
+inline I outsideSteps(I tsteps, uint64_t ssteps, int max_step) {
+  B diff = (B)tsteps - (B)(I{} + (int64_t)ssteps);
+  B mag = diff < 0 ? -diff : diff;
+  B over = mag > (int8_t)max_step;
+  return (I)over != 0;
+}
+
+// The float screen. A source is skipped for a lane when its float squared distance exceeds
+// (reach - cost)^2 with reach = best + slack + 16 u (best + 1), u = 2^-24, all in float:
+// the float distance then exceeds the double one's possible values by more than every
+// rounding involved (the features', the wrap's, the sum's, the costs'), so the exact
+// double weight is above best, ties excluded. The double weight is computed only for the
+// sources that pass in some lane.
+constexpr int kFLanes = 2 * kLanes;
+constexpr int kFVectors = kTile / kFLanes;
+typedef float F __attribute__((vector_size(4 * kFLanes)));
+typedef int32_t FI __attribute__((vector_size(4 * kFLanes)));
+typedef float FH __attribute__((vector_size(4 * kLanes)));
+constexpr double kFloatUnit = 0x1.0p-24;
+
+inline F absF(F x) { return (F)((FI)x & (FI{} + INT32_MAX)); }
+inline F minF(F a, F b) { return a < b ? a : b; }
+inline bool anyLaneF(FI m) { return anyLane((I)m); }
+
+template <bool kAngles>
+inline F squaredDistanceF(const F (&t)[6], const float* const* s, uint32_t j) {
+  const F two_pi = F{} + static_cast<float>(2.0 * M_PI);
+  F sum = {};
+  for (int k = 0; k < 6; ++k) {
+    F d = t[k] - s[k][j];
+    if (kAngles && (k % 2) == 0) {
+      F e = absF(d);
+      d = minF(e, two_pi - e);
+    }
+    sum = k == 0 ? d * d : sum + d * d;
+  }
+  return sum;
+}
+
+// reach of every lane as floats, rounded up: (float)x * (1 + 4u) >= x.
+inline void screenReach(const V* best, double slack, F* reach) {
+  float r[kTile];
+  for (int v = 0; v < kVectors; ++v) {
+    const V x = best[v] + slack + 16 * kFloatUnit * (best[v] + 1.0);
+    const FH h = __builtin_convertvector(x, FH);
+    std::memcpy(r + v * kLanes, &h, sizeof h);
+  }
+  for (int v = 0; v < kFVectors; ++v) reach[v] = load<F>(r + v * kFLanes) * static_cast<float>(1 + 4 * kFloatUnit);
+}
+
+template <bool kAngles, bool kSteps>
+void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
+  V t[kVectors][6], best[kVectors];
+  I pred[kVectors], steps[kVectors];
+  F tf[kFVectors][6], reach[kFVectors];
+  for (int v = 0; v < kVectors; ++v) {
+    for (int k = 0; k < 6; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
+    best[v] = load<V>(T.best + v * kLanes);
+    pred[v] = load<I>(T.pred + v * kLanes);
+    if (kSteps) steps[v] = load<I>(reinterpret_cast<const int64_t*>(T.steps) + v * kLanes);
+  }
+  for (int v = 0; v < kFVectors; ++v)
+    for (int k = 0; k < 6; ++k) tf[v][k] = load<F>(T.tf[k] + v * kFLanes);
+  screenReach(best, S.slack, reach);
+  for (uint32_t j = begin; j < end; ++j) {
+    FI maybe = {};
+    for (int v = 0; v < kFVectors; ++v) {
+      const F r = reach[v] - S.cost_f[j];
+      maybe |= squaredDistanceF<kAngles>(tf[v], S.sf, j) <= r * r;
+    }
+    if (!anyLaneF(maybe)) continue;
+    const double c = S.cost[j];
+    const int64_t id = S.id[j];
+    for (int v = 0; v < kVectors; ++v) {
+      V w = c + sqrtV(squaredDistance<kAngles>(t[v], S.s, j));
+      I better = (w < best[v]) | ((w == best[v]) & (id < pred[v]));
+      if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
+      best[v] = better ? w : best[v];
+      pred[v] = better ? I{} + id : pred[v];
+    }
+    screenReach(best, S.slack, reach);
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    store(T.best + v * kLanes, best[v]);
+    store(T.pred + v * kLanes, pred[v]);
+  }
+}
+
+template <bool kAngles>
+void relax(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
+  if (max_step >= 0) relaxRun<kAngles, true>(T, S, begin, end, max_step);
+  else relaxRun<kAngles, false>(T, S, begin, end, max_step);
+}
+
+// Whether some lane's bound on the block (its min cost plus the distance from the lane's
+// target to the block's box) is not beyond the lane's best. Angles as in lowerBound of the
+// k-d search: outside [lo, hi] a periodic theta reaches the box at g or 2 pi - (hi - lo) - g.
+template <bool kAngles>
+bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double min_cost) {
+  I open = {};
+  for (int v = 0; v < kVectors; ++v) {
+    V sum = {};
+    for (int k = 0; k < 6; ++k) {
+      const V x = load<V>(T.t[k] + v * kLanes);
+      V g = maxV(lo[k] - x, V{}) + maxV(x - hi[k], V{});
+      if (kAngles && (k % 2) == 0) g = minV(g, (2.0 * M_PI - (hi[k] - lo[k])) - g);
+      sum += g * g;
+    }
+    const V best = load<V>(T.best + v * kLanes);
+    const V r = best + 1e-12 * (best + 1.0) - min_cost;
+    open |= (r >= 0) & (sum <= r * r);
+  }
+  return anyLane(open);
+}
+
+// Box-to-box distance: per dimension the gap between the intervals; a periodic theta may
+// also close the gap the other way round, 2 pi minus the span of both intervals.
+template <bool kAngles>
+void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double* hi, double* out) {
+  for (uint32_t b = 0; b < count; b += kLanes) {
+    V sum = {};
+    for (int k = 0; k < 6; ++k) {
+      V blo = load<V>(A.lo[k] + b), bhi = load<V>(A.hi[k] + b);
+      V g = maxV(maxV(blo - hi[k], lo[k] - bhi), V{});
+      if (kAngles && (k % 2) == 0) g = minV(g, 2.0 * M_PI - (maxV(bhi, splat(hi[k])) - minV(blo, splat(lo[k]))));
+      sum += g * g;
+    }
+    store(out + b, load<V>(A.min_cost + b) + sqrtV(sum));
+  }
+}
+
+}  // namespace
+
+extern const Kernels ROADMAP_TILE_KERNELS = {relax<true>, relax<false>, bounds<true>, bounds<false>,
+                                             mayImprove<true>, mayImprove<false>,
+                                             ROADMAP_TILE_ISA};
+
+}  // namespace roadmap::tile
