@@ -36,7 +36,7 @@ struct Run {
   std::vector<std::vector<int32_t>> pred;
 };
 
-Run relaxChain(const std::vector<LayerPoints>& layers, RelaxFn fn, const RelaxationControl& control) {
+Run relaxChain(std::vector<LayerPoints> layers, RelaxFn fn, const RelaxationControl& control) {
   Run r;
   std::vector<double> cost(layers[0].features.size(), 0.0);
   double t0 = cpuSeconds();
@@ -44,6 +44,7 @@ Run relaxChain(const std::vector<LayerPoints>& layers, RelaxFn fn, const Relaxat
     RelaxationOutput out;
     fn(layers[i - 1], cost, layers[i], control, out);
     r.evaluations += out.evaluations;
+    layers[i].order = std::move(out.target_order);
     cost = std::move(out.cost);
     r.pred.push_back(std::move(out.pred));
   }
@@ -55,7 +56,7 @@ Run relaxChain(const std::vector<LayerPoints>& layers, RelaxFn fn, const Relaxat
 }  // namespace
 
 int main(int argc, char** argv) {
-  CommandLine cl(argc, argv, {"data", "cases", "seed", "metric", "max-step", "methods"}, {"obstacles"});
+  CommandLine cl(argc, argv, {"data", "cases", "seed", "metric", "max-step", "methods", "repeat"}, {"obstacles"});
   auto rm = Roadmap::openNewest(cl.str("data", ""), OpenOptions{});
   Planner planner(rm, nullptr);
   const size_t count = static_cast<size_t>(cl.integer("cases", 15, 1, 100000));
@@ -64,12 +65,14 @@ int main(int argc, char** argv) {
   RelaxationControl control;
   control.metric = cl.str("metric", "angles") == "actuator" ? Metric::Actuator : Metric::Angles;
   if (cl.has("max-step")) control.max_step = static_cast<int>(cl.integer("max-step", 2, 0, 64));
+  const int repeat = static_cast<int>(cl.integer("repeat", 1, 1, 100));  // the fastest of this many runs
   std::printf("case layers configs pairs");
   const char* names[] = {"old", "tiled", "allpairs"};
   RelaxFn fns[] = {relaxLayer, relaxLayerTiled, allPairs};
   for (const char* n : names)
     if (methods.find("," + std::string(n) + ",") != std::string::npos) std::printf(" %s_ms %s_evals", n, n);
   std::printf(" equal\n");
+  double total_ms[3] = {0, 0, 0};
   for (size_t ci = 0; ci < cases.size(); ++ci) {
     PlanQuery q;
     q.start_id = cases[ci].start_id;
@@ -100,6 +103,8 @@ int main(int argc, char** argv) {
     for (int m = 0; m < 3; ++m) {
       if (methods.find("," + std::string(names[m]) + ",") == std::string::npos) continue;
       runs.push_back(relaxChain(layers, fns[m], control));
+      for (int rep = 1; rep < repeat; ++rep)
+        runs.back().seconds = std::min(runs.back().seconds, relaxChain(layers, fns[m], control).seconds);
       std::printf(" %.2f %llu", runs.back().seconds * 1e3, (unsigned long long)runs.back().evaluations);
     }
     bool equal = true;
@@ -108,7 +113,9 @@ int main(int argc, char** argv) {
               std::memcmp(r.cost.data(), runs[0].cost.data(), r.cost.size() * sizeof(double)) == 0;
     }
     std::printf(" %s\n", equal ? "yes" : "NO");
+    for (size_t m = 0; m < runs.size(); ++m) total_ms[m] += runs[m].seconds * 1e3;
     std::fflush(stdout);
   }
+  std::printf("total_ms %.1f %.1f %.1f\n", total_ms[0], total_ms[1], total_ms[2]);
   return 0;
 }

@@ -33,4 +33,4 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_
 
 # One translation unit per instruction set; tile::kernelsForThisCpu() picks one at run time.
 set_source_files_properties(plan/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
-set_source_files_properties(plan/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2")
+set_source_files_properties(plan/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

@@ -231,6 +231,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
     stats.configs += layer_ids[i]->size();
     cost = std::move(out.cost);
     pred[i] = std::move(out.pred);
+    next.order = std::move(out.target_order);
     current = std::move(next);
   }
 

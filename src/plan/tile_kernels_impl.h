@@ -110,17 +110,31 @@ inline F absF(F x) { return (F)((FI)x & (FI{} + INT32_MAX)); }
 inline F minF(F a, F b) { return a < b ? a : b; }
 inline bool anyLaneF(FI m) { return anyLane((I)m); }
 
+// a * b + c; in one rounding where the instruction set has it (the screen's error bound
+// counts two roundings, so either is covered).
+inline F fmaF(F a, F b, F c) {
+#if ROADMAP_TILE_LANES == 8
+  return (F)_mm512_fmadd_ps((__m512)a, (__m512)b, (__m512)c);
+#elif ROADMAP_TILE_LANES == 4
+  return (F)_mm256_fmadd_ps((__m256)a, (__m256)b, (__m256)c);
+#else
+  return a * b + c;
+#endif
+}
+
+// Half the differences as -(s * 1) + t on the multiply-add units (exact, the same value as
+// t - s), half on the adders, so that both kinds of unit share the work.
 template <bool kAngles>
 inline F squaredDistanceF(const F (&t)[6], const float* const* s, uint32_t j) {
-  const F two_pi = F{} + static_cast<float>(2.0 * M_PI);
+  const F two_pi = F{} + static_cast<float>(2.0 * M_PI), minus_one = F{} - 1.0f;
   F sum = {};
   for (int k = 0; k < 6; ++k) {
-    F d = t[k] - s[k][j];
+    F d = (k % 2) == 0 ? t[k] - s[k][j] : fmaF(F{} + s[k][j], minus_one, t[k]);
     if (kAngles && (k % 2) == 0) {
       F e = absF(d);
       d = minF(e, two_pi - e);
     }
-    sum = k == 0 ? d * d : sum + d * d;
+    sum = k == 0 ? d * d : fmaF(d, d, sum);
   }
   return sum;
 }

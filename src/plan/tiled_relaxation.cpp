@@ -101,14 +101,19 @@ struct Sources {
   }
 };
 
-Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost, bool use_steps, bool reorder) {
+// The sources of finite cost in the layer's tile order (computed here if the layer has none).
+Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost, bool use_steps) {
   std::vector<uint32_t> idx;
-  std::vector<Feature> f;
-  for (uint32_t s = 0; s < cost.size(); ++s)
-    if (cost[s] < kInf) idx.push_back(s);
+  if (layer.order.empty()) {
+    for (uint32_t s = 0; s < cost.size(); ++s)
+      if (cost[s] < kInf) idx.push_back(s);
+    kdOrder(layer.features, idx.data(), static_cast<uint32_t>(idx.size()));
+  } else {
+    for (uint32_t s : layer.order)
+      if (cost[s] < kInf) idx.push_back(s);
+  }
   Sources S;
   S.n = static_cast<uint32_t>(idx.size());
-  if (reorder) kdOrder(layer.features, idx.data(), S.n);
   for (int k = 0; k < 6; ++k) S.s[k].resize(S.n), S.sf[k].resize(S.n);
   S.cost.resize(S.n);
   S.cost_f.resize(S.n);
@@ -237,8 +242,16 @@ uint64_t relaxTile(const Sources& S, const tile::Kernels& K, const RelaxationCon
     if (bound[*h] < kInf) run(*h);
   double upper = worstBest(J);
   const auto may_improve = angles ? K.may_improve_angles : K.may_improve_actuator;
+  uint64_t open[4096];
+  uint32_t n_open = 0;
   for (uint32_t b = 0; b < S.blocks; ++b) {
     if (!(bound[b] < kInf) || beyond(bound[b], upper) || std::find<const uint32_t*>(hints, hint_end, b) != hint_end) continue;
+    open[n_open++] = (static_cast<uint64_t>(orderedBits(floatBelow(bound[b]))) << 32) | b;
+  }
+  std::sort(open, open + n_open);  // by bound, rounded down to a float
+  for (uint32_t o = 0; o < n_open; ++o) {
+    const uint32_t b = static_cast<uint32_t>(open[o]);
+    if (beyond(bound[b], upper)) continue;
     double lo[6], hi[6];
     for (int k = 0; k < 6; ++k) lo[k] = S.lo[k][b], hi[k] = S.hi[k][b];
     if (!may_improve(J.T, lo, hi, S.min_cost[b])) continue;
@@ -257,12 +270,17 @@ bool relaxLayerTiled(const LayerPoints& sources, const std::vector<double>& sour
   out.pred.assign(nt, -1);
   out.evaluations = 0;
   const bool use_steps = control.max_step.has_value();
-  Sources S = gatherSources(sources, source_cost, use_steps, true);
+  Sources S = gatherSources(sources, source_cost, use_steps);
   if (S.n == 0 || nt == 0) return true;
   S.slack = screenSlack(sources, targets, control.metric);
-  std::vector<uint32_t> order(nt);
-  std::iota(order.begin(), order.end(), 0u);
-  kdOrder(targets.features, order.data(), static_cast<uint32_t>(nt));
+  std::vector<uint32_t>& order = out.target_order;
+  if (targets.order.empty()) {
+    order.resize(nt);
+    std::iota(order.begin(), order.end(), 0u);
+    kdOrder(targets.features, order.data(), static_cast<uint32_t>(nt));
+  } else {
+    order = targets.order;
+  }
   const tile::Kernels& K = tile::kernelsForThisCpu();
   const size_t tiles = (nt + kTile - 1) / kTile, tasks = (tiles + kTilesPerTask - 1) / kTilesPerTask;
   std::atomic<uint64_t> evaluations{0};

@@ -55,12 +55,14 @@ inline bool withinSteps(const GridSteps& a, const GridSteps& b, int max_step) {
 struct LayerPoints {
   std::vector<Feature> features;
   std::vector<GridSteps> steps;  // filled when max_step is used
+  std::vector<uint32_t> order;   // tile order of the points (relaxLayerTiled computes it when empty)
 };
 
 struct RelaxationOutput {
   std::vector<double> cost;    // +inf where no source reaches
   std::vector<int32_t> pred;   // index into the source layer, -1 where cost is +inf
   uint64_t evaluations = 0;    // weight evaluations performed
+  std::vector<uint32_t> target_order;  // the targets' tile order (relaxLayerTiled), to reuse as sources
 };
 
 struct RelaxationControl {
