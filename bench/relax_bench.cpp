@@ -9,7 +9,7 @@
 #include <string>
 
 #include "cases.h"
-#include "roadmap/cli.h"
+#include <map>
 
 using namespace roadmap;
 
@@ -56,7 +56,15 @@ Run relaxChain(std::vector<LayerPoints> layers, RelaxFn fn, const RelaxationCont
 }  // namespace
 
 int main(int argc, char** argv) {
-  CommandLine cl(argc, argv, {"data", "cases", "seed", "metric", "max-step", "methods", "repeat"}, {"obstacles"});
+  // --data DIR [--cases N] [--seed S] [--metric angles|actuator] [--max-step K] [--methods old,tiled,allpairs] [--repeat R]
+  std::map<std::string, std::string> arg;
+  for (int i = 1; i + 1 < argc; i += 2) arg[std::string(argv[i]).substr(2)] = argv[i + 1];
+  struct {
+    std::map<std::string, std::string>& a;
+    bool has(const std::string& k) const { return a.count(k) > 0; }
+    std::string str(const std::string& k, const std::string& d) const { return has(k) ? a.at(k) : d; }
+    long integer(const std::string& k, long d, long, long) const { return has(k) ? std::stol(a.at(k)) : d; }
+  } cl{arg};
   auto rm = Roadmap::openNewest(cl.str("data", ""), OpenOptions{});
   Planner planner(rm, nullptr);
   const size_t count = static_cast<size_t>(cl.integer("cases", 15, 1, 100000));

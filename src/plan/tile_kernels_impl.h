@@ -6,7 +6,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "plan/tile_kernels.h"
+#include "tile_kernels.h"
 
 namespace roadmap::tile {
 namespace {

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <numeric>
 
-#include "plan/tile_kernels.h"
+#include "tile_kernels.h"
 
 namespace roadmap {
 namespace {
