@@ -19,6 +19,7 @@ roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(planner_test)
+roadmap_test(tiled_relaxation_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp

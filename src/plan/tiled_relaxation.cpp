@@ -5,6 +5,7 @@
 #include "roadmap/layered_relaxation.h"
 
 #include <algorithm>
+#include <cfloat>
 #include <cstring>
 #include <cstdlib>
 #include <numeric>
@@ -127,7 +128,7 @@ Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost,
       S.sf[k][i] = static_cast<float>(S.s[k][i]);
     }
     S.cost[i] = cost[u];
-    S.cost_f[i] = static_cast<float>(cost[u]);
+    S.cost_f[i] = static_cast<float>(std::min(cost[u], double{FLT_MAX}));  // finite: the screen stays conservative
     S.id[i] = u;
     S.position[u] = i;
     if (use_steps) S.steps[i] = packSteps(layer.steps[u]);
