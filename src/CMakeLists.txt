@@ -26,6 +26,7 @@ roadmap_layer(store
   PRIVATE_DEPS SQLite::SQLite3)
 roadmap_layer(plan
   SOURCES plan/obstacles.cpp plan/obstacle_box.cpp plan/obstacle_capsule.cpp plan/obstacle_points.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
+          plan/tiled_relaxation.cpp plan/tile_kernels_avx512.cpp plan/tile_kernels_avx2.cpp plan/tile_kernels_baseline.cpp
           plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
           plan/motion_check.cpp plan/clear_layered_search.cpp
           plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
@@ -39,3 +40,7 @@ file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)
 configure_file(store/catalog_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/store/catalog_sql.h @ONLY)
 target_include_directories(roadmap_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/store)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)
+
+# One translation unit per instruction set; tile::kernelsForThisCpu() picks one at run time.
+set_source_files_properties(plan/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
+set_source_files_properties(plan/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

@@ -70,7 +70,7 @@ class ClearLayeredSearch {
   bool relax(size_t layer, const LayerPoints& targets, RelaxationOutput& r) {
     if (q_.options.reference_relaxation) {
       relaxLayerAllPairs(points_[layer - 1], cost_[layer - 1], targets, control_, r);
-    } else if (!relaxLayer(points_[layer - 1], cost_[layer - 1], targets, control_, r)) {
+    } else if (!relaxLayerTiled(points_[layer - 1], cost_[layer - 1], targets, control_, r)) {
       return false;
     }
     out_.relaxations += r.evaluations;
