@@ -18,6 +18,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
+find_package(NLopt REQUIRED)
 
 # Debian's cpp-httplib ships a compiled library and a pkg-config file but no CMake config.
 find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)

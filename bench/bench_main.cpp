@@ -6,9 +6,11 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <iostream>
 
 #include "cases.h"
+#include "refine_figures.h"
 #include "roadmap/builder.h"
 #include "roadmap/cli.h"
 #include "roadmap/ik_baseline.h"
@@ -24,7 +26,7 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
-    "                     [--server HOST:PORT]\n"
+    "                     [--server HOST:PORT] [--refine] [--refine-solvers al,slsqp,mma]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -33,7 +35,9 @@ const char* kUsage =
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
-    "                 and time the HTTP round trips; --data must be the server's store\n";
+    "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --refine       also refine every answer (\"cubes\" and \"free\") and report path quality\n"
+    "  --refine-solvers LIST  solvers to compare (default al)\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -93,7 +97,7 @@ void progress(const std::string& set, size_t done, size_t total) {
 }
 
 json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
-           HttpPlanner* http) {
+           HttpPlanner* http, const RefineBenchOptions* refine) {
   std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
   const Roadmap& rm = planner.roadmap();
   std::vector<double> alg_s, ik_s;
@@ -111,10 +115,12 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
     const json request = requestOf(c);
     auto t0 = std::chrono::steady_clock::now();
     json outcome;
+    PlanResult r;
+    std::optional<IkResult> ikr;
     if (http) {
       outcome = http->post("/v1/plan", request);
     } else {
-      PlanResult r = planner.plan(q);
+      r = planner.plan(q);
       outcome = {{"status", r.status == PlanStatus::Ok ? "ok" : r.status == PlanStatus::NoPath ? "no_path" : "timeout"},
                  {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
                             {"relaxations", r.stats.relaxations}}}};
@@ -144,14 +150,17 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
         rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
       } else if (ik) {
         IkOptions opt;
-        IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
+        ikr = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
                                    Metric::Angles, opt);
+        const IkResult& k = *ikr;
         ik_s.push_back(k.time_ms / 1000.0);
         ik_ok += k.success;
         rec["ik_s"] = k.time_ms / 1000.0;
         rec["ik_status"] = k.success ? "ok" : k.reason;
       }
     }
+    if (refine && !http && r.status == PlanStatus::Ok)
+      rec["quality"] = refineCase(planner, q, r, ikr ? &*ikr : nullptr, *refine);
     per_case.push_back(rec);
     progress(name, i + 1, cases.size());
   }
@@ -165,6 +174,12 @@ json runSet(const Planner& planner, const std::string& name, size_t count, uint6
               {"alg_timeouts", alg_timeout},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
+  if (refine) {
+    json quality = json::array();
+    for (const json& c : per_case)
+      if (c.contains("quality")) quality.push_back(c["quality"]);
+    out["quality"] = refineSummary(quality, *refine);
+  }
   return out;
 }
 
@@ -176,8 +191,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server"},
-                   {"build", "no-ik", "reference"});
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "refine-solvers"},
+                   {"build", "no-ik", "reference", "refine"});
     if (!cl.has("data")) throw std::invalid_argument("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
@@ -212,9 +227,18 @@ int main(int argc, char** argv) {
     report["threads"] = pool.size();
     report["seed"] = seed;
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
+    std::optional<RefineBenchOptions> refine;
+    if (cl.has("refine")) {
+      refine.emplace();
+      refine->solvers.clear();
+      std::string list = cl.str("refine-solvers", "al") + ",";
+      for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
+        if (comma > at) refine->solvers.push_back(list.substr(at, comma - at));
+    }
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get());
+        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get(),
+                                       refine ? &*refine : nullptr);
     for (auto& [name, set] : report["sets"].items()) {
       std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
@@ -225,6 +249,14 @@ int main(int argc, char** argv) {
                     100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
                     set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
       std::printf("\n");
+      if (set.contains("quality"))
+        for (auto& [solver, modes] : set["quality"].items())
+          for (auto& [mode, q] : modes.items())
+            std::printf("  refine %-5s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  rejected %d  ms median %.2f p95 %.2f\n",
+                        solver.c_str(), mode.c_str(), q["median_cost_ratio"].get<double>(),
+                        q["p90_cost_ratio"].get<double>(), 100 * q["at_or_below_ik"].get<double>(),
+                        q["cases_with_ik"].get<int>(), q["motions_rejected"].get<int>(), q["median_ms"].get<double>(),
+                        q["p95_ms"].get<double>());
     }
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

@@ -15,11 +15,16 @@ add_library(roadmap
   plan/relaxation_kernels.cpp
   plan/planner.cpp
   plan/ik_baseline.cpp
+  plan/refine.cpp
+  plan/refine_motion.cpp
+  plan/refine_kinematics.cpp
+  plan/refine_problem.cpp
+  plan/refine_solvers.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
 target_link_libraries(roadmap PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json Threads::Threads
-                              PRIVATE SQLite::SQLite3)
+                              PRIVATE SQLite::SQLite3 NLopt::nlopt)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.
 file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)

@@ -1,0 +1,75 @@
+#include "refine_figures.h"
+
+#include <algorithm>
+
+
+namespace roadmap::bench {
+
+using nlohmann::json;
+
+json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult& answer, const IkResult* ik,
+                const RefineBenchOptions& options) {
+  const Roadmap& rm = planner.roadmap();
+  RefineRequest rq;
+  rq.robot = &rm.robot();
+  rq.disc = rm.record().disc;
+  rq.metric = query.options.metric;
+  for (uint32_t id : answer.waypoints) rq.seed.push_back(rm.lengths(id));
+  rq.cube_path = answer.cube_path;
+  rq.obstacles = &query.obstacles;
+  rq.arm_radius = query.options.arm_radius;
+  rq.motion_clear = certifiedMotionCheck(rm.robot(), query.obstacles, query.options.arm_radius);
+  json rec = {{"none_cost", answer.cost}};
+  if (ik && ik->success) rec["ik_cost"] = ik->cost;
+  for (const std::string& solver : options.solvers)
+    for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
+      rq.mode = mode;
+      rq.solver = solver;
+      rq.extra_seeds.clear();
+      if (mode == RefineMode::Free && ik && ik->success) rq.extra_seeds.push_back(ik->iterates);
+      RefineResult r = refinePath(rq);
+      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.ms}, {"rejected", r.motions_rejected},
+                                                     {"improved", r.improved}, {"waypoints", r.waypoints.size()},
+                                                     {"evaluations", r.evaluations}};
+    }
+  return rec;
+}
+
+namespace {
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))];
+}
+}  // namespace
+
+json refineSummary(const json& per_case, const RefineBenchOptions& options) {
+  json out;
+  for (const std::string& solver : options.solvers)
+    for (const char* mode : {"cubes", "free"}) {
+      std::vector<double> ratio, ms, ik_ratio;
+      size_t with_ik = 0, at_or_below_ik = 0, rejected = 0, improved = 0;
+      for (const json& c : per_case) {
+        if (!c.contains("refine")) continue;
+        const json& r = c["refine"][solver][mode];
+        const double none = c["none_cost"];
+        ratio.push_back(none > 0 ? r["cost"].get<double>() / none : 1.0);
+        ms.push_back(r["ms"]);
+        rejected += r["rejected"].get<size_t>();
+        improved += r["improved"].get<bool>();
+        if (c.contains("ik_cost")) {
+          ++with_ik;
+          at_or_below_ik += r["cost"].get<double>() <= c["ik_cost"].get<double>();
+          ik_ratio.push_back(r["cost"].get<double>() / c["ik_cost"].get<double>());
+        }
+      }
+      out[solver][mode] = {{"cases", ratio.size()}, {"median_cost_ratio", quantile(ratio, 0.5)},
+                           {"p90_cost_ratio", quantile(ratio, 0.9)}, {"cases_with_ik", with_ik},
+                           {"at_or_below_ik", with_ik ? double(at_or_below_ik) / with_ik : 0.0},
+                           {"median_ratio_to_ik", quantile(ik_ratio, 0.5)}, {"motions_rejected", rejected},
+                           {"improved", improved}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}};
+    }
+  return out;
+}
+
+}  // namespace roadmap::bench
