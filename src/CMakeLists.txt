@@ -20,6 +20,7 @@ add_library(roadmap
   plan/refine_kinematics.cpp
   plan/refine_problem.cpp
   plan/refine_solvers.cpp
+  plan/motion_check.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
