@@ -1,5 +1,7 @@
 #include "refine_figures.h"
 
+#include <time.h>
+
 #include <algorithm>
 
 
@@ -27,8 +29,12 @@ json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult
       rq.solver = solver;
       rq.extra_seeds.clear();
       if (mode == RefineMode::Free && ik && ik->success) rq.extra_seeds.push_back(ik->iterates);
+      timespec c0{}, c1{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       RefineResult r = refinePath(rq);
-      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.ms}, {"rejected", r.motions_rejected},
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      const double cpu_ms = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
+      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.ms}, {"cpu_ms", cpu_ms}, {"rejected", r.motions_rejected},
                                                      {"improved", r.improved}, {"waypoints", r.waypoints.size()},
                                                      {"evaluations", r.evaluations}};
     }
@@ -47,7 +53,7 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
   json out;
   for (const std::string& solver : options.solvers)
     for (const char* mode : {"cubes", "free"}) {
-      std::vector<double> ratio, ms, ik_ratio;
+      std::vector<double> ratio, ms, cpu_ms, ik_ratio, evaluations;
       size_t with_ik = 0, at_or_below_ik = 0, rejected = 0, improved = 0;
       for (const json& c : per_case) {
         if (!c.contains("refine")) continue;
@@ -55,6 +61,8 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
         const double none = c["none_cost"];
         ratio.push_back(none > 0 ? r["cost"].get<double>() / none : 1.0);
         ms.push_back(r["ms"]);
+        cpu_ms.push_back(r["cpu_ms"]);
+        evaluations.push_back(r["evaluations"]);
         rejected += r["rejected"].get<size_t>();
         improved += r["improved"].get<bool>();
         if (c.contains("ik_cost")) {
@@ -67,7 +75,7 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
                            {"p90_cost_ratio", quantile(ratio, 0.9)}, {"cases_with_ik", with_ik},
                            {"at_or_below_ik", with_ik ? double(at_or_below_ik) / with_ik : 0.0},
                            {"median_ratio_to_ik", quantile(ik_ratio, 0.5)}, {"motions_rejected", rejected},
-                           {"improved", improved}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}};
+                           {"improved", improved}, {"median_evaluations", quantile(evaluations, 0.5)}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}, {"median_cpu_ms", quantile(cpu_ms, 0.5)}, {"p95_cpu_ms", quantile(cpu_ms, 0.95)}};
     }
   return out;
 }

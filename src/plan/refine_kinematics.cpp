@@ -25,7 +25,7 @@ struct SectionJet {
   Eigen::Vector3d p, dp[2];
 };
 
-SectionJet sectionJet(double u, double v, const RobotDescription& robot) {
+SectionJet sectionJet(double u, double v, const RobotDescription& robot, bool derivatives) {
   const Coefficients c = coefficients(u * u + v * v);
   // Rotation by phi about (-sin theta, cos theta, 0): R = I + A K + B K^2 (Rodrigues), K = skew(-v, u, 0).
   Eigen::Matrix3d K, K2, dK[2], dK2[2];
@@ -40,21 +40,21 @@ SectionJet sectionJet(double u, double v, const RobotDescription& robot) {
   SectionJet j;
   j.R = Eigen::Matrix3d::Identity() + c.A * K + c.B * K2;
   j.p = L * Eigen::Vector3d(c.B * u, c.B * v, c.A);
-  for (int k = 0; k < 2; ++k) {
+  for (int k = 0; k < 2 && derivatives; ++k) {
     const double dA = 2 * w[k] * c.dA, dB = 2 * w[k] * c.dB;
     j.dR[k] = dA * K + c.A * dK[k] + dB * K2 + c.B * dK2[k];
     j.dp[k] = L * Eigen::Vector3d(dB * u + (k == 0 ? c.B : 0.0), dB * v + (k == 1 ? c.B : 0.0), dA);
   }
   if (robot.sigma != 0.0) {
     j.p += robot.sigma * j.R.col(2);
-    for (int k = 0; k < 2; ++k) j.dp[k] += robot.sigma * j.dR[k].col(2);
+    for (int k = 0; k < 2 && derivatives; ++k) j.dp[k] += robot.sigma * j.dR[k].col(2);
   }
   if (robot.gamma != 0.0) {
     double cg = std::cos(robot.gamma), sg = std::sin(robot.gamma);
     Eigen::Matrix3d rz;
     rz << cg, -sg, 0, sg, cg, 0, 0, 0, 1;
     j.R = (j.R * rz).eval();
-    for (int k = 0; k < 2; ++k) j.dR[k] = (j.dR[k] * rz).eval();
+    for (int k = 0; k < 2 && derivatives; ++k) j.dR[k] = (j.dR[k] * rz).eval();
   }
   return j;
 }
@@ -79,9 +79,15 @@ ArmLengths lengthsOfBending(const Bending& w, double r) {
   return l;
 }
 
+Eigen::Vector3d tipOf(const Bending& w, const RobotDescription& robot) {
+  SectionJet s[kSections];
+  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, false);
+  return s[0].R * (s[1].R * s[2].p + s[1].p) + s[0].p;
+}
+
 TipJet tipJet(const Bending& w, const RobotDescription& robot) {
   SectionJet s[kSections];
-  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot);
+  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, true);
   const Eigen::Matrix3d R12 = s[0].R * s[1].R;
   const Eigen::Vector3d tail2 = s[1].R * s[2].p + s[1].p;  // section 3's tip in section 2's base frame
   TipJet t;

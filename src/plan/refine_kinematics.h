@@ -25,5 +25,6 @@ struct TipJet {
   Eigen::Matrix<double, 3, 2 * kSections> J;
 };
 TipJet tipJet(const Bending& w, const RobotDescription& robot);
+Eigen::Vector3d tipOf(const Bending& w, const RobotDescription& robot);  // tipJet(w).tip, cheaper
 
 }  // namespace roadmap::refine

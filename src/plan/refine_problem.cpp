@@ -143,7 +143,9 @@ void PathProblem::waypointConstraints(int k, const double* xk, double* c, double
   }
   if (const auto& box = spec_.boxes[k]) {
     const double edge = spec_.disc.cube_size, margin = spec_.tip_margin;
-    TipJet t = tipJet(w, robot);
+    TipJet t;
+    if (jac) t = tipJet(w, robot);
+    else t.tip = tipOf(w, robot);
     for (int a = 0; a < 3; ++a) {
       c[2 * a] = (box->lo[a] - t.tip[a]) / edge + margin;
       c[2 * a + 1] = (t.tip[a] - box->hi[a]) / edge + margin;

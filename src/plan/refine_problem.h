@@ -31,7 +31,7 @@ struct ProblemSpec {
   double arm_radius = 0.0;
   double obstacle_margin = 0.004;   // the penalty acts below this clearance, metres
   double obstacle_weight = 1.0;
-  double tip_margin = 1e-4;          // fraction of the cube edge kept inside each box face
+  double tip_margin = 1e-3;          // fraction of the cube edge kept inside each box face
 };
 
 class PathProblem {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <stdexcept>
 
@@ -102,15 +104,17 @@ using Block = PathProblem::Block;
 // also its Gauss-Newton Hessian blocks (the constraints' curvature left out).
 class Lagrangian {
  public:
-  Lagrangian(const PathProblem& problem) : p_(problem), lambda(problem.constraintCount(), 0.0) {}
+  explicit Lagrangian(const PathProblem& problem) : p_(problem), lambda(problem.constraintCount(), 0.0) {}
+  // grad empty: the value only.
   double operator()(const std::vector<double>& x, std::vector<double>& grad, std::vector<Block>* D = nullptr,
                     std::vector<Block>* B = nullptr) const {
     const int n = p_.waypoints(), m = PathProblem::kPerWaypoint;
     double c[PathProblem::kPerWaypoint], jac[6 * PathProblem::kPerWaypoint];
-    double value = p_.objective(x.data(), grad.data());
+    const bool with_grad = !grad.empty();
+    double value = p_.objective(x.data(), with_grad ? grad.data() : nullptr);
     if (D) p_.addObjectiveHessian(x.data(), *D, *B);
     for (int k = 0; k < n; ++k) {
-      p_.waypointConstraints(k, &x[6 * k], c, jac);
+      p_.waypointConstraints(k, &x[6 * k], c, with_grad ? jac : nullptr);
       for (int j = 0; j < m; ++j) {
         const double lj = lambda[m * k + j], t = lj + rho * c[j];
         if (t <= 0) {
@@ -118,6 +122,7 @@ class Lagrangian {
           continue;
         }
         value += (t * t - lj * lj) / (2 * rho);
+        if (!with_grad) continue;
         Eigen::Map<const Eigen::Matrix<double, 6, 1>> row(&jac[6 * j]);
         for (int v = 0; v < 6; ++v) grad[6 * k + v] += t * row[v];
         if (D) (*D)[k] += rho * row * row.transpose();
@@ -162,33 +167,38 @@ std::vector<double> solveTridiagonal(std::vector<Block> D, const std::vector<Blo
 
 // Damped Gauss-Newton on the Lagrangian with backtracking. Returns the evaluations spent.
 int minimizeNewton(const Lagrangian& L, std::vector<double>& x, int max_iterations, double tolerance,
-                   Clock::time_point deadline) {
+                   Clock::time_point deadline, double& mu) {
+  constexpr double kMaxStep = 0.25;  // largest move of one waypoint per step, in x units
   const int n = static_cast<int>(x.size()) / 6;
-  std::vector<double> g(x.size()), g_new(x.size()), x_new(x.size());
+  std::vector<double> g(x.size()), no_grad, x_new(x.size());
   std::vector<Block> D(n, Block::Zero()), B(n, Block::Zero());
-  double fx = L(x, g, &D, &B), mu = 1e-6;
+  double fx = L(x, g, &D, &B);
   int evaluations = 1;
+  // Levenberg-Marquardt: a refused step raises the damping and is solved again (no step halving).
   for (int it = 0; it < max_iterations && Clock::now() < deadline; ++it) {
-    std::vector<double> d = solveTridiagonal(D, B, g, mu);
-    const double slope = dot(g, d);
-    if (!(slope < 0) || -slope < tolerance * 1e-3 * (1.0 + std::abs(fx))) break;
-    double step = 1.0, f_new = fx;
-    bool accepted = false;
-    for (int tries = 0; tries < 12; ++tries, step *= 0.5) {
-      for (size_t i = 0; i < x.size(); ++i) x_new[i] = x[i] + step * d[i];
-      f_new = L(x_new, g_new);
-      ++evaluations;
-      if (f_new <= fx + 1e-4 * step * slope) {
-        accepted = true;
+    bool accepted = false, converged = false;
+    for (int tries = 0; tries < 10 && !accepted; ++tries) {
+      std::vector<double> d = solveTridiagonal(D, B, g, mu);
+      double largest = 0;
+      for (int k = 0; k < n; ++k) {
+        double s2 = 0;
+        for (int v = 0; v < 6; ++v) s2 += d[6 * k + v] * d[6 * k + v];
+        largest = std::max(largest, std::sqrt(s2));
+      }
+      if (largest > kMaxStep)
+        for (double& v : d) v *= kMaxStep / largest;
+      const double slope = dot(g, d);
+      if (!(slope < 0) || -slope < tolerance * 1e-3 * (1.0 + std::abs(fx))) {
+        converged = true;
         break;
       }
+      for (size_t i = 0; i < x.size(); ++i) x_new[i] = x[i] + d[i];
+      const double f_new = L(x_new, no_grad);
+      ++evaluations;
+      accepted = f_new <= fx + 1e-4 * slope;
+      mu = accepted ? std::max(1e-6, mu * (tries == 0 ? 0.3 : 1.0)) : mu * 4;
     }
-    if (!accepted) {
-      mu *= 100;
-      if (mu > 1e6) break;
-      continue;
-    }
-    mu = std::max(1e-9, step == 1.0 ? mu * 0.1 : mu);
+    if (!accepted || converged) break;
     x.swap(x_new);
     std::fill(D.begin(), D.end(), Block::Zero());
     std::fill(B.begin(), B.end(), Block::Zero());
@@ -205,10 +215,16 @@ SolveReport solveAugmentedLagrangian(const PathProblem& problem, std::vector<dou
   std::vector<double>& lambda = lagrangian.lambda;
   double& rho = lagrangian.rho;
   std::vector<double> c(m);
+  double mu = 1.0;  // Gauss-Newton damping, kept across outer steps
+  SolveOptions o2 = opt;
+  if (getenv("RN")) o2.max_newton = atoi(getenv("RN"));
+  if (getenv("RO")) o2.max_outer = atoi(getenv("RO"));
+  if (getenv("RR")) rho = atof(getenv("RR"));
+  const SolveOptions& opt_ = o2;
   SolveReport rep;
   double previous = INFINITY;
-  for (int outer = 0; outer < opt.max_outer; ++outer) {
-    rep.evaluations += newton ? minimizeNewton(lagrangian, x, opt.max_newton, opt.tolerance, opt.deadline)
+  for (int outer = 0; outer < opt_.max_outer; ++outer) {
+    rep.evaluations += newton ? minimizeNewton(lagrangian, x, opt_.max_newton, opt.tolerance, opt.deadline, mu)
                               : minimizeLbfgs([&](const std::vector<double>& xv, std::vector<double>& g) {
                                   return lagrangian(xv, g);
                                 }, x, opt.max_inner, opt.tolerance, opt.deadline);
@@ -220,6 +236,7 @@ SolveReport solveAugmentedLagrangian(const PathProblem& problem, std::vector<dou
         rep.violation = std::max(rep.violation, c[j]);
       }
     }
+    if (getenv("REFINE_DEBUG")) fprintf(stderr, "outer %d viol %g rho %g evals %d\n", outer, rep.violation, rho, rep.evaluations);
     if (Clock::now() >= opt.deadline) {
       rep.deadline_hit = true;
       break;

@@ -18,9 +18,9 @@ const char* solverName(Solver s);
 struct SolveOptions {
   int max_outer = 8;          // augmented Lagrangian multiplier updates
   int max_inner = 60;         // inner iterations per outer step (L-BFGS)
-  int max_newton = 15;        // inner iterations per outer step (Gauss-Newton)
+  int max_newton = 30;        // inner iterations per outer step (Gauss-Newton)
   int max_evaluations = 400;  // NLopt
-  double tolerance = 1e-6;    // constraint violation (scaled rows) and relative objective change
+  double tolerance = 1e-4;    // constraint violation (scaled rows, below the tip margin) and relative objective change
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 
