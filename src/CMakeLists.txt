@@ -21,6 +21,7 @@ add_library(roadmap
   plan/refine_problem.cpp
   plan/refine_solvers.cpp
   plan/motion_check.cpp
+  plan/clear_layered_search.cpp
   api/engine.cpp
 )
 target_include_directories(roadmap PUBLIC include PRIVATE .)
