@@ -17,6 +17,7 @@ add_library(roadmap
   plan/ik_baseline.cpp
   plan/refine.cpp
   plan/refine_motion.cpp
+  plan/refined_plan.cpp
   plan/refine_kinematics.cpp
   plan/refine_problem.cpp
   plan/refine_solvers.cpp

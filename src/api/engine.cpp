@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "api/request_fields.h"
+#include "roadmap/refined_plan.h"
 
 namespace roadmap {
 
@@ -148,7 +149,14 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
   PlanOptions& o = r.plan;
   o.timeout_ms = limits.default_timeout_ms;
   if (!j || j->is_null()) return r;
-  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone"});
+  expectObject(*j, "options", {"metric", "max_step", "arm_radius", "timeout_ms", "include_backbone", "refine"});
+  if (const json* m = field(*j, "refine")) {
+    const std::string s = m->is_string() ? m->get<std::string>() : "";
+    if (s == "none") o.refine = RefineMode::None;
+    else if (s == "cubes") o.refine = RefineMode::Cubes;
+    else if (s == "free") o.refine = RefineMode::Free;
+    else invalid("invalid_field", "options.refine must be \"none\", \"cubes\" or \"free\"");
+  }
   if (const json* m = field(*j, "metric")) {
     if (!m->is_string()) invalid("invalid_field", "options.metric must be \"angles\" or \"actuator\"");
     std::string s = m->get<std::string>();
@@ -202,6 +210,16 @@ json waypointJson(const Roadmap& rm, uint32_t id, bool with_backbone) {
   return w;
 }
 
+// A waypoint of a refined answer: a roadmap sample keeps its id, a new configuration has id null.
+json refinedWaypointJson(const Roadmap& rm, const ArmLengths& lengths, std::optional<uint32_t> id, bool with_backbone) {
+  if (id) return waypointJson(rm, *id, with_backbone);
+  ArmPose pose = forwardKinematics(lengths, rm.robot());
+  json w = poseJson(lengths, pose);
+  w["id"] = nullptr;
+  if (with_backbone) w["backbone"] = backboneJson(pose, rm.robot());
+  return w;
+}
+
 struct ParsedQuery {
   ConfigSpec start;
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();
@@ -242,8 +260,14 @@ json Engine::plan(const json& req) const {
   q.goal_point = pq.goal;
   q.obstacles = pq.obstacles;
   q.options = pq.options;
+  const auto started = std::chrono::steady_clock::now();
   PlanResult r = planner_.plan(q);
   if (r.status == PlanStatus::Timeout) throw ApiError(504, "deadline_exceeded", r.detail);
+  std::optional<RefinedPath> refined;
+  if (r.status == PlanStatus::Ok)
+    refined = refineAnswer(planner_, q, r, q.options.refine,
+                           started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                         std::chrono::duration<double, std::milli>(q.options.timeout_ms)));
   json stats = {{"layers", r.stats.layers},
                 {"configs", r.stats.configs},
                 {"purged", r.stats.purged},
@@ -257,10 +281,14 @@ json Engine::plan(const json& req) const {
   } else {
     json cubes = json::array(), waypoints = json::array();
     for (const CubeKey& k : r.cube_path) cubes.push_back(cubeJson(k));
-    for (uint32_t id : r.waypoints) waypoints.push_back(waypointJson(*roadmap_, id, pq.include_backbone));
-    out = {{"status", "ok"}, {"cost", r.cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
+    for (size_t i = 0; i < refined->waypoints.size(); ++i)
+      waypoints.push_back(refinedWaypointJson(*roadmap_, refined->waypoints[i], refined->ids[i], pq.include_backbone));
+    out = {{"status", "ok"}, {"cost", refined->cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
+    stats["roadmap_cost"] = refined->roadmap_cost;
+    stats["refine_ms"] = refined->refine_ms;
   }
   out["metric"] = metricName(q.options.metric);
+  out["refine"] = refineModeName(q.options.refine);
   out["start"] = startInfo(pq.start);
   out["stats"] = stats;
   out["roadmap"] = roadmap_->id();

@@ -13,6 +13,7 @@
 #include "roadmap/layered_relaxation.h"
 #include "roadmap/obstacles.h"
 #include "roadmap/reader.h"
+#include "roadmap/refine.h"
 #include "roadmap/thread_pool.h"
 
 namespace roadmap {
@@ -23,6 +24,7 @@ struct PlanOptions {
   double arm_radius = 0.0;
   double timeout_ms = 10000.0;
   bool reference_relaxation = false;  // plain all-pairs loop instead of the pruned search (tests, benchmarks)
+  RefineMode refine = RefineMode::Cubes;  // applied by refineAnswer (refined_plan.h), not by Planner::plan
 };
 
 struct PlanQuery {

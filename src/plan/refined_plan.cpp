@@ -1,0 +1,50 @@
+#include "roadmap/refined_plan.h"
+
+#include "roadmap/ik_baseline.h"
+#include "roadmap/motion_check.h"
+
+namespace roadmap {
+
+RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
+                         std::chrono::steady_clock::time_point deadline) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Roadmap& rm = planner.roadmap();
+  RefineRequest rq;
+  rq.robot = &rm.robot();
+  rq.disc = rm.record().disc;
+  rq.metric = query.options.metric;
+  rq.mode = mode;
+  for (uint32_t id : answer.waypoints) rq.seed.push_back(rm.lengths(id));
+  rq.cube_path = answer.cube_path;
+  rq.obstacles = &query.obstacles;
+  rq.arm_radius = query.options.arm_radius;
+  rq.motion_clear = certifiedMotionCheck(rm.robot(), query.obstacles, query.options.arm_radius);
+  rq.deadline = deadline;
+  RefinedPath out;
+  if (mode == RefineMode::Free) {
+    // The IK baseline's run as one more seed; refinement validates it (goal cube, motions).
+    IkOptions opt;
+    opt.timeout_ms = std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count());
+    IkResult ik = runIkBaseline(rm.robot(), rq.disc, rq.seed[0], query.goal_point, query.obstacles,
+                                query.options.arm_radius, rq.metric, opt);
+    if (ik.success) {
+      rq.extra_seeds.push_back(ik.iterates);
+      out.ik_iterations = static_cast<uint64_t>(ik.iterations);
+    }
+  }
+  RefineResult r = refinePath(rq);
+  out.waypoints = r.waypoints;
+  for (int index : r.seed_index)
+    out.ids.push_back(index >= 0 ? std::optional<uint32_t>(answer.waypoints[index]) : std::nullopt);
+  out.cost = r.improved ? r.cost : answer.cost;
+  out.roadmap_cost = answer.cost;
+  out.improved = r.improved;
+  out.motions_rejected = r.motions_rejected;
+  out.min_clearance = answer.stats.min_clearance;
+  if (r.improved && !query.obstacles.empty())
+    out.min_clearance = checkPath(out.waypoints, rm.robot(), query.obstacles, query.options.arm_radius).min_clearance;
+  out.refine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace roadmap

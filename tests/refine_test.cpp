@@ -1,0 +1,200 @@
+// Refinement (SPEC 10.2) against independent references on a small roadmap: costs recomputed
+// from the lengths, cubes and ellipse from the model's own definitions, motions by dense sampling.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "roadmap/engine.h"
+#include "roadmap/refined_plan.h"
+#include "test_support.h"
+
+using namespace roadmap;
+
+namespace {
+
+// Weight straight from the actuator lengths (as planner_test's reference).
+double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (metric == Metric::Actuator) {
+      double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1], d3 = (b[i][0] + b[i][1]) - (a[i][0] + a[i][1]);
+      sum += d1 * d1 + d2 * d2 + d3 * d3;
+    } else {
+      ArcParams x = arcFromLengths(a[i][0], a[i][1], r), y = arcFromLengths(b[i][0], b[i][1], r);
+      double dt = std::remainder(x.theta - y.theta, 2 * M_PI);
+      sum += dt * dt + (x.phi - y.phi) * (x.phi - y.phi);
+    }
+  }
+  return std::sqrt(sum);
+}
+double referenceCost(const std::vector<ArmLengths>& path, Metric metric, double r) {
+  double c = 0;
+  for (size_t i = 1; i < path.size(); ++i) c += referenceWeight(path[i - 1], path[i], metric, r);
+  return c;
+}
+
+// Smallest distance of the arm to the spheres minus arm_radius over the motion a -> b, sampled densely.
+double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
+                              const std::vector<Sphere>& spheres, double arm_radius, int steps = 200,
+                              int per_section = 200) {
+  double best = 1e300;
+  for (int s = 0; s <= steps; ++s) {
+    ArmLengths l;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 2; ++j) l[i][j] = a[i][j] + (b[i][j] - a[i][j]) * s / steps;
+    ArmPose pose = forwardKinematics(l, robot);
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k <= per_section; ++k) {
+        Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / per_section));
+        for (const Sphere& sp : spheres) best = std::min(best, (p - sp.center()).norm() - sp.radius() - arm_radius);
+      }
+  }
+  return best;
+}
+
+struct Fixture {
+  std::shared_ptr<const Roadmap> rm;
+  std::unique_ptr<ThreadPool> pool1, pool2;
+  std::unique_ptr<Planner> planner;
+};
+Fixture* fx = nullptr;
+
+class RefineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fx = new Fixture;
+    std::string store = roadmap::testing::scratchDir("refine");
+    BuildOptions opt;
+    opt.store_dir = store;
+    opt.disc.samples_per_actuator = 12;
+    opt.disc.cube_size = 0.03;
+    buildRoadmap(opt);
+    fx->rm = Roadmap::openNewest(store);
+    fx->pool1 = std::make_unique<ThreadPool>(1);
+    fx->pool2 = std::make_unique<ThreadPool>(2);
+    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
+  }
+  const Roadmap& rm() { return *fx->rm; }
+
+  // Every property SPEC 10.2 asks of a refined answer, checked from the lengths.
+  void checkRefined(const PlanQuery& q, const PlanResult& none, const RefinedPath& p, RefineMode mode) {
+    const RobotDescription& robot = rm().robot();
+    const Discretization& disc = rm().record().disc;
+    ASSERT_FALSE(p.waypoints.empty());
+    EXPECT_EQ(p.waypoints.front(), rm().lengths(none.waypoints.front())) << "starts at the start configuration";
+    const double cost = referenceCost(p.waypoints, q.options.metric, robot.r);
+    EXPECT_NEAR(cost, p.cost, 1e-9);
+    std::vector<ArmLengths> none_path;
+    for (uint32_t id : none.waypoints) none_path.push_back(rm().lengths(id));
+    EXPECT_LE(cost, referenceCost(none_path, q.options.metric, robot.r) + 1e-12) << "costs more than \"none\"";
+    EXPECT_NEAR(p.roadmap_cost, none.cost, 1e-12);
+    const CubeKey goal = cubeOf(q.goal_point, disc.cube_size);
+    EXPECT_EQ(cubeOf(forwardKinematics(p.waypoints.back(), robot).tip, disc.cube_size), goal) << "ends in the goal cube";
+    if (mode == RefineMode::Cubes) {
+      ASSERT_EQ(p.waypoints.size(), none.cube_path.size());
+      for (size_t i = 0; i < p.waypoints.size(); ++i)
+        EXPECT_EQ(cubeOf(forwardKinematics(p.waypoints[i], robot).tip, disc.cube_size), none.cube_path[i])
+            << "waypoint " << i << " outside its cube";
+    }
+    for (size_t i = 0; i < p.waypoints.size(); ++i) {
+      for (int s = 0; s < 3; ++s) {
+        const double l1 = p.waypoints[i][s][0], l2 = p.waypoints[i][s][1];
+        EXPECT_GE(robot.ellipse(l1, l2), 0.0) << "waypoint " << i << " section " << s << " outside its ellipse";
+        EXPECT_TRUE(l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min && l2 <= disc.length_max);
+      }
+      if (p.ids[i]) EXPECT_EQ(rm().lengths(*p.ids[i]), p.waypoints[i]) << "an id names the waypoint's sample";
+    }
+  }
+};
+
+std::vector<std::pair<uint32_t, uint32_t>> randomPairs(const Roadmap& rm, int n, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (int i = 0; i < n; ++i)
+    out.push_back({static_cast<uint32_t>(rng() % rm.configurationCount()),
+                   static_cast<uint32_t>(rng() % rm.configurationCount())});
+  return out;
+}
+
+TEST_F(RefineTest, RefinedAnswersKeepEveryConstraintAndNeverCostMore) {
+  for (Metric metric : {Metric::Angles, Metric::Actuator})
+    for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
+      int improved = 0, answered = 0;
+      for (auto [start, goal] : randomPairs(rm(), 12, metric == Metric::Angles ? 3 : 4)) {
+        PlanQuery q;
+        q.start_id = start;
+        q.goal_point = rm().tip(goal);
+        q.options.metric = metric;
+        PlanResult none = fx->planner->plan(q);
+        ASSERT_EQ(none.status, PlanStatus::Ok);
+        if (none.waypoints.size() < 3) continue;
+        ++answered;
+        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
+        SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
+        checkRefined(q, none, p, mode);
+        improved += p.improved && p.cost < 0.95 * none.cost;
+      }
+      // The optimizer must actually do something: most answers of a coarse roadmap can be shortened.
+      EXPECT_GE(improved, answered * 3 / 4) << refineModeName(mode) << " improved " << improved << " of " << answered;
+    }
+}
+
+TEST_F(RefineTest, MotionsStayClearOfObstaclesUnderDenseSampling) {
+  const double arm_radius = 0.004;
+  int checked = 0, improved = 0;
+  for (auto [start, goal] : randomPairs(rm(), 30, 11)) {
+    // A sphere near the middle of the straight line between start and goal tips.
+    const Eigen::Vector3d a = rm().tip(start), b = rm().tip(goal);
+    std::vector<Sphere> spheres{Sphere(0.5 * (a + b) + Eigen::Vector3d(0.0, 0.0, 0.02), 0.05)};
+    PlanQuery q;
+    q.start_id = start;
+    q.goal_point = b;
+    q.options.arm_radius = arm_radius;
+    for (const Sphere& s : spheres) q.obstacles.push_back(std::make_shared<Sphere>(s));
+    PlanResult none = fx->planner->plan(q);
+    if (none.status != PlanStatus::Ok || none.waypoints.size() < 3) continue;
+    for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
+      RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
+      SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
+      checkRefined(q, none, p, mode);
+      ++checked;
+      improved += p.improved;
+      for (size_t i = 1; i < p.waypoints.size(); ++i)
+        EXPECT_GT(sampledMotionClearance(p.waypoints[i - 1], p.waypoints[i], rm().robot(), spheres, arm_radius), 0.0)
+            << "motion " << i - 1 << " -> " << i << " touches the obstacle";
+    }
+  }
+  EXPECT_GE(checked, 10);
+  EXPECT_GE(improved, checked / 2);
+}
+
+TEST_F(RefineTest, AnswersAreIdenticalWithOneAndTwoThreads) {
+  Engine one(fx->rm, fx->pool1.get(), {}), two(fx->rm, fx->pool2.get(), {});
+  for (auto [start, goal] : randomPairs(rm(), 6, 21))
+    for (const char* mode : {"none", "cubes", "free"}) {
+      const Eigen::Vector3d g = rm().tip(goal);
+      nlohmann::json req = {{"start", {{"id", start}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}},
+                            {"obstacles", {{{"type", "sphere"}, {"center", {0.05, 0.05, 0.2}}, {"radius", 0.05}}}},
+                            {"options", {{"refine", mode}, {"arm_radius", 0.002}}}};
+      nlohmann::json a = one.plan(req), b = two.plan(req);
+      for (auto* j : {&a, &b}) (*j)["stats"].erase("time_ms"), (*j)["stats"].erase("refine_ms");
+      EXPECT_EQ(a.dump(), b.dump()) << mode;
+      if (a["status"] == "ok") EXPECT_EQ(a["refine"], mode);
+    }
+}
+
+TEST_F(RefineTest, RefineOptionIsChecked) {
+  Engine engine(fx->rm, fx->pool2.get(), {});
+  const Eigen::Vector3d g = rm().tip(7);
+  nlohmann::json req = {{"start", {{"id", 1}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}},
+                        {"options", {{"refine", "smooth"}}}};
+  try {
+    engine.plan(req);
+    FAIL() << "refine: \"smooth\" accepted";
+  } catch (const ApiError& e) {
+    EXPECT_EQ(e.status, 400);
+    EXPECT_NE(std::string(e.what()).find("options.refine"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
