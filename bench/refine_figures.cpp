@@ -1,5 +1,8 @@
 #include "refine_figures.h"
 
+#include "roadmap/motion_check.h"
+#include "roadmap/refined_plan.h"
+
 #include <time.h>
 
 #include <algorithm>
@@ -11,32 +14,21 @@ using nlohmann::json;
 
 json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult& answer, const IkResult* ik,
                 const RefineBenchOptions& options) {
-  const Roadmap& rm = planner.roadmap();
-  RefineRequest rq;
-  rq.robot = &rm.robot();
-  rq.disc = rm.record().disc;
-  rq.metric = query.options.metric;
-  for (uint32_t id : answer.waypoints) rq.seed.push_back(rm.lengths(id));
-  rq.cube_path = answer.cube_path;
-  rq.obstacles = &query.obstacles;
-  rq.arm_radius = query.options.arm_radius;
-  rq.motion_clear = certifiedMotionCheck(rm.robot(), query.obstacles, query.options.arm_radius);
   json rec = {{"none_cost", answer.cost}};
   if (ik && ik->success) rec["ik_cost"] = ik->cost;
   for (const std::string& solver : options.solvers)
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
-      rq.mode = mode;
-      rq.solver = solver;
-      rq.extra_seeds.clear();
-      if (mode == RefineMode::Free && ik && ik->success) rq.extra_seeds.push_back(ik->iterates);
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-      RefineResult r = refinePath(rq);
+      RefinedPath r = refineAnswer(planner, query, answer, mode, std::chrono::steady_clock::now() + std::chrono::seconds(60), solver);
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
       const double cpu_ms = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
-      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.ms}, {"cpu_ms", cpu_ms}, {"rejected", r.motions_rejected},
-                                                     {"improved", r.improved}, {"waypoints", r.waypoints.size()},
-                                                     {"evaluations", r.evaluations}};
+      // Independent of the refinement's own bookkeeping: the certified check of the answer's whole motion.
+      const bool clear = query.obstacles.empty() ||
+                         checkPath(r.waypoints, planner.roadmap().robot(), query.obstacles, query.options.arm_radius).clear;
+      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.refine_ms}, {"cpu_ms", cpu_ms},
+                                                     {"rejected", r.motions_rejected}, {"improved", r.improved},
+                                                     {"waypoints", r.waypoints.size()}, {"colliding", !clear}};
     }
   return rec;
 }
@@ -53,8 +45,8 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
   json out;
   for (const std::string& solver : options.solvers)
     for (const char* mode : {"cubes", "free"}) {
-      std::vector<double> ratio, ms, cpu_ms, ik_ratio, evaluations;
-      size_t with_ik = 0, at_or_below_ik = 0, rejected = 0, improved = 0;
+      std::vector<double> ratio, ms, cpu_ms, ik_ratio;
+      size_t with_ik = 0, at_or_below_ik = 0, rejected = 0, improved = 0, colliding = 0;
       for (const json& c : per_case) {
         if (!c.contains("refine")) continue;
         const json& r = c["refine"][solver][mode];
@@ -62,7 +54,7 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
         ratio.push_back(none > 0 ? r["cost"].get<double>() / none : 1.0);
         ms.push_back(r["ms"]);
         cpu_ms.push_back(r["cpu_ms"]);
-        evaluations.push_back(r["evaluations"]);
+        colliding += r["colliding"].get<bool>();
         rejected += r["rejected"].get<size_t>();
         improved += r["improved"].get<bool>();
         if (c.contains("ik_cost")) {
@@ -75,7 +67,7 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
                            {"p90_cost_ratio", quantile(ratio, 0.9)}, {"cases_with_ik", with_ik},
                            {"at_or_below_ik", with_ik ? double(at_or_below_ik) / with_ik : 0.0},
                            {"median_ratio_to_ik", quantile(ik_ratio, 0.5)}, {"motions_rejected", rejected},
-                           {"improved", improved}, {"median_evaluations", quantile(evaluations, 0.5)}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}, {"median_cpu_ms", quantile(cpu_ms, 0.5)}, {"p95_cpu_ms", quantile(cpu_ms, 0.95)}};
+                           {"improved", improved}, {"colliding_motions", colliding}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}, {"median_cpu_ms", quantile(cpu_ms, 0.5)}, {"p95_cpu_ms", quantile(cpu_ms, 0.95)}};
     }
   return out;
 }

@@ -150,8 +150,13 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
   Outcome best;
   best.path = seed;
   best.cost = pathCostOfLengths(seed.path, *rq.robot, rq.metric);
-  // A second round with a wider obstacle margin when the first one's motions were refused.
-  for (int round = 0; round < 2 && Clock::now() < rq.deadline; ++round) {
+  // Obstacles often lie away from the path: the first round ignores them. When the certified
+  // check refuses a motion, the next round penalizes clearance below a margin, then a wider one.
+  const bool obstacles = rq.obstacles && !rq.obstacles->empty();
+  const double margins[] = {0.0, 0.004, 0.012}, weights[] = {0.0, 1.0, 10.0};
+  for (int round = 0; round < (obstacles ? 3 : 1) && Clock::now() < rq.deadline; ++round) {
+    spec.obstacle_margin = margins[round];
+    spec.obstacle_weight = weights[round];
     PathProblem problem(spec);
     const std::vector<double> x_seed = problem.encode({seed.path.begin() + 1, seed.path.end()});
     std::vector<double> x = x_seed;
@@ -164,8 +169,6 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
     const double cost = pathCostOfLengths(c.path, *rq.robot, rq.metric);
     if (cost < best.cost) best = {c, cost};
     if (res.motions_rejected == rejected_before) break;
-    spec.obstacle_margin *= 3;
-    spec.obstacle_weight *= 10;
   }
   return best;
 }

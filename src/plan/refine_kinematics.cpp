@@ -14,8 +14,11 @@ Coefficients coefficients(double s) {
     return {1.0 - s * (1.0 / 6 - s * (1.0 / 120 - s / 5040)), 0.5 - s * (1.0 / 24 - s * (1.0 / 720 - s / 40320)),
             -1.0 / 6 + s * (1.0 / 60 - s / 1680), -1.0 / 24 + s * (1.0 / 360 - s / 13440)};
   }
-  double phi = std::sqrt(s), sn = std::sin(phi), cs = std::cos(phi);
-  double half = std::sin(0.5 * phi), vers = 2.0 * half * half;  // 1 - cos phi without cancellation
+  // One sincos of phi / 2: sin phi = 2 sh ch, cos phi = 1 - 2 sh^2, and 1 - cos phi without cancellation.
+  const double phi = std::sqrt(s);
+  double sh, ch;
+  sincos(0.5 * phi, &sh, &ch);
+  const double sn = 2.0 * sh * ch, vers = 2.0 * sh * sh, cs = 1.0 - vers;
   return {sn / phi, vers / s, (phi * cs - sn) / (2.0 * s * phi), (phi * sn - 2.0 * vers) / (2.0 * s * s)};
 }
 

@@ -109,7 +109,7 @@ double PathProblem::objective(const double* x, double* grad) const {
       if (k > 0) grad[6 * (k - 1) + j] -= d[j] / len;
     }
   }
-  if (spec_.obstacles && !spec_.obstacles->empty()) f += obstaclePenalty(x, grad);
+  if (spec_.obstacles && !spec_.obstacles->empty() && spec_.obstacle_weight > 0) f += obstaclePenalty(x, grad);
   return f;
 }
 

@@ -6,7 +6,7 @@
 namespace roadmap {
 
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
-                         std::chrono::steady_clock::time_point deadline) {
+                         std::chrono::steady_clock::time_point deadline, const std::string& solver) {
   const auto t0 = std::chrono::steady_clock::now();
   const Roadmap& rm = planner.roadmap();
   RefineRequest rq;
@@ -20,6 +20,7 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
   rq.arm_radius = query.options.arm_radius;
   rq.motion_clear = certifiedMotionCheck(rm.robot(), query.obstacles, query.options.arm_radius);
   rq.deadline = deadline;
+  rq.solver = solver;
   RefinedPath out;
   if (mode == RefineMode::Free) {
     // The IK baseline's run as one more seed; refinement validates it (goal cube, motions).

@@ -136,4 +136,5 @@ def query_cli(store, endpoint, body):
 def without_times(answer):
     a = json.loads(json.dumps(answer))
     a.get("stats", {}).pop("time_ms", None)
+    a.get("stats", {}).pop("refine_ms", None)
     return a

@@ -40,7 +40,7 @@ struct RefineRequest {
   const ObstacleList* obstacles = nullptr;
   double arm_radius = 0.0;
   MotionCheck motion_clear;          // required when there are obstacles
-  std::string solver = "al";         // "al" (ours), "slsqp" or "mma" (NLopt), for the benchmark
+  std::string solver = "newton";     // "newton", "al" (L-BFGS inner loop), "slsqp" or "mma" (NLopt): the benchmark compares them
   std::chrono::steady_clock::time_point deadline = std::chrono::steady_clock::time_point::max();
 };
 

@@ -24,7 +24,8 @@ struct RefinedPath {
 };
 
 // Precondition: answer.status == Ok for this query. mode None returns the answer's own path.
+// solver: as RefineRequest::solver.
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
-                         std::chrono::steady_clock::time_point deadline);
+                         std::chrono::steady_clock::time_point deadline, const std::string& solver = "newton");
 
 }  // namespace roadmap
