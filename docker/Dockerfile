@@ -6,7 +6,7 @@ RUN scripts/install-deps.sh && scripts/build.sh
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq \
- && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 ca-certificates \
+ && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 libnlopt0 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/builder/roadmap-build /src/build/server/roadmap-server /src/build/server/roadmap-query \
      /src/build/bench/roadmap-bench /usr/local/bin/

@@ -8,5 +8,6 @@ $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config \
   libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev \
+  libnlopt-cxx-dev python3-matplotlib \
   sqlite3 curl nginx-light python3 python3-jsonschema >/dev/null
 echo "install-deps: done"

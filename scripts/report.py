@@ -117,14 +117,95 @@ def figures(report, data, out_dir, query_bin):
         plt.close(fig)
 
 
+def quality_table(report, solver="newton"):
+    """The README's "Path quality" table from a report of roadmap-bench --refine."""
+    rows = ["| Scenario | refine | cases | cost / exact answer (median, p90) | <= IK cost (of cases IK reaches) | "
+            "colliding motions | refused motions (backed off) | refine time wall median / p95 ms | CPU median / p95 ms |",
+            "|---|---|---|---|---|---|---|---|---|"]
+    for key in ("no_obstacles", "obstacles"):
+        q = report["sets"].get(key, {}).get("quality", {}).get(solver)
+        if not q:
+            continue
+        for mode in ("cubes", "free"):
+            m = q[mode]
+            rows.append("| %s | %s | %d | %.3f, %.3f | %.1f%% of %d | %d | %d | %.1f / %.1f | %.1f / %.1f |" % (
+                NAMES[key], mode, m["cases"], m["median_cost_ratio"], m["p90_cost_ratio"], 100 * m["at_or_below_ik"],
+                m["cases_with_ik"], m["colliding_motions"], m["motions_rejected"], m["median_ms"], m["p95_ms"],
+                m["median_cpu_ms"], m["p95_cpu_ms"]))
+    return "\n".join(rows)
+
+
+def draw_arm_path(ax, ans, color, spheres, goal):
+    import numpy as np
+    wps = ans.get("waypoints", [])
+    shown = wps if len(wps) <= 12 else [wps[int(k)] for k in np.linspace(0, len(wps) - 1, 12)]
+    for k, w in enumerate(shown):
+        b = np.array(w["backbone"])
+        ax.plot(b[:, 0], b[:, 1], b[:, 2], color=color, alpha=0.25 + 0.75 * k / max(1, len(shown) - 1), lw=1.5)
+    tips = np.array([w["tip"] for w in wps])
+    ax.plot(tips[:, 0], tips[:, 1], tips[:, 2], color="k", lw=0.8, ls="--")
+    ax.scatter(*goal, color="green", s=40, label="goal")
+    ax.scatter(*tips[0], color="black", s=25, label="start tip")
+    for s in spheres:
+        u, v = np.mgrid[0:2 * np.pi:24j, 0:np.pi:12j]
+        c, r = s["center"], s["radius"]
+        ax.plot_wireframe(c[0] + r * np.cos(u) * np.sin(v), c[1] + r * np.sin(u) * np.sin(v), c[2] + r * np.cos(v),
+                          color="gray", alpha=0.25, lw=0.5)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+
+
+def quality_figure(report, data, out_dir, query_bin, key="obstacles"):
+    """One case drawn from the backbones: exact layered answer, both refinements, IK baseline."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+    cases = [c for c in report["sets"][key]["per_case"] if "quality" in c and "ik_cost" in c["quality"]]
+    if not cases:
+        return
+    # A typical case: the one whose "cubes" ratio is nearest the set's median, among paths of 20+ layers.
+    med = report["sets"][key]["quality"]["newton"]["cubes"]["median_cost_ratio"]
+    pick = min((c for c in cases if c["layers"] >= 20) or cases,
+               key=lambda c: abs(c["quality"]["refine"]["newton"]["cubes"]["cost"] / c["quality"]["none_cost"] - med))
+    goal = query(query_bin, data, "fk", {"config": {"id": pick["goal_id"]}})["tip"]
+    base = {"start": {"id": pick["start_id"]}, "goal": {"point": goal}, "obstacles": pick["spheres"]}
+    answers = []
+    for mode, color in (("none", "tab:blue"), ("cubes", "tab:purple"), ("free", "tab:green")):
+        ans = query(query_bin, data, "plan", dict(base, options={"include_backbone": True, "timeout_ms": 60000, "refine": mode}))
+        answers.append(("refine %s: cost %.2f, %d waypoints" % (mode, ans["cost"], len(ans["waypoints"])), ans, color))
+    ik = query(query_bin, data, "ik", dict(base, options={"include_backbone": True, "timeout_ms": 60000}))
+    answers.append(("IK baseline: %s, cost %.2f, %d iterates" % (ik["status"], ik["cost"], len(ik["waypoints"])), ik, "tab:red"))
+    fig = plt.figure(figsize=(16, 4.8))
+    for i, (title, ans, color) in enumerate(answers):
+        ax = fig.add_subplot(1, 4, i + 1, projection="3d")
+        draw_arm_path(ax, ans, color, pick["spheres"], goal)
+        ax.set_title(title, fontsize=9)
+        ax.view_init(elev=20, azim=-60)
+    fig.suptitle("%s: start id %d, goal tip of id %d (angles metric, rad)" % (NAMES[key], pick["start_id"], pick["goal_id"]))
+    fig.tight_layout()
+    fig.savefig(os.path.join(out_dir, "path_quality.png"), dpi=100)
+    plt.close(fig)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("report")
     ap.add_argument("--data", help="the roadmap store the report was made on (for --figures)")
     ap.add_argument("--figures", help="directory for the PNG files")
+    ap.add_argument("--quality", action="store_true",
+                    help="print the path-quality table (a report of roadmap-bench --refine) and, with --figures, "
+                         "draw only path_quality.png")
     ap.add_argument("--query", default=os.path.join(os.path.dirname(__file__), "..", "build", "server", "roadmap-query"))
     a = ap.parse_args()
     report = json.load(open(a.report))
+    if a.quality:
+        print(quality_table(report))
+        if a.figures:
+            os.makedirs(a.figures, exist_ok=True)
+            quality_figure(report, a.data, a.figures, a.query)
+        return
     print(table(report))
     if a.figures:
         if not a.data:
