@@ -37,7 +37,7 @@ const char* kUsage =
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
     "                 and time the HTTP round trips; --data must be the server's store\n"
     "  --refine       also refine every answer (\"cubes\" and \"free\") and report path quality\n"
-    "  --refine-solvers LIST  solvers to compare (default al)\n";
+    "  --refine-solvers LIST  solvers to compare (default newton)\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -231,7 +231,7 @@ int main(int argc, char** argv) {
     if (cl.has("refine")) {
       refine.emplace();
       refine->solvers.clear();
-      std::string list = cl.str("refine-solvers", "al") + ",";
+      std::string list = cl.str("refine-solvers", "newton") + ",";
       for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
         if (comma > at) refine->solvers.push_back(list.substr(at, comma - at));
     }

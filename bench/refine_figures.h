@@ -15,7 +15,7 @@
 namespace roadmap::bench {
 
 struct RefineBenchOptions {
-  std::vector<std::string> solvers{"al"};
+  std::vector<std::string> solvers{"newton"};
 };
 
 // Refines one answered case in both modes with each solver; the record of the case.

@@ -75,7 +75,7 @@ std::optional<Candidate> shortcut(const Candidate& c, const RefineRequest& rq) {
 // a waypoint is the seed's own, so the loop ends at worst with the (clear) seed.
 Candidate backOff(const PathProblem& problem, const Candidate& seed, const std::vector<double>& x_seed,
                   const std::vector<double>& x_opt, const std::vector<std::optional<CubeKey>>& cubes,
-                  const RefineRequest& rq, int& rejected) {
+                  const RefineRequest& rq, int& rejected, std::vector<char>& refused) {
   const int n = problem.waypoints();
   std::vector<int> level(n, 0);  // t = 2^-level, level 4 means t = 0
   constexpr int kSeedLevel = 4;
@@ -111,6 +111,7 @@ Candidate backOff(const PathProblem& problem, const Candidate& seed, const std::
         continue;
       }
       ++rejected;
+      refused[s] = 1;
       changed = true;
       for (int k : {s - 1, s}) {
         if (k < 0 || level[k] == kSeedLevel) continue;
@@ -153,10 +154,17 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
   // Obstacles often lie away from the path: the first round ignores them. When the certified
   // check refuses a motion, the next round penalizes clearance below a margin, then a wider one.
   const bool obstacles = rq.obstacles && !rq.obstacles->empty();
+  std::vector<char> refused(cubes.size(), 0);  // per motion into waypoint k + 1, refused in some round
   const double margins[] = {0.0, 0.004, 0.012}, weights[] = {0.0, 1.0, 10.0};
   for (int round = 0; round < (obstacles ? 3 : 1) && Clock::now() < rq.deadline; ++round) {
     spec.obstacle_margin = margins[round];
     spec.obstacle_weight = weights[round];
+    // Penalize only near the motions refused so far (two waypoints either side): elsewhere the
+    // unpenalized optimum was clear, and probes cost a kinematics evaluation each.
+    spec.probe.assign(refused.size(), 0);
+    for (int k = 0; k < static_cast<int>(refused.size()); ++k)
+      if (refused[k])
+        for (int j = std::max(0, k - 2); j <= std::min<int>(refused.size() - 1, k + 2); ++j) spec.probe[j] = 1;
     PathProblem problem(spec);
     const std::vector<double> x_seed = problem.encode({seed.path.begin() + 1, seed.path.end()});
     std::vector<double> x = x_seed;
@@ -165,7 +173,7 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
     SolveReport rep = solve(problem, x, solverByName(rq.solver), opt);
     res.evaluations += rep.evaluations;
     const int rejected_before = res.motions_rejected;
-    Candidate c = backOff(problem, seed, x_seed, x, cubes, rq, res.motions_rejected);
+    Candidate c = backOff(problem, seed, x_seed, x, cubes, rq, res.motions_rejected, refused);
     const double cost = pathCostOfLengths(c.path, *rq.robot, rq.metric);
     if (cost < best.cost) best = {c, cost};
     if (res.motions_rejected == rejected_before) break;

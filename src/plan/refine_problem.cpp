@@ -237,7 +237,8 @@ double PathProblem::obstaclePenalty(const double* x, double* grad) const {
     return p;
   };
   double total = 0;
-  for (int k = 0; k < n; ++k) total += probe(k, false) + probe(k, true);
+  for (int k = 0; k < n; ++k)
+    if (spec_.probe.empty() || spec_.probe[k]) total += probe(k, false) + probe(k, true);
   return weight * total;
 }
 

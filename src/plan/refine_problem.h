@@ -31,6 +31,7 @@ struct ProblemSpec {
   double arm_radius = 0.0;
   double obstacle_margin = 0.004;   // the penalty acts below this clearance, metres
   double obstacle_weight = 1.0;
+  std::vector<char> probe;           // per free waypoint: probe it and the motion into it (empty: all)
   double tip_margin = 1e-3;          // fraction of the cube edge kept inside each box face
 };
 
