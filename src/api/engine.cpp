@@ -247,6 +247,9 @@ json startInfo(const ConfigSpec& s) {
   return j;
 }
 
+// A clearance without obstacles is +inf: null in JSON.
+json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
 }  // namespace
 
 Engine::Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits)
@@ -274,7 +277,10 @@ json Engine::plan(const json& req) const {
                 {"relaxations", r.stats.relaxations},
                 {"cube_searches", r.stats.cube_searches},
                 {"cubes_blocked", r.stats.cubes_blocked},
-                {"time_ms", r.stats.time_ms}};
+                {"time_ms", r.stats.time_ms},
+                {"edges_checked", r.stats.edges_checked},
+                {"edges_rejected", r.stats.edges_rejected},
+                {"min_clearance", finiteOrNull(r.stats.min_clearance)}};
   json out;
   if (r.status == PlanStatus::NoPath) {
     out = {{"status", "no_path"}, {"reason", reasonName(r.reason)}, {"message", r.detail}};
@@ -286,6 +292,7 @@ json Engine::plan(const json& req) const {
     out = {{"status", "ok"}, {"cost", refined->cost}, {"cube_path", cubes}, {"waypoints", waypoints}};
     stats["roadmap_cost"] = refined->roadmap_cost;
     stats["refine_ms"] = refined->refine_ms;
+    stats["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered
   }
   out["metric"] = metricName(q.options.metric);
   out["refine"] = refineModeName(q.options.refine);
@@ -318,7 +325,8 @@ json Engine::ik(const json& req) const {
   }
   json out = {{"status", r.success ? "ok" : "failed"}, {"cost", r.cost}, {"metric", metricName(pq.options.metric)},
               {"cube_path", cubes}, {"waypoints", waypoints}, {"start", startInfo(pq.start)},
-              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms}}},
+              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
+                         {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", roadmap_->id()}};
   if (!r.success) out["reason"] = r.reason;
   return out;
