@@ -1,7 +1,5 @@
 add_executable(roadmap-bench bench_main.cpp cases.cpp refine_figures.cpp)
-target_link_libraries(roadmap-bench PRIVATE roadmap httplib::httplib)
-add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp refine_figures.cpp)
-target_link_libraries(refine-lab PRIVATE roadmap)
+target_link_libraries(roadmap-bench PRIVATE roadmap_api httplib::httplib)
 
 # The OMPL peer (issue 9): a benchmark comparison only, never a dependency of the server.
 option(ROADMAP_WITH_OMPL "Build the OMPL RRT-Connect peer into roadmap-bench (--peer ompl)" OFF)
@@ -15,3 +13,5 @@ if(ROADMAP_WITH_OMPL)
   target_link_libraries(roadmap-bench PRIVATE ${OMPL_CORE_LIBRARY})
   target_compile_definitions(roadmap-bench PRIVATE ROADMAP_WITH_OMPL)
 endif()
+add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp refine_figures.cpp)
+target_link_libraries(refine-lab PRIVATE roadmap_api)

@@ -15,7 +15,7 @@ using nlohmann::json;
 json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult& answer, const IkResult* ik,
                 const RefineBenchOptions& options) {
   json rec = {{"none_cost", answer.cost}};
-  if (ik && ik->success) rec["ik_cost"] = ik->cost;
+  if (ik && ik->status == PlanStatus::Ok) rec["ik_cost"] = ik->cost;
   for (const std::string& solver : options.solvers)
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
       timespec c0{}, c1{};

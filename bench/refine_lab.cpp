@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
       json cubes = json::array(), spheres = json::array();
       for (const CubeKey& k : r.cube_path) cubes.push_back({k.x, k.y, k.z});
       for (const SphereSpec& s : c.spheres) spheres.push_back({s.center[0], s.center[1], s.center[2], s.radius});
-      out.push_back({{"start", c.start_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}}, {"ids", r.waypoints},
+      out.push_back({{"start", c.start_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}}, {"ids", r.path.roadmapIds()},
                      {"cubes", cubes}, {"cost", r.cost}, {"spheres", spheres}});
       std::cerr << "." << std::flush;
     }
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
     PlanResult r;
     r.status = PlanStatus::Ok;
     r.cost = c["cost"];
-    r.waypoints = c["ids"].get<std::vector<uint32_t>>();
+    for (uint32_t id : c["ids"].get<std::vector<uint32_t>>()) r.path.waypoints.push_back({rm->lengths(id), id});
     for (const json& k : c["cubes"]) r.cube_path.push_back({k[0], k[1], k[2]});
     IkOptions io;
     IkResult ik = runIkBaseline(rm->robot(), rm->record().disc, rm->lengths(*q.start_id), q.goal_point, q.obstacles,

@@ -36,14 +36,18 @@ double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, 
   return std::sqrt(sum);
 }
 
-// Distance from a sphere's centre to the arm, by dense sampling of every arc (and joint).
-double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Sphere& s, int n = 2000) {
+// Distance from an obstacle to the arm, by dense sampling of every arc and joint segment
+// (through the Obstacle interface: only its point distance is trusted).
+double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Obstacle& o, int n = 2000) {
   double best = 1e300;
-  for (int i = 0; i < 3; ++i)
-    for (int k = 0; k <= n; ++k) {
-      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n));
-      best = std::min(best, (p - s.center()).norm() - s.radius());
-    }
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k <= n; ++k)
+      best = std::min(best, o.distanceToPoint(applyFrame(pose.section_base[i],
+                                                         sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
+    const Frame& e = pose.section_end[i];
+    if (robot.sigma > 0)
+      for (int k = 0; k <= n; ++k) best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
+  }
   return best;
 }
 
@@ -234,17 +238,17 @@ class PlannerTest : public ::testing::Test {
     if (ref_len < 0) {
       ASSERT_EQ(r.status, PlanStatus::NoPath) << "brute force finds no path";
       if (!goal_ok) {
-        EXPECT_TRUE(r.reason == NoPathReason::GoalOutsideWorkspace || r.reason == NoPathReason::GoalBlocked ||
-                    r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+        EXPECT_TRUE(r.reason == PlanReason::GoalOutsideWorkspace || r.reason == PlanReason::GoalBlocked ||
+                    r.reason == PlanReason::StartInCollision || r.reason == PlanReason::StartOutsideWorkspace);
       } else if (!start_ok) {
-        EXPECT_TRUE(r.reason == NoPathReason::StartInCollision || r.reason == NoPathReason::StartOutsideWorkspace);
+        EXPECT_TRUE(r.reason == PlanReason::StartInCollision || r.reason == PlanReason::StartOutsideWorkspace);
       } else {
-        EXPECT_EQ(r.reason, NoPathReason::Disconnected);
+        EXPECT_EQ(r.reason, PlanReason::Disconnected);
       }
       return;
     }
     if ((q.options.max_step || !q.obstacles.empty()) && r.status == PlanStatus::NoPath &&
-        r.reason == NoPathReason::Disconnected && !r.cube_path.empty()) {
+        r.reason == PlanReason::Disconnected && !r.cube_path.empty()) {
       // The cube path exists, but no sequence along it keeps within max_step with clear motions.
       EXPECT_GE(bruteForceCost(q, r.cube_path, kSamplingMargin), 1e299);
       return;
@@ -263,21 +267,22 @@ class PlannerTest : public ::testing::Test {
     }
     EXPECT_NEAR(len, ref_len, 1e-9);
     // Waypoints: one per cube, in it, collision-free by dense sampling.
-    ASSERT_EQ(r.waypoints.size(), r.cube_path.size());
+    const std::vector<uint32_t> waypoints = r.path.roadmapIds();
+    ASSERT_EQ(waypoints.size(), r.cube_path.size());
     if (q.start_id) {
-      EXPECT_EQ(r.waypoints.front(), *q.start_id);
+      EXPECT_EQ(waypoints.front(), *q.start_id);
     }
     double sum = 0;
-    for (size_t i = 0; i < r.waypoints.size(); ++i) {
-      ArmPose pose = forwardKinematics(rm().lengths(r.waypoints[i]), rm().robot());
+    for (size_t i = 0; i < waypoints.size(); ++i) {
+      ArmPose pose = forwardKinematics(rm().lengths(waypoints[i]), rm().robot());
       EXPECT_EQ(cubeOf(pose.tip, d), r.cube_path[i]);
       for (const auto& o : obs)
-        EXPECT_GE(sampledClearance(pose, rm().robot(), static_cast<const Sphere&>(*o)), q.options.arm_radius);
+        EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
       if (i > 0) {
-        sum += referenceWeight(rm().lengths(r.waypoints[i - 1]), rm().lengths(r.waypoints[i]), q.options.metric,
+        sum += referenceWeight(rm().lengths(waypoints[i - 1]), rm().lengths(waypoints[i]), q.options.metric,
                                rm().robot().r);
         if (q.options.max_step) {
-          SectionOrdinals a = rm().ordinals(r.waypoints[i - 1]), b = rm().ordinals(r.waypoints[i]);
+          SectionOrdinals a = rm().ordinals(waypoints[i - 1]), b = rm().ordinals(waypoints[i]);
           for (int s = 0; s < 3; ++s) {
             EXPECT_LE(std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1), *q.options.max_step);
             EXPECT_LE(std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2), *q.options.max_step);
@@ -286,7 +291,7 @@ class PlannerTest : public ::testing::Test {
       }
     }
     EXPECT_NEAR(r.cost, sum, 1e-9);
-    EXPECT_EQ(r.cost, pathCost(planner(), r.waypoints, q.options.metric));
+    EXPECT_EQ(r.cost, pathCost(r.path, rm().robot(), q.options.metric));
     if (q.obstacles.empty()) {
       EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path), 1e-9);
       EXPECT_EQ(r.stats.edges_checked, 0u);
@@ -297,14 +302,14 @@ class PlannerTest : public ::testing::Test {
     EXPECT_LE(r.cost, bruteForceCost(q, r.cube_path, kSamplingMargin) + 1e-9);
     // Every motion of the answer is clear under sampling, and the reported clearance is below the sampled one.
     double clearance = 1e300;
-    for (size_t i = 1; i < r.waypoints.size(); ++i)
-      clearance = std::min(clearance, motionClearanceBySampling(q, r.waypoints[i - 1], r.waypoints[i]));
+    for (size_t i = 1; i < waypoints.size(); ++i)
+      clearance = std::min(clearance, motionClearanceBySampling(q, waypoints[i - 1], waypoints[i]));
     EXPECT_GT(clearance, 0.0);
-    if (r.waypoints.size() > 1) {
+    if (waypoints.size() > 1) {
       EXPECT_LE(r.stats.min_clearance, clearance + 1e-12);
       EXPECT_GE(r.stats.min_clearance, clearance - 0.002);
     }
-    EXPECT_GE(r.stats.edges_checked, r.waypoints.size() - 1);
+    EXPECT_GE(r.stats.edges_checked, waypoints.size() - 1);
   }
 
   PlanQuery randomQuery(std::mt19937_64& rng, int spheres, bool point_start) {
@@ -366,10 +371,10 @@ TEST_F(PlannerTest, ExcludesMotionsThroughObstaclesExactly) {
     PlanQuery q = randomQuery(rng, 0, i % 4 == 3);
     if (i % 3 == 2) q.options.max_step = 4;
     PlanResult free = planner().plan(q);
-    if (free.status != PlanStatus::Ok || free.waypoints.size() < 3) continue;
+    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
     for (int k = 0; k < 2; ++k) {
-      size_t e = 1 + rng() % (free.waypoints.size() - 1);
-      ArmLengths a = rm().lengths(free.waypoints[e - 1]), b = rm().lengths(free.waypoints[e]), m;
+      size_t e = 1 + rng() % (free.path.size() - 1);
+      ArmLengths a = free.path.waypoints[e - 1].lengths, b = free.path.waypoints[e].lengths, m;
       for (int s = 0; s < 3; ++s)
         for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (a[s][c] + b[s][c]);
       std::vector<Eigen::Vector3d> pts = backbonePoints(forwardKinematics(m, rm().robot()), rm().robot(), 10);
@@ -410,7 +415,7 @@ TEST_F(PlannerTest, PrunedRelaxationEqualsAllPairsBitwise) {
     PlanResult b = planner().plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
-    EXPECT_EQ(a.waypoints, b.waypoints);
+    EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
     pruned += a.stats.relaxations;
     plain += b.stats.relaxations;
   }
@@ -424,7 +429,7 @@ TEST_F(PlannerTest, SameAnswerWithOneAndTwoThreads) {
     PlanResult a = fx->planner->plan(q), b = fx->planner1->plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
-    EXPECT_EQ(a.waypoints, b.waypoints);
+    EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
     EXPECT_EQ(a.cube_path, b.cube_path);
     EXPECT_EQ(a.stats.relaxations, b.stats.relaxations);
   }
@@ -434,14 +439,14 @@ TEST_F(PlannerTest, GoalOutsideWorkspaceAndStartInCollision) {
   PlanQuery q;
   q.start_id = 0;
   q.goal_point = {5.0, 0, 0};
-  EXPECT_EQ(planner().plan(q).reason, NoPathReason::GoalOutsideWorkspace);
+  EXPECT_EQ(planner().plan(q).reason, PlanReason::GoalOutsideWorkspace);
   q.goal_point = rm().tip(1234);
   q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(0), 0.05));
-  EXPECT_EQ(planner().plan(q).reason, NoPathReason::StartInCollision);
+  EXPECT_EQ(planner().plan(q).reason, PlanReason::StartInCollision);
   q.obstacles = {std::make_shared<Sphere>(rm().tip(1234), 0.12)};
   PlanResult r = planner().plan(q);
   if (freeConfig(0, q.obstacles, 0)) {
-    EXPECT_EQ(r.reason, NoPathReason::GoalBlocked);
+    EXPECT_EQ(r.reason, PlanReason::GoalBlocked);
   }
 }
 
@@ -492,22 +497,30 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
     }
     Eigen::Vector3d goal = i % 2 ? forwardKinematics(near, robot).tip : rm().tip(id(rng));
     IkResult r = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, IkOptions{});
-    for (const ArmLengths& l : r.iterates)
-      for (const auto& s : l) {
+    ASSERT_FALSE(r.path.empty());
+    EXPECT_EQ(r.path.waypoints.front().lengths, start);
+    for (const Waypoint& w : r.path.waypoints) {
+      EXPECT_FALSE(w.id);  // iterates are not roadmap configurations
+      for (const auto& s : w.lengths) {
         ASSERT_GE(robot.ellipse(s[0], s[1]), -1e-12);
-        ASSERT_GE(s[0], disc.length_min - 1e-15);
-        ASSERT_LE(s[1], disc.length_max + 1e-15);
+        for (double v : s) {
+          ASSERT_GE(v, disc.length_min - 1e-15);
+          ASSERT_LE(v, disc.length_max + 1e-15);
+        }
       }
-    double err = (forwardKinematics(r.iterates.back(), robot).tip - goal).norm();
+    }
+    double err = (forwardKinematics(r.path.waypoints.back().lengths, robot).tip - goal).norm();
     EXPECT_NEAR(err, r.final_error, 1e-12);
-    if (r.success) {
+    if (r.status == PlanStatus::Ok) {
       ++successes;
       EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
+      EXPECT_EQ(r.reason, PlanReason::None);
     } else {
-      EXPECT_FALSE(r.reason.empty());
+      EXPECT_EQ(r.status, PlanStatus::Failed);
+      EXPECT_TRUE(r.reason == PlanReason::LocalMinimum || r.reason == PlanReason::IterationLimit) << reasonName(r.reason);
     }
     if (i % 2) {
-      EXPECT_TRUE(r.success) << "a goal 10% away in length space is within reach";
+      EXPECT_EQ(r.status, PlanStatus::Ok) << "a goal 10% away in length space is within reach";
     }
   }
   EXPECT_GE(successes, 20);
@@ -515,34 +528,38 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
 
 TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
   std::mt19937_64 rng(78);
+  int successes = 0, collisions = 0;
   std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
   const RobotDescription& robot = rm().robot();
-  int successes = 0, failures = 0;
   for (int i = 0; i < 30; ++i) {
     uint32_t a = id(rng);
     ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
     IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
                                Metric::Angles, IkOptions{});
-    if (!r.success) {
-      failures += r.reason == "collision";
-      continue;
-    }
-    ++successes;
-    // Clear along the motion between iterates too, by sampling each motion.
-    for (size_t k = 0; k < r.iterates.size(); ++k) {
-      const ArmLengths& b = r.iterates[k];
-      const ArmLengths& a = r.iterates[k > 0 ? k - 1 : 0];
-      for (int t = 1; t <= 20; ++t) {
+    // Every waypoint and every motion between consecutive ones, by sampling.
+    bool clear = true;
+    for (size_t k = 0; k < r.path.size(); ++k) {
+      const ArmLengths& b = r.path.waypoints[k].lengths;
+      const ArmLengths& a = r.path.waypoints[k > 0 ? k - 1 : 0].lengths;
+      for (int t = 0; t <= (k > 0 ? 20 : 0); ++t) {
         ArmLengths l;
         for (int s = 0; s < 3; ++s)
           for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * t / 20;
-        EXPECT_GT(sampledClearance(forwardKinematics(l, robot), robot, static_cast<const Sphere&>(*obs[0]), 500), 0.0);
+        clear = clear && sampledClearance(forwardKinematics(l, robot), robot, *obs[0], 500) > 0.0;
       }
     }
-    EXPECT_GT(r.min_clearance, 0.0);
+    if (r.status == PlanStatus::Ok) {
+      ++successes;
+      EXPECT_TRUE(clear) << "a success never passes through an obstacle";
+      EXPECT_GT(r.min_clearance, 0.0);
+    } else if (!clear) {
+      ++collisions;
+      EXPECT_EQ(r.reason, PlanReason::Collision) << "a motion through an obstacle is reported as a collision";
+    }
   }
-  EXPECT_GT(successes, 3);
-  EXPECT_GT(failures, 3);
+  // Both verdicts occur among these cases, so both checks above have run.
+  EXPECT_GE(successes, 3);
+  EXPECT_GE(collisions, 1);
 }
 
 TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
@@ -556,16 +573,17 @@ TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
   opt.max_step = 0.03;
   opt.penalty_weight = 0;
   IkResult clear = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, opt);
-  ASSERT_TRUE(clear.success) << clear.reason;
+  ASSERT_EQ(clear.status, PlanStatus::Ok) << reasonName(clear.reason);
+  const std::vector<Waypoint>& it = clear.path.waypoints;
   double widest = 0;
   Eigen::Vector3d centre;
-  for (size_t k = 1; k < clear.iterates.size(); ++k) {
+  for (size_t k = 1; k < it.size(); ++k) {
     ArmLengths m;
     for (int s = 0; s < 3; ++s)
-      for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (clear.iterates[k - 1][s][c] + clear.iterates[k][s][c]);
+      for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (it[k - 1].lengths[s][c] + it[k].lengths[s][c]);
     Eigen::Vector3d tip = forwardKinematics(m, robot).tip;
-    double gap = std::min((tip - forwardKinematics(clear.iterates[k - 1], robot).tip).norm(),
-                          (tip - forwardKinematics(clear.iterates[k], robot).tip).norm());
+    double gap = std::min((tip - forwardKinematics(it[k - 1].lengths, robot).tip).norm(),
+                          (tip - forwardKinematics(it[k].lengths, robot).tip).norm());
     if (gap > widest) {
       widest = gap;
       centre = tip;
@@ -573,10 +591,11 @@ TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
   }
   ObstacleList obs = {std::make_shared<Sphere>(centre, 0.002)};
   IkResult blocked = runIkBaseline(robot, disc, start, goal, obs, 0.0, Metric::Angles, opt);
-  ASSERT_EQ(blocked.iterates.size(), clear.iterates.size());
-  for (const ArmLengths& l : blocked.iterates) ASSERT_FALSE(inCollision(forwardKinematics(l, robot), robot, obs, 0.0));
-  EXPECT_FALSE(blocked.success);
-  EXPECT_EQ(blocked.reason, "collision");
+  ASSERT_EQ(blocked.path.size(), clear.path.size());
+  for (const Waypoint& w : blocked.path.waypoints)
+    ASSERT_FALSE(inCollision(forwardKinematics(w.lengths, robot), robot, obs, 0.0));
+  EXPECT_EQ(blocked.status, PlanStatus::Failed);
+  EXPECT_EQ(blocked.reason, PlanReason::Collision);
   EXPECT_LE(blocked.min_clearance, 0.0);
 }
 
@@ -593,8 +612,8 @@ TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
     SectionOrdinals o{{s(rng), s(rng), s(rng)}};
     ArmPose pose = forwardKinematics(samples.lengths(o), robot);
     Eigen::Vector3d c(x(rng), x(rng), x(rng) + 0.1);
-    if (i % 3 == 0) {  // next to a joint segment, where only the segment can touch
-      const Frame& e = pose.section_end[i % 3];
+    if (i % 3 == 0) {  // next to a joint segment (each joint in turn), where only the segment can touch
+      const Frame& e = pose.section_end[(i / 3) % 3];
       c = e.p + 0.5 * robot.sigma * e.R.col(2) + Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.05;
     }
     Sphere sphere(c, r(rng));

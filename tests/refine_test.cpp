@@ -81,11 +81,11 @@ class RefineTest : public ::testing::Test {
     const RobotDescription& robot = rm().robot();
     const Discretization& disc = rm().record().disc;
     ASSERT_FALSE(p.waypoints.empty());
-    EXPECT_EQ(p.waypoints.front(), rm().lengths(none.waypoints.front())) << "starts at the start configuration";
+    EXPECT_EQ(p.waypoints.front(), none.path.waypoints.front().lengths) << "starts at the start configuration";
     const double cost = referenceCost(p.waypoints, q.options.metric, robot.r);
     EXPECT_NEAR(cost, p.cost, 1e-9);
     std::vector<ArmLengths> none_path;
-    for (uint32_t id : none.waypoints) none_path.push_back(rm().lengths(id));
+    for (const Waypoint& w : none.path.waypoints) none_path.push_back(rm().lengths(*w.id));
     EXPECT_LE(cost, referenceCost(none_path, q.options.metric, robot.r) + 1e-12) << "costs more than \"none\"";
     EXPECT_NEAR(p.roadmap_cost, none.cost, 1e-12);
     const CubeKey goal = cubeOf(q.goal_point, disc.cube_size);
@@ -127,7 +127,7 @@ TEST_F(RefineTest, RefinedAnswersKeepEveryConstraintAndNeverCostMore) {
         q.options.metric = metric;
         PlanResult none = fx->planner->plan(q);
         ASSERT_EQ(none.status, PlanStatus::Ok);
-        if (none.waypoints.size() < 3) continue;
+        if (none.path.size() < 3) continue;
         ++answered;
         RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
         SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
@@ -152,7 +152,7 @@ TEST_F(RefineTest, MotionsStayClearOfObstaclesUnderDenseSampling) {
     q.options.arm_radius = arm_radius;
     for (const Sphere& s : spheres) q.obstacles.push_back(std::make_shared<Sphere>(s));
     PlanResult none = fx->planner->plan(q);
-    if (none.status != PlanStatus::Ok || none.waypoints.size() < 3) continue;
+    if (none.status != PlanStatus::Ok || none.path.size() < 3) continue;
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
       RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
       SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
@@ -191,8 +191,8 @@ TEST_F(RefineTest, RefineOptionIsChecked) {
   try {
     engine.plan(req);
     FAIL() << "refine: \"smooth\" accepted";
-  } catch (const ApiError& e) {
-    EXPECT_EQ(e.status, 400);
+  } catch (const RequestError& e) {
+    EXPECT_EQ(e.code, ErrorCode::InvalidField);
     EXPECT_NE(std::string(e.what()).find("options.refine"), std::string::npos) << e.what();
   }
 }

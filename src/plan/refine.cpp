@@ -4,8 +4,8 @@
 #include <cmath>
 #include <optional>
 
-#include "plan/refine_problem.h"
-#include "plan/refine_solvers.h"
+#include "refine_problem.h"
+#include "refine_solvers.h"
 #include "roadmap/ik_baseline.h"
 
 namespace roadmap {

@@ -1,4 +1,4 @@
-#include "plan/refine_kinematics.h"
+#include "refine_kinematics.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "plan/refine_problem.h"
+#include "refine_problem.h"
 
 #include <algorithm>
 #include <cmath>

@@ -11,7 +11,7 @@
 #include <optional>
 #include <vector>
 
-#include "plan/refine_kinematics.h"
+#include "refine_kinematics.h"
 #include "roadmap/layered_relaxation.h"
 #include "roadmap/obstacles.h"
 

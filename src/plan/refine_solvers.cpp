@@ -1,4 +1,4 @@
-#include "plan/refine_solvers.h"
+#include "refine_solvers.h"
 
 #include <algorithm>
 #include <cmath>

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "plan/refine_problem.h"
+#include "refine_problem.h"
 
 namespace roadmap::refine {
 

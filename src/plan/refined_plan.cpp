@@ -14,7 +14,7 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
   rq.disc = rm.record().disc;
   rq.metric = query.options.metric;
   rq.mode = mode;
-  for (uint32_t id : answer.waypoints) rq.seed.push_back(rm.lengths(id));
+  for (const Waypoint& w : answer.path.waypoints) rq.seed.push_back(w.lengths);
   rq.cube_path = answer.cube_path;
   rq.obstacles = &query.obstacles;
   rq.arm_radius = query.options.arm_radius;
@@ -28,15 +28,17 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
     opt.timeout_ms = std::max(0.0, std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count());
     IkResult ik = runIkBaseline(rm.robot(), rq.disc, rq.seed[0], query.goal_point, query.obstacles,
                                 query.options.arm_radius, rq.metric, opt);
-    if (ik.success) {
-      rq.extra_seeds.push_back(ik.iterates);
+    if (ik.status == PlanStatus::Ok) {
+      std::vector<ArmLengths> iterates;
+      for (const Waypoint& w : ik.path.waypoints) iterates.push_back(w.lengths);
+      rq.extra_seeds.push_back(iterates);
       out.ik_iterations = static_cast<uint64_t>(ik.iterations);
     }
   }
   RefineResult r = refinePath(rq);
   out.waypoints = r.waypoints;
   for (int index : r.seed_index)
-    out.ids.push_back(index >= 0 ? std::optional<uint32_t>(answer.waypoints[index]) : std::nullopt);
+    out.ids.push_back(index >= 0 ? answer.path.waypoints[index].id : std::nullopt);
   out.cost = r.improved ? r.cost : answer.cost;
   out.roadmap_cost = answer.cost;
   out.improved = r.improved;
