@@ -116,6 +116,8 @@ class ServerTest(unittest.TestCase):
     def test_motion_statistics(self):
         with_obstacles = 0
         for req in self.requests:
+            # The exact layered answer (its waypoints are roadmap samples); refined answers: tests/refine_test.cpp.
+            req = dict(req, options=dict(req.get("options", {}), refine="none"))
             status, _, ans = self.plan(req)
             self.assertEqual(status, 200, ans)
             st = ans["stats"]
