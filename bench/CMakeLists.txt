@@ -1,4 +1,4 @@
-add_executable(roadmap-bench bench_main.cpp cases.cpp refine_figures.cpp)
+add_executable(roadmap-bench bench_main.cpp cases.cpp shapes.cpp refine_figures.cpp)
 target_link_libraries(roadmap-bench PRIVATE roadmap_api httplib::httplib)
 
 # The OMPL peer (issue 9): a benchmark comparison only, never a dependency of the server.
@@ -13,5 +13,5 @@ if(ROADMAP_WITH_OMPL)
   target_link_libraries(roadmap-bench PRIVATE ${OMPL_CORE_LIBRARY})
   target_compile_definitions(roadmap-bench PRIVATE ROADMAP_WITH_OMPL)
 endif()
-add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp refine_figures.cpp)
+add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp shapes.cpp refine_figures.cpp)
 target_link_libraries(refine-lab PRIVATE roadmap_api)

@@ -13,6 +13,7 @@
 
 #include "cases.h"
 #include "refine_figures.h"
+#include "shapes.h"
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
 #include "roadmap/ik_baseline.h"
@@ -32,7 +33,8 @@ namespace {
 const char* kUsage =
     "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
-    "                     [--server HOST:PORT] [--peer ompl] [--peer-deadline-ms MS]\n"
+    "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
+    "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS]\n"
     "                     [--refine] [--refine-solvers newton,al,slsqp,mma]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
@@ -43,9 +45,12 @@ const char* kUsage =
     "  --no-ik        skip the IK baseline\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
     "                 and time the HTTP round trips; --data must be the server's store\n"
+    "  --obstacle-kind K[,K...]  run the obstacle set with each sphere replaced by a box, a capsule\n"
+    "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
+    "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n"
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
     "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
-    "  --refine       also refine every answer (\"cubes\" and \"free\") and report path quality\n"
+    "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
     "  --refine-solvers LIST  solvers to compare (default newton)\n";
 
 // Sends the cases through HTTP, as a client would.
@@ -71,10 +76,7 @@ class HttpPlanner {
   std::unique_ptr<httplib::Client> client_;
 };
 
-json requestOf(const BenchCase& c) {
-  json obstacles = json::array();
-  for (const SphereSpec& s : c.spheres)
-    obstacles.push_back({{"type", "sphere"}, {"center", {s.center[0], s.center[1], s.center[2]}}, {"radius", s.radius}});
+json requestOf(const BenchCase& c, const json& obstacles) {
   return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
           {"obstacles", obstacles}, {"options", {{"timeout_ms", 60000}}}};
 }
@@ -126,112 +128,145 @@ json peerCostFigures(const json& per_case) {
           {"share_cheaper_than_alg", ratio.empty() ? 0.0 : static_cast<double>(cheaper) / ratio.size()}};
 }
 
-json runSet(const Planner& planner, const std::string& name, size_t count, uint64_t seed, bool ik, bool reference,
-           HttpPlanner* http, double peer_deadline_ms, const RefineBenchOptions* refine) {
-  std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", seed);
+struct RunOptions {
+  bool ik = true, reference = false;
+  HttpPlanner* http = nullptr;
+  std::vector<ObstacleKind> kinds{ObstacleKind::Sphere};
+  size_t cloud_points = 0;
+  uint64_t seed = 1;
+  double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
+  const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
+};
+
+// One case with one obstacle kind, through the planner in process or over HTTP; the record of
+// per_case, with the outcome in the server's vocabulary.
+json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt) {
   const Roadmap& rm = planner.roadmap();
-  std::vector<double> alg_s, ik_s, peer_s;
-  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, with_path = 0, peer_ok = 0;
-  json per_case = json::array();
-  ProgressBar bar;
-  for (size_t i = 0; i < cases.size(); ++i) {
-    const BenchCase& c = cases[i];
-    PlanQuery q;
+  const json request = requestOf(c, obs.json);
+  auto t0 = std::chrono::steady_clock::now();
+  json outcome;
+  PlanResult r;
+  PlanQuery q;
+  if (opt.http) {
+    outcome = opt.http->post("/v1/plan", request);
+  } else {
     q.start_id = c.start_id;
     q.goal_point = c.goal;
-    q.obstacles = obstaclesOf(c);
+    q.obstacles = obs.list;
     q.options.timeout_ms = 60000;
-    q.options.reference_relaxation = reference;
-    // The outcome in the server's vocabulary, whichever way the query went.
-    const json request = requestOf(c);
-    auto t0 = std::chrono::steady_clock::now();
-    json outcome;
-    PlanResult r;
-    std::optional<IkResult> ikr;
-    if (http) {
-      outcome = http->post("/v1/plan", request);
-    } else {
-      r = planner.plan(q);
-      outcome = {{"status", statusName(r.status)},
-                 {"cost", r.cost},
-                 {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
-                            {"relaxations", r.stats.relaxations}, {"edges_checked", r.stats.edges_checked},
-                            {"edges_rejected", r.stats.edges_rejected}}}};
-      if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
-    }
-    double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    alg_s.push_back(t);
-    const std::string status = outcome["status"];
-    json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"spheres", request["obstacles"]}, {"alg_s", t},
-                {"alg_status", status}};
-    if (outcome.contains("stats"))
-      for (const char* k : {"layers", "configs", "relaxations", "edges_checked", "edges_rejected"})
-        if (outcome["stats"].contains(k)) rec[k] = outcome["stats"][k];
-    if (status == "ok") rec["alg_cost"] = outcome["cost"];
+    q.options.reference_relaxation = opt.reference;
+    r = planner.plan(q);
+    outcome = {{"status", statusName(r.status)},
+               {"cost", r.cost},
+               {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
+                          {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged},
+                          {"edges_checked", r.stats.edges_checked}, {"edges_rejected", r.stats.edges_rejected}}}};
+    if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
+  }
+  double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string status = outcome["status"];
+  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", t}, {"alg_status", status}};
+  // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
+  rec["spheres"] = caseObstacles(c, ObstacleKind::Sphere, 0, 0, 0).json;
+  if (obs.points) rec["cloud_points"] = obs.points;
+  if (outcome.contains("stats"))
+    for (const auto& [k, v] : outcome["stats"].items()) rec[k] = v;
+  if (status == "ok") rec["alg_cost"] = outcome["cost"];
+  if (status == "no_path") rec["reason"] = outcome["reason"];
+  if (status == "no_path") return rec;
+  if (opt.peer_deadline_ms > 0) runPeer(rm, c, obs.list, opt.peer_deadline_ms, rec);
+  std::optional<IkResult> ik;
+  if (!opt.ik) {
+    if (opt.refine && !opt.http && r.status == PlanStatus::Ok) rec["quality"] = refineCase(planner, q, r, nullptr, *opt.refine);
+    return rec;
+  }
+  if (opt.http) {
+    auto t1 = std::chrono::steady_clock::now();
+    json a = opt.http->post("/v1/ik", request);
+    rec["ik_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
+  } else {
+    IkOptions io;
+    ik = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0, Metric::Angles, io);
+    const IkResult& k = *ik;
+    rec["ik_s"] = k.time_ms / 1000.0;
+    rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
+    if (k.status == PlanStatus::Ok) rec["ik_cost"] = k.cost;
+  }
+  if (opt.refine && !opt.http && r.status == PlanStatus::Ok)
+    rec["quality"] = refineCase(planner, q, r, ik ? &*ik : nullptr, *opt.refine);
+  return rec;
+}
+
+json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOptions* refine) {
+  std::vector<double> alg_s, ik_s, peer_s;
+  size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, peer_ok = 0;
+  uint64_t checked = 0, rejected = 0;
+  for (const json& rec : per_case) {
+    alg_s.push_back(rec["alg_s"]);
+    const std::string status = rec["alg_status"];
     if (status == "no_path") {
       ++no_path;
-      rec["reason"] = outcome["reason"];
-    } else {
-      ++with_path;
-      if (status == "ok") ++alg_ok;
-      else ++alg_timeout;
-      if (ik && http) {
-        auto t1 = std::chrono::steady_clock::now();
-        json a = http->post("/v1/ik", request);
-        double tk = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-        ik_s.push_back(tk);
-        ik_ok += a["status"] == "ok";
-        rec["ik_s"] = tk;
-        rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
-      } else if (ik) {
-        IkOptions opt;
-        ikr = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, q.obstacles, 0.0,
-                                   Metric::Angles, opt);
-        const IkResult& k = *ikr;
-        ik_s.push_back(k.time_ms / 1000.0);
-        ik_ok += k.status == PlanStatus::Ok;
-        rec["ik_s"] = k.time_ms / 1000.0;
-        rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
-        if (k.status == PlanStatus::Ok) rec["ik_cost"] = k.cost;
-      }
-      if (peer_deadline_ms > 0) {
-        peer_s.push_back(runPeer(rm, c, q.obstacles, peer_deadline_ms, rec));
-        peer_ok += rec["peer_status"] == "ok";
-      }
+      continue;
     }
-    if (refine && !http && r.status == PlanStatus::Ok)
-      rec["quality"] = refineCase(planner, q, r, ikr ? &*ikr : nullptr, *refine);
-    per_case.push_back(rec);
-    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+    if (status == "ok") ++alg_ok;
+    else ++alg_timeout;
+    if (rec.contains("ik_s")) {
+      ik_s.push_back(rec["ik_s"]);
+      ik_ok += rec["ik_status"] == "ok";
+    }
+    if (rec.contains("peer_s")) {
+      peer_s.push_back(rec["peer_s"]);
+      peer_ok += rec["peer_status"] == "ok";
+    }
+    checked += rec.value("edges_checked", uint64_t{0});
+    rejected += rec.value("edges_rejected", uint64_t{0});
   }
   auto stats = [](const Summary& s, double rate) {
     return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
   };
+  const size_t with_path = per_case.size() - no_path;
   double denom = with_path ? static_cast<double>(with_path) : 1.0;
-  json out = {{"cases", cases.size()},
+  json out = {{"cases", per_case.size()},
               {"no_path", no_path},
               {"alg", stats(summarize(alg_s), alg_ok / denom)},
               {"alg_timeouts", alg_timeout},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
-  if (refine) {
-    json quality = json::array();
-    for (const json& c : per_case)
-      if (c.contains("quality")) quality.push_back(c["quality"]);
-    out["quality"] = refineSummary(quality, *refine);
-  }
-  if (peer_deadline_ms > 0) {
+  if (peer) {
     out["peer"] = stats(summarize(peer_s), peer_ok / denom);
     out["peer"]["name"] = "ompl-rrtconnect+simplifier";
     out["peer"].update(peerCostFigures(per_case));
   }
-  uint64_t checked = 0, rejected = 0;
-  for (const json& rec : per_case) {
-    checked += rec.value("edges_checked", uint64_t{0});
-    rejected += rec.value("edges_rejected", uint64_t{0});
-  }
   out["motions"] = {{"edges_checked", checked}, {"edges_rejected", rejected}};
+  if (refine) {
+    json quality = json::array();
+    for (const json& rec : per_case)
+      if (rec.contains("quality")) quality.push_back(rec["quality"]);
+    out["quality"] = refineSummary(quality, *refine);
+  }
   return out;
+}
+
+// The set's cases, each run with every obstacle kind in turn (so that a loaded machine
+// disturbs the kinds alike). Keys: the set's name, then "obstacles/<kind>" for other kinds.
+void runSet(const Planner& planner, const std::string& name, size_t count, const RunOptions& opt, json& sets) {
+  std::vector<BenchCase> cases = drawCases(planner, count, name == "obstacles", opt.seed);
+  const std::vector<ObstacleKind> kinds =
+      name == "obstacles" ? opt.kinds : std::vector<ObstacleKind>{ObstacleKind::Sphere};
+  std::vector<json> per_case(kinds.size(), json::array());
+  ProgressBar bar;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    for (size_t k = 0; k < kinds.size(); ++k)
+      per_case[k].push_back(
+          runCase(planner, cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt));
+    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+  }
+  for (size_t k = 0; k < kinds.size(); ++k) {
+    std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
+    sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0, opt.refine);
+    if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
+  }
 }
 
 }  // namespace
@@ -242,7 +277,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "peer", "peer-deadline-ms", "refine-solvers"},
+    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
+                    "cloud-points", "peer", "peer-deadline-ms", "refine-solvers"},
                    {"build", "no-ik", "reference", "refine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -277,29 +313,40 @@ int main(int argc, char** argv) {
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
-    const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
-    double peer_deadline_ms = 0;
+    RunOptions run;
+    run.ik = !cl.has("no-ik");
+    run.reference = cl.has("reference");
+    run.http = http.get();
+    run.seed = seed;
+    run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
     if (cl.has("peer")) {
-      if (cl.str("peer", "") != "ompl") throw std::invalid_argument("--peer must be ompl");
-      peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
+      if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
+      run.peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
 #ifdef ROADMAP_WITH_OMPL
       seedOmplPeer(static_cast<uint32_t>(seed));
 #endif
     }
-    std::optional<RefineBenchOptions> refine;
+    RefineBenchOptions refine;
     if (cl.has("refine")) {
-      refine.emplace();
-      refine->solvers.clear();
+      refine.solvers.clear();
       std::string list = cl.str("refine-solvers", "newton") + ",";
       for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
-        if (comma > at) refine->solvers.push_back(list.substr(at, comma - at));
+        if (comma > at) refine.solvers.push_back(list.substr(at, comma - at));
+      run.refine = &refine;
     }
+    run.kinds.clear();
+    std::string kinds = cl.str("obstacle-kind", "sphere");
+    for (size_t at = 0; at <= kinds.size();) {
+      size_t comma = std::min(kinds.find(',', at), kinds.size());
+      run.kinds.push_back(parseObstacleKind(kinds.substr(at, comma - at)));
+      at = comma + 1;
+    }
+    const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
-        report["sets"][name] = runSet(planner, name, cases, seed, !cl.has("no-ik"), cl.has("reference"), http.get(),
-                                     peer_deadline_ms, refine ? &*refine : nullptr);
+        runSet(planner, name, cases, run, report["sets"]);
     for (auto& [name, set] : report["sets"].items()) {
-      std::printf("%-13s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
+      std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
                   set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
                   set["alg"]["p95_s"].get<double>());
@@ -316,12 +363,14 @@ int main(int argc, char** argv) {
                   static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
       if (set.contains("quality"))
         for (auto& [solver, modes] : set["quality"].items())
-          for (auto& [mode, q] : modes.items())
-            std::printf("  refine %-5s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  rejected %d  ms median %.2f p95 %.2f\n",
-                        solver.c_str(), mode.c_str(), q["median_cost_ratio"].get<double>(),
-                        q["p90_cost_ratio"].get<double>(), 100 * q["at_or_below_ik"].get<double>(),
-                        q["cases_with_ik"].get<int>(), q["motions_rejected"].get<int>(), q["median_ms"].get<double>(),
-                        q["p95_ms"].get<double>());
+          for (auto& [mode, qa] : modes.items())
+            std::printf("  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
+                        "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
+                        solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(),
+                        qa["p90_cost_ratio"].get<double>(), 100 * qa["at_or_below_ik"].get<double>(),
+                        qa["cases_with_ik"].get<int>(), qa["colliding_motions"].get<int>(),
+                        qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(), qa["p95_ms"].get<double>(),
+                        qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
     }
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

@@ -10,6 +10,7 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::MissingField:
     case ErrorCode::UnknownField:
     case ErrorCode::TooManyObstacles:
+    case ErrorCode::TooManyPoints:
     case ErrorCode::InvalidHeader:
     case ErrorCode::BadRequest: return 400;
     case ErrorCode::NotFound: return 404;

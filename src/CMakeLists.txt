@@ -24,7 +24,7 @@ roadmap_layer(store
   PUBLIC_DEPS roadmap_model
   PRIVATE_DEPS SQLite::SQLite3)
 roadmap_layer(plan
-  SOURCES plan/obstacles.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
+  SOURCES plan/obstacles.cpp plan/obstacle_box.cpp plan/obstacle_capsule.cpp plan/obstacle_points.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
           plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
           plan/motion_check.cpp plan/clear_layered_search.cpp
           plan/refine.cpp plan/refine_motion.cpp plan/refined_plan.cpp plan/refine_kinematics.cpp

@@ -10,6 +10,7 @@
 #include <set>
 
 #include "roadmap/ik_baseline.h"
+#include "roadmap/obstacle_shapes.h"
 #include "roadmap/planner.h"
 #include "test_support.h"
 
@@ -360,6 +361,43 @@ TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
   EXPECT_GT(ok, 20);
 }
 
+// The same brute force with each sphere replaced by a rotated box, a capsule or a surface cloud.
+TEST_F(PlannerTest, MatchesBruteForceWithEachObstacleKind) {
+  std::mt19937_64 rng(404);
+  std::uniform_real_distribution<double> unit(0, 1);
+  for (int kind = 0; kind < 3; ++kind) {
+    int no_path = 0, ok = 0;
+    for (int i = 0; i < 24; ++i) {
+      PlanQuery q = randomQuery(rng, 2 + i % 2, i % 5 == 4);
+      for (auto& o : q.obstacles) {
+        const Sphere& s = static_cast<const Sphere&>(*o);
+        Eigen::Quaterniond rot(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+        Eigen::Vector3d axis = rot.normalized() * Eigen::Vector3d::UnitX();
+        if (kind == 0) {
+          o = std::make_shared<Box>(s.center(), s.radius() * Eigen::Vector3d(0.9, 0.5, 0.7), rot.normalized());
+        } else if (kind == 1) {
+          o = std::make_shared<Capsule>(s.center() - 0.8 * s.radius() * axis, s.center() + 0.8 * s.radius() * axis,
+                                        0.6 * s.radius());
+        } else {
+          std::vector<Eigen::Vector3d> pts;
+          for (int k = 0; k < 400; ++k) {
+            Eigen::Vector3d d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+            pts.push_back(s.center() + s.radius() * d.normalized());
+          }
+          o = std::make_shared<PointCloud>(pts, 0.15 * s.radius());
+        }
+      }
+      PlanResult r = planner().plan(q);
+      SCOPED_TRACE("kind " + std::to_string(kind) + " query " + std::to_string(i));
+      checkAnswer(q, r);
+      no_path += r.status == PlanStatus::NoPath;
+      ok += r.status == PlanStatus::Ok;
+    }
+    EXPECT_GT(no_path, 1) << "kind " << kind;
+    EXPECT_GE(ok, 5) << "kind " << kind;  // answers kept after motions through the obstacles are excluded
+  }
+}
+
 TEST_F(PlannerTest, ExcludesMotionsThroughObstaclesExactly) {
   // Small spheres on the arm midway through motions of the obstacle-free answer: the waypoints may stay free
   // while their motions collide, so the answer has to change.
@@ -531,9 +569,16 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
   int successes = 0, collisions = 0;
   std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
   const RobotDescription& robot = rm().robot();
-  for (int i = 0; i < 30; ++i) {
+  for (int i = 0; i < 60; ++i) {
     uint32_t a = id(rng);
-    ObstacleList obs = {std::make_shared<Sphere>(rm().tip(id(rng)), 0.08)};
+    // Every kind through the same interface: sphere, box, capsule, points.
+    Eigen::Vector3d c = rm().tip(id(rng));
+    std::vector<Eigen::Vector3d> cloud;
+    for (int k = 0; k < 300; ++k) cloud.push_back(c + 0.08 * Eigen::Vector3d::Unit(k % 3) * std::cos(k));
+    std::shared_ptr<const Obstacle> kinds[] = {
+        std::make_shared<Sphere>(c, 0.08), std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
+        std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05), std::make_shared<PointCloud>(cloud, 0.01)};
+    ObstacleList obs = {kinds[i % 4]};
     IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
                                Metric::Angles, IkOptions{});
     // Every waypoint and every motion between consecutive ones, by sampling.

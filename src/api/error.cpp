@@ -10,6 +10,7 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::MissingField: return "missing_field";
     case ErrorCode::UnknownField: return "unknown_field";
     case ErrorCode::TooManyObstacles: return "too_many_obstacles";
+    case ErrorCode::TooManyPoints: return "too_many_points";
     case ErrorCode::UnknownConfiguration: return "unknown_configuration";
     case ErrorCode::ConfigurationNotOnRobot: return "configuration_not_on_robot";
     case ErrorCode::StartConfigurationRequired: return "start_configuration_required";

@@ -1,0 +1,269 @@
+#include <nanoflann.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "arc_search.h"
+#include "roadmap/obstacle_shapes.h"
+
+namespace roadmap {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+// Sub-curves whose enclosing ball is at most this large (or the reach, if larger) are searched
+// point by point; larger ones are bisected first. Metres.
+constexpr double kLeafBall = 2e-3;
+constexpr int kMaxCurveDepth = 30;
+
+struct CloudAdaptor {
+  const std::vector<Eigen::Vector3d>* pts;
+  size_t kdtree_get_point_count() const { return pts->size(); }
+  double kdtree_get_pt(size_t i, size_t dim) const { return (*pts)[i][static_cast<int>(dim)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const { return false; }
+};
+
+// A nanoflann result set that hands each point within the current radius to `visit`, which
+// returns the new radius (it may shrink) or a negative value to stop the search.
+template <class Visit>
+struct VisitorSet {
+  Visit& visit;
+  double worst2;
+  size_t size() const { return 0; }
+  bool full() const { return true; }
+  double worstDist() const { return worst2; }
+  bool addPoint(double, uint32_t i) {
+    double r = visit(i);
+    if (r < 0) return false;
+    worst2 = r * r;
+    return true;
+  }
+};
+
+// The section arc as a curve: enclosing balls of sub-arcs and the exact distance to the arc.
+struct ArcCurve {
+  detail::ArcView view;
+  const Frame& base;
+  const ArcParams& arc;
+  double L;
+  int pieces() const { return view.initialPieces(); }
+  Eigen::Vector3d at(double x) const { return view.at(x); }
+  double halfChord(double x0, double x1) const { return view.halfChord(x0, x1); }
+  double exact(const Eigen::Vector3d& q) const { return pointToArcDistance(q, base, arc, L); }
+};
+
+struct SegmentCurve {
+  Eigen::Vector3d a, b;
+  int pieces() const { return 1; }
+  Eigen::Vector3d at(double x) const { return a + x * (b - a); }
+  double halfChord(double x0, double x1) const { return 0.5 * (x1 - x0) * (b - a).norm() + detail::kRoundingSlack; }
+  double exact(const Eigen::Vector3d& q) const { return pointToSegmentDistance(q, a, b); }
+};
+
+}  // namespace
+
+class PointCloud::Index {
+ public:
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor,
+                                                   3, uint32_t>;
+  explicit Index(const std::vector<Eigen::Vector3d>& pts)
+      : adaptor_{&pts}, tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {}
+
+  size_t nearest(const Eigen::Vector3d& q, double* distance) const {
+    uint32_t idx = 0;
+    double d2 = kInf;
+    nanoflann::KNNResultSet<double, uint32_t> rs(1);
+    rs.init(&idx, &d2);
+    tree_.findNeighbors(rs, q.data(), nanoflann::SearchParams());
+    *distance = std::sqrt(d2);
+    return idx;
+  }
+  template <class Visit>
+  void within(const Eigen::Vector3d& q, double radius, Visit&& visit) const {
+    VisitorSet<Visit> rs{visit, radius * radius};
+    tree_.findNeighbors(rs, q.data(), nanoflann::SearchParams());
+  }
+
+ private:
+  CloudAdaptor adaptor_;
+  Tree tree_;
+};
+
+namespace {
+
+// A sub-curve [x0, x1] with its end points; its enclosing ball is centred on their midpoint.
+struct CurveNode {
+  double x0, x1;
+  Eigen::Vector3d p0, p1;
+  int depth;
+};
+
+template <class Curve>
+int initialNodes(const Curve& curve, CurveNode* out) {
+  const int pieces = curve.pieces();
+  Eigen::Vector3d prev = curve.at(0.0);
+  for (int k = 0; k < pieces; ++k) {
+    Eigen::Vector3d next = curve.at(double(k + 1) / pieces);
+    out[pieces - 1 - k] = {double(k) / pieces, double(k + 1) / pieces, prev, next, 0};
+    prev = next;
+  }
+  return pieces;
+}
+
+// Both halves of n, the first half last (so that it is taken first from a stack).
+template <class Curve>
+void bisect(const Curve& curve, const CurveNode& n, CurveNode* out) {
+  double xm = 0.5 * (n.x0 + n.x1);
+  Eigen::Vector3d pm = curve.at(xm);
+  out[0] = {xm, n.x1, pm, n.p1, n.depth + 1};
+  out[1] = {n.x0, xm, n.p0, pm, n.depth + 1};
+}
+
+// Smallest exact distance from a cloud point to the curve (before the points' radius), by
+// bisection: a sub-curve in ball (c, rho) is left out when no point lies within best + rho of c.
+template <class Curve>
+double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve) {
+  std::vector<CurveNode> stack(detail::ArcView::kMaxPieces);
+  stack.resize(initialNodes(curve, stack.data()));
+  double delta0;
+  double best = curve.exact(pts[index.nearest(0.5 * (stack.back().p0 + stack.front().p1), &delta0)]);
+  while (!stack.empty()) {
+    CurveNode n = stack.back();
+    stack.pop_back();
+    const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
+    const double rho = curve.halfChord(n.x0, n.x1);
+    if (rho <= std::max(kLeafBall, 0.1 * best) || n.depth >= kMaxCurveDepth) {
+      index.within(c, best + rho, [&](uint32_t i) {
+        best = std::min(best, curve.exact(pts[i]));
+        return best + rho + detail::kRoundingSlack;
+      });
+      continue;
+    }
+    double delta;
+    size_t i = index.nearest(c, &delta);
+    best = std::min(best, curve.exact(pts[i]));
+    if (delta >= best + rho) continue;
+    CurveNode halves[2];
+    bisect(curve, n, halves);
+    stack.push_back(halves[0]);
+    stack.push_back(halves[1]);
+  }
+  return best;
+}
+
+// Whether some cloud point lies closer than `reach` to the curve (exact distances).
+template <class Curve>
+bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
+               double reach) {
+  CurveNode stack[detail::ArcView::kMaxPieces + kMaxCurveDepth + 2];
+  int top = initialNodes(curve, stack);
+  const double leaf_ball = std::max(kLeafBall, reach);
+  while (top > 0) {
+    CurveNode n = stack[--top];
+    const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
+    const double rho = curve.halfChord(n.x0, n.x1);
+    const bool leaf = rho <= leaf_ball || n.depth >= kMaxCurveDepth;
+    bool hit = false, found = false;
+    index.within(c, reach + rho + detail::kRoundingSlack, [&](uint32_t i) {
+      found = true;
+      hit = curve.exact(pts[i]) < reach;
+      return hit || !leaf ? -1.0 : reach + rho + detail::kRoundingSlack;
+    });
+    if (hit) return true;
+    if (!found || leaf) continue;
+    bisect(curve, n, stack + top);
+    top += 2;
+  }
+  return false;
+}
+
+}  // namespace
+
+PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius)
+    : points_(std::move(points)), radius_(radius) {
+  if (points_.empty()) return;
+  index_ = std::make_unique<Index>(points_);
+  Eigen::Vector3d lo = points_[0], hi = points_[0];
+  for (const Eigen::Vector3d& p : points_) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  bound_center_ = 0.5 * (lo + hi);
+  for (const Eigen::Vector3d& p : points_) bound_radius_ = std::max(bound_radius_, (p - bound_center_).norm());
+  bound_radius_ += detail::kRoundingSlack;
+}
+
+bool PointCloud::anyPointWithin(const Eigen::Vector3d& p, double reach) const {
+  if (points_.empty() || (p - bound_center_).norm() >= reach + bound_radius_) return false;
+  bool found = false;
+  index_->within(p, reach, [&](uint32_t) {
+    found = true;
+    return -1.0;
+  });
+  return found;
+}
+
+bool PointCloud::fartherThan(const Eigen::Vector3d& p, double distance) const {
+  return !anyPointWithin(p, distance + radius_);
+}
+
+PointCloud::~PointCloud() = default;
+
+size_t PointCloud::nearest(const Eigen::Vector3d& p, double* distance) const { return index_->nearest(p, distance); }
+
+double PointCloud::distanceToPoint(const Eigen::Vector3d& p) const {
+  if (points_.empty()) return kInf;
+  double d;
+  nearest(p, &d);
+  return d - radius_;
+}
+
+double PointCloud::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
+  *gradient = Eigen::Vector3d::UnitZ();
+  if (points_.empty()) return kInf;
+  double d;
+  Eigen::Vector3d v = p - points_[nearest(p, &d)];
+  if (d > 0) *gradient = v / d;
+  return d - radius_;
+}
+
+double PointCloud::distanceToArc(const Frame& base, const ArcParams& arc, double L) const {
+  if (points_.empty()) return kInf;
+  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), base, arc, L}) - radius_;
+}
+
+bool PointCloud::arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
+  // The arc lies within L of its base point: the bounding ball decides far arcs at once.
+  if (points_.empty() || (base.p - bound_center_).norm() >= L + threshold + radius_ + bound_radius_) return false;
+  return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), base, arc, L}, threshold + radius_);
+}
+
+double PointCloud::distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
+  if (points_.empty()) return kInf;
+  return nearestToCurve(*index_, points_, SegmentCurve{a, b}) - radius_;
+}
+
+// A cube is covered when one point's ball holds it whole, or each of its eight halves is
+// covered; the halving stops where even a ball around a half's centre could not hold it.
+bool PointCloud::coversBoxAt(const Eigen::Vector3d& center, double half_edge, double reach, int depth) const {
+  double d;
+  nearest(center, &d);
+  if (!(d < reach)) return false;  // the centre itself is not covered
+  if (d + std::sqrt(3.0) * half_edge < reach) return true;
+  const double h = 0.5 * half_edge;
+  if (depth >= 2 || !(std::sqrt(3.0) * h < reach)) return false;
+  for (int k = 0; k < 8; ++k)
+    if (!coversBoxAt(center + h * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1), h, reach,
+                     depth + 1))
+      return false;
+  return true;
+}
+
+bool PointCloud::coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const {
+  if (points_.empty()) return false;
+  return coversBoxAt(center, half_edge, radius_ + margin, 0);
+}
+
+}  // namespace roadmap
