@@ -1,4 +1,4 @@
-add_executable(roadmap-bench bench_main.cpp cases.cpp shapes.cpp)
+add_executable(roadmap-bench bench_main.cpp cases.cpp shapes.cpp refine_figures.cpp)
 target_link_libraries(roadmap-bench PRIVATE roadmap_api httplib::httplib)
 
 # The OMPL peer (issue 9): a benchmark comparison only, never a dependency of the server.
@@ -17,3 +17,5 @@ add_executable(roadmap-trajectory-bench trajectory_bench.cpp cases.cpp)
 target_link_libraries(roadmap-trajectory-bench PRIVATE roadmap_plan)
 add_executable(relax-bench relax_bench.cpp cases.cpp)
 target_link_libraries(relax-bench PRIVATE roadmap_api)
+add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp shapes.cpp refine_figures.cpp)
+target_link_libraries(refine-lab PRIVATE roadmap_api)

@@ -6,11 +6,13 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
+#include "refine_figures.h"
 #include "shapes.h"
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
@@ -33,6 +35,7 @@ const char* kUsage =
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
+    "                     [--refine] [--refine-solvers newton,al,slsqp,mma]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -48,7 +51,9 @@ const char* kUsage =
     "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
     "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n"
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
-    "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n";
+    "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
+    "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
+    "  --refine-solvers LIST  solvers to compare (default newton)\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -152,6 +157,7 @@ struct RunOptions {
   uint64_t seed = 1;
   double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
   size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
+  const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
 };
 
 // An outcome fetched ahead (a batch's answer) and its share of the batch's round trip.
@@ -168,18 +174,19 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   const json request = requestOf(c, obs.json);
   auto t0 = std::chrono::steady_clock::now();
   json outcome;
+  PlanResult r;
+  PlanQuery q;
   if (prefetched) {
     outcome = prefetched->outcome;
   } else if (opt.http) {
     outcome = opt.http->post("/v1/plan", request);
   } else {
-    PlanQuery q;
     q.start_id = c.start_id;
     q.goal_point = c.goal;
     q.obstacles = obs.list;
     q.options.timeout_ms = 60000;
     q.options.reference_relaxation = opt.reference;
-    PlanResult r = planner.plan(q);
+    r = planner.plan(q);
     outcome = {{"status", statusName(r.status)},
                {"cost", r.cost},
                {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
@@ -200,7 +207,11 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   if (status == "no_path") rec["reason"] = outcome["reason"];
   if (status == "no_path") return rec;
   if (opt.peer_deadline_ms > 0) runPeer(rm, c, obs.list, opt.peer_deadline_ms, rec);
-  if (!opt.ik) return rec;
+  std::optional<IkResult> ik;
+  if (!opt.ik) {
+    if (opt.refine && !opt.http && r.status == PlanStatus::Ok) rec["quality"] = refineCase(planner, q, r, nullptr, *opt.refine);
+    return rec;
+  }
   if (opt.http) {
     auto t1 = std::chrono::steady_clock::now();
     json a = opt.http->post("/v1/ik", request);
@@ -208,16 +219,18 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
   } else {
     IkOptions io;
-    IkResult k = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0,
-                               Metric::Angles, io);
+    ik = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0, Metric::Angles, io);
+    const IkResult& k = *ik;
     rec["ik_s"] = k.time_ms / 1000.0;
     rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
     if (k.status == PlanStatus::Ok) rec["ik_cost"] = k.cost;
   }
+  if (opt.refine && !opt.http && r.status == PlanStatus::Ok)
+    rec["quality"] = refineCase(planner, q, r, ik ? &*ik : nullptr, *opt.refine);
   return rec;
 }
 
-json summarizeSet(const json& per_case, bool ik, bool peer) {
+json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOptions* refine) {
   std::vector<double> alg_s, ik_s, peer_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, peer_ok = 0;
   uint64_t checked = 0, rejected = 0;
@@ -258,6 +271,12 @@ json summarizeSet(const json& per_case, bool ik, bool peer) {
     out["peer"].update(peerCostFigures(per_case));
   }
   out["motions"] = {{"edges_checked", checked}, {"edges_rejected", rejected}};
+  if (refine) {
+    json quality = json::array();
+    for (const json& rec : per_case)
+      if (rec.contains("quality")) quality.push_back(rec["quality"]);
+    out["quality"] = refineSummary(quality, *refine);
+  }
   return out;
 }
 
@@ -287,7 +306,7 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   }
   for (size_t k = 0; k < kinds.size(); ++k) {
     std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
-    sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0);
+    sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0, opt.refine);
     if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
   }
 }
@@ -301,8 +320,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points", "peer", "peer-deadline-ms", "batch"},
-                   {"build", "no-ik", "reference"});
+                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers"},
+                   {"build", "no-ik", "reference", "refine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
@@ -350,6 +369,14 @@ int main(int argc, char** argv) {
       seedOmplPeer(static_cast<uint32_t>(seed));
 #endif
     }
+    RefineBenchOptions refine;
+    if (cl.has("refine")) {
+      refine.solvers.clear();
+      std::string list = cl.str("refine-solvers", "newton") + ",";
+      for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
+        if (comma > at) refine.solvers.push_back(list.substr(at, comma - at));
+      run.refine = &refine;
+    }
     run.kinds.clear();
     std::string kinds = cl.str("obstacle-kind", "sphere");
     for (size_t at = 0; at <= kinds.size();) {
@@ -377,6 +404,16 @@ int main(int argc, char** argv) {
       std::printf("  |  motions rejected %llu of %llu\n",
                   static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
                   static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
+      if (set.contains("quality"))
+        for (auto& [solver, modes] : set["quality"].items())
+          for (auto& [mode, qa] : modes.items())
+            std::printf("  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
+                        "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
+                        solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(),
+                        qa["p90_cost_ratio"].get<double>(), 100 * qa["at_or_below_ik"].get<double>(),
+                        qa["cases_with_ik"].get<int>(), qa["colliding_motions"].get<int>(),
+                        qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(), qa["p95_ms"].get<double>(),
+                        qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
     }
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

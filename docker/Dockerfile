@@ -7,7 +7,7 @@ RUN scripts/install-deps.sh && scripts/build.sh
 
 FROM debian:bookworm-slim AS runtime
 RUN apt-get update -qq \
- && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 nginx-light ca-certificates \
+ && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 nginx-light libnlopt0 ca-certificates \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /src/build/builder/roadmap-build /opt/roadmap/build/builder/
 COPY --from=build /src/build/server/roadmap-server /src/build/server/roadmap-query /opt/roadmap/build/server/

@@ -30,7 +30,10 @@ roadmap_layer(plan
           plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
           plan/motion_check.cpp plan/clear_layered_search.cpp
           plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
-  PUBLIC_DEPS roadmap_store)
+          plan/refine.cpp plan/refine_motion.cpp plan/refined_plan.cpp plan/refine_kinematics.cpp
+          plan/refine_problem.cpp plan/refine_solvers.cpp
+  PUBLIC_DEPS roadmap_store
+  PRIVATE_DEPS NLopt::nlopt)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
   PUBLIC_DEPS roadmap_plan)

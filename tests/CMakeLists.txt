@@ -25,6 +25,7 @@ roadmap_test(trajectory_test)
 target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 roadmap_test(trajectory_api_test)
 roadmap_test(tiled_relaxation_test)
+roadmap_test(refine_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp

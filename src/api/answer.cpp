@@ -82,19 +82,30 @@ json startInfo(const ConfigSpec& s) {
 
 }  // namespace
 
-json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm) {
+json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, const RefinedPath* refined) {
   json out = {{"status", statusName(r.status)}};
   if (r.status == PlanStatus::NoPath) {
     out["reason"] = reasonName(r.reason);
     out["message"] = r.detail;
+  } else if (refined) {
+    Path path;
+    for (size_t i = 0; i < refined->waypoints.size(); ++i) path.waypoints.push_back({refined->waypoints[i], refined->ids[i]});
+    out["cost"] = refined->cost;
+    addPath(out, r.cube_path, path, rm, q.options.include_backbone);
   } else {
     out["cost"] = r.cost;
     addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
     addTrajectory(out, r.path, q, rm);
   }
   out["metric"] = metricName(q.options.plan.metric);
+  out["refine"] = refineModeName(q.options.plan.refine);
   out["start"] = startInfo(q.start);
   out["stats"] = planStats(r.stats);
+  if (refined) {
+    out["stats"]["roadmap_cost"] = refined->roadmap_cost;
+    out["stats"]["refine_ms"] = refined->refine_ms;
+    out["stats"]["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered
+  }
   out["roadmap"] = rm.id();
   return out;
 }

@@ -1,6 +1,7 @@
 #include "roadmap/engine.h"
 
 #include "answer.h"
+#include "roadmap/refined_plan.h"
 
 namespace roadmap {
 
@@ -17,9 +18,15 @@ json Engine::plan(const json& req) const {
   pq.goal_point = q.goal;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
+  const auto started = std::chrono::steady_clock::now();
   PlanResult r = planner_.plan(pq);
   if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
-  return planAnswer(r, q, *roadmap_);
+  if (r.status != PlanStatus::Ok) return planAnswer(r, q, *roadmap_, nullptr);
+  const RefinedPath refined = refineAnswer(
+      planner_, pq, r, pq.options.refine,
+      started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                    std::chrono::duration<double, std::milli>(pq.options.timeout_ms)));
+  return planAnswer(r, q, *roadmap_, &refined);
 }
 
 json Engine::ik(const json& req) const {

@@ -84,12 +84,22 @@ void parseIncludeBackbone(const json& b, const EngineLimits&, RequestOptions& ou
 void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
   if (!t.is_null()) out.trajectory = parseTrajectoryOptions(t);
 }
+
+void parseRefine(const json& m, const EngineLimits&, RequestOptions& out) {
+  const std::string s = m.is_string() ? m.get<std::string>() : "";
+  if (s == "none") out.plan.refine = RefineMode::None;
+  else if (s == "cubes") out.plan.refine = RefineMode::Cubes;
+  else if (s == "free") out.plan.refine = RefineMode::Free;
+  else invalid("options.refine must be \"none\", \"cubes\" or \"free\"");
+}
+
 const OptionField kOptionFields[] = {{"metric", parseMetric},
                                      {"max_step", parseMaxStep},
                                      {"arm_radius", parseArmRadius},
                                      {"timeout_ms", parseTimeout},
                                      {"include_backbone", parseIncludeBackbone},
-                                     {"trajectory", parseTrajectory}};
+                                     {"trajectory", parseTrajectory},
+                                     {"refine", parseRefine}};
 
 }  // namespace
 

@@ -15,6 +15,7 @@
 #include "roadmap/outcome.h"
 #include "roadmap/path.h"
 #include "roadmap/reader.h"
+#include "roadmap/refine.h"
 #include "roadmap/thread_pool.h"
 
 namespace roadmap {
@@ -25,6 +26,7 @@ struct PlanOptions {
   double arm_radius = 0.0;
   double timeout_ms = 10000.0;
   bool reference_relaxation = false;  // plain all-pairs loop instead of the pruned search (tests, benchmarks)
+  RefineMode refine = RefineMode::Cubes;  // applied by refineAnswer (refined_plan.h), not by Planner::plan
 };
 
 struct PlanQuery {
