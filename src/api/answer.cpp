@@ -87,15 +87,16 @@ json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, c
   if (r.status == PlanStatus::NoPath) {
     out["reason"] = reasonName(r.reason);
     out["message"] = r.detail;
-  } else if (refined) {
-    Path path;
-    for (size_t i = 0; i < refined->waypoints.size(); ++i) path.waypoints.push_back({refined->waypoints[i], refined->ids[i]});
-    out["cost"] = refined->cost;
-    addPath(out, r.cube_path, path, rm, q.options.include_backbone);
   } else {
-    out["cost"] = r.cost;
-    addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
-    addTrajectory(out, r.path, q, rm);
+    // The answered path: the refined one when there is one, else the exact layered answer.
+    Path path;
+    if (refined)
+      for (size_t i = 0; i < refined->waypoints.size(); ++i)
+        path.waypoints.push_back({refined->waypoints[i], refined->ids[i]});
+    const Path& answered = refined ? path : r.path;
+    out["cost"] = refined ? refined->cost : r.cost;
+    addPath(out, r.cube_path, answered, rm, q.options.include_backbone);
+    addTrajectory(out, answered, q, rm);
   }
   out["metric"] = metricName(q.options.plan.metric);
   out["refine"] = refineModeName(q.options.plan.refine);
