@@ -50,8 +50,8 @@ class ArcView {
 constexpr int kMaxArcDepth = 40;
 
 // Shape must provide
-//   double pointDistance(const Eigen::Vector3d&) const;  // signed distance, 1-Lipschitz, convex
-//   double segmentLowerBound(a, b) const;                 // <= min of pointDistance over segment a-b
+//   double distanceToPoint(const Eigen::Vector3d&) const;  // signed distance, 1-Lipschitz, convex
+//   double segmentLowerBound(a, b) const;                 // <= min of distanceToPoint over segment a-b
 // minimizeOverArc returns a lower bound within `tolerance` of the minimum over the arc when it is
 // positive, and a value <= 0 when the arc meets the shape.
 template <class Shape>
@@ -67,11 +67,11 @@ double minimizeOverArc(const Shape& shape, const ArcView& arc, double tolerance)
   double capped = upper;  // lower bounds of nodes left at the depth cap
   const int pieces = arc.initialPieces();
   Eigen::Vector3d prev = arc.at(0.0);
-  upper = std::min(upper, shape.pointDistance(prev));
+  upper = std::min(upper, shape.distanceToPoint(prev));
   for (int k = 0; k < pieces; ++k) {
     double x0 = double(k) / pieces, x1 = double(k + 1) / pieces;
     Eigen::Vector3d next = arc.at(x1);
-    upper = std::min(upper, shape.pointDistance(next));
+    upper = std::min(upper, shape.distanceToPoint(next));
     stack[top++] = {x0, x1, shape.segmentLowerBound(prev, next) - arc.sagitta(x0, x1), prev, next, 0};
     prev = next;
   }
@@ -85,7 +85,7 @@ double minimizeOverArc(const Shape& shape, const ArcView& arc, double tolerance)
     }
     double xm = 0.5 * (n.x0 + n.x1);
     Eigen::Vector3d pm = arc.at(xm);
-    upper = std::min(upper, shape.pointDistance(pm));
+    upper = std::min(upper, shape.distanceToPoint(pm));
     Node a{n.x0, xm, shape.segmentLowerBound(n.p0, pm) - arc.sagitta(n.x0, xm), n.p0, pm, n.depth + 1};
     Node b{xm, n.x1, shape.segmentLowerBound(pm, n.p1) - arc.sagitta(xm, n.x1), pm, n.p1, n.depth + 1};
     // Deeper first on the more promising child keeps the stack at one node per level plus pieces.
@@ -109,11 +109,11 @@ bool arcCloserThan(const Shape& shape, const ArcView& arc, double threshold, dou
   int top = 0;
   const int pieces = arc.initialPieces();
   Eigen::Vector3d prev = arc.at(0.0);
-  if (shape.pointDistance(prev) < threshold) return true;
+  if (shape.distanceToPoint(prev) < threshold) return true;
   for (int k = 0; k < pieces; ++k) {
     double x1 = double(k + 1) / pieces;
     Eigen::Vector3d next = arc.at(x1);
-    if (shape.pointDistance(next) < threshold) return true;
+    if (shape.distanceToPoint(next) < threshold) return true;
     stack[top++] = {double(k) / pieces, x1, prev, next, 0};
     prev = next;
   }
@@ -125,7 +125,7 @@ bool arcCloserThan(const Shape& shape, const ArcView& arc, double threshold, dou
     if (2 * sag <= tolerance || n.depth >= kMaxArcDepth) return true;
     double xm = 0.5 * (n.x0 + n.x1);
     Eigen::Vector3d pm = arc.at(xm);
-    if (shape.pointDistance(pm) < threshold) return true;
+    if (shape.distanceToPoint(pm) < threshold) return true;
     stack[top++] = {xm, n.x1, pm, n.p1, n.depth + 1};
     stack[top++] = {n.x0, xm, n.p0, pm, n.depth + 1};
   }

@@ -139,3 +139,22 @@ def without_times(answer):
     a.get("stats", {}).pop("time_ms", None)
     a.get("stats", {}).pop("refine_ms", None)
     return a
+
+
+_schema_store = None
+
+
+def validate(instance, name):
+    """Validates `instance` against schema/http/<name>, resolving $refs among the project's schemas."""
+    global _schema_store
+    import glob
+    import jsonschema
+    if _schema_store is None:
+        _schema_store = {}
+        for path in glob.glob(os.path.join(SCHEMAS, "*.json")):
+            with open(path) as f:
+                s = json.load(f)
+            _schema_store[s["$id"]] = s
+    schema = _schema_store[name]
+    resolver = jsonschema.RefResolver(base_uri=name, referrer=schema, store=_schema_store)
+    jsonschema.Draft7Validator(schema, resolver=resolver).validate(instance)

@@ -5,7 +5,7 @@ import random
 import unittest
 
 import harness as h
-from test_server import validate
+from harness import validate
 
 
 def cloud_on_sphere(center, radius, n):

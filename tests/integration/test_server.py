@@ -1,5 +1,4 @@
 """roadmap-server over real HTTP on loopback, against a small roadmap built at test time."""
-import glob
 import json
 import re
 import os
@@ -9,26 +8,11 @@ import threading
 import time
 import unittest
 
-import jsonschema
 
 import harness as h
 
 
-def load_schemas():
-    store = {}
-    for path in glob.glob(os.path.join(h.SCHEMAS, "*.json")):
-        s = json.load(open(path))
-        store[s["$id"]] = s
-    return store
-
-
-SCHEMAS = load_schemas()
-
-
-def validate(instance, name):
-    schema = SCHEMAS[name]
-    resolver = jsonschema.RefResolver(base_uri=name, referrer=schema, store=SCHEMAS)
-    jsonschema.Draft7Validator(schema, resolver=resolver).validate(instance)
+validate = h.validate
 
 
 class ServerTest(unittest.TestCase):

@@ -1,29 +1,14 @@
 """Timed trajectories (SPEC 10.4) through the real server on loopback."""
-import glob
 import json
 import os
 import random
 import unittest
 
-import jsonschema
 
 import harness as h
 
 
-def load_schemas():
-    store = {}
-    for path in glob.glob(os.path.join(h.SCHEMAS, "*.json")):
-        s = json.load(open(path))
-        store[s["$id"]] = s
-    return store
-
-
-SCHEMAS = load_schemas()
-
-
-def validate(instance, name):
-    resolver = jsonschema.RefResolver(base_uri=name, referrer=SCHEMAS[name], store=SCHEMAS)
-    jsonschema.Draft7Validator(SCHEMAS[name], resolver=resolver).validate(instance)
+validate = h.validate
 
 
 def flat(waypoint):

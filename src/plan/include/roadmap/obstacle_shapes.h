@@ -25,7 +25,6 @@ class Box final : public Obstacle {
 
   // Used by the arc search: <= the smallest signed distance over segment a-b (exact when apart).
   double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
-  double pointDistance(const Eigen::Vector3d& p) const { return distanceToPoint(p); }
   const Eigen::Vector3d& center() const { return center_; }
   const Eigen::Vector3d& halfExtents() const { return half_; }
   const Eigen::Matrix3d& rotation() const { return R_; }
@@ -52,7 +51,6 @@ class Capsule final : public Obstacle {
   double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
     return distanceToSegment(a, b);
   }
-  double pointDistance(const Eigen::Vector3d& p) const { return distanceToPoint(p); }
   const Eigen::Vector3d& a() const { return a_; }
   const Eigen::Vector3d& b() const { return b_; }
   double radius() const { return radius_; }
