@@ -11,7 +11,7 @@ $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake pkg-config \
   libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libcli11-dev libnanoflann-dev libompl-dev libglpk-dev \
   libnlopt-cxx-dev python3-matplotlib \
-  sqlite3 curl nginx-light python3 python3-jsonschema \
+  sqlite3 curl iproute2 nginx-light python3 python3-jsonschema \
   python3-pip python3-setuptools python3-wheel python3-venv chromium >/dev/null
 # Node.js: Debian's unless the machine has one already (any version >= 18).
 if ! command -v npm >/dev/null; then

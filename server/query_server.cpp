@@ -86,6 +86,9 @@ int QueryServer::bind() {
     throw std::runtime_error("cannot bind " + config_.host + ":" + std::to_string(port) + ": " + std::strerror(errno) +
                              " (is another server on this port?)");
   }
+  // cpp-httplib listens with a backlog of 5: a burst of connections (nginx opens one per request)
+  // overflows it and the kernel drops their SYNs, which the clients retry only after a second.
+  if (listen_socket_ >= 0) ::listen(listen_socket_, SOMAXCONN);
   return port;
 }
 
@@ -149,7 +152,8 @@ void QueryServer::configureTransport() {
   s.set_tcp_nodelay(true);
   // cpp-httplib's default sets SO_REUSEPORT, which lets a second server bind a port in use and take half
   // of its connections. SO_REUSEADDR alone still allows a restart over connections in TIME_WAIT.
-  s.set_socket_options([](int sock) {
+  s.set_socket_options([this](int sock) {
+    listen_socket_ = sock;
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });

@@ -64,6 +64,7 @@ class QueryServer {
   Metrics metrics_;
   std::chrono::steady_clock::time_point started_;
   StaticFiles static_files_;
+  int listen_socket_ = -1;  // set by the socket-options hook, before bind
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();

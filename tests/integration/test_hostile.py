@@ -266,6 +266,14 @@ class HostileClientTest(unittest.TestCase):
             status, _, ans = h.request_json(self.port, "GET", "/v1/health")
             self.assertEqual((status, ans["roadmap"]), (200, self.summary["id"]))
 
+    # A burst of connections must not overflow the server's accept queue: nginx opens one per request,
+    # and a dropped SYN is retried only after a second. cpp-httplib listens with a backlog of 5.
+    def test_the_server_listens_with_a_deep_accept_queue(self):
+        out = subprocess.run(["ss", "-ltnH", "sport = :%d" % self.dep.upstream_port()],
+                             capture_output=True, text=True, check=True).stdout.split()
+        self.assertEqual(out[0], "LISTEN", out)
+        self.assertGreaterEqual(int(out[2]), 128, "listen backlog (ss Send-Q) of the server: %s" % out)
+
     # Probes that held: malformed bodies, chunked, gzip, lying lengths, 1000 headers, traversal, long URLs.
     def test_p_malformed_bodies_are_400s(self):
         bodies = [b"", b"{", b"}", b"[]", b"null", b"42", b'"x"', b"{'a': 1}", b'{"start": }', b'{"start" {"id": 1}}',
