@@ -63,6 +63,7 @@ class ClearLayeredSearch {
       if (!relax(i, points_[i], r)) return false;
       cost_[i] = std::move(r.cost);
       pred_[i] = std::move(r.pred);
+      points_[i].order = std::move(r.target_order);  // the next relaxation's source order, sorted once
     }
     return true;
   }
