@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <deque>
-#include <cstdio>
-#include <cstdlib>
 #include <functional>
 #include <stdexcept>
 
@@ -216,15 +214,10 @@ SolveReport solveAugmentedLagrangian(const PathProblem& problem, std::vector<dou
   double& rho = lagrangian.rho;
   std::vector<double> c(m);
   double mu = 1.0;  // Gauss-Newton damping, kept across outer steps
-  SolveOptions o2 = opt;
-  if (getenv("RN")) o2.max_newton = atoi(getenv("RN"));
-  if (getenv("RO")) o2.max_outer = atoi(getenv("RO"));
-  if (getenv("RR")) rho = atof(getenv("RR"));
-  const SolveOptions& opt_ = o2;
   SolveReport rep;
   double previous = INFINITY;
-  for (int outer = 0; outer < opt_.max_outer; ++outer) {
-    rep.evaluations += newton ? minimizeNewton(lagrangian, x, opt_.max_newton, opt.tolerance, opt.deadline, mu)
+  for (int outer = 0; outer < opt.max_outer; ++outer) {
+    rep.evaluations += newton ? minimizeNewton(lagrangian, x, opt.max_newton, opt.tolerance, opt.deadline, mu)
                               : minimizeLbfgs([&](const std::vector<double>& xv, std::vector<double>& g) {
                                   return lagrangian(xv, g);
                                 }, x, opt.max_inner, opt.tolerance, opt.deadline);
@@ -236,7 +229,6 @@ SolveReport solveAugmentedLagrangian(const PathProblem& problem, std::vector<dou
         rep.violation = std::max(rep.violation, c[j]);
       }
     }
-    if (getenv("REFINE_DEBUG")) fprintf(stderr, "outer %d viol %g rho %g evals %d\n", outer, rep.violation, rho, rep.evaluations);
     if (Clock::now() >= opt.deadline) {
       rep.deadline_hit = true;
       break;
