@@ -12,6 +12,13 @@
 #include "roadmap/command_line.h"
 
 namespace {
+using roadmap::CommandLine;
+using roadmap::UsageError;
+using roadmap::server::QueryServer;
+using roadmap::server::ServerConfig;
+using roadmap::server::StaticFiles;
+using roadmap::server::defaultWebDir;
+
 const char* kUsage =
     "usage: roadmap-server --data DIR [--host 127.0.0.1] [--port 8080] [--threads N] [options]\n"
     "  --data DIR             roadmap store (built by roadmap-build)\n"
@@ -43,6 +50,71 @@ void writePortFile(const std::string& path, int port) {
   if (!f || std::fprintf(f, "%d\n", port) < 0 || std::fclose(f) != 0 || std::rename(tmp.c_str(), path.c_str()) != 0)
     throw std::runtime_error("cannot write the port file " + path);
 }
+
+ServerConfig configOf(const CommandLine& cl, const char* argv0) {
+  if (!cl.has("data")) throw UsageError("--data DIR is required");
+  ServerConfig c;
+  c.data_dir = cl.str("data", "");
+  c.host = cl.str("host", "127.0.0.1");
+  c.port = static_cast<int>(cl.integer("port", 8080, 0, 65535));
+  c.planner_threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+  c.http_threads = static_cast<int>(cl.integer("http-threads", 0, 1, 8192));
+  c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
+  c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
+  c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
+  c.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
+  c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
+  c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
+  c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
+  c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
+  c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
+  c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
+  c.read_timeout_s = static_cast<int>(cl.integer("read-timeout", 5, 1, 3600));
+  c.write_timeout_s = static_cast<int>(cl.integer("write-timeout", 10, 1, 3600));
+  c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
+  c.verify_checksums = !cl.has("no-verify");
+  c.web_dir = cl.has("web") ? cl.str("web", "") : defaultWebDir(argv0);
+  if (cl.has("web") && !StaticFiles(c.web_dir).enabled())
+    throw UsageError("--web " + c.web_dir + " is not a directory");
+  if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
+    throw UsageError("--timeout-ms exceeds --max-timeout-ms");
+  return c;
+}
+
+// Loads the roadmap in the background: the port is open (and health answers) while it loads.
+void loadInBackground(QueryServer& server) {
+  std::thread([&server] {
+    try {
+      std::fprintf(stderr, "roadmap-server: %s\n", server.reload().c_str());
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "roadmap-server: cannot load a roadmap: %s\n", e.what());
+      std::exit(1);
+    }
+  }).detach();
+}
+
+// SIGHUP reloads the newest roadmap; SIGTERM and SIGINT drain the in-flight requests and stop.
+void handleSignals(QueryServer& server, sigset_t signals) {
+  std::thread([&server, signals] {
+    for (;;) {
+      int sig = 0;
+      if (sigwait(&signals, &sig) != 0) continue;
+      if (sig == SIGHUP) {
+        try {
+          std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reload().c_str());
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "roadmap-server: SIGHUP: reload failed, still serving the previous roadmap: %s\n",
+                       e.what());
+        }
+      } else {
+        std::fprintf(stderr, "roadmap-server: %s: draining in-flight requests\n", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+        server.stop();
+        return;
+      }
+    }
+  }).detach();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -58,32 +130,7 @@ int main(int argc, char** argv) {
                     "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});
-    if (!cl.has("data")) throw UsageError("--data DIR is required");
-    ServerConfig c;
-    c.data_dir = cl.str("data", "");
-    c.host = cl.str("host", "127.0.0.1");
-    c.port = static_cast<int>(cl.integer("port", 8080, 0, 65535));
-    c.planner_threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-    c.http_threads = static_cast<int>(cl.integer("http-threads", 0, 1, 8192));
-    c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
-    c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
-    c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
-    c.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
-    c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
-    c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
-    c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
-    c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
-    c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
-    c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
-    c.read_timeout_s = static_cast<int>(cl.integer("read-timeout", 5, 1, 3600));
-    c.write_timeout_s = static_cast<int>(cl.integer("write-timeout", 10, 1, 3600));
-    c.keep_alive_timeout_s = static_cast<int>(cl.integer("keep-alive-timeout", 5, 1, 3600));
-    c.verify_checksums = !cl.has("no-verify");
-    c.web_dir = cl.has("web") ? cl.str("web", "") : defaultWebDir(argv[0]);
-    if (cl.has("web") && !StaticFiles(c.web_dir).enabled())
-      throw UsageError("--web " + c.web_dir + " is not a directory");
-    if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
-      throw UsageError("--timeout-ms exceeds --max-timeout-ms");
+    ServerConfig c = configOf(cl, argv[0]);
 
     // Signals go to one thread, which turns them into reload and stop calls.
     sigset_t signals;
@@ -99,32 +146,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
     std::fprintf(stderr, "roadmap-server: viewer %s\n", c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
     if (cl.has("port-file")) writePortFile(cl.str("port-file", ""), port);
-    std::thread([&server] {
-      try {
-        std::fprintf(stderr, "roadmap-server: %s\n", server.reload().c_str());
-      } catch (const std::exception& e) {
-        std::fprintf(stderr, "roadmap-server: cannot load a roadmap: %s\n", e.what());
-        std::exit(1);
-      }
-    }).detach();
-    std::thread([&server, signals] {
-      for (;;) {
-        int sig = 0;
-        if (sigwait(&signals, &sig) != 0) continue;
-        if (sig == SIGHUP) {
-          try {
-            std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reload().c_str());
-          } catch (const std::exception& e) {
-            std::fprintf(stderr, "roadmap-server: SIGHUP: reload failed, still serving the previous roadmap: %s\n",
-                         e.what());
-          }
-        } else {
-          std::fprintf(stderr, "roadmap-server: %s: draining in-flight requests\n", sig == SIGTERM ? "SIGTERM" : "SIGINT");
-          server.stop();
-          return;
-        }
-      }
-    }).detach();
+    loadInBackground(server);
+    handleSignals(server, signals);
     server.serve();
     std::fprintf(stderr, "roadmap-server: stopped\n");
     std::fflush(stderr);
