@@ -14,6 +14,7 @@
 #include "roadmap/progress_bar.h"
 #include "roadmap/robot_json.h"
 
+namespace roadmap {
 namespace {
 
 const char* kUsage =
@@ -62,7 +63,97 @@ int listStore(const std::string& store, bool as_json) {
   return 0;
 }
 
+BuildOptions buildOptionsOf(const CommandLine& cl) {
+  BuildOptions opt;
+  opt.store_dir = cl.str("out", "");
+  if (cl.has("robot")) {
+    std::ifstream in(cl.str("robot", ""));
+    if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
+    try {
+      opt.robot = robotFromJson(j);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--robot: ") + e.what());
+    }
+  }
+  opt.disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
+  if (cl.has("range")) {
+    std::string r = cl.str("range", "");
+    auto comma = r.find(',');
+    char* end = nullptr;
+    if (comma == std::string::npos) throw UsageError("--range must be MIN,MAX");
+    std::string lo = r.substr(0, comma), hi = r.substr(comma + 1);
+    opt.disc.length_min = std::strtod(lo.c_str(), &end);
+    if (lo.empty() || *end != '\0') throw UsageError("--range: '" + lo + "' is not a number");
+    opt.disc.length_max = std::strtod(hi.c_str(), &end);
+    if (hi.empty() || *end != '\0') throw UsageError("--range: '" + hi + "' is not a number");
+  }
+  opt.disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
+  opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+  opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
+                                                   1ll << 32));
+  try {
+    validate(opt.disc);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return opt;
+}
+
+// With --if-missing: the store's complete roadmap for this robot and discretization, if any (a corrupt
+// catalog is set aside and rebuilt from the verified shards first).
+std::optional<RoadmapRecord> existingRoadmap(const BuildOptions& opt) {
+  std::optional<RoadmapRecord> existing;
+  if (::access((opt.store_dir + "/" + kCatalogFile).c_str(), F_OK) != 0) return existing;
+  auto notes = setAsideUnreadableCatalog(opt.store_dir);  // then recover before looking
+  for (const std::string& note : notes) opt.notice(note);
+  if (!notes.empty()) {
+    Catalog catalog(opt.store_dir, true);
+    for (const std::string& note : adoptOrphanRoadmaps(catalog, opt.store_dir)) opt.notice(note);
+  }
+  for (RoadmapRecord& r : Catalog(opt.store_dir, false).list())
+    if (r.status == "complete" && r.fingerprint == fingerprintHex(fingerprint(opt.robot, opt.disc))) existing = r;
+  return existing;
+}
+
+void printSummary(const BuildResult& res, bool as_json) {
+  const RoadmapRecord& r = res.record;
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  Eigen::Vector3d size = (r.bbox_max - r.bbox_min) * 100.0;
+  if (as_json) {
+    nlohmann::json j = {{"id", r.id},
+                        {"fingerprint", r.fingerprint},
+                        {"samples_per_section", r.samples_per_section},
+                        {"configurations", r.configurations},
+                        {"nonempty_cubes", r.nonempty_cubes},
+                        {"bbox_min", {r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]}},
+                        {"bbox_max", {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]}},
+                        {"shards", r.shards.size()},
+                        {"bytes_on_disk", res.bytes_on_disk},
+                        {"wall_seconds", r.build_seconds},
+                        {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
+                        {"threads", r.threads}};
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::printf("roadmap %s\n", r.id.c_str());
+    std::printf("  fingerprint          %s\n", r.fingerprint.c_str());
+    std::printf("  samples per section  %llu\n", static_cast<unsigned long long>(r.samples_per_section));
+    std::printf("  configurations       %llu\n", static_cast<unsigned long long>(r.configurations));
+    std::printf("  non-empty cubes      %llu\n", static_cast<unsigned long long>(r.nonempty_cubes));
+    std::printf("  tip bounding box     x [%.4f, %.4f]  y [%.4f, %.4f]  z [%.4f, %.4f] m\n", r.bbox_min[0],
+                r.bbox_max[0], r.bbox_min[1], r.bbox_max[1], r.bbox_min[2], r.bbox_max[2]);
+    std::printf("                       %.1f x %.1f x %.1f cm\n", size[0], size[1], size[2]);
+    std::printf("  shards               %zu, %llu bytes\n", r.shards.size(),
+                static_cast<unsigned long long>(res.bytes_on_disk));
+    std::printf("  build                %.2f s wall, %d threads, peak RSS %.0f MiB\n", r.build_seconds, r.threads,
+                ru.ru_maxrss / 1024.0);
+  }
+}
+
 }  // namespace
+}  // namespace roadmap
 
 int main(int argc, char** argv) {
   using namespace roadmap;
@@ -76,56 +167,14 @@ int main(int argc, char** argv) {
     if (!cl.has("out")) throw UsageError("--out DIR is required");
     if (cl.has("list")) return listStore(cl.str("out", ""), cl.has("json"));
     const int keep = static_cast<int>(cl.integer("keep", 2, 1, 1000000));
-    BuildOptions opt;
-    opt.store_dir = cl.str("out", "");
-    if (cl.has("robot")) {
-      std::ifstream in(cl.str("robot", ""));
-      if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
-      nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-      if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
-      try {
-        opt.robot = robotFromJson(j);
-      } catch (const std::invalid_argument& e) {
-        throw UsageError(std::string("--robot: ") + e.what());
-      }
-    }
-    opt.disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
-    if (cl.has("range")) {
-      std::string r = cl.str("range", "");
-      auto comma = r.find(',');
-      char* end = nullptr;
-      if (comma == std::string::npos) throw UsageError("--range must be MIN,MAX");
-      std::string lo = r.substr(0, comma), hi = r.substr(comma + 1);
-      opt.disc.length_min = std::strtod(lo.c_str(), &end);
-      if (lo.empty() || *end != '\0') throw UsageError("--range: '" + lo + "' is not a number");
-      opt.disc.length_max = std::strtod(hi.c_str(), &end);
-      if (hi.empty() || *end != '\0') throw UsageError("--range: '" + hi + "' is not a number");
-    }
-    opt.disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
-    opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-    opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
-                                                     1ll << 32));
-    try {
-      validate(opt.disc);
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(e.what());
-    }
+    BuildOptions opt = buildOptionsOf(cl);
     ProgressBar bar;
     opt.progress = [&](double f, const char* stage) { bar.update(stage, f); };
     opt.notice = [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); };
 
     BuildResult res;
     std::optional<RoadmapRecord> existing;
-    if (cl.has("if-missing") && ::access((opt.store_dir + "/" + kCatalogFile).c_str(), F_OK) == 0) {
-      auto notes = setAsideUnreadableCatalog(opt.store_dir);  // then recover before looking
-      for (const std::string& note : notes) opt.notice(note);
-      if (!notes.empty()) {
-        Catalog catalog(opt.store_dir, true);
-        for (const std::string& note : adoptOrphanRoadmaps(catalog, opt.store_dir)) opt.notice(note);
-      }
-      for (RoadmapRecord& r : Catalog(opt.store_dir, false).list())
-        if (r.status == "complete" && r.fingerprint == fingerprintHex(fingerprint(opt.robot, opt.disc))) existing = r;
-    }
+    if (cl.has("if-missing")) existing = existingRoadmap(opt);
     if (existing) {
       res.record = *existing;
       for (const ShardRecord& s : existing->shards) res.bytes_on_disk += s.bytes;
@@ -137,38 +186,7 @@ int main(int argc, char** argv) {
       for (const std::string& note : applyRetention(catalog, opt.store_dir, keep))
         std::fprintf(stderr, "roadmap-build: %s\n", note.c_str());
     }
-    const RoadmapRecord& r = res.record;
-    rusage ru{};
-    getrusage(RUSAGE_SELF, &ru);
-    Eigen::Vector3d size = (r.bbox_max - r.bbox_min) * 100.0;
-    if (cl.has("json")) {
-      nlohmann::json j = {{"id", r.id},
-                          {"fingerprint", r.fingerprint},
-                          {"samples_per_section", r.samples_per_section},
-                          {"configurations", r.configurations},
-                          {"nonempty_cubes", r.nonempty_cubes},
-                          {"bbox_min", {r.bbox_min[0], r.bbox_min[1], r.bbox_min[2]}},
-                          {"bbox_max", {r.bbox_max[0], r.bbox_max[1], r.bbox_max[2]}},
-                          {"shards", r.shards.size()},
-                          {"bytes_on_disk", res.bytes_on_disk},
-                          {"wall_seconds", r.build_seconds},
-                          {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
-                          {"threads", r.threads}};
-      std::cout << j.dump(2) << "\n";
-    } else {
-      std::printf("roadmap %s\n", r.id.c_str());
-      std::printf("  fingerprint          %s\n", r.fingerprint.c_str());
-      std::printf("  samples per section  %llu\n", static_cast<unsigned long long>(r.samples_per_section));
-      std::printf("  configurations       %llu\n", static_cast<unsigned long long>(r.configurations));
-      std::printf("  non-empty cubes      %llu\n", static_cast<unsigned long long>(r.nonempty_cubes));
-      std::printf("  tip bounding box     x [%.4f, %.4f]  y [%.4f, %.4f]  z [%.4f, %.4f] m\n", r.bbox_min[0],
-                  r.bbox_max[0], r.bbox_min[1], r.bbox_max[1], r.bbox_min[2], r.bbox_max[2]);
-      std::printf("                       %.1f x %.1f x %.1f cm\n", size[0], size[1], size[2]);
-      std::printf("  shards               %zu, %llu bytes\n", r.shards.size(),
-                  static_cast<unsigned long long>(res.bytes_on_disk));
-      std::printf("  build                %.2f s wall, %d threads, peak RSS %.0f MiB\n", r.build_seconds, r.threads,
-                  ru.ru_maxrss / 1024.0);
-    }
+    printSummary(res, cl.has("json"));
     return 0;
   });
 }
