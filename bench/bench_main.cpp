@@ -311,6 +311,87 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   }
 }
 
+// Builds the default roadmap into the store and returns the build's figures.
+json buildDefault(const std::string& data, int threads) {
+  BuildOptions opt;
+  opt.store_dir = data;
+  opt.threads = threads;
+  auto t0 = std::chrono::steady_clock::now();
+  BuildResult b = buildRoadmap(opt);
+  double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  json figures = {{"roadmap", b.record.id}, {"configurations", b.record.configurations},
+                     {"nonempty_cubes", b.record.nonempty_cubes}, {"wall_s", wall},
+                     {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
+                     {"bytes_on_disk", b.bytes_on_disk}, {"threads", b.record.threads}};
+  std::fprintf(stderr, "build: %.2f s wall, peak RSS %.0f MiB, %llu bytes on disk\n", wall, ru.ru_maxrss / 1024.0,
+               static_cast<unsigned long long>(b.bytes_on_disk));
+  return figures;
+}
+
+RunOptions runOptionsOf(const CommandLine& cl, HttpPlanner* http, uint64_t seed, RefineBenchOptions& refine) {
+  RunOptions run;
+  run.ik = !cl.has("no-ik");
+  run.reference = cl.has("reference");
+  run.http = http;
+  run.seed = seed;
+  run.batch = static_cast<size_t>(cl.integer("batch", 1, 1, 4096));
+  run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
+  if (cl.has("peer")) {
+    if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
+    run.peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
+#ifdef ROADMAP_WITH_OMPL
+    seedOmplPeer(static_cast<uint32_t>(seed));
+#endif
+  }
+  if (cl.has("refine")) {
+    refine.solvers.clear();
+    std::string list = cl.str("refine-solvers", "newton") + ",";
+    for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
+      if (comma > at) refine.solvers.push_back(list.substr(at, comma - at));
+    run.refine = &refine;
+  }
+  run.kinds.clear();
+  std::string kinds = cl.str("obstacle-kind", "sphere");
+  for (size_t at = 0; at <= kinds.size();) {
+    size_t comma = std::min(kinds.find(',', at), kinds.size());
+    run.kinds.push_back(parseObstacleKind(kinds.substr(at, comma - at)));
+    at = comma + 1;
+  }
+  return run;
+}
+
+void printSummary(const json& report) {
+  for (const auto& [name, set] : report["sets"].items()) {
+    std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
+                set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
+                set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
+                set["alg"]["p95_s"].get<double>());
+    if (set.contains("ik"))
+      std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
+                  100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
+                  set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
+    if (set.contains("peer"))
+      std::printf("  |  ompl %.1f%%  median %.4f s  p95 %.4f s  cost/alg median %.3f",
+                  100 * set["peer"]["success_rate"].get<double>(), set["peer"]["median_s"].get<double>(),
+                  set["peer"]["p95_s"].get<double>(), set["peer"]["median_cost_ratio_to_alg"].get<double>());
+    std::printf("  |  motions rejected %llu of %llu\n",
+                static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
+                static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
+    if (set.contains("quality"))
+      for (const auto& [solver, modes] : set["quality"].items())
+        for (const auto& [mode, qa] : modes.items())
+          std::printf("  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
+                      "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
+                      solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(),
+                      qa["p90_cost_ratio"].get<double>(), 100 * qa["at_or_below_ik"].get<double>(),
+                      qa["cases_with_ik"].get<int>(), qa["colliding_motions"].get<int>(),
+                      qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(), qa["p95_ms"].get<double>(),
+                      qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -328,22 +409,7 @@ int main(int argc, char** argv) {
     const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
     const int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     json report;
-    if (cl.has("build")) {
-      BuildOptions opt;
-      opt.store_dir = data;
-      opt.threads = threads;
-      auto t0 = std::chrono::steady_clock::now();
-      BuildResult b = buildRoadmap(opt);
-      double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      rusage ru{};
-      getrusage(RUSAGE_SELF, &ru);
-      report["build"] = {{"roadmap", b.record.id}, {"configurations", b.record.configurations},
-                         {"nonempty_cubes", b.record.nonempty_cubes}, {"wall_s", wall},
-                         {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
-                         {"bytes_on_disk", b.bytes_on_disk}, {"threads", b.record.threads}};
-      std::fprintf(stderr, "build: %.2f s wall, peak RSS %.0f MiB, %llu bytes on disk\n", wall, ru.ru_maxrss / 1024.0,
-                   static_cast<unsigned long long>(b.bytes_on_disk));
-    }
+    if (cl.has("build")) report["build"] = buildDefault(data, threads);
     OpenOptions open;
     open.threads = threads;
     auto rm = Roadmap::openNewest(data, open);  // verification also warms the page cache
@@ -355,66 +421,13 @@ int main(int argc, char** argv) {
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
-    RunOptions run;
-    run.ik = !cl.has("no-ik");
-    run.reference = cl.has("reference");
-    run.http = http.get();
-    run.seed = seed;
-    run.batch = static_cast<size_t>(cl.integer("batch", 1, 1, 4096));
-    run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
-    if (cl.has("peer")) {
-      if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
-      run.peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
-#ifdef ROADMAP_WITH_OMPL
-      seedOmplPeer(static_cast<uint32_t>(seed));
-#endif
-    }
     RefineBenchOptions refine;
-    if (cl.has("refine")) {
-      refine.solvers.clear();
-      std::string list = cl.str("refine-solvers", "newton") + ",";
-      for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1)
-        if (comma > at) refine.solvers.push_back(list.substr(at, comma - at));
-      run.refine = &refine;
-    }
-    run.kinds.clear();
-    std::string kinds = cl.str("obstacle-kind", "sphere");
-    for (size_t at = 0; at <= kinds.size();) {
-      size_t comma = std::min(kinds.find(',', at), kinds.size());
-      run.kinds.push_back(parseObstacleKind(kinds.substr(at, comma - at)));
-      at = comma + 1;
-    }
+    RunOptions run = runOptionsOf(cl, http.get(), seed, refine);
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
         runSet(planner, name, cases, run, report["sets"]);
-    for (auto& [name, set] : report["sets"].items()) {
-      std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
-                  set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
-                  set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
-                  set["alg"]["p95_s"].get<double>());
-      if (set.contains("ik"))
-        std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
-                    100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
-                    set["ik"]["median_s"].get<double>(), set["ik"]["p95_s"].get<double>());
-      if (set.contains("peer"))
-        std::printf("  |  ompl %.1f%%  median %.4f s  p95 %.4f s  cost/alg median %.3f",
-                    100 * set["peer"]["success_rate"].get<double>(), set["peer"]["median_s"].get<double>(),
-                    set["peer"]["p95_s"].get<double>(), set["peer"]["median_cost_ratio_to_alg"].get<double>());
-      std::printf("  |  motions rejected %llu of %llu\n",
-                  static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
-                  static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
-      if (set.contains("quality"))
-        for (auto& [solver, modes] : set["quality"].items())
-          for (auto& [mode, qa] : modes.items())
-            std::printf("  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
-                        "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
-                        solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(),
-                        qa["p90_cost_ratio"].get<double>(), 100 * qa["at_or_below_ik"].get<double>(),
-                        qa["cases_with_ik"].get<int>(), qa["colliding_motions"].get<int>(),
-                        qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(), qa["p95_ms"].get<double>(),
-                        qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
-    }
+    printSummary(report);
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));
       out << report.dump(1) << "\n";
