@@ -25,6 +25,9 @@ roadmap_test(trajectory_test)
 target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 roadmap_test(trajectory_api_test)
 roadmap_test(tiled_relaxation_test)
+roadmap_test(source_blocks_test)
+# The best-source search is private to the plan layer.
+target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan)
 roadmap_test(refine_test)
 roadmap_test(request_test)
 roadmap_test(util_test)

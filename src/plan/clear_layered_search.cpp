@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "relaxation_kernels.h"
+#include "source_blocks.h"
 #include "roadmap/motion_check.h"
 
 namespace roadmap {
@@ -32,7 +33,7 @@ class ClearLayeredSearch {
  public:
   ClearLayeredSearch(const Planner& planner, const std::vector<const std::vector<uint32_t>*>& layers,
                      const PlanQuery& q, ThreadPool* pool, std::chrono::steady_clock::time_point deadline)
-      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_(layers.size()),
+      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_version_(layers.size()), cost_(layers.size()),
         pred_(layers.size()) {
     control_.metric = q.options.metric;
     control_.max_step = q.options.max_step;
@@ -111,6 +112,7 @@ class ClearLayeredSearch {
         const int32_t v = affected[k];
         if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
+        cost_version_[i] += rose[v];
         cost_[i][v] = r.cost[k];
         pred_[i][v] = r.pred[k];
       }
@@ -150,39 +152,17 @@ class ClearLayeredSearch {
       out_.relaxations += n;
       return;
     }
-    const SourceColumns& cols = columns(layer - 1);
-    constexpr uint32_t kBlock = 256;
-    double w[kBlock + kernels::kLane];
-    const double* t = points_[layer].features[v].v;
-    for (size_t b = 0; b < n; b += kBlock) {
-      uint32_t m = static_cast<uint32_t>(std::min<size_t>(kBlock, n - b));
-      const double* soa[6];
-      for (int k = 0; k < 6; ++k) soa[k] = cols.soa[k].data() + b;
-      withMetric(control_.metric, [&](auto metric) {
-        kernels::leafWeights<decltype(metric)>(soa, cols.cost.data() + b, m, t, w);
-      });
-      for (uint32_t i = 0; i < m; ++i) consider(b + i, w[i]);
-    }
-    out_.relaxations += n;
+    out_.relaxations += blocks(layer - 1).best(points_[layer].features[v], excluded, cost, pred);
   }
 
-  // A layer's features by coordinate and its current costs, padded for the kernels; rebuilt when stale.
-  struct SourceColumns {
-    std::vector<double> soa[6], cost;
-    uint64_t round = ~uint64_t{0};
-  };
-  const SourceColumns& columns(size_t layer) {
-    SourceColumns& cols = columns_[layer];
-    if (cols.round == out_.rounds) return cols;
-    const size_t n = points_[layer].features.size();
-    for (int k = 0; k < 6; ++k) {
-      cols.soa[k].assign(n + kernels::kLane, 0.0);
-      for (size_t u = 0; u < n; ++u) cols.soa[k][u] = points_[layer].features[u].v[k];
-    }
-    cols.cost.assign(n + kernels::kLane, kInf);
-    std::copy(cost_[layer].begin(), cost_[layer].end(), cols.cost.begin());
-    cols.round = out_.rounds;
-    return cols;
+  // A layer's sources for bestSource, rebuilt when the layer's costs have changed since.
+  const SourceBlocks& blocks(size_t layer) {
+    auto it = blocks_.find(layer);
+    if (it != blocks_.end() && it->second.first == cost_version_[layer]) return it->second.second;
+    if (it != blocks_.end()) blocks_.erase(it);
+    return blocks_
+        .emplace(layer, std::make_pair(cost_version_[layer], SourceBlocks(points_[layer], cost_[layer], control_.metric)))
+        .first->second.second;
   }
 
   // Index per layer of the cheapest path (ties: the lowest index of the last layer); empty if none.
@@ -246,7 +226,8 @@ class ClearLayeredSearch {
   // Per layer: target index -> sorted source indices whose motion to it is not clear.
   std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;
-  std::unordered_map<size_t, SourceColumns> columns_;  // per layer: targets given a new exclusion since the last relaxation
+  std::unordered_map<size_t, std::pair<uint64_t, SourceBlocks>> blocks_;  // per layer, with its cost version
+  std::vector<uint64_t> cost_version_;  // per layer: bumped when a cost changes
   std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;

@@ -1,0 +1,35 @@
+// A layer's sources prepared for the best-source search of single targets, as the layered
+// search needs after a rejected motion: the finite-cost sources in the layer's tile order (k-d
+// order, so that runs of kSize are compact), coordinates by dimension, and per run of kSize its
+// box and minimum cost. A block whose minimum cost plus the distance from the target to its box
+// cannot beat the best so far is skipped. Weights come from the relaxation's vector kernel, so
+// they are bit-identical to edgeWeight's. Immutable once built; best() is thread-safe.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "roadmap/layered_relaxation.h"
+
+namespace roadmap {
+
+class SourceBlocks {
+ public:
+  static constexpr uint32_t kSize = 64;
+
+  // layer.order may be empty (index order). cost: per layer index, +inf for unreachable.
+  SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric);
+
+  // The minimum of cost(u) + w(u, t) over the sources u not in `excluded` (sorted ascending),
+  // ties to the lowest u; +inf and -1 when none. Returns the weights computed.
+  uint64_t best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
+
+ private:
+  Metric metric_;
+  uint32_t n_ = 0, blocks_ = 0;
+  std::vector<double> soa_[kFeatureDims], cost_;  // padded for the kernel
+  std::vector<int32_t> index_;                    // layer index of each position
+  std::vector<double> lo_[kFeatureDims], hi_[kFeatureDims], min_cost_;
+};
+
+}  // namespace roadmap
