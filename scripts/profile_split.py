@@ -20,7 +20,7 @@ STAGES = [
     (r"relaxRun|tile::.*relax", "relaxation: kernel (float screen + exact double recheck)"),
     (r"mayImprove|bounds<|relaxTile|relaxLayerTiled|introsort|gatherSources|screenSlack|loadTile", "relaxation: block bounds, ordering of blocks, tile set-up"),
     (r"kdOrder|introselect|nth_element", "relaxation: k-d ordering of layers"),
-    (r"bestSource|leafWeights|relaxAgain|columns", "re-relaxation after rejected motions"),
+    (r"bestSource|leafWeights|relaxAgain|SourceBlocks|pair<double, unsigned int>", "re-relaxation after rejected motions"),
     (r"inCollision|pointToArc|pointToSegment|SampleSet::pose|collides|distanceTo|arcCloser|fartherThan|coversBox|"
      r"hypot|sincos|atan2|__sin|__cos|nanoflann|Obstacle|Box|Capsule|Points|Sphere", "collision purge and motion checks"),
     (r"MotionSearch|certify|checkMotion|checkPath|motion", "collision purge and motion checks"),

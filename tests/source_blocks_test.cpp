@@ -1,6 +1,6 @@
 // The pruned best-source search of one target (used by the layered search after a rejected
 // motion) against a plain loop written here: every source, cost + edgeWeight, ties to the lowest
-// index, excluded sources skipped. Layers of a few thousand points in k-d order and in index
+// index, excluded sources skipped, and after costs rise. Layers of a few thousand points in k-d order and in index
 // order, duplicate sources (exact ties), infinite costs, thetas at +-pi, both metrics.
 #include <gtest/gtest.h>
 
@@ -81,6 +81,22 @@ void checkLayer(uint64_t seed, size_t n, Metric metric, bool kd_order) {
   }
   EXPECT_GT(ties, 0) << "the layers must hold exact ties";
   EXPECT_GT(with_exclusions, 100);
+  // Costs rise (some sources become unreachable); the blocks follow.
+  std::uniform_real_distribution<double> rise(0.0, 1.0);
+  for (int q = 0; q < 100; ++q) {
+    for (int r = 0; r < 50; ++r) {
+      const uint32_t u = static_cast<uint32_t>(rng() % n);
+      cost[u] = rng() % 5 == 0 ? INFINITY : cost[u] + rise(rng);
+      blocks.update(u, cost[u]);
+    }
+    const Feature t = randomFeature(rng, metric);
+    double best, want;
+    int32_t pred, want_pred;
+    bruteForce(src, cost, t, {}, metric, want, want_pred);
+    blocks.best(t, {}, best, pred);
+    ASSERT_EQ(pred, want_pred) << "after rises, seed " << seed << " query " << q;
+    ASSERT_EQ(best, want);
+  }
 }
 
 }  // namespace

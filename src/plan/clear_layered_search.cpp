@@ -33,7 +33,7 @@ class ClearLayeredSearch {
  public:
   ClearLayeredSearch(const Planner& planner, const std::vector<const std::vector<uint32_t>*>& layers,
                      const PlanQuery& q, ThreadPool* pool, std::chrono::steady_clock::time_point deadline)
-      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_version_(layers.size()), cost_(layers.size()),
+      : planner_(planner), layers_(layers), q_(q), excluded_(layers.size()), fresh_(layers.size()), cost_(layers.size()),
         pred_(layers.size()) {
     control_.metric = q.options.metric;
     control_.max_step = q.options.max_step;
@@ -112,7 +112,7 @@ class ClearLayeredSearch {
         const int32_t v = affected[k];
         if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
-        cost_version_[i] += rose[v];
+        if (rose[v] && blocks_.count(i)) blocks_.at(i).update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
         pred_[i][v] = r.pred[k];
       }
@@ -155,14 +155,11 @@ class ClearLayeredSearch {
     out_.relaxations += blocks(layer - 1).best(points_[layer].features[v], excluded, cost, pred);
   }
 
-  // A layer's sources for bestSource, rebuilt when the layer's costs have changed since.
+  // A layer's sources for bestSource, built at the first need and kept up to date as costs rise.
   const SourceBlocks& blocks(size_t layer) {
     auto it = blocks_.find(layer);
-    if (it != blocks_.end() && it->second.first == cost_version_[layer]) return it->second.second;
-    if (it != blocks_.end()) blocks_.erase(it);
-    return blocks_
-        .emplace(layer, std::make_pair(cost_version_[layer], SourceBlocks(points_[layer], cost_[layer], control_.metric)))
-        .first->second.second;
+    if (it == blocks_.end()) it = blocks_.emplace(layer, SourceBlocks(points_[layer], cost_[layer], control_.metric)).first;
+    return it->second;
   }
 
   // Index per layer of the cheapest path (ties: the lowest index of the last layer); empty if none.
@@ -226,8 +223,7 @@ class ClearLayeredSearch {
   // Per layer: target index -> sorted source indices whose motion to it is not clear.
   std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;
-  std::unordered_map<size_t, std::pair<uint64_t, SourceBlocks>> blocks_;  // per layer, with its cost version
-  std::vector<uint64_t> cost_version_;  // per layer: bumped when a cost changes
+  std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
   std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;

@@ -17,9 +17,13 @@ inline bool beyond(double bound, double best) { return bound - 1e-12 * bound - 1
 
 SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric) : metric_(metric) {
   const size_t size = cost.size();
+  position_.assign(size, -1);
   for (size_t p = 0; p < size; ++p) {
     const uint32_t u = layer.order.empty() ? static_cast<uint32_t>(p) : layer.order[p];
-    if (cost[u] < kInf) index_.push_back(static_cast<int32_t>(u));
+    if (cost[u] < kInf) {
+      position_[u] = static_cast<int32_t>(index_.size());
+      index_.push_back(static_cast<int32_t>(u));
+    }
   }
   n_ = static_cast<uint32_t>(index_.size());
   blocks_ = (n_ + kSize - 1) / kSize;
@@ -41,6 +45,14 @@ SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& 
     cost_[i] = cost[u];
     min_cost_[b] = std::min(min_cost_[b], cost[u]);
   }
+}
+
+void SourceBlocks::update(uint32_t u, double cost) {
+  if (position_[u] < 0) return;
+  const uint32_t p = static_cast<uint32_t>(position_[u]), b = p / kSize;
+  cost_[p] = cost;
+  min_cost_[b] = kInf;
+  for (uint32_t i = b * kSize; i < std::min(n_, (b + 1) * kSize); ++i) min_cost_[b] = std::min(min_cost_[b], cost_[i]);
 }
 
 uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost,

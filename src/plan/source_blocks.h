@@ -2,7 +2,7 @@
 // search needs after a rejected motion: the finite-cost sources in the layer's tile order (k-d
 // order, so that runs of kSize are compact), coordinates by dimension, and per run of kSize its
 // box and minimum cost. A block whose minimum cost plus the distance from the target to its box
-// cannot beat the best so far is skipped. Weights come from the relaxation's vector kernel, so
+// cannot beat the best so far is skipped. Costs may rise afterwards (update). Weights come from the relaxation's vector kernel, so
 // they are bit-identical to edgeWeight's. Immutable once built; best() is thread-safe.
 #pragma once
 
@@ -24,11 +24,16 @@ class SourceBlocks {
   // ties to the lowest u; +inf and -1 when none. Returns the weights computed.
   uint64_t best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
 
+  // Source u's cost has changed to `cost` (the layered search only raises costs; an unreachable
+  // source stays unreachable). Not thread-safe against best().
+  void update(uint32_t u, double cost);
+
  private:
   Metric metric_;
   uint32_t n_ = 0, blocks_ = 0;
   std::vector<double> soa_[kFeatureDims], cost_;  // padded for the kernel
   std::vector<int32_t> index_;                    // layer index of each position
+  std::vector<int32_t> position_;                 // position of each layer index, -1 if unreachable
   std::vector<double> lo_[kFeatureDims], hi_[kFeatureDims], min_cost_;
 };
 
