@@ -5,13 +5,18 @@
     answer = client.plan(PlanRequest(ConfigId(123456789), Point(0.1, 0.2, 0.3),
                                      obstacles=[Sphere([0.0, 0.1, 0.25], 0.05)]))
     print(answer.status, answer.cost, len(answer.waypoints))
+
+Obstacles: Sphere, Box, Capsule, Points (checked when made: InvalidRequest names the field), or Obstacle
+(any JSON, unchecked).
 """
 from .client import RoadmapClient
-from .errors import ApiError, RoadmapError, TransportError
+from .errors import ApiError, InvalidRequest, RoadmapError, TransportError
 from .models import (Arc, ConfigId, ConfigLengths, FkAnswer, Health, Obstacle, Options, PlanAnswer, PlanRequest,
-                     PlanStats, Point, RoadmapInfo, Sphere, Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
+                     PlanStats, Point, RoadmapInfo, Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
+from .obstacles import MAX_OBSTACLES, MAX_POINTS, Box, Capsule, Points, Sphere
 
 __version__ = "1.0.0"
-__all__ = ["RoadmapClient", "ApiError", "RoadmapError", "TransportError", "Arc", "ConfigId", "ConfigLengths",
-           "FkAnswer", "Health", "Obstacle", "Options", "PlanAnswer", "PlanRequest", "PlanStats", "Point", "RoadmapInfo",
-           "Sphere", "Trajectory", "TrajectoryOptions", "TrajectoryPoint", "Waypoint"]
+__all__ = ["RoadmapClient", "ApiError", "InvalidRequest", "RoadmapError", "TransportError", "Arc", "Box", "Capsule",
+           "ConfigId", "ConfigLengths", "FkAnswer", "Health", "MAX_OBSTACLES", "MAX_POINTS", "Obstacle", "Options",
+           "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "Sphere", "Trajectory",
+           "TrajectoryOptions", "TrajectoryPoint", "Waypoint"]

@@ -7,8 +7,9 @@ import urllib.error
 import urllib.request
 from typing import Any, Callable, List, Mapping, Optional, Sequence, Union
 
-from .errors import ApiError, TransportError
+from .errors import ApiError, InvalidRequest, TransportError
 from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, RoadmapInfo
+from .obstacles import MAX_OBSTACLES, MAX_POINTS, check_obstacles
 
 RequestLike = Union[PlanRequest, Mapping[str, Any]]
 
@@ -20,15 +21,20 @@ class RoadmapClient:
     retries: how often a 503 (overloaded, not_ready) is retried, after waiting its Retry-After
              (default 1 s if absent). A Retry-After longer than max_retry_wait is not waited for: the
              503 is raised at once as ApiError.
+    max_obstacles, max_points: the server's --max-obstacles and --max-points (its defaults here); a
+             PlanRequest beyond them raises InvalidRequest before it is sent. None: not checked here.
     """
 
     def __init__(self, base_url: str = "http://127.0.0.1:8080", timeout: float = 30.0, retries: int = 3,
-                 max_retry_wait: float = 10.0, sleep: Callable[[float], None] = time.sleep):
+                 max_retry_wait: float = 10.0, sleep: Callable[[float], None] = time.sleep,
+                 max_obstacles: Optional[int] = MAX_OBSTACLES, max_points: Optional[int] = MAX_POINTS):
         self.base_url = base_url.rstrip("/")
         self.timeout = timeout
         self.retries = retries
         self.max_retry_wait = max_retry_wait
         self._sleep = sleep
+        self.max_obstacles = max_obstacles
+        self.max_points = max_points
 
     # ---- endpoints ----
 
@@ -42,16 +48,16 @@ class RoadmapClient:
         return FkAnswer.from_json(self._call("POST", "/v1/fk", {"config": config.to_json()}))
 
     def plan(self, request: RequestLike) -> PlanAnswer:
-        return PlanAnswer.from_json(self._call("POST", "/v1/plan", _request_json(request)))
+        return PlanAnswer.from_json(self._call("POST", "/v1/plan", self._request_json(request)))
 
     def ik(self, request: RequestLike) -> PlanAnswer:
-        return PlanAnswer.from_json(self._call("POST", "/v1/ik", _request_json(request)))
+        return PlanAnswer.from_json(self._call("POST", "/v1/ik", self._request_json(request)))
 
     def plan_batch(self, queries: Sequence[RequestLike],
                    options: Optional[Options] = None) -> List[Union[PlanAnswer, ApiError]]:
         """POST /v1/plan/batch (SPEC 10.5): one result per query, in order; a query the server refused is
         an ApiError in its place (http_status 0: it has no HTTP status of its own), never raised."""
-        body: dict = {"queries": [_request_json(q) for q in queries]}
+        body: dict = {"queries": [self._request_json(q, "queries[%d]." % i) for i, q in enumerate(queries)]}
         if options is not None:
             body["options"] = options.to_json()
         answer = self._call("POST", "/v1/plan/batch", body)
@@ -59,6 +65,15 @@ class RoadmapClient:
         if not isinstance(results, list) or len(results) != len(queries):
             raise TransportError("batch answer without one result per query")
         return [ApiError.from_body(r, 0) if "error" in r else PlanAnswer.from_json(r) for r in results]
+
+    def _request_json(self, request: RequestLike, where: str = "") -> dict:
+        if not isinstance(request, PlanRequest):
+            return dict(request)
+        try:
+            check_obstacles(request.obstacles, self.max_obstacles, self.max_points)
+        except InvalidRequest as e:
+            raise InvalidRequest(where + e.field, e.detail, e.code) from None
+        return request.to_json()
 
     # ---- transport ----
 
@@ -96,10 +111,6 @@ class RoadmapClient:
         except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as e:
             reason = getattr(e, "reason", e)
             raise TransportError("%s %s%s: %s" % (method, self.base_url, path, reason)) from e
-
-
-def _request_json(request: RequestLike) -> dict:
-    return request.to_json() if isinstance(request, PlanRequest) else dict(request)
 
 
 def _parse(payload: bytes, status: int) -> dict:

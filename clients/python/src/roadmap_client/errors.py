@@ -26,3 +26,18 @@ class ApiError(RoadmapError):
 
 class TransportError(RoadmapError):
     """No usable answer: connection refused or reset, a timeout, or a body that is not JSON."""
+
+
+class InvalidRequest(RoadmapError, ValueError):
+    """Refused by the client before anything is sent: a value the server would refuse with a 400.
+
+    field: the offending field as the server names it (`half_extents[1]` in an obstacle, `obstacles[3].points`
+    in a request); code: the server's code for the same refusal (`invalid_field`, `too_many_points`,
+    `too_many_obstacles`)."""
+
+    def __init__(self, field: str, detail: str, code: str = "invalid_field"):
+        super().__init__("%s %s" % (field, detail))
+        self.field = field
+        self.detail = detail          # what is wrong with it ("must be positive, got 0.0")
+        self.code = code
+        self.message = "%s %s" % (field, detail)

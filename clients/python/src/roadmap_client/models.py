@@ -5,6 +5,8 @@ JSON in `raw`, and ignore fields they do not know (a newer server may add some).
 from dataclasses import dataclass, field, fields
 from typing import Any, Dict, List, Optional, Sequence, Union
 
+from .obstacles import Box, Capsule, Points, Sphere
+
 Vec3 = List[float]
 SectionLengths = List[List[float]]  # three sections of [l1, l2(, l3)]
 
@@ -45,17 +47,9 @@ Target = Union[ConfigId, ConfigLengths, Point]
 
 
 @dataclass(frozen=True)
-class Sphere:
-    center: Sequence[float]
-    radius: float
-
-    def to_json(self) -> dict:
-        return {"type": "sphere", "center": list(self.center), "radius": self.radius}
-
-
-@dataclass(frozen=True)
 class Obstacle:
-    """Any obstacle kind the server knows, as its JSON fields (e.g. {"type": "box", ...})."""
+    """Any obstacle as its JSON fields (e.g. a kind newer than this client), sent as is, unchecked; the
+    typed kinds Sphere, Box, Capsule and Points are checked when made (obstacles.py)."""
     fields: Dict[str, Any]
 
     def to_json(self) -> dict:
@@ -105,7 +99,7 @@ class PlanRequest:
     """A request of POST /v1/plan and POST /v1/ik (IK needs a configuration as start)."""
     start: Target
     goal: Target
-    obstacles: Sequence[Union[Sphere, Obstacle]] = ()
+    obstacles: Sequence[Union[Sphere, Box, Capsule, Points, Obstacle]] = ()
     options: Optional[Options] = None
 
     def to_json(self) -> dict:
