@@ -1,14 +1,18 @@
 """The Python client (clients/python) against a real roadmap-server on loopback: typed answers equal to the
 raw API's, errors with the API's code and HTTP status, retries on 503 after Retry-After, timeouts, batch,
-`pip install` of the package and its examples."""
+`pip install` of the package and its examples; every obstacle kind planned around and checked clear by
+dense sampling of the answer's motion with this file's own kinematics; bad obstacle values refused by the
+client, named as the server names them."""
 import http.server
 import json
+import math
 import os
 import shutil
 import socket
 import subprocess
 import sys
 import threading
+import random
 import time
 import unittest
 
@@ -24,6 +28,133 @@ def without_times(answer):
     a = h.without_times(answer)
     a.get("stats", {}).pop("refine_ms", None)
     return a
+
+
+# ---- independent geometry: the closed-form kinematics of SPEC section 1 and each kind's distance ----
+
+def _versine_over_x(x):
+    if abs(x) < 1e-3:
+        return x * (0.5 - x * x * (1 / 24 - x * x / 720))
+    return 2 * math.sin(0.5 * x) ** 2 / x
+
+
+def _sinc(x):
+    return 1 - x * x * (1 / 6 - x * x / 120) if abs(x) < 1e-3 else math.sin(x) / x
+
+
+def _mat_vec(m, v):
+    return [sum(m[i][k] * v[k] for k in range(3)) for i in range(3)]
+
+
+def _mat_mul(a, b):
+    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
+
+
+def arm_samples(lengths, robot, per_section=24, per_joint=6):
+    """Points on the three arcs and the joint segments of the configuration `lengths` ([[l1, l2, ...] x 3]),
+    and its tip; robot: /v1/roadmap's robot (r, L, sigma, gamma)."""
+    R, p = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]], [0.0, 0.0, 0.0]
+    pts = []
+    for l1, l2 in ((s[0], s[1]) for s in lengths):
+        theta = math.atan2(math.sqrt(3) * l2, 2 * l1 - l2)
+        phi = 2 * math.sqrt(l1 * l1 - l1 * l2 + l2 * l2) / (robot["r"] * math.sqrt(3))
+        L, c, s = robot["L"], math.cos(theta), math.sin(theta)
+
+        def local(xi):
+            radial = L * xi * _versine_over_x(xi * phi)
+            return [radial * c, radial * s, L * xi * _sinc(xi * phi)]
+        for k in range(per_section + 1):
+            q = _mat_vec(R, local(k / per_section))
+            pts.append([p[i] + q[i] for i in range(3)])
+        end = pts[-1]
+        ca, sa = math.cos(phi), math.sin(phi)
+        bend = [[1 + c * c * (ca - 1), c * s * (ca - 1), c * sa], [c * s * (ca - 1), 1 + s * s * (ca - 1), s * sa],
+                [-c * sa, -s * sa, ca]]
+        R = _mat_mul(R, bend)
+        sigma = robot.get("sigma", 0.0)
+        p = [end[i] + sigma * R[i][2] for i in range(3)]
+        for k in range(1, per_joint + 1):
+            pts.append([end[i] + (p[i] - end[i]) * k / per_joint for i in range(3)])
+        g = robot.get("gamma", 0.0)
+        R = _mat_mul(R, [[math.cos(g), -math.sin(g), 0], [math.sin(g), math.cos(g), 0], [0, 0, 1]])
+    return pts, p
+
+
+def motion_samples(waypoints, robot, steps=24):
+    """Arm points along the answer's motion: the nine lengths linear between waypoints (SPEC 10.1)."""
+    for w0, w1 in zip(waypoints, waypoints[1:]):
+        for k in range(steps + (w1 is waypoints[-1])):
+            u = k / steps
+            yield arm_samples([[a + u * (b - a) for a, b in zip(s0, s1)] for s0, s1 in zip(w0.lengths, w1.lengths)],
+                              robot)[0]
+
+
+def _sub(a, b):
+    return [x - y for x, y in zip(a, b)]
+
+
+def _norm(v):
+    return math.sqrt(sum(x * x for x in v))
+
+
+def distance_function(ob):
+    """d(p): the distance of point p to obstacle ob (a roadmap_client kind), 0 inside."""
+    if isinstance(ob, rc.Sphere):
+        return lambda p: max(0.0, _norm(_sub(p, ob.center)) - ob.radius)
+    if isinstance(ob, rc.Box):
+        w, x, y, z = (v / _norm(ob.rotation) for v in (ob.rotation or (1, 0, 0, 0)))
+        rot = [[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+               [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+               [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]]
+
+        def box(p):
+            d = _sub(p, ob.center)
+            q = [sum(rot[k][i] * d[k] for k in range(3)) for i in range(3)]  # R^T d: into the box frame
+            return _norm([max(0.0, abs(q[i]) - ob.half_extents[i]) for i in range(3)])
+        return box
+    if isinstance(ob, rc.Capsule):
+        ab = _sub(ob.b, ob.a)
+
+        def capsule(p):
+            t = sum(u * v for u, v in zip(_sub(p, ob.a), ab)) / max(sum(v * v for v in ab), 1e-300)
+            t = min(1.0, max(0.0, t))
+            return max(0.0, _norm(_sub(p, [a + t * v for a, v in zip(ob.a, ab)])) - ob.radius)
+        return capsule
+    centre = [sum(q[i] for q in ob.points) / len(ob.points) for i in range(3)]
+    extent = max(_norm(_sub(q, centre)) for q in ob.points) + ob.radius
+
+    def cloud(p):
+        far = _norm(_sub(p, centre)) - extent  # a lower bound; exact points only where it could matter
+        if far > 0.05:
+            return far
+        return max(0.0, min(_norm(_sub(p, q)) for q in ob.points) - ob.radius)
+    return cloud
+
+
+def smallest_distance(waypoints, robot, ob):
+    d = distance_function(ob)
+    return min(min(d(p) for p in pts) for pts in motion_samples(waypoints, robot))
+
+
+def sphere_cloud(center, radius, n):
+    golden = math.pi * (3 - math.sqrt(5))
+    out = []
+    for k in range(n):
+        z = 1 - (2 * k + 1) / n
+        r = math.sqrt(max(0.0, 1 - z * z))
+        out.append([center[0] + radius * r * math.cos(golden * k), center[1] + radius * r * math.sin(golden * k),
+                    center[2] + radius * z])
+    return out
+
+
+def kind_around(kind, c, size):
+    if kind == "sphere":
+        return rc.Sphere(c, size)
+    if kind == "box":
+        return rc.Box(c, [size, 0.6 * size, 0.8 * size], rotation=[0.8, 0.2, 0.5, -0.3])  # not unit: normalized
+    if kind == "capsule":
+        return rc.Capsule([c[0] - size, c[1] + 0.5 * size, c[2]], [c[0] + size, c[1] - 0.5 * size, c[2]], 0.6 * size)
+    return rc.Points(sphere_cloud(c, size, 150), 0.01)
 
 
 class ScriptedServer:
@@ -129,6 +260,104 @@ class ClientTest(unittest.TestCase):
         if mentions:
             self.assertIn(mentions, ctx.exception.message)
         return ctx.exception
+
+    ARM_RADIUS = 0.01
+
+    def test_plans_with_each_obstacle_kind_keep_clear_of_it(self):
+        """Each kind is put on the obstacle-free answer's path (at a middle waypoint's tip: that motion
+        collides by this file's own check), planned around, and the new motion is densely sampled clear."""
+        robot = self.client.roadmap().robot
+        rng = random.Random(2026)
+        options = rc.Options(arm_radius=self.ARM_RADIUS, refine="cubes")
+        for kind in ("sphere", "box", "capsule", "points"):
+            with self.subTest(kind=kind):
+                tried = self.plan_around(kind, robot, rng, options)
+                self.assertIsNotNone(tried, "no query found whose free path the %s blocks and that has a path" % kind)
+
+    def plan_around(self, kind, robot, rng, options):
+        for _ in range(40):
+            start, goal = rng.randrange(self.n), rng.randrange(self.n)
+            free = self.client.plan(rc.PlanRequest(rc.ConfigId(start), rc.ConfigId(goal), options=options))
+            if not free.ok or len(free.waypoints) < 5:
+                continue
+            for w in free.waypoints:  # this file's kinematics are the server's (else the check means nothing)
+                self.assertLess(_norm(_sub(arm_samples(w.lengths, robot)[1], w.tip)), 1e-9)
+            ob = kind_around(kind, free.waypoints[len(free.waypoints) // 2].tip, 0.03)
+            self.assertLess(smallest_distance(free.waypoints, robot, ob), self.ARM_RADIUS)
+            answer = self.client.plan(rc.PlanRequest(rc.ConfigId(start), rc.ConfigId(goal), [ob], options))
+            if not answer.ok:
+                continue
+            clearance = smallest_distance(answer.waypoints, robot, ob) - self.ARM_RADIUS
+            self.assertGreaterEqual(clearance, -1e-9, "%s: the answer's motion comes within %.2e m of it" % (kind, clearance))
+            self.assertGreaterEqual(clearance + 1e-5, answer.stats.min_clearance)  # a lower bound is no larger
+            return answer
+        return None
+
+    BAD_OBSTACLES = [  # (make, field, the same value as raw JSON)
+        (lambda: rc.Box([0, 0, 0], [0.1, 0.0, 0.1]), "half_extents[1]",
+         {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.0, 0.1]}),
+        (lambda: rc.Box([0, 0, 0], [0.1, 0.1]), "half_extents", {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.1]}),
+        (lambda: rc.Box([0, 0, 0], [0.1, 0.1, 101]), "half_extents[2]",
+         {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.1, 101]}),
+        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [0, 0, 0, 0]), "rotation",
+         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 0]}),
+        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [1, 0, 0]), "rotation",
+         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 0]}),
+        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [1, 0, 2e3, 0]), "rotation[2]",
+         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 2e3, 0]}),
+        (lambda: rc.Box([0, 1001, 0], [1, 1, 1]), "center[1]", {"type": "box", "center": [0, 1001, 0], "half_extents": [1, 1, 1]}),
+        (lambda: rc.Capsule([0, 0, 0], [0, 0, 1], -1), "radius", {"type": "capsule", "a": [0, 0, 0], "b": [0, 0, 1], "radius": -1}),
+        (lambda: rc.Capsule([0, 0, 0], [0, "1", 1], 0.1), "b[1]", {"type": "capsule", "a": [0, 0, 0], "b": [0, "1", 1], "radius": 0.1}),
+        (lambda: rc.Capsule([0, 0], [0, 0, 1], 0.1), "a", {"type": "capsule", "a": [0, 0], "b": [0, 0, 1], "radius": 0.1}),
+        (lambda: rc.Points([[0, 0, 0], [0, 0]], 0.1), "points[1]", {"type": "points", "points": [[0, 0, 0], [0, 0]], "radius": 0.1}),
+        (lambda: rc.Points([[0, 0, 0]], 0), "radius", {"type": "points", "points": [[0, 0, 0]], "radius": 0}),
+        (lambda: rc.Points([[0, 0, True]], 0.1), "points[0][2]", {"type": "points", "points": [[0, 0, True]], "radius": 0.1}),
+        (lambda: rc.Sphere([0, 0, 0], 200), "radius", {"type": "sphere", "center": [0, 0, 0], "radius": 200}),
+    ]
+
+    def test_bad_obstacle_values_are_refused_by_the_client_naming_the_field(self):
+        good = {"start": {"id": 1}, "goal": {"point": [0.0, 0.0, 0.3]}}
+        for make, field_name, raw in self.BAD_OBSTACLES:
+            with self.subTest(field=field_name, raw=raw):
+                with self.assertRaises(rc.InvalidRequest) as ctx:
+                    make()
+                self.assertEqual((ctx.exception.field, ctx.exception.code), (field_name, "invalid_field"))
+                self.assertTrue(str(ctx.exception).startswith(field_name + " must "), str(ctx.exception))
+                # The server refuses the same value and names the same field.
+                e = self.assertApiError(lambda: self.client.plan(dict(good, obstacles=[raw])), 400, "invalid_field")
+                self.assertIn("obstacles[0].%s must" % field_name, e.message)
+        for nan in (float("nan"), float("inf")):
+            with self.assertRaises(rc.InvalidRequest) as ctx:
+                rc.Capsule([0, 0, 0], [0, 0, nan], 0.1)
+            self.assertEqual(ctx.exception.field, "b[2]")
+
+    def test_limits_are_checked_before_sending(self):
+        stub = ScriptedServer([(200, {}, HEALTH)])
+        try:
+            client = rc.RoadmapClient(stub.url, max_points=300, max_obstacles=3)
+            cloud = rc.Points(sphere_cloud([0, 0, 0.3], 0.05, 200), 0.01)
+            req = rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [rc.Sphere([1, 1, 1], 0.1), cloud, cloud])
+            with self.assertRaises(rc.InvalidRequest) as ctx:
+                client.plan(req)
+            self.assertEqual((ctx.exception.field, ctx.exception.code), ("obstacles[2].points", "too_many_points"))
+            self.assertIn("at most 300", str(ctx.exception))
+            with self.assertRaises(rc.InvalidRequest) as ctx:
+                client.plan_batch([self.request(1, 2), rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [cloud] * 4)])
+            self.assertEqual((ctx.exception.field, ctx.exception.code), ("queries[1].obstacles", "too_many_obstacles"))
+            self.assertEqual(stub.requests, 0)  # nothing was sent
+        finally:
+            stub.close()
+        with self.assertRaises(rc.InvalidRequest) as ctx:
+            rc.Points([[0, 0, 0]] * (rc.MAX_POINTS + 1), 0.01)
+        self.assertEqual((ctx.exception.field, ctx.exception.code), ("points", "too_many_points"))
+
+    def test_values_at_the_limits_are_accepted_by_client_and_server(self):
+        edge = [rc.Sphere([1000, -1000, 1000], 100), rc.Box([0, 0, -1000], [100, 1e-6, 100], [1e3, 0, 0, 0]),
+                rc.Box([0, 0, -600], [1, 1, 1], [0, 0, 1e-6, 0]), rc.Capsule([5, 5, 5], [5, 5, 5], 0.5),
+                rc.Points([], 0.01), rc.Points([[-1000, 1000, 0]], 100)]
+        answer = self.client.plan(rc.PlanRequest(rc.ConfigId(3), rc.ConfigId(self.n // 2), edge))
+        self.assertIn(answer.status, ("ok", "no_path"))
+        self.assertEqual(answer.raw["stats"].get("min_clearance") is None, not answer.ok)
 
     def test_errors_carry_the_api_code_and_http_status(self):
         c = self.client
