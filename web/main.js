@@ -2,6 +2,7 @@
 import * as api from "./api.js";
 import { armShape } from "./kinematics.js";
 import { Motion } from "./motion.js";
+import { FIELDS, describe, newObstacle, toApi } from "./obstacles.js";
 import { COLORS, Scene3D } from "./scene.js";
 
 const $ = (id) => document.getElementById(id);
@@ -18,7 +19,7 @@ const state = {
   refusedOnPurpose: 0,
 };
 const scene = new Scene3D($("view"));
-window.viewer = { state, scene };  // read by the browser test
+window.viewer = { state, scene, toApi };  // read by the browser test
 
 function setBusy(kind, text) {
   document.body.dataset.state = kind;
@@ -79,25 +80,56 @@ function togglePicking() {
 }
 
 // ---- obstacles ----
+// state.obstacles are the panel's obstacles (obstacles.js); the scene and the server get their API form.
 function redrawObstacles() {
-  scene.setObstacles(state.obstacles, state.selected);
-  const list = state.obstacles.map((o, i) => `${i === state.selected ? "▸ " : ""}${o.type} ` +
-    `(${o.center.map((x) => x.toFixed(3)).join(", ")}) r ${o.radius.toFixed(3)}`);
-  $("obstacle-list").innerHTML = list.length ? list.join("<br>") : "none; drag a sphere to move it";
+  scene.setObstacles(state.obstacles.map(toApi), state.selected);
+  const list = state.obstacles.map((o, i) => `${i === state.selected ? "▸ " : ""}${describe(o)}`);
+  $("obstacle-list").innerHTML = list.length ? list.join("<br>") : "none; drag an obstacle to move it";
 }
 
-function addSphere() {
+function addObstacle(type) {
   const startTip = state.startLengths ? armShape(state.startLengths, state.robot).tip : [0, 0, 0.3];
   const center = startTip.map((x, k) => Math.round(((x + state.goal[k]) / 2) * 1e3) / 1e3);
-  const radius = Math.max(Number($("sphere-radius").value) || 0.05, 0.005);
-  state.obstacles.push({ type: "sphere", center, radius });
-  state.selected = state.obstacles.length - 1;
+  state.obstacles.push(newObstacle(type, center));
+  selectObstacle(state.obstacles.length - 1);
+}
+
+function selectObstacle(i) {
+  state.selected = i;
+  showSizeFields();
   redrawObstacles();
 }
 
-function selectSphere(i) {
-  state.selected = i;
-  $("sphere-radius").value = state.obstacles[i].radius;
+function deleteObstacle() {
+  if (state.selected < 0) return;
+  state.obstacles.splice(state.selected, 1);
+  selectObstacle(state.obstacles.length - 1);
+}
+
+// The size fields of the selected obstacle's kind, filled with its values.
+function showSizeFields() {
+  const o = state.obstacles[state.selected];
+  for (const f of FIELDS) {
+    const shown = !!o && f.kinds.includes(o.type);
+    const label = $(`ob-${f.key}`).parentElement;
+    label.hidden = !shown;
+    if (!shown) continue;
+    label.firstChild.textContent = f.label(o) + " ";
+    $(`ob-${f.key}`).value = f.get(o);
+  }
+}
+
+function editSize(f) {
+  const o = state.obstacles[state.selected];
+  if (!o || !f.kinds.includes(o.type)) return;
+  const raw = $(`ob-${f.key}`).value, v = f.options ? raw : Number(raw);
+  if (f.options ? f.options.includes(v) : Number.isFinite(v)) f.set(o, v);
+  showSizeFields();
+  redrawObstacles();
+}
+
+function moveObstacle(i, center) {
+  state.obstacles[i].center = center.map((x) => Math.round(x * 1e4) / 1e4);
   redrawObstacles();
 }
 
@@ -106,7 +138,7 @@ function buildRequest() {
   const start = state.start.kind === "id" ? { id: state.start.id } : { lengths: state.start.lengths };
   const v = Number($("vmax").value), a = Number($("amax").value);
   return {
-    start, goal: { point: state.goal }, obstacles: state.obstacles,
+    start, goal: { point: state.goal }, obstacles: state.obstacles.map(toApi),
     options: { metric: $("metric").value, refine: $("refine").value, arm_radius: armRadius(),
                trajectory: { max_velocity: v, max_acceleration: a, dt: TRAJECTORY_DT } },
   };
@@ -226,18 +258,9 @@ function wire() {
   $("start-current").addEventListener("click", useCurrentPose);
   for (const id of ["goal-x", "goal-y", "goal-z"]) $(id).addEventListener("change", goalFromInputs);
   $("goal-pick").addEventListener("click", togglePicking);
-  $("sphere-add").addEventListener("click", addSphere);
-  $("sphere-delete").addEventListener("click", () => {
-    if (state.selected < 0) return;
-    state.obstacles.splice(state.selected, 1);
-    state.selected = state.obstacles.length - 1;
-    redrawObstacles();
-  });
-  $("sphere-radius").addEventListener("change", () => {
-    const r = Number($("sphere-radius").value);
-    if (state.selected >= 0 && r > 0) state.obstacles[state.selected].radius = r;
-    redrawObstacles();
-  });
+  for (const type of ["sphere", "box", "capsule", "points"]) $(`add-${type}`).addEventListener("click", () => addObstacle(type));
+  $("obstacle-delete").addEventListener("click", deleteObstacle);
+  for (const f of FIELDS) $(`ob-${f.key}`).addEventListener("change", () => editSize(f));
   $("arm-radius").addEventListener("change", () => state.shown && showPose(state.shown));
   $("plan").addEventListener("click", plan);
   $("play").addEventListener("click", togglePlay);
@@ -259,11 +282,8 @@ function wire() {
       setPlayer();
     });
   scene.onGoalPicked = (p) => setGoal(p);
-  scene.onSphereSelected = selectSphere;
-  scene.onSphereMoved = (i, c) => {
-    state.obstacles[i].center = c.map((x) => Math.round(x * 1e4) / 1e4);
-    redrawObstacles();
-  };
+  scene.onObstacleSelected = selectObstacle;
+  scene.onObstacleMoved = moveObstacle;
 }
 
 async function init() {
@@ -278,7 +298,7 @@ async function init() {
   const n = state.info.configurations;
   await setStartId(n > 123456789 ? 123456789 : Math.floor(n / 3));
   setGoal(state.goal);
-  redrawObstacles();
+  selectObstacle(-1);
   setBusy("idle", "");
   requestAnimationFrame(tick);
 }

@@ -1,4 +1,4 @@
-// The 3D scene: arm, obstacles, cube path, tip paths, goal; picking a goal on a plane and dragging spheres.
+// The 3D scene: arm, obstacles, cube path, tip paths, goal; picking a goal on a plane and dragging obstacles.
 // World frame of the robot: z up, base at the origin.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
@@ -10,8 +10,7 @@ export const COLORS = {
   roadmapPath: 0x1ec8ff,
   ikPath: 0xb27cff,
   cubes: 0x1ec8ff,
-  obstacle: 0xe5484d,
-  obstacleSelected: 0xff8f8f,
+  obstacle: { sphere: 0xe5484d, box: 0xe040c0, capsule: 0xe8e030, points: 0x6cb80c },  // red, magenta, yellow, lime
   goal: 0x3ddc84,
   start: 0xf2f2f2,
 };
@@ -42,8 +41,8 @@ export class Scene3D {
     this.robot = null;
     this.obstacleMeshes = [];
     this.onGoalPicked = null;     // (point) => void
-    this.onSphereMoved = null;    // (index, center) => void
-    this.onSphereSelected = null; // (index) => void
+    this.onObstacleMoved = null;    // (index, center) => void
+    this.onObstacleSelected = null; // (index) => void
     this.pickingGoal = false;
     this.installPointer();
     new ResizeObserver(() => this.resize()).observe(container);
@@ -122,17 +121,20 @@ export class Scene3D {
     return shape.tip;
   }
 
-  // obstacles: API obstacle objects; spheres can be dragged, other kinds are drawn only.
+  // obstacles: API obstacle objects, each drawn as the server sees it; every one can be dragged.
   setObstacles(obstacles, selected) {
     const g = this.groups.obstacles;
     this.clear(g);
     this.obstacleMeshes = [];
     obstacles.forEach((o, i) => {
-      const mesh = obstacleMesh(o, i === selected);
-      if (!mesh) return;
-      mesh.userData.index = i;
-      g.add(mesh);
-      if (o.type === "sphere") this.obstacleMeshes.push(mesh);
+      const object = obstacleObject(o, i === selected);
+      if (!object) return;
+      object.traverse((m) => {
+        m.userData.index = i;
+        if (m.isMesh) this.obstacleMeshes.push(m);
+      });
+      object.userData.center = obstacleCenter(o);
+      g.add(object);
     });
   }
 
@@ -222,17 +224,19 @@ export class Scene3D {
       const hit = caster.intersectObjects(this.obstacleMeshes, false)[0];
       if (!hit) return;
       const index = hit.object.userData.index;
+      const center = new THREE.Vector3(...this.groups.obstacles.children.find((c) => c.userData.index === index)
+        .userData.center);
       const normal = this.camera.getWorldDirection(new THREE.Vector3());
-      drag = { index, plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, hit.object.position),
-               offset: hit.point.clone().sub(hit.object.position) };
+      drag = { index, plane: new THREE.Plane().setFromNormalAndCoplanarPoint(normal, center),
+               offset: hit.point.clone().sub(center) };
       this.controls.enabled = false;
       el.setPointerCapture(ev.pointerId);
-      if (this.onSphereSelected) this.onSphereSelected(index);
+      if (this.onObstacleSelected) this.onObstacleSelected(index);
     });
     el.addEventListener("pointermove", (ev) => {
       if (!drag) return;
       const p = this.ray(ev).ray.intersectPlane(drag.plane, new THREE.Vector3());
-      if (p && this.onSphereMoved) this.onSphereMoved(drag.index, p.sub(drag.offset).toArray());
+      if (p && this.onObstacleMoved) this.onObstacleMoved(drag.index, p.sub(drag.offset).toArray());
     });
     el.addEventListener("pointerup", (ev) => {
       const moved = down && Math.hypot(ev.clientX - down.x, ev.clientY - down.y) > 4;
@@ -257,48 +261,58 @@ function tube(points, radius, color, unlit) {
   return new THREE.Mesh(new THREE.TubeGeometry(curve, Math.max(2 * (v.length - 1), 2), radius, 8, false), mat);
 }
 
-function obstacleMaterial(selected) {
-  return new THREE.MeshStandardMaterial({ color: selected ? COLORS.obstacleSelected : COLORS.obstacle,
-                                          transparent: true, opacity: 0.6, roughness: 0.5, depthWrite: false });
+function obstacleMaterial(type, selected) {
+  // Some of its own colour as emission keeps each kind's hue readable under the bluish sky light; the
+  // selected one glows more (whitening it would wash out its hue). Cloud balls are opaque (hundreds of
+  // overlapping translucent ones wash out) and darker (fully lit, the full colour would clip to pale).
+  const solid = type === "points";
+  const color = new THREE.Color(COLORS.obstacle[type]).multiplyScalar(solid ? 0.45 : 1);
+  return new THREE.MeshStandardMaterial({ color, emissive: color, emissiveIntensity: (solid ? 0 : 0.25) + (selected ? 0.5 : 0),
+                                          transparent: !solid, opacity: solid ? 1 : 0.6, roughness: 0.5,
+                                          depthWrite: solid });
 }
 
-// Spheres of the API, and the other kinds of SPEC section 4 as far as their fields are known.
-function obstacleMesh(o, selected) {
-  const mat = obstacleMaterial(selected);
+// The point a drag moves: a sphere's or box's centre, a capsule's midpoint, a cloud's centroid.
+function obstacleCenter(o) {
+  if (o.type === "capsule") return o.a.map((x, k) => (x + o.b[k]) / 2);
+  if (o.type === "points") {
+    const n = Math.max(o.points.length, 1);
+    return [0, 1, 2].map((k) => o.points.reduce((s, p) => s + p[k], 0) / n);
+  }
+  return o.center;
+}
+
+// The four kinds of the API (docs/http.md); null for one this page does not know or an empty cloud.
+function obstacleObject(o, selected) {
+  const mat = obstacleMaterial(o.type, selected);
   if (o.type === "sphere") {
     const m = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 32, 20), mat);
     m.position.set(...o.center);
     return m;
   }
-  if (o.type === "box" && o.center) {
-    const half = o.half_extents || (o.size && o.size.map((s) => s / 2));
-    if (!half) return null;
-    const m = new THREE.Mesh(new THREE.BoxGeometry(2 * half[0], 2 * half[1], 2 * half[2]), mat);
+  if (o.type === "box") {
+    const h = o.half_extents;
+    const m = new THREE.Mesh(new THREE.BoxGeometry(2 * h[0], 2 * h[1], 2 * h[2]), mat);
     m.position.set(...o.center);
+    const q = o.rotation || [1, 0, 0, 0];  // [w, x, y, z]; three.js takes (x, y, z, w)
+    m.quaternion.set(q[1], q[2], q[3], q[0]).normalize();
     return m;
   }
   if (o.type === "capsule") {
-    const a = o.a || o.p0 || o.start, b = o.b || o.p1 || o.end;
-    if (!a || !b) return null;
-    const group = new THREE.Group();
-    group.add(tube([a, b], o.radius, mat.color.getHex(), false));
-    for (const p of [a, b]) {
-      const s = new THREE.Mesh(new THREE.SphereGeometry(o.radius, 24, 16), mat);
-      s.position.set(...p);
-      group.add(s);
-    }
-    group.children[0].material = mat;
-    return group;
+    const a = new THREE.Vector3(...o.a), b = new THREE.Vector3(...o.b);
+    const axis = b.clone().sub(a);
+    const m = new THREE.Mesh(new THREE.CapsuleGeometry(o.radius, axis.length(), 8, 24), mat);
+    m.position.copy(a).add(b).multiplyScalar(0.5);
+    if (axis.length() > 0) m.quaternion.setFromUnitVectors(new THREE.Vector3(0, 1, 0), axis.normalize());
+    return m;
   }
-  if (o.type === "points" && Array.isArray(o.points)) {
-    const group = new THREE.Group();
-    const geo = new THREE.SphereGeometry(Math.max(o.radius || 0, 0.002), 10, 8);
-    for (const p of o.points) {
-      const s = new THREE.Mesh(geo, mat);
-      s.position.set(...p);
-      group.add(s);
-    }
-    return group;
+  if (o.type === "points" && o.points.length) {
+    const geo = new THREE.SphereGeometry(Math.max(o.radius, 0.001), 10, 8);
+    const m = new THREE.InstancedMesh(geo, mat, o.points.length);
+    const at = new THREE.Matrix4();
+    o.points.forEach((p, i) => m.setMatrixAt(i, at.makeTranslation(p[0], p[1], p[2])));
+    m.computeBoundingSphere();
+    return m;
   }
   return null;
 }

@@ -1,10 +1,12 @@
 """The viewer in a real browser: a roadmap-server on loopback, Debian's chromium driven by viewer_test.mjs.
 
-Without --data it builds a small roadmap and picks, with roadmap-query, a start, goal and sphere that have
-a path (so the test knows the page must show one). With --data it serves that store (for the README figure:
---data /work/store-full --screenshot docs/figures/viewer.png) and poses the README's example query.
+Without --data it builds a small roadmap and picks, with roadmap-query, a start, goal, sphere, box and
+capsule that have a path (so the test knows the page must show one). With --data it serves that store (for
+the README figure: --data /work/store-full --screenshot docs/figures/viewer.png) and poses the README's
+example query with a box, a capsule and a point cloud beside its sphere.
 """
 import argparse
+import math
 import os
 import random
 import subprocess
@@ -20,26 +22,68 @@ sys.path.insert(0, os.path.join(SOURCE, "tests", "integration"))
 import harness as h  # noqa: E402
 
 ARM_RADIUS = 0.0125  # the page's default arm radius, sent with every query
+# The README figure's box (x, y, z, hx, hy, hz, yaw, pitch), capsule (x, y, z, length, r, yaw, pitch) and
+# cloud (x, y, z, extent, count, point radius) beside its sphere, near the path of its query.
+FIGURE_BOX = [0.08, 0.08, 0.33, 0.04, 0.025, 0.015, 35, 20]
+FIGURE_CAPSULE = [0.12, 0.0, 0.2, 0.1, 0.015, 70, 15]
+FIGURE_CLOUD = [-0.05, 0.18, 0.3, 0.03, 600, 0.004]
+
+
+# The page's API form of its box, capsule and cloud (web/obstacles.js), for roadmap-query to check.
+def yaw_pitch_quaternion(yaw, pitch):
+    y, p = math.radians(yaw) / 2, math.radians(pitch) / 2
+    return [round(v, 9) for v in (math.cos(y) * math.cos(p), math.sin(y) * math.sin(p), -math.cos(y) * math.sin(p),
+                                  math.sin(y) * math.cos(p))]
+
+
+def page_obstacles(sphere, box, capsule, cloud):
+    x, y, z, r = sphere
+    out = [{"type": "sphere", "center": [x, y, z], "radius": r}]
+    x, y, z, hx, hy, hz, yaw, pitch = box
+    out.append({"type": "box", "center": [x, y, z], "half_extents": [hx, hy, hz], "rotation": yaw_pitch_quaternion(yaw, pitch)})
+    x, y, z, length, r, yaw, pitch = capsule
+    d = [math.cos(math.radians(pitch)) * math.cos(math.radians(yaw)), math.cos(math.radians(pitch)) * math.sin(math.radians(yaw)),
+         math.sin(math.radians(pitch))]
+    out.append({"type": "capsule", "a": [round(c - length / 2 * v, 5) for c, v in zip((x, y, z), d)],
+                "b": [round(c + length / 2 * v, 5) for c, v in zip((x, y, z), d)], "radius": r})
+    x, y, z, extent, count, r = cloud
+    golden, pts = math.pi * (3 - math.sqrt(5)), []
+    for k in range(int(count)):
+        w = 1 - (2 * k + 1) / count
+        s = math.sqrt(max(0.0, 1 - w * w))
+        pts.append([round(x + extent * s * math.cos(golden * k), 5), round(y + extent * s * math.sin(golden * k), 5),
+                    round(z + extent * w, 5)])
+    out.append({"type": "points", "points": pts, "radius": r})
+    return out
 
 
 def solvable_query(store, n):
-    """A start id, goal point and sphere (rounded as the page's inputs round them) with a roadmap path."""
+    """A start id, goal point, sphere, box, capsule and point cloud (rounded as the page's inputs round them)
+    with a roadmap path; the obstacles sit along the line from the start tip to the goal, off to its sides."""
     rng = random.Random(11)
-    for _ in range(50):
+    for _ in range(80):
         start, goal_id = rng.randrange(n), rng.randrange(n)
         _, a = h.query_cli(store, "fk", {"config": {"id": start}})
         _, b = h.query_cli(store, "fk", {"config": {"id": goal_id}})
         goal = [round(x, 3) for x in b["tip"]]
-        center = [round((x + y) / 2, 3) for x, y in zip(a["tip"], goal)]
-        sphere = center + [0.03]
-        req = {"start": {"id": start}, "goal": {"point": goal},
-               "obstacles": [{"type": "sphere", "center": center, "radius": 0.03}],
+
+        def at(u, dz=0.0):
+            return [round(x + u * (y - x) + (dz if k == 2 else 0.0), 3) for k, (x, y) in enumerate(zip(a["tip"], goal))]
+        sphere = at(0.5) + [0.03]
+        box = at(0.25, 0.03) + [0.03, 0.02, 0.015, 35, 20]
+        capsule = at(0.75, -0.03) + [0.08, 0.015, 60, 10]
+        cloud = at(0.5, 0.06) + [0.025, 300, 0.005]
+        req = {"start": {"id": start}, "goal": {"point": goal}, "obstacles": page_obstacles(sphere, box, capsule, cloud),
                "options": {"arm_radius": ARM_RADIUS}}
         code, answer = h.query_cli(store, "plan", req)
         far = sum((x - y) ** 2 for x, y in zip(a["tip"], goal)) ** 0.5 > 0.25
         if code == 0 and answer.get("status") == "ok" and far and len(answer["waypoints"]) >= 4:
-            return start, goal, sphere
+            return start, goal, sphere, box, capsule, cloud
     raise RuntimeError("no solvable query found on the test roadmap")
+
+
+def as_arg(values):
+    return ",".join("%.6g" % v for v in values)
 
 
 def main():
@@ -54,16 +98,19 @@ def main():
     if args.data:
         store, extra = args.data, ["--no-verify"]
         start, goal, sphere = 123456789, [0.1, 0.2, 0.3], [0.0, 0.1, 0.25, 0.05]
+        box, capsule, cloud = FIGURE_BOX, FIGURE_CAPSULE, FIGURE_CLOUD
     else:
         store, extra = h.fresh_dir("viewer"), []
         summary = h.build_roadmap(store, samples=12, cube=0.02)
-        start, goal, sphere = solvable_query(store, summary["configurations"])
+        start, goal, sphere, box, capsule, cloud = solvable_query(store, summary["configurations"])
     shot = os.path.abspath(args.screenshot or os.path.join(h.SCRATCH, "viewer-%d.png" % os.getpid()))
     server = h.Server(store, "--web", os.path.join(SOURCE, "web"), *extra, log_dir=h.fresh_dir("viewer-log"))
     try:
-        cmd = ["node", os.path.join(HERE, "viewer_test.mjs"), "--url", "http://127.0.0.1:%d/" % server.port,
-               "--start-id", str(start), "--goal", ",".join(map(str, goal)),
-               "--sphere", ",".join(map(str, sphere)), "--refine", args.refine, "--screenshot", shot]
+        values = {"url": "http://127.0.0.1:%d/" % server.port, "start-id": start, "goal": as_arg(goal),
+                  "sphere": as_arg(sphere), "box": as_arg(box), "capsule": as_arg(capsule),
+                  "cloud": as_arg(cloud), "refine": args.refine, "screenshot": shot}
+        # --name=value: a value may start with a minus sign
+        cmd = ["node", os.path.join(HERE, "viewer_test.mjs")] + ["--%s=%s" % (k, v) for k, v in values.items() if v]
         print(" ".join(cmd), flush=True)
         code = subprocess.run(cmd, cwd=HERE).returncode
     finally:

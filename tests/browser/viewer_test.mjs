@@ -1,7 +1,10 @@
 // Drives Debian's chromium (headless, WebGL through SwiftShader) against a running roadmap-server:
-// loads the viewer, checks its kinematics against /v1/fk, poses a query through the page's own controls,
-// plays it, and checks a screenshot. Any console error or page error fails the test.
-//   node viewer_test.mjs --url http://127.0.0.1:PORT/ --start-id N --goal x,y,z [--sphere] --screenshot out.png
+// loads the viewer, checks its kinematics against /v1/fk, adds, edits and drags every obstacle kind, poses a
+// query through the page's own controls, plays it, and checks a screenshot. Any console error or page error
+// fails the test.
+//   node viewer_test.mjs --url http://127.0.0.1:PORT/ --start-id N --goal x,y,z [--sphere x,y,z,r]
+//     [--box x,y,z,hx,hy,hz,yaw,pitch] [--capsule x,y,z,length,r,yaw,pitch] [--cloud x,y,z,extent,count,r]
+//     --screenshot out.png
 import { chromium } from "playwright-core";
 import fs from "node:fs";
 import os from "node:os";
@@ -10,7 +13,8 @@ import { parseArgs } from "node:util";
 
 const { values: args } = parseArgs({ options: {
   url: { type: "string" }, "start-id": { type: "string" }, goal: { type: "string" },
-  sphere: { type: "string" }, refine: { type: "string", default: "cubes" },
+  sphere: { type: "string" }, box: { type: "string" }, capsule: { type: "string" }, cloud: { type: "string" },
+  refine: { type: "string", default: "cubes" },
   screenshot: { type: "string" }, width: { type: "string", default: "1440" }, height: { type: "string", default: "880" },
   "at-fraction": { type: "string", default: "0.55" },
 } });
@@ -72,7 +76,11 @@ async function checkGoalPicking(page) {
         after[2] === before[2], `a click on the plane moves the goal there (${after.map((x) => x.toFixed(3))})`);
 }
 
-async function checkSphereDrag(page) {
+const obstacleCount = (page) => page.evaluate(() => window.viewer.state.obstacles.length);
+
+// Adds one obstacle of `kind` with the page's button, drags it with the mouse, edits a size, deletes it.
+async function checkObstacleControls(page, kind) {
+  await page.click(`#add-${kind}`);
   const c = await page.evaluate(() => [...window.viewer.state.obstacles.at(-1).center]);
   const p = await page.evaluate((c) => window.viewer.scene.screenPosition(c), c);
   await page.mouse.move(p.x, p.y);
@@ -81,28 +89,72 @@ async function checkSphereDrag(page) {
   await page.mouse.up();
   const moved = await page.evaluate(() => [...window.viewer.state.obstacles.at(-1).center]);
   const d = Math.hypot(...moved.map((x, i) => x - c[i]));
-  check(d > 0.005, `dragging the sphere moves it (${(d * 100).toFixed(1)} cm)`);
-  return moved;
+  check(d > 0.005, `dragging the ${kind} moves it (${(d * 100).toFixed(1)} cm)`);
+  const field = { sphere: "radius", box: "hx", capsule: "length", points: "extent" }[kind];
+  const before = await page.evaluate(() => JSON.stringify(window.viewer.toApi(window.viewer.state.obstacles.at(-1))));
+  await setInput(page, `ob-${field}`, 0.033);
+  const after = await page.evaluate(() => window.viewer.toApi(window.viewer.state.obstacles.at(-1)));
+  const visible = await page.isVisible(`#ob-${field}`);
+  check(visible && JSON.stringify(after) !== before && Math.abs(sizeOf(kind, after) - 0.033) < 5e-4,
+        `the ${kind}'s ${field} field edits it (${sizeOf(kind, after).toFixed(4)})`);
+  if (kind === "box") await checkBoxRotation(page);
+  await page.click("#obstacle-delete");
+  check((await obstacleCount(page)) === 0, `delete removes the ${kind}`);
+}
+
+// What the size fields of checkObstacleControls set, read back from the API form the server gets.
+function sizeOf(kind, o) {
+  if (kind === "sphere") return o.radius;
+  if (kind === "box") return o.half_extents[0];
+  if (kind === "capsule") return Math.hypot(...o.b.map((x, k) => x - o.a[k]));
+  const c = [0, 1, 2].map((k) => o.points.reduce((s, p) => s + p[k], 0) / o.points.length);
+  return Math.max(...o.points.map((p) => Math.hypot(...p.map((x, k) => x - c[k]))));
+}
+
+// The box is drawn with the rotation it is sent with (not axis-aligned).
+async function checkBoxRotation(page) {
+  await setInput(page, "ob-yaw", 35);
+  await setInput(page, "ob-pitch", 20);
+  const { api, drawn } = await page.evaluate(() => {
+    const v = window.viewer, i = v.state.obstacles.length - 1;
+    const mesh = v.scene.groups.obstacles.children.find((m) => m.userData.index === i);
+    return { api: v.toApi(v.state.obstacles[i]).rotation, drawn: mesh.quaternion.toArray() };  // [x, y, z, w]
+  });
+  const n = Math.hypot(...api), q = [api[1], api[2], api[3], api[0]].map((x) => x / n);
+  const sameRotation = Math.abs(q.reduce((s, x, k) => s + x * drawn[k], 0)) > 1 - 1e-9;
+  check(sameRotation && Math.abs(q[3]) < 0.99, `the box is drawn rotated by its quaternion ${JSON.stringify(api)}`);
+}
+
+// The query's obstacles through the page's controls: add, sizes, then moved where the query wants them
+// (the drag callback; checkObstacleControls drags with the mouse).
+async function addQueryObstacles(page) {
+  const num = (s) => s.split(",").map(Number);
+  const place = (c) => page.evaluate((c) => window.viewer.scene.onObstacleMoved(window.viewer.state.obstacles.length - 1, c), c);
+  const specs = [
+    ["sphere", args.sphere, (v) => ({ radius: v[3] })],
+    ["box", args.box, (v) => ({ hx: v[3], hy: v[4], hz: v[5], yaw: v[6], pitch: v[7] })],
+    ["capsule", args.capsule, (v) => ({ length: v[3], radius: v[4], yaw: v[5], pitch: v[6] })],
+    ["points", args.cloud, (v) => ({ extent: v[3], count: v[4], radius: v[5] })],
+  ];
+  for (const [kind, spec, fields] of specs) {
+    if (!spec) continue;
+    const v = num(spec);
+    await page.click(`#add-${kind}`);
+    for (const [key, value] of Object.entries(fields(v))) await setInput(page, `ob-${key}`, value);
+    await place(v.slice(0, 3));
+  }
+  const kinds = await page.evaluate(() => window.viewer.state.obstacles.map((o) => o.type).join(", "));
+  console.log(`the query's obstacles: ${kinds}`);
 }
 
 async function poseQuery(page) {
   await setInput(page, "start-id", args["start-id"]);
   await page.waitForFunction((id) => window.viewer.state.start.id === id, Number(args["start-id"]));
   const goal = args.goal.split(",").map(Number);
-  if (args.sphere) {
-    await page.click("#sphere-add");
-    await checkSphereDrag(page);
-  }
+  for (const kind of ["sphere", "box", "capsule", "points"]) await checkObstacleControls(page, kind);
   await checkGoalPicking(page);
   for (const [i, axis] of ["x", "y", "z"].entries()) await setInput(page, `goal-${axis}`, goal[i]);
-  if (args.sphere) {
-    // The dragged sphere is put where the query wants it, through its own controls: delete, add, radius.
-    const [x, y, z, r] = args.sphere.split(",").map(Number);
-    await page.click("#sphere-delete");
-    await setInput(page, "sphere-radius", r);
-    await page.click("#sphere-add");
-    await page.evaluate(([x, y, z]) => window.viewer.scene.onSphereMoved(0, [x, y, z]), [x, y, z]);
-  }
+  await addQueryObstacles(page);
   await page.selectOption("#refine", args.refine);
   await page.click("#plan");
 }
@@ -160,7 +212,8 @@ async function pixelCensus(browser, png, clip) {
     const g = c.getContext("2d");
     g.drawImage(bmp, 0, 0);
     const d = g.getImageData(clip.x, clip.y, clip.width, clip.height).data;
-    const counts = { total: d.length / 4, background: 0, arm: 0, path: 0, ik: 0, obstacle: 0, goal: 0 };
+    const counts = { total: d.length / 4, background: 0, arm: 0, path: 0, ik: 0, sphere: 0, box: 0, capsule: 0,
+                     points: 0, goal: 0 };
     for (let i = 0; i < d.length; i += 4) {
       const [r, gr, b] = [d[i], d[i + 1], d[i + 2]];
       const max = Math.max(r, gr, b), min = Math.min(r, gr, b), s = max ? (max - min) / max : 0;
@@ -174,7 +227,10 @@ async function pixelCensus(browser, png, clip) {
       if (s > 0.55 && max > 120 && h >= 20 && h <= 45) counts.arm++;
       if (s > 0.6 && max > 150 && h >= 185 && h <= 205) counts.path++;
       if (s > 0.35 && max > 150 && h >= 255 && h <= 280) counts.ik++;
-      if (s > 0.4 && max > 110 && (h >= 350 || h <= 8)) counts.obstacle++;
+      if (s > 0.4 && max > 110 && (h >= 350 || h <= 8)) counts.sphere++;
+      if (s > 0.4 && max > 110 && h >= 300 && h <= 325) counts.box++;
+      if (s > 0.25 && max > 110 && h >= 52 && h <= 68) counts.capsule++;  // lit yellow comes out pale
+      if (s > 0.4 && max > 110 && h >= 72 && h <= 100) counts.points++;
       if (s > 0.5 && max > 150 && h >= 135 && h <= 160) counts.goal++;
     }
     return counts;
@@ -215,7 +271,9 @@ async function main() {
     check(census.arm > 400, `the arm's colour is present (${census.arm} px)`);
     check(census.path > 150, `the roadmap path's colour is present (${census.path} px)`);
     check(census.goal > 20, `the goal's colour is present (${census.goal} px)`);
-    if (args.sphere) check(census.obstacle > 400, `the obstacle's colour is present (${census.obstacle} px)`);
+    const kinds = { sphere: args.sphere, box: args.box, capsule: args.capsule, points: args.cloud };
+    for (const [kind, given] of Object.entries(kinds))
+      if (given) check(census[kind] > 800, `the ${kind}'s colour is present (${census[kind]} px)`);
   } catch (e) {
     check(false, "unexpected: " + e.message);
   } finally {
