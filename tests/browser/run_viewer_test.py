@@ -24,9 +24,9 @@ import harness as h  # noqa: E402
 ARM_RADIUS = 0.0125  # the page's default arm radius, sent with every query
 # The README figure's box (x, y, z, hx, hy, hz, yaw, pitch), capsule (x, y, z, length, r, yaw, pitch) and
 # cloud (x, y, z, extent, count, point radius) beside its sphere, near the path of its query.
-FIGURE_BOX = [0.08, 0.08, 0.33, 0.04, 0.025, 0.015, 35, 20]
-FIGURE_CAPSULE = [0.12, 0.0, 0.2, 0.1, 0.015, 70, 15]
-FIGURE_CLOUD = [-0.05, 0.18, 0.3, 0.03, 600, 0.004]
+FIGURE_BOX = [0.13, 0.12, 0.14, 0.04, 0.025, 0.015, 35, 20]
+FIGURE_CAPSULE = [-0.16, 0.04, 0.2, 0.1, 0.015, 70, 15]
+FIGURE_CLOUD = [0.17, 0.26, 0.24, 0.03, 600, 0.004]
 
 
 # The page's API form of its box, capsule and cloud (web/obstacles.js), for roadmap-query to check.
