@@ -46,7 +46,8 @@ export const FIELDS = [
     set: (o, v) => (o.extent = size(v)) },
   { key: "count", label: () => "points", kinds: ["points"], step: 50, get: (o) => o.count,
     set: (o, v) => (o.count = Math.min(Math.max(Math.round(v), 1), 20000)) },
-  { key: "yaw", label: () => "yaw °", kinds: ["box", "capsule"], step: 5, get: (o) => o.yaw, set: (o, v) => (o.yaw = v) },
+  { key: "yaw", label: () => "yaw °", kinds: ["box", "capsule"], step: 5, get: (o) => o.yaw,
+    set: (o, v) => (o.yaw = v) },
   { key: "pitch", label: () => "pitch °", kinds: ["box", "capsule"], step: 5, get: (o) => o.pitch,
     set: (o, v) => (o.pitch = v) },
   { key: "cloud", label: () => "on", kinds: ["points"], options: ["sphere", "patch"], get: (o) => o.cloud,
@@ -62,9 +63,11 @@ export const toApi = (o) => KINDS[o.type].api(o);
 // A short description for the panel's list.
 export function describe(o) {
   const c = `(${o.center.map((x) => x.toFixed(3)).join(", ")})`;
-  if (o.type === "box") return `box ${c} half ${o.half_extents.map((x) => x.toFixed(3)).join(" × ")}, yaw ${o.yaw}°, pitch ${o.pitch}°`;
+  const half = () => o.half_extents.map((x) => x.toFixed(3)).join(" × ");
+  if (o.type === "box") return `box ${c} half ${half()}, yaw ${o.yaw}°, pitch ${o.pitch}°`;
   if (o.type === "capsule") return `capsule ${c} length ${o.length.toFixed(3)} r ${o.radius.toFixed(3)}`;
-  if (o.type === "points") return `points ${c} ${o.count} on a ${o.cloud} of ${o.extent.toFixed(3)}, r ${o.radius.toFixed(3)}`;
+  if (o.type === "points")
+    return `points ${c} ${o.count} on a ${o.cloud} of ${o.extent.toFixed(3)}, r ${o.radius.toFixed(3)}`;
   return `sphere ${c} r ${o.radius.toFixed(3)}`;
 }
 

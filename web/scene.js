@@ -267,9 +267,9 @@ function obstacleMaterial(type, selected) {
   // overlapping translucent ones wash out) and darker (fully lit, the full colour would clip to pale).
   const solid = type === "points";
   const color = new THREE.Color(COLORS.obstacle[type]).multiplyScalar(solid ? 0.45 : 1);
-  return new THREE.MeshStandardMaterial({ color, emissive: color, emissiveIntensity: (solid ? 0 : 0.25) + (selected ? 0.5 : 0),
-                                          transparent: !solid, opacity: solid ? 1 : 0.6, roughness: 0.5,
-                                          depthWrite: solid });
+  const glow = (solid ? 0 : 0.25) + (selected ? 0.5 : 0);
+  return new THREE.MeshStandardMaterial({ color, emissive: color, emissiveIntensity: glow, transparent: !solid,
+                                          opacity: solid ? 1 : 0.6, roughness: 0.5, depthWrite: solid });
 }
 
 // The point a drag moves: a sphere's or box's centre, a capsule's midpoint, a cloud's centroid.

@@ -40,10 +40,11 @@ def page_obstacles(sphere, box, capsule, cloud):
     x, y, z, r = sphere
     out = [{"type": "sphere", "center": [x, y, z], "radius": r}]
     x, y, z, hx, hy, hz, yaw, pitch = box
-    out.append({"type": "box", "center": [x, y, z], "half_extents": [hx, hy, hz], "rotation": yaw_pitch_quaternion(yaw, pitch)})
+    out.append({"type": "box", "center": [x, y, z], "half_extents": [hx, hy, hz],
+                "rotation": yaw_pitch_quaternion(yaw, pitch)})
     x, y, z, length, r, yaw, pitch = capsule
-    d = [math.cos(math.radians(pitch)) * math.cos(math.radians(yaw)), math.cos(math.radians(pitch)) * math.sin(math.radians(yaw)),
-         math.sin(math.radians(pitch))]
+    yaw, pitch = math.radians(yaw), math.radians(pitch)
+    d = [math.cos(pitch) * math.cos(yaw), math.cos(pitch) * math.sin(yaw), math.sin(pitch)]
     out.append({"type": "capsule", "a": [round(c - length / 2 * v, 5) for c, v in zip((x, y, z), d)],
                 "b": [round(c + length / 2 * v, 5) for c, v in zip((x, y, z), d)], "radius": r})
     x, y, z, extent, count, r = cloud
@@ -73,7 +74,8 @@ def solvable_query(store, n):
         box = at(0.25, 0.03) + [0.03, 0.02, 0.015, 35, 20]
         capsule = at(0.75, -0.03) + [0.08, 0.015, 60, 10]
         cloud = at(0.5, 0.06) + [0.025, 300, 0.005]
-        req = {"start": {"id": start}, "goal": {"point": goal}, "obstacles": page_obstacles(sphere, box, capsule, cloud),
+        obstacles = page_obstacles(sphere, box, capsule, cloud)
+        req = {"start": {"id": start}, "goal": {"point": goal}, "obstacles": obstacles,
                "options": {"arm_radius": ARM_RADIUS}}
         code, answer = h.query_cli(store, "plan", req)
         far = sum((x - y) ** 2 for x, y in zip(a["tip"], goal)) ** 0.5 > 0.25

@@ -129,7 +129,8 @@ async function checkBoxRotation(page) {
 // (the drag callback; checkObstacleControls drags with the mouse).
 async function addQueryObstacles(page) {
   const num = (s) => s.split(",").map(Number);
-  const place = (c) => page.evaluate((c) => window.viewer.scene.onObstacleMoved(window.viewer.state.obstacles.length - 1, c), c);
+  const place = (c) => page.evaluate((c) => window.viewer.scene.onObstacleMoved(window.viewer.state.obstacles.length - 1, c),
+                                     c);
   const specs = [
     ["sphere", args.sphere, (v) => ({ radius: v[3] })],
     ["box", args.box, (v) => ({ hx: v[3], hy: v[4], hz: v[5], yaw: v[6], pitch: v[7] })],

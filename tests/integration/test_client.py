@@ -288,39 +288,37 @@ class ClientTest(unittest.TestCase):
             if not answer.ok:
                 continue
             clearance = smallest_distance(answer.waypoints, robot, ob) - self.ARM_RADIUS
-            self.assertGreaterEqual(clearance, -1e-9, "%s: the answer's motion comes within %.2e m of it" % (kind, clearance))
+            self.assertGreaterEqual(clearance, -1e-9,
+                                    "%s: the answer's motion comes within %.2e m of it" % (kind, clearance))
             self.assertGreaterEqual(clearance + 1e-5, answer.stats.min_clearance)  # a lower bound is no larger
             return answer
         return None
 
-    BAD_OBSTACLES = [  # (make, field, the same value as raw JSON)
-        (lambda: rc.Box([0, 0, 0], [0.1, 0.0, 0.1]), "half_extents[1]",
-         {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.0, 0.1]}),
-        (lambda: rc.Box([0, 0, 0], [0.1, 0.1]), "half_extents", {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.1]}),
-        (lambda: rc.Box([0, 0, 0], [0.1, 0.1, 101]), "half_extents[2]",
-         {"type": "box", "center": [0, 0, 0], "half_extents": [0.1, 0.1, 101]}),
-        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [0, 0, 0, 0]), "rotation",
-         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 0]}),
-        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [1, 0, 0]), "rotation",
-         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 0]}),
-        (lambda: rc.Box([0, 0, 0], [1, 1, 1], [1, 0, 2e3, 0]), "rotation[2]",
-         {"type": "box", "center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 2e3, 0]}),
-        (lambda: rc.Box([0, 1001, 0], [1, 1, 1]), "center[1]", {"type": "box", "center": [0, 1001, 0], "half_extents": [1, 1, 1]}),
-        (lambda: rc.Capsule([0, 0, 0], [0, 0, 1], -1), "radius", {"type": "capsule", "a": [0, 0, 0], "b": [0, 0, 1], "radius": -1}),
-        (lambda: rc.Capsule([0, 0, 0], [0, "1", 1], 0.1), "b[1]", {"type": "capsule", "a": [0, 0, 0], "b": [0, "1", 1], "radius": 0.1}),
-        (lambda: rc.Capsule([0, 0], [0, 0, 1], 0.1), "a", {"type": "capsule", "a": [0, 0], "b": [0, 0, 1], "radius": 0.1}),
-        (lambda: rc.Points([[0, 0, 0], [0, 0]], 0.1), "points[1]", {"type": "points", "points": [[0, 0, 0], [0, 0]], "radius": 0.1}),
-        (lambda: rc.Points([[0, 0, 0]], 0), "radius", {"type": "points", "points": [[0, 0, 0]], "radius": 0}),
-        (lambda: rc.Points([[0, 0, True]], 0.1), "points[0][2]", {"type": "points", "points": [[0, 0, True]], "radius": 0.1}),
-        (lambda: rc.Sphere([0, 0, 0], 200), "radius", {"type": "sphere", "center": [0, 0, 0], "radius": 200}),
+    BAD_OBSTACLES = [  # (class, its fields, the field named): the same fields go to the server as raw JSON
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [0.1, 0.0, 0.1]}, "half_extents[1]"),
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [0.1, 0.1]}, "half_extents"),
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [0.1, 0.1, 101]}, "half_extents[2]"),
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [0, 0, 0, 0]}, "rotation"),
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 0]}, "rotation"),
+        (rc.Box, {"center": [0, 0, 0], "half_extents": [1, 1, 1], "rotation": [1, 0, 2e3, 0]}, "rotation[2]"),
+        (rc.Box, {"center": [0, 1001, 0], "half_extents": [1, 1, 1]}, "center[1]"),
+        (rc.Capsule, {"a": [0, 0, 0], "b": [0, 0, 1], "radius": -1}, "radius"),
+        (rc.Capsule, {"a": [0, 0, 0], "b": [0, "1", 1], "radius": 0.1}, "b[1]"),
+        (rc.Capsule, {"a": [0, 0], "b": [0, 0, 1], "radius": 0.1}, "a"),
+        (rc.Points, {"points": [[0, 0, 0], [0, 0]], "radius": 0.1}, "points[1]"),
+        (rc.Points, {"points": [[0, 0, 0]], "radius": 0}, "radius"),
+        (rc.Points, {"points": [[0, 0, True]], "radius": 0.1}, "points[0][2]"),
+        (rc.Sphere, {"center": [0, 0, 0], "radius": 200}, "radius"),
     ]
 
     def test_bad_obstacle_values_are_refused_by_the_client_naming_the_field(self):
         good = {"start": {"id": 1}, "goal": {"point": [0.0, 0.0, 0.3]}}
-        for make, field_name, raw in self.BAD_OBSTACLES:
+        types = {rc.Box: "box", rc.Capsule: "capsule", rc.Points: "points", rc.Sphere: "sphere"}
+        for kind, fields_, field_name in self.BAD_OBSTACLES:
+            raw = dict(fields_, type=types[kind])
             with self.subTest(field=field_name, raw=raw):
                 with self.assertRaises(rc.InvalidRequest) as ctx:
-                    make()
+                    kind(**fields_)
                 self.assertEqual((ctx.exception.field, ctx.exception.code), (field_name, "invalid_field"))
                 self.assertTrue(str(ctx.exception).startswith(field_name + " must "), str(ctx.exception))
                 # The server refuses the same value and names the same field.
@@ -336,13 +334,15 @@ class ClientTest(unittest.TestCase):
         try:
             client = rc.RoadmapClient(stub.url, max_points=300, max_obstacles=3)
             cloud = rc.Points(sphere_cloud([0, 0, 0.3], 0.05, 200), 0.01)
-            req = rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [rc.Sphere([1, 1, 1], 0.1), cloud, cloud])
+            untyped = rc.Obstacle(cloud.to_json())  # counted too
+            req = rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [rc.Sphere([1, 1, 1], 0.1), cloud, untyped])
             with self.assertRaises(rc.InvalidRequest) as ctx:
                 client.plan(req)
             self.assertEqual((ctx.exception.field, ctx.exception.code), ("obstacles[2].points", "too_many_points"))
             self.assertIn("at most 300", str(ctx.exception))
             with self.assertRaises(rc.InvalidRequest) as ctx:
-                client.plan_batch([self.request(1, 2), rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [cloud] * 4)])
+                crowded = rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [cloud] * 4)
+                client.plan_batch([self.request(1, 2), crowded])
             self.assertEqual((ctx.exception.field, ctx.exception.code), ("queries[1].obstacles", "too_many_obstacles"))
             self.assertEqual(stub.requests, 0)  # nothing was sent
         finally:

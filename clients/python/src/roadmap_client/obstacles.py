@@ -136,8 +136,17 @@ def check_obstacles(obstacles: Sequence[Any], max_obstacles: Optional[int], max_
                              "too_many_obstacles")
     total = 0
     for k, o in enumerate(obstacles):
-        if isinstance(o, Points):
-            total += len(o.points)
-            if max_points is not None and total > max_points:
-                raise InvalidRequest("obstacles[%d].points" % k, "brings the query's cloud points to %d, at most %d "
-                                     "are accepted" % (total, max_points), "too_many_points")
+        total += _cloud_size(o)
+        if max_points is not None and total > max_points:
+            raise InvalidRequest("obstacles[%d].points" % k, "brings the query's cloud points to %d, at most %d "
+                                 "are accepted" % (total, max_points), "too_many_points")
+
+
+def _cloud_size(o: Any) -> int:
+    """Points of a typed cloud, or of an untyped one (models.Obstacle, a dict) of type "points"."""
+    if isinstance(o, Points):
+        return len(o.points)
+    fields = o if isinstance(o, dict) else getattr(o, "fields", None)
+    if isinstance(fields, dict) and fields.get("type") == "points" and isinstance(fields.get("points"), list):
+        return len(fields["points"])
+    return 0
