@@ -83,8 +83,22 @@ function togglePicking() {
 // state.obstacles are the panel's obstacles (obstacles.js); the scene and the server get their API form.
 function redrawObstacles() {
   scene.setObstacles(state.obstacles.map(toApi), state.selected);
-  const list = state.obstacles.map((o, i) => `${i === state.selected ? "▸ " : ""}${describe(o)}`);
-  $("obstacle-list").innerHTML = list.length ? list.join("<br>") : "none; drag an obstacle to move it";
+  // Rows are updated in place: a click on one must survive the redraw that the blur of a size field causes.
+  const list = $("obstacle-list");
+  const rows = [...list.querySelectorAll(".obstacle")];
+  if (rows.length !== state.obstacles.length) {
+    list.replaceChildren(...state.obstacles.map((_, i) => {
+      const row = document.createElement("div");
+      row.className = "obstacle";
+      row.dataset.index = i;
+      return row;
+    }));
+    if (!state.obstacles.length) list.textContent = "none; add one, then drag it or click it to edit";
+  }
+  list.querySelectorAll(".obstacle").forEach((row, i) => {
+    row.classList.toggle("selected", i === state.selected);
+    row.textContent = `${i === state.selected ? "▸ " : ""}${describe(state.obstacles[i])}`;
+  });
 }
 
 function addObstacle(type) {
@@ -123,7 +137,7 @@ function editSize(f) {
   const o = state.obstacles[state.selected];
   if (!o || !f.kinds.includes(o.type)) return;
   const raw = $(`ob-${f.key}`).value, v = f.options ? raw : Number(raw);
-  if (f.options ? f.options.includes(v) : Number.isFinite(v)) f.set(o, v);
+  if (f.options ? f.options.includes(v) : raw.trim() !== "" && Number.isFinite(v)) f.set(o, v);
   showSizeFields();
   redrawObstacles();
 }
@@ -260,6 +274,10 @@ function wire() {
   $("goal-pick").addEventListener("click", togglePicking);
   for (const type of ["sphere", "box", "capsule", "points"]) $(`add-${type}`).addEventListener("click", () => addObstacle(type));
   $("obstacle-delete").addEventListener("click", deleteObstacle);
+  $("obstacle-list").addEventListener("click", (ev) => {
+    const row = ev.target.closest(".obstacle");
+    if (row) selectObstacle(Number(row.dataset.index));
+  });
   for (const f of FIELDS) $(`ob-${f.key}`).addEventListener("change", () => editSize(f));
   $("arm-radius").addEventListener("change", () => state.shown && showPose(state.shown));
   $("plan").addEventListener("click", plan);

@@ -266,8 +266,8 @@ function obstacleMaterial(type, selected) {
   // selected one glows more (whitening it would wash out its hue). Cloud balls are opaque (hundreds of
   // overlapping translucent ones wash out) and darker (fully lit, the full colour would clip to pale).
   const solid = type === "points";
-  const color = new THREE.Color(COLORS.obstacle[type]).multiplyScalar(solid ? 0.45 : 1);
-  const glow = (solid ? 0 : 0.25) + (selected ? 0.5 : 0);
+  const color = new THREE.Color(COLORS.obstacle[type]).multiplyScalar(solid ? 0.6 : 1);
+  const glow = (solid ? 0.1 : 0.25) + (selected ? 0.5 : 0);
   return new THREE.MeshStandardMaterial({ color, emissive: color, emissiveIntensity: glow, transparent: !solid,
                                           opacity: solid ? 1 : 0.6, roughness: 0.5, depthWrite: solid });
 }

@@ -146,6 +146,13 @@ async function addQueryObstacles(page) {
   }
   const kinds = await page.evaluate(() => window.viewer.state.obstacles.map((o) => o.type).join(", "));
   console.log(`the query's obstacles: ${kinds}`);
+  if (args.sphere) {  // a row of the list selects its obstacle and shows its sizes
+    await page.click("#obstacle-list .obstacle >> nth=0");
+    const selected = await page.evaluate(() => window.viewer.state.selected);
+    const r = Number(await page.inputValue("#ob-radius"));
+    check(selected === 0 && r === num(args.sphere)[3] && !(await page.isVisible("#ob-hx")),
+          `a click on the list selects the sphere (r ${r} shown, box fields hidden)`);
+  }
 }
 
 async function poseQuery(page) {
