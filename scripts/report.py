@@ -42,6 +42,37 @@ def table(report):
     return "\n".join(rows)
 
 
+def median(xs):
+    xs = sorted(xs)
+    n = len(xs)
+    return (xs[(n - 1) // 2] + xs[n // 2]) / 2 if n else float("nan")
+
+
+def speed_lines(report, http=None, reference=None):
+    """Through HTTP, against the paper and against the all-pairs reference, per set."""
+    lines = []
+    for key in ("no_obstacles", "obstacles"):
+        s = report["sets"].get(key)
+        if not s:
+            continue
+        alg = s["alg"]
+        parts = ["%s: %.0fx faster than the paper's %.2f s at the mean (%.0fx at our median)" % (
+            NAMES[key], PAPER[key]["alg_s"] / alg["mean_s"], PAPER[key]["alg_s"], PAPER[key]["alg_s"] / alg["median_s"])]
+        h = (http or {}).get("sets", {}).get(key)
+        if h:
+            parts.append("through HTTP median %.1f ms, p95 %.1f ms (in process %.1f / %.1f ms)" % (
+                1e3 * h["alg"]["median_s"], 1e3 * h["alg"]["p95_s"], 1e3 * alg["median_s"], 1e3 * alg["p95_s"]))
+        r = (reference or {}).get("sets", {}).get(key)
+        if r:
+            pairs = [(a["alg_s"], b["alg_s"]) for a, b in zip(r["per_case"], s["per_case"])
+                     if a["alg_status"] == "ok" and b["alg_status"] == "ok"]
+            parts.append("the vectorized all-pairs reference takes %.1f ms at the median of the first %d cases, "
+                         "the pruned one is %.1fx faster (median of per-case ratios)" % (
+                             1e3 * median([a for a, _ in pairs]), r["cases"], median([a / b for a, b in pairs])))
+        lines.append("- " + "; ".join(parts) + ".")
+    return "\n".join(lines)
+
+
 def query(binary, data, endpoint, body):
     out = subprocess.run([binary, "--data", data, "--endpoint", endpoint, "--no-verify"],
                          input=json.dumps(body), capture_output=True, text=True, check=False)
@@ -197,6 +228,8 @@ def main():
     ap.add_argument("--quality", action="store_true",
                     help="print the path-quality table (a report of roadmap-bench --refine) and, with --figures, "
                          "draw only path_quality.png")
+    ap.add_argument("--http", help="a report of the same cases through HTTP (roadmap-bench --server)")
+    ap.add_argument("--reference", help="a report of roadmap-bench --reference on the first cases")
     ap.add_argument("--query", default=os.path.join(os.path.dirname(__file__), "..", "build", "server", "roadmap-query"))
     a = ap.parse_args()
     report = json.load(open(a.report))
@@ -207,6 +240,10 @@ def main():
             quality_figure(report, a.data, a.figures, a.query)
         return
     print(table(report))
+    if a.http or a.reference:
+        print("")
+        print(speed_lines(report, json.load(open(a.http)) if a.http else None,
+                          json.load(open(a.reference)) if a.reference else None))
     if a.figures:
         if not a.data:
             sys.exit("--figures needs --data")
