@@ -19,3 +19,10 @@ add_executable(relax-bench relax_bench.cpp cases.cpp)
 target_link_libraries(relax-bench PRIVATE roadmap_api)
 add_executable(refine-lab EXCLUDE_FROM_ALL refine_lab.cpp cases.cpp shapes.cpp refine_figures.cpp)
 target_link_libraries(refine-lab PRIVATE roadmap_api)
+# The JSON share of a query (issue 10): Google Benchmark over real answers of a full roadmap.
+find_package(benchmark REQUIRED)
+add_executable(roadmap-json-bench json_bench.cpp cases.cpp)
+target_link_libraries(roadmap-json-bench PRIVATE roadmap_api benchmark::benchmark)
+# Throughput of the AVX-512 operations of the all-pairs kernel, for the roofline (docs/speed.md).
+add_executable(roadmap-peak-probe EXCLUDE_FROM_ALL peak_probe.cpp)
+target_compile_options(roadmap-peak-probe PRIVATE -mavx512f -mavx512dq)

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <random>
 
 #include "roadmap/layered_relaxation.h"
@@ -64,7 +65,62 @@ void expectBitwiseEqual(const RelaxationOutput& a, const RelaxationOutput& b) {
   EXPECT_EQ(a.pred, b.pred);
 }
 
+// An independent brute force: every pair, one at a time, the weight written out as SPEC 4.5
+// defines it (difference, thetas wrapped into (-pi, pi], squares summed in coordinate order,
+// sqrt), a strict comparison so that ties keep the lowest source index.
+RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double>& cost, const LayerPoints& targets,
+                            Metric metric, std::optional<int> max_step) {
+  RelaxationOutput out;
+  out.cost.assign(targets.features.size(), std::numeric_limits<double>::infinity());
+  out.pred.assign(targets.features.size(), -1);
+  for (size_t v = 0; v < targets.features.size(); ++v)
+    for (size_t u = 0; u < sources.features.size(); ++u) {
+      if (!(cost[u] < std::numeric_limits<double>::infinity())) continue;
+      bool near = true;
+      for (int k = 0; k < 6 && max_step; ++k) near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
+      if (!near) continue;
+      double sum = 0;
+      for (int k = 0; k < 6; ++k) {
+        double d = sources.features[u].v[k] - targets.features[v].v[k];
+        if (metric == Metric::Angles && k % 2 == 0) {
+          if (d > M_PI) d -= 2 * M_PI;
+          else if (d <= -M_PI) d += 2 * M_PI;
+        }
+        sum += d * d;
+      }
+      const double w = cost[u] + std::sqrt(sum);
+      if (w < out.cost[v]) {
+        out.cost[v] = w;
+        out.pred[v] = static_cast<int32_t>(u);
+      }
+    }
+  return out;
+}
+
 }  // namespace
+
+// The library's all-pairs reference is vectorized; it must equal the brute force above bit for bit.
+TEST(AllPairsRelaxation, EqualsBruteForceBitwise) {
+  std::mt19937_64 rng(1214);
+  ThreadPool pool(2);
+  int cases = 0;
+  for (Metric metric : {Metric::Angles, Metric::Actuator})
+    for (int with_steps = 0; with_steps < 2; ++with_steps)
+      for (size_t ns : {size_t{0}, size_t{1}, size_t{7}, size_t{64}, size_t{333}, size_t{1500}})
+        for (size_t nt : {size_t{0}, size_t{1}, size_t{15}, size_t{16}, size_t{17}, size_t{250}}) {
+          LayerPoints sources = randomLayer(rng, ns, metric, nullptr);
+          std::vector<double> cost = randomCosts(rng, sources);
+          LayerPoints targets = randomLayer(rng, nt, metric, &sources);
+          RelaxationControl control;
+          control.metric = metric;
+          if (with_steps) control.max_step = 1 + static_cast<int>(rng() % 3);
+          control.pool = (cases++ % 2) ? &pool : nullptr;
+          RelaxationOutput library;
+          relaxLayerAllPairs(sources, cost, targets, control, library);
+          SCOPED_TRACE("case " + std::to_string(cases));
+          expectBitwiseEqual(library, bruteForce(sources, cost, targets, metric, control.max_step));
+        }
+}
 
 TEST(TiledRelaxation, EqualsAllPairsBitwiseOnAdversarialLayers) {
   std::mt19937_64 rng(2026);
@@ -87,6 +143,7 @@ TEST(TiledRelaxation, EqualsAllPairsBitwiseOnAdversarialLayers) {
           relaxLayerAllPairs(sources, cost, targets, control, plain);
           SCOPED_TRACE("case " + std::to_string(cases));
           expectBitwiseEqual(tiled, plain);
+          expectBitwiseEqual(tiled, bruteForce(sources, cost, targets, metric, control.max_step));
           // A second step from the first one's targets, reusing their tile order.
           LayerPoints next = randomLayer(rng, 40, metric, &targets);
           targets.order = tiled.target_order;

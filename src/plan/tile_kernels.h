@@ -54,6 +54,10 @@ struct Kernels {
   // Whether some lane may improve on the block with box [lo, hi] and the given min cost.
   bool (*may_improve_angles)(const TileTargets&, const double* lo, const double* hi, double min_cost);
   bool (*may_improve_actuator)(const TileTargets&, const double* lo, const double* hi, double min_cost);
+  // The all-pairs reference: every source of [begin, end) against every lane, no screen.
+  // Sources must come in increasing id order (a tie keeps the first, the lowest id).
+  void (*all_pairs_angles)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
+  void (*all_pairs_actuator)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
   const char* isa;
 };
 

@@ -194,6 +194,41 @@ void relax(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, 
   else relaxRun<kAngles, false>(T, S, begin, end, max_step);
 }
 
+// relaxRun without the screen and with a strict comparison (sources in increasing id order):
+// every pair is computed, so that the reference shows what the pruning buys.
+template <bool kAngles, bool kSteps>
+void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
+  V t[kVectors][6], best[kVectors];
+  I pred[kVectors], steps[kVectors];
+  for (int v = 0; v < kVectors; ++v) {
+    for (int k = 0; k < 6; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
+    best[v] = load<V>(T.best + v * kLanes);
+    pred[v] = load<I>(T.pred + v * kLanes);
+    if (kSteps) steps[v] = load<I>(reinterpret_cast<const int64_t*>(T.steps) + v * kLanes);
+  }
+  for (uint32_t j = begin; j < end; ++j) {
+    const double c = S.cost[j];
+    const int64_t id = S.id[j];
+    for (int v = 0; v < kVectors; ++v) {
+      V w = c + sqrtV(squaredDistance<kAngles>(t[v], S.s, j));
+      I better = w < best[v];
+      if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
+      best[v] = better ? w : best[v];
+      pred[v] = better ? I{} + id : pred[v];
+    }
+  }
+  for (int v = 0; v < kVectors; ++v) {
+    store(T.best + v * kLanes, best[v]);
+    store(T.pred + v * kLanes, pred[v]);
+  }
+}
+
+template <bool kAngles>
+void allPairs(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
+  if (max_step >= 0) allPairsRun<kAngles, true>(T, S, begin, end, max_step);
+  else allPairsRun<kAngles, false>(T, S, begin, end, max_step);
+}
+
 // Whether some lane's bound on the block (its min cost plus the distance from the lane's
 // target to the block's box) is not beyond the lane's best. Angles as in lowerBound of the
 // k-d search: outside [lo, hi] a periodic theta reaches the box at g or 2 pi - (hi - lo) - g.
@@ -235,6 +270,7 @@ void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double
 
 extern const Kernels ROADMAP_TILE_KERNELS = {relax<true>, relax<false>, bounds<true>, bounds<false>,
                                              mayImprove<true>, mayImprove<false>,
+                                             allPairs<true>, allPairs<false>,
                                              ROADMAP_TILE_ISA};
 
 }  // namespace roadmap::tile
