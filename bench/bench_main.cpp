@@ -16,6 +16,7 @@
 #include "shapes.h"
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
+#include "roadmap/engine.h"
 #include "roadmap/ik_baseline.h"
 #include "roadmap/progress_bar.h"
 #ifdef ROADMAP_WITH_OMPL
@@ -35,7 +36,7 @@ const char* kUsage =
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
-    "                     [--refine] [--refine-solvers newton,al,slsqp,mma]\n"
+    "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -43,6 +44,8 @@ const char* kUsage =
     "  --json FILE    write the figures as JSON\n"
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
+    "  --engine       in process through the server's engine: the request JSON of --server parsed,\n"
+    "                 planned, refined (\"cubes\"), rendered and parsed back, without the socket\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
     "                 and time the HTTP round trips; --data must be the server's store\n"
     "  --batch N      with --server: send the plans N at a time through POST /v1/plan/batch; each case\n"
@@ -152,6 +155,7 @@ json peerCostFigures(const json& per_case) {
 struct RunOptions {
   bool ik = true, reference = false;
   HttpPlanner* http = nullptr;
+  const Engine* engine = nullptr;  // in process through the server's engine (parse, plan, refine, render)
   std::vector<ObstacleKind> kinds{ObstacleKind::Sphere};
   size_t cloud_points = 0;
   uint64_t seed = 1;
@@ -180,6 +184,8 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     outcome = prefetched->outcome;
   } else if (opt.http) {
     outcome = opt.http->post("/v1/plan", request);
+  } else if (opt.engine) {
+    outcome = json::parse(opt.engine->plan(request).dump());  // the server's work but the socket
   } else {
     q.start_id = c.start_id;
     q.goal_point = c.goal;
@@ -321,7 +327,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers"},
-                   {"build", "no-ik", "reference", "refine"});
+                   {"build", "no-ik", "reference", "refine", "engine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
@@ -351,7 +357,9 @@ int main(int argc, char** argv) {
     Planner planner(rm, &pool);
     std::unique_ptr<HttpPlanner> http;
     if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
-    report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : "in-process";
+    std::unique_ptr<Engine> engine;
+    if (cl.has("engine") && !http) engine = std::make_unique<Engine>(rm, &pool, EngineLimits{});
+    report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : engine ? "in-process-engine" : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;
@@ -359,6 +367,7 @@ int main(int argc, char** argv) {
     run.ik = !cl.has("no-ik");
     run.reference = cl.has("reference");
     run.http = http.get();
+    run.engine = engine.get();
     run.seed = seed;
     run.batch = static_cast<size_t>(cl.integer("batch", 1, 1, 4096));
     run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));

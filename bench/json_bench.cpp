@@ -13,6 +13,7 @@
 
 #include "../src/api/answer.h"
 #include "cases.h"
+#include "roadmap/engine.h"
 #include "roadmap/refined_plan.h"
 #include "roadmap/request.h"
 #include "roadmap/trajectory.h"
@@ -135,6 +136,30 @@ void BM_ParseAnswer(benchmark::State& state) {
   state.counters["bytes"] = static_cast<double>(text.size());
 }
 
+// The whole of one query as the server computes it, without HTTP: parse, plan, refine, render
+// (one thread, so that the CPU time is all of it); and its parts, to see what lies outside them.
+void BM_EngineQuery(benchmark::State& state) {
+  const Engine engine(fx->rm, nullptr, fx->limits);
+  for (auto _ : state) {
+    std::string s = render(engine.plan(parseRequestBody(fx->body, fx->limits.max_json_depth)));
+    benchmark::DoNotOptimize(s);
+  }
+}
+void BM_PlannerOnly(benchmark::State& state) {
+  const PlanQuery pq = planQueryOf(fx->q);
+  for (auto _ : state) {
+    PlanResult r = fx->planner->plan(pq);
+    benchmark::DoNotOptimize(r);
+  }
+}
+void BM_RefineOnly(benchmark::State& state) {
+  const PlanQuery pq = planQueryOf(fx->q);
+  for (auto _ : state) {
+    RefinedPath p = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, std::chrono::steady_clock::time_point::max());
+    benchmark::DoNotOptimize(p);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -160,6 +185,9 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("render_answer/refine_cubes_trajectory", BM_RenderAnswerWithTrajectory);
   benchmark::RegisterBenchmark("trajectory_motion_only", BM_TrajectoryMotion);
   benchmark::RegisterBenchmark("client_parse_answer/refine_cubes", BM_ParseAnswer);
+  benchmark::RegisterBenchmark("query/engine_plan_whole", BM_EngineQuery)->Unit(benchmark::kMillisecond)->Iterations(5);
+  benchmark::RegisterBenchmark("query/planner_plan_only", BM_PlannerOnly)->Unit(benchmark::kMillisecond)->Iterations(5);
+  benchmark::RegisterBenchmark("query/refine_cubes_only", BM_RefineOnly)->Unit(benchmark::kMillisecond)->Iterations(5);
   int n = static_cast<int>(rest.size());
   benchmark::Initialize(&n, rest.data());
   benchmark::RunSpecifiedBenchmarks();
