@@ -11,24 +11,37 @@ using nlohmann::json;
 
 namespace {
 
-json vec(const Eigen::Vector3d& v) { return json::array({v[0], v[1], v[2]}); }
+// Arrays and objects are built as the containers nlohmann wraps, reserved and moved in: the answers'
+// DOMs build and dump faster than from initializer lists and element-wise push_back (bench/json_bench.cpp).
+json vec(const Eigen::Vector3d& v) { return json(json::array_t{json(v[0]), json(v[1]), json(v[2])}); }
 json cubeJson(const CubeKey& k) { return json::array({k.x, k.y, k.z}); }
 
 json poseJson(const ArmLengths& lengths, const ArmPose& pose) {
-  json l = json::array(), arcs = json::array();
+  json::array_t l, arcs;
+  l.reserve(kSections);
+  arcs.reserve(kSections);
   for (int i = 0; i < kSections; ++i) {
-    l.push_back({lengths[i][0], lengths[i][1], -(lengths[i][0] + lengths[i][1])});
-    arcs.push_back({{"theta", pose.arcs[i].theta}, {"phi", pose.arcs[i].phi}});
+    l.emplace_back(json::array_t{json(lengths[i][0]), json(lengths[i][1]), json(-(lengths[i][0] + lengths[i][1]))});
+    json::object_t arc;
+    arc.emplace("theta", pose.arcs[i].theta);
+    arc.emplace("phi", pose.arcs[i].phi);
+    arcs.emplace_back(std::move(arc));
   }
-  return {{"lengths", l}, {"arcs", arcs}, {"tip", vec(pose.tip)}};
+  json::object_t out;
+  out.emplace("lengths", std::move(l));
+  out.emplace("arcs", std::move(arcs));
+  out.emplace("tip", vec(pose.tip));
+  return json(std::move(out));
 }
 
 constexpr int kBackbonePointsPerSection = 10;
 
 json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
-  json pts = json::array();
-  for (const Eigen::Vector3d& p : backbonePoints(pose, robot, kBackbonePointsPerSection)) pts.push_back(vec(p));
-  return pts;
+  const std::vector<Eigen::Vector3d> points = backbonePoints(pose, robot, kBackbonePointsPerSection);
+  json::array_t pts;
+  pts.reserve(points.size());
+  for (const Eigen::Vector3d& p : points) pts.emplace_back(vec(p));
+  return json(std::move(pts));
 }
 
 // A waypoint as an answer lists it; also its backbone when asked. A roadmap configuration's
@@ -43,11 +56,13 @@ json waypointJson(const Waypoint& w, const Roadmap& rm, bool with_backbone) {
 
 // The parts every path answer has: "cube_path" and "waypoints".
 void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path, const Roadmap& rm, bool with_backbone) {
-  json cubes = json::array(), waypoints = json::array();
-  for (const CubeKey& k : cube_path) cubes.push_back(cubeJson(k));
-  for (const Waypoint& w : path.waypoints) waypoints.push_back(waypointJson(w, rm, with_backbone));
-  out["cube_path"] = std::move(cubes);
-  out["waypoints"] = std::move(waypoints);
+  json::array_t cubes, waypoints;
+  cubes.reserve(cube_path.size());
+  waypoints.reserve(path.waypoints.size());
+  for (const CubeKey& k : cube_path) cubes.emplace_back(cubeJson(k));
+  for (const Waypoint& w : path.waypoints) waypoints.emplace_back(waypointJson(w, rm, with_backbone));
+  out["cube_path"] = json(std::move(cubes));
+  out["waypoints"] = json(std::move(waypoints));
 }
 
 // A clearance without obstacles is +inf: null in JSON.

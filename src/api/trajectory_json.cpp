@@ -36,10 +36,28 @@ ActuatorVector perActuator(const json& j, const std::string& path, double max) {
   return v;
 }
 
+// Built as the containers nlohmann wraps, reserved and moved in: pushing elements one by one into
+// json values, and objects from initializer lists, made the DOM of a long trajectory three times slower
+// to build and to dump (bench/json_bench.cpp).
 json numbers(const ActuatorVector& v) {
-  json a = json::array();
-  for (int k = 0; k < kActuators; ++k) a.push_back(v[k]);
-  return a;
+  json::array_t a;
+  a.reserve(kActuators);
+  for (int k = 0; k < kActuators; ++k) a.emplace_back(v[k]);
+  return json(std::move(a));
+}
+
+json pointsJson(const std::vector<TrajectorySample>& samples) {
+  json::array_t points;
+  points.reserve(samples.size());
+  for (const TrajectorySample& s : samples) {
+    json::object_t p;
+    p.emplace("t", s.t);
+    p.emplace("lengths", numbers(s.lengths));
+    p.emplace("velocities", numbers(s.velocities));
+    p.emplace("accelerations", numbers(s.accelerations));
+    points.emplace_back(std::move(p));
+  }
+  return json(std::move(points));
 }
 
 }  // namespace
@@ -75,14 +93,10 @@ json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLi
                                    " s, more than the limit of " + std::to_string(max_points) + ": raise dt");
   const std::vector<TrajectorySample> samples = sampleMotion(m.motion, limits.dt, m.end);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  json points = json::array();
-  for (const TrajectorySample& s : samples)
-    points.push_back({{"t", s.t}, {"lengths", numbers(s.lengths)}, {"velocities", numbers(s.velocities)},
-                      {"accelerations", numbers(s.accelerations)}});
   json out = {{"joint_names", trajectoryJointNames()},
               {"dt", limits.dt},
               {"duration", m.motion.duration()},
-              {"points", std::move(points)},
+              {"points", pointsJson(samples)},
               {"lower_bound_s", m.lower_bound},
               {"path_tolerance", limits.path_tolerance},
               {"corners_reduced", m.corners_reduced},
