@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <ctime>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -173,6 +174,8 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   const Roadmap& rm = planner.roadmap();
   const json request = requestOf(c, obs.json);
   auto t0 = std::chrono::steady_clock::now();
+  timespec cpu0{}, cpu1{};  // the whole process's CPU time: the planner's pool threads count too
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
   json outcome;
   PlanResult r;
   PlanQuery q;
@@ -196,8 +199,11 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   }
   double t = prefetched ? prefetched->seconds
                         : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
   const std::string status = outcome["status"];
   json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", t}, {"alg_status", status}};
+  if (!prefetched && !opt.http)
+    rec["alg_cpu_s"] = (cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * (cpu1.tv_nsec - cpu0.tv_nsec);
   // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
   rec["spheres"] = caseObstacles(c, ObstacleKind::Sphere, 0, 0, 0).json;
   if (obs.points) rec["cloud_points"] = obs.points;
@@ -231,11 +237,12 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
 }
 
 json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOptions* refine) {
-  std::vector<double> alg_s, ik_s, peer_s;
+  std::vector<double> alg_s, alg_cpu_s, ik_s, peer_s;
   size_t no_path = 0, alg_ok = 0, alg_timeout = 0, ik_ok = 0, peer_ok = 0;
   uint64_t checked = 0, rejected = 0;
   for (const json& rec : per_case) {
     alg_s.push_back(rec["alg_s"]);
+    if (rec.contains("alg_cpu_s")) alg_cpu_s.push_back(rec["alg_cpu_s"]);
     const std::string status = rec["alg_status"];
     if (status == "no_path") {
       ++no_path;
@@ -263,6 +270,7 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
               {"no_path", no_path},
               {"alg", stats(summarize(alg_s), alg_ok / denom)},
               {"alg_timeouts", alg_timeout},
+              {"alg_cpu", {{"median_s", summarize(alg_cpu_s).median}, {"p95_s", summarize(alg_cpu_s).p95}}},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
   if (peer) {
@@ -393,6 +401,8 @@ int main(int argc, char** argv) {
                   set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
                   set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
                   set["alg"]["p95_s"].get<double>());
+      std::printf("  cpu median %.4f s  p95 %.4f s  timeouts %d", set["alg_cpu"]["median_s"].get<double>(),
+                  set["alg_cpu"]["p95_s"].get<double>(), set["alg_timeouts"].get<int>());
       if (set.contains("ik"))
         std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
                     100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),

@@ -27,7 +27,7 @@ roadmap_layer(store
 roadmap_layer(plan
   SOURCES plan/obstacles.cpp plan/obstacle_box.cpp plan/obstacle_capsule.cpp plan/obstacle_points.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
           plan/tiled_relaxation.cpp plan/tile_kernels_avx512.cpp plan/tile_kernels_avx2.cpp plan/tile_kernels_baseline.cpp
-          plan/planner.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
+          plan/planner.cpp plan/collision_purge.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
           plan/motion_check.cpp plan/clear_layered_search.cpp
           plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
           plan/refine.cpp plan/refine_motion.cpp plan/refined_plan.cpp plan/refine_kinematics.cpp

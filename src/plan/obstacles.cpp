@@ -64,19 +64,20 @@ bool Sphere::coversBox(const Eigen::Vector3d& center, double half_edge, double m
   return (center - center_).norm() + std::sqrt(3.0) * half_edge < radius_ + margin;
 }
 
+bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& arc, const Frame& end,
+                        const RobotDescription& robot, double arm_radius) {
+  // Cheap reject: the section lies within L of its base point.
+  if (ob.fartherThan(base.p, robot.L + robot.sigma + arm_radius)) return false;
+  if (ob.arcCloserThan(base, arc, robot.L, arm_radius)) return true;
+  return robot.sigma > 0 && ob.distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)) < arm_radius;
+}
+
 bool inCollision(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles,
                  double arm_radius) {
-  for (const auto& ob : obstacles) {
-    for (int i = 0; i < kSections; ++i) {
-      // Cheap reject: the section lies within L of its base point.
-      if (ob->fartherThan(pose.section_base[i].p, robot.L + robot.sigma + arm_radius)) continue;
-      if (ob->arcCloserThan(pose.section_base[i], pose.arcs[i], robot.L, arm_radius)) return true;
-      if (robot.sigma > 0) {
-        const Frame& end = pose.section_end[i];
-        if (ob->distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)) < arm_radius) return true;
-      }
-    }
-  }
+  for (const auto& ob : obstacles)
+    for (int i = 0; i < kSections; ++i)
+      if (sectionInCollision(*ob, pose.section_base[i], pose.arcs[i], pose.section_end[i], robot, arm_radius))
+        return true;
   return false;
 }
 

@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "clear_layered_search.h"
+#include "collision_purge.h"
 #include "roadmap/cube_path.h"
 
 namespace roadmap {
@@ -56,7 +58,10 @@ struct Timeout {};
 class QueryContext {
  public:
   QueryContext(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline, PlanStats& stats)
-      : planner_(planner), rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {}
+      : planner_(planner), rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {
+    if (!q.obstacles.empty())
+      purge_.emplace(rm_.samples(), rm_.robot(), q.obstacles, q.options.arm_radius);
+  }
 
   void checkDeadline() const {
     if (Clock::now() > deadline_) throw Timeout{};
@@ -74,6 +79,7 @@ class QueryContext {
       out.assign(ids.begin(), ids.end());
     } else {
       std::vector<char> hit(ids.size(), 0);
+      const std::vector<const Obstacle*> near = purge_->nearCube(cubeCenter(key, rm_.cubeSize()), 0.5 * rm_.cubeSize());
       std::atomic<bool> late{false};
       auto task = [&](size_t t) {
         if (Clock::now() > deadline_) {
@@ -81,8 +87,7 @@ class QueryContext {
           return;
         }
         size_t end = std::min(ids.size(), (t + 1) * kPurgeChunk);
-        for (size_t i = t * kPurgeChunk; i < end; ++i)
-          hit[i] = planner_.collides(ids.first[i], q_.obstacles, q_.options.arm_radius);
+        purge_->verdicts(ids.first + t * kPurgeChunk, end - t * kPurgeChunk, near, hit.data() + t * kPurgeChunk);
       };
       runTasks(pool_, (ids.size() + kPurgeChunk - 1) / kPurgeChunk, task);
       if (late) throw Timeout{};
@@ -117,6 +122,7 @@ class QueryContext {
   PlanStats& stats_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
   std::unordered_set<uint64_t> blocked_;
+  std::optional<CollisionPurge> purge_;  // with obstacles only
 };
 
 PlanResult noPath(PlanReason reason, std::string detail) {

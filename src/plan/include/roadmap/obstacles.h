@@ -68,6 +68,12 @@ using ObstacleList = std::vector<std::shared_ptr<const Obstacle>>;
 double pointToArcDistance(const Eigen::Vector3d& q, const Frame& base, const ArcParams& arc, double L);
 double pointToSegmentDistance(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
+// True when section `arc` (base frame `base`, end frame `end` without the joint) or the straight
+// joint segment of length sigma after it comes closer than arm_radius to `ob`. The one test that
+// inCollision and the planner's per-query purge (collision_purge.h) share, so their verdicts agree.
+bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& arc, const Frame& end,
+                        const RobotDescription& robot, double arm_radius);
+
 // True when the arm in `pose` comes closer than arm_radius to any obstacle: each
 // section's arc, and the straight joint segment of length sigma after it.
 bool inCollision(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles,
