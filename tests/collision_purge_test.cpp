@@ -28,7 +28,8 @@ ObstacleList scene(Rng& rng, const std::vector<Eigen::Vector3d>& tips, int kind)
     Eigen::Vector3d c = 0.6 * tips[rng.gen() % tips.size()] + rng.vec(0.05);
     if (kind == 0) out.push_back(std::make_shared<Sphere>(c, rng.uniform(0.01, 0.06)));
     if (kind == 1) {
-      Eigen::Quaterniond q(Eigen::Vector4d(rng.vec(1)).normalized());
+      Eigen::Quaterniond q =
+          Eigen::Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
       out.push_back(std::make_shared<Box>(c, Eigen::Vector3d(rng.uniform(0.005, 0.05), rng.uniform(0.005, 0.05),
                                                              rng.uniform(0.005, 0.05)), q));
     }

@@ -190,7 +190,7 @@ Eigen::Vector3d unitVector(std::mt19937_64& rng) {
 }
 
 // Random motions (nearby and far apart) with one shape of the kind placed at a random distance in
-// [-3, 9] mm from a random arm point along the motion, sometimes with a second shape elsewhere.
+// [-3, 30] mm from a random arm point along the motion, sometimes with a second shape elsewhere.
 void runKind(const std::function<Shape(std::mt19937_64&, const Eigen::Vector3d&)>& kind, int trials,
              const Sampling& s, uint64_t seed) {
   std::mt19937_64 rng(seed);
@@ -206,7 +206,8 @@ void runKind(const std::function<Shape(std::mt19937_64&, const Eigen::Vector3d&)
         std::mt19937_64 same(shape_seed);  // the same shape at every shift
         return kind(same, p + shift);
       };
-      std::vector<Shape> shapes{placeNear(make, p, dir, arm_radius + 0.012 * unit(rng) - 0.003)};
+      const double u = unit(rng);  // most targets close to the arm, some up to 3 cm away
+      std::vector<Shape> shapes{placeNear(make, p, dir, arm_radius + 0.033 * u * u - 0.003)};
       if (trial % 5 == 0) {
         std::mt19937_64 other(rng());
         shapes.push_back(kind(other, Eigen::Vector3d(0.3 * unit(rng) - 0.15, 0.3 * unit(rng) - 0.15, 0.3 * unit(rng))));
