@@ -100,14 +100,13 @@ class QueryContext {
 
   // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
   // (A cube holding a free configuration is never wholly inside one: its tip lies in the cube.)
-  bool usable(uint64_t cube) const {
+  // The search asks again for the same cubes at every rerun; the answer is kept (a point cloud's
+  // coverage test costs tens of tree queries).
+  bool usable(uint64_t cube) {
     if (blocked_.count(cube)) return false;
-    CubeKey key = rm_.grid().key(cube);
-    if (rm_.configsIn(key).empty()) return false;
-    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
-    for (const auto& ob : q_.obstacles)
-      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
-    return true;
+    auto [it, fresh] = usable_.try_emplace(cube, false);
+    if (fresh) it->second = usableUncached(cube);
+    return it->second;
   }
   void block(uint64_t cube) {
     if (blocked_.insert(cube).second) ++stats_.cubes_blocked;
@@ -121,7 +120,17 @@ class QueryContext {
   Clock::time_point deadline_;
   PlanStats& stats_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
+  bool usableUncached(uint64_t cube) const {
+    CubeKey key = rm_.grid().key(cube);
+    if (rm_.configsIn(key).empty()) return false;
+    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
+    for (const auto& ob : q_.obstacles)
+      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
+    return true;
+  }
+
   std::unordered_set<uint64_t> blocked_;
+  std::unordered_map<uint64_t, bool> usable_;  // before blocking
   std::optional<CollisionPurge> purge_;  // with obstacles only
 };
 
