@@ -7,8 +7,9 @@ namespace roadmap {
 namespace {
 
 constexpr uint8_t kUnknown = 0, kClear = 1, kCollides = 2;
-// Slack of the section-3 reach test, far above rounding and the arc tests' conservative
-// tolerance (kArcDistanceTolerance): an obstacle left out is clear of section 3 by this much.
+// Slack of the reach tests (a cube's section-3 reach, a section's bounding ball), far above rounding and
+// the arc tests' conservative tolerance (kArcDistanceTolerance): an obstacle left out by them is clear of
+// the section by at least this much, so sectionInCollision would have said "clear" too.
 constexpr double kReachSlack = 1e-3;
 
 }  // namespace
