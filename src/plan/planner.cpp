@@ -2,10 +2,12 @@
 
 #include <algorithm>
 #include <atomic>
+#include <optional>
 #include <unordered_map>
 #include <unordered_set>
 
 #include "clear_layered_search.h"
+#include "collision_purge.h"
 #include "roadmap/cube_path.h"
 
 namespace roadmap {
@@ -56,7 +58,10 @@ struct Timeout {};
 class QueryContext {
  public:
   QueryContext(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Clock::time_point deadline, PlanStats& stats)
-      : planner_(planner), rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {}
+      : planner_(planner), rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {
+    if (!q.obstacles.empty())
+      purge_.emplace(rm_.samples(), rm_.robot(), q.obstacles, q.options.arm_radius);
+  }
 
   void checkDeadline() const {
     if (Clock::now() > deadline_) throw Timeout{};
@@ -74,6 +79,7 @@ class QueryContext {
       out.assign(ids.begin(), ids.end());
     } else {
       std::vector<char> hit(ids.size(), 0);
+      const std::vector<const Obstacle*> near = purge_->nearCube(cubeCenter(key, rm_.cubeSize()), 0.5 * rm_.cubeSize());
       std::atomic<bool> late{false};
       auto task = [&](size_t t) {
         if (Clock::now() > deadline_) {
@@ -81,8 +87,7 @@ class QueryContext {
           return;
         }
         size_t end = std::min(ids.size(), (t + 1) * kPurgeChunk);
-        for (size_t i = t * kPurgeChunk; i < end; ++i)
-          hit[i] = planner_.collides(ids.first[i], q_.obstacles, q_.options.arm_radius);
+        purge_->verdicts(ids.first + t * kPurgeChunk, end - t * kPurgeChunk, near, hit.data() + t * kPurgeChunk);
       };
       runTasks(pool_, (ids.size() + kPurgeChunk - 1) / kPurgeChunk, task);
       if (late) throw Timeout{};
@@ -95,14 +100,13 @@ class QueryContext {
 
   // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
   // (A cube holding a free configuration is never wholly inside one: its tip lies in the cube.)
-  bool usable(uint64_t cube) const {
+  // The search asks again for the same cubes at every rerun; the answer is kept (a point cloud's
+  // coverage test costs tens of tree queries).
+  bool usable(uint64_t cube) {
     if (blocked_.count(cube)) return false;
-    CubeKey key = rm_.grid().key(cube);
-    if (rm_.configsIn(key).empty()) return false;
-    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
-    for (const auto& ob : q_.obstacles)
-      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
-    return true;
+    auto [it, fresh] = usable_.try_emplace(cube, false);
+    if (fresh) it->second = usableUncached(cube);
+    return it->second;
   }
   void block(uint64_t cube) {
     if (blocked_.insert(cube).second) ++stats_.cubes_blocked;
@@ -116,7 +120,18 @@ class QueryContext {
   Clock::time_point deadline_;
   PlanStats& stats_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
+  bool usableUncached(uint64_t cube) const {
+    CubeKey key = rm_.grid().key(cube);
+    if (rm_.configsIn(key).empty()) return false;
+    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
+    for (const auto& ob : q_.obstacles)
+      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
+    return true;
+  }
+
   std::unordered_set<uint64_t> blocked_;
+  std::unordered_map<uint64_t, bool> usable_;  // before blocking
+  std::optional<CollisionPurge> purge_;  // with obstacles only
 };
 
 PlanResult noPath(PlanReason reason, std::string detail) {
