@@ -13,8 +13,10 @@ mkdir -p "$OUT"
 "$BIN/builder/roadmap-build" --out "$DATA" --if-missing >/dev/null
 bench() { echo "+ roadmap-bench $*" >&2; "$BIN/bench/roadmap-bench" --data "$DATA" "$@" 2>/dev/null; }
 
-# Table 1 in process, then the same cases through HTTP (server and client share the 2 cores).
+# Table 1 in process (the planner alone), the same cases through the server's engine in process
+# (parse, plan, refine "cubes", render) and through HTTP (server and client share the 2 cores).
 bench --cases "$CASES" --json "$OUT/bench.json"
+bench --cases "$CASES" --no-ik --engine --json "$OUT/bench_engine.json"
 "$BIN/server/roadmap-server" --data "$DATA" --port "$PORT" 2>"$OUT/server.log" &
 server=$!
 trap 'kill $server 2>/dev/null || true' EXIT
@@ -22,7 +24,7 @@ for _ in $(seq 1 600); do
   curl -sf "http://127.0.0.1:$PORT/v1/health" | grep -q '"roadmap"' && break
   sleep 0.1
 done
-bench --cases "$CASES" --server "127.0.0.1:$PORT" --json "$OUT/bench_http.json"
+bench --cases "$CASES" --no-ik --server "127.0.0.1:$PORT" --json "$OUT/bench_http.json"
 kill "$server"
 wait "$server" || true
 trap - EXIT
@@ -33,7 +35,7 @@ bench --cases "$REF_CASES" --no-ik --reference --json "$OUT/reference.json"
 bench --sets obstacles --cases "$KIND_CASES" --no-ik --obstacle-kind sphere,box,capsule,points --json "$OUT/kinds.json"
 bench --sets obstacles --cases "$KIND_CASES" --no-ik --obstacle-kind points --cloud-points 20000 --json "$OUT/cloud20k.json"
 
-/usr/bin/python3 scripts/report.py "$OUT/bench.json" --http "$OUT/bench_http.json" --reference "$OUT/reference.json" \
+/usr/bin/python3 scripts/report.py "$OUT/bench.json" --http "$OUT/bench_http.json" --engine "$OUT/bench_engine.json" --reference "$OUT/reference.json" \
   --data "$DATA" --figures docs/figures > docs/figures/table.md
 cp "$OUT/bench.json" docs/figures/bench.json
 echo "figures: bench/out/*.json, docs/figures/table.md, docs/figures/*.png" >&2

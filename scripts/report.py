@@ -48,7 +48,7 @@ def median(xs):
     return (xs[(n - 1) // 2] + xs[n // 2]) / 2 if n else float("nan")
 
 
-def speed_lines(report, http=None, reference=None):
+def speed_lines(report, http=None, reference=None, engine=None):
     """Through HTTP, against the paper and against the all-pairs reference, per set."""
     lines = []
     for key in ("no_obstacles", "obstacles"):
@@ -59,9 +59,12 @@ def speed_lines(report, http=None, reference=None):
         parts = ["%s: %.0fx faster than the paper's %.2f s at the mean (%.0fx at our median)" % (
             NAMES[key], PAPER[key]["alg_s"] / alg["mean_s"], PAPER[key]["alg_s"], PAPER[key]["alg_s"] / alg["median_s"])]
         h = (http or {}).get("sets", {}).get(key)
+        e = (engine or {}).get("sets", {}).get(key)
+        if e:
+            parts.append("the server's whole work in process (parse, plan, refine \"cubes\", render) median %.1f ms, "
+                         "p95 %.1f ms" % (1e3 * e["alg"]["median_s"], 1e3 * e["alg"]["p95_s"]))
         if h:
-            parts.append("through HTTP median %.1f ms, p95 %.1f ms (in process %.1f / %.1f ms)" % (
-                1e3 * h["alg"]["median_s"], 1e3 * h["alg"]["p95_s"], 1e3 * alg["median_s"], 1e3 * alg["p95_s"]))
+            parts.append("through HTTP median %.1f ms, p95 %.1f ms" % (1e3 * h["alg"]["median_s"], 1e3 * h["alg"]["p95_s"]))
         r = (reference or {}).get("sets", {}).get(key)
         if r:
             pairs = [(a["alg_s"], b["alg_s"]) for a, b in zip(r["per_case"], s["per_case"])
@@ -229,6 +232,7 @@ def main():
                     help="print the path-quality table (a report of roadmap-bench --refine) and, with --figures, "
                          "draw only path_quality.png")
     ap.add_argument("--http", help="a report of the same cases through HTTP (roadmap-bench --server)")
+    ap.add_argument("--engine", help="a report of the same cases through the engine in process (roadmap-bench --engine)")
     ap.add_argument("--reference", help="a report of roadmap-bench --reference on the first cases")
     ap.add_argument("--query", default=os.path.join(os.path.dirname(__file__), "..", "build", "server", "roadmap-query"))
     a = ap.parse_args()
@@ -240,10 +244,11 @@ def main():
             quality_figure(report, a.data, a.figures, a.query)
         return
     print(table(report))
-    if a.http or a.reference:
+    if a.http or a.reference or a.engine:
         print("")
         print(speed_lines(report, json.load(open(a.http)) if a.http else None,
-                          json.load(open(a.reference)) if a.reference else None))
+                          json.load(open(a.reference)) if a.reference else None,
+                          json.load(open(a.engine)) if a.engine else None))
     if a.figures:
         if not a.data:
             sys.exit("--figures needs --data")

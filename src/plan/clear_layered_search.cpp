@@ -17,6 +17,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
 // (measured on the obstacle cases of roadmap-bench).
 constexpr size_t kTreeWorthTargets = 64;
+// Motions into one target checked at once after a rejection (then the search goes on lazily).
+constexpr int kRepairChecks = 256;
 
 LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
   LayerPoints p;
@@ -87,6 +89,8 @@ class ClearLayeredSearch {
       if (std::chrono::steady_clock::now() > control_.deadline) return false;
       std::vector<int32_t> affected = std::move(fresh_[i]);
       fresh_[i].clear();
+      std::vector<int32_t> rejected = affected;  // targets of the path that lost their motion
+      std::sort(rejected.begin(), rejected.end());
       if (!rose.empty())
         for (size_t v = 0; v < pred_[i].size(); ++v)
           if (pred_[i][v] >= 0 && rose[pred_[i][v]]) affected.push_back(static_cast<int32_t>(v));
@@ -111,6 +115,7 @@ class ClearLayeredSearch {
       for (size_t k = 0; k < affected.size(); ++k) {
         const int32_t v = affected[k];
         if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
+        if (std::binary_search(rejected.begin(), rejected.end(), v)) repair(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
         if (rose[v] && blocks_.count(i)) blocks_.at(i).update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
@@ -179,21 +184,41 @@ class ClearLayeredSearch {
   size_t checkMotions(const std::vector<size_t>& path) {
     size_t first = layers_.size();
     if (q_.obstacles.empty()) return first;
-    const Roadmap& rm = planner_.roadmap();
     for (size_t i = 1; i < layers_.size(); ++i) {
-      uint32_t from = (*layers_[i - 1])[path[i - 1]], to = (*layers_[i])[path[i]];
-      auto [it, fresh] = verdicts_.try_emplace({from, to}, true);
-      if (!fresh) continue;  // checked and clear: a rejected pair is excluded and never returns
-      ++out_.edges_checked;
-      it->second = certifyMotion(rm.lengths(from), rm.lengths(to), rm.robot(), q_.obstacles, q_.options.arm_radius).clear;
-      if (it->second) continue;
-      ++out_.edges_rejected;
-      auto& sources = excluded_[i][static_cast<int32_t>(path[i])];
-      sources.insert(std::upper_bound(sources.begin(), sources.end(), int32_t(path[i - 1])), int32_t(path[i - 1]));
-      fresh_[i].push_back(static_cast<int32_t>(path[i]));
+      const auto u = static_cast<int32_t>(path[i - 1]), v = static_cast<int32_t>(path[i]);
+      if (motionClear(i, u, v)) continue;
+      fresh_[i].push_back(v);
       first = std::min(first, i);
     }
     return first;
+  }
+
+  // Whether the motion from source u (layer i - 1) to target v (layer i) is certified clear, each pair
+  // checked once; a pair that is not is excluded for v from then on.
+  bool motionClear(size_t i, int32_t u, int32_t v) {
+    const Roadmap& rm = planner_.roadmap();
+    const uint32_t from = (*layers_[i - 1])[u], to = (*layers_[i])[v];
+    auto [it, fresh] = verdicts_.try_emplace({from, to}, true);
+    if (!fresh) return it->second;
+    ++out_.edges_checked;
+    it->second = certifyMotion(rm.lengths(from), rm.lengths(to), rm.robot(), q_.obstacles, q_.options.arm_radius).clear;
+    if (!it->second) {
+      ++out_.edges_rejected;
+      auto& sources = excluded_[i][v];
+      sources.insert(std::upper_bound(sources.begin(), sources.end(), u), u);
+    }
+    return it->second;
+  }
+
+  // A target of the path whose motion was just rejected: its next best sources are checked at once,
+  // until one is clear (at most kRepairChecks), so that a run of rejections into one target costs one
+  // round of relaxation, not one round each. Only pairs that are not clear are excluded: the answer
+  // stays the optimum over clear pairs.
+  void repair(size_t i, int32_t v, double& cost, int32_t& pred) {
+    for (int n = 0; n < kRepairChecks && pred >= 0 && !motionClear(i, pred, v); ++n) {
+      if (std::chrono::steady_clock::now() > control_.deadline) return;
+      bestSource(i, v, cost, pred);
+    }
   }
 
   ClearLayeredPath found(const std::vector<size_t>& path) {
