@@ -1,5 +1,6 @@
 """Helpers for the integration tests: small roadmaps, real server processes, raw HTTP."""
 import json
+import math
 import os
 import re
 import signal
@@ -158,3 +159,16 @@ def validate(instance, name):
     schema = _schema_store[name]
     resolver = jsonschema.RefResolver(base_uri=name, referrer=schema, store=_schema_store)
     jsonschema.Draft7Validator(schema, resolver=resolver).validate(instance)
+
+
+def sphere_cloud(center, radius, n, digits=None):
+    """n points spread evenly over a sphere (golden-angle spiral), optionally rounded to `digits`."""
+    golden = math.pi * (3 - math.sqrt(5))
+    out = []
+    for k in range(n):
+        z = 1 - (2 * k + 1) / n
+        r = math.sqrt(max(0.0, 1 - z * z))
+        p = [center[0] + radius * r * math.cos(golden * k), center[1] + radius * r * math.sin(golden * k),
+             center[2] + radius * z]
+        out.append([round(x, digits) for x in p] if digits is not None else p)
+    return out

@@ -136,17 +136,6 @@ def smallest_distance(waypoints, robot, ob):
     return min(min(d(p) for p in pts) for pts in motion_samples(waypoints, robot))
 
 
-def sphere_cloud(center, radius, n):
-    golden = math.pi * (3 - math.sqrt(5))
-    out = []
-    for k in range(n):
-        z = 1 - (2 * k + 1) / n
-        r = math.sqrt(max(0.0, 1 - z * z))
-        out.append([center[0] + radius * r * math.cos(golden * k), center[1] + radius * r * math.sin(golden * k),
-                    center[2] + radius * z])
-    return out
-
-
 def kind_around(kind, c, size):
     if kind == "sphere":
         return rc.Sphere(c, size)
@@ -154,7 +143,7 @@ def kind_around(kind, c, size):
         return rc.Box(c, [size, 0.6 * size, 0.8 * size], rotation=[0.8, 0.2, 0.5, -0.3])  # not unit: normalized
     if kind == "capsule":
         return rc.Capsule([c[0] - size, c[1] + 0.5 * size, c[2]], [c[0] + size, c[1] - 0.5 * size, c[2]], 0.6 * size)
-    return rc.Points(sphere_cloud(c, size, 150), 0.01)
+    return rc.Points(h.sphere_cloud(c, size, 150), 0.01)
 
 
 class ScriptedServer:
@@ -333,7 +322,7 @@ class ClientTest(unittest.TestCase):
         stub = ScriptedServer([(200, {}, HEALTH)])
         try:
             client = rc.RoadmapClient(stub.url, max_points=300, max_obstacles=3)
-            cloud = rc.Points(sphere_cloud([0, 0, 0.3], 0.05, 200), 0.01)
+            cloud = rc.Points(h.sphere_cloud([0, 0, 0.3], 0.05, 200), 0.01)
             untyped = rc.Obstacle(cloud.to_json())  # counted too
             req = rc.PlanRequest(rc.ConfigId(1), rc.Point(0, 0, 0.3), [rc.Sphere([1, 1, 1], 0.1), cloud, untyped])
             with self.assertRaises(rc.InvalidRequest) as ctx:

@@ -1,6 +1,5 @@
 """Obstacle kinds over HTTP: box, capsule, points next to sphere; their errors and limits."""
 import json
-import math
 import random
 import unittest
 
@@ -8,15 +7,6 @@ import harness as h
 from harness import validate
 
 
-def cloud_on_sphere(center, radius, n):
-    golden = math.pi * (3 - math.sqrt(5))
-    pts = []
-    for k in range(n):
-        z = 1 - (2 * k + 1) / n
-        r = math.sqrt(max(0.0, 1 - z * z))
-        pts.append([round(center[0] + radius * r * math.cos(golden * k), 6),
-                    round(center[1] + radius * r * math.sin(golden * k), 6), round(center[2] + radius * z, 6)])
-    return pts
 
 
 class ObstacleKindsTest(unittest.TestCase):
@@ -42,7 +32,7 @@ class ObstacleKindsTest(unittest.TestCase):
             "sphere": {"type": "sphere", "center": c, "radius": r},
             "box": {"type": "box", "center": c, "half_extents": [r, 0.5 * r, 0.8 * r], "rotation": [0.9, 0.1, 0.3, 0.2]},
             "capsule": {"type": "capsule", "a": [c[0] - r, c[1], c[2]], "b": [c[0] + r, c[1], c[2]], "radius": 0.6 * r},
-            "points": {"type": "points", "points": cloud_on_sphere(c, r, 2000), "radius": 0.01},
+            "points": {"type": "points", "points": h.sphere_cloud(c, r, 2000, 6), "radius": 0.01},
         }
 
     def test_every_kind_plans_and_answers_to_the_schemas(self):
@@ -111,7 +101,7 @@ class ObstacleKindsTest(unittest.TestCase):
 
     def test_a_twenty_thousand_point_cloud_fits_the_body_limit(self):
         _, fk = h.query_cli(self.store, "fk", {"config": {"id": 4321}})
-        pts = cloud_on_sphere(fk["tip"], 0.1, 20000)
+        pts = h.sphere_cloud(fk["tip"], 0.1, 20000, 6)
         body = json.dumps({"start": {"id": 5}, "goal": {"id": 77},
                            "obstacles": [{"type": "points", "points": pts, "radius": 0.005}]}).encode()
         self.assertGreater(len(body), 500000)
