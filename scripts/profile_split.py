@@ -44,22 +44,19 @@ def main():
                        check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         out = subprocess.run(["perf", "report", "-i", data, "--no-children", "--sort", "symbol", "-g", "none",
                               "--stdio"], check=True, capture_output=True, text=True).stdout
-    totals, other = {}, 0.0
+    totals, other, startup = {}, 0.0, 0.0
     for line in out.splitlines():
         m = re.match(r"\s*([\d.]+)%\s+\[[.k]\]\s+(.*)", line)
         if not m:
             continue
         share, symbol = float(m.group(1)), m.group(2)
-        for pattern, stage in STAGES:
-            if re.search(pattern, symbol):
-                if stage:
-                    totals[stage] = totals.get(stage, 0.0) + share
-                break
-        else:
+        stage = next((stage for pattern, stage in STAGES if re.search(pattern, symbol)), "other")
+        if stage is None:
+            startup += share
+        elif stage == "other":
             other += share
-        if not any(re.search(p, symbol) for p, s in STAGES if s is None):
-            pass
-    startup = sum(float(m.group(1)) for m in re.finditer(r"\s*([\d.]+)%\s+\[[.k]\]\s+.*(?:hashBytes|verify)", out))
+        else:
+            totals[stage] = totals.get(stage, 0.0) + share
     query = sum(totals.values()) + other
     print("| stage | share of query CPU |")
     print("|---|---|")

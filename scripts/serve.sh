@@ -43,9 +43,7 @@ server_pid="" nginx_pid="" stopping=0
 cleanup() { rm -rf "$RUN_DIR"; }
 trap cleanup EXIT
 
-# Queries run on any of the HTTP threads; glibc would give each its own malloc arena and keep the freed
-# memory of every one (some 230 MB after the first minute of load). A few arenas shared by all hold it flat.
-MALLOC_ARENA_MAX="${MALLOC_ARENA_MAX:-2}" "$SERVER" --data "$DATA" --host 127.0.0.1 --port 0 --port-file "$RUN_DIR/upstream.port" \
+"$SERVER" --data "$DATA" --host 127.0.0.1 --port 0 --port-file "$RUN_DIR/upstream.port" \
   --http-threads $((query_conns + CONTROL_CONNS + 8)) --max-in-flight "$MAX_IN_FLIGHT" --max-queue "$MAX_QUEUE" \
   --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" --max-body "$MAX_BODY" \
   ${THREADS:+--threads "$THREADS"} "$@" &

@@ -1,8 +1,10 @@
 // roadmap-server: serves the newest complete roadmap of a store over HTTP.
+#include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <iostream>
@@ -131,6 +133,10 @@ int main(int argc, char** argv) {
                     "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});
     ServerConfig c = configOf(cl, argv[0]);
+    // A query runs on whichever HTTP thread took it; glibc would give each thread its own malloc arena and
+    // keep every arena's freed memory (32 clients: +713 MB in 30 s). Two arenas shared by all: +67 MB.
+    // MALLOC_ARENA_MAX in the environment still overrides this.
+    if (!std::getenv("MALLOC_ARENA_MAX")) mallopt(M_ARENA_MAX, 2);
 
     // Signals go to one thread, which turns them into reload and stop calls.
     sigset_t signals;

@@ -18,24 +18,9 @@ using namespace roadmap;
 
 namespace {
 
-// --- independent references -------------------------------------------------------
+using roadmap::testing::referenceWeight;
 
-// Weight straight from the actuator lengths, not from the planner's features.
-double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
-  double sum = 0;
-  for (int i = 0; i < 3; ++i) {
-    if (metric == Metric::Actuator) {
-      double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1];
-      double d3 = -(a[i][0] + a[i][1]) + (b[i][0] + b[i][1]);
-      sum += d1 * d1 + d2 * d2 + d3 * d3;
-    } else {
-      ArcParams x = arcFromLengths(a[i][0], a[i][1], r), y = arcFromLengths(b[i][0], b[i][1], r);
-      double dt = std::remainder(x.theta - y.theta, 2 * M_PI);
-      sum += dt * dt + (x.phi - y.phi) * (x.phi - y.phi);
-    }
-  }
-  return std::sqrt(sum);
-}
+// --- independent references -------------------------------------------------------
 
 // Distance from an obstacle to the arm, by dense sampling of every arc and joint segment
 // (through the Obstacle interface: only its point distance is trusted).

@@ -12,21 +12,8 @@ using namespace roadmap;
 
 namespace {
 
-// Weight straight from the actuator lengths (as planner_test's reference).
-double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
-  double sum = 0;
-  for (int i = 0; i < 3; ++i) {
-    if (metric == Metric::Actuator) {
-      double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1], d3 = (b[i][0] + b[i][1]) - (a[i][0] + a[i][1]);
-      sum += d1 * d1 + d2 * d2 + d3 * d3;
-    } else {
-      ArcParams x = arcFromLengths(a[i][0], a[i][1], r), y = arcFromLengths(b[i][0], b[i][1], r);
-      double dt = std::remainder(x.theta - y.theta, 2 * M_PI);
-      sum += dt * dt + (x.phi - y.phi) * (x.phi - y.phi);
-    }
-  }
-  return std::sqrt(sum);
-}
+using roadmap::testing::referenceWeight;
+
 double referenceCost(const std::vector<ArmLengths>& path, Metric metric, double r) {
   double c = 0;
   for (size_t i = 1; i < path.size(); ++i) c += referenceWeight(path[i - 1], path[i], metric, r);

@@ -4,11 +4,14 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <random>
 #include <string>
 
 #include "roadmap/builder.h"
+#include "roadmap/kinematics.h"
+#include "roadmap/metric.h"
 
 namespace roadmap::testing {
 
@@ -29,6 +32,24 @@ inline BuildResult buildSmall(const std::string& store, int samples, int threads
   opt.threads = threads;
   opt.shard_ids = shard_ids;
   return buildRoadmap(opt);
+}
+
+// Edge weight straight from the actuator lengths, not from the planner's features: the tests'
+// independent reference for costs.
+inline double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
+  double sum = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (metric == Metric::Actuator) {
+      double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1];
+      double d3 = -(a[i][0] + a[i][1]) + (b[i][0] + b[i][1]);
+      sum += d1 * d1 + d2 * d2 + d3 * d3;
+    } else {
+      ArcParams x = arcFromLengths(a[i][0], a[i][1], r), y = arcFromLengths(b[i][0], b[i][1], r);
+      double dt = std::remainder(x.theta - y.theta, 2 * M_PI);
+      sum += dt * dt + (x.phi - y.phi) * (x.phi - y.phi);
+    }
+  }
+  return std::sqrt(sum);
 }
 
 }  // namespace roadmap::testing

@@ -117,7 +117,7 @@ class ClearLayeredSearch {
         if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
         if (std::binary_search(rejected.begin(), rejected.end(), v)) repair(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
-        if (rose[v] && blocks_.count(i)) blocks_.at(i).update(static_cast<uint32_t>(v), r.cost[k]);
+        if (auto b = blocks_.find(i); rose[v] && b != blocks_.end()) b->second.update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
         pred_[i][v] = r.pred[k];
       }
