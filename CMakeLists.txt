@@ -19,7 +19,6 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
 find_package(nlohmann_json 3.2 REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)  # Debian libcli11-dev, header-only
-find_package(NLopt REQUIRED)  # Debian libnlopt-cxx-dev: the refinement benchmark compares SLSQP and MMA
 
 # Debian's cpp-httplib ships a compiled library and a pkg-config file but no CMake config.
 find_path(HTTPLIB_INCLUDE_DIR httplib.h REQUIRED)

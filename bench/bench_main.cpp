@@ -194,7 +194,6 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     q.goal_point = c.goal;
     q.obstacles = obs.list;
     q.options.timeout_ms = 60000;
-    q.options.reference_relaxation = opt.reference;
     r = planner.plan(q);
     outcome = {{"status", statusName(r.status)},
                {"cost", r.cost},
@@ -231,7 +230,9 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     rec["ik_status"] = a["status"] == "ok" ? std::string("ok") : a.value("reason", "timeout");
   } else {
     IkOptions io;
-    ik = runIkBaseline(rm.robot(), rm.record().disc, rm.lengths(c.start_id), c.goal, obs.list, 0.0, Metric::Angles, io);
+    io.deadline = Deadline::afterMs(10000);
+    const ValidityChecker validity(rm.robot(), rm.record().disc, obs.list, 0.0);
+    ik = runIkBaseline(validity, rm.record().disc, rm.lengths(c.start_id), c.goal, Metric::Angles, io);
     const IkResult& k = *ik;
     rec["ik_s"] = k.time_ms / 1000.0;
     rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
@@ -430,7 +431,7 @@ int main(int argc, char** argv) {
     open.threads = threads;
     auto rm = Roadmap::openNewest(data, open);  // verification also warms the page cache
     ThreadPool pool(threads);
-    Planner planner(rm, &pool);
+    Planner planner(rm, &pool, cl.has("reference") ? relaxLayerAllPairs : relaxLayerTiled);
     std::unique_ptr<HttpPlanner> http;
     if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
     std::unique_ptr<Engine> engine;

@@ -11,7 +11,7 @@
 #include <cstring>
 #include <string>
 
-#include "../src/api/answer.h"
+#include "answer.h"
 #include "cases.h"
 #include "roadmap/engine.h"
 #include "roadmap/refined_plan.h"
@@ -76,7 +76,7 @@ void setUp(const std::string& data, size_t count) {
   fx->q_trajectory = parseQueryRequest(json::parse(fx->trajectory_body), *fx->rm, fx->limits);
   const PlanQuery pq = planQueryOf(fx->q);
   fx->r = fx->planner->plan(pq);
-  fx->refined = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, std::chrono::steady_clock::time_point::max());
+  fx->refined = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, Deadline());
   std::fprintf(stderr, "median case: start %u goal %u, %zu waypoints (%zu refined), cost %.6f\n", c.start_id,
                c.goal_id, fx->r.path.waypoints.size(), fx->refined.waypoints.size(), fx->r.cost);
 }
@@ -99,7 +99,7 @@ void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
   q.options.include_backbone = backbone;
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(planAnswer(fx->r, q, *fx->rm, refine ? &fx->refined : nullptr));
+    std::string s = render(planAnswer(fx->r, q, *fx->rm, refine ? &fx->refined : nullptr, Deadline()));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -110,7 +110,7 @@ void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
 void BM_RenderAnswerWithTrajectory(benchmark::State& state) {
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(planAnswer(fx->r, fx->q_trajectory, *fx->rm, &fx->refined));
+    std::string s = render(planAnswer(fx->r, fx->q_trajectory, *fx->rm, &fx->refined, Deadline()));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -120,7 +120,9 @@ void BM_RenderAnswerWithTrajectory(benchmark::State& state) {
 void BM_TrajectoryMotion(benchmark::State& state) {
   const TrajectoryLimits& limits = *fx->q_trajectory.options.trajectory;
   for (auto _ : state) {
-    PlannedMotion m = planMotion(fx->refined.waypoints, limits, fx->rm->robot(), {}, 0.0);
+    const ObstacleList none;
+    const ValidityChecker validity(fx->rm->robot(), fx->rm->record().disc, none, 0.0);
+    PlannedMotion m = planMotion(fx->refined.waypoints, limits, validity);
     std::vector<TrajectorySample> samples = sampleMotion(m.motion, limits.dt, m.end);
     benchmark::DoNotOptimize(samples);
   }
@@ -128,7 +130,7 @@ void BM_TrajectoryMotion(benchmark::State& state) {
 
 // What a client does with the answer: parse its text.
 void BM_ParseAnswer(benchmark::State& state) {
-  const std::string text = render(planAnswer(fx->r, fx->q, *fx->rm, &fx->refined));
+  const std::string text = render(planAnswer(fx->r, fx->q, *fx->rm, &fx->refined, Deadline()));
   for (auto _ : state) {
     json j = json::parse(text);
     benchmark::DoNotOptimize(j);
@@ -155,7 +157,7 @@ void BM_PlannerOnly(benchmark::State& state) {
 void BM_RefineOnly(benchmark::State& state) {
   const PlanQuery pq = planQueryOf(fx->q);
   for (auto _ : state) {
-    RefinedPath p = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, std::chrono::steady_clock::time_point::max());
+    RefinedPath p = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, Deadline());
     benchmark::DoNotOptimize(p);
   }
 }

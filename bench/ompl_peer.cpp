@@ -104,8 +104,9 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
       while (!p.valid(lengthsOf(seed_state.get())));
       seed_lengths = lengthsOf(seed_state.get());
     }
-    opt.timeout_ms = std::chrono::duration<double, std::milli>(until - Clock::now()).count();
-    IkResult k = runIkBaseline(p.robot, p.disc, seed_lengths, centre, p.obstacles, p.arm_radius, metric, opt);
+    opt.deadline = Deadline(until);
+    const ValidityChecker validity(p.robot, p.disc, p.obstacles, p.arm_radius);
+    IkResult k = runIkBaseline(validity, p.disc, seed_lengths, centre, metric, opt);
     const ArmLengths& end = k.path.waypoints.back().lengths;
     if (!p.valid(end) || !(cubeOf(forwardKinematics(end, p.robot).tip, d) == cube)) continue;
     ob::ScopedState<> g(ss.getStateSpace());

@@ -1,5 +1,6 @@
 #include "refine_figures.h"
 
+#include "refine_solvers.h"
 #include "roadmap/motion_check.h"
 #include "roadmap/refined_plan.h"
 
@@ -20,7 +21,7 @@ json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
-      RefinedPath r = refineAnswer(planner, query, answer, mode, std::chrono::steady_clock::now() + std::chrono::seconds(60), solver);
+      RefinedPath r = refineAnswer(planner, query, answer, mode, Deadline::afterMs(60000), refineSolverByName(solver));
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
       const double cpu_ms = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
       // Independent of the refinement's own bookkeeping: the certified check of the answer's whole motion.

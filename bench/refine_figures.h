@@ -1,4 +1,4 @@
-// Path-quality figures of the refinement (issue 9 item 5): per refine mode, the cost ratio to the
+// Path-quality figures of the refinement: per refine mode, the cost ratio to the
 // exact layered answer, the share of cases at or below the IK baseline's cost, motions rejected
 // and the refinement time.
 #pragma once

@@ -7,7 +7,7 @@
 
 #include "cases.h"
 #include "refine_figures.h"
-#include "roadmap/cli.h"
+#include "roadmap/command_line.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -57,9 +57,9 @@ int main(int argc, char** argv) {
     r.cost = c["cost"];
     for (uint32_t id : c["ids"].get<std::vector<uint32_t>>()) r.path.waypoints.push_back({rm->lengths(id), id});
     for (const json& k : c["cubes"]) r.cube_path.push_back({k[0], k[1], k[2]});
-    IkOptions io;
-    IkResult ik = runIkBaseline(rm->robot(), rm->record().disc, rm->lengths(*q.start_id), q.goal_point, q.obstacles,
-                                0.0, Metric::Angles, io);
+    const ValidityChecker validity(rm->robot(), rm->record().disc, q.obstacles, 0.0);
+    IkResult ik = runIkBaseline(validity, rm->record().disc, rm->lengths(*q.start_id), q.goal_point, Metric::Angles,
+                                IkOptions{});
     per_case.push_back(refineCase(planner, q, r, &ik, opt));
   }
   std::cout << refineSummary(per_case, opt).dump(1) << "\n";

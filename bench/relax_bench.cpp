@@ -9,6 +9,7 @@
 #include <string>
 
 #include "cases.h"
+#include "kd_relaxation.h"
 #include <map>
 
 using namespace roadmap;

@@ -51,12 +51,16 @@ json runSet(const Planner& planner, bool obstacles, size_t count, uint64_t seed,
     std::vector<ArmLengths> w;
     for (const Waypoint& p : r.path.waypoints) w.push_back(p.lengths);
     auto t0 = std::chrono::steady_clock::now();
-    PlannedMotion m = planMotion(w, limits, planner.roadmap().robot(), q.obstacles, arm_radius);
+    const Roadmap& rm = planner.roadmap();
+    const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, arm_radius);
+    const ObstacleList none;
+    const ValidityChecker free_space(rm.robot(), rm.record().disc, none, arm_radius);
+    PlannedMotion m = planMotion(w, limits, validity);
     std::vector<TrajectorySample> pts = sampleMotion(m.motion, limits.dt, m.end);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
     TrajectoryLimits stop = limits;
     stop.path_tolerance = 0;
-    double stop_s = planMotion(w, stop, planner.roadmap().robot(), {}, arm_radius).motion.duration();
+    double stop_s = planMotion(w, stop, free_space).motion.duration();
     duration.push_back(m.motion.duration());
     ratio.push_back(m.motion.duration() / m.lower_bound);
     stop_ratio.push_back(stop_s / m.motion.duration());

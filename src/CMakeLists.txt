@@ -1,5 +1,5 @@
 # One library per layer, each with only its own public include directory:
-#   util <- model <- store <- plan <- api <- (server, builder, bench, query)
+#   util <- model <- store <- plan (rooms below) <- api <- server <- (roadmap-server, roadmap-query)
 # A layer sees the public headers of the layers below it (linked PUBLIC) and its
 # own private headers (its source directory); a backwards include does not compile
 # (tests/layering/ proves it). docs/architecture.md says what each layer holds.
@@ -24,19 +24,54 @@ roadmap_layer(store
           store/maintenance.cpp
   PUBLIC_DEPS roadmap_model
   PRIVATE_DEPS SQLite::SQLite3)
-roadmap_layer(plan
-  SOURCES plan/obstacles.cpp plan/obstacle_box.cpp plan/obstacle_capsule.cpp plan/obstacle_points.cpp plan/cube_path.cpp plan/layered_relaxation.cpp plan/relaxation_kernels.cpp
-          plan/tiled_relaxation.cpp plan/source_blocks.cpp plan/tile_kernels_avx512.cpp plan/tile_kernels_avx2.cpp plan/tile_kernels_baseline.cpp
-          plan/planner.cpp plan/collision_purge.cpp plan/ik_baseline.cpp plan/metric.cpp plan/outcome.cpp plan/path.cpp
-          plan/motion_check.cpp plan/clear_layered_search.cpp
-          plan/trajectory.cpp plan/trajectory_path.cpp plan/trajectory_timing.cpp plan/trajectory_check.cpp
-          plan/refine.cpp plan/refine_motion.cpp plan/refined_plan.cpp plan/refine_kinematics.cpp
-          plan/refine_problem.cpp plan/refine_solvers.cpp
-  PUBLIC_DEPS roadmap_store
-  PRIVATE_DEPS NLopt::nlopt)
+# The planner, in rooms of its own (docs/architecture.md), each a library over the ones before it:
+#   core <- collision <- motion <- relax <- search <- (ik, refine, trajectory) <- pipeline
+# relax sees no roadmap (features in, costs out); search is the roadmap query.
+function(plan_room name)
+  cmake_parse_arguments(R "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
+  add_library(roadmap_plan_${name} STATIC ${R_SOURCES})
+  target_include_directories(roadmap_plan_${name}
+    PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/plan/${name}/include
+    PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/plan/${name})
+  target_link_libraries(roadmap_plan_${name} PUBLIC ${R_PUBLIC_DEPS} PRIVATE ${R_PRIVATE_DEPS})
+endfunction()
+
+plan_room(core
+  SOURCES plan/core/metric.cpp plan/core/outcome.cpp plan/core/path.cpp
+  PUBLIC_DEPS roadmap_model)
+plan_room(collision
+  SOURCES plan/collision/obstacles.cpp plan/collision/obstacle_box.cpp plan/collision/obstacle_capsule.cpp
+          plan/collision/obstacle_points.cpp
+  PUBLIC_DEPS roadmap_plan_core)
+plan_room(motion
+  SOURCES plan/motion/motion_check.cpp plan/motion/validity.cpp
+  PUBLIC_DEPS roadmap_plan_collision)
+plan_room(relax
+  SOURCES plan/relax/tiled_relaxation.cpp plan/relax/all_pairs_relaxation.cpp plan/relax/relaxation_kernels.cpp
+          plan/relax/source_blocks.cpp plan/relax/tile_kernels_avx512.cpp plan/relax/tile_kernels_avx2.cpp
+          plan/relax/tile_kernels_baseline.cpp
+  PUBLIC_DEPS roadmap_plan_core)
+plan_room(search
+  SOURCES plan/search/planner.cpp plan/search/cube_path.cpp plan/search/collision_purge.cpp
+          plan/search/clear_layered_search.cpp
+  PUBLIC_DEPS roadmap_plan_relax roadmap_plan_motion roadmap_store)
+plan_room(ik
+  SOURCES plan/ik/ik_baseline.cpp
+  PUBLIC_DEPS roadmap_plan_motion)
+plan_room(refine
+  SOURCES plan/refine/refine.cpp plan/refine/refine_kinematics.cpp plan/refine/refine_problem.cpp
+          plan/refine/path_solver.cpp
+  PUBLIC_DEPS roadmap_plan_motion)
+plan_room(trajectory
+  SOURCES plan/trajectory/trajectory.cpp plan/trajectory/trajectory_path.cpp plan/trajectory/trajectory_timing.cpp
+          plan/trajectory/trajectory_check.cpp
+  PUBLIC_DEPS roadmap_plan_motion)
+plan_room(pipeline
+  SOURCES plan/pipeline/refined_plan.cpp
+  PUBLIC_DEPS roadmap_plan_search roadmap_plan_ik roadmap_plan_refine roadmap_plan_trajectory)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
-  PUBLIC_DEPS roadmap_plan)
+  PUBLIC_DEPS roadmap_plan_pipeline)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.
 file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)
@@ -45,5 +80,5 @@ target_include_directories(roadmap_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)
 
 # One translation unit per instruction set; tile::kernelsForThisCpu() picks one at run time.
-set_source_files_properties(plan/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
-set_source_files_properties(plan/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+set_source_files_properties(plan/relax/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
+set_source_files_properties(plan/relax/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

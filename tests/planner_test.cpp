@@ -430,12 +430,12 @@ TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
 TEST_F(PlannerTest, PrunedRelaxationEqualsAllPairsBitwise) {
   std::mt19937_64 rng(404);
   uint64_t pruned = 0, plain = 0;
+  const Planner reference(fx->rm, fx->pool2.get(), relaxLayerAllPairs);
   for (int i = 0; i < 60; ++i) {
     PlanQuery q = randomQuery(rng, i % 3, i % 4 == 0);
     if (i % 5 == 0) q.options.max_step = 2;
     PlanResult a = planner().plan(q);
-    q.options.reference_relaxation = true;
-    PlanResult b = planner().plan(q);
+    PlanResult b = reference.plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
     EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
@@ -524,7 +524,8 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
       s[1] *= 0.9;
     }
     Eigen::Vector3d goal = i % 2 ? forwardKinematics(near, robot).tip : rm().tip(id(rng));
-    IkResult r = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, IkOptions{});
+    const ObstacleList none;
+    IkResult r = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, IkOptions{});
     ASSERT_FALSE(r.path.empty());
     EXPECT_EQ(r.path.waypoints.front().lengths, start);
     for (const Waypoint& w : r.path.waypoints) {
@@ -569,8 +570,8 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
         std::make_shared<Sphere>(c, 0.08), std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
         std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05), std::make_shared<PointCloud>(cloud, 0.01)};
     ObstacleList obs = {kinds[i % 4]};
-    IkResult r = runIkBaseline(robot, rm().record().disc, rm().lengths(a), rm().tip(id(rng)), obs, 0.0,
-                               Metric::Angles, IkOptions{});
+    IkResult r = runIkBaseline(ValidityChecker(robot, rm().record().disc, obs, 0.0), rm().record().disc,
+                               rm().lengths(a), rm().tip(id(rng)), Metric::Angles, IkOptions{});
     // Every waypoint and every motion between consecutive ones, by sampling.
     bool clear = true;
     for (size_t k = 0; k < r.path.size(); ++k) {
@@ -607,7 +608,8 @@ TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
   IkOptions opt;
   opt.max_step = 0.03;
   opt.penalty_weight = 0;
-  IkResult clear = runIkBaseline(robot, disc, start, goal, {}, 0.0, Metric::Angles, opt);
+  const ObstacleList none;
+  IkResult clear = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, opt);
   ASSERT_EQ(clear.status, PlanStatus::Ok) << reasonName(clear.reason);
   const std::vector<Waypoint>& it = clear.path.waypoints;
   double widest = 0;
@@ -625,7 +627,7 @@ TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
     }
   }
   ObstacleList obs = {std::make_shared<Sphere>(centre, 0.002)};
-  IkResult blocked = runIkBaseline(robot, disc, start, goal, obs, 0.0, Metric::Angles, opt);
+  IkResult blocked = runIkBaseline(ValidityChecker(robot, disc, obs, 0.0), disc, start, goal, Metric::Angles, opt);
   ASSERT_EQ(blocked.path.size(), clear.path.size());
   for (const Waypoint& w : blocked.path.waypoints)
     ASSERT_FALSE(inCollision(forwardKinematics(w.lengths, robot), robot, obs, 0.0));

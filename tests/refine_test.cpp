@@ -116,7 +116,7 @@ TEST_F(RefineTest, RefinedAnswersKeepEveryConstraintAndNeverCostMore) {
         ASSERT_EQ(none.status, PlanStatus::Ok);
         if (none.path.size() < 3) continue;
         ++answered;
-        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
+        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
         SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
         checkRefined(q, none, p, mode);
         improved += p.improved && p.cost < 0.95 * none.cost;
@@ -141,7 +141,7 @@ TEST_F(RefineTest, MotionsStayClearOfObstaclesUnderDenseSampling) {
     PlanResult none = fx->planner->plan(q);
     if (none.status != PlanStatus::Ok || none.path.size() < 3) continue;
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
-      RefinedPath p = refineAnswer(*fx->planner, q, none, mode, std::chrono::steady_clock::time_point::max());
+      RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
       SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
       checkRefined(q, none, p, mode);
       ++checked;

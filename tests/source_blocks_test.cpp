@@ -9,7 +9,7 @@
 #include <random>
 
 #include "roadmap/layered_relaxation.h"
-#include "source_blocks.h"
+#include "roadmap/source_blocks.h"
 
 using namespace roadmap;
 

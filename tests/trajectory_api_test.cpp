@@ -85,14 +85,17 @@ TEST(TrajectoryOptions, TooManyPointsIsAnErrorNamingDt) {
   const std::vector<ArmLengths> w = {ArmLengths{}, ArmLengths{{{0.02, 0}, {0, 0}, {0, 0}}}};
   TrajectoryLimits l = parseTrajectoryOptions({{"max_velocity", 0.01}, {"max_acceleration", 0.05}, {"dt", 0.01}});
   // 0.02 at 0.01 m/s takes more than 2 s: over 200 points at 100 Hz.
+  const RobotDescription robot;
+  const ObstacleList none;
+  const ValidityChecker validity(robot, Discretization{}, none, 0.0);
   try {
-    trajectoryJson(w, l, RobotDescription{}, {}, 0.0, 150);
+    trajectoryJson(w, l, validity, Deadline(), 150);
     FAIL() << "no error";
   } catch (const RequestError& e) {
     EXPECT_EQ(e.code, ErrorCode::TooManyPoints);
     EXPECT_NE(std::string(e.what()).find("options.trajectory.dt"), std::string::npos);
   }
-  json t = trajectoryJson(w, l, RobotDescription{}, {}, 0.0, 1000);
+  json t = trajectoryJson(w, l, validity, Deadline(), 1000);
   EXPECT_EQ(t["joint_names"].size(), 9u);
   EXPECT_EQ(t["joint_names"][0], "s1.l1");
   EXPECT_EQ(t["joint_names"][8], "s3.l3");

@@ -393,15 +393,17 @@ TEST(Trajectory, BlendThatWouldCollideIsShrunk) {
                                            0.004);
     if (polylineClearance(w, robot, *sphere, arm_radius, 400) < 0.002) continue;  // the polyline must be clear
     ++found;
-    PlannedMotion pm = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l, robot, {sphere},
-                                  arm_radius);
+    const ObstacleList obstacles{sphere}, none;
+    PlannedMotion pm = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l,
+                                  ValidityChecker(robot, Discretization{}, obstacles, arm_radius));
     EXPECT_TRUE(pm.clearance.clear);
     EXPECT_EQ(pm.corners_reduced, 1);
     EXPECT_LT(pm.corner_tolerance[1], l.path_tolerance);
     EXPECT_GT(motionClearance(pm.motion, robot, *sphere, arm_radius, 4000), 0);
     EXPECT_GT(pm.clearance.min_clearance, 0);
     // Without the sphere the blend keeps its tolerance.
-    PlannedMotion free = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l, robot, {}, arm_radius);
+    PlannedMotion free = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l,
+                                    ValidityChecker(robot, Discretization{}, none, arm_radius));
     EXPECT_EQ(free.corners_reduced, 0);
     EXPECT_LT(free.motion.duration(), pm.motion.duration());
   }
@@ -421,7 +423,8 @@ TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
     TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.002);
     std::vector<ArmLengths> lengths;
     for (const ActuatorVector& v : w) lengths.push_back(armLengths(v));
-    PlannedMotion pm = planMotion(lengths, l, robot, {sphere}, 0.003);
+    const ObstacleList obstacles{sphere};
+    PlannedMotion pm = planMotion(lengths, l, ValidityChecker(robot, Discretization{}, obstacles, 0.003));
     if (!pm.clearance.clear) continue;
     ++clear;
     double sampled = motionClearance(pm.motion, robot, *sphere, 0.003, 1500);

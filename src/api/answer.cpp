@@ -68,12 +68,12 @@ void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path,
 // A clearance without obstacles is +inf: null in JSON.
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 // "trajectory" when the request asks for it (options.trajectory) and the path has waypoints.
-void addTrajectory(json& out, const Path& path, const QueryRequest& q, const Roadmap& rm) {
+void addTrajectory(json& out, const Path& path, const QueryRequest& q, const Roadmap& rm, Deadline deadline) {
   if (!q.options.trajectory || path.empty()) return;
   std::vector<ArmLengths> lengths;
   for (const Waypoint& w : path.waypoints) lengths.push_back(w.lengths);
-  out["trajectory"] = trajectoryJson(lengths, *q.options.trajectory, rm.robot(), q.obstacles,
-                                     q.options.plan.arm_radius, q.options.max_trajectory_points);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.plan.arm_radius);
+  out["trajectory"] = trajectoryJson(lengths, *q.options.trajectory, validity, deadline, q.options.max_trajectory_points);
 }
 
 json planStats(const PlanStats& s) {
@@ -97,7 +97,8 @@ json startInfo(const ConfigSpec& s) {
 
 }  // namespace
 
-json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, const RefinedPath* refined) {
+json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, const RefinedPath* refined,
+                Deadline deadline) {
   json out = {{"status", statusName(r.status)}};
   if (r.status == PlanStatus::NoPath) {
     out["reason"] = reasonName(r.reason);
@@ -111,10 +112,10 @@ json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, c
     const Path& answered = refined ? path : r.path;
     out["cost"] = refined ? refined->cost : r.cost;
     addPath(out, r.cube_path, answered, rm, q.options.include_backbone);
-    addTrajectory(out, answered, q, rm);
+    addTrajectory(out, answered, q, rm, deadline);
   }
   out["metric"] = metricName(q.options.plan.metric);
-  out["refine"] = refineModeName(q.options.plan.refine);
+  out["refine"] = refineModeName(q.options.refine);
   out["start"] = startInfo(q.start);
   out["stats"] = planStats(r.stats);
   if (refined) {
@@ -126,14 +127,14 @@ json planAnswer(const PlanResult& r, const QueryRequest& q, const Roadmap& rm, c
   return out;
 }
 
-json ikAnswer(const IkResult& r, const QueryRequest& q, const Roadmap& rm) {
+json ikAnswer(const IkResult& r, const QueryRequest& q, const Roadmap& rm, Deadline deadline) {
   json out = {{"status", statusName(r.status)}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
               {"start", startInfo(q.start)},
               {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
                          {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", rm.id()}};
   addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
-  addTrajectory(out, r.path, q, rm);
+  addTrajectory(out, r.path, q, rm, deadline);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
   return out;
 }

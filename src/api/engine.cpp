@@ -18,15 +18,12 @@ json Engine::plan(const json& req) const {
   pq.goal_point = q.goal;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
-  const auto started = std::chrono::steady_clock::now();
-  PlanResult r = planner_.plan(pq);
+  const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
+  PlanResult r = planner_.plan(pq, deadline);
   if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
-  if (r.status != PlanStatus::Ok) return planAnswer(r, q, *roadmap_, nullptr);
-  const RefinedPath refined = refineAnswer(
-      planner_, pq, r, pq.options.refine,
-      started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                    std::chrono::duration<double, std::milli>(pq.options.timeout_ms)));
-  return planAnswer(r, q, *roadmap_, &refined);
+  if (r.status != PlanStatus::Ok) return planAnswer(r, q, *roadmap_, nullptr, deadline);
+  const RefinedPath refined = refineAnswer(planner_, pq, r, q.options.refine, deadline);
+  return planAnswer(r, q, *roadmap_, &refined, deadline);
 }
 
 json Engine::ik(const json& req) const {
@@ -36,11 +33,12 @@ json Engine::ik(const json& req) const {
                        "the IK baseline starts from a configuration: give start.id or start.lengths");
   IkOptions opt;
   opt.max_iterations = limits_.ik_max_iterations;
-  opt.timeout_ms = q.options.plan.timeout_ms;
-  IkResult r = runIkBaseline(roadmap_->robot(), roadmap_->record().disc, roadmap_->lengths(q.start.id), q.goal,
-                             q.obstacles, q.options.plan.arm_radius, q.options.plan.metric, opt);
+  opt.deadline = Deadline::afterMs(q.options.plan.timeout_ms);
+  const ValidityChecker validity(roadmap_->robot(), roadmap_->record().disc, q.obstacles, q.options.plan.arm_radius);
+  IkResult r = runIkBaseline(validity, roadmap_->record().disc, roadmap_->lengths(q.start.id), q.goal,
+                             q.options.plan.metric, opt);
   if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
-  return ikAnswer(r, q, *roadmap_);
+  return ikAnswer(r, q, *roadmap_, opt.deadline);
 }
 
 json Engine::fk(const json& req) const { return fkAnswer(parseFkRequest(req, *roadmap_), *roadmap_); }

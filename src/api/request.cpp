@@ -87,9 +87,9 @@ void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
 
 void parseRefine(const json& m, const EngineLimits&, RequestOptions& out) {
   const std::string s = m.is_string() ? m.get<std::string>() : "";
-  if (s == "none") out.plan.refine = RefineMode::None;
-  else if (s == "cubes") out.plan.refine = RefineMode::Cubes;
-  else if (s == "free") out.plan.refine = RefineMode::Free;
+  if (s == "none") out.refine = RefineMode::None;
+  else if (s == "cubes") out.refine = RefineMode::Cubes;
+  else if (s == "free") out.refine = RefineMode::Free;
   else invalid("options.refine must be \"none\", \"cubes\" or \"free\"");
 }
 

@@ -81,10 +81,10 @@ json trajectoryJointNames() {
 }
 
 json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                    const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius,
-                    size_t max_points) {
+                    const ValidityChecker& validity, Deadline deadline, size_t max_points) {
   auto t0 = std::chrono::steady_clock::now();
-  PlannedMotion m = planMotion(waypoints, limits, robot, obstacles, arm_radius);
+  PlannedMotion m = planMotion(waypoints, limits, validity, deadline);
+  if (m.timed_out) invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
   const size_t count = sampleCount(m.motion.duration(), limits.dt);
   if (count > max_points)
     invalid(ErrorCode::TooManyPoints, "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +

@@ -14,6 +14,7 @@
 #include "roadmap/error.h"
 #include "roadmap/obstacles.h"
 #include "roadmap/planner.h"
+#include "roadmap/refine.h"
 #include "roadmap/reader.h"
 #include "roadmap/trajectory.h"
 
@@ -41,6 +42,7 @@ struct ConfigSpec {
 // "options" of plan and ik requests; fields and their checks: the table in request.cpp.
 struct RequestOptions {
   PlanOptions plan;
+  RefineMode refine = RefineMode::Cubes;          // options.refine: applied after the planner (refined_plan.h)
   bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
   std::optional<TrajectoryLimits> trajectory;  // options.trajectory: answer with a timed motion
   size_t max_trajectory_points = 0;             // EngineLimits::max_trajectory_points

@@ -18,8 +18,8 @@ nlohmann::json trajectoryJointNames();
 // Plans, validates and samples the motion through `waypoints` and renders it. Throws
 // RequestError too_many_points (naming options.trajectory.dt) when the samples would be more
 // than max_points.
+// RequestError deadline_exceeded when the deadline passes before the motion is certified.
 nlohmann::json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                              const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius,
-                              size_t max_points);
+                              const ValidityChecker& validity, Deadline deadline, size_t max_points);
 
 }  // namespace roadmap

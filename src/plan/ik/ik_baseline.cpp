@@ -1,0 +1,153 @@
+#include "roadmap/ik_baseline.h"
+
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace roadmap {
+
+namespace {
+
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+constexpr int kPointsPerSection = 10;  // the paper's 30 backbone points
+
+ArmLengths toLengths(const Vec6& q) {
+  return {{{q[0], q[1]}, {q[2], q[3]}, {q[4], q[5]}}};
+}
+
+// Pulls (l1, l2) back along the ray to the origin onto the valid ellipse and into the range.
+void project(Vec6& q, const RobotDescription& robot, const Discretization& disc) {
+  for (int i = 0; i < kSections; ++i) {
+    double& l1 = q[2 * i];
+    double& l2 = q[2 * i + 1];
+    l1 = std::clamp(l1, disc.length_min, disc.length_max);
+    l2 = std::clamp(l2, disc.length_min, disc.length_max);
+    if (robot.ellipse(l1, l2) >= 0) continue;
+    double lo = 0, hi = 1;  // g(0, 0) = f > 0 for any valid ellipse
+    for (int k = 0; k < 60; ++k) {
+      double mid = 0.5 * (lo + hi);
+      (robot.ellipse(mid * l1, mid * l2) >= 0 ? lo : hi) = mid;
+    }
+    l1 *= lo;
+    l2 *= lo;
+  }
+}
+
+class Residual {
+ public:
+  Residual(const RobotDescription& robot, const Eigen::Vector3d& goal, const ObstacleList& obstacles,
+           double arm_radius, const IkOptions& opt)
+      : robot_(robot), goal_(goal), obstacles_(obstacles), arm_radius_(arm_radius), opt_(opt) {}
+
+  int size() const { return 3 + static_cast<int>(obstacles_.size()) * kSections * kPointsPerSection; }
+
+  Eigen::VectorXd operator()(const Vec6& q) const {
+    Eigen::VectorXd r(size());
+    ArmPose pose = forwardKinematics(toLengths(q), robot_);
+    r.head<3>() = pose.tip - goal_;
+    if (!obstacles_.empty()) {
+      std::vector<Eigen::Vector3d> pts = backbonePoints(pose, robot_, kPointsPerSection);
+      int k = 3;
+      double w = std::sqrt(opt_.penalty_weight);
+      for (const auto& ob : obstacles_)
+        for (size_t p = 1; p < pts.size(); ++p) {
+          double gap = ob->distanceToPoint(pts[p]) - arm_radius_;
+          r[k++] = gap < opt_.safety_margin ? w * (opt_.safety_margin - gap) : 0.0;
+        }
+    }
+    return r;
+  }
+
+ private:
+  const RobotDescription& robot_;
+  Eigen::Vector3d goal_;
+  const ObstacleList& obstacles_;
+  double arm_radius_;
+  const IkOptions& opt_;
+};
+
+}  // namespace
+
+namespace {
+
+// One damped least-squares step from q, clipped to max_step per actuator.
+Vec6 dampedStep(const Residual& residual, const Vec6& q, const Eigen::VectorXd& r, const IkOptions& opt) {
+  const double h = 1e-7;
+  Eigen::MatrixXd J(r.size(), 6);
+  for (int k = 0; k < 6; ++k) {
+    Vec6 a = q, b = q;
+    a[k] += h;
+    b[k] -= h;
+    J.col(k) = (residual(a) - residual(b)) / (2 * h);
+  }
+  Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
+  A.diagonal().array() += opt.damping;
+  Vec6 step = -A.ldlt().solve(J.transpose() * r);
+  double largest = step.cwiseAbs().maxCoeff();
+  if (largest > opt.max_step) step *= opt.max_step / largest;
+  return step;
+}
+
+}  // namespace
+
+IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
+                       const Eigen::Vector3d& goal, Metric metric,
+                       const IkOptions& opt) {
+  using Clock = std::chrono::steady_clock;
+  auto t0 = Clock::now();
+  const RobotDescription& robot = validity.robot();
+  const double tolerance = opt.tolerance > 0 ? opt.tolerance : disc.cube_size * std::sqrt(3.0);
+  // Stop a little inside the success radius, as a user of such a solver would.
+  const double target_error = 0.25 * tolerance;
+  IkResult res;
+  Vec6 q;
+  for (int i = 0; i < kSections; ++i) {
+    q[2 * i] = start[i][0];
+    q[2 * i + 1] = start[i][1];
+  }
+  Residual residual(robot, goal, validity.obstacles(), validity.armRadius(), opt);
+  res.path.waypoints.push_back({toLengths(q), std::nullopt});
+  bool timed_out = false;
+  for (;;) {
+    Eigen::VectorXd r = residual(q);
+    res.final_error = r.head<3>().norm();
+    if (res.final_error <= target_error) break;
+    if (res.iterations >= opt.max_iterations) {
+      res.reason = PlanReason::IterationLimit;
+      break;
+    }
+    if (opt.deadline.expired()) {
+      timed_out = true;
+      break;
+    }
+    Vec6 next = q + dampedStep(residual, q, r, opt);
+    project(next, robot, disc);
+    ++res.iterations;
+    if ((next - q).norm() < opt.stall_step) {
+      res.reason = PlanReason::LocalMinimum;
+      break;
+    }
+    q = next;
+    res.path.waypoints.push_back({toLengths(q), std::nullopt});
+  }
+  res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
+  if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
+  // The verdict covers the motion between iterates, not only the iterates (SPEC 10.1).
+  std::vector<ArmLengths> iterates;
+  for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
+  MotionClearance motion = validity.pathClearance(iterates);
+  res.min_clearance = motion.min_clearance;
+  if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
+    res.reason = PlanReason::Collision;
+    timed_out = false;
+  }
+  res.status = timed_out ? PlanStatus::Timeout : res.reason == PlanReason::None ? PlanStatus::Ok : PlanStatus::Failed;
+  for (const Waypoint& w : res.path.waypoints)
+    res.cube_path.push_back(cubeOf(forwardKinematics(w.lengths, robot).tip, disc.cube_size));
+  res.cost = pathCost(res.path, robot, metric);
+  res.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace roadmap

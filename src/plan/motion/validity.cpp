@@ -1,0 +1,34 @@
+#include "roadmap/validity.h"
+
+namespace roadmap {
+
+bool ValidityChecker::withinActuatorLimits(const ArmLengths& q) const {
+  for (const SectionLengths& s : q)
+    for (double v : s)
+      if (!(v >= length_min_ && v <= length_max_)) return false;
+  for (const SectionLengths& s : q)
+    if (!(robot_->ellipse(s[0], s[1]) >= 0.0)) return false;
+  return true;
+}
+
+bool ValidityChecker::poseClear(const ArmPose& pose) const {
+  return obstacles_->empty() || !inCollision(pose, *robot_, *obstacles_, arm_radius_);
+}
+
+bool ValidityChecker::isValid(const ArmLengths& q) const {
+  return withinActuatorLimits(q) && (obstacles_->empty() || poseClear(forwardKinematics(q, *robot_)));
+}
+
+bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b) const {
+  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_).clear;
+}
+
+MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmLengths& b) const {
+  return checkMotion(a, b, *robot_, *obstacles_, arm_radius_);
+}
+
+MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path) const {
+  return checkPath(path, *robot_, *obstacles_, arm_radius_);
+}
+
+}  // namespace roadmap

@@ -1,0 +1,48 @@
+#include "roadmap/refined_plan.h"
+
+#include "roadmap/ik_baseline.h"
+
+namespace roadmap {
+
+RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
+                         Deadline deadline, PathSolverFn solver) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Roadmap& rm = planner.roadmap();
+  const ValidityChecker validity(rm.robot(), rm.record().disc, query.obstacles, query.options.arm_radius);
+  RefineRequest rq;
+  rq.validity = &validity;
+  rq.disc = rm.record().disc;
+  rq.metric = query.options.metric;
+  rq.mode = mode;
+  for (const Waypoint& w : answer.path.waypoints) rq.seed.push_back(w.lengths);
+  rq.cube_path = answer.cube_path;
+  rq.deadline = deadline;
+  rq.solver = solver;
+  RefinedPath out;
+  if (mode == RefineMode::Free) {
+    // The IK baseline's run as one more seed; refinement validates it (goal cube, motions).
+    IkOptions opt;
+    opt.deadline = deadline;
+    IkResult ik = runIkBaseline(validity, rq.disc, rq.seed[0], query.goal_point, rq.metric, opt);
+    if (ik.status == PlanStatus::Ok) {
+      std::vector<ArmLengths> iterates;
+      for (const Waypoint& w : ik.path.waypoints) iterates.push_back(w.lengths);
+      rq.extra_seeds.push_back(iterates);
+    }
+  }
+  RefineResult r = refinePath(rq);
+  out.waypoints = r.waypoints;
+  for (int index : r.seed_index)
+    out.ids.push_back(index >= 0 ? answer.path.waypoints[index].id : std::nullopt);
+  out.cost = r.improved ? r.cost : answer.cost;
+  out.roadmap_cost = answer.cost;
+  out.improved = r.improved;
+  out.motions_rejected = r.motions_rejected;
+  out.min_clearance = answer.stats.min_clearance;
+  if (r.improved && !query.obstacles.empty())
+    out.min_clearance = validity.pathClearance(out.waypoints).min_clearance;
+  out.refine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace roadmap

@@ -1,0 +1,36 @@
+#include "relaxation_kernels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace roadmap::kernels {
+
+// Four sources at a time in GCC vector types: AVX in the avx2 clone, SSE pairs otherwise.
+typedef double Vec4 __attribute__((vector_size(32)));
+
+template <class M>
+__attribute__((target_clones("avx2", "default"))) void leafWeights(const double* const* soa, const double* cost,
+                                                                   uint32_t n, const double* t, double* out) {
+  const Vec4 pi = {M_PI, M_PI, M_PI, M_PI}, two_pi = pi + pi;
+  for (uint32_t b = 0; b < n; b += 4) {
+    Vec4 sum = {0, 0, 0, 0};
+    for (int k = 0; k < kFeatureDims; ++k) {
+      Vec4 d;
+      std::memcpy(&d, soa[k] + b, sizeof d);
+      d -= t[k];
+      if (M::periodic(k)) {
+        d = d > pi ? d - two_pi : d;  // wrapAngle
+        d = d <= -pi ? d + two_pi : d;
+      }
+      sum += d * d;
+    }
+    for (int i = 0; i < 4; ++i) out[b + i] = cost[b + i] + std::sqrt(sum[i]);
+  }
+}
+
+// One instance of each kernel per metric.
+template void leafWeights<AnglesMetric>(const double* const*, const double*, uint32_t, const double*, double*);
+template void leafWeights<ActuatorMetric>(const double* const*, const double*, uint32_t, const double*, double*);
+
+}  // namespace roadmap::kernels

@@ -1,0 +1,20 @@
+// Vector kernels of the layered relaxation, one instance per metric (metric.h). Each has an
+// AVX2 clone chosen at run time and a baseline one; lane by lane they perform the operations
+// of edgeWeight<M> and gapToInterval<M> in the same order, so every value is bit-identical to
+// the scalar code's. Private to the plan layer.
+#pragma once
+
+#include <cstdint>
+
+#include "roadmap/metric.h"
+
+namespace roadmap::kernels {
+
+constexpr uint32_t kLane = 8;  // arrays passed in are padded by this many entries
+
+// out[i] = cost[i] + w(source i, t) for i < n (rounded up to a multiple of 4; the padding is
+// read and the extra results are to be ignored). soa[k] is coordinate k of the sources.
+template <class M>
+void leafWeights(const double* const* soa, const double* cost, uint32_t n, const double* t, double* out);
+
+}  // namespace roadmap::kernels

@@ -1,0 +1,42 @@
+// The exact layered answer over clear motions (SPEC 4.5-4.7 with 10.1): the minimum-cost sequence of one
+// configuration per layer whose every consecutive motion passes the certified motion check. Lazy: relax,
+// check the answer's own motions, exclude the pairs that collide, re-relax from the first layer that changed,
+// until the answer's motions are all clear. Exact: the result equals an all-pairs relaxation over the pairs
+// whose motion is clear (ties to the lowest source index). Per query; not shared between threads.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "roadmap/layered_relaxation.h"
+#include "roadmap/reader.h"
+#include "roadmap/validity.h"
+
+namespace roadmap {
+
+struct ClearLayeredPath {
+  enum class Outcome { Found, NoPath, Timeout } outcome = Outcome::NoPath;
+  double cost = 0;
+  std::vector<uint32_t> waypoints;  // one id per layer
+  uint64_t relaxations = 0;         // edge weights evaluated, every round
+  uint64_t rounds = 0;              // relaxations of the layers (1 + re-relaxations)
+  uint64_t edges_checked = 0;       // distinct motions given to the motion check
+  uint64_t edges_rejected = 0;      // of which found not clear (then excluded)
+  double min_clearance = INFINITY;  // of the answer's motion; +inf without obstacles
+};
+
+// What the search works on. layers[0]: the start configurations (cost 0); layers[i]: the free
+// configurations of cube i, as roadmap ids. points[i]: their features in control.metric (and grid
+// steps with max_step). The roadmap gives the ids' lengths; validity certifies motions.
+struct ClearLayeredSearchInput {
+  const std::vector<const std::vector<uint32_t>*>* layers = nullptr;
+  std::vector<LayerPoints> points;
+  const Roadmap* roadmap = nullptr;
+  const ValidityChecker* validity = nullptr;
+  RelaxationControl control;
+  LayerRelaxationFn relax = relaxLayerTiled;
+};
+
+ClearLayeredPath searchClearLayeredPath(ClearLayeredSearchInput input);
+
+}  // namespace roadmap

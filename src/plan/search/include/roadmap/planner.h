@@ -1,0 +1,84 @@
+// The roadmap planner (SPEC 4): cube path, layers, exact layered relaxation.
+// A Planner is immutable and shared by concurrent queries; each plan() call
+// keeps its own state (layers, costs, predecessors), bounded by the layers.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "roadmap/cube.h"
+#include "roadmap/layered_relaxation.h"
+#include "roadmap/obstacles.h"
+#include "roadmap/outcome.h"
+#include "roadmap/path.h"
+#include "roadmap/reader.h"
+#include "roadmap/deadline.h"
+#include "roadmap/thread_pool.h"
+
+namespace roadmap {
+
+struct PlanOptions {
+  Metric metric = Metric::Angles;
+  std::optional<int> max_step;   // keep pairs whose every actuator grid index differs by at most k
+  double arm_radius = 0.0;
+  double timeout_ms = 10000.0;  // the budget of plan(query); <= 0: none
+};
+
+struct PlanQuery {
+  std::optional<uint32_t> start_id;      // a start configuration, or
+  Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // a start point (every configuration of its cube)
+  Eigen::Vector3d goal_point = Eigen::Vector3d::Zero();
+  ObstacleList obstacles;
+  PlanOptions options;
+};
+
+struct PlanStats {
+  size_t layers = 0;
+  uint64_t configs = 0;        // configurations in the layers of the final cube path
+  uint64_t purged = 0;         // configurations found in collision (all cubes examined)
+  uint64_t relaxations = 0;    // edge weights evaluated
+  uint64_t cube_searches = 0;  // cube path searches (more than one when cubes turned out blocked)
+  uint64_t cubes_blocked = 0;  // cubes left out because none of their configurations is free
+  uint64_t edges_checked = 0;  // motions between waypoints given to the certified motion check (SPEC 10.1)
+  uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
+  double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
+  double time_ms = 0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::NoPath;  // Ok, NoPath or Timeout
+  PlanReason reason = PlanReason::None;    // for NoPath
+  std::string detail;                      // human-readable explanation for no_path / timeout
+  double cost = 0;
+  std::vector<CubeKey> cube_path;
+  Path path;  // one roadmap configuration per cube of cube_path
+  PlanStats stats;
+};
+
+class Planner {
+ public:
+  // pool: shared workers for the relaxation (nullptr: the calling thread only). relax: the layer
+  // relaxation (relaxLayerTiled; the benchmark's --reference runs relaxLayerAllPairs).
+  Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, LayerRelaxationFn relax = relaxLayerTiled);
+
+  // Within `deadline`; the one-argument form allows query.options.timeout_ms from now.
+  PlanResult plan(const PlanQuery& query, Deadline deadline) const;
+  PlanResult plan(const PlanQuery& query) const { return plan(query, Deadline::afterMs(query.options.timeout_ms)); }
+
+  const Roadmap& roadmap() const { return *roadmap_; }
+  // The metric's point for a configuration id.
+  Feature feature(uint32_t id, Metric metric) const;
+  GridSteps steps(uint32_t id) const;
+  bool collides(uint32_t id, const ObstacleList& obstacles, double arm_radius) const;
+
+ private:
+  std::shared_ptr<const Roadmap> roadmap_;
+  ThreadPool* pool_;
+  LayerRelaxationFn relax_;
+  std::vector<double> section_features_[kMetricCount];  // per metric, 2 per section sample
+};
+
+}  // namespace roadmap

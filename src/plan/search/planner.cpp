@@ -1,0 +1,280 @@
+#include "roadmap/planner.h"
+
+#include <algorithm>
+#include <atomic>
+#include <optional>
+#include <unordered_map>
+#include <unordered_set>
+
+#include "clear_layered_search.h"
+#include "collision_purge.h"
+#include "roadmap/cube_path.h"
+
+namespace roadmap {
+
+Planner::Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, LayerRelaxationFn relax)
+    : roadmap_(std::move(roadmap)), pool_(pool), relax_(relax) {
+  const SampleSet& samples = roadmap_->samples();
+  for (Metric m : kMetrics) {
+    std::vector<double>& table = section_features_[static_cast<int>(m)];
+    table.resize(2 * samples.size());
+    for (int s = 0; s < samples.size(); ++s) sectionFeature(samples[s], m, &table[2 * s]);
+  }
+}
+
+Feature Planner::feature(uint32_t id, Metric metric) const {
+  const std::vector<double>& table = section_features_[static_cast<int>(metric)];
+  SectionOrdinals o = roadmap_->ordinals(id);
+  Feature f;
+  for (int i = 0; i < kSections; ++i) {
+    f.v[2 * i] = table[2 * o.s[i]];
+    f.v[2 * i + 1] = table[2 * o.s[i] + 1];
+  }
+  return f;
+}
+
+GridSteps Planner::steps(uint32_t id) const {
+  SectionOrdinals o = roadmap_->ordinals(id);
+  GridSteps g;
+  for (int i = 0; i < kSections; ++i) {
+    g[2 * i] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j1);
+    g[2 * i + 1] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j2);
+  }
+  return g;
+}
+
+bool Planner::collides(uint32_t id, const ObstacleList& obstacles, double arm_radius) const {
+  if (obstacles.empty()) return false;
+  return inCollision(roadmap_->samples().pose(roadmap_->ordinals(id)), roadmap_->robot(), obstacles, arm_radius);
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr size_t kPurgeChunk = 256;
+
+struct Timeout {};
+
+// Per-query state: which cubes are known free or blocked under this query's obstacles.
+class QueryContext {
+ public:
+  QueryContext(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Deadline deadline, PlanStats& stats)
+      : rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {
+    if (!q.obstacles.empty())
+      purge_.emplace(rm_.samples(), rm_.robot(), q.obstacles, q.options.arm_radius);
+  }
+
+  void checkDeadline() const {
+    if (deadline_.expired()) throw Timeout{};
+  }
+
+  // The collision-free configurations of a cube, in increasing id order.
+  const std::vector<uint32_t>& freeConfigs(uint64_t cube) {
+    auto it = free_.find(cube);
+    if (it != free_.end()) return it->second;
+    const CubeKey key = rm_.grid().key(cube);
+    IdSpan ids = rm_.configsIn(key);
+    rm_.checkIds(ids, key);  // once per cube and query; every id used later comes from here
+    std::vector<uint32_t> out;
+    if (q_.obstacles.empty()) {
+      out.assign(ids.begin(), ids.end());
+    } else {
+      std::vector<char> hit(ids.size(), 0);
+      const std::vector<const Obstacle*> near = purge_->nearCube(cubeCenter(key, rm_.cubeSize()), 0.5 * rm_.cubeSize());
+      std::atomic<bool> late{false};
+      auto task = [&](size_t t) {
+        if (deadline_.expired()) {
+          late = true;
+          return;
+        }
+        size_t end = std::min(ids.size(), (t + 1) * kPurgeChunk);
+        purge_->verdicts(ids.first + t * kPurgeChunk, end - t * kPurgeChunk, near, hit.data() + t * kPurgeChunk);
+      };
+      runTasks(pool_, (ids.size() + kPurgeChunk - 1) / kPurgeChunk, task);
+      if (late) throw Timeout{};
+      for (size_t i = 0; i < ids.size(); ++i)
+        if (!hit[i]) out.push_back(ids.first[i]);
+      stats_.purged += ids.size() - out.size();
+    }
+    return free_.emplace(cube, std::move(out)).first->second;
+  }
+
+  // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
+  // (A cube holding a free configuration is never wholly inside one: its tip lies in the cube.)
+  // The search asks again for the same cubes at every rerun; the answer is kept (a point cloud's
+  // coverage test costs tens of tree queries).
+  bool usable(uint64_t cube) {
+    if (blocked_.count(cube)) return false;
+    auto [it, fresh] = usable_.try_emplace(cube, false);
+    if (fresh) it->second = usableUncached(cube);
+    return it->second;
+  }
+  void block(uint64_t cube) {
+    if (blocked_.insert(cube).second) ++stats_.cubes_blocked;
+  }
+
+ private:
+  const Roadmap& rm_;
+  const PlanQuery& q_;
+  ThreadPool* pool_;
+  Deadline deadline_;
+  PlanStats& stats_;
+  std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
+  bool usableUncached(uint64_t cube) const {
+    CubeKey key = rm_.grid().key(cube);
+    if (rm_.configsIn(key).empty()) return false;
+    Eigen::Vector3d c = cubeCenter(key, rm_.cubeSize());
+    for (const auto& ob : q_.obstacles)
+      if (ob->coversBox(c, 0.5 * rm_.cubeSize(), q_.options.arm_radius)) return false;
+    return true;
+  }
+
+  std::unordered_set<uint64_t> blocked_;
+  std::unordered_map<uint64_t, bool> usable_;  // before blocking
+  std::optional<CollisionPurge> purge_;  // with obstacles only
+};
+
+PlanResult noPath(PlanReason reason, std::string detail) {
+  PlanResult r;
+  r.status = PlanStatus::NoPath;
+  r.reason = reason;
+  r.detail = std::move(detail);
+  return r;
+}
+
+// The ends of the query: a no-path answer if they rule a path out, else nothing.
+std::optional<PlanResult> checkEnds(const Planner& planner, const PlanQuery& q, QueryContext& ctx, const CubeKey& qs,
+                                    const CubeKey& qt) {
+  const Roadmap& rm = planner.roadmap();
+  if (rm.configsIn(qt).empty())
+    return noPath(PlanReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
+  if (q.start_id) {
+    if (planner.collides(*q.start_id, q.obstacles, q.options.arm_radius))
+      return noPath(PlanReason::StartInCollision, "the start configuration touches an obstacle");
+  } else if (rm.configsIn(qs).empty()) {
+    return noPath(PlanReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
+  }
+  if (ctx.freeConfigs(rm.grid().index(qt)).empty())
+    return noPath(PlanReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
+  if (!q.start_id && ctx.freeConfigs(rm.grid().index(qs)).empty())
+    return noPath(PlanReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
+  return std::nullopt;
+}
+
+// Cube path over usable cubes; a cube found without free configuration leaves the graph.
+std::optional<CubePath> findCubePath(const CubeGrid& grid, QueryContext& ctx, const CubeKey& qs, const CubeKey& qt,
+                                     PlanStats& stats) {
+  auto usable = [&](uint64_t c) { return ctx.usable(c); };
+  for (;;) {
+    ctx.checkDeadline();
+    ++stats.cube_searches;
+    std::optional<CubePath> path = shortestCubePath(grid, qs, qt, usable);
+    if (!path) return path;
+    bool all_free = true;
+    for (size_t i = 1; i < path->cubes.size(); ++i) {
+      uint64_t c = grid.index(path->cubes[i]);
+      if (ctx.freeConfigs(c).empty()) {
+        ctx.block(c);
+        all_free = false;
+      }
+    }
+    if (all_free) return path;
+  }
+}
+
+// The path of roadmap configurations `ids`.
+Path pathOf(const Roadmap& rm, const std::vector<uint32_t>& ids) {
+  Path path;
+  for (uint32_t id : ids) path.waypoints.push_back({rm.lengths(id), id});
+  return path;
+}
+
+// The metric's points (and grid steps, with max_step) of a layer's configurations.
+LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, const PlanOptions& opt) {
+  LayerPoints p;
+  p.features.resize(ids.size());
+  for (size_t i = 0; i < ids.size(); ++i) p.features[i] = planner.feature(ids[i], opt.metric);
+  if (opt.max_step) {
+    p.steps.resize(ids.size());
+    for (size_t i = 0; i < ids.size(); ++i) p.steps[i] = planner.steps(ids[i]);
+  }
+  return p;
+}
+
+PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
+                     Deadline deadline, PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  const CubeGrid& grid = rm.grid();
+  QueryContext ctx(planner, q, pool, deadline, stats);
+  const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
+  const CubeKey qt = cubeOf(q.goal_point, rm.cubeSize());
+  if (std::optional<PlanResult> refused = checkEnds(planner, q, ctx, qs, qt)) return *refused;
+  std::optional<CubePath> path = findCubePath(grid, ctx, qs, qt, stats);
+  if (!path)
+    return noPath(PlanReason::Disconnected,
+                  "no chain of adjacent cubes with collision-free configurations joins start and goal");
+
+  const size_t r = path->cubes.size() - 1;
+  std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
+  std::vector<uint32_t> start_layer;
+  if (q.start_id) start_layer = {*q.start_id};
+  layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs));
+  for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+  for (const auto* ids : layer_ids) stats.configs += ids->size();
+  ctx.checkDeadline();
+
+  // The minimum-cost layered path over the pairs whose motion is clear (SPEC 10.1).
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
+  ClearLayeredSearchInput in;
+  in.layers = &layer_ids;
+  for (const auto* ids : layer_ids) in.points.push_back(pointsOf(planner, *ids, q.options));
+  in.roadmap = &rm;
+  in.validity = &validity;
+  in.control.metric = q.options.metric;
+  in.control.max_step = q.options.max_step;
+  in.control.pool = pool;
+  in.control.deadline = deadline;
+  in.relax = relax;
+  ClearLayeredPath found = searchClearLayeredPath(std::move(in));
+  stats.relaxations += found.relaxations;
+  stats.edges_checked = found.edges_checked;
+  stats.edges_rejected = found.edges_rejected;
+  stats.min_clearance = found.min_clearance;
+  if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
+  if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
+    PlanResult none = noPath(PlanReason::Disconnected,
+                             found.edges_rejected > 0
+                                 ? "no sequence of configurations along the cube path keeps within max_step "
+                                   "with every motion collision-free"
+                                 : "no sequence of configurations along the cube path keeps within max_step");
+    none.cube_path = path->cubes;
+    return none;
+  }
+  PlanResult res;
+  res.status = PlanStatus::Ok;
+  res.cost = found.cost;
+  res.cube_path = path->cubes;
+  res.path = pathOf(rm, found.waypoints);
+  stats.layers = r + 1;
+  return res;
+}
+
+}  // namespace
+
+PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
+  auto t0 = Clock::now();
+  PlanStats stats;
+  PlanResult res;
+  try {
+    res = planInner(*this, q, pool_, relax_, deadline, stats);
+  } catch (const Timeout&) {
+    res = PlanResult{};
+    res.status = PlanStatus::Timeout;
+    res.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";
+  }
+  res.stats = stats;
+  res.stats.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace roadmap

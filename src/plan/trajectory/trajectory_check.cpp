@@ -1,0 +1,94 @@
+// Collision validation of blended motions, and blends shrunk until they clear.
+#include <algorithm>
+#include <cmath>
+
+#include "roadmap/trajectory.h"
+
+namespace roadmap {
+
+namespace {
+
+constexpr double kChordDeviation = 2e-6;  // m of actuator length between a blend and its chords
+constexpr int kShrinkSteps = 3;           // tolerance / 4 per step, then 0
+constexpr double kShrinkFactor = 0.25;
+
+// How far any point of the arm can move when every actuator length changes by at most
+// `deviation`: the speed bound of the motion of that size in the worst direction (l1 and l2
+// opposite, the largest bending change with |l3| <= deviation too).
+double armDisplacementBound(double deviation, const RobotDescription& robot) {
+  ArmLengths zero{}, worst;
+  for (SectionLengths& s : worst) s = {deviation, -deviation};
+  MotionSpeedBound b = motionSpeedBound(zero, worst, robot);
+  double m = 0;
+  for (int j = 0; j < kSections; ++j) m = std::max({m, b.arc[j], b.joint[j]});
+  return m;
+}
+
+void merge(MotionClearance& total, const MotionClearance& part) {
+  total.clear = total.clear && part.clear;
+  total.min_clearance = std::min(total.min_clearance, part.min_clearance);
+  total.evaluations += part.evaluations;
+}
+
+MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity) {
+  const RobotDescription& robot = validity.robot();
+  const ObstacleList& obstacles = validity.obstacles();
+  const double arm_radius = validity.armRadius();
+  if (p.corner < 0) return certifyMotion(armLengths(p.at(0)), armLengths(p.at(p.length)), robot, obstacles, arm_radius);
+  // A chord of length h deviates from the parabola by |q''| h^2 / 8.
+  const double bend = p.curvature.cwiseAbs().maxCoeff();
+  const int chords = std::max(1, static_cast<int>(std::ceil(p.length * std::sqrt(bend / (8 * kChordDeviation)))));
+  const double h = p.length / chords;
+  const double grow = armDisplacementBound(bend * h * h / 8, robot);
+  MotionClearance total;
+  for (int i = 0; i < chords && total.clear; ++i)
+    merge(total, certifyMotion(armLengths(p.at(i * h)), armLengths(p.at(i + 1 == chords ? p.length : (i + 1) * h)),
+                             robot, obstacles, arm_radius + grow));
+  return total;
+}
+
+}  // namespace
+
+PathClearance checkBlendedPath(const BlendedPath& path, const ValidityChecker& validity, Deadline deadline) {
+  PathClearance out;
+  for (const PathPiece& p : path.pieces) {
+    if (validity.hasObstacles() && deadline.expired()) {  // the rest unchecked: not certified
+      out.timed_out = true;
+      out.total.clear = false;
+      out.piece_clear.resize(path.pieces.size(), false);
+      break;
+    }
+    MotionClearance c = validity.hasObstacles() ? checkPiece(p, validity) : MotionClearance{};
+    out.piece_clear.push_back(c.clear);
+    merge(out.total, c);
+  }
+  return out;
+}
+
+PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                         const ValidityChecker& validity, Deadline deadline) {
+  validate(limits);
+  std::vector<ActuatorVector> w = distinctWaypoints(waypoints);
+  std::vector<double> tolerance(w.size(), limits.path_tolerance);
+  std::vector<int> shrunk(w.size(), 0);
+  BlendedPath path = blendCorners(w, tolerance);
+  PathClearance check = checkBlendedPath(path, validity, deadline);
+  for (int round = 0; round <= kShrinkSteps && !check.total.clear && !check.timed_out; ++round) {
+    bool changed = false;
+    for (size_t k = 0; k < path.pieces.size(); ++k) {
+      int corner = path.pieces[k].corner;
+      if (check.piece_clear[k] || corner < 0) continue;
+      tolerance[corner] = ++shrunk[corner] > kShrinkSteps ? 0.0 : tolerance[corner] * kShrinkFactor;
+      changed = true;
+    }
+    if (!changed) break;  // a line collides: the polyline itself is not clear
+    path = blendCorners(w, tolerance);
+    check = checkBlendedPath(path, validity, deadline);
+  }
+  PlannedMotion out{TimedPath(path, limits.max_velocity, limits.max_acceleration), w.back(), durationLowerBound(w, limits),
+                    tolerance, 0, check.total, check.timed_out};
+  out.corners_reduced = static_cast<int>(std::count_if(shrunk.begin(), shrunk.end(), [](int s) { return s > 0; }));
+  return out;
+}
+
+}  // namespace roadmap
