@@ -73,10 +73,29 @@ endfunction()
 layering_probe(model_includes_engine model roadmap/engine.h TRUE)
 layering_probe(model_includes_catalog model roadmap/catalog.h TRUE)
 layering_probe(store_includes_planner store roadmap/planner.h TRUE)
-layering_probe(plan_includes_engine plan roadmap/engine.h TRUE)
-layering_probe(plan_includes_store_format plan format.h TRUE)
+layering_probe(plan_includes_engine plan_pipeline roadmap/engine.h TRUE)
+layering_probe(plan_includes_store_format plan_search format.h TRUE)
 layering_probe(model_includes_kinematics model roadmap/kinematics.h FALSE)
 layering_probe(api_includes_planner api roadmap/planner.h FALSE)
+# The planner's rooms: core <- collision <- motion <- relax <- search <- (ik, refine, trajectory) <- pipeline.
+layering_probe(core_includes_obstacles plan_core roadmap/obstacles.h TRUE)
+layering_probe(collision_includes_validity plan_collision roadmap/validity.h TRUE)
+layering_probe(relax_includes_motion_check plan_relax roadmap/motion_check.h TRUE)
+layering_probe(relax_includes_planner plan_relax roadmap/planner.h TRUE)
+layering_probe(relax_includes_reader plan_relax roadmap/reader.h TRUE)
+layering_probe(search_includes_refine plan_search roadmap/refine.h TRUE)
+layering_probe(refine_includes_planner plan_refine roadmap/planner.h TRUE)
+layering_probe(refine_includes_ik plan_refine roadmap/ik_baseline.h TRUE)
+layering_probe(trajectory_includes_refine plan_trajectory roadmap/refine.h TRUE)
+layering_probe(ik_includes_refined_plan plan_ik roadmap/refined_plan.h TRUE)
+layering_probe(search_includes_private_kernels plan_search tile_kernels.h TRUE)
+layering_probe(pipeline_includes_server_routes plan_pipeline routes.h TRUE)
+layering_probe(relax_includes_metric plan_relax roadmap/metric.h FALSE)
+layering_probe(pipeline_includes_planner plan_pipeline roadmap/planner.h FALSE)
+layering_probe(search_includes_validity plan_search roadmap/validity.h FALSE)
+# An include by relative path would step around every include directory above.
+add_test(NAME layering.no_relative_includes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/no_relative_includes.sh ${PROJECT_SOURCE_DIR})
 
 # The viewer in Debian's chromium (headless, WebGL through SwiftShader), driven by playwright-core from npm.
 add_test(NAME browser.viewer
