@@ -101,3 +101,8 @@ add_test(NAME layering.no_relative_includes
 add_test(NAME browser.viewer
          COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py)
 set_tests_properties(browser.viewer PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)
+
+# NLopt and Google Benchmark serve benchmarks only: the product configures without them.
+add_test(NAME layering.optional_benchmark_dependencies
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/optional_dependencies.sh ${PROJECT_SOURCE_DIR}
+                 ${ROADMAP_TEST_SCRATCH}/configure-without-optional)
