@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every benchmark figure of the README, on the full default roadmap, into bench/out/ (JSON) and
-# docs/figures/ (table and pictures). Run it on a quiet machine: it takes about 15 minutes on 2 cores.
+# docs/figures/ (table and pictures). Run it on an otherwise idle machine: it takes about 15 minutes on 2 cores.
 #   scripts/figures.sh [DATA]      (default ./data, built if missing)
 # CASES (1000), REF_CASES (100), KIND_CASES (200) and PORT (8093) may be set in the environment.
 set -euo pipefail

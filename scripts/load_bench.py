@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Load benchmark of the default deployment (a benchmark, not a test; issue 11).
+"""Load benchmark of the default deployment (a benchmark, not a test; docs/deployment.md).
 
 Starts scripts/serve.sh on DATA (the full roadmap by default) on a free loopback port, then runs closed-loop
 plan clients (1, 8, 32, 128 by default, DURATION s each) and last the same full load together with 64 slow

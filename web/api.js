@@ -26,7 +26,7 @@ async function call(method, path, body) {
 export const roadmapInfo = () => call("GET", "/v1/roadmap");
 export const fk = (config) => call("POST", "/v1/fk", { config });
 
-// Options a server may not know yet (other branches add them); a server that refuses one as unknown gets
+// Options a server may not know yet (older servers lack them); a server that refuses one as unknown gets
 // the request again without it, and the caller learns which were dropped.
 const OPTIONAL_OPTIONS = ["refine", "trajectory"];
 

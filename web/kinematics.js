@@ -1,4 +1,4 @@
-// Forward kinematics of SPEC section 1, the same closed form as src/model/kinematics.cpp, so the
+// Forward kinematics of docs/spec.md 1, the same closed form as src/model/kinematics.cpp, so the
 // viewer can draw any configuration of a motion (not only the waypoints the server sent).
 // Frames are {R: row-major 3x3 as 9 numbers, p: [x, y, z]}.
 

@@ -1,5 +1,5 @@
-// A planned motion as a function of time: the answer's trajectory (SPEC 10.4) when it has one, else its
-// waypoints at uniform timing. Between samples the nine actuator lengths move linearly (SPEC 10.1).
+// A planned motion as a function of time: the answer's trajectory (docs/spec.md 10.4) when it has one, else its
+// waypoints at uniform timing. Between samples the nine actuator lengths move linearly (docs/spec.md 10.1).
 
 // Without a trajectory every waypoint step takes the same time: 0.25 s, less for long answers (IK's
 // hundreds of iterates) so that no motion plays longer than 10 s.

@@ -30,7 +30,7 @@ def without_times(answer):
     return a
 
 
-# ---- independent geometry: the closed-form kinematics of SPEC section 1 and each kind's distance ----
+# ---- independent geometry: the closed-form kinematics of docs/spec.md 1 and each kind's distance ----
 
 def _versine_over_x(x):
     if abs(x) < 1e-3:
@@ -81,7 +81,7 @@ def arm_samples(lengths, robot, per_section=24, per_joint=6):
 
 
 def motion_samples(waypoints, robot, steps=24):
-    """Arm points along the answer's motion: the nine lengths linear between waypoints (SPEC 10.1)."""
+    """Arm points along the answer's motion: the nine lengths linear between waypoints (docs/spec.md 10.1)."""
     for w0, w1 in zip(waypoints, waypoints[1:]):
         for k in range(steps + (w1 is waypoints[-1])):
             u = k / steps

@@ -1,7 +1,8 @@
-"""The default deployment (scripts/serve.sh) under hostile and unlucky clients, on loopback (issue 11).
+"""The default deployment (scripts/serve.sh) under hostile and unlucky clients, on loopback.
 
-Each numbered finding of the issue is a test here (F1..F11), and so is each probe that held (P..). Every
-test is bounded in time; the slow-sender test runs about ten seconds.
+Each numbered finding against the bare server (docs/deployment.md, "Why each limit") is a test here
+(F1..F11), and so is each probe that held (P..). Every test is bounded in time; the slow-sender test
+runs about ten seconds.
 """
 import json
 import os

@@ -1,4 +1,4 @@
-"""Timed trajectories (SPEC 10.4) through the real server on loopback."""
+"""Timed trajectories (docs/spec.md 10.4) through the real server on loopback."""
 import json
 import os
 import random

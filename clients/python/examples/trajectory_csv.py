@@ -1,4 +1,4 @@
-"""Plans a query with a timed trajectory (SPEC 10.4) and writes it as CSV, one row every dt:
+"""Plans a query with a timed trajectory (docs/spec.md 10.4) and writes it as CSV, one row every dt:
 t, then the nine actuator lengths (s1.l1 ... s3.l3), ready for set-point streaming.
 
     python3 trajectory_csv.py --url http://127.0.0.1:8080 [--vmax 0.02] [--amax 0.05] [--dt 0.02] > motion.csv"""

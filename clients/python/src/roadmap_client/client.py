@@ -55,7 +55,7 @@ class RoadmapClient:
 
     def plan_batch(self, queries: Sequence[RequestLike],
                    options: Optional[Options] = None) -> List[Union[PlanAnswer, ApiError]]:
-        """POST /v1/plan/batch (SPEC 10.5): one result per query, in order; a query the server refused is
+        """POST /v1/plan/batch (docs/spec.md 10.5): one result per query, in order; a query the server refused is
         an ApiError in its place (http_status 0: it has no HTTP status of its own), never raised."""
         body: dict = {"queries": [self._request_json(q, "queries[%d]." % i) for i, q in enumerate(queries)]}
         if options is not None:

@@ -58,7 +58,7 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class TrajectoryOptions:
-    """SPEC 10.4: limits per actuator (one for all nine, or nine), sampling period, corner tolerance."""
+    """docs/spec.md 10.4: limits per actuator (one for all nine, or nine), sampling period, corner tolerance."""
     max_velocity: Union[float, Sequence[float]]
     max_acceleration: Union[float, Sequence[float]]
     dt: float
@@ -147,7 +147,7 @@ class TrajectoryPoint:
 
 @dataclass
 class Trajectory:
-    """SPEC 10.4, after ROS trajectory_msgs/JointTrajectory; the optional fields are the server's extras."""
+    """docs/spec.md 10.4, after ROS trajectory_msgs/JointTrajectory; the optional fields are the server's extras."""
     joint_names: List[str]
     dt: float
     duration: float
