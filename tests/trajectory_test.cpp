@@ -433,3 +433,32 @@ TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
   }
   EXPECT_GE(clear, 8);
 }
+
+TEST(Trajectory, PastTheDeadlineTheMotionStopsAtEveryCornerOfTheCertifiedPolyline) {
+  const RobotDescription robot;
+  std::mt19937 rng(31);
+  std::vector<ArmLengths> lengths;
+  for (const ActuatorVector& v : randomWaypoints(rng, 5, 0.01)) lengths.push_back(armLengths(v));
+  TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.002);
+  const ObstacleList obstacles{std::make_shared<Sphere>(Eigen::Vector3d(0.3, 0.3, -0.2), 0.01)};
+  const ValidityChecker validity(robot, Discretization{}, obstacles, 0.0);
+  const Deadline passed(Deadline::Clock::now() - std::chrono::seconds(1));
+  // Without a verdict on the polyline nothing is certified: timed out.
+  PlannedMotion late = planMotion(lengths, l, validity, passed);
+  EXPECT_TRUE(late.timed_out);
+  EXPECT_FALSE(late.clearance.clear);
+  // With one: the polyline, every inner corner kept exactly, the verdict given.
+  MotionClearance polyline;
+  polyline.min_clearance = 0.123;
+  PlannedMotion stop = planMotion(lengths, l, validity, passed, &polyline);
+  EXPECT_FALSE(stop.timed_out);
+  EXPECT_TRUE(stop.clearance.clear);
+  EXPECT_EQ(stop.clearance.min_clearance, 0.123);
+  EXPECT_EQ(stop.corners_reduced, static_cast<int>(lengths.size()) - 2);
+  for (size_t k = 1; k + 1 < stop.corner_tolerance.size(); ++k) EXPECT_EQ(stop.corner_tolerance[k], 0.0);
+  for (const PathPiece& p : stop.motion.path().pieces) EXPECT_LT(p.corner, 0);  // lines only
+  // In time, the same request blends its corners.
+  PlannedMotion blended = planMotion(lengths, l, validity, Deadline(), &polyline);
+  EXPECT_FALSE(blended.timed_out);
+  EXPECT_LT(blended.motion.duration(), stop.motion.duration());
+}

@@ -66,7 +66,7 @@ PathClearance checkBlendedPath(const BlendedPath& path, const ValidityChecker& v
 }
 
 PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                         const ValidityChecker& validity, Deadline deadline) {
+                         const ValidityChecker& validity, Deadline deadline, const MotionClearance* polyline) {
   validate(limits);
   std::vector<ActuatorVector> w = distinctWaypoints(waypoints);
   std::vector<double> tolerance(w.size(), limits.path_tolerance);
@@ -84,6 +84,15 @@ PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const Traject
     if (!changed) break;  // a line collides: the polyline itself is not clear
     path = blendCorners(w, tolerance);
     check = checkBlendedPath(path, validity, deadline);
+  }
+  if (check.timed_out && polyline) {  // out of time: stop at every corner, on the motion already certified
+    for (size_t k = 1; k + 1 < w.size(); ++k)
+      if (tolerance[k] > 0) {
+        tolerance[k] = 0;
+        shrunk[k] = kShrinkSteps + 1;
+      }
+    path = blendCorners(w, tolerance);
+    check = PathClearance{std::vector<bool>(path.pieces.size(), polyline->clear), *polyline, false};
   }
   PlannedMotion out{TimedPath(path, limits.max_velocity, limits.max_acceleration), w.back(), durationLowerBound(w, limits),
                     tolerance, 0, check.total, check.timed_out};

@@ -110,9 +110,14 @@ struct PlannedMotion {
   MotionClearance clearance;             // of the whole motion (clear false: even the polyline collides)
   bool timed_out = false;                // the deadline passed before the motion was certified
 };
-// Precondition: validate(limits) passes, waypoints not empty. Deterministic; thread-safe.
+// If the deadline passes before the blends are certified and the caller gives `polyline`, the certified
+// verdict on the waypoints' own motion (a planner's answer has one), the motion stops at every corner
+// instead: that motion is the polyline, `polyline` its clearance, and every corner counts as reduced.
+// Without `polyline` the result is then timed_out.
+// Precondition: validate(limits) passes, waypoints not empty. Deterministic (the deadline aside); thread-safe.
 PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                         const ValidityChecker& validity, Deadline deadline = Deadline());
+                         const ValidityChecker& validity, Deadline deadline = Deadline(),
+                         const MotionClearance* polyline = nullptr);
 
 // Samples of `motion` every dt from 0, plus the exact end (the last waypoint, at rest).
 // Precondition: the result has at most max_points points (see sampleCount).
