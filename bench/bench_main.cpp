@@ -1,4 +1,4 @@
-// roadmap-bench: the paper's Table 1 (SPEC section 9) and the speed figures.
+// roadmap-bench: the paper's Table 1 (docs/spec.md 9) and the speed figures.
 #include <sys/resource.h>
 #include <unistd.h>
 

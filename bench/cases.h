@@ -1,4 +1,4 @@
-// The seeded benchmark cases of SPEC section 9, drawn the same way on every platform
+// The seeded benchmark cases of docs/spec.md 9, drawn the same way on every platform
 // (plain 64-bit generator, no implementation-defined distributions).
 #pragma once
 

@@ -1,4 +1,4 @@
-// roadmap-json-bench: the JSON share of a plan query (issue 10): parsing a request and
+// roadmap-json-bench: the JSON share of a plan query: parsing a request and
 // rendering its answer, on real answers of a full roadmap. Not part of the product.
 //   roadmap-json-bench --data DIR [--cases N] [google benchmark flags, e.g. --benchmark_repetitions=5]
 // The answer benchmarked is the median one (by waypoint count) of the first N obstacle-free

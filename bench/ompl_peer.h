@@ -1,4 +1,4 @@
-// The peer a robotics user would reach for (issue 9 item 6): OMPL's RRT-Connect plus its PathSimplifier over
+// The peer a robotics user would reach for: OMPL's RRT-Connect plus its PathSimplifier over
 // the six actuator variables. State validity: every section inside its ellipse and the actuator range, no
 // obstacle within arm_radius; motion validity: the certified motion check (motion_check.h); goal: the tip in
 // the goal cube, as goal states found by the IK baseline from the start and from random valid seeds. Built only

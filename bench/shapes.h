@@ -1,4 +1,4 @@
-// The obstacle set of Table 1 with each sphere replaced by another kind (issue 13): a box and a
+// The obstacle set of Table 1 with each sphere replaced by another kind: a box and a
 // capsule of the sphere's volume in a seeded random orientation, or a cloud of points on its
 // surface. Deterministic for a seed and case index.
 #pragma once

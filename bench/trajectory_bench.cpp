@@ -1,5 +1,5 @@
-// roadmap-trajectory-bench: timed trajectories (SPEC 10.4) over the benchmark cases of
-// SPEC 9: duration against the lower bound and against stopping at every corner, and the
+// roadmap-trajectory-bench: timed trajectories (docs/spec.md 10.4) over the benchmark cases of
+// docs/spec.md 9: duration against the lower bound and against stopping at every corner, and the
 // time to compute them.
 #include <algorithm>
 #include <chrono>

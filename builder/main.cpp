@@ -22,7 +22,7 @@ const char* kUsage =
     "                     [--threads N] [--shard-ids N] [--keep N] [--if-missing] [--json]\n"
     "       roadmap-build --out DIR --list [--json]\n"
     "  --out DIR        roadmap store (catalog.sqlite + roadmaps/); created if missing\n"
-    "  --robot FILE     robot description JSON (default: SPEC section 1)\n"
+    "  --robot FILE     robot description JSON (default: docs/spec.md 1)\n"
     "  --samples N      samples per actuator (default 32)\n"
     "  --range MIN,MAX  actuator length range in metres (default -0.0392,0.0392)\n"
     "  --cube D         cube edge in metres (default 0.01)\n"

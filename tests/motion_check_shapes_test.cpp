@@ -1,4 +1,4 @@
-// The certified motion check (SPEC 10.1) for every obstacle kind against dense sampling: the motion's
+// The certified motion check (docs/spec.md 10.1) for every obstacle kind against dense sampling: the motion's
 // actuator interpolation and each part (arcs, joint segments) sampled densely, distances computed here
 // with plain geometry (no distance code of the library).
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// Refinement (SPEC 10.2) against independent references on a small roadmap: costs recomputed
+// Refinement (docs/spec.md 10.2) against independent references on a small roadmap: costs recomputed
 // from the lengths, cubes and ellipse from the model's own definitions, motions by dense sampling.
 #include <gtest/gtest.h>
 
@@ -63,7 +63,7 @@ class RefineTest : public ::testing::Test {
   }
   const Roadmap& rm() { return *fx->rm; }
 
-  // Every property SPEC 10.2 asks of a refined answer, checked from the lengths.
+  // Every property docs/spec.md 10.2 asks of a refined answer, checked from the lengths.
   void checkRefined(const PlanQuery& q, const PlanResult& none, const RefinedPath& p, RefineMode mode) {
     const RobotDescription& robot = rm().robot();
     const Discretization& disc = rm().record().disc;

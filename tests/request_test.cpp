@@ -55,7 +55,7 @@ TEST_F(RequestTest, BodyErrors) {
   EXPECT_EQ(parseRequestBody("{\"a\": 1}", 32)["a"], 1);
 }
 
-// Bodies two readers could read differently are refused, each with its own code (issue 11).
+// Bodies two readers could read differently are refused, each with its own code.
 TEST_F(RequestTest, AmbiguousBodiesAreRefused) {
   std::string message;
   EXPECT_EQ(codeOf([] { parseRequestBody(std::string("{\"a\": 1}\0junk", 13), 32); }, &message), ErrorCode::NulInBody);
@@ -92,7 +92,7 @@ TEST_F(RequestTest, ConfigurationsById) {
   EXPECT_EQ(queryCode(R"({"start": {"id": -1}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": 1.5}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
   EXPECT_EQ(queryCode(R"({"start": {"id": "1"}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
-  // An integer written as 3.0 is refused (issue 11: a reader in another language may round it).
+  // An integer written as 3.0 is refused (a reader in another language may round it).
   EXPECT_EQ(queryCode(R"({"start": {"id": 3.0}, "goal": {"id": 0}})"), ErrorCode::InvalidField);
 }
 

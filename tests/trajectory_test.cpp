@@ -1,4 +1,4 @@
-// Timed trajectories (SPEC 10.4) against their definition: limits (also by finite
+// Timed trajectories (docs/spec.md 10.4) against their definition: limits (also by finite
 // differences of the samples), tolerance at every waypoint, exact ends at rest, and the
 // duration against closed-form optima and a brute-force LP over discretized time.
 #include <gtest/gtest.h>

@@ -133,7 +133,7 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   }
   res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
   if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
-  // The verdict covers the motion between iterates, not only the iterates (SPEC 10.1).
+  // The verdict covers the motion between iterates, not only the iterates (docs/spec.md 10.1).
   std::vector<ArmLengths> iterates;
   for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
   MotionClearance motion = validity.pathClearance(iterates);

@@ -1,4 +1,4 @@
-// The exact layered answer over clear motions (SPEC 4.5-4.7 with 10.1): the minimum-cost sequence of one
+// The exact layered answer over clear motions (docs/spec.md 4.5-4.7 with 10.1): the minimum-cost sequence of one
 // configuration per layer whose every consecutive motion passes the certified motion check. Lazy: relax,
 // check the answer's own motions, exclude the pairs that collide, re-relax from the first layer that changed,
 // until the answer's motions are all clear. Exact: the result equals an all-pairs relaxation over the pairs

@@ -1,4 +1,4 @@
-// The planner's per-query collision purge (SPEC 4.2): the verdict of inCollision for roadmap
+// The planner's per-query collision purge (docs/spec.md 4.2): the verdict of inCollision for roadmap
 // configurations, section by section with per-query caches.
 #pragma once
 

@@ -223,7 +223,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   for (const auto* ids : layer_ids) stats.configs += ids->size();
   ctx.checkDeadline();
 
-  // The minimum-cost layered path over the pairs whose motion is clear (SPEC 10.1).
+  // The minimum-cost layered path over the pairs whose motion is clear (docs/spec.md 10.1).
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
   ClearLayeredSearchInput in;
   in.layers = &layer_ids;

@@ -1,4 +1,4 @@
-// Corner blending of the waypoint polyline (SPEC 10.4).
+// Corner blending of the waypoint polyline (docs/spec.md 10.4).
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>

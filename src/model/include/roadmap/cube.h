@@ -1,4 +1,4 @@
-// World-aligned workspace cubes (SPEC section 3).
+// World-aligned workspace cubes (docs/spec.md 3).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,4 @@
-// The discretized section samples (SPEC section 2) and configuration ids.
+// The discretized section samples (docs/spec.md 2) and configuration ids.
 // Immutable after construction; thread-safe.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Constant-curvature kinematics of SPEC section 1 (paper eqs. 3, 4, 6 with the
+// Constant-curvature kinematics of docs/spec.md 1 (paper eqs. 3, 4, 6 with the
 // Rz(-theta) fix). Pure functions; thread-safe.
 #pragma once
 

@@ -1,5 +1,5 @@
 // Robot description and discretization: the immutable inputs of a roadmap.
-// Units: metres and radians. Defaults are those of SPEC section 1 and 2.
+// Units: metres and radians. Defaults are those of docs/spec.md sections 1 and 2.
 #pragma once
 
 #include <array>

@@ -1,5 +1,5 @@
 // Enumeration of every discretized configuration into a new roadmap version
-// of a store: sharded cube-indexed id arrays plus a catalog row (SPEC section 6).
+// of a store: sharded cube-indexed id arrays plus a catalog row (docs/spec.md 6).
 #pragma once
 
 #include <functional>

@@ -1,4 +1,4 @@
-// Obstacle kinds beyond the sphere: box, capsule, point cloud (issue 13). Distances, tolerances
+// Obstacle kinds beyond the sphere: box, capsule, point cloud. Distances, tolerances
 // and their derivations: docs/obstacles.md. Immutable after construction; thread-safe.
 #pragma once
 

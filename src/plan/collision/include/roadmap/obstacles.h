@@ -1,4 +1,4 @@
-// Obstacles and exact arm-obstacle distances (SPEC 4.2). Immutable; thread-safe.
+// Obstacles and exact arm-obstacle distances (docs/spec.md 4.2). Immutable; thread-safe.
 #pragma once
 
 #include <memory>

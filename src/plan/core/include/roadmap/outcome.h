@@ -13,7 +13,7 @@ enum class PlanStatus {
 
 enum class PlanReason {
   None,
-  // Why there is no path (SPEC 4.8), plus start_outside_workspace for a start point in an empty cube.
+  // Why there is no path (docs/spec.md 4.8), plus start_outside_workspace for a start point in an empty cube.
   GoalOutsideWorkspace,
   GoalBlocked,
   StartInCollision,

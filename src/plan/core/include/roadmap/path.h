@@ -1,7 +1,7 @@
 // A path through configuration space, as both planners return it (after OMPL's
 // PathGeometric): waypoints as actuator lengths, each with the roadmap configuration it is,
 // if it is one (the IK baseline's iterates are not). Motion between consecutive waypoints
-// is linear in the actuator variables (SPEC 10.1).
+// is linear in the actuator variables (docs/spec.md 10.1).
 #pragma once
 
 #include <cstdint>

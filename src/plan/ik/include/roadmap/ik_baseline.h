@@ -1,4 +1,4 @@
-// The paper's comparison planner (SPEC 5): damped least squares on the six
+// The paper's comparison planner (docs/spec.md 5): damped least squares on the six
 // actuator variables from the start configuration towards the goal point, kept
 // inside every section's valid ellipse, obstacles as a penalty on 30 backbone
 // points. The path is the sequence of iterates. Deliberately plain: it fails

@@ -1,4 +1,4 @@
-// Certified collision check of a motion (SPEC 10.1): the six actuator variables move linearly
+// Certified collision check of a motion (docs/spec.md 10.1): the six actuator variables move linearly
 // from a to b, q(s) = a + s (b - a), s in [0, 1]. Pure functions; thread-safe.
 //
 // The bound (derivation in docs/motion.md). Per section j, the bending vector

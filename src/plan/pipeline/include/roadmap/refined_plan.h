@@ -1,4 +1,4 @@
-// A plan answer with the refinement of SPEC 10.2 applied: the one function the engine and the
+// A plan answer with the refinement of docs/spec.md 10.2 applied: the one function the engine and the
 // benchmark both call. Thread-safe (the planner is immutable, refinement keeps no shared state).
 #pragma once
 

@@ -1,4 +1,4 @@
-// Shortest path in the cubes graph G_Q (SPEC 3, 4.3): 26-neighbourhood, edge
+// Shortest path in the cubes graph G_Q (docs/spec.md 3, 4.3): 26-neighbourhood, edge
 // weights d, d sqrt2, d sqrt3. Exact A* with the admissible, consistent 3D
 // octile heuristic; ties broken by a fixed order, so the path is deterministic.
 #pragma once

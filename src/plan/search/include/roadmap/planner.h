@@ -1,4 +1,4 @@
-// The roadmap planner (SPEC 4): cube path, layers, exact layered relaxation.
+// The roadmap planner (docs/spec.md 4): cube path, layers, exact layered relaxation.
 // A Planner is immutable and shared by concurrent queries; each plan() call
 // keeps its own state (layers, costs, predecessors), bounded by the layers.
 #pragma once
@@ -42,7 +42,7 @@ struct PlanStats {
   uint64_t relaxations = 0;    // edge weights evaluated
   uint64_t cube_searches = 0;  // cube path searches (more than one when cubes turned out blocked)
   uint64_t cubes_blocked = 0;  // cubes left out because none of their configurations is free
-  uint64_t edges_checked = 0;  // motions between waypoints given to the certified motion check (SPEC 10.1)
+  uint64_t edges_checked = 0;  // motions between waypoints given to the certified motion check (docs/spec.md 10.1)
   uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
   double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
   double time_ms = 0;

@@ -1,4 +1,4 @@
-// Timed trajectories through an answer's waypoints (SPEC 10.4): corners blended within a
+// Timed trajectories through an answer's waypoints (docs/spec.md 10.4): corners blended within a
 // tolerance, a time-optimal parameterization along the blended path under per-actuator
 // velocity and acceleration limits, samples every dt. Immutable results; thread-safe.
 #pragma once
@@ -87,7 +87,7 @@ double durationLowerBound(const std::vector<ActuatorVector>& waypoints, const Tr
 // Consecutive waypoints closer than 1e-12 m merged.
 std::vector<ActuatorVector> distinctWaypoints(const std::vector<ArmLengths>& waypoints);
 
-// Certified check (SPEC 10.1) of the continuous motion along `path`: lines exactly, each
+// Certified check (docs/spec.md 10.1) of the continuous motion along `path`: lines exactly, each
 // blend as chords close enough to it, checked with the arm radius grown by how far the arm
 // can move for that deviation. piece_clear[k] for piece k.
 // Past the deadline the pieces left are not checked (timed_out; they count as not clear).
