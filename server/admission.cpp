@@ -1,4 +1,4 @@
-#include "admission.h"
+#include "roadmap_server/admission.h"
 
 #include <sstream>
 
@@ -91,6 +91,16 @@ std::string Admission::render() const {
       << "roadmap_queue_refused_total{reason=\"queue_full\"} " << refused_full_ << "\n"
       << "roadmap_queue_refused_total{reason=\"wait_expired\"} " << refused_expired_ << "\n";
   return out.str();
+}
+
+std::optional<std::string> BatchSlots::acquire() {
+  double waited = 0;
+  switch (a_.acquire(&waited)) {
+    case Admission::Outcome::admitted: return std::nullopt;
+    case Admission::Outcome::queue_full: return std::string("the wait queue is full; retry later");
+    case Admission::Outcome::wait_expired: break;
+  }
+  return "waited " + std::to_string(a_.queueTimeout().count()) + " ms in the queue without a free slot; retry later";
 }
 
 }  // namespace roadmap::server

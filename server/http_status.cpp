@@ -1,4 +1,4 @@
-#include "http_status.h"
+#include "roadmap_server/http_status.h"
 
 namespace roadmap::server {
 

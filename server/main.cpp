@@ -10,7 +10,7 @@
 #include <iostream>
 #include <thread>
 
-#include "query_server.h"
+#include "roadmap_server/query_server.h"
 #include "roadmap/command_line.h"
 
 namespace {
@@ -64,7 +64,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.max_in_flight = static_cast<int>(cl.integer("max-in-flight", 8, 1, 4096));
   c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
   c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
-  c.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
+  c.limits.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
   c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
   c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));

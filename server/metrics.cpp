@@ -1,4 +1,4 @@
-#include "metrics.h"
+#include "roadmap_server/metrics.h"
 
 #include <sstream>
 

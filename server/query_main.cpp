@@ -5,14 +5,18 @@
 
 #include "roadmap/command_line.h"
 #include "roadmap/engine.h"
-#include "routes.h"
+#include "roadmap/text.h"
+#include "roadmap_server/routes.h"
 
 namespace {
 const char* kUsage =
-    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--no-verify]\n"
-    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk or roadmap\n"
-    "  reads the request JSON on stdin (not for roadmap) and prints the answer the server's\n"
-    "  POST /v1/<endpoint> would give; exit status 0 for an answer, 1 for an error answer.\n";
+    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--no-verify]\n"
+    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, roadmap or batch\n"
+    "                   (POST /v1/plan/batch, every query admitted at once)\n"
+    "  --max-batch N    queries per batch (default 64, as the server)\n"
+    "  reads the request JSON on stdin (not for roadmap) and prints the answer body the server's\n"
+    "  route would give; exit status 0 for an answer, 1 for an error answer (the server's error\n"
+    "  body, also for a store found damaged while answering), 2 for a bad command line.\n";
 }
 
 int main(int argc, char** argv) {
@@ -22,17 +26,18 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "endpoint", "threads"}, {"no-verify"});
+    CommandLine cl(argc, argv, {"data", "endpoint", "threads", "max-batch"}, {"no-verify"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
     if (!route) throw UsageError("--endpoint must be one of " + server::toolNames());
     int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+    EngineLimits limits;
+    limits.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
     open.threads = threads;
     auto rm = Roadmap::openNewest(cl.str("data", ""), open);
     ThreadPool pool(threads);
-    EngineLimits limits;
     Engine engine(rm, &pool, limits);
     nlohmann::json answer;
     int status = 0;
@@ -42,12 +47,20 @@ int main(int argc, char** argv) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
         req = parseRequestBody(body, limits.max_json_depth);
       }
-      answer = (engine.*(route->call))(req);
+      if (route->responder == server::Responder::Batch) {
+        AlwaysAdmitted slots;
+        BatchOutcome out = engine.planBatch(req, slots);
+        for (const std::string& e : out.internal_errors)
+          std::fprintf(stderr, "roadmap-query: internal error in %s\n", printable(e, 1000).c_str());
+        answer = std::move(out.body);
+      } else {
+        answer = (engine.*(route->call))(req);
+      }
     } catch (const RequestError& e) {
       answer = errorBody(e.code, e.what());
       status = 1;
     }
-    std::cout << answer.dump() << "\n";
+    std::cout << answer.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) << "\n";
     return status;
   });
 }

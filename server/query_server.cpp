@@ -1,4 +1,4 @@
-#include "query_server.h"
+#include "roadmap_server/query_server.h"
 
 #include <httplib.h>
 
@@ -10,11 +10,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "batch.h"
-#include "http_status.h"
+#include "roadmap_server/http_status.h"
 #include "roadmap/clock.h"
 #include "roadmap/text.h"
-#include "routes.h"
+#include "roadmap_server/routes.h"
 
 namespace roadmap::server {
 namespace {
@@ -318,20 +317,21 @@ void QueryServer::answer(const Route& route, const httplib::Request& req, httpli
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     reply(res, 200, ((*eng).*route.call)(request));
   } catch (const RequestError& e) {
+    if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
     replyError(res, e.code, e.what());
-  } catch (const StoreDamaged& e) {
-    std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
-    replyError(res, ErrorCode::StoreDamaged, std::string("the roadmap store is damaged: ") + e.what());
   }
 }
 
-// Not admitted as a whole: each of its queries takes a slot like a single query (server/batch.h).
+// Not admitted as a whole: each of its queries takes a slot like a single query (BatchSlots).
 void QueryServer::batch(const httplib::Request& req, httplib::Response& res) {
   std::shared_ptr<const Engine> eng = engine();
   if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
   try {
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-    BatchOutcome out = runBatch(*eng, request, config_.max_batch, admission_, pool_);
+    BatchSlots slots(admission_);
+    BatchOutcome out = eng->planBatch(request, slots);
+    for (const std::string& e : out.internal_errors)
+      std::fprintf(stderr, "roadmap-server: internal error in %s\n", printable(e, 1000).c_str());
     if (out.overloaded > 0) res.set_header("Retry-After", "1");
     reply(res, 200, out.body);
   } catch (const RequestError& e) {

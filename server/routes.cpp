@@ -1,4 +1,4 @@
-#include "routes.h"
+#include "roadmap_server/routes.h"
 
 namespace roadmap::server {
 
@@ -12,7 +12,7 @@ const std::vector<Route>& routes() {
       {"/v1/fk", Method::Post, Responder::Engine, &Engine::fk, "fk"},
       {"/v1/plan", Method::Post, Responder::Engine, &Engine::plan, "plan"},
       {"/v1/ik", Method::Post, Responder::Engine, &Engine::ik, "ik"},
-      {"/v1/plan/batch", Method::Post, Responder::Batch},
+      {"/v1/plan/batch", Method::Post, Responder::Batch, nullptr, "batch"},
       {"/", Method::Get, Responder::Static},
   };
   return table;

@@ -1,4 +1,4 @@
-#include "static_files.h"
+#include "roadmap_server/static_files.h"
 
 #include <cctype>
 #include <climits>

@@ -34,9 +34,8 @@ target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/
 roadmap_test(refine_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
-roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
-             ${PROJECT_SOURCE_DIR}/server/http_status.cpp)
-target_include_directories(server_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/server)
+roadmap_test(server_unit_test)
+target_link_libraries(server_unit_test PRIVATE roadmap_server)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
@@ -50,7 +49,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_hostile test_cli test_obstacles test_trajectory test_client test_static)
+foreach(suite test_server test_hostile test_cli test_parity test_obstacles test_trajectory test_client test_static)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -77,6 +76,8 @@ layering_probe(plan_includes_engine plan roadmap/engine.h TRUE)
 layering_probe(plan_includes_store_format plan format.h TRUE)
 layering_probe(model_includes_kinematics model roadmap/kinematics.h FALSE)
 layering_probe(api_includes_planner api roadmap/planner.h FALSE)
+layering_probe(api_includes_routes api roadmap_server/routes.h TRUE)
+layering_probe(server_includes_routes server roadmap_server/routes.h FALSE)
 
 # The viewer in Debian's chromium (headless, WebGL through SwiftShader), driven by playwright-core from npm.
 add_test(NAME browser.viewer

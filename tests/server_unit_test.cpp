@@ -4,9 +4,9 @@
 #include <set>
 #include <string>
 
-#include "http_status.h"
-#include "metrics.h"
-#include "routes.h"
+#include "roadmap_server/http_status.h"
+#include "roadmap_server/metrics.h"
+#include "roadmap_server/routes.h"
 
 namespace roadmap::server {
 namespace {
@@ -43,6 +43,7 @@ TEST(Routes, OneTableForPathsMethodsAndToolNames) {
   EXPECT_EQ(findRoute("/v1/plan/"), nullptr);
   EXPECT_EQ(findToolRoute("plan"), findRoute("/v1/plan"));
   EXPECT_EQ(findToolRoute("roadmap"), findRoute("/v1/roadmap"));
+  EXPECT_EQ(findToolRoute("batch"), findRoute("/v1/plan/batch"));
   EXPECT_EQ(findToolRoute("health"), nullptr);  // answered by the server, not the engine
   ASSERT_NE(findRoute("/"), nullptr);           // the viewer; its other files are the server's to find
   EXPECT_EQ(findRoute("/")->responder, Responder::Static);
@@ -51,9 +52,9 @@ TEST(Routes, OneTableForPathsMethodsAndToolNames) {
   for (const Route& r : routes()) {
     EXPECT_TRUE(paths.insert(r.path).second) << r.path;
     EXPECT_EQ(r.responder == Responder::Engine, r.call != nullptr) << r.path;
-    EXPECT_EQ(r.call != nullptr, r.tool_name != nullptr) << r.path;
+    EXPECT_EQ(r.call != nullptr || r.responder == Responder::Batch, r.tool_name != nullptr) << r.path;
   }
-  EXPECT_EQ(toolNames(), "roadmap, fk, plan, ik");
+  EXPECT_EQ(toolNames(), "roadmap, fk, plan, ik, batch");
 }
 
 TEST(HttpStatus, ClientErrorsAre4xxAndTheRestAsDocumented) {

@@ -80,10 +80,11 @@ json trajectoryJointNames() {
   return names;
 }
 
-json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                    const ValidityChecker& validity, Deadline deadline, size_t max_points) {
+ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                                     const ValidityChecker& validity, Deadline deadline, size_t max_points) {
   auto t0 = std::chrono::steady_clock::now();
-  PlannedMotion m = planMotion(waypoints, limits, validity, deadline);
+  ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline), {}, limits, 0};
+  const PlannedMotion& m = out.planned;
   if (m.timed_out) invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
   const size_t count = sampleCount(m.motion.duration(), limits.dt);
   if (count > max_points)
@@ -91,20 +92,30 @@ json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLi
                                    (count > 1e12 ? std::string("too many") : std::to_string(count)) +
                                    " points over the trajectory's " + json(m.motion.duration()).dump() +
                                    " s, more than the limit of " + std::to_string(max_points) + ": raise dt");
-  const std::vector<TrajectorySample> samples = sampleMotion(m.motion, limits.dt, m.end);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  out.samples = sampleMotion(m.motion, limits.dt, m.end);
+  out.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+json renderTrajectory(const ComputedTrajectory& t) {
+  const PlannedMotion& m = t.planned;
   json out = {{"joint_names", trajectoryJointNames()},
-              {"dt", limits.dt},
+              {"dt", t.limits.dt},
               {"duration", m.motion.duration()},
-              {"points", pointsJson(samples)},
+              {"points", pointsJson(t.samples)},
               {"lower_bound_s", m.lower_bound},
-              {"path_tolerance", limits.path_tolerance},
+              {"path_tolerance", t.limits.path_tolerance},
               {"corners_reduced", m.corners_reduced},
               {"clear", m.clearance.clear},
               {"min_clearance", nullptr},
-              {"compute_ms", ms}};
+              {"compute_ms", t.compute_ms}};
   if (std::isfinite(m.clearance.min_clearance)) out["min_clearance"] = m.clearance.min_clearance;
   return out;
+}
+
+json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                    const ValidityChecker& validity, Deadline deadline, size_t max_points) {
+  return renderTrajectory(computeTrajectory(waypoints, limits, validity, deadline, max_points));
 }
 
 }  // namespace roadmap

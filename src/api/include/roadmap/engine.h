@@ -5,6 +5,9 @@
 #pragma once
 
 #include <memory>
+#include <optional>
+#include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,25 +19,60 @@
 
 namespace roadmap {
 
+namespace endpoints {
+struct Context;
+}
+
+// Admission of the queries of a batch, as the caller runs it: the server admits each query like a
+// single one (server admission), roadmap-query admits every query at once. Thread-safe.
+class QuerySlots {
+ public:
+  virtual ~QuerySlots() = default;
+  // Blocks until the query may run (nullopt; the caller then owns a slot and calls release()), or
+  // refuses it: the message of its "overloaded" error.
+  virtual std::optional<std::string> acquire() = 0;
+  virtual void release() = 0;
+};
+
+// Every query admitted at once.
+class AlwaysAdmitted final : public QuerySlots {
+ public:
+  std::optional<std::string> acquire() override { return std::nullopt; }
+  void release() override {}
+};
+
+struct BatchOutcome {
+  nlohmann::json body;                       // {"results": [...]}
+  size_t overloaded = 0;                     // queries the slots refused
+  std::vector<std::string> internal_errors;  // for the log: "queries[i] of a batch: what"
+};
+
 class Engine {
  public:
   Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits);
 
-  // One per endpoint, all of one signature (the server's route table points at them). Each
-  // parses (request.h), runs the planner and renders the answer (answer.cpp); each throws
-  // RequestError for a request it cannot answer (the message names the field).
+  // One per endpoint, all of one signature (the server's route table points at them), each a row over
+  // its unit in src/api/endpoints/ (parse, run, render). Each throws RequestError for a request it
+  // cannot answer (the message names the field), store_damaged when the store fails under it.
   nlohmann::json plan(const nlohmann::json& request) const;
   nlohmann::json ik(const nlohmann::json& request) const;
   nlohmann::json fk(const nlohmann::json& request) const;
   nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr) const;
+  // POST /v1/plan/batch (docs/spec.md 10.5): `request` is {"queries": [...], "options": {...}}; throws
+  // RequestError for a malformed batch (no queries, more than limits().max_batch). One bad query never
+  // fails the others. Each query is admitted through `slots`; blocks while they wait.
+  BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   const EngineLimits& limits() const { return limits_; }
 
  private:
   std::shared_ptr<const Roadmap> roadmap_;
+  ThreadPool* pool_;
   Planner planner_;
   EngineLimits limits_;
+
+  endpoints::Context context() const;  // what every endpoint answers from
 };
 
 }  // namespace roadmap

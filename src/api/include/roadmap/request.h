@@ -28,6 +28,7 @@ struct EngineLimits {
   double max_timeout_ms = 60000;
   int ik_max_iterations = 500;
   size_t max_trajectory_points = 10000;  // points of one answer's trajectory
+  size_t max_batch = 64;                 // queries of one batch
 };
 
 // A configuration as a request names it: {"id"}, {"lengths"} (snapped to the nearest

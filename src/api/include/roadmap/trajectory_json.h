@@ -1,4 +1,4 @@
-// The API side of trajectories (SPEC 10.4): options.trajectory in, the answer's
+// The API side of trajectories (docs/spec.md 10.4): options.trajectory in, the answer's
 // "trajectory" field out, shaped after ROS trajectory_msgs/JointTrajectory.
 #pragma once
 
@@ -15,10 +15,26 @@ TrajectoryLimits parseTrajectoryOptions(const nlohmann::json& j);
 // The nine actuator names: s1.l1, s1.l2, s1.l3, ..., s3.l3.
 nlohmann::json trajectoryJointNames();
 
-// Plans, validates and samples the motion through `waypoints` and renders it. Throws
+// A trajectory computed for an answer: the planned motion, its samples, and how long both took.
+struct ComputedTrajectory {
+  PlannedMotion planned;
+  std::vector<TrajectorySample> samples;
+  TrajectoryLimits limits;
+  double compute_ms = 0;
+};
+
+// Plans, validates and samples the motion through `waypoints` (all the computing; an endpoint's run
+// step calls it). Throws
 // RequestError too_many_points (naming options.trajectory.dt) when the samples would be more
 // than max_points.
 // RequestError deadline_exceeded when the deadline passes before the motion is certified.
+ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
+                                     const ValidityChecker& validity, Deadline deadline, size_t max_points);
+
+// The answer's "trajectory" field; formats only.
+nlohmann::json renderTrajectory(const ComputedTrajectory& trajectory);
+
+// computeTrajectory, then renderTrajectory.
 nlohmann::json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                               const ValidityChecker& validity, Deadline deadline, size_t max_points);
 

@@ -1,4 +1,4 @@
-// The HTTP adapter over the engine (SPEC section 7). Owns the listening socket,
+// The HTTP adapter over the engine (docs/spec.md 7). Owns the listening socket,
 // the hardening of cpp-httplib 0.11.4, access logs, metrics and roadmap reloads.
 #pragma once
 
@@ -7,11 +7,11 @@
 #include <mutex>
 #include <string>
 
-#include "admission.h"
-#include "metrics.h"
-#include "static_files.h"
+#include "roadmap_server/admission.h"
+#include "roadmap_server/metrics.h"
+#include "roadmap_server/static_files.h"
 #include "roadmap/engine.h"
-#include "routes.h"
+#include "roadmap_server/routes.h"
 
 namespace httplib {
 class Server;
@@ -31,12 +31,11 @@ struct ServerConfig {
   int max_in_flight = 8;           // plan/ik/fk queries computed at once; beyond: they wait in the queue
   int max_queue = 128;             // queries waiting; beyond: 503 at once
   int queue_timeout_ms = 60000;    // longest wait in the queue; then 503
-  size_t max_batch = 64;           // queries per POST /v1/plan/batch
   int read_timeout_s = 5, write_timeout_s = 10, keep_alive_timeout_s = 5;
   size_t keep_alive_max_requests = 100;
   bool verify_checksums = true;
   std::string web_dir;             // the viewer's static files; empty: none
-  EngineLimits limits;
+  EngineLimits limits;             // also limits.max_batch: queries per POST /v1/plan/batch
 };
 
 class QueryServer {

@@ -1,4 +1,4 @@
-// Admission of queries (SPEC 11): at most `max_in_flight` computing, at most `max_queue` waiting in FIFO
+// Admission of queries (docs/spec.md 11): at most `max_in_flight` computing, at most `max_queue` waiting in FIFO
 // order, each waiting at most `queue_timeout`. A full queue is refused at once, on the caller's thread.
 // Thread-safe.
 #pragma once
@@ -10,6 +10,8 @@
 #include <mutex>
 #include <string>
 #include <vector>
+
+#include "roadmap/engine.h"
 
 namespace roadmap::server {
 
@@ -61,6 +63,17 @@ class AdmissionSlot {
 
  private:
   Admission* a_;
+};
+
+// The queries of a batch, each admitted like a single query (Engine::planBatch takes these).
+class BatchSlots final : public QuerySlots {
+ public:
+  explicit BatchSlots(Admission& admission) : a_(admission) {}
+  std::optional<std::string> acquire() override;
+  void release() override { a_.release(); }
+
+ private:
+  Admission& a_;
 };
 
 }  // namespace roadmap::server

@@ -1,6 +1,7 @@
 // The one route table: it drives the server's header checks (which paths exist, which
 // method each takes, which read a body), its handlers, and `roadmap-query --endpoint`.
-// A new endpoint is a row here (and, if the engine answers it, an Engine method).
+// A new endpoint is a row here (and, if the engine answers it, a unit in src/api/endpoints/ and an
+// Engine method).
 #pragma once
 
 #include <string>
@@ -24,15 +25,15 @@ struct Route {
   Method method;  // Post routes carry a JSON body, checked from the headers before it is read
   Responder responder;
   EngineCall call = nullptr;        // for Responder::Engine
-  const char* tool_name = nullptr;  // `roadmap-query --endpoint` name, for engine routes
+  const char* tool_name = nullptr;  // `roadmap-query --endpoint` name, for engine routes and the batch
 };
 
 const std::vector<Route>& routes();
 // The route of an exact path, or nullptr.
 const Route* findRoute(const std::string& path);
-// The engine route roadmap-query calls `name`, or nullptr.
+// The route (engine or batch) roadmap-query calls `name`, or nullptr.
 const Route* findToolRoute(const std::string& name);
-// "fk, plan, ik, roadmap": the names findToolRoute knows.
+// "roadmap, fk, plan, ik, batch": the names findToolRoute knows.
 std::string toolNames();
 
 }  // namespace roadmap::server

@@ -1,11 +1,15 @@
-#include "batch.h"
-
+// POST /v1/plan/batch (docs/spec.md 10.5): several plan queries in one request, answered in order, each
+// with its own answer or error, run in parallel over the engine's pool, each admitted through the caller's
+// QuerySlots like a single query. Errors of the batch as a whole: unknown_field, missing_field,
+// invalid_field, batch_too_large; of one query: its plan error, overloaded, store_damaged, internal.
 #include <atomic>
-#include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
-namespace roadmap::server {
+#include "endpoints/endpoints.h"
+
+namespace roadmap::endpoints {
 
 using nlohmann::json;
 
@@ -31,15 +35,21 @@ json errorOf(const std::string& path, ErrorCode code, const std::string& message
   return errorBody(code, path + ": " + message);
 }
 
+// Releases an admitted query's slot when it is done.
+struct Admitted {
+  QuerySlots& slots;
+  ~Admitted() { slots.release(); }
+};
+
 }  // namespace
 
-BatchOutcome runBatch(const Engine& engine, const json& request, size_t max_batch, Admission& admission,
-                      ThreadPool& pool) {
+BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
   for (const auto& item : request.items())
     if (item.key() != "queries" && item.key() != "options") badBatch(ErrorCode::UnknownField, "unknown field " + item.key());
   auto q = request.find("queries");
   if (q == request.end()) badBatch(ErrorCode::MissingField, "missing field queries");
   if (!q->is_array() || q->empty()) badBatch(ErrorCode::InvalidField, "queries must be a non-empty array of plan requests");
+  const size_t max_batch = c.limits.max_batch;
   if (q->size() > max_batch)
     badBatch(ErrorCode::BatchTooLarge, "queries has " + std::to_string(q->size()) + " entries, at most " +
                                     std::to_string(max_batch) + " are accepted (--max-batch)");
@@ -50,41 +60,37 @@ BatchOutcome runBatch(const Engine& engine, const json& request, size_t max_batc
   }
   const json& queries = *q;
   std::vector<json> results(queries.size());
+  std::vector<std::string> internal(queries.size());
   std::atomic<size_t> overloaded{0};
-  pool.run(queries.size(), [&](size_t i) {
+  auto one = [&](size_t i) {
     const std::string path = "queries[" + std::to_string(i) + "]";
     try {
       json query = withDefaults(queries[i], defaults);
-      double waited = 0;
-      switch (admission.acquire(&waited)) {
-        case Admission::Outcome::admitted: {
-          AdmissionSlot slot(&admission);
-          results[i] = engine.plan(query);
-          return;
-        }
-        case Admission::Outcome::queue_full:
-          ++overloaded;
-          results[i] = errorOf(path, ErrorCode::Overloaded, "the wait queue is full; retry later");
-          return;
-        case Admission::Outcome::wait_expired:
-          ++overloaded;
-          results[i] = errorOf(path, ErrorCode::Overloaded, "waited " + std::to_string(admission.queueTimeout().count()) +
-                                                       " ms in the queue without a free slot; retry later");
-          return;
+      if (std::optional<std::string> refusal = slots.acquire()) {
+        ++overloaded;
+        results[i] = errorOf(path, ErrorCode::Overloaded, *refusal);
+        return;
       }
+      Admitted slot{slots};
+      results[i] = plan(c, query);
     } catch (const RequestError& e) {
       results[i] = errorOf(path, e.code, e.what());
     } catch (const StoreDamaged& e) {
       results[i] = errorOf(path, ErrorCode::StoreDamaged, e.what());
     } catch (const std::exception& e) {
-      std::fprintf(stderr, "roadmap-server: internal error in %s of a batch: %s\n", path.c_str(), e.what());
+      internal[i] = path + " of a batch: " + e.what();
       results[i] = errorOf(path, ErrorCode::Internal, "internal error; see the server log");
     }
-  });
+  };
+  if (c.pool) c.pool->run(queries.size(), one);
+  else
+    for (size_t i = 0; i < queries.size(); ++i) one(i);
   BatchOutcome out;
   out.body = {{"results", std::move(results)}};
   out.overloaded = overloaded.load();
+  for (std::string& e : internal)
+    if (!e.empty()) out.internal_errors.push_back(std::move(e));
   return out;
 }
 
-}  // namespace roadmap::server
+}  // namespace roadmap::endpoints

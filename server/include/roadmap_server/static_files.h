@@ -1,4 +1,4 @@
-// The viewer's static files (SPEC 10.6): the files directly under the web directory and the three.js
+// The viewer's static files (docs/spec.md 10.6): the files directly under the web directory and the three.js
 // modules it imports from web/node_modules/three (build/ and examples/jsm/). Nothing else is served:
 // no dot files, no "..", no symlink that leaves the web directory, no other package.
 #pragma once

@@ -1,0 +1,61 @@
+// POST /v1/ik (docs/spec.md 5, 10.4): the IK baseline from a configuration and, when asked, the trajectory
+// through its path. Errors: the request's (request.h), start_configuration_required (a start point),
+// deadline_exceeded, too_many_points (trajectory).
+#include <optional>
+
+#include "answer.h"
+#include "endpoints/endpoints.h"
+#include "roadmap/ik_baseline.h"
+
+namespace roadmap::endpoints {
+
+using nlohmann::json;
+
+namespace {
+
+struct IkRun {
+  QueryRequest request;
+  IkResult result;
+  std::optional<ComputedTrajectory> trajectory;
+};
+
+IkRun run(const Context& c, QueryRequest q) {
+  if (q.start.is_point)
+    throw RequestError(ErrorCode::StartConfigurationRequired,
+                       "the IK baseline starts from a configuration: give start.id or start.lengths");
+  IkRun out;
+  out.request = std::move(q);
+  const QueryRequest& rq = out.request;
+  IkOptions opt;
+  opt.max_iterations = c.limits.ik_max_iterations;
+  opt.deadline = Deadline::afterMs(rq.options.plan.timeout_ms);
+  const Roadmap& rm = c.roadmap;
+  const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius);
+  out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
+  if (out.result.status == PlanStatus::Timeout)
+    throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
+  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline);
+  return out;
+}
+
+json render(const IkRun& k, const Roadmap& rm) {
+  const IkResult& r = k.result;
+  const QueryRequest& q = k.request;
+  json out = {{"status", statusName(r.status)}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
+              {"start", startInfo(q.start)},
+              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
+                         {"min_clearance", finiteOrNull(r.min_clearance)}}},
+              {"roadmap", rm.id()}};
+  addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
+  if (k.trajectory) out["trajectory"] = renderTrajectory(*k.trajectory);
+  if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
+  return out;
+}
+
+}  // namespace
+
+json ik(const Context& c, const json& request) {
+  return render(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
+}
+
+}  // namespace roadmap::endpoints
