@@ -2,7 +2,7 @@
 // rendering its answer, on real answers of a full roadmap. Not part of the product.
 //   roadmap-json-bench --data DIR [--cases N] [google benchmark flags, e.g. --benchmark_repetitions=5]
 // The answer benchmarked is the median one (by waypoint count) of the first N obstacle-free
-// bench cases that have a path; each benchmark renders it as the server does (planAnswer, then
+// bench cases that have a path; each benchmark renders it as the server does (endpoints::renderPlan, then
 // dump), or parses the request body as the server does (parseRequestBody, parseQueryRequest).
 #include <benchmark/benchmark.h>
 
@@ -11,7 +11,7 @@
 #include <cstring>
 #include <string>
 
-#include "answer.h"
+#include "endpoints/endpoints.h"
 #include "cases.h"
 #include "roadmap/engine.h"
 #include "roadmap/refined_plan.h"
@@ -97,9 +97,11 @@ void BM_ParseRequest(benchmark::State& state, const std::string* body) {
 void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
   QueryRequest q = fx->q;
   q.options.include_backbone = backbone;
+  const endpoints::PlanRun run = endpoints::finishPlanRun(
+      q, fx->r, refine ? std::optional<RefinedPath>(fx->refined) : std::nullopt, *fx->rm, Deadline());
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(planAnswer(fx->r, q, *fx->rm, refine ? &fx->refined : nullptr, Deadline()));
+    std::string s = render(endpoints::renderPlan(run, *fx->rm));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -110,7 +112,8 @@ void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
 void BM_RenderAnswerWithTrajectory(benchmark::State& state) {
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(planAnswer(fx->r, fx->q_trajectory, *fx->rm, &fx->refined, Deadline()));
+    std::string s = render(endpoints::renderPlan(
+        endpoints::finishPlanRun(fx->q_trajectory, fx->r, fx->refined, *fx->rm, Deadline()), *fx->rm));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -130,7 +133,8 @@ void BM_TrajectoryMotion(benchmark::State& state) {
 
 // What a client does with the answer: parse its text.
 void BM_ParseAnswer(benchmark::State& state) {
-  const std::string text = render(planAnswer(fx->r, fx->q, *fx->rm, &fx->refined, Deadline()));
+  const std::string text =
+      render(endpoints::renderPlan(endpoints::finishPlanRun(fx->q, fx->r, fx->refined, *fx->rm, Deadline()), *fx->rm));
   for (auto _ : state) {
     json j = json::parse(text);
     benchmark::DoNotOptimize(j);

@@ -3,9 +3,13 @@
 // The Engine is a table over these (engine.cpp). Private to the api layer; thread-safe.
 #pragma once
 
+#include <optional>
+
 #include <nlohmann/json.hpp>
 
 #include "roadmap/engine.h"
+#include "roadmap/refined_plan.h"
+#include "roadmap/trajectory_json.h"
 
 namespace roadmap::endpoints {
 
@@ -16,6 +20,21 @@ struct Context {
   const EngineLimits& limits;
   ThreadPool* pool;
 };
+
+// Everything the plan endpoint computed for one request: its render step's input.
+struct PlanRun {
+  QueryRequest request;
+  PlanResult result;
+  std::optional<RefinedPath> refined;  // of an Ok answer (docs/spec.md 10.2)
+  Path answered;                       // the refined path when there is one, else the exact layered answer
+  std::optional<ComputedTrajectory> trajectory;
+};
+// The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
+// request asks for it, its trajectory (throws as computeTrajectory).
+PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
+                      const Roadmap& roadmap, Deadline deadline);
+// The plan endpoint's render step: formats only.
+nlohmann::json renderPlan(const PlanRun& run, const Roadmap& roadmap);
 
 // Each throws RequestError for a request it cannot answer, and lets StoreDamaged through.
 nlohmann::json plan(const Context& c, const nlohmann::json& request);

@@ -13,39 +13,19 @@ using nlohmann::json;
 
 namespace {
 
-// Everything the plan endpoint computed for one request.
-struct PlanRun {
-  QueryRequest request;
-  PlanResult result;
-  std::optional<RefinedPath> refined;  // of an Ok answer (docs/spec.md 10.2)
-  Path answered;                       // the refined path when there is one, else the exact layered answer
-  std::optional<ComputedTrajectory> trajectory;
-};
-
 PlanRun run(const Context& c, QueryRequest q) {
-  PlanRun out;
-  out.request = std::move(q);
-  const QueryRequest& rq = out.request;
   PlanQuery pq;
-  if (rq.start.is_point) pq.start_point = rq.start.point;
-  else pq.start_id = rq.start.id;
-  pq.goal_point = rq.goal;
-  pq.obstacles = rq.obstacles;
-  pq.options = rq.options.plan;
+  if (q.start.is_point) pq.start_point = q.start.point;
+  else pq.start_id = q.start.id;
+  pq.goal_point = q.goal;
+  pq.obstacles = q.obstacles;
+  pq.options = q.options.plan;
   const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
-  out.result = c.planner.plan(pq, deadline);
-  const PlanResult& r = out.result;
+  PlanResult r = c.planner.plan(pq, deadline);
   if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
-  if (r.status == PlanStatus::NoPath) return out;
-  if (r.status == PlanStatus::Ok) {
-    out.refined = refineAnswer(c.planner, pq, r, rq.options.refine, deadline);
-    for (size_t i = 0; i < out.refined->waypoints.size(); ++i)
-      out.answered.waypoints.push_back({out.refined->waypoints[i], out.refined->ids[i]});
-  } else {
-    out.answered = r.path;
-  }
-  out.trajectory = trajectoryOf(out.answered, rq, c.roadmap, deadline);
-  return out;
+  std::optional<RefinedPath> refined;
+  if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, q.options.refine, deadline);
+  return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
 }
 
 json planStats(const PlanStats& s) {
@@ -61,7 +41,9 @@ json planStats(const PlanStats& s) {
           {"min_clearance", finiteOrNull(s.min_clearance)}};
 }
 
-json render(const PlanRun& p, const Roadmap& rm) {
+}  // namespace
+
+json renderPlan(const PlanRun& p, const Roadmap& rm) {
   const PlanResult& r = p.result;
   const QueryRequest& q = p.request;
   const RefinedPath* refined = p.refined ? &*p.refined : nullptr;
@@ -87,10 +69,22 @@ json render(const PlanRun& p, const Roadmap& rm) {
   return out;
 }
 
-}  // namespace
+PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
+                      const Roadmap& rm, Deadline deadline) {
+  PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt};
+  if (out.result.status == PlanStatus::NoPath) return out;
+  if (out.refined) {
+    for (size_t i = 0; i < out.refined->waypoints.size(); ++i)
+      out.answered.waypoints.push_back({out.refined->waypoints[i], out.refined->ids[i]});
+  } else {
+    out.answered = out.result.path;
+  }
+  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline);
+  return out;
+}
 
 json plan(const Context& c, const json& request) {
-  return render(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
+  return renderPlan(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
 }
 
 }  // namespace roadmap::endpoints
