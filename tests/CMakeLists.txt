@@ -34,9 +34,8 @@ target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/
 roadmap_test(refine_test)
 roadmap_test(request_test)
 roadmap_test(util_test)
-roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
-             ${PROJECT_SOURCE_DIR}/server/http_status.cpp)
-target_include_directories(server_unit_test PRIVATE ${PROJECT_SOURCE_DIR}/server)
+roadmap_test(server_unit_test)
+target_link_libraries(server_unit_test PRIVATE roadmap_server)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
@@ -50,7 +49,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_hostile test_cli test_obstacles test_trajectory test_client test_static)
+foreach(suite test_server test_hostile test_cli test_parity test_obstacles test_trajectory test_client test_static)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -89,13 +88,15 @@ layering_probe(refine_includes_ik plan_refine roadmap/ik_baseline.h TRUE)
 layering_probe(trajectory_includes_refine plan_trajectory roadmap/refine.h TRUE)
 layering_probe(ik_includes_refined_plan plan_ik roadmap/refined_plan.h TRUE)
 layering_probe(search_includes_private_kernels plan_search tile_kernels.h TRUE)
-layering_probe(pipeline_includes_server_routes plan_pipeline routes.h TRUE)
+layering_probe(pipeline_includes_server_routes plan_pipeline roadmap_server/routes.h TRUE)
 layering_probe(relax_includes_metric plan_relax roadmap/metric.h FALSE)
 layering_probe(pipeline_includes_planner plan_pipeline roadmap/planner.h FALSE)
 layering_probe(search_includes_validity plan_search roadmap/validity.h FALSE)
 # An include by relative path would step around every include directory above.
 add_test(NAME layering.no_relative_includes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/no_relative_includes.sh ${PROJECT_SOURCE_DIR})
+layering_probe(api_includes_routes api roadmap_server/routes.h TRUE)
+layering_probe(server_includes_routes server roadmap_server/routes.h FALSE)
 
 # The viewer in Debian's chromium (headless, WebGL through SwiftShader), driven by playwright-core from npm.
 add_test(NAME browser.viewer

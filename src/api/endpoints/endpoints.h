@@ -1,0 +1,47 @@
+// The engine's endpoints, one unit each (plan.cpp, ik.cpp, fk.cpp, roadmap.cpp, batch.cpp), each of
+// them parse -> run -> render: the run step does all computing, the render step only formats.
+// The Engine is a table over these (engine.cpp). Private to the api layer; thread-safe.
+#pragma once
+
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "roadmap/engine.h"
+#include "roadmap/refined_plan.h"
+#include "roadmap/trajectory_json.h"
+
+namespace roadmap::endpoints {
+
+// What an endpoint answers from: the engine's roadmap, planner, limits and pool.
+struct Context {
+  const Roadmap& roadmap;
+  const Planner& planner;
+  const EngineLimits& limits;
+  ThreadPool* pool;
+};
+
+// Everything the plan endpoint computed for one request: its render step's input.
+struct PlanRun {
+  QueryRequest request;
+  PlanResult result;
+  std::optional<RefinedPath> refined;  // of an Ok answer (docs/spec.md 10.2)
+  Path answered;                       // the refined path when there is one, else the exact layered answer
+  std::optional<ComputedTrajectory> trajectory;
+};
+// The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
+// request asks for it, its trajectory (throws as computeTrajectory).
+PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
+                      const Roadmap& roadmap, Deadline deadline);
+// The plan endpoint's render step: formats only.
+nlohmann::json renderPlan(const PlanRun& run, const Roadmap& roadmap);
+
+// Each throws RequestError for a request it cannot answer, and lets StoreDamaged through.
+nlohmann::json plan(const Context& c, const nlohmann::json& request);
+nlohmann::json ik(const Context& c, const nlohmann::json& request);
+nlohmann::json fk(const Context& c, const nlohmann::json& request);
+nlohmann::json roadmapInfo(const Context& c, const nlohmann::json& ignored);
+// Throws RequestError for a malformed batch only; each query's error is its own result.
+BatchOutcome batch(const Context& c, const nlohmann::json& request, QuerySlots& slots);
+
+}  // namespace roadmap::endpoints

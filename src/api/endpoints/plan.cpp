@@ -1,0 +1,90 @@
+// POST /v1/plan (docs/spec.md 4, 10.2, 10.4): the layered roadmap query, its refinement and, when asked, the
+// trajectory through the answered path. Errors: the request's (request.h), deadline_exceeded (search,
+// refinement or trajectory), too_many_points (trajectory).
+#include <optional>
+
+#include "answer.h"
+#include "endpoints/endpoints.h"
+#include "roadmap/refined_plan.h"
+
+namespace roadmap::endpoints {
+
+using nlohmann::json;
+
+namespace {
+
+PlanRun run(const Context& c, QueryRequest q) {
+  PlanQuery pq;
+  if (q.start.is_point) pq.start_point = q.start.point;
+  else pq.start_id = q.start.id;
+  pq.goal_point = q.goal;
+  pq.obstacles = q.obstacles;
+  pq.options = q.options.plan;
+  const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
+  PlanResult r = c.planner.plan(pq, deadline);
+  if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
+  std::optional<RefinedPath> refined;
+  if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, q.options.refine, deadline);
+  return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
+}
+
+json planStats(const PlanStats& s) {
+  return {{"layers", s.layers},
+          {"configs", s.configs},
+          {"purged", s.purged},
+          {"relaxations", s.relaxations},
+          {"cube_searches", s.cube_searches},
+          {"cubes_blocked", s.cubes_blocked},
+          {"time_ms", s.time_ms},
+          {"edges_checked", s.edges_checked},
+          {"edges_rejected", s.edges_rejected},
+          {"min_clearance", finiteOrNull(s.min_clearance)}};
+}
+
+}  // namespace
+
+json renderPlan(const PlanRun& p, const Roadmap& rm) {
+  const PlanResult& r = p.result;
+  const QueryRequest& q = p.request;
+  const RefinedPath* refined = p.refined ? &*p.refined : nullptr;
+  json out = {{"status", statusName(r.status)}};
+  if (r.status == PlanStatus::NoPath) {
+    out["reason"] = reasonName(r.reason);
+    out["message"] = r.detail;
+  } else {
+    out["cost"] = refined ? refined->cost : r.cost;
+    addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone);
+    if (p.trajectory) out["trajectory"] = renderTrajectory(*p.trajectory);
+  }
+  out["metric"] = metricName(q.options.plan.metric);
+  out["refine"] = refineModeName(q.options.refine);
+  out["start"] = startInfo(q.start);
+  out["stats"] = planStats(r.stats);
+  if (refined) {
+    out["stats"]["roadmap_cost"] = refined->roadmap_cost;
+    out["stats"]["refine_ms"] = refined->refine_ms;
+    out["stats"]["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered
+  }
+  out["roadmap"] = rm.id();
+  return out;
+}
+
+PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
+                      const Roadmap& rm, Deadline deadline) {
+  PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt};
+  if (out.result.status == PlanStatus::NoPath) return out;
+  if (out.refined) {
+    for (size_t i = 0; i < out.refined->waypoints.size(); ++i)
+      out.answered.waypoints.push_back({out.refined->waypoints[i], out.refined->ids[i]});
+  } else {
+    out.answered = out.result.path;
+  }
+  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline);
+  return out;
+}
+
+json plan(const Context& c, const json& request) {
+  return renderPlan(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
+}
+
+}  // namespace roadmap::endpoints
