@@ -69,12 +69,13 @@ void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path,
 
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline) {
+                                               Deadline deadline, const MotionClearance* polyline) {
   if (!q.options.trajectory || path.empty()) return std::nullopt;
   std::vector<ArmLengths> lengths;
   for (const Waypoint& w : path.waypoints) lengths.push_back(w.lengths);
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.plan.arm_radius);
-  return computeTrajectory(lengths, *q.options.trajectory, validity, deadline, q.options.max_trajectory_points);
+  return computeTrajectory(lengths, *q.options.trajectory, validity, deadline, q.options.max_trajectory_points,
+                           polyline);
 }
 
 json startInfo(const ConfigSpec& s) {

@@ -27,8 +27,9 @@ nlohmann::json finiteOrNull(double x);
 nlohmann::json startInfo(const ConfigSpec& s);
 
 // The run step's trajectory of an answered path: computed when the request asks for it
-// (options.trajectory) and the path has waypoints, else empty. Throws as computeTrajectory.
+// (options.trajectory) and the path has waypoints, else empty; polyline as for computeTrajectory.
+// Throws as computeTrajectory.
 std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline);
+                                               Deadline deadline, const MotionClearance* polyline);
 
 }  // namespace roadmap

@@ -81,9 +81,10 @@ json trajectoryJointNames() {
 }
 
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                                     const ValidityChecker& validity, Deadline deadline, size_t max_points) {
+                                     const ValidityChecker& validity, Deadline deadline, size_t max_points,
+                                     const MotionClearance* polyline) {
   auto t0 = std::chrono::steady_clock::now();
-  ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline), {}, limits, 0};
+  ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline, polyline), {}, limits, 0};
   const PlannedMotion& m = out.planned;
   if (m.timed_out) invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
   const size_t count = sampleCount(m.motion.duration(), limits.dt);

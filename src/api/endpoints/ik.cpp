@@ -34,7 +34,10 @@ IkRun run(const Context& c, QueryRequest q) {
   out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
   if (out.result.status == PlanStatus::Timeout)
     throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
-  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline);
+  MotionClearance verdict;  // of the motion through the iterates, certified by the IK run
+  verdict.min_clearance = out.result.min_clearance;
+  verdict.clear = !(out.result.min_clearance <= 0);
+  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline, &verdict);
   return out;
 }
 

@@ -79,7 +79,10 @@ PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<Ref
   } else {
     out.answered = out.result.path;
   }
-  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline);
+  // The answered motion is certified (docs/spec.md 10.1): the trajectory step may fall back on it.
+  MotionClearance certified;
+  certified.min_clearance = out.refined ? out.refined->min_clearance : out.result.stats.min_clearance;
+  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline, &certified);
   return out;
 }
 

@@ -24,12 +24,13 @@ struct ComputedTrajectory {
 };
 
 // Plans, validates and samples the motion through `waypoints` (all the computing; an endpoint's run
-// step calls it). Throws
-// RequestError too_many_points (naming options.trajectory.dt) when the samples would be more
-// than max_points.
-// RequestError deadline_exceeded when the deadline passes before the motion is certified.
+// step calls it). polyline: the certified verdict on the waypoints' own motion, when the caller has
+// one (planMotion then stops at every corner if the deadline passes). Throws RequestError
+// too_many_points (naming options.trajectory.dt) when the samples would be more than max_points, and
+// deadline_exceeded when the deadline passes before any motion is certified.
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                                     const ValidityChecker& validity, Deadline deadline, size_t max_points);
+                                     const ValidityChecker& validity, Deadline deadline, size_t max_points,
+                                     const MotionClearance* polyline = nullptr);
 
 // The answer's "trajectory" field; formats only.
 nlohmann::json renderTrajectory(const ComputedTrajectory& trajectory);
