@@ -79,6 +79,8 @@ configure_file(store/catalog_sql.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/stor
 target_include_directories(roadmap_store PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated/store)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/catalog.sql)
 
-# One translation unit per instruction set; tile::kernelsForThisCpu() picks one at run time.
-set_source_files_properties(plan/relax/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl")
+# One translation unit per instruction set; tile::kernelsFor<M>() picks one at run time. They see
+# metric.h and so Eigen, which wants -mfma beside -mavx512f (every AVX-512 CPU has FMA, and
+# -ffp-contract=off keeps the compiler from fusing on its own).
+set_source_files_properties(plan/relax/tile_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mfma")
 set_source_files_properties(plan/relax/tile_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")

@@ -4,10 +4,12 @@
 // Each weight is computed with the operations of edgeWeight in the same order
 // (subtract, wrap, square, add k = 0..5, sqrt, add the cost), so it is bit-identical
 // to the scalar reference. Compiled once per instruction set (AVX-512, AVX2,
-// baseline); kernelsForThisCpu() picks one at run time. Stateless and thread-safe.
+// baseline) and per metric; kernelsFor<M>() picks the instruction set at run time. Stateless and thread-safe.
 #pragma once
 
 #include <cstdint>
+
+#include "roadmap/metric.h"
 
 namespace roadmap::tile {
 
@@ -42,26 +44,41 @@ struct BlockArrays {
   const double* min_cost;
 };
 
-struct Kernels {
+// The kernels of one metric M (metric.h) for one instruction set. M::periodic(k) is a
+// compile-time constant in them, so each metric gets its own code.
+template <class M>
+struct MetricKernels {
   // Relaxes the tile's lanes over sources [begin, end). With max_step >= 0 a pair
   // counts only if every grid index differs by at most max_step.
-  void (*relax_angles)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
-  void (*relax_actuator)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
+  void (*relax)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
   // out[b] = min cost of block b + distance between its box and [lo, hi] (a lower
   // bound of every weight of the pair, up to rounding), for b < count.
-  void (*bounds_angles)(const BlockArrays&, uint32_t count, const double* lo, const double* hi, double* out);
-  void (*bounds_actuator)(const BlockArrays&, uint32_t count, const double* lo, const double* hi, double* out);
+  void (*bounds)(const BlockArrays&, uint32_t count, const double* lo, const double* hi, double* out);
   // Whether some lane may improve on the block with box [lo, hi] and the given min cost.
-  bool (*may_improve_angles)(const TileTargets&, const double* lo, const double* hi, double min_cost);
-  bool (*may_improve_actuator)(const TileTargets&, const double* lo, const double* hi, double min_cost);
+  bool (*may_improve)(const TileTargets&, const double* lo, const double* hi, double min_cost);
   // The all-pairs reference: every source of [begin, end) against every lane, no screen.
   // Sources must come in increasing id order (a tie keeps the first, the lowest id).
-  void (*all_pairs_angles)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
-  void (*all_pairs_actuator)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
-  const char* isa;
+  void (*all_pairs)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
 };
 
-const Kernels& kernelsForThisCpu();
-extern const Kernels kKernelsAvx512, kKernelsAvx2, kKernelsBaseline;
+// One kernel table per instruction set and metric, defined in tile_kernels_impl.h and
+// instantiated explicitly, for every metric of the product, in tile_kernels_<isa>.cpp.
+namespace avx512 { template <class M> const MetricKernels<M>& kernels(); }
+namespace avx2 { template <class M> const MetricKernels<M>& kernels(); }
+namespace baseline { template <class M> const MetricKernels<M>& kernels(); }
+
+enum class Isa { Avx512, Avx2, Baseline };
+Isa isaOfThisCpu();  // the best of the three this CPU runs, found once
+
+// M's kernels for the instruction set of this CPU.
+template <class M>
+const MetricKernels<M>& kernelsFor() {
+  switch (isaOfThisCpu()) {
+    case Isa::Avx512: return avx512::kernels<M>();
+    case Isa::Avx2: return avx2::kernels<M>();
+    case Isa::Baseline: break;
+  }
+  return baseline::kernels<M>();
+}
 
 }  // namespace roadmap::tile

@@ -1,6 +1,7 @@
 // The body of the tile kernels, included by one translation unit per instruction set.
-// That unit defines ROADMAP_TILE_LANES (doubles per vector register) and ROADMAP_TILE_KERNELS
-// (the name of the Kernels table) and is compiled with the matching -m flags.
+// That unit defines ROADMAP_TILE_LANES (doubles per vector register) and ROADMAP_TILE_ISA (the
+// namespace of its tables: avx512, avx2 or baseline), is compiled with the matching -m flags,
+// and instantiates ROADMAP_TILE_ISA::kernels<M>() explicitly for every metric M it serves.
 #include <immintrin.h>
 
 #include <cmath>
@@ -67,16 +68,29 @@ inline void store(S* p, const T& v) {
   std::memcpy(p, &v, sizeof v);
 }
 
+// Bit k set when M's coordinate k is periodic: evaluated at compile time, so that the traits'
+// functions are never emitted here (this unit is compiled for one instruction set).
+template <class M>
+constexpr unsigned kPeriodic = [] {
+  unsigned mask = 0;
+  for (int k = 0; k < 6; ++k)
+    if (M::periodic(k)) mask |= 1u << k;
+  return mask;
+}();
+template <class M>
+constexpr bool periodic(int k) { return (kPeriodic<M> >> k) & 1u; }
+
 // Squared distance from a source to the targets of one vector, as edgeWeight computes
 // it. A wrapped difference has the magnitude min(|d|, 2 pi - |d|) exactly: wrapAngle
-// adds or subtracts 2 pi, and rounding is symmetric.
-template <bool kAngles>
+// adds or subtracts 2 pi, and rounding is symmetric. The loops over k unroll, so the
+// periodic<M>(k) tests fold away.
+template <class M>
 inline V squaredDistance(const V (&t)[6], const double* const* s, uint32_t j) {
   const V two_pi = splat(2.0 * M_PI);
   V sum = {};
   for (int k = 0; k < 6; ++k) {
     V d = t[k] - s[k][j];
-    if (kAngles && (k % 2) == 0) {
+    if (periodic<M>(k)) {
       V e = absV(d);
       d = minV(e, two_pi - e);
     }
@@ -124,13 +138,13 @@ inline F fmaF(F a, F b, F c) {
 
 // Half the differences as -(s * 1) + t on the multiply-add units (exact, the same value as
 // t - s), half on the adders, so that both kinds of unit share the work.
-template <bool kAngles>
+template <class M>
 inline F squaredDistanceF(const F (&t)[6], const float* const* s, uint32_t j) {
   const F two_pi = F{} + static_cast<float>(2.0 * M_PI), minus_one = F{} - 1.0f;
   F sum = {};
   for (int k = 0; k < 6; ++k) {
     F d = (k % 2) == 0 ? t[k] - s[k][j] : fmaF(F{} + s[k][j], minus_one, t[k]);
-    if (kAngles && (k % 2) == 0) {
+    if (periodic<M>(k)) {
       F e = absF(d);
       d = minF(e, two_pi - e);
     }
@@ -150,7 +164,7 @@ inline void screenReach(const V* best, double slack, F* reach) {
   for (int v = 0; v < kFVectors; ++v) reach[v] = load<F>(r + v * kFLanes) * static_cast<float>(1 + 4 * kFloatUnit);
 }
 
-template <bool kAngles, bool kSteps>
+template <class M, bool kSteps>
 void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
   V t[kVectors][6], best[kVectors];
   I pred[kVectors], steps[kVectors];
@@ -168,13 +182,13 @@ void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t en
     FI maybe = {};
     for (int v = 0; v < kFVectors; ++v) {
       const F r = reach[v] - S.cost_f[j];
-      maybe |= squaredDistanceF<kAngles>(tf[v], S.sf, j) <= r * r;
+      maybe |= squaredDistanceF<M>(tf[v], S.sf, j) <= r * r;
     }
     if (!anyLaneF(maybe)) continue;
     const double c = S.cost[j];
     const int64_t id = S.id[j];
     for (int v = 0; v < kVectors; ++v) {
-      V w = c + sqrtV(squaredDistance<kAngles>(t[v], S.s, j));
+      V w = c + sqrtV(squaredDistance<M>(t[v], S.s, j));
       I better = (w < best[v]) | ((w == best[v]) & (id < pred[v]));
       if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
       best[v] = better ? w : best[v];
@@ -188,15 +202,15 @@ void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t en
   }
 }
 
-template <bool kAngles>
+template <class M>
 void relax(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  if (max_step >= 0) relaxRun<kAngles, true>(T, S, begin, end, max_step);
-  else relaxRun<kAngles, false>(T, S, begin, end, max_step);
+  if (max_step >= 0) relaxRun<M, true>(T, S, begin, end, max_step);
+  else relaxRun<M, false>(T, S, begin, end, max_step);
 }
 
 // relaxRun without the screen and with a strict comparison (sources in increasing id order):
 // every pair is computed, so that the reference shows what the pruning buys.
-template <bool kAngles, bool kSteps>
+template <class M, bool kSteps>
 void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
   V t[kVectors][6], best[kVectors];
   I pred[kVectors], steps[kVectors];
@@ -210,7 +224,7 @@ void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t
     const double c = S.cost[j];
     const int64_t id = S.id[j];
     for (int v = 0; v < kVectors; ++v) {
-      V w = c + sqrtV(squaredDistance<kAngles>(t[v], S.s, j));
+      V w = c + sqrtV(squaredDistance<M>(t[v], S.s, j));
       I better = w < best[v];
       if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
       best[v] = better ? w : best[v];
@@ -223,16 +237,16 @@ void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t
   }
 }
 
-template <bool kAngles>
+template <class M>
 void allPairs(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  if (max_step >= 0) allPairsRun<kAngles, true>(T, S, begin, end, max_step);
-  else allPairsRun<kAngles, false>(T, S, begin, end, max_step);
+  if (max_step >= 0) allPairsRun<M, true>(T, S, begin, end, max_step);
+  else allPairsRun<M, false>(T, S, begin, end, max_step);
 }
 
 // Whether some lane's bound on the block (its min cost plus the distance from the lane's
 // target to the block's box) is not beyond the lane's best. Angles as in lowerBound of the
 // k-d search: outside [lo, hi] a periodic theta reaches the box at g or 2 pi - (hi - lo) - g.
-template <bool kAngles>
+template <class M>
 bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double min_cost) {
   I open = {};
   for (int v = 0; v < kVectors; ++v) {
@@ -240,7 +254,7 @@ bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double
     for (int k = 0; k < 6; ++k) {
       const V x = load<V>(T.t[k] + v * kLanes);
       V g = maxV(lo[k] - x, V{}) + maxV(x - hi[k], V{});
-      if (kAngles && (k % 2) == 0) g = minV(g, (2.0 * M_PI - (hi[k] - lo[k])) - g);
+      if (periodic<M>(k)) g = minV(g, (2.0 * M_PI - (hi[k] - lo[k])) - g);
       sum += g * g;
     }
     const V best = load<V>(T.best + v * kLanes);
@@ -252,14 +266,14 @@ bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double
 
 // Box-to-box distance: per dimension the gap between the intervals; a periodic theta may
 // also close the gap the other way round, 2 pi minus the span of both intervals.
-template <bool kAngles>
+template <class M>
 void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double* hi, double* out) {
   for (uint32_t b = 0; b < count; b += kLanes) {
     V sum = {};
     for (int k = 0; k < 6; ++k) {
       V blo = load<V>(A.lo[k] + b), bhi = load<V>(A.hi[k] + b);
       V g = maxV(maxV(blo - hi[k], lo[k] - bhi), V{});
-      if (kAngles && (k % 2) == 0) g = minV(g, 2.0 * M_PI - (maxV(bhi, splat(hi[k])) - minV(blo, splat(lo[k]))));
+      if (periodic<M>(k)) g = minV(g, 2.0 * M_PI - (maxV(bhi, splat(hi[k])) - minV(blo, splat(lo[k]))));
       sum += g * g;
     }
     store(out + b, load<V>(A.min_cost + b) + sqrtV(sum));
@@ -268,9 +282,12 @@ void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double
 
 }  // namespace
 
-extern const Kernels ROADMAP_TILE_KERNELS = {relax<true>, relax<false>, bounds<true>, bounds<false>,
-                                             mayImprove<true>, mayImprove<false>,
-                                             allPairs<true>, allPairs<false>,
-                                             ROADMAP_TILE_ISA};
+namespace ROADMAP_TILE_ISA {
+template <class M>
+const MetricKernels<M>& kernels() {
+  static constexpr MetricKernels<M> table = {relax<M>, bounds<M>, mayImprove<M>, allPairs<M>};
+  return table;
+}
+}  // namespace ROADMAP_TILE_ISA
 
 }  // namespace roadmap::tile

@@ -32,6 +32,8 @@ struct AnglesMetric {
   static constexpr Metric kId = Metric::Angles;
   static constexpr const char* kName = "angles";
   static constexpr bool periodic(int k) { return k % 2 == 0; }
+  // thetas in (-pi, pi], phis in [0, 2 pi): no two coordinates differ by more than 2 pi.
+  static constexpr double kDifferenceBound = 2 * M_PI;
   static void sectionFeature(double, double, const ArcParams& arc, double out[2]) {
     out[0] = arc.theta;
     out[1] = arc.phi;
@@ -44,6 +46,7 @@ struct ActuatorMetric {
   static constexpr Metric kId = Metric::Actuator;
   static constexpr const char* kName = "actuator";
   static constexpr bool periodic(int) { return false; }
+  static constexpr double kDifferenceBound = HUGE_VAL;  // none known
   static void sectionFeature(double l1, double l2, const ArcParams&, double out[2]) {
     out[0] = std::sqrt(2.0) * l1 + l2 / std::sqrt(2.0);
     out[1] = std::sqrt(1.5) * l2;
