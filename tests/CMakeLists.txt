@@ -32,6 +32,13 @@ roadmap_test(source_blocks_test)
 # The best-source search is private to the plan layer.
 target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
 roadmap_test(refine_test)
+# A metric defined only in the test, with its own kernels per instruction set.
+roadmap_test(metric_extension_test metric_extension_kernels_avx512.cpp metric_extension_kernels_avx2.cpp
+             metric_extension_kernels_baseline.cpp)
+target_include_directories(metric_extension_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
+set_source_files_properties(metric_extension_kernels_avx512.cpp PROPERTIES COMPILE_OPTIONS
+                            "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mfma")
+set_source_files_properties(metric_extension_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 roadmap_test(request_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test ${PROJECT_SOURCE_DIR}/server/metrics.cpp ${PROJECT_SOURCE_DIR}/server/routes.cpp
