@@ -5,8 +5,6 @@
 
 namespace roadmap::refine {
 
-// Actuator metric coordinates are metres; this scale brings them near the angles' radians.
-constexpr double kActuatorScale = 0.01;
 // Smoothing of |d| at coincident waypoints: sqrt(|d|^2 + eps^2).
 constexpr double kSmoothing = 1e-9;
 constexpr double kEllipseMargin = 1e-3;  // g >= 1e-3 f
@@ -19,31 +17,18 @@ struct PathProblem::SectionMap {
   double dw[2][2];  // dw[i][j] = d w_i / d x_j
 };
 
-PathProblem::PathProblem(ProblemSpec spec) : spec_(std::move(spec)) {
-  scale_ = spec_.metric == Metric::Angles ? 1.0 : kActuatorScale;
-  x0_ = encode({spec_.start});  // encode() with x0_ empty unwraps from theta = 0
+PathProblem::PathProblem(ProblemSpec spec)
+    : PathProblem(spec, withMetric(spec.metric, [](auto m) { return refineMetric<decltype(m)>(); })) {}
+
+PathProblem::PathProblem(ProblemSpec spec, RefineMetric metric) : spec_(std::move(spec)), metric_(metric) {
+  scale_ = metric_.scale;
+  x0_ = encode({spec_.start});  // encode() with x0_ empty unwraps periodic coordinates from 0
 }
 
 PathProblem::SectionMap PathProblem::sectionMap(const double* x2) const {
   const double r = spec_.robot->r, s3 = std::sqrt(3.0);
   SectionMap m;
-  if (spec_.metric == Metric::Angles) {
-    const double theta = x2[0], phi = x2[1], c = std::cos(theta), s = std::sin(theta);
-    m.w[0] = phi * c;
-    m.w[1] = phi * s;
-    m.dw[0][0] = -phi * s, m.dw[0][1] = c;
-    m.dw[1][0] = phi * c, m.dw[1][1] = s;
-  } else {
-    // y1 = sqrt2 l1 + l2 / sqrt2, y2 = sqrt(3/2) l2  =>  l2 = y2 / sqrt(3/2), l1 = (y1 - l2 / sqrt2) / sqrt2.
-    const double k2 = scale_ / std::sqrt(1.5);
-    const double dl1[2] = {scale_ / std::sqrt(2.0), -k2 / 2.0};
-    const double l2 = k2 * x2[1], l1 = dl1[0] * x2[0] + dl1[1] * x2[1];
-    // u = (2 l1 - l2) / (sqrt3 r), v = l2 / r
-    m.w[0] = (2 * l1 - l2) / (s3 * r);
-    m.w[1] = l2 / r;
-    m.dw[0][0] = 2 * dl1[0] / (s3 * r), m.dw[0][1] = (2 * dl1[1] - k2) / (s3 * r);
-    m.dw[1][0] = 0.0, m.dw[1][1] = k2 / r;
-  }
+  metric_.bending(x2, r, m.w, m.dw);
   // l2 = r v, l1 = (sqrt3 r u + r v) / 2
   m.l[1] = r * m.w[1];
   m.l[0] = 0.5 * (s3 * r * m.w[0] + m.l[1]);
@@ -61,14 +46,15 @@ std::vector<double> PathProblem::encode(const std::vector<ArmLengths>& waypoints
     for (int i = 0; i < kSections; ++i) {
       double* xi = &x[6 * k + 2 * i];
       const double l1 = waypoints[k][i][0], l2 = waypoints[k][i][1];
-      if (spec_.metric == Metric::Angles) {
-        ArcParams arc = arcFromLengths(l1, l2, r);
-        const double prev = k > 0 ? x[6 * (k - 1) + 2 * i] : (x0_.empty() ? 0.0 : x0_[2 * i]);
-        xi[0] = prev + std::remainder(arc.theta - prev, 2.0 * M_PI);  // the wrapped step
-        xi[1] = arc.phi;
-      } else {
-        xi[0] = (std::sqrt(2.0) * l1 + l2 / std::sqrt(2.0)) / scale_;
-        xi[1] = std::sqrt(1.5) * l2 / scale_;
+      double f[2];
+      metric_.feature(l1, l2, arcFromLengths(l1, l2, r), f);
+      for (int j = 0; j < 2; ++j) {
+        if (metric_.periodic[2 * i + j]) {  // the wrapped step from the previous waypoint
+          const double prev = (k > 0 ? x[6 * (k - 1) + 2 * i + j] : (x0_.empty() ? 0.0 : x0_[2 * i + j])) * scale_;
+          xi[j] = (prev + std::remainder(f[j] - prev, 2.0 * M_PI)) / scale_;
+        } else {
+          xi[j] = f[j] / scale_;
+        }
       }
     }
   return x;
@@ -169,7 +155,7 @@ void PathProblem::waypointConstraints(int k, const double* xk, double* c, double
     c[rr + 1] = (disc.length_min - l1) / width;
     c[rr + 2] = (l2 - disc.length_max) / width;
     c[rr + 3] = (disc.length_min - l2) / width;
-    if (spec_.metric == Metric::Angles) c[rp] = -xk[2 * i + 1];
+    if (metric_.non_negative >= 0) c[rp] = -xk[2 * i + metric_.non_negative];
     if (!jac) continue;
     for (int j = 0; j < 2; ++j) {
       const int col = 2 * i + j;
@@ -179,7 +165,7 @@ void PathProblem::waypointConstraints(int k, const double* xk, double* c, double
       jac[6 * (rr + 2) + col] = m[i].dl[1][j] / width;
       jac[6 * (rr + 3) + col] = -m[i].dl[1][j] / width;
     }
-    if (spec_.metric == Metric::Angles) jac[6 * rp + 2 * i + 1] = -1.0;
+    if (metric_.non_negative >= 0) jac[6 * rp + 2 * i + metric_.non_negative] = -1.0;
   }
 }
 

@@ -1,9 +1,9 @@
-// The refinement as a smooth nonlinear program (SPEC 10.2): the waypoints after the fixed
-// start, each as 6 scaled metric coordinates x (angles: theta, phi per section with thetas
-// unwrapped along the path; actuator: the metric's linear features of the lengths), so the
-// metric cost is the plain sum of Euclidean segment lengths in x. Constraints, per waypoint,
-// as c(x) <= 0: tip inside its box (when the waypoint has one), every section inside the
-// calibrated ellipse and the actuator range, phi >= 0. Obstacles enter as a penalty on the
+// The refinement as a smooth nonlinear program (docs/spec.md 10.2): the waypoints after the
+// fixed start, each as 6 scaled metric coordinates x = feature / M::kRefineScale (metric.h;
+// periodic coordinates unwrapped along the path), so the metric cost is the plain sum of
+// Euclidean segment lengths in x. Constraints, per waypoint, as c(x) <= 0: tip inside its box
+// (when the waypoint has one), every section inside the calibrated ellipse and the actuator
+// range, the metric's non-negative coordinate (angles: phi) >= 0. Obstacles enter as a penalty on the
 // clearance of the arm at the waypoints and at the motion's midpoints.
 // Immutable after construction; evaluation is thread-safe.
 #pragma once
@@ -21,10 +21,25 @@ struct TipBox {
   Eigen::Vector3d lo, hi;
 };
 
+// What the program needs of a metric's traits M, as values (refineMetric<M>()).
+struct RefineMetric {
+  double scale;                 // M::kRefineScale
+  int non_negative;             // M::kRefineNonNegative
+  bool periodic[kFeatureDims];  // M::periodic(k)
+  void (*feature)(double l1, double l2, const ArcParams& arc, double out[2]);       // M::sectionFeature
+  void (*bending)(const double x[2], double r, double w[2], double dw[2][2]);      // M::sectionBending
+};
+template <class M>
+RefineMetric refineMetric() {
+  RefineMetric m{M::kRefineScale, M::kRefineNonNegative, {}, &M::sectionFeature, &M::sectionBending};
+  for (int k = 0; k < kFeatureDims; ++k) m.periodic[k] = M::periodic(k);
+  return m;
+}
+
 struct ProblemSpec {
   const RobotDescription* robot = nullptr;
   Discretization disc;
-  Metric metric = Metric::Angles;
+  Metric metric = Metric::Angles;  // the product's metric (the two-argument constructor takes any)
   ArmLengths start;
   std::vector<std::optional<TipBox>> boxes;  // one per free waypoint (waypoints 1..n)
   const ObstacleList* obstacles = nullptr;
@@ -39,7 +54,8 @@ class PathProblem {
  public:
   static constexpr int kPerWaypoint = 24;  // 6 tip, 3 ellipse, 12 range, 3 phi rows (unused rows: c = -1)
 
-  explicit PathProblem(ProblemSpec spec);
+  explicit PathProblem(ProblemSpec spec);                        // spec.metric's traits
+  PathProblem(ProblemSpec spec, RefineMetric metric);            // any metric's: refineMetric<M>()
 
   int waypoints() const { return static_cast<int>(spec_.boxes.size()); }
   int dims() const { return 6 * waypoints(); }
@@ -69,6 +85,7 @@ class PathProblem {
   double probePenalty(const ArmLengths& l) const;
 
   ProblemSpec spec_;
+  RefineMetric metric_;
   double scale_;         // x = metric coordinate / scale_
   std::vector<double> x0_;  // the start in x
 };

@@ -29,7 +29,7 @@ __attribute__((target_clones("avx2", "default"))) void leafWeights(const double*
   }
 }
 
-// One instance of each kernel per metric.
+// One instance per metric of the product (metric.h: kMetrics).
 template void leafWeights<AnglesMetric>(const double* const*, const double*, uint32_t, const double*, double*);
 template void leafWeights<ActuatorMetric>(const double* const*, const double*, uint32_t, const double*, double*);
 

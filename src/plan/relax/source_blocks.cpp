@@ -57,21 +57,24 @@ void SourceBlocks::update(uint32_t u, double cost) {
 
 uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
                             int32_t& pred) const {
+  return withMetric(metric_, [&](auto m) { return bestFor<decltype(m)>(t, excluded, cost, pred); });
+}
+
+template <class M>
+uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
+                               int32_t& pred) const {
   cost = kInf;
   pred = -1;
   if (n_ == 0) return 0;
   std::vector<std::pair<double, uint32_t>> order(blocks_);
-  withMetric(metric_, [&](auto metric) {
-    using M = decltype(metric);
-    for (uint32_t b = 0; b < blocks_; ++b) {
-      double sum = 0;
-      for (int k = 0; k < kFeatureDims; ++k) {
-        const double g = gapToInterval<M>(k, t.v[k], lo_[k][b], hi_[k][b]);
-        sum += g * g;
-      }
-      order[b] = {min_cost_[b] + std::sqrt(sum), b};
+  for (uint32_t b = 0; b < blocks_; ++b) {
+    double sum = 0;
+    for (int k = 0; k < kFeatureDims; ++k) {
+      const double g = gapToInterval<M>(k, t.v[k], lo_[k][b], hi_[k][b]);
+      sum += g * g;
     }
-  });
+    order[b] = {min_cost_[b] + std::sqrt(sum), b};
+  }
   std::sort(order.begin(), order.end());
   uint64_t evaluations = 0;
   double w[kSize + kernels::kLane];
@@ -80,9 +83,7 @@ uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& exclud
     const uint32_t begin = b * kSize, m = std::min(kSize, n_ - begin);
     const double* soa[kFeatureDims];
     for (int k = 0; k < kFeatureDims; ++k) soa[k] = soa_[k].data() + begin;
-    withMetric(metric_, [&](auto metric) {
-      kernels::leafWeights<decltype(metric)>(soa, cost_.data() + begin, m, t.v, w);
-    });
+    kernels::leafWeights<M>(soa, cost_.data() + begin, m, t.v, w);
     evaluations += m;
     for (uint32_t i = 0; i < m; ++i) {
       const int32_t u = index_[begin + i];

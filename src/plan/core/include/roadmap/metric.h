@@ -1,10 +1,22 @@
-// The metrics of configuration space (SPEC 4.5). Each is a traits struct:
-//   kId                  its Metric value;  kName  its name in requests and answers
+// The metrics of configuration space; edge weights as docs/spec.md 4.6 defines them. Each
+// metric is a traits struct M, and the planner's code is templates over M:
+//   kId, kName           its Metric value, its name in requests and answers (withMetric, metricName)
 //   sectionFeature(l1, l2, arc, out)   the 2 coordinates of one section in the metric's 6-space
-//   periodic(k)          whether coordinate k is an angle of period 2 pi (compared the short way)
+//   periodic(k)          whether coordinate k is an angle of period 2 pi, kept in (-pi, pi] and
+//                        compared the short way (constexpr: the relaxation kernels fold it)
+//   kDifferenceBound     a bound on |a.v[k] - b.v[k]| for every coordinate of every two features,
+//                        HUGE_VAL when there is none; the relaxation's float screen sizes its slack
+//                        with min(kDifferenceBound, 2 max|x|)
+//   kRefineScale         the refinement's variables are feature / kRefineScale
+//   kRefineNonNegative   the section coordinate (0 or 1) the refinement keeps >= 0, or -1
+//   sectionBending(x, r, w, dw)   inverse of sectionFeature for the refinement: from one
+//                        section's scaled coordinates x to its bending (u, v) (kinematics.h)
+//                        and the Jacobian dw[i][j] = d w_i / d x_j
 // The edge weight is the Euclidean distance of the features (periodic coordinates wrapped).
-// A new metric is a struct here, an entry of Metric and kMetrics, a case of withMetric(),
-// and the lines instantiating its kernels (relaxation_kernels.cpp). Pure functions; thread-safe.
+// A new metric is one traits struct here, its entry in Metric, kMetrics and withMetric(), and
+// the explicit instantiations of its kernels in the relax room: tile::<isa>::kernels<M>() in
+// each of tile_kernels_avx512.cpp, tile_kernels_avx2.cpp, tile_kernels_baseline.cpp, and
+// kernels::leafWeights<M> in relaxation_kernels.cpp. Pure functions; thread-safe.
 #pragma once
 
 #include <cmath>
@@ -38,6 +50,16 @@ struct AnglesMetric {
     out[0] = arc.theta;
     out[1] = arc.phi;
   }
+  static constexpr double kRefineScale = 1.0;
+  static constexpr int kRefineNonNegative = 1;  // phi
+  // (u, v) = phi (cos theta, sin theta).
+  static void sectionBending(const double x[2], double, double w[2], double dw[2][2]) {
+    const double theta = x[0], phi = x[1], c = std::cos(theta), s = std::sin(theta);
+    w[0] = phi * c;
+    w[1] = phi * s;
+    dw[0][0] = -phi * s, dw[0][1] = c;
+    dw[1][0] = phi * c, dw[1][1] = s;
+  }
 };
 
 // Per section sqrt2 l1 + l2/sqrt2, sqrt(3/2) l2: their Euclidean distance equals that of the
@@ -50,6 +72,20 @@ struct ActuatorMetric {
   static void sectionFeature(double l1, double l2, const ArcParams&, double out[2]) {
     out[0] = std::sqrt(2.0) * l1 + l2 / std::sqrt(2.0);
     out[1] = std::sqrt(1.5) * l2;
+  }
+  static constexpr double kRefineScale = 0.01;  // metres, brought near the angles' radians
+  static constexpr int kRefineNonNegative = -1;
+  static void sectionBending(const double x[2], double r, double w[2], double dw[2][2]) {
+    const double s3 = std::sqrt(3.0);
+    // y1 = sqrt2 l1 + l2 / sqrt2, y2 = sqrt(3/2) l2  =>  l2 = y2 / sqrt(3/2), l1 = (y1 - l2 / sqrt2) / sqrt2.
+    const double k2 = kRefineScale / std::sqrt(1.5);
+    const double dl1[2] = {kRefineScale / std::sqrt(2.0), -k2 / 2.0};
+    const double l2 = k2 * x[1], l1 = dl1[0] * x[0] + dl1[1] * x[1];
+    // u = (2 l1 - l2) / (sqrt3 r), v = l2 / r
+    w[0] = (2 * l1 - l2) / (s3 * r);
+    w[1] = l2 / r;
+    dw[0][0] = 2 * dl1[0] / (s3 * r), dw[0][1] = (2 * dl1[1] - k2) / (s3 * r);
+    dw[1][0] = 0.0, dw[1][1] = k2 / r;
   }
 };
 

@@ -29,6 +29,9 @@ class SourceBlocks {
   void update(uint32_t u, double cost);
 
  private:
+  template <class M>  // best() with the metric's traits (metric.h): one dispatch per call
+  uint64_t bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
+
   Metric metric_;
   uint32_t n_ = 0, blocks_ = 0;
   std::vector<double> soa_[kFeatureDims], cost_;  // padded for the kernel
