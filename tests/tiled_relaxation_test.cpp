@@ -65,7 +65,7 @@ void expectBitwiseEqual(const RelaxationOutput& a, const RelaxationOutput& b) {
   EXPECT_EQ(a.pred, b.pred);
 }
 
-// An independent brute force: every pair, one at a time, the weight written out as SPEC 4.5
+// An independent brute force: every pair, one at a time, the weight written out as docs/spec.md 4.5
 // defines it (difference, thetas wrapped into (-pi, pi], squares summed in coordinate order,
 // sqrt), a strict comparison so that ties keep the lowest source index.
 RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double>& cost, const LayerPoints& targets,

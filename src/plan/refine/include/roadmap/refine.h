@@ -1,4 +1,4 @@
-// Path refinement (SPEC 10.2): a continuous local optimizer seeded by the exact layered
+// Path refinement (docs/spec.md 10.2): a continuous local optimizer seeded by the exact layered
 // answer. "cubes": one configuration per cube of the cube path, tip i inside cube i;
 // "free": only the last tip in the goal cube, waypoints may be dropped. Every answer starts
 // at the start configuration, keeps each section in its ellipse and actuator range, has a

@@ -1,4 +1,4 @@
-// One step of the layered relaxation (SPEC 4.5-4.7): for every configuration v of
+// One step of the layered relaxation (docs/spec.md 4.5-4.7): for every configuration v of
 // the next layer, cost(v) = min over u of the current layer of cost(u) + w(u, v),
 // with the predecessor u kept. Exact: the pruned search returns the same costs and
 // predecessors as the plain all-pairs loop (ties go to the lowest source index).
