@@ -172,6 +172,8 @@ int main(int argc, char** argv) {
     opt.progress = [&](double f, const char* stage) { bar.update(stage, f); };
     opt.notice = [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); };
 
+    // Builds in one store take turns: recovery, the build and retention all see one builder at a time.
+    StoreBuildLock lock(opt.store_dir, opt.notice);
     BuildResult res;
     std::optional<RoadmapRecord> existing;
     if (cl.has("if-missing")) existing = existingRoadmap(opt);

@@ -4,8 +4,8 @@
 #   BUILD=build DATA=data HOST=127.0.0.1 PORT=8080 scripts/serve.sh [extra roadmap-server flags]
 # SIGTERM/SIGINT: nginx stops accepting and finishes what it has, then the server drains; exit 0.
 # SIGHUP: the server reloads the newest complete roadmap, nginx re-reads its configuration.
-# Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, MAX_TIMEOUT_MS, MAX_BODY,
-# PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
+# Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, TIMEOUT_MS, MAX_TIMEOUT_MS,
+# MAX_BATCH_MS, MAX_BODY, PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
@@ -16,6 +16,8 @@ MAX_IN_FLIGHT="${MAX_IN_FLIGHT:-$(nproc)}"  # one computing query per core: more
 MAX_QUEUE="${MAX_QUEUE:-128}"
 QUEUE_TIMEOUT_MS="${QUEUE_TIMEOUT_MS:-60000}"
 MAX_TIMEOUT_MS="${MAX_TIMEOUT_MS:-60000}"
+TIMEOUT_MS="${TIMEOUT_MS:-$((MAX_TIMEOUT_MS < 10000 ? MAX_TIMEOUT_MS : 10000))}"  # the server's default, within the max
+MAX_BATCH_MS="${MAX_BATCH_MS:-$MAX_TIMEOUT_MS}"  # a batch's whole time, queue waits included
 MAX_BODY="${MAX_BODY:-4194304}"
 PER_CLIENT="${PER_CLIENT:-512}"
 CONTROL_CONNS=16
@@ -28,6 +30,21 @@ log() { echo "serve: $*" >&2; }
 [ -x "$NGINX" ] || { log "no nginx at $NGINX (scripts/install-deps.sh installs nginx-light)"; exit 2; }
 [ -d "$DATA" ] || { log "no store at $DATA (set DATA; roadmap-build --out DIR builds one)"; exit 2; }
 
+# Every limit passed on is checked here, with the server's own bounds, before anything starts.
+need_int() {  # NAME VALUE MIN MAX
+  case "$2" in '' | *[!0-9]*) log "$1=$2 is not a non-negative integer"; exit 2 ;; esac
+  if [ "$2" -lt "$3" ] || [ "$2" -gt "$4" ]; then log "$1=$2 must lie in [$3, $4]"; exit 2; fi
+}
+need_int MAX_IN_FLIGHT "$MAX_IN_FLIGHT" 1 4096
+need_int MAX_QUEUE "$MAX_QUEUE" 0 4096
+need_int QUEUE_TIMEOUT_MS "$QUEUE_TIMEOUT_MS" 0 3600000
+need_int MAX_TIMEOUT_MS "$MAX_TIMEOUT_MS" 1 3600000
+need_int TIMEOUT_MS "$TIMEOUT_MS" 1 "$MAX_TIMEOUT_MS"
+need_int MAX_BATCH_MS "$MAX_BATCH_MS" 1 3600000
+need_int MAX_BODY "$MAX_BODY" 64 1073741824
+need_int PER_CLIENT "$PER_CLIENT" 1 4096
+[ -z "${THREADS:-}" ] || need_int THREADS "$THREADS" 0 1024
+
 RUN_DIR="${RUN_DIR:-$(mktemp -d /tmp/roadmap-serve.XXXXXX)}"
 mkdir -p "$RUN_DIR"/{body,proxy,fastcgi,uwsgi,scgi}
 USER_LINE=""
@@ -38,14 +55,18 @@ if [ "$(id -u)" = 0 ]; then  # nginx workers drop root; they only need the temp 
 fi
 
 query_conns=$((MAX_IN_FLIGHT + MAX_QUEUE + 32))  # beyond the queue: the server refuses at once itself
-read_timeout_s=$(((QUEUE_TIMEOUT_MS + MAX_TIMEOUT_MS) / 1000 + 10))
+# nginx never cuts off an answer the server may still give: a query waits at most the queue timeout and
+# then runs at most its deadline; a batch ends within MAX_BATCH_MS.
+longest_ms=$((QUEUE_TIMEOUT_MS + MAX_TIMEOUT_MS > MAX_BATCH_MS ? QUEUE_TIMEOUT_MS + MAX_TIMEOUT_MS : MAX_BATCH_MS))
+read_timeout_s=$((longest_ms / 1000 + 10))
 server_pid="" nginx_pid="" stopping=0
 cleanup() { rm -rf "$RUN_DIR"; }
 trap cleanup EXIT
 
 "$SERVER" --data "$DATA" --host 127.0.0.1 --port 0 --port-file "$RUN_DIR/upstream.port" \
   --http-threads $((query_conns + CONTROL_CONNS + 8)) --max-in-flight "$MAX_IN_FLIGHT" --max-queue "$MAX_QUEUE" \
-  --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" --max-body "$MAX_BODY" \
+  --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --timeout-ms "$TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" \
+  --max-batch-ms "$MAX_BATCH_MS" --max-body "$MAX_BODY" \
   ${THREADS:+--threads "$THREADS"} "$@" &
 server_pid=$!
 for _ in $(seq 200); do

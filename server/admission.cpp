@@ -1,5 +1,6 @@
 #include "roadmap_server/admission.h"
 
+#include <algorithm>
 #include <sstream>
 
 namespace roadmap::server {
@@ -11,7 +12,7 @@ Admission::Admission(int max_in_flight, int max_queue, std::chrono::milliseconds
     : max_in_flight_(max_in_flight), max_queue_(max_queue), queue_timeout_(queue_timeout),
       wait_counts_(kWaitBuckets.size(), 0) {}
 
-Admission::Outcome Admission::acquire(double* waited_s) {
+Admission::Outcome Admission::acquire(double* waited_s, const Deadline& bound) {
   using Clock = std::chrono::steady_clock;
   *waited_s = 0;
   std::unique_lock<std::mutex> lock(mu_);
@@ -27,10 +28,24 @@ Admission::Outcome Admission::acquire(double* waited_s) {
   Waiter me;
   auto it = queue_.insert(queue_.end(), &me);
   const auto start = Clock::now();
-  const bool admitted = me.cv.wait_until(lock, start + queue_timeout_, [&] { return me.admitted; });
+  const auto until = start + queue_timeout_;
+  // In slices, so that a waiter whose bound expires (its client gone) leaves the queue within one.
+  constexpr auto kSlice = std::chrono::milliseconds(20);
+  bool gave_up = false;
+  while (!me.admitted && Clock::now() < until) {
+    if (bound.expired()) {
+      gave_up = true;
+      break;
+    }
+    me.cv.wait_until(lock, std::min(until, Clock::now() + kSlice), [&] { return me.admitted; });
+  }
   *waited_s = std::chrono::duration<double>(Clock::now() - start).count();
-  if (!admitted) {
+  if (!me.admitted) {
     queue_.erase(it);
+    if (gave_up) {
+      ++gave_up_;
+      return Outcome::gave_up;
+    }
     ++refused_expired_;
     return Outcome::wait_expired;
   }
@@ -89,15 +104,18 @@ std::string Admission::render() const {
       << "# HELP roadmap_queue_refused_total Queries answered 503: queue full, or wait expired.\n"
       << "# TYPE roadmap_queue_refused_total counter\n"
       << "roadmap_queue_refused_total{reason=\"queue_full\"} " << refused_full_ << "\n"
-      << "roadmap_queue_refused_total{reason=\"wait_expired\"} " << refused_expired_ << "\n";
+      << "roadmap_queue_refused_total{reason=\"wait_expired\"} " << refused_expired_ << "\n"
+      << "# HELP roadmap_queue_abandoned_total Waiters that left the queue: client gone or batch out of time.\n"
+      << "# TYPE roadmap_queue_abandoned_total counter\nroadmap_queue_abandoned_total " << gave_up_ << "\n";
   return out.str();
 }
 
-std::optional<std::string> BatchSlots::acquire() {
+std::optional<std::string> BatchSlots::acquire(const Deadline& bound) {
   double waited = 0;
-  switch (a_.acquire(&waited)) {
+  switch (a_.acquire(&waited, bound)) {
     case Admission::Outcome::admitted: return std::nullopt;
     case Admission::Outcome::queue_full: return std::string("the wait queue is full; retry later");
+    case Admission::Outcome::gave_up: return std::string("stopped waiting for a slot");
     case Admission::Outcome::wait_expired: break;
   }
   return "waited " + std::to_string(a_.queueTimeout().count()) + " ms in the queue without a free slot; retry later";

@@ -31,6 +31,9 @@ const char* kUsage =
     "  --max-queue N          queries waiting FIFO for a slot; beyond: 503 at once (default 128)\n"
     "  --queue-timeout-ms MS  longest wait in the queue, then 503 (default 60000)\n"
     "  --max-batch N          queries per POST /v1/plan/batch (default 64)\n"
+    "  --max-batch-ms MS      a batch's whole time, queue waits included; then the rest answer\n"
+    "                         deadline_exceeded (default 60000; keep it below the proxy's read timeout)\n"
+    "  --max-batch-points N   trajectory points of all answers of one batch together (default 20000)\n"
     "  --max-body BYTES       request body limit (default 4194304)\n"
     "  --max-obstacles N      obstacles per query (default 64)\n"
     "  --max-points N         points of all point-cloud obstacles of one query (default 100000)\n"
@@ -65,6 +68,8 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.max_queue = static_cast<int>(cl.integer("max-queue", 128, 0, 4096));
   c.queue_timeout_ms = static_cast<int>(cl.integer("queue-timeout-ms", 60000, 0, 3600000));
   c.limits.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
+  c.limits.max_batch_ms = cl.number("max-batch-ms", 60000, 1, 3.6e6);
+  c.limits.max_batch_points = static_cast<size_t>(cl.integer("max-batch-points", 20000, 0, 100000000));
   c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
   c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
@@ -128,7 +133,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv,
-                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-body", "max-obstacles",
+                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
                     "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});

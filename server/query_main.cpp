@@ -10,10 +10,13 @@
 
 namespace {
 const char* kUsage =
-    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--no-verify]\n"
+    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--max-batch-ms MS]\n"
+    "                     [--max-batch-points N] [--no-verify]\n"
     "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, roadmap or batch\n"
     "                   (POST /v1/plan/batch, every query admitted at once)\n"
     "  --max-batch N    queries per batch (default 64, as the server)\n"
+    "  --max-batch-ms MS, --max-batch-points N   a batch's total time and trajectory points (60000,\n"
+    "                   20000, as the server)\n"
     "  reads the request JSON on stdin (not for roadmap) and prints the answer body the server's\n"
     "  route would give; exit status 0 for an answer, 1 for an error answer (the server's error\n"
     "  body, also for a store found damaged while answering), 2 for a bad command line.\n";
@@ -26,13 +29,15 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "endpoint", "threads", "max-batch"}, {"no-verify"});
+    CommandLine cl(argc, argv, {"data", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"}, {"no-verify"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
     if (!route) throw UsageError("--endpoint must be one of " + server::toolNames());
     int threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
     EngineLimits limits;
     limits.max_batch = static_cast<size_t>(cl.integer("max-batch", 64, 1, 4096));
+    limits.max_batch_ms = cl.number("max-batch-ms", limits.max_batch_ms, 1, 3.6e6);
+    limits.max_batch_points = static_cast<size_t>(cl.integer("max-batch-points", 20000, 0, 100000000));
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
     open.threads = threads;

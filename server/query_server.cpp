@@ -115,6 +115,10 @@ void QueryServer::installRoutes() {
     t_started = Clock::now();
     t_active = true;
     res.set_header("X-Request-Id", requestId(req, ++request_counter_));
+    // Range is ignored: every answer is the whole body, once, with 200. cpp-httplib 0.11.4 would build
+    // one part per range, unmerged and unbounded (1,000 "0-" ranges in a 3 KB header: 600 MB). It parses
+    // the header into the request before routing; the request is the connection's own, not const.
+    const_cast<httplib::Request&>(req).ranges.clear();
     return refuseFromHeaders(req, res) ? httplib::Server::HandlerResponse::Handled
                                        : httplib::Server::HandlerResponse::Unhandled;
   });
@@ -174,10 +178,13 @@ static bool refuseNonUtf8(const httplib::Request& req, httplib::Response& res) {
 
 bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const {
   if (refuseNonUtf8(req, res)) return true;
-  if (req.get_header_value_count("Content-Length") > 1) {
-    replyError(res, ErrorCode::InvalidHeader, "more than one Content-Length header");
-    return true;
-  }
+  // Only the first of repeated lines would be checked (and another hop may read the last): a header
+  // that says how to read the body must appear once.
+  for (const char* name : {"Content-Length", "Content-Type", "Content-Encoding", "Transfer-Encoding"})
+    if (req.get_header_value_count(name) > 1) {
+      replyError(res, ErrorCode::InvalidHeader, std::string("more than one ") + name + " header");
+      return true;
+    }
   const Route* route = routeOf(req.path);
   if (!route) {
     replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
@@ -288,9 +295,9 @@ void QueryServer::metrics(httplib::Response& res) const {
 }
 
 // On the connection's own thread: waits in the FIFO queue, or answers 503 with Retry-After at once.
-AdmissionSlot QueryServer::admit(httplib::Response& res) {
+AdmissionSlot QueryServer::admit(httplib::Response& res, const Deadline& bound) {
   double waited = 0;
-  switch (admission_.acquire(&waited)) {
+  switch (admission_.acquire(&waited, bound)) {
     case Admission::Outcome::admitted:
       return AdmissionSlot(&admission_);
     case Admission::Outcome::queue_full:
@@ -302,8 +309,15 @@ AdmissionSlot QueryServer::admit(httplib::Response& res) {
       replyError(res, ErrorCode::Overloaded,
                  "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
       break;
+    case Admission::Outcome::gave_up:
+      replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
+      break;
   }
   return AdmissionSlot();
+}
+
+ConnectionWatch::Handle QueryServer::watchClient(const httplib::Request& req) {
+  return watch_.watch(req.remote_addr, req.remote_port, req.local_port);
 }
 
 // An engine route; POST queries take an admission slot (server/admission.h).
@@ -311,9 +325,13 @@ void QueryServer::answer(const Route& route, const httplib::Request& req, httpli
   std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
   if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
   if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
-  AdmissionSlot slot = admit(res);
-  if (res.status == 503) return;
+  // A client that goes away stops its query, queued or computing (docs/spec.md 11.1).
+  const ConnectionWatch::Handle client = watchClient(req);
+  const Deadline bound = Deadline().cancelledBy(client.flag());
+  AdmissionSlot slot = admit(res, bound);
+  if (res.status == 503 || res.status == 504) return;
   try {
+    DeadlineScope scope(bound);
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     reply(res, 200, ((*eng).*route.call)(request));
   } catch (const RequestError& e) {
@@ -327,6 +345,8 @@ void QueryServer::batch(const httplib::Request& req, httplib::Response& res) {
   std::shared_ptr<const Engine> eng = engine();
   if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
   try {
+    const ConnectionWatch::Handle client = watchClient(req);
+    DeadlineScope scope(Deadline().cancelledBy(client.flag()));
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     BatchSlots slots(admission_);
     BatchOutcome out = eng->planBatch(request, slots);

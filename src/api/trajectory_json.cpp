@@ -15,6 +15,12 @@ constexpr double kMaxVelocity = 10.0;       // m/s: anything faster is a unit mi
 constexpr double kMaxAcceleration = 1000.0; // m/s^2
 constexpr double kMaxDt = 10.0;             // s
 constexpr double kMaxTolerance = 0.01;      // m: a centimetre of actuator length is a quarter of its range
+// The smallest limits that mean a motion (docs/spec.md 10.4): a micrometre per second, a micrometre per
+// second squared, a nanometre of blend. Below them the timing's squared speeds underflow; no actuator
+// is driven that slowly, and a blend under a nanometre is a stop at the corner (path_tolerance 0).
+constexpr double kMinVelocity = 1e-6;       // m/s
+constexpr double kMinAcceleration = 1e-6;   // m/s^2
+constexpr double kMinTolerance = 1e-9;      // m, unless 0
 
 double positiveNumber(const json& j, const std::string& path, double max) {
   double v = finiteNumber(j, path, 0.0, max);
@@ -22,16 +28,23 @@ double positiveNumber(const json& j, const std::string& path, double max) {
   return v;
 }
 
+double limitNumber(const json& j, const std::string& path, double min, double max) {
+  double v = positiveNumber(j, path, max);
+  if (v < min)
+    invalid(path + " must lie in [" + json(min).dump() + ", " + json(max).dump() + "], got " + json(v).dump());
+  return v;
+}
+
 // One number for all nine actuators or an array of nine.
-ActuatorVector perActuator(const json& j, const std::string& path, double max) {
+ActuatorVector perActuator(const json& j, const std::string& path, double min, double max) {
   ActuatorVector v;
   if (j.is_array()) {
     if (j.size() != kActuators)
       invalid(path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
                                    std::to_string(j.size()));
-    for (int k = 0; k < kActuators; ++k) v[k] = positiveNumber(j[k], path + "[" + std::to_string(k) + "]", max);
+    for (int k = 0; k < kActuators; ++k) v[k] = limitNumber(j[k], path + "[" + std::to_string(k) + "]", min, max);
   } else {
-    v.setConstant(positiveNumber(j, path, max));
+    v.setConstant(limitNumber(j, path, min, max));
   }
   return v;
 }
@@ -66,10 +79,16 @@ TrajectoryLimits parseTrajectoryOptions(const json& j) {
   const std::string p = "options.trajectory";
   expectObject(j, p, {"max_velocity", "max_acceleration", "dt", "path_tolerance"});
   TrajectoryLimits l;
-  l.max_velocity = perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", kMaxVelocity);
-  l.max_acceleration = perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMaxAcceleration);
+  l.max_velocity = perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", kMinVelocity, kMaxVelocity);
+  l.max_acceleration = perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMinAcceleration,
+                                   kMaxAcceleration);
   if (const json* dt = field(j, "dt")) l.dt = positiveNumber(*dt, p + ".dt", kMaxDt);
-  if (const json* e = field(j, "path_tolerance")) l.path_tolerance = finiteNumber(*e, p + ".path_tolerance", 0.0, kMaxTolerance);
+  if (const json* e = field(j, "path_tolerance")) {
+    l.path_tolerance = finiteNumber(*e, p + ".path_tolerance", 0.0, kMaxTolerance);
+    if (l.path_tolerance > 0 && l.path_tolerance < kMinTolerance)
+      invalid(p + ".path_tolerance must be 0 or lie in [" + json(kMinTolerance).dump() + ", " +
+              json(kMaxTolerance).dump() + "], got " + json(l.path_tolerance).dump());
+  }
   return l;
 }
 
@@ -80,19 +99,44 @@ json trajectoryJointNames() {
   return names;
 }
 
+namespace {
+
+[[noreturn]] void tooManyPoints(const TrajectoryLimits& limits, size_t count, double duration, size_t max_points,
+                                bool at_least) {
+  invalid(ErrorCode::TooManyPoints, "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
+                                        std::string(at_least ? "at least " : "") +
+                                        (count > 1e12 ? std::string("too many") : std::to_string(count)) +
+                                        " points over the trajectory's " + (at_least ? "shortest possible " : "") +
+                                        json(duration).dump() + " s, more than the limit of " +
+                                        std::to_string(max_points) + ": raise dt");
+}
+
+[[noreturn]] void overBudget(const TrajectoryPointBudget& budget, size_t count) {
+  invalid(ErrorCode::TooManyPoints,
+          "options.trajectory: this trajectory's " + std::to_string(count) + " points do not fit the " +
+              std::to_string(budget.left()) + " left of the batch's " + std::to_string(budget.limit()) +
+              " trajectory points (--max-batch-points, all queries together): raise dt or split the batch");
+}
+
+}  // namespace
+
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                                      const ValidityChecker& validity, Deadline deadline, size_t max_points,
                                      const MotionClearance* polyline) {
   auto t0 = std::chrono::steady_clock::now();
+  TrajectoryPointBudget* budget = TrajectoryBudgetScope::current();
+  // No motion is shorter than the lower bound: a trajectory over the limits is refused before the blends'
+  // collision check, which is most of the work (docs/spec.md 10.4).
+  const double shortest = durationLowerBound(distinctWaypoints(waypoints), limits);
+  const size_t at_least = sampleCount(shortest, limits.dt);
+  if (at_least > max_points) tooManyPoints(limits, at_least, shortest, max_points, true);
+  if (budget && at_least > budget->left()) overBudget(*budget, at_least);
   ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline, polyline), {}, limits, 0};
   const PlannedMotion& m = out.planned;
   if (m.timed_out) invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
   const size_t count = sampleCount(m.motion.duration(), limits.dt);
-  if (count > max_points)
-    invalid(ErrorCode::TooManyPoints, "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
-                                   (count > 1e12 ? std::string("too many") : std::to_string(count)) +
-                                   " points over the trajectory's " + json(m.motion.duration()).dump() +
-                                   " s, more than the limit of " + std::to_string(max_points) + ": raise dt");
+  if (count > max_points) tooManyPoints(limits, count, m.motion.duration(), max_points, false);
+  if (budget && !budget->take(count)) overBudget(*budget, count);
   out.samples = sampleMotion(m.motion, limits.dt, m.end);
   out.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;

@@ -2,6 +2,8 @@
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -40,27 +42,36 @@ std::vector<std::string> subdirectories(const std::string& dir) {
   return out;
 }
 
-// Why SQLite cannot read the catalog, or "" if it can.
+// Why SQLite cannot read the catalog, or "" if it can. Only a database that SQLite opens and finds damaged
+// (not a database, or its integrity check fails) is unreadable: a catalog locked by another writer is
+// waited for (the same 10 s busy timeout as Catalog), and throws if it stays locked, as does any other
+// failure (permissions, I/O): those say nothing of the file's contents and must never move it aside.
 std::string unreadableReason(const std::string& path) {
   sqlite3* db = nullptr;
   std::string why;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    why = db ? sqlite3_errmsg(db) : "out of memory";
-  } else {
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  if (rc == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 10000);
     std::string result;
     auto collect = [](void* out, int, char** values, char**) {
       *static_cast<std::string*>(out) += values[0] ? values[0] : "";
       return 0;
     };
     char* err = nullptr;
-    if (sqlite3_exec(db, "PRAGMA quick_check", collect, &result, &err) != SQLITE_OK) {
-      why = err ? err : "integrity check failed";
-      sqlite3_free(err);
-    } else if (result != "ok") {
-      why = "integrity check: " + result;
-    }
+    rc = sqlite3_exec(db, "PRAGMA quick_check", collect, &result, &err);
+    why = rc == SQLITE_OK ? (result == "ok" ? "" : "integrity check: " + result)
+                          : (err ? std::string(err) : std::string(sqlite3_errstr(rc)));
+    sqlite3_free(err);
+  } else {
+    why = db ? sqlite3_errmsg(db) : "out of memory";
   }
   sqlite3_close(db);
+  const int primary = rc & 0xff;
+  if (rc != SQLITE_OK && primary != SQLITE_CORRUPT && primary != SQLITE_NOTADB)
+    throw std::runtime_error(path + ": cannot check the catalog (" + why + ")" +
+                             (primary == SQLITE_BUSY || primary == SQLITE_LOCKED
+                                  ? "; another process holds it locked; it was left as it is, retry later"
+                                  : "; it was left as it is"));
   return why;
 }
 
@@ -220,6 +231,24 @@ std::vector<std::string> applyRetention(Catalog& catalog, const std::string& sto
     notes.push_back("removed roadmap " + complete[i].id + " (keeping the " + std::to_string(keep) + " newest)");
   }
   return notes;
+}
+
+StoreBuildLock::StoreBuildLock(const std::string& store_dir, const std::function<void(const std::string&)>& notice)
+    : path_(store_dir + "/" + kBuildLockFile) {
+  if (::mkdir(store_dir.c_str(), 0755) != 0 && errno != EEXIST)
+    throw std::runtime_error(store_dir + ": cannot create store directory: " + std::strerror(errno));
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);  // a read-only store: nothing to build anyway
+  if (fd_ < 0) return;
+  if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) return;
+  if (errno != EWOULDBLOCK) throw std::runtime_error(path_ + ": flock: " + std::strerror(errno));
+  if (notice) notice("another roadmap-build is working in " + store_dir + " (" + path_ + " is locked); waiting for it");
+  while (::flock(fd_, LOCK_EX) != 0)
+    if (errno != EINTR) throw std::runtime_error(path_ + ": flock: " + std::strerror(errno));
+}
+
+StoreBuildLock::~StoreBuildLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock
 }
 
 void removeTree(const std::string& dir) {

@@ -101,11 +101,12 @@ MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : p
                              std::to_string(kShardHeaderSize) + "-byte header");
   }
   data_ = ::mmap(nullptr, size_, PROT_READ, MAP_SHARED, fd, 0);
-  ::close(fd);
   if (data_ == MAP_FAILED) {
     data_ = nullptr;
+    ::close(fd);
     sysFail(path, "mmap");
   }
+  fd_ = fd;
   try {
     ShardHeader h;
     std::memcpy(&h, data_, sizeof h);
@@ -151,15 +152,29 @@ MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : p
     end_ = h.cube_end;
   } catch (...) {
     ::munmap(data_, size_);
+    ::close(fd_);
     throw;
   }
 }
 
 MappedShard::~MappedShard() {
   if (data_) ::munmap(data_, size_);
+  if (fd_ >= 0) ::close(fd_);
+}
+
+// A page of a mapping beyond the end of its file raises SIGBUS when read: the size is checked before
+// every read of the mapping (one fstat, well under a microsecond; a query reads a few hundred cubes).
+void MappedShard::checkSize() const {
+  struct stat st{};
+  if (::fstat(fd_, &st) != 0)
+    throw StoreDamaged(path_ + ": cannot stat the mapped file: " + std::strerror(errno));
+  if (static_cast<uint64_t>(st.st_size) < size_)
+    throw StoreDamaged(path_ + ": truncated to " + std::to_string(st.st_size) + " bytes after it was loaded (" +
+                       std::to_string(size_) + " mapped)");
 }
 
 IdSpan MappedShard::ids(uint64_t cube) const {
+  checkSize();
   const volatile uint32_t* offsets = offsets_;  // one read each: the bytes may change under us
   const uint64_t first = offsets[cube - begin_], last = offsets[cube - begin_ + 1];
   if (first > last || last > id_count_)

@@ -48,8 +48,11 @@ class MappedShard {
   uint64_t cubeEnd() const { return end_; }
   // Ids of the cube with linear index `cube` (cubeBegin() <= cube < cubeEnd()). The offsets are read
   // from the mapping at every call and checked, so a file changed after it was mapped is never read
-  // out of range: throws StoreDamaged instead.
+  // out of range: throws StoreDamaged instead. The file's size is checked first (fstat of the open
+  // file), so a file truncated after it was mapped is an error, not a SIGBUS at the read.
   IdSpan ids(uint64_t cube) const;
+  // Throws StoreDamaged if the file is now shorter than when it was mapped.
+  void checkSize() const;
   const void* data() const { return data_; }
   uint64_t size() const { return size_; }
   const std::string& path() const { return path_; }
@@ -57,6 +60,7 @@ class MappedShard {
  private:
   std::string path_;
   void* data_ = nullptr;
+  int fd_ = -1;  // kept open for checkSize()
   uint64_t size_ = 0, begin_ = 0, end_ = 0, id_count_ = 0;
   const uint32_t* offsets_ = nullptr;
   const uint32_t* ids_ = nullptr;

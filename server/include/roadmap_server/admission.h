@@ -17,13 +17,15 @@ namespace roadmap::server {
 
 class Admission {
  public:
-  enum class Outcome { admitted, queue_full, wait_expired };
+  enum class Outcome { admitted, queue_full, wait_expired, gave_up };
 
   Admission(int max_in_flight, int max_queue, std::chrono::milliseconds queue_timeout);
 
-  // Blocks until a computing slot is free (FIFO), the wait expires or the queue is full (at once).
-  // On `admitted` the caller owns a slot and must call release(). `waited_s` is the time spent queued.
-  Outcome acquire(double* waited_s);
+  // Blocks until a computing slot is free (FIFO), the wait expires or the queue is full (at once), or
+  // `bound` expires while it waits (gave_up: the client went away, or a batch ran out of time; the
+  // waiter leaves the queue and frees its place). On `admitted` the caller owns a slot and must call
+  // release(). `waited_s` is the time spent queued.
+  Outcome acquire(double* waited_s, const Deadline& bound = Deadline());
   void release();
 
   int maxInFlight() const { return max_in_flight_; }
@@ -47,7 +49,7 @@ class Admission {
   long in_flight_ = 0;
   std::list<Waiter*> queue_;  // front is admitted next
   std::vector<uint64_t> wait_counts_;
-  uint64_t waits_ = 0, refused_full_ = 0, refused_expired_ = 0;
+  uint64_t waits_ = 0, refused_full_ = 0, refused_expired_ = 0, gave_up_ = 0;
   double wait_sum_ = 0, wait_max_ = 0;
 };
 
@@ -69,7 +71,7 @@ class AdmissionSlot {
 class BatchSlots final : public QuerySlots {
  public:
   explicit BatchSlots(Admission& admission) : a_(admission) {}
-  std::optional<std::string> acquire() override;
+  std::optional<std::string> acquire(const Deadline& bound) override;
   void release() override { a_.release(); }
 
  private:

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "roadmap_server/admission.h"
+#include "roadmap_server/connection_watch.h"
 #include "roadmap_server/metrics.h"
 #include "roadmap_server/static_files.h"
 #include "roadmap/engine.h"
@@ -64,6 +65,7 @@ class QueryServer {
   std::chrono::steady_clock::time_point started_;
   StaticFiles static_files_;
   int listen_socket_ = -1;  // set by the socket-options hook, before bind
+  ConnectionWatch watch_;   // cancels the queries of clients that went away
 
   std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
@@ -76,7 +78,8 @@ class QueryServer {
   void health(httplib::Response& res) const;
   void metrics(httplib::Response& res) const;
   void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
-  AdmissionSlot admit(httplib::Response& res);
+  AdmissionSlot admit(httplib::Response& res, const Deadline& bound);
+  ConnectionWatch::Handle watchClient(const httplib::Request& req);
   void batch(const httplib::Request& req, httplib::Response& res);
   void serveStatic(const httplib::Request& req, httplib::Response& res) const;
   // The route table's route of a path; the viewer's route for a file it serves.

@@ -1,7 +1,9 @@
 // POST /v1/plan/batch (docs/spec.md 10.5): several plan queries in one request, answered in order, each
 // with its own answer or error, run in parallel over the engine's pool, each admitted through the caller's
 // QuerySlots like a single query. Errors of the batch as a whole: unknown_field, missing_field,
-// invalid_field, batch_too_large; of one query: its plan error, overloaded, store_damaged, internal.
+// invalid_field, batch_too_large; of one query: its plan error, overloaded, store_damaged, internal,
+// deadline_exceeded past the batch's total time (--max-batch-ms), too_many_points past its trajectory
+// point budget (--max-batch-points).
 #include <atomic>
 #include <optional>
 #include <string>
@@ -59,6 +61,14 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
     defaults = *o;
   }
   const json& queries = *q;
+  // Bounds of the batch as a whole (docs/spec.md 10.5): its time, queue waits included, and the points of
+  // all its trajectories, so that a batch never outlives the proxy in front nor holds an answer of
+  // hundreds of megabytes.
+  const Deadline bound = Deadline::afterMs(c.limits.max_batch_ms).min(DeadlineScope::current());
+  const std::string over_time = "the batch ran past its total time of " + json(c.limits.max_batch_ms).dump() +
+                                " ms (--max-batch-ms)";
+  auto late = [&] { return bound.cancelled() ? std::string("the client closed its connection") : over_time; };
+  TrajectoryPointBudget points(c.limits.max_batch_points);
   std::vector<json> results(queries.size());
   std::vector<std::string> internal(queries.size());
   std::atomic<size_t> overloaded{0};
@@ -66,15 +76,21 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
     const std::string path = "queries[" + std::to_string(i) + "]";
     try {
       json query = withDefaults(queries[i], defaults);
-      if (std::optional<std::string> refusal = slots.acquire()) {
+      if (bound.expired()) throw RequestError(ErrorCode::DeadlineExceeded, late() + "; not run");
+      if (std::optional<std::string> refusal = slots.acquire(bound)) {
+        if (bound.expired()) throw RequestError(ErrorCode::DeadlineExceeded, late() + " while it waited for a slot");
         ++overloaded;
         results[i] = errorOf(path, ErrorCode::Overloaded, *refusal);
         return;
       }
       Admitted slot{slots};
+      DeadlineScope within(bound);
+      TrajectoryBudgetScope budget(&points);
       results[i] = plan(c, query);
     } catch (const RequestError& e) {
-      results[i] = errorOf(path, e.code, e.what());
+      const bool batch_late = e.code == ErrorCode::DeadlineExceeded && bound.expired() && !bound.cancelled() &&
+                              std::string(e.what()).rfind(late(), 0) != 0;
+      results[i] = errorOf(path, e.code, batch_late ? late() + ": " + e.what() : std::string(e.what()));
     } catch (const StoreDamaged& e) {
       results[i] = errorOf(path, ErrorCode::StoreDamaged, e.what());
     } catch (const std::exception& e) {

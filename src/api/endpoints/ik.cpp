@@ -1,6 +1,6 @@
 // POST /v1/ik (docs/spec.md 5, 10.4): the IK baseline from a configuration and, when asked, the trajectory
 // through its path. Errors: the request's (request.h), start_configuration_required (a start point),
-// deadline_exceeded, too_many_points (trajectory).
+// deadline_exceeded, too_many_points (trajectory), invalid_field for options.refine (plan only).
 #include <optional>
 
 #include "answer.h"
@@ -28,12 +28,14 @@ IkRun run(const Context& c, QueryRequest q) {
   const QueryRequest& rq = out.request;
   IkOptions opt;
   opt.max_iterations = c.limits.ik_max_iterations;
-  opt.deadline = Deadline::afterMs(rq.options.plan.timeout_ms);
+  opt.deadline = Deadline::afterMs(rq.options.plan.timeout_ms).min(DeadlineScope::current());
   const Roadmap& rm = c.roadmap;
   const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius);
   out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
   if (out.result.status == PlanStatus::Timeout)
-    throw RequestError(ErrorCode::DeadlineExceeded, "the IK baseline exceeded its deadline");
+    throw RequestError(ErrorCode::DeadlineExceeded, opt.deadline.cancelled()
+                                                        ? "the client closed its connection; the query was stopped"
+                                                        : "the IK baseline exceeded its deadline");
   MotionClearance verdict;  // of the motion through the iterates, certified by the IK run
   verdict.min_clearance = out.result.min_clearance;
   verdict.clear = !(out.result.min_clearance <= 0);
@@ -58,6 +60,11 @@ json render(const IkRun& k, const Roadmap& rm) {
 }  // namespace
 
 json ik(const Context& c, const json& request) {
+  // Refinement is of the roadmap's answer (docs/spec.md 10.2); the IK baseline answers its own iterates.
+  if (request.is_object())
+    if (auto o = request.find("options"); o != request.end() && o->is_object() && o->contains("refine"))
+      throw RequestError(ErrorCode::InvalidField, "options.refine applies to /v1/plan only; /v1/ik answers the "
+                                                  "IK baseline's own iterates: remove it");
   return render(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
 }
 

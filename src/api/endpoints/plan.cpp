@@ -20,9 +20,12 @@ PlanRun run(const Context& c, QueryRequest q) {
   pq.goal_point = q.goal;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
-  const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
+  // One for every stage of the query, within the caller's bound (a batch's total time, a client gone).
+  const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms).min(DeadlineScope::current());
   PlanResult r = c.planner.plan(pq, deadline);
-  if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
+  if (r.status == PlanStatus::Timeout)
+    throw RequestError(ErrorCode::DeadlineExceeded,
+                       deadline.cancelled() ? "the client closed its connection; the query was stopped" : r.detail);
   std::optional<RefinedPath> refined;
   if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, q.options.refine, deadline);
   return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);

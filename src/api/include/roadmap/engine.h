@@ -29,15 +29,16 @@ class QuerySlots {
  public:
   virtual ~QuerySlots() = default;
   // Blocks until the query may run (nullopt; the caller then owns a slot and calls release()), or
-  // refuses it: the message of its "overloaded" error.
-  virtual std::optional<std::string> acquire() = 0;
+  // refuses it: the message of its "overloaded" error. A waiting query gives up once `bound` expires
+  // (the batch's total time, or its client gone): also a refusal.
+  virtual std::optional<std::string> acquire(const Deadline& bound) = 0;
   virtual void release() = 0;
 };
 
 // Every query admitted at once.
 class AlwaysAdmitted final : public QuerySlots {
  public:
-  std::optional<std::string> acquire() override { return std::nullopt; }
+  std::optional<std::string> acquire(const Deadline&) override { return std::nullopt; }
   void release() override {}
 };
 
@@ -60,7 +61,9 @@ class Engine {
   nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr) const;
   // POST /v1/plan/batch (docs/spec.md 10.5): `request` is {"queries": [...], "options": {...}}; throws
   // RequestError for a malformed batch (no queries, more than limits().max_batch). One bad query never
-  // fails the others. Each query is admitted through `slots`; blocks while they wait.
+  // fails the others. Each query is admitted through `slots`; blocks while they wait. The batch as a
+  // whole ends within limits().max_batch_ms (and DeadlineScope::current()): the queries not done by
+  // then answer deadline_exceeded; its trajectories hold at most limits().max_batch_points together.
   BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }

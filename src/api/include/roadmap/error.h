@@ -48,8 +48,17 @@ const char* errorCodeName(ErrorCode code);
 
 // A request that cannot be answered; the message names the field or the reason.
 struct RequestError : std::runtime_error {
-  RequestError(ErrorCode code, const std::string& message) : std::runtime_error(message), code(code) {}
+  // A NUL in the message (a key or value of the request that holds \u0000) is written as \u0000: what()
+  // is a C string and would end there.
+  RequestError(ErrorCode code, const std::string& message) : std::runtime_error(withoutNul(message)), code(code) {}
   ErrorCode code;
+
+  static std::string withoutNul(const std::string& s) {
+    if (s.find('\0') == std::string::npos) return s;
+    std::string out;
+    for (char c : s) out += c == '\0' ? std::string("\\u0000") : std::string(1, c);
+    return out;
+  }
 };
 
 // {"error": {"code", "message"}}

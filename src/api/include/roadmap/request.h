@@ -29,6 +29,8 @@ struct EngineLimits {
   int ik_max_iterations = 500;
   size_t max_trajectory_points = 10000;  // points of one answer's trajectory
   size_t max_batch = 64;                 // queries of one batch
+  double max_batch_ms = 60000;           // a batch's whole time, queue waits included (docs/spec.md 10.5)
+  size_t max_batch_points = 20000;       // trajectory points of all answers of one batch together
 };
 
 // A configuration as a request names it: {"id"}, {"lengths"} (snapped to the nearest

@@ -2,6 +2,9 @@
 // "trajectory" field out, shaped after ROS trajectory_msgs/JointTrajectory.
 #pragma once
 
+#include <atomic>
+#include <cstddef>
+
 #include <nlohmann/json.hpp>
 
 #include "roadmap/trajectory.h"
@@ -23,11 +26,52 @@ struct ComputedTrajectory {
   double compute_ms = 0;
 };
 
+// The trajectory points that the answers of one batch may hold together (docs/spec.md 10.5), taken by
+// each answer's trajectory as it is computed. Thread-safe.
+class TrajectoryPointBudget {
+ public:
+  explicit TrajectoryPointBudget(size_t limit) : limit_(limit) {}
+  // Takes n points; false (taking none) when fewer than n are left.
+  bool take(size_t n) {
+    size_t used = used_.load();
+    do {
+      if (n > limit_ - used) return false;
+    } while (!used_.compare_exchange_weak(used, used + n));
+    return true;
+  }
+  size_t left() const { return limit_ - used_.load(); }
+  size_t limit() const { return limit_; }
+
+ private:
+  const size_t limit_;
+  std::atomic<size_t> used_{0};
+};
+
+// The budget the trajectories computed on this thread take from while the scope lives (a batch's
+// queries); none outside a scope.
+class TrajectoryBudgetScope {
+ public:
+  explicit TrajectoryBudgetScope(TrajectoryPointBudget* budget) : previous_(slot()) { slot() = budget; }
+  ~TrajectoryBudgetScope() { slot() = previous_; }
+  TrajectoryBudgetScope(const TrajectoryBudgetScope&) = delete;
+  TrajectoryBudgetScope& operator=(const TrajectoryBudgetScope&) = delete;
+  static TrajectoryPointBudget* current() { return slot(); }
+
+ private:
+  static TrajectoryPointBudget*& slot() {
+    static thread_local TrajectoryPointBudget* budget = nullptr;
+    return budget;
+  }
+  TrajectoryPointBudget* previous_;
+};
+
 // Plans, validates and samples the motion through `waypoints` (all the computing; an endpoint's run
 // step calls it). polyline: the certified verdict on the waypoints' own motion, when the caller has
 // one (planMotion then stops at every corner if the deadline passes). Throws RequestError
-// too_many_points (naming options.trajectory.dt) when the samples would be more than max_points, and
-// deadline_exceeded when the deadline passes before any motion is certified.
+// too_many_points (naming options.trajectory.dt) when the samples would be more than max_points (checked
+// first against the duration's lower bound, before any collision check), or more than the points left in
+// the TrajectoryBudgetScope's budget, and deadline_exceeded when the deadline passes before any motion is
+// certified.
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                                      const ValidityChecker& validity, Deadline deadline, size_t max_points,
                                      const MotionClearance* polyline = nullptr);

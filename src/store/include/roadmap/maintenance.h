@@ -1,8 +1,9 @@
 // Upkeep of a store, done by its builder (roadmap-build): recovery from a lost or corrupt catalog, and
 // retention of old roadmaps. Each call is safe beside servers reading the store; builders serialize on
-// the catalog (SQLite locks).
+// the store's build lock (StoreBuildLock) and on the catalog (SQLite locks, waited for).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,8 @@ void writeManifest(const std::string& dir, const RoadmapRecord& record);  // wri
 
 // If DIR/catalog.sqlite exists and SQLite cannot read it (not a database, or its integrity check fails),
 // renames it (and its journal) to catalog.sqlite.corrupt-<UTC time>. Returns what it did, one line each.
+// A catalog locked by another process is waited for (10 s), then this throws and leaves it alone; so does
+// any failure that is not damage (permissions, I/O).
 std::vector<std::string> setAsideUnreadableCatalog(const std::string& store_dir);
 
 // Registers every roadmap directory the catalog has no row for, if its manifest, shard headers and checksums
@@ -31,6 +34,22 @@ std::vector<std::string> adoptOrphanRoadmaps(Catalog& catalog, const std::string
 // marked 'removed' in one transaction first (no server starting or reloading picks them after it), then
 // their directories deleted; a server still mapping one keeps its mapping (unlink never unmaps).
 std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, int keep);
+
+// One builder at a time in a store: an exclusive flock on DIR/.build-lock, held while it lives (the kernel
+// drops it when the process dies). A second builder waits (saying so through `notice`) until the first is
+// done. Creates DIR if needed.
+constexpr const char* kBuildLockFile = ".build-lock";
+class StoreBuildLock {
+ public:
+  StoreBuildLock(const std::string& store_dir, const std::function<void(const std::string&)>& notice);
+  ~StoreBuildLock();
+  StoreBuildLock(const StoreBuildLock&) = delete;
+  StoreBuildLock& operator=(const StoreBuildLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
 
 // A directory and the files in it (roadmap directories hold no subdirectories).
 void removeTree(const std::string& dir);
