@@ -330,6 +330,8 @@ void QueryServer::answer(const Route& route, const httplib::Request& req, httpli
   const Deadline bound = Deadline().cancelledBy(client.flag());
   AdmissionSlot slot = admit(res, bound);
   if (res.status == 503 || res.status == 504) return;
+  if (bound.cancelled())
+    return replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
   try {
     DeadlineScope scope(bound);
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);

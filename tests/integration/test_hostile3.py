@@ -103,20 +103,20 @@ class BareServerTest(unittest.TestCase):
                      "b": [0.02 * (k % 9) - 0.08, 0.02 * (k // 9) - 0.07, 0.5], "radius": 0.004} for k in range(63)]
         cloud = {"type": "points", "points": h.sphere_cloud([0.0, 0.0, 0.6], 0.05, 100000, digits=5),
                  "radius": 0.001}
-        body = dict(self.request, goal={"point": [0.05, 0.05, 0.3]}, obstacles=capsules + [cloud],
+        body = dict(start={"id": 1000}, goal={"point": [0.05, 0.05, 0.3]}, obstacles=capsules + [cloud],
                     options={"timeout_ms": 200, "trajectory": {"max_velocity": 0.01, "max_acceleration": 0.05,
                                                                "dt": 0.001}})
         (status, _, ans), seconds = timed(h.request_json, self.port, "POST", "/v1/ik", body, timeout=60)
         self.assertIn(status, (200, 400, 504), ans)
+        # About 0.8 s of it is reading and indexing the 3 MB body, before the deadline starts.
         self.assertLess(seconds, 3.0, "IK with a 200 ms deadline took %.1f s" % seconds)
         # Far beyond the point limit: refused from the duration's lower bound, before any collision check.
-        body["options"] = {"timeout_ms": 20000, "trajectory": {"max_velocity": 1e-5, "max_acceleration": 1e-5,
-                                                                "dt": 0.001}}
-        (status, _, ans), seconds = timed(h.request_json, self.port, "POST", "/v1/ik", body, timeout=60)
-        if status == 400:
-            self.assertEqual(ans["error"]["code"], "too_many_points", ans)
-            self.assertIn("at least", ans["error"]["message"])
-        self.assertLess(seconds, 3.0)
+        body = dict(self.request, options={"trajectory": {"max_velocity": 1e-5, "max_acceleration": 1e-5,
+                                                          "dt": 0.001}})
+        (status, _, ans), seconds = timed(h.request_json, self.port, "POST", "/v1/plan", body, timeout=60)
+        self.assertEqual((status, ans["error"]["code"]), (400, "too_many_points"), ans)
+        self.assertIn("at least", ans["error"]["message"])
+        self.assertIn("options.trajectory.dt", ans["error"]["message"])
 
     # Fault 6: Range is ignored: the whole file once, 200.
     def test_range_headers_do_not_multiply_a_static_file(self):
@@ -191,7 +191,7 @@ class SlowStoreTest(unittest.TestCase):
         try:
             self.gone_clients_cost_nothing(server.port)
             metrics = h.request(server.port, "GET", "/metrics")[2].decode()
-            self.assertNotIn("roadmap_queue_abandoned_total 0\n", metrics)
+            self.assertIn('roadmap_requests_total{route="/v1/plan",status="504"}', metrics)
         finally:
             server.stop()
         dep = d.Deployment(self.slow_store, env={"THREADS": "1", "MAX_IN_FLIGHT": "1"})

@@ -133,14 +133,18 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   }
   res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
   if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
-  // The verdict covers the motion between iterates, not only the iterates (docs/spec.md 10.1).
-  std::vector<ArmLengths> iterates;
-  for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
-  MotionClearance motion = validity.pathClearance(iterates);
-  res.min_clearance = motion.min_clearance;
-  if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
-    res.reason = PlanReason::Collision;
-    timed_out = false;
+  // The verdict covers the motion between iterates, not only the iterates (docs/spec.md 10.1). Past the
+  // deadline there is no verdict to give (the answer is deadline_exceeded): the certified check of the
+  // whole motion, which may take seconds beside large clouds, is not started.
+  if (!timed_out) {
+    std::vector<ArmLengths> iterates;
+    for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
+    MotionClearance motion = validity.pathClearance(iterates);
+    res.min_clearance = motion.min_clearance;
+    if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
+      res.reason = PlanReason::Collision;
+      timed_out = false;
+    }
   }
   res.status = timed_out ? PlanStatus::Timeout : res.reason == PlanReason::None ? PlanStatus::Ok : PlanStatus::Failed;
   for (const Waypoint& w : res.path.waypoints)
