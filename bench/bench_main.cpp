@@ -37,7 +37,7 @@ const char* kUsage =
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
-    "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine]\n"
+    "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine] [--mode M]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -46,7 +46,9 @@ const char* kUsage =
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
     "  --engine       in process through the server's engine: the request JSON of --server parsed,\n"
-    "                 planned, refined (\"cubes\"), rendered and parsed back, without the socket\n"
+    "                 answered (--mode), rendered and parsed back, without the socket\n"
+    "  --mode M       with --engine or --server: the requests' options.refine, auto (the default\n"
+    "                 answer, default), none (the exact layered answer), cubes or free\n"
     "  --server H:P   send the same cases to a running roadmap-server (POST /v1/plan, /v1/ik)\n"
     "                 and time the HTTP round trips; --data must be the server's store\n"
     "  --batch N      with --server: send the plans N at a time through POST /v1/plan/batch; each case\n"
@@ -101,9 +103,12 @@ class HttpPlanner {
   std::unique_ptr<httplib::Client> client_;
 };
 
-json requestOf(const BenchCase& c, const json& obstacles) {
+// mode: the request's options.refine; "auto" (the default answer) leaves it out.
+json requestOf(const BenchCase& c, const json& obstacles, const std::string& mode) {
+  json options = {{"timeout_ms", 60000}};
+  if (mode != "auto") options["refine"] = mode;
   return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
-          {"obstacles", obstacles}, {"options", {{"timeout_ms", 60000}}}};
+          {"obstacles", obstacles}, {"options", options}};
 }
 
 struct Summary {
@@ -139,18 +144,25 @@ double runPeer(const Roadmap& rm, const BenchCase& c, const ObstacleList& obstac
 #endif
 }
 
-// Median of peer cost / roadmap cost over the cases both solved, and the share of those the peer solves cheaper.
+// Median of peer cost / roadmap cost over the cases both solved, the share of those the peer solves cheaper,
+// and the share where ours costs no more than the peer's.
 json peerCostFigures(const json& per_case) {
-  std::vector<double> ratio;
-  size_t cheaper = 0;
+  std::vector<double> ratio, alg_cost, peer_cost;
+  size_t cheaper = 0, at_most = 0;
   for (const json& rec : per_case)
     if (rec.contains("peer_cost") && rec.contains("alg_cost") && rec["alg_cost"].get<double>() > 0) {
-      ratio.push_back(rec["peer_cost"].get<double>() / rec["alg_cost"].get<double>());
-      cheaper += ratio.back() < 1.0;
+      const double a = rec["alg_cost"].get<double>(), p = rec["peer_cost"].get<double>();
+      ratio.push_back(p / a);
+      alg_cost.push_back(a);
+      peer_cost.push_back(p);
+      cheaper += p < a;
+      at_most += a <= p;
     }
   Summary s = summarize(ratio);
+  const double n = ratio.empty() ? 1.0 : static_cast<double>(ratio.size());
   return {{"both_ok", ratio.size()}, {"median_cost_ratio_to_alg", s.median}, {"p95_cost_ratio_to_alg", s.p95},
-          {"share_cheaper_than_alg", ratio.empty() ? 0.0 : static_cast<double>(cheaper) / ratio.size()}};
+          {"share_cheaper_than_alg", cheaper / n}, {"share_alg_at_most_peer", at_most / n},
+          {"median_alg_cost", summarize(alg_cost).median}, {"median_peer_cost", summarize(peer_cost).median}};
 }
 
 struct RunOptions {
@@ -162,6 +174,7 @@ struct RunOptions {
   uint64_t seed = 1;
   double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
   size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
+  std::string mode = "auto";    // with --engine or --server: the requests' options.refine
   const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
 };
 
@@ -176,7 +189,7 @@ struct Prefetched {
 json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt,
             const Prefetched* prefetched) {
   const Roadmap& rm = planner.roadmap();
-  const json request = requestOf(c, obs.json);
+  const json request = requestOf(c, obs.json, opt.mode);
   auto t0 = std::chrono::steady_clock::now();
   timespec cpu0{}, cpu1{};  // the whole process's CPU time: the planner's pool threads count too
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
@@ -307,7 +320,7 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
     for (size_t k = 0; k < kinds.size(); ++k) {
       std::vector<json> requests;
       for (size_t i = 0; i < cases.size(); ++i)
-        requests.push_back(requestOf(cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i).json));
+        requests.push_back(requestOf(cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i).json, opt.mode));
       for (auto& [outcome, seconds] : opt.http->planBatches(requests, opt.batch))
         batched[k].push_back({outcome, seconds});
     }
@@ -352,6 +365,9 @@ RunOptions runOptionsOf(const CommandLine& cl, HttpPlanner* http, uint64_t seed,
   run.http = http;
   run.seed = seed;
   run.batch = static_cast<size_t>(cl.integer("batch", 1, 1, 4096));
+  run.mode = cl.str("mode", "auto");
+  if (run.mode != "auto" && run.mode != "none" && run.mode != "cubes" && run.mode != "free")
+    throw UsageError("--mode must be auto, none, cubes or free");
   run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
   if (cl.has("peer")) {
     if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
@@ -418,7 +434,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers"},
+                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode"},
                    {"build", "no-ik", "reference", "refine", "engine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");

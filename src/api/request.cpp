@@ -87,10 +87,11 @@ void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
 
 void parseRefine(const json& m, const EngineLimits&, RequestOptions& out) {
   const std::string s = m.is_string() ? m.get<std::string>() : "";
-  if (s == "none") out.refine = RefineMode::None;
+  if (s == "auto") out.refine = std::nullopt;
+  else if (s == "none") out.refine = RefineMode::None;
   else if (s == "cubes") out.refine = RefineMode::Cubes;
   else if (s == "free") out.refine = RefineMode::Free;
-  else invalid("options.refine must be \"none\", \"cubes\" or \"free\"");
+  else invalid("options.refine must be \"auto\", \"none\", \"cubes\" or \"free\"");
 }
 
 const OptionField kOptionFields[] = {{"metric", parseMetric},

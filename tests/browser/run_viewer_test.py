@@ -76,7 +76,7 @@ def solvable_query(store, n):
         cloud = at(0.5, 0.06) + [0.025, 300, 0.005]
         obstacles = page_obstacles(sphere, box, capsule, cloud)
         req = {"start": {"id": start}, "goal": {"point": goal}, "obstacles": obstacles,
-               "options": {"arm_radius": ARM_RADIUS}}
+               "options": {"arm_radius": ARM_RADIUS, "refine": "cubes"}}  # the mode the page test selects
         code, answer = h.query_cli(store, "plan", req)
         far = sum((x - y) ** 2 for x, y in zip(a["tip"], goal)) ** 0.5 > 0.25
         if code == 0 and answer.get("status") == "ok" and far and len(answer["waypoints"]) >= 4:

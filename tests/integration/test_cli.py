@@ -73,8 +73,9 @@ class CliTest(unittest.TestCase):
         server = h.Server(store)
         try:
             runs = {}
-            for label, extra in (("local", []), ("single", ["--server", "127.0.0.1:%d" % server.port]),
-                                 ("batch", ["--server", "127.0.0.1:%d" % server.port, "--batch", "4"])):
+            # The in-process run is the exact planner: the HTTP runs ask for it too ("none").
+            for label, extra in (("local", []), ("single", ["--server", "127.0.0.1:%d" % server.port, "--mode", "none"]),
+                                 ("batch", ["--server", "127.0.0.1:%d" % server.port, "--batch", "4", "--mode", "none"])):
                 path = os.path.join(store, label + ".json")
                 out = run(bench, "--data", store, "--cases", "10", "--no-ik", "--json", path, *extra)
                 self.assertEqual(out.returncode, 0, out.stderr)

@@ -18,9 +18,9 @@ import unittest
 import deployment as d
 import harness as h
 
-# Queries on coarse cubes take about half a second on one thread (as in test_server.py).
-SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}},
-        {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}}]
+# Exact queries ("none") on coarse cubes take about half a second on one thread (as in test_server.py).
+SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}, "options": {"refine": "none"}},
+        {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}, "options": {"refine": "none"}}]
 PLAN = {"start": {"id": 1000}, "goal": {"id": 150000}}
 
 

@@ -269,9 +269,9 @@ class ReloadAndDrainTest(unittest.TestCase):
         finally:
             self.assertEqual(server.stop(), 0)
 
-    # Queries on coarse cubes take about half a second: long enough to overlap for sure.
-    SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}},
-            {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}}]
+    # Exact queries ("none") on coarse cubes take about half a second: long enough to overlap for sure.
+    SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}, "options": {"refine": "none"}},
+            {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}, "options": {"refine": "none"}}]
 
     @classmethod
     def setUpClass(cls):

@@ -27,7 +27,7 @@ class TrajectoryTest(unittest.TestCase):
         cls.request = None
         for _ in range(50):  # a query with a path of several waypoints
             req = {"start": {"id": rng.randrange(n)}, "goal": {"id": rng.randrange(n)}}
-            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", req)
+            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", dict(req, options={"refine": "cubes"}))
             if status == 200 and ans["status"] == "ok" and len(ans["waypoints"]) >= 4:
                 cls.request = req
                 break
@@ -38,6 +38,8 @@ class TrajectoryTest(unittest.TestCase):
         cls.server.stop()
 
     def post(self, path, options):
+        if path == "/v1/plan":  # a path of several waypoints: one per cube of the cube path
+            options = dict(options or {}, refine="cubes")
         body = dict(self.request, options=options)
         validate(body, "plan_request.json")
         return h.request_json(self.port, "POST", path, body)

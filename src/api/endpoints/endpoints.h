@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "roadmap/engine.h"
+#include "roadmap/portfolio_plan.h"
 #include "roadmap/refined_plan.h"
 #include "roadmap/trajectory_json.h"
 
@@ -28,6 +29,7 @@ struct PlanRun {
   std::optional<RefinedPath> refined;  // of an Ok answer (docs/spec.md 10.2)
   Path answered;                       // the refined path when there is one, else the exact layered answer
   std::optional<ComputedTrajectory> trajectory;
+  std::optional<PortfolioAnswer> portfolio;  // the default mode "auto": the portfolio's answer
 };
 // The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
 // request asks for it, its trajectory (throws as computeTrajectory).

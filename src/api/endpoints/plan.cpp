@@ -5,6 +5,7 @@
 
 #include "answer.h"
 #include "endpoints/endpoints.h"
+#include "roadmap/portfolio_plan.h"
 #include "roadmap/refined_plan.h"
 
 namespace roadmap::endpoints {
@@ -21,10 +22,20 @@ PlanRun run(const Context& c, QueryRequest q) {
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
   const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
+  if (!q.options.refine) {  // the default: the portfolio
+    PortfolioAnswer a = planPortfolio(c.planner, pq, deadline);
+    if (a.result.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, a.result.detail);
+    std::optional<RefinedPath> path;
+    if (a.result.status == PlanStatus::Ok) path = a.path;
+    PlanResult r = a.result;
+    PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline);
+    out.portfolio = std::move(a);
+    return out;
+  }
   PlanResult r = c.planner.plan(pq, deadline);
   if (r.status == PlanStatus::Timeout) throw RequestError(ErrorCode::DeadlineExceeded, r.detail);
   std::optional<RefinedPath> refined;
-  if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, q.options.refine, deadline);
+  if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, *q.options.refine, deadline);
   return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
 }
 
@@ -53,14 +64,27 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
     out["message"] = r.detail;
   } else {
     out["cost"] = refined ? refined->cost : r.cost;
+    // The exact layered optimum, refined or not (docs/spec.md 12.1): every explicit mode's answer, and the
+    // default's when the roadmap stage produced it.
+    out["optimal"] = p.portfolio ? p.portfolio->optimal : true;
     addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone);
     if (p.trajectory) out["trajectory"] = renderTrajectory(*p.trajectory);
   }
   out["metric"] = metricName(q.options.plan.metric);
-  out["refine"] = refineModeName(q.options.refine);
+  out["refine"] = q.options.refine ? refineModeName(*q.options.refine) : "auto";
   out["start"] = startInfo(q.start);
   out["stats"] = planStats(r.stats);
-  if (refined) {
+  if (p.portfolio) {  // the default answer: what is known of it (docs/spec.md 12.6)
+    const PortfolioAnswer& a = *p.portfolio;
+    out["stats"]["time_ms"] = a.ms;
+    out["stats"]["stage"] = stageName(a.stage);
+    out["stats"]["roadmap_lower_bound"] = finiteOrNull(a.lower_bound);
+    out["stats"]["roadmap_cost"] = a.roadmap_cost ? json(*a.roadmap_cost) : json(nullptr);
+    if (refined) {
+      out["stats"]["refine_ms"] = refined->refine_ms;
+      out["stats"]["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered
+    }
+  } else if (refined) {
     out["stats"]["roadmap_cost"] = refined->roadmap_cost;
     out["stats"]["refine_ms"] = refined->refine_ms;
     out["stats"]["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered

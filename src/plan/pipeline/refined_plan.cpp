@@ -5,7 +5,7 @@
 namespace roadmap {
 
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
-                         Deadline deadline, PathSolverFn solver) {
+                         Deadline deadline, PathSolverFn solver, bool ik_seed) {
   const auto t0 = std::chrono::steady_clock::now();
   const Roadmap& rm = planner.roadmap();
   const ValidityChecker validity(rm.robot(), rm.record().disc, query.obstacles, query.options.arm_radius);
@@ -19,7 +19,7 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
   rq.deadline = deadline;
   rq.solver = solver;
   RefinedPath out;
-  if (mode == RefineMode::Free) {
+  if (mode == RefineMode::Free && ik_seed) {
     // The IK baseline's run as one more seed; refinement validates it (goal cube, motions).
     IkOptions opt;
     opt.deadline = deadline;

@@ -22,7 +22,7 @@ class ClearLayeredSearch {
  public:
   explicit ClearLayeredSearch(ClearLayeredSearchInput in)
       : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
-        control_(in.control), relax_(in.relax), excluded_(layers_.size()), fresh_(layers_.size()),
+        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), excluded_(layers_.size()), fresh_(layers_.size()),
         cost_(layers_.size()), pred_(layers_.size()) {
     cost_[0].assign(layers_[0]->size(), 0.0);
   }
@@ -33,7 +33,9 @@ class ClearLayeredSearch {
       ++out_.rounds;
       std::vector<size_t> path = bestPath();
       if (path.empty()) return out_;  // NoPath
+      if (out_.rounds == 1) out_.unconstrained_cost = cost_.back()[path.back()];
       size_t first_changed = checkMotions(path);
+      if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (first_changed == layers_.size()) return found(path);
       if (!relaxAgain(first_changed)) return timedOut();
     }
@@ -191,7 +193,8 @@ class ClearLayeredSearch {
   // round of relaxation, not one round each. Only pairs that are not clear are excluded: the answer
   // stays the optimum over clear pairs.
   void repair(size_t i, int32_t v, double& cost, int32_t& pred) {
-    for (int n = 0; n < kRepairChecks && pred >= 0 && !motionClear(i, pred, v); ++n) {
+    for (int n = 0; n < kRepairChecks && pred >= 0 && out_.edges_rejected <= max_rejections_ && !motionClear(i, pred, v);
+         ++n) {
       if (control_.deadline.expired()) return;
       bestSource(i, v, cost, pred);
     }
@@ -215,12 +218,18 @@ class ClearLayeredSearch {
     return out_;
   }
 
+  ClearLayeredPath gaveUp() {
+    out_.outcome = ClearLayeredPath::Outcome::GaveUp;
+    return out_;
+  }
+
   const std::vector<const std::vector<uint32_t>*>& layers_;
   std::vector<LayerPoints> points_;
   const Roadmap& rm_;
   const ValidityChecker& validity_;
   RelaxationControl control_;
   LayerRelaxationFn relax_;
+  uint64_t max_rejections_;
   // Per layer: target index -> sorted source indices whose motion to it is not clear.
   std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;

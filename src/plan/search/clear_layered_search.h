@@ -15,8 +15,10 @@
 namespace roadmap {
 
 struct ClearLayeredPath {
-  enum class Outcome { Found, NoPath, Timeout } outcome = Outcome::NoPath;
+  // GaveUp: more motions were rejected than ClearLayeredSearchInput::max_rejections allowed.
+  enum class Outcome { Found, NoPath, Timeout, GaveUp } outcome = Outcome::NoPath;
   double cost = 0;
+  double unconstrained_cost = INFINITY;  // the optimum before any motion was excluded: a lower bound of cost
   std::vector<uint32_t> waypoints;  // one id per layer
   uint64_t relaxations = 0;         // edge weights evaluated, every round
   uint64_t rounds = 0;              // relaxations of the layers (1 + re-relaxations)
@@ -35,6 +37,7 @@ struct ClearLayeredSearchInput {
   const ValidityChecker* validity = nullptr;
   RelaxationControl control;
   LayerRelaxationFn relax = relaxLayerTiled;
+  uint64_t max_rejections = UINT64_MAX;  // give up after rejecting more motions than this
 };
 
 ClearLayeredPath searchClearLayeredPath(ClearLayeredSearchInput input);

@@ -201,6 +201,31 @@ LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, c
   return p;
 }
 
+// The minimum-cost layered path over the pairs whose motion is clear (docs/spec.md 10.1).
+ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
+                              Deadline deadline, const std::vector<const std::vector<uint32_t>*>& layer_ids,
+                              uint64_t max_rejections, PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
+  ClearLayeredSearchInput in;
+  in.layers = &layer_ids;
+  for (const auto* ids : layer_ids) in.points.push_back(pointsOf(planner, *ids, q.options));
+  in.roadmap = &rm;
+  in.validity = &validity;
+  in.control.metric = q.options.metric;
+  in.control.max_step = q.options.max_step;
+  in.control.pool = pool;
+  in.control.deadline = deadline;
+  in.relax = relax;
+  in.max_rejections = max_rejections;
+  ClearLayeredPath found = searchClearLayeredPath(std::move(in));
+  stats.relaxations += found.relaxations;
+  stats.edges_checked = found.edges_checked;
+  stats.edges_rejected = found.edges_rejected;
+  stats.min_clearance = found.min_clearance;
+  return found;
+}
+
 PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
                      Deadline deadline, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
@@ -223,23 +248,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   for (const auto* ids : layer_ids) stats.configs += ids->size();
   ctx.checkDeadline();
 
-  // The minimum-cost layered path over the pairs whose motion is clear (docs/spec.md 10.1).
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
-  ClearLayeredSearchInput in;
-  in.layers = &layer_ids;
-  for (const auto* ids : layer_ids) in.points.push_back(pointsOf(planner, *ids, q.options));
-  in.roadmap = &rm;
-  in.validity = &validity;
-  in.control.metric = q.options.metric;
-  in.control.max_step = q.options.max_step;
-  in.control.pool = pool;
-  in.control.deadline = deadline;
-  in.relax = relax;
-  ClearLayeredPath found = searchClearLayeredPath(std::move(in));
-  stats.relaxations += found.relaxations;
-  stats.edges_checked = found.edges_checked;
-  stats.edges_rejected = found.edges_rejected;
-  stats.min_clearance = found.min_clearance;
+  ClearLayeredPath found = searchLayers(planner, q, pool, relax, deadline, layer_ids, UINT64_MAX, stats);
   if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
   if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
     PlanResult none = noPath(PlanReason::Disconnected,
@@ -259,6 +268,45 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   return res;
 }
 
+
+// The cheapest single certified motion from the start to a free configuration of the goal cube.
+PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
+                           Deadline deadline, uint64_t max_rejections, PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  const CubeGrid& grid = rm.grid();
+  const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
+  const CubeKey qt = cubeOf(q.goal_point, rm.cubeSize());
+  if (qs == qt) return planInner(planner, q, pool, relax, deadline, stats);  // one layer: the roadmap's answer
+  QueryContext ctx(planner, q, pool, deadline, stats);
+  if (std::optional<PlanResult> refused = checkEnds(planner, q, ctx, qs, qt)) return *refused;
+  std::vector<uint32_t> start_layer;
+  if (q.start_id) start_layer = {*q.start_id};
+  const std::vector<const std::vector<uint32_t>*> layer_ids = {
+      q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs)), &ctx.freeConfigs(grid.index(qt))};
+  for (const auto* ids : layer_ids) stats.configs += ids->size();
+  ctx.checkDeadline();
+  ClearLayeredPath found = searchLayers(planner, q, pool, relax, deadline, layer_ids, max_rejections, stats);
+  if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
+  PlanResult res;
+  res.lower_bound = found.unconstrained_cost;
+  res.cube_path = {qs, qt};
+  if (found.outcome == ClearLayeredPath::Outcome::GaveUp) {
+    res.status = PlanStatus::Failed;
+    res.detail = "more than " + std::to_string(max_rejections) + " direct motions to the goal's cube collide";
+    return res;
+  }
+  if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
+    res.status = PlanStatus::Failed;
+    res.detail = "no direct motion to the goal's cube is clear and within max_step";
+    return res;
+  }
+  res.status = PlanStatus::Ok;
+  res.cost = found.cost;
+  res.path = pathOf(rm, found.waypoints);
+  stats.layers = 2;
+  return res;
+}
+
 }  // namespace
 
 PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
@@ -267,6 +315,22 @@ PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
   PlanResult res;
   try {
     res = planInner(*this, q, pool_, relax_, deadline, stats);
+  } catch (const Timeout&) {
+    res = PlanResult{};
+    res.status = PlanStatus::Timeout;
+    res.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";
+  }
+  res.stats = stats;
+  res.stats.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+  return res;
+}
+
+PlanResult Planner::planDirect(const PlanQuery& q, Deadline deadline, uint64_t max_rejections) const {
+  auto t0 = Clock::now();
+  PlanStats stats;
+  PlanResult res;
+  try {
+    res = planDirectInner(*this, q, pool_, relax_, deadline, max_rejections, stats);
   } catch (const Timeout&) {
     res = PlanResult{};
     res.status = PlanStatus::Timeout;

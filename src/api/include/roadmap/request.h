@@ -43,7 +43,9 @@ struct ConfigSpec {
 // "options" of plan and ik requests; fields and their checks: the table in request.cpp.
 struct RequestOptions {
   PlanOptions plan;
-  RefineMode refine = RefineMode::Cubes;          // options.refine: applied after the planner (refined_plan.h)
+  // options.refine: an explicit mode applied after the exact planner (refined_plan.h), or none for the
+  // default "auto", the portfolio answer (portfolio_plan.h).
+  std::optional<RefineMode> refine;
   bool include_backbone = false;  // each waypoint also lists 31 backbone points (for drawing)
   std::optional<TrajectoryLimits> trajectory;  // options.trajectory: answer with a timed motion
   size_t max_trajectory_points = 0;             // EngineLimits::max_trajectory_points

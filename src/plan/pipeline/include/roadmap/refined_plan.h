@@ -21,9 +21,11 @@ struct RefinedPath {
   int motions_rejected = 0;
 };
 
-// Precondition: answer.status == Ok for this query. mode None returns the answer's own path.
-// solver: as RefineRequest::solver (nullptr: the product's).
+// Precondition: answer.status == Ok for this query, answer.path a certified motion from the start whose
+// cube_path ends at the goal's cube. mode None returns the answer's own path. solver: as
+// RefineRequest::solver (nullptr: the product's). ik_seed: with mode Free, the IK baseline's run is one
+// more seed.
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
-                         Deadline deadline, PathSolverFn solver = nullptr);
+                         Deadline deadline, PathSolverFn solver = nullptr, bool ik_seed = true);
 
 }  // namespace roadmap

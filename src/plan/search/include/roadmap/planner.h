@@ -55,6 +55,7 @@ struct PlanResult {
   double cost = 0;
   std::vector<CubeKey> cube_path;
   Path path;  // one roadmap configuration per cube of cube_path
+  double lower_bound = INFINITY;  // planDirect: see there
   PlanStats stats;
 };
 
@@ -67,6 +68,15 @@ class Planner {
   // Within `deadline`; the one-argument form allows query.options.timeout_ms from now.
   PlanResult plan(const PlanQuery& query, Deadline deadline) const;
   PlanResult plan(const PlanQuery& query) const { return plan(query, Deadline::afterMs(query.options.timeout_ms)); }
+
+  // The cheapest single certified motion from the start (a configuration, or any free one of the start
+  // point's cube) to a free configuration of the goal's cube: the two-layer case of plan(), whose
+  // waypoints are [start, goal configuration] and cube_path [start cube, goal cube]. Ok, NoPath for the
+  // reasons of the ends (as plan()), Timeout, or Failed when no such motion is clear (detail says why)
+  // or more than max_rejections were refused. lower_bound: the cheapest pair before any motion was
+  // refused, a lower bound of every path from the start to a roadmap configuration of the goal's cube
+  // (the metric's triangle inequality). When start and goal share a cube this is plan().
+  PlanResult planDirect(const PlanQuery& query, Deadline deadline, uint64_t max_rejections) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   // The metric's point for a configuration id.

@@ -1,0 +1,46 @@
+// The default answer, mode "auto" (docs/spec.md 12.6): the cheapest certified path found within the
+// query's deadline from a portfolio, in a fixed order so that the answer does not depend on the thread
+// count (the deadline aside):
+//   direct   the cheapest single certified motion from the start to a configuration of the goal's cube
+//            (Planner::planDirect), refined "free" (its end moves continuously within the goal cube);
+//   ik       the IK baseline's run, when certified, refined "free" into the goal cube;
+//   roadmap  the exact layered answer (Planner::plan), refined "free": the stage that makes the
+//            portfolio complete.
+// It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
+// that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
+// motion was refused). Thread-safe (the planner is immutable).
+#pragma once
+
+#include <cstdint>
+#include <optional>
+
+#include "roadmap/deadline.h"
+#include "roadmap/planner.h"
+#include "roadmap/refined_plan.h"
+
+namespace roadmap {
+
+struct PortfolioOptions {
+  double margin = 0.05;              // stop when the best answer is within this fraction of the lower bound
+  uint64_t direct_rejections = 32;   // refused direct motions before the direct stage gives up
+};
+
+enum class PortfolioStage { Direct, Ik, Roadmap };
+const char* stageName(PortfolioStage stage);  // "direct", "ik", "roadmap"
+
+struct PortfolioAnswer {
+  // status Ok, NoPath (reason, detail) or Timeout (nothing certified in time); cube_path: the roadmap's
+  // cube path for the roadmap stage, else the cube of each waypoint's tip; stats: of the searches run.
+  PlanResult result;
+  RefinedPath path;                    // the answer, for status Ok
+  PortfolioStage stage = PortfolioStage::Direct;
+  double lower_bound = INFINITY;       // see above; +inf when unknown
+  std::optional<double> roadmap_cost;  // the exact layered optimum, when the roadmap stage ran and found one
+  bool optimal = false;                // the answer is the exact layered optimum, refined (roadmap stage)
+  double ms = 0;
+};
+
+PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& query, Deadline deadline,
+                              const PortfolioOptions& options = PortfolioOptions());
+
+}  // namespace roadmap

@@ -1,0 +1,112 @@
+#include "roadmap/portfolio_plan.h"
+
+#include <chrono>
+
+#include "roadmap/ik_baseline.h"
+
+namespace roadmap {
+
+const char* stageName(PortfolioStage stage) {
+  switch (stage) {
+    case PortfolioStage::Direct: return "direct";
+    case PortfolioStage::Ik: return "ik";
+    case PortfolioStage::Roadmap: return "roadmap";
+  }
+  return "direct";
+}
+
+namespace {
+
+std::vector<CubeKey> tipCubes(const std::vector<ArmLengths>& path, const Roadmap& rm) {
+  std::vector<CubeKey> cubes;
+  for (const ArmLengths& l : path) cubes.push_back(cubeOf(forwardKinematics(l, rm.robot()).tip, rm.cubeSize()));
+  return cubes;
+}
+
+// The IK baseline's run from the start configuration, as a seed answer that ends in the goal's cube, or
+// nothing (failed, collided, or its refinement could not bring the end into the goal's cube).
+std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, const CubeKey& goal_cube,
+                                   Deadline deadline) {
+  const Roadmap& rm = planner.roadmap();
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
+  IkOptions opt;
+  opt.deadline = deadline;
+  IkResult ik = runIkBaseline(validity, rm.record().disc, rm.lengths(*q.start_id), q.goal_point, q.options.metric, opt);
+  if (ik.status != PlanStatus::Ok) return std::nullopt;
+  PlanResult seed;
+  seed.status = PlanStatus::Ok;
+  seed.path = ik.path;
+  seed.path.waypoints.front().id = q.start_id;
+  seed.cost = ik.cost;
+  seed.cube_path = ik.cube_path;
+  seed.cube_path.back() = goal_cube;  // the refinement's target for the end
+  seed.stats.min_clearance = ik.min_clearance;
+  RefinedPath refined = refineAnswer(planner, q, seed, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+  if (!(cubeOf(forwardKinematics(refined.waypoints.back(), rm.robot()).tip, rm.cubeSize()) == goal_cube))
+    return std::nullopt;
+  refined.roadmap_cost = INFINITY;  // not a roadmap answer
+  return refined;
+}
+
+}  // namespace
+
+PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadline deadline,
+                              const PortfolioOptions& options) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Roadmap& rm = planner.roadmap();
+  const CubeKey goal_cube = cubeOf(q.goal_point, rm.cubeSize());
+  PortfolioAnswer out;
+  std::optional<RefinedPath> best;
+  auto consider = [&](RefinedPath candidate, PortfolioStage stage) {
+    if (best && !(candidate.cost < best->cost)) return;  // ties keep the earlier stage
+    best = std::move(candidate);
+    out.stage = stage;
+  };
+  auto goodEnough = [&] { return best && best->cost <= (1.0 + options.margin) * out.lower_bound; };
+  auto finish = [&] {
+    out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    return out;
+  };
+
+  PlanResult direct = planner.planDirect(q, deadline, options.direct_rejections);
+  out.result = direct;
+  out.lower_bound = direct.lower_bound;
+  if (direct.status == PlanStatus::NoPath || direct.status == PlanStatus::Timeout) return finish();
+  if (direct.status == PlanStatus::Ok) {
+    consider(refineAnswer(planner, q, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
+             PortfolioStage::Direct);
+    if (direct.stats.layers != 2) {  // start and goal share a cube: planDirect ran the roadmap query
+      out.roadmap_cost = direct.cost;
+      out.optimal = true;
+      out.stage = PortfolioStage::Roadmap;
+    }
+  }
+  if (!goodEnough() && q.start_id && !deadline.expired())
+    if (std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline)) consider(std::move(*ik), PortfolioStage::Ik);
+  if (!goodEnough() && !out.optimal && !deadline.expired()) {
+    PlanResult r = planner.plan(q, deadline);
+    if (r.status == PlanStatus::Ok) {
+      out.roadmap_cost = r.cost;
+      RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+      const bool was = best.has_value();
+      consider(std::move(refined), PortfolioStage::Roadmap);
+      if (!was || out.stage == PortfolioStage::Roadmap) out.result = r;
+      out.optimal = out.stage == PortfolioStage::Roadmap;
+    } else if (!best) {
+      out.result = r;  // NoPath or Timeout, nothing certified before
+      return finish();
+    }
+  }
+  if (!best) {  // nothing certified and the deadline passed
+    out.result.status = PlanStatus::Timeout;
+    out.result.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";
+    return finish();
+  }
+  out.path = std::move(*best);
+  out.result.status = PlanStatus::Ok;
+  out.result.cost = out.path.cost;
+  if (out.stage != PortfolioStage::Roadmap) out.result.cube_path = tipCubes(out.path.waypoints, rm);
+  return finish();
+}
+
+}  // namespace roadmap
