@@ -32,6 +32,7 @@ roadmap_test(source_blocks_test)
 # The best-source search is private to the plan layer.
 target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
 roadmap_test(refine_test)
+roadmap_test(portfolio_test)
 # A metric defined only in the test, with its own kernels per instruction set.
 roadmap_test(metric_extension_test metric_extension_kernels_avx512.cpp metric_extension_kernels_avx2.cpp
              metric_extension_kernels_baseline.cpp)

@@ -76,7 +76,7 @@ class TrajectoryOptions:
 class Options:
     """Query options; None leaves the server's default."""
     metric: Optional[str] = None            # "angles" | "actuator"
-    refine: Optional[str] = None            # "none" | "cubes" | "free"
+    refine: Optional[str] = None            # "auto" (the server's default) | "none" | "cubes" | "free"
     max_step: Optional[int] = None
     arm_radius: Optional[float] = None
     timeout_ms: Optional[float] = None
@@ -185,6 +185,8 @@ class PlanStats:
     edges_rejected: Optional[int] = None
     iterations: Optional[int] = None
     final_error: Optional[float] = None
+    stage: Optional[str] = None               # mode auto: "direct" | "ik" | "roadmap"
+    roadmap_lower_bound: Optional[float] = None
     extra: Dict[str, Any] = field(default_factory=dict)
 
     @classmethod
@@ -208,6 +210,7 @@ class PlanAnswer:
     waypoints: List[Waypoint] = field(default_factory=list)
     trajectory: Optional[Trajectory] = None
     start: Dict[str, Any] = field(default_factory=dict)
+    optimal: Optional[bool] = None            # plan answers: the exact layered optimum (refined or not)
     raw: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -226,7 +229,7 @@ class PlanAnswer:
                    message=j.get("message"), cube_path=j.get("cube_path", []),
                    waypoints=[Waypoint.from_json(w) for w in j.get("waypoints", [])],
                    trajectory=Trajectory.from_json(traj) if isinstance(traj, dict) else None,
-                   start=dict(j.get("start", {})), raw=j)
+                   start=dict(j.get("start", {})), optimal=j.get("optimal"), raw=j)
 
 
 @dataclass

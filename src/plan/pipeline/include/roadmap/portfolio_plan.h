@@ -22,6 +22,7 @@ namespace roadmap {
 
 struct PortfolioOptions {
   double margin = 0.05;              // stop when the best answer is within this fraction of the lower bound
+                                     // (negative: never; every stage runs and the cheapest answer wins)
   uint64_t direct_rejections = 32;   // refused direct motions before the direct stage gives up
 };
 

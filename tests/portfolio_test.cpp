@@ -1,0 +1,187 @@
+// The default answer (docs/spec.md 12.6) on a small roadmap: the direct stage against a brute force over
+// the goal cube's configurations, and the whole portfolio against the exact planner (complete, never
+// more than the margin above the exact layered cost, certified by dense sampling, deterministic).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "roadmap/motion_check.h"
+#include "roadmap/portfolio_plan.h"
+#include "test_support.h"
+
+using namespace roadmap;
+
+namespace {
+
+struct Fixture {
+  std::shared_ptr<const Roadmap> rm;
+  std::unique_ptr<ThreadPool> pool1, pool2;
+  std::unique_ptr<Planner> planner, planner1;
+};
+Fixture* fx = nullptr;
+
+class PortfolioTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fx = new Fixture;
+    const std::string store = roadmap::testing::scratchDir("portfolio");
+    BuildOptions opt;
+    opt.store_dir = store;
+    opt.disc.samples_per_actuator = 10;
+    opt.disc.cube_size = 0.05;
+    buildRoadmap(opt);
+    fx->rm = Roadmap::openNewest(store);
+    fx->pool1 = std::make_unique<ThreadPool>(1);
+    fx->pool2 = std::make_unique<ThreadPool>(2);
+    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
+    fx->planner1 = std::make_unique<Planner>(fx->rm, fx->pool1.get());
+  }
+  const Roadmap& rm() { return *fx->rm; }
+
+  PlanQuery randomQuery(std::mt19937_64& rng, int spheres) {
+    std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+    std::uniform_real_distribution<double> radius(0.03, 0.2), unit(0, 1);
+    PlanQuery q;
+    q.start_id = id(rng);
+    q.goal_point = rm().tip(id(rng));
+    for (int k = 0; k < spheres; ++k) q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(id(rng)), radius(rng)));
+    q.options.metric = unit(rng) < 0.5 ? Metric::Angles : Metric::Actuator;
+    q.options.timeout_ms = 0;
+    return q;
+  }
+  double weight(const ArmLengths& a, const ArmLengths& b, Metric m) {
+    return roadmap::testing::referenceWeight(a, b, m, rm().robot().r);
+  }
+  bool sampledClear(const ArmLengths& a, const ArmLengths& b, const ObstacleList& obs) {
+    for (int k = 0; k <= 200; ++k)
+      if (inCollision(forwardKinematics(interpolateLengths(a, b, k / 200.0), rm().robot()), rm().robot(), obs, 0.0))
+        return false;
+    return true;
+  }
+};
+
+}  // namespace
+
+// planDirect: the cheapest free configuration of the goal cube whose direct motion is certified clear;
+// its lower bound the cheapest free one; a brute force over the cube, weights from the lengths.
+TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
+  std::mt19937_64 rng(71);
+  int ok = 0, rejected_first = 0, gave_up = 0;
+  for (int i = 0; i < 150; ++i) {
+    PlanQuery q = randomQuery(rng, i % 4);
+    const CubeKey qs = cubeOf(rm().tip(*q.start_id), rm().cubeSize()), qt = cubeOf(q.goal_point, rm().cubeSize());
+    if (qs == qt) continue;
+    SCOPED_TRACE("query " + std::to_string(i));
+    const ArmLengths start = rm().lengths(*q.start_id);
+    if (inCollision(forwardKinematics(start, rm().robot()), rm().robot(), q.obstacles, 0.0)) continue;
+    std::vector<std::pair<double, uint32_t>> goal;  // (weight, id) of the goal cube's free configurations
+    for (uint32_t id : rm().configsIn(qt))
+      if (!inCollision(forwardKinematics(rm().lengths(id), rm().robot()), rm().robot(), q.obstacles, 0.0))
+        goal.push_back({weight(start, rm().lengths(id), q.options.metric), id});
+    std::sort(goal.begin(), goal.end());
+    int rejections = 0;
+    std::optional<std::pair<double, uint32_t>> best;
+    for (const auto& g : goal) {
+      if (certifyMotion(start, rm().lengths(g.second), rm().robot(), q.obstacles, 0.0).clear) {
+        best = g;
+        break;
+      }
+      ++rejections;
+    }
+    PlanResult r = fx->planner->planDirect(q, Deadline(), UINT64_MAX);
+    if (goal.empty()) {
+      EXPECT_EQ(r.status, PlanStatus::NoPath);
+      continue;
+    }
+    EXPECT_NEAR(r.lower_bound, goal.front().first, 1e-9);
+    if (!best) {
+      EXPECT_EQ(r.status, PlanStatus::Failed) << r.detail;
+      continue;
+    }
+    ASSERT_EQ(r.status, PlanStatus::Ok) << r.detail;
+    ++ok;
+    rejected_first += rejections > 0;
+    EXPECT_NEAR(r.cost, best->first, 1e-9);
+    ASSERT_EQ(r.path.size(), 2u);
+    EXPECT_EQ(r.path.waypoints[0].id, q.start_id);
+    EXPECT_NEAR(weight(start, r.path.waypoints[1].lengths, q.options.metric), best->first, 1e-9);
+    EXPECT_TRUE(sampledClear(start, r.path.waypoints[1].lengths, q.obstacles));
+    EXPECT_EQ(r.stats.edges_rejected, static_cast<uint64_t>(rejections));
+    // With fewer rejections allowed than the brute force needed, the stage gives up.
+    if (rejections > 1) {
+      PlanResult capped = fx->planner->planDirect(q, Deadline(), 1);
+      EXPECT_EQ(capped.status, PlanStatus::Failed);
+      ++gave_up;
+    }
+  }
+  EXPECT_GT(ok, 60);
+  EXPECT_GT(rejected_first, 3) << "the obstacles must refuse some cheapest direct motions";
+  EXPECT_GT(gave_up, 1);
+}
+
+// The portfolio answers whenever the exact planner does, with the same reason when the ends rule a
+// path out; its answer costs at most (1 + margin) times the exact layered answer, starts at the start,
+// ends in the goal cube, keeps the actuator limits and is clear under dense sampling.
+TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
+  std::mt19937_64 rng(72);
+  int ok = 0, roadmap_stage = 0, direct_stage = 0, every_stage = 0;
+  for (int i = 0; i < 80; ++i) {
+    PlanQuery q = randomQuery(rng, i % 4);
+    SCOPED_TRACE("query " + std::to_string(i));
+    PortfolioOptions options;
+    if (i % 2) options.margin = -1;  // never good enough: every stage runs, the cheapest answer wins
+    PlanResult exact = fx->planner->plan(q);
+    PortfolioAnswer a = planPortfolio(*fx->planner, q, Deadline(), options);
+    if (exact.status == PlanStatus::NoPath && exact.reason != PlanReason::Disconnected) {
+      EXPECT_EQ(a.result.status, PlanStatus::NoPath);
+      EXPECT_EQ(a.result.reason, exact.reason);
+      continue;
+    }
+    if (exact.status == PlanStatus::Ok) {
+      ASSERT_EQ(a.result.status, PlanStatus::Ok) << a.result.detail;
+      EXPECT_LE(a.path.cost, (1 + std::max(options.margin, 0.0)) * exact.cost + 1e-12);
+      if (a.roadmap_cost) EXPECT_EQ(*a.roadmap_cost, exact.cost);
+      if (options.margin < 0) {
+        ASSERT_TRUE(a.roadmap_cost.has_value());
+        ++every_stage;
+      }
+    }
+    if (a.result.status != PlanStatus::Ok) continue;
+    ++ok;
+    roadmap_stage += a.stage == PortfolioStage::Roadmap;
+    direct_stage += a.stage == PortfolioStage::Direct;
+    if (a.optimal) EXPECT_EQ(a.stage, PortfolioStage::Roadmap);
+    const std::vector<ArmLengths>& w = a.path.waypoints;
+    ASSERT_GE(w.size(), 2u);
+    EXPECT_EQ(w.front(), rm().lengths(*q.start_id));
+    EXPECT_EQ(cubeOf(forwardKinematics(w.back(), rm().robot()).tip, rm().cubeSize()), cubeOf(q.goal_point, rm().cubeSize()));
+    const ValidityChecker limits(rm().robot(), rm().record().disc, q.obstacles, 0.0);
+    double cost = 0;
+    for (size_t k = 0; k < w.size(); ++k) {
+      EXPECT_TRUE(limits.withinActuatorLimits(w[k]));
+      if (k == 0) continue;
+      cost += weight(w[k - 1], w[k], q.options.metric);
+      EXPECT_TRUE(sampledClear(w[k - 1], w[k], q.obstacles)) << "motion " << k;
+    }
+    EXPECT_NEAR(a.path.cost, cost, 1e-9);
+    EXPECT_EQ(a.result.cube_path.size(), a.stage == PortfolioStage::Roadmap ? exact.cube_path.size() : w.size());
+  }
+  EXPECT_GT(ok, 40);
+  EXPECT_GT(direct_stage, 10);
+  EXPECT_GT(every_stage, 15);
+  EXPECT_GT(roadmap_stage, 0) << "some answers must come from the roadmap stage";
+}
+
+TEST_F(PortfolioTest, SameAnswerWhateverTheThreadCount) {
+  std::mt19937_64 rng(73);
+  for (int i = 0; i < 30; ++i) {
+    PlanQuery q = randomQuery(rng, i % 4);
+    PortfolioAnswer a = planPortfolio(*fx->planner, q, Deadline()), b = planPortfolio(*fx->planner1, q, Deadline());
+    ASSERT_EQ(a.result.status, b.result.status);
+    if (a.result.status != PlanStatus::Ok) continue;
+    EXPECT_EQ(a.stage, b.stage);
+    EXPECT_EQ(a.path.cost, b.path.cost);
+    EXPECT_EQ(a.path.waypoints, b.path.waypoints);
+  }
+}
