@@ -10,6 +10,7 @@
 #include <optional>
 #include <iostream>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
@@ -20,6 +21,8 @@
 #include "roadmap/engine.h"
 #include "roadmap/ik_baseline.h"
 #include "roadmap/progress_bar.h"
+#include "roadmap/refined_plan.h"
+#include "roadmap/tip_direction.h"
 #ifdef ROADMAP_WITH_OMPL
 #include "ompl_peer.h"
 #endif
@@ -57,7 +60,11 @@ const char* kUsage =
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
     "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
     "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
-    "  --refine-solvers LIST  solvers to compare (default newton)\n";
+    "  --refine-solvers LIST  solvers to compare (default newton)\n"
+    "  --direction-tolerance A[,A...]  instead: the sets with a seeded goal direction (the goal configuration's\n"
+    "                 own tip tangent turned by 0-30 degrees) and each tolerance A in degrees, in process:\n"
+    "                 roadmap, refined (\"cubes\") and IK success checked from the waypoints, and the roadmap's\n"
+    "                 time beside the same query without a direction\n";
 
 // Sends the cases through HTTP, as a client would.
 class HttpPlanner {
@@ -377,6 +384,151 @@ RunOptions runOptionsOf(const CommandLine& cl, HttpPlanner* http, uint64_t seed,
   return run;
 }
 
+// --- goal directions (docs/spec.md 12.4) -------------------------------------------------------------
+
+// The case's goal direction: the goal configuration's own tip tangent turned by an angle uniform in
+// [0, 30] degrees towards a uniformly drawn perpendicular.
+Eigen::Vector3d caseDirection(const Roadmap& rm, const BenchCase& c, uint64_t seed, size_t i) {
+  SplitMix64 g(seed * 0x9E3779B97F4A7C15ull ^ (0xD1B54A32D192ED03ull * (i + 1)));
+  const Eigen::Vector3d t = tipTangentOf(rm.lengths(c.goal_id), rm.robot());
+  const double angle = 30.0 * g.unit() * M_PI / 180.0, azimuth = 2 * M_PI * g.unit();
+  const Eigen::Vector3d u = t.unitOrthogonal(), v = t.cross(u);
+  return std::cos(angle) * t + std::sin(angle) * (std::cos(azimuth) * u + std::sin(azimuth) * v);
+}
+
+// Within the tolerance, from the lengths of the last waypoint (not from any answer's own field).
+double endAngleDeg(const ArmLengths& last, const RobotDescription& robot, const Eigen::Vector3d& d) {
+  const Eigen::Vector3d t = forwardKinematics(last, robot).section_end[kSections - 1].R.col(2);
+  return std::acos(std::clamp(t.normalized().dot(d.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+json runDirectionCase(const Planner& planner, const BenchCase& c, const Eigen::Vector3d& d, double tol,
+                      const RunOptions& opt) {
+  const Roadmap& rm = planner.roadmap();
+  const RobotDescription& robot = rm.robot();
+  const Discretization& disc = rm.record().disc;
+  PlanQuery q;
+  q.start_id = c.start_id;
+  q.goal_point = c.goal;
+  q.obstacles = obstaclesOf(c);
+  q.options.timeout_ms = 60000;
+  auto seconds = [](auto t0) { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
+  auto t0 = std::chrono::steady_clock::now();
+  PlanResult plain = planner.plan(q);
+  const double plain_s = seconds(t0);
+  q.goal_direction = makeTipDirection(d, tol);
+  t0 = std::chrono::steady_clock::now();
+  PlanResult r = planner.plan(q);
+  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", seconds(t0)}, {"plain_s", plain_s},
+              {"plain_status", statusName(plain.status)}, {"alg_status", statusName(r.status)},
+              {"goal_angle_deg", endAngleDeg(rm.lengths(c.goal_id), robot, d)}};
+  if (r.status == PlanStatus::NoPath) {
+    rec["reason"] = reasonName(r.reason);
+    return rec;
+  }
+  if (r.status != PlanStatus::Ok) return rec;
+  rec["alg_angle_deg"] = endAngleDeg(r.path.waypoints.back().lengths, robot, d);
+  rec["alg_within"] = rec["alg_angle_deg"].get<double>() <= tol;
+  const Deadline deadline = Deadline::afterMs(10000);
+  RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Cubes, deadline);
+  rec["refine_ms"] = refined.refine_ms;
+  rec["refined_improved"] = refined.improved;
+  rec["refined_angle_deg"] = endAngleDeg(refined.waypoints.back(), robot, d);
+  rec["refined_within"] = rec["refined_angle_deg"].get<double>() <= tol &&
+                          cubeOf(forwardKinematics(refined.waypoints.back(), robot).tip, disc.cube_size) ==
+                              cubeOf(c.goal, disc.cube_size);
+  rec["refined_cost_ratio"] = r.cost > 0 ? refined.cost / r.cost : 1.0;
+  if (!opt.ik) return rec;
+  IkOptions io;
+  io.deadline = Deadline::afterMs(10000);
+  io.direction = q.goal_direction;
+  const ValidityChecker validity(robot, disc, q.obstacles, 0.0);
+  IkResult k = runIkBaseline(validity, disc, rm.lengths(c.start_id), c.goal, Metric::Angles, io);
+  rec["ik_s"] = k.time_ms / 1000.0;
+  rec["ik_status"] = k.status == PlanStatus::Failed ? reasonName(k.reason) : statusName(k.status);
+  const ArmLengths& last = k.path.waypoints.back().lengths;
+  rec["ik_angle_deg"] = endAngleDeg(last, robot, d);
+  rec["ik_within"] = k.status == PlanStatus::Ok && rec["ik_angle_deg"].get<double>() <= tol &&
+                     (forwardKinematics(last, robot).tip - c.goal).norm() <= disc.cube_size * std::sqrt(3.0);
+  return rec;
+}
+
+json summarizeDirectionSet(const json& per_case, bool ik) {
+  std::vector<double> alg_s, plain_s, ratio, refine_ms, ik_s;
+  size_t unreachable = 0, other_no_path = 0, with_path = 0, alg_ok = 0, refined_ok = 0, ik_ok = 0, outside = 0;
+  for (const json& rec : per_case) {
+    if (rec["alg_status"] == "no_path") {
+      (rec["reason"] == "direction_unreachable" ? unreachable : other_no_path) += 1;
+      continue;
+    }
+    if (rec["alg_status"] != "ok") continue;
+    ++with_path;
+    alg_s.push_back(rec["alg_s"]);
+    if (rec["plain_status"] == "ok") {
+      plain_s.push_back(rec["plain_s"]);
+      ratio.push_back(rec["alg_s"].get<double>() / rec["plain_s"].get<double>());
+    }
+    alg_ok += rec["alg_within"].get<bool>();
+    refined_ok += rec["refined_within"].get<bool>();
+    outside += !rec["alg_within"].get<bool>() || !rec["refined_within"].get<bool>();
+    refine_ms.push_back(rec["refine_ms"]);
+    if (rec.contains("ik_s")) {
+      ik_s.push_back(rec["ik_s"]);
+      ik_ok += rec["ik_within"].get<bool>();
+    }
+  }
+  const double denom = with_path ? static_cast<double>(with_path) : 1.0;
+  auto times = [](const Summary& s) { return json{{"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}}; };
+  json out = {{"cases", per_case.size()}, {"direction_unreachable", unreachable}, {"other_no_path", other_no_path},
+              {"with_path", with_path}, {"alg_success", alg_ok / denom}, {"refined_success", refined_ok / denom},
+              {"ok_outside_tolerance", outside}, {"alg", times(summarize(alg_s))},
+              {"plain", times(summarize(plain_s))}, {"median_time_ratio", summarize(ratio).median},
+              {"refine_ms", {{"median", summarize(refine_ms).median}, {"p95", summarize(refine_ms).p95}}},
+              {"per_case", per_case}};
+  if (ik) {
+    out["ik_success"] = ik_ok / denom;
+    out["ik"] = times(summarize(ik_s));
+  }
+  return out;
+}
+
+void runDirectionSets(const Planner& planner, const std::string& sets, size_t count, const std::string& tolerances,
+                      const RunOptions& opt, json& report) {
+  std::vector<double> tols;
+  for (size_t at = 0; at <= tolerances.size();) {
+    size_t comma = std::min(tolerances.find(',', at), tolerances.size());
+    const double a = std::atof(tolerances.substr(at, comma - at).c_str());
+    if (!(a > 0 && a <= 180)) throw UsageError("--direction-tolerance: each tolerance in (0, 180] degrees");
+    tols.push_back(a);
+    at = comma + 1;
+  }
+  for (const char* name : {"no_obstacles", "obstacles"}) {
+    if (sets.find("," + std::string(name) + ",") == std::string::npos) continue;
+    const std::vector<BenchCase> cases = drawCases(planner, count, std::string(name) == "obstacles", opt.seed);
+    ProgressBar bar;
+    for (double tol : tols) {
+      json per_case = json::array();
+      for (size_t i = 0; i < cases.size(); ++i) {
+        per_case.push_back(runDirectionCase(planner, cases[i], caseDirection(planner.roadmap(), cases[i], opt.seed, i),
+                                            tol, opt));
+        bar.update(std::string(name) + " " + std::to_string(static_cast<int>(tol)) + " deg",
+                   static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+      }
+      json s = summarizeDirectionSet(per_case, opt.ik);
+      std::printf("%-13s tol %5.1f deg  cases %4zu  unreachable %3zu  other no_path %3zu  roadmap %.1f%%  refined %.1f%%",
+                  name, tol, cases.size(), s["direction_unreachable"].get<size_t>(), s["other_no_path"].get<size_t>(),
+                  100 * s["alg_success"].get<double>(), 100 * s["refined_success"].get<double>());
+      if (opt.ik) std::printf("  ik %.1f%%", 100 * s["ik_success"].get<double>());
+      std::printf("  |  roadmap median %.4f s p95 %.4f s (point-only %.4f s; per-case ratio median %.3f)"
+                  "  refine median %.2f ms  ok outside tolerance %zu\n",
+                  s["alg"]["median_s"].get<double>(), s["alg"]["p95_s"].get<double>(),
+                  s["plain"]["median_s"].get<double>(), s["median_time_ratio"].get<double>(),
+                  s["refine_ms"]["median"].get<double>(), s["ok_outside_tolerance"].get<size_t>());
+      report["direction"][name][std::to_string(static_cast<int>(tol))] = s;
+    }
+  }
+}
+
 void printSummary(const json& report) {
   for (const auto& [name, set] : report["sets"].items()) {
     std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
@@ -418,7 +570,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers"},
+                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "direction-tolerance"},
                    {"build", "no-ik", "reference", "refine", "engine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -444,6 +596,15 @@ int main(int argc, char** argv) {
     RunOptions run = runOptionsOf(cl, http.get(), seed, refine);
     run.engine = engine.get();
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
+    if (cl.has("direction-tolerance")) {
+      runDirectionSets(planner, sets, cases, cl.str("direction-tolerance", ""), run, report);
+      if (cl.has("json")) {
+        std::ofstream out(cl.str("json", ""));
+        out << report.dump(1) << "\n";
+        if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
+      }
+      return 0;
+    }
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
         runSet(planner, name, cases, run, report["sets"]);

@@ -11,7 +11,7 @@
 namespace {
 const char* kUsage =
     "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--no-verify]\n"
-    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, roadmap or batch\n"
+    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, reach, roadmap or batch\n"
     "                   (POST /v1/plan/batch, every query admitted at once)\n"
     "  --max-batch N    queries per batch (default 64, as the server)\n"
     "  reads the request JSON on stdin (not for roadmap) and prints the answer body the server's\n"

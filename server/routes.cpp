@@ -12,6 +12,7 @@ const std::vector<Route>& routes() {
       {"/v1/fk", Method::Post, Responder::Engine, &Engine::fk, "fk"},
       {"/v1/plan", Method::Post, Responder::Engine, &Engine::plan, "plan"},
       {"/v1/ik", Method::Post, Responder::Engine, &Engine::ik, "ik"},
+      {"/v1/reach", Method::Post, Responder::Engine, &Engine::reach, "reach"},
       {"/v1/plan/batch", Method::Post, Responder::Batch, nullptr, "batch"},
       {"/", Method::Get, Responder::Static},
   };

@@ -32,6 +32,8 @@ roadmap_test(source_blocks_test)
 # The best-source search is private to the plan layer.
 target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
 roadmap_test(refine_test)
+# The direction row's Jacobian is checked against differences of the private problem.
+target_include_directories(refine_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/refine)
 # A metric defined only in the test, with its own kernels per instruction set.
 roadmap_test(metric_extension_test metric_extension_kernels_avx512.cpp metric_extension_kernels_avx2.cpp
              metric_extension_kernels_baseline.cpp)

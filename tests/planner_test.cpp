@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <queue>
 #include <random>
@@ -163,13 +164,16 @@ class PlannerTest : public ::testing::Test {
   // All-pairs relaxation over the given cube path, from the weights of referenceWeight, over the pairs whose
   // motion keeps a sampled clearance of at least `clearance` (none excluded without obstacles). Lazy: the
   // answer's own motions are sampled, failing pairs excluded, and the layers relaxed again.
-  double bruteForceCost(const PlanQuery& q, const std::vector<CubeKey>& path, double clearance = 0.0) {
+  // goal_filter (a goal direction): the last layer keeps only the configurations it accepts.
+  double bruteForceCost(const PlanQuery& q, const std::vector<CubeKey>& path, double clearance = 0.0,
+                        const std::function<bool(uint32_t)>& goal_filter = nullptr) {
     std::vector<std::vector<ReferencePoint>> layers;
     if (q.start_id) layers.push_back({referencePoint(*q.start_id)});
     for (size_t i = q.start_id ? 1 : 0; i < path.size(); ++i) {
       std::vector<ReferencePoint> l;
       for (uint32_t id : rm().configsIn(path[i]))
-        if (freeConfig(id, q.obstacles, q.options.arm_radius)) l.push_back(referencePoint(id));
+        if (freeConfig(id, q.obstacles, q.options.arm_radius) && (!goal_filter || i + 1 < path.size() || goal_filter(id)))
+          l.push_back(referencePoint(id));
       layers.push_back(l);
     }
     std::set<std::pair<uint32_t, uint32_t>> excluded, sampled;
@@ -323,6 +327,103 @@ TEST_F(PlannerTest, MatchesBruteForceWithoutObstacles) {
     SCOPED_TRACE("query " + std::to_string(i));
     checkAnswer(q, r);
   }
+}
+
+// The tip tangent by the spec's own formula (docs/spec.md 1: the third column of R(1) = (c sin phi, s sin phi,
+// cos phi) in the last section's base frame), not through the planner's helpers.
+Eigen::Vector3d referenceTangent(const ArmLengths& l, const RobotDescription& robot) {
+  ArmPose pose = forwardKinematics(l, robot);
+  const ArcParams& a = pose.arcs[2];
+  Eigen::Vector3d local(std::cos(a.theta) * std::sin(a.phi), std::sin(a.theta) * std::sin(a.phi), std::cos(a.phi));
+  return pose.section_base[2].R * local;
+}
+double referenceAngleDeg(const Eigen::Vector3d& t, const Eigen::Vector3d& d) {
+  return std::acos(std::clamp(t.dot(d) / (t.norm() * d.norm()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+
+TEST_F(PlannerTest, TipTangentIsTheBackboneDirectionAtTheTip) {
+  std::mt19937_64 rng(5);
+  const RobotDescription& robot = rm().robot();
+  for (int i = 0; i < 200; ++i) {
+    uint32_t id = static_cast<uint32_t>(rng() % rm().configurationCount());
+    ArmPose pose = forwardKinematics(rm().lengths(id), robot);
+    const double h = 1e-6;
+    Eigen::Vector3d ahead = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.L, 1.0));
+    Eigen::Vector3d behind = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.L, 1.0 - h));
+    Eigen::Vector3d fd = (ahead - behind).normalized();
+    EXPECT_LT((tipTangent(pose) - fd).norm(), 1e-5);
+    EXPECT_LT((tipTangent(pose) - referenceTangent(rm().lengths(id), robot)).norm(), 1e-12);
+    EXPECT_LT((tipTangent(rm().samples().pose(rm().ordinals(id))) - tipTangent(pose)).norm(), 1e-12);
+  }
+}
+
+// With a goal direction the answer is the optimum over the goal layer filtered by the angle (the test's
+// own filter), over the answer's cube path; no_path direction_unreachable exactly when no configuration
+// of the goal cube is within the angle.
+TEST_F(PlannerTest, DirectionGoalsMatchBruteForce) {
+  std::mt19937_64 rng(909);
+  std::uniform_real_distribution<double> unit(0, 1);
+  std::normal_distribution<double> gauss;
+  int ok = 0, unreachable = 0, blocked = 0;
+  for (int i = 0; i < 120; ++i) {
+    SCOPED_TRACE("query " + std::to_string(i));
+    PlanQuery q = randomQuery(rng, i % 3 == 2 ? 2 : 0, i % 4 == 3);
+    Eigen::Vector3d d(gauss(rng), gauss(rng), gauss(rng));
+    const double tol = std::vector<double>{2, 10, 30, 60, 180}[i % 5];
+    if (i % 2 == 0) {  // near some configuration of the goal cube
+      IdSpan ids = rm().configsIn(cubeOf(q.goal_point, rm().cubeSize()));
+      if (!ids.empty()) d = referenceTangent(rm().lengths(ids.first[rng() % ids.size()]), rm().robot()) + 0.3 * d.normalized();
+    }
+    if (i % 7 == 0 && q.start_id) q.goal_point = rm().tip(*q.start_id);  // start and goal in one cube
+    q.goal_direction = makeTipDirection(d, tol);
+    auto within = [&](uint32_t id) { return referenceAngleDeg(referenceTangent(rm().lengths(id), rm().robot()), d) <= tol; };
+    PlanResult r = planner().plan(q);
+    const CubeKey qt = cubeOf(q.goal_point, rm().cubeSize());
+    bool any = false, any_free = false;
+    for (uint32_t id : rm().configsIn(qt))
+      if (within(id)) {
+        any = true;
+        any_free |= freeConfig(id, q.obstacles, q.options.arm_radius);
+      }
+    if (rm().configsIn(qt).empty()) {
+      EXPECT_EQ(r.reason, PlanReason::GoalOutsideWorkspace);
+      continue;
+    }
+    if (!any) {
+      ASSERT_EQ(r.status, PlanStatus::NoPath);
+      EXPECT_EQ(r.reason, PlanReason::DirectionUnreachable);
+      ++unreachable;
+      continue;
+    }
+    if (r.status == PlanStatus::NoPath && r.reason == PlanReason::GoalBlocked) {
+      EXPECT_FALSE(any_free);
+      ++blocked;
+      continue;
+    }
+    if (r.status != PlanStatus::Ok) continue;  // start-side refusals, covered by the point tests
+    ++ok;
+    const std::vector<uint32_t> ids = r.path.roadmapIds();
+    EXPECT_TRUE(within(ids.back())) << "the last waypoint's tip points within the tolerance";
+    EXPECT_EQ(cubeOf(rm().tip(ids.back()), rm().cubeSize()), qt);
+    if (q.start_id) {
+      EXPECT_EQ(ids.front(), *q.start_id);
+    }
+    if (q.obstacles.empty()) {
+      EXPECT_NEAR(r.cost, bruteForceCost(q, r.cube_path, 0.0, within), 1e-9);
+    } else {
+      EXPECT_GE(r.cost, bruteForceCost(q, r.cube_path, 0.0, within) - 1e-9);
+      EXPECT_LE(r.cost, bruteForceCost(q, r.cube_path, kSamplingMargin, within) + 1e-9);
+    }
+    if (tol >= 180) {  // every direction: the point query's answer
+      PlanQuery p = q;
+      p.goal_direction.reset();
+      PlanResult plain = planner().plan(p);
+      EXPECT_EQ(plain.cost, r.cost);
+    }
+  }
+  EXPECT_GE(ok, 30);
+  EXPECT_GE(unreachable, 5);
+  std::printf("direction goals: %d ok, %d direction_unreachable, %d goal_blocked\n", ok, unreachable, blocked);
 }
 
 TEST_F(PlannerTest, MatchesBruteForceWithObstacles) {
@@ -553,6 +654,46 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
     }
   }
   EXPECT_GE(successes, 20);
+}
+
+// With a goal direction the baseline succeeds only within the tolerance and says direction_missed when the
+// tip reached the goal pointing elsewhere.
+TEST_F(PlannerTest, IkBaselineKeepsTheDirectionOrSaysItMissed) {
+  std::mt19937_64 rng(79);
+  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+  const RobotDescription& robot = rm().robot();
+  const Discretization& disc = rm().record().disc;
+  int reached = 0, missed = 0;
+  for (int i = 0; i < 40; ++i) {
+    ArmLengths start = rm().lengths(id(rng)), near = start;
+    for (auto& s : near) {
+      s[0] *= 0.8;
+      s[1] *= 0.8;
+    }
+    const Eigen::Vector3d goal = forwardKinematics(near, robot).tip;
+    // Even queries: the direction the near configuration has; odd: its opposite (usually out of reach).
+    const Eigen::Vector3d t = referenceTangent(near, robot);
+    IkOptions opt;
+    opt.direction = makeTipDirection(i % 2 ? Eigen::Vector3d(-t) : t, 10.0);
+    const ObstacleList none;
+    IkResult r = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, opt);
+    const Eigen::Vector3d last = referenceTangent(r.path.waypoints.back().lengths, robot);
+    const double err = (forwardKinematics(r.path.waypoints.back().lengths, robot).tip - goal).norm();
+    if (r.status == PlanStatus::Ok) {
+      ++reached;
+      EXPECT_LE(referenceAngleDeg(last, opt.direction->unit), 10.0);
+      EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
+    } else {
+      EXPECT_EQ(r.status, PlanStatus::Failed);
+      if (err <= disc.cube_size * std::sqrt(3.0)) {
+        EXPECT_EQ(r.reason, PlanReason::DirectionMissed);
+        EXPECT_GT(referenceAngleDeg(last, opt.direction->unit), 10.0 - 1e-9);
+        ++missed;
+      }
+    }
+  }
+  EXPECT_GE(reached, 10);
+  std::printf("IK with a direction: %d reached, %d direction_missed\n", reached, missed);
 }
 
 TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {

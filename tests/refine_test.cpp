@@ -4,7 +4,10 @@
 
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include "roadmap/engine.h"
+#include "refine_problem.h"
 #include "roadmap/refined_plan.h"
 #include "test_support.h"
 
@@ -123,6 +126,76 @@ TEST_F(RefineTest, RefinedAnswersKeepEveryConstraintAndNeverCostMore) {
       }
       // The optimizer must actually do something: most answers of a coarse roadmap can be shortened.
       EXPECT_GE(improved, answered * 3 / 4) << refineModeName(mode) << " improved " << improved << " of " << answered;
+    }
+}
+
+// The direction row (t . d >= cos a on the last waypoint) and its Jacobian against central differences.
+TEST_F(RefineTest, DirectionRowJacobianMatchesDifferences) {
+  const RobotDescription& robot = rm().robot();
+  std::mt19937_64 rng(17);
+  for (Metric metric : {Metric::Angles, Metric::Actuator})
+    for (int i = 0; i < 20; ++i) {
+      refine::ProblemSpec spec;
+      spec.robot = &robot;
+      spec.disc = rm().record().disc;
+      spec.metric = metric;
+      spec.start = rm().lengths(static_cast<uint32_t>(rng() % rm().configurationCount()));
+      spec.boxes.resize(2);
+      ObstacleList none;
+      spec.obstacles = &none;
+      spec.end_direction = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+      spec.end_cos_tolerance = std::cos(20 * M_PI / 180);
+      refine::PathProblem problem(spec);
+      std::vector<ArmLengths> wps = {rm().lengths(static_cast<uint32_t>(rng() % rm().configurationCount())),
+                                     rm().lengths(static_cast<uint32_t>(rng() % rm().configurationCount()))};
+      std::vector<double> x = problem.encode(wps);
+      constexpr int m = refine::PathProblem::kPerWaypoint, row = m - 1;
+      double c[m], jac[6 * m], cp[m], cm[m];
+      problem.waypointConstraints(1, &x[6], c, jac);
+      const Eigen::Vector3d t = forwardKinematics(problem.decodeOne(&x[6]), robot).section_end[2].R.col(2);
+      EXPECT_NEAR(c[row], spec.end_cos_tolerance + spec.direction_margin - t.dot(*spec.end_direction), 1e-9);
+      for (int v = 0; v < 6; ++v) {
+        const double h = 1e-6;
+        std::vector<double> xp = x, xm = x;
+        xp[6 + v] += h;
+        xm[6 + v] -= h;
+        problem.waypointConstraints(1, &xp[6], cp, nullptr);
+        problem.waypointConstraints(1, &xm[6], cm, nullptr);
+        EXPECT_NEAR(jac[6 * row + v], (cp[row] - cm[row]) / (2 * h), 1e-5) << "column " << v;
+      }
+      problem.waypointConstraints(0, &x[0], c, nullptr);
+      EXPECT_EQ(c[row], -1.0) << "only the last waypoint carries the direction";
+    }
+}
+
+// A goal direction is a constraint of the refinement: every refined answer ends within the tolerance.
+TEST_F(RefineTest, RefinedAnswersKeepTheGoalDirection) {
+  const RobotDescription& robot = rm().robot();
+  for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free})
+    for (double tol : {5.0, 20.0}) {
+      int improved = 0, answered = 0;
+      for (auto [start, goal] : randomPairs(rm(), 12, 11)) {
+        PlanQuery q;
+        q.start_id = start;
+        q.goal_point = rm().tip(goal);
+        // The goal configuration's own direction, turned by a little less than the tolerance.
+        Eigen::Vector3d t = forwardKinematics(rm().lengths(goal), robot).section_end[2].R.col(2);
+        Eigen::Vector3d axis = t.unitOrthogonal();
+        Eigen::Vector3d d = Eigen::AngleAxisd(0.8 * tol * M_PI / 180, axis) * t;
+        q.goal_direction = makeTipDirection(d, tol);
+        PlanResult none = fx->planner->plan(q);
+        ASSERT_EQ(none.status, PlanStatus::Ok);
+        if (none.path.size() < 3) continue;
+        ++answered;
+        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
+        SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
+        checkRefined(q, none, p, mode);
+        const Eigen::Vector3d end = forwardKinematics(p.waypoints.back(), robot).section_end[2].R.col(2);
+        const double angle = std::acos(std::clamp(end.dot(d.normalized()), -1.0, 1.0)) * 180 / M_PI;
+        EXPECT_LE(angle, tol) << "a refined answer ends outside the direction's tolerance";
+        improved += p.improved;
+      }
+      EXPECT_GE(improved, answered / 2) << refineModeName(mode) << " improved " << improved << " of " << answered;
     }
 }
 

@@ -76,7 +76,8 @@ function compose(a, b) {
 const WORLD = { R: [1, 0, 0, 0, 1, 0, 0, 0, 1], p: [0, 0, 0] };
 
 // lengths: [[l1, l2(, l3)] x 3]. Returns per section its backbone points (perSection + 1, from its base),
-// the straight joint segments between sections (empty when sigma = 0) and the tip.
+// the straight joint segments between sections (empty when sigma = 0), the tip and the tip tangent (the z axis
+// of the tip frame, where the tip points: docs/spec.md 12.4).
 export function armShape(lengths, robot, perSection = 16) {
   const sections = [], joints = [];
   let base = WORLD;
@@ -89,7 +90,7 @@ export function armShape(lengths, robot, perSection = 16) {
     if (robot.sigma > 0) joints.push([pts[perSection], next.p]);
     base = next;
   }
-  return { sections, joints, tip: base.p };
+  return { sections, joints, tip: base.p, tangent: [base.R[2], base.R[5], base.R[8]] };
 }
 
 // The 31 points of the API's backbone (base, then 10 per section), for comparison with /v1/fk.

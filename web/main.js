@@ -13,6 +13,7 @@ const state = {
   info: null, robot: null, cubeSize: 0.01,
   start: { kind: "id", id: 0 }, startLengths: null,
   goal: [0.1, 0.2, 0.3],
+  direction: null,  // {direction: [x, y, z] (unit), tolerance_deg} or null: a point goal
   obstacles: [], selected: -1,
   answers: { plan: null, ik: null }, motions: { plan: null, ik: null },
   which: "plan", t: 0, playing: false, shown: null,
@@ -65,12 +66,22 @@ function setGoal(point) {
   state.goal = point.map((x) => Math.round(x * 1e4) / 1e4);
   ["goal-x", "goal-y", "goal-z"].forEach((id, i) => ($(id).value = state.goal[i]));
   scene.setGoal(state.goal, state.cubeSize);
+  scene.setGoalDirection(state.goal, state.direction);
   if (scene.pickingGoal) scene.setPickingGoal(true, state.goal[2]);
 }
 
 function goalFromInputs() {
   const p = ["goal-x", "goal-y", "goal-z"].map((id) => Number($(id).value));
   if (p.every(Number.isFinite)) setGoal(p);
+}
+
+// The goal direction from its fields: null unless asked and valid (a zero vector asks nothing).
+function directionFromInputs() {
+  const d = ["goal-dx", "goal-dy", "goal-dz"].map((id) => Number($(id).value));
+  const n = Math.hypot(...d), tol = Number($("goal-tolerance").value);
+  state.direction = $("goal-directed").checked && n > 0 && Number.isFinite(n) && tol > 0 && tol <= 180
+    ? { direction: d.map((x) => x / n), tolerance_deg: tol } : null;
+  scene.setGoalDirection(state.goal, state.direction);
 }
 
 function togglePicking() {
@@ -152,7 +163,7 @@ function buildRequest() {
   const start = state.start.kind === "id" ? { id: state.start.id } : { lengths: state.start.lengths };
   const v = Number($("vmax").value), a = Number($("amax").value);
   return {
-    start, goal: { point: state.goal }, obstacles: state.obstacles.map(toApi),
+    start, goal: state.direction ? { point: state.goal, ...state.direction } : { point: state.goal }, obstacles: state.obstacles.map(toApi),
     options: { metric: $("metric").value, refine: $("refine").value, arm_radius: armRadius(),
                trajectory: { max_velocity: v, max_acceleration: a, dt: TRAJECTORY_DT } },
   };
@@ -184,7 +195,7 @@ function clearAnswers() {
   state.motions = { plan: null, ik: null };
   scene.setCubes([], state.cubeSize);
   scene.setPaths([]);
-  for (const k of ["plan", "ik"]) for (const row of ["status", "cost", "time", "waypoints", "duration", "clearance"])
+  for (const k of ["plan", "ik"]) for (const row of ["status", "cost", "time", "waypoints", "duration", "clearance", "direction"])
     $(`${k}-${row}`).textContent = "-";
   setPlayer();
 }
@@ -220,6 +231,7 @@ function fillColumn(k, a) {
     ` (≥ ${fmt(t.lower_bound_s, 2)})` : "") : a.waypoints ? "uniform" : "-";
   const clearance = typeof s.min_clearance === "number" ? s.min_clearance : t && t.min_clearance;
   $(`${k}-clearance`).textContent = typeof clearance === "number" ? `${(clearance * 1000).toFixed(1)} mm` : "-";
+  $(`${k}-direction`).textContent = typeof a.direction_error_deg === "number" ? `${a.direction_error_deg.toFixed(1)}°` : "-";
 }
 
 // ---- playback ----
@@ -271,6 +283,8 @@ function wire() {
     setStartId(Math.floor(Math.random() * state.info.configurations)).catch((e) => setBusy("error", e.message)));
   $("start-current").addEventListener("click", useCurrentPose);
   for (const id of ["goal-x", "goal-y", "goal-z"]) $(id).addEventListener("change", goalFromInputs);
+  for (const id of ["goal-directed", "goal-dx", "goal-dy", "goal-dz", "goal-tolerance"])
+    $(id).addEventListener("change", directionFromInputs);
   $("goal-pick").addEventListener("click", togglePicking);
   for (const type of ["sphere", "box", "capsule", "points"]) $(`add-${type}`).addEventListener("click", () => addObstacle(type));
   $("obstacle-delete").addEventListener("click", deleteObstacle);

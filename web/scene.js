@@ -12,6 +12,7 @@ export const COLORS = {
   cubes: 0x1ec8ff,
   obstacle: { sphere: 0xe5484d, box: 0xe040c0, capsule: 0xe8e030, points: 0x6cb80c },  // red, magenta, yellow, lime
   goal: 0x3ddc84,
+  tipDirection: 0xfff36b,
   start: 0xf2f2f2,
 };
 
@@ -34,7 +35,7 @@ export class Scene3D {
     this.controls.addEventListener("change", () => this.requestRender());
     this.addLightsAndFloor();
     this.groups = {};
-    for (const name of ["arm", "obstacles", "cubes", "paths", "goal", "start", "pickPlane"]) {
+    for (const name of ["arm", "obstacles", "cubes", "paths", "goal", "goalDirection", "start", "pickPlane"]) {
       this.groups[name] = new THREE.Group();
       this.scene.add(this.groups[name]);
     }
@@ -118,6 +119,11 @@ export class Scene3D {
       g.add(cap);
     });
     for (const [a, b] of shape.joints) g.add(tube([a, b], r * 0.8, 0x9aa3b0, false));
+    if (this.showTipDirection) {  // where the tip points, along the motion
+      const arrow = new THREE.ArrowHelper(new THREE.Vector3(...shape.tangent), new THREE.Vector3(...shape.tip), 0.07,
+                                          COLORS.tipDirection, 0.018, 0.01);
+      g.add(arrow);
+    }
     return shape.tip;
   }
 
@@ -172,6 +178,30 @@ export class Scene3D {
       box.position.set(...c);
       g.add(box);
     }
+  }
+
+  // The asked direction as a cone at the goal: apex at the goal, axis along the direction, half-angle the
+  // tolerance (drawn at most 85 degrees wide); null: none. The arm then also shows its tip direction.
+  setGoalDirection(point, direction) {
+    const g = this.groups.goalDirection;
+    this.clear(g);
+    this.showTipDirection = !!direction;
+    if (!point || !direction) {
+      this.requestRender();
+      return;
+    }
+    const h = 0.06, half = Math.min(direction.tolerance_deg, 85) * Math.PI / 180;
+    const geometry = new THREE.ConeGeometry(h * Math.tan(half), h, 32, 1, true);
+    geometry.translate(0, -h / 2, 0);  // apex at the origin, opening towards -y
+    const cone = new THREE.Mesh(geometry, new THREE.MeshBasicMaterial({
+      color: COLORS.goal, transparent: true, opacity: 0.25, side: THREE.DoubleSide, depthWrite: false }));
+    const axis = new THREE.Vector3(...direction.direction).normalize();
+    cone.quaternion.setFromUnitVectors(new THREE.Vector3(0, -1, 0), axis);
+    cone.position.set(...point);
+    cone.name = "goal-direction-cone";
+    g.add(cone);
+    g.add(new THREE.ArrowHelper(axis, new THREE.Vector3(...point), h * 1.4, COLORS.goal, 0.016, 0.009));
+    this.requestRender();
   }
 
   setStartTip(point) {

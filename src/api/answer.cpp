@@ -49,22 +49,37 @@ json backboneJson(const ArmPose& pose, const RobotDescription& robot) {
 
 // A roadmap configuration's
 // pose comes from the precomputed section transforms, as the builder computed it.
+ArmPose waypointPose(const Waypoint& w, const Roadmap& rm) {
+  return w.id ? rm.samples().pose(rm.ordinals(*w.id)) : forwardKinematics(w.lengths, rm.robot());
+}
+
 json waypointJson(const Waypoint& w, const Roadmap& rm, bool with_backbone) {
-  ArmPose pose = w.id ? rm.samples().pose(rm.ordinals(*w.id)) : forwardKinematics(w.lengths, rm.robot());
+  ArmPose pose = waypointPose(w, rm);
   json j = poseJson(w.lengths, pose);
   j["id"] = w.id ? json(*w.id) : json(nullptr);
   if (with_backbone) j["backbone"] = backboneJson(pose, rm.robot());
   return j;
 }
 
-void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path, const Roadmap& rm, bool with_backbone) {
+void addPath(json& out, const std::vector<CubeKey>& cube_path, const Path& path, const Roadmap& rm, bool with_backbone,
+             bool with_tangent) {
   json::array_t cubes, waypoints;
   cubes.reserve(cube_path.size());
   waypoints.reserve(path.waypoints.size());
   for (const CubeKey& k : cube_path) cubes.emplace_back(cubeJson(k));
-  for (const Waypoint& w : path.waypoints) waypoints.emplace_back(waypointJson(w, rm, with_backbone));
+  for (const Waypoint& w : path.waypoints) {
+    waypoints.emplace_back(waypointJson(w, rm, with_backbone));
+    if (with_tangent) waypoints.back()["tip_tangent"] = vec(tipTangent(waypointPose(w, rm)));
+  }
   out["cube_path"] = json(std::move(cubes));
   out["waypoints"] = json(std::move(waypoints));
+}
+
+void addDirection(json& out, const Path& path, const std::optional<TipDirection>& direction, const Roadmap& rm) {
+  if (!direction || path.empty()) return;
+  const Eigen::Vector3d t = tipTangent(waypointPose(path.waypoints.back(), rm));
+  out["tip_direction"] = vec(t);
+  out["direction_error_deg"] = direction->errorDeg(t);
 }
 
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }

@@ -18,9 +18,16 @@ nlohmann::json vec(const Eigen::Vector3d& v);
 nlohmann::json cubeJson(const CubeKey& k);
 // A waypoint as an answer lists it; also its backbone when asked.
 nlohmann::json waypointJson(const Waypoint& w, const Roadmap& rm, bool with_backbone);
-// The parts every path answer has: "cube_path" and "waypoints".
+// The parts every path answer has: "cube_path" and "waypoints"; with_tangent (a goal with a direction):
+// each waypoint also gives its "tip_tangent".
 void addPath(nlohmann::json& out, const std::vector<CubeKey>& cube_path, const Path& path, const Roadmap& rm,
-             bool with_backbone);
+             bool with_backbone, bool with_tangent = false);
+// A waypoint's pose, from the precomputed transforms for a roadmap configuration.
+ArmPose waypointPose(const Waypoint& w, const Roadmap& rm);
+// With a goal direction and a path: "tip_direction" (the last waypoint's tip tangent) and
+// "direction_error_deg" (its angle to the asked direction); nothing otherwise (docs/spec.md 12.4).
+void addDirection(nlohmann::json& out, const Path& path, const std::optional<TipDirection>& direction,
+                  const Roadmap& rm);
 // A clearance without obstacles is +inf: null in JSON.
 nlohmann::json finiteOrNull(double x);
 // The answer's "start": its snap_distance when the start was snapped.

@@ -28,6 +28,7 @@ endpoints::Context Engine::context() const { return {*roadmap_, planner_, limits
 json Engine::plan(const json& req) const { return guarded([&] { return endpoints::plan(context(), req); }); }
 json Engine::ik(const json& req) const { return guarded([&] { return endpoints::ik(context(), req); }); }
 json Engine::fk(const json& req) const { return guarded([&] { return endpoints::fk(context(), req); }); }
+json Engine::reach(const json& req) const { return guarded([&] { return endpoints::reach(context(), req); }); }
 json Engine::roadmapInfo(const json& req) const { return endpoints::roadmapInfo(context(), req); }
 BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots) const {
   return endpoints::batch(context(), req, slots);

@@ -101,6 +101,25 @@ const OptionField kOptionFields[] = {{"metric", parseMetric},
                                      {"trajectory", parseTrajectory},
                                      {"refine", parseRefine}};
 
+// goal.direction [x, y, z] (finite, not zero; normalized) and goal.tolerance_deg in (0, 180], by default
+// kDefaultDirectionToleranceDeg; a tolerance without a direction is refused.
+std::optional<TipDirection> parseGoalDirection(const json& goal) {
+  const json* d = goal.is_object() ? field(goal, "direction") : nullptr;
+  const json* t = goal.is_object() ? field(goal, "tolerance_deg") : nullptr;
+  if (!d && !t) return std::nullopt;
+  if (!d) invalid(ErrorCode::MissingField, "goal.tolerance_deg needs goal.direction");
+  if (!d->is_array() || d->size() != 3) invalid("goal.direction must be an array of 3 numbers");
+  Eigen::Vector3d v;
+  for (int k = 0; k < 3; ++k) v[k] = finiteNumber((*d)[k], "goal.direction[" + std::to_string(k) + "]", -1e6, 1e6);
+  if (!(v.norm() > 1e-12)) invalid("goal.direction must not be the zero vector");
+  double tolerance = kDefaultDirectionToleranceDeg;
+  if (t) {
+    tolerance = finiteNumber(*t, "goal.tolerance_deg", 0.0, 180.0);
+    if (!(tolerance > 0)) invalid("goal.tolerance_deg must be > 0");
+  }
+  return makeTipDirection(v, tolerance);
+}
+
 }  // namespace
 
 ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point, const Roadmap& rm) {
@@ -136,7 +155,17 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   expectObject(req, "", {"start", "goal", "obstacles", "options"});
   QueryRequest q;
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
-  ConfigSpec goal = parseConfig(requireField(req, "", "goal"), "goal", true, rm);
+  const json& goal_json = requireField(req, "", "goal");
+  q.goal_direction = parseGoalDirection(goal_json);
+  ConfigSpec goal;
+  if (q.goal_direction) {
+    json position = goal_json;
+    position.erase("direction");
+    position.erase("tolerance_deg");
+    goal = parseConfig(position, "goal", true, rm);
+  } else {
+    goal = parseConfig(goal_json, "goal", true, rm);
+  }
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points);
   q.options = parseOptions(field(req, "options"), limits);

@@ -47,7 +47,7 @@ async function waitState(page, wanted, timeout) {
 // The viewer draws with its own JavaScript kinematics; they must agree with the server's C++ ones.
 async function checkKinematics(page) {
   const err = await page.evaluate(async () => {
-    const { apiBackbone } = await import("./kinematics.js");
+    const { apiBackbone, armShape } = await import("./kinematics.js");
     const n = window.viewer.state.info.configurations;
     let worst = 0;
     for (let k = 0; k < 8; k++) {
@@ -57,10 +57,12 @@ async function checkKinematics(page) {
       const fk = await res.json();
       const mine = apiBackbone(fk.lengths, window.viewer.state.robot);
       fk.backbone.forEach((p, i) => p.forEach((x, j) => (worst = Math.max(worst, Math.abs(x - mine[i][j])))));
+      const tangent = armShape(fk.lengths, window.viewer.state.robot).tangent;
+      fk.tip_frame.tangent.forEach((x, j) => (worst = Math.max(worst, Math.abs(x - tangent[j]))));
     }
     return worst;
   });
-  check(err < 1e-9, `viewer kinematics match /v1/fk backbones (largest difference ${err.toExponential(2)} m)`);
+  check(err < 1e-9, `viewer kinematics match /v1/fk backbones and tip tangents (largest difference ${err.toExponential(2)})`);
 }
 
 async function checkGoalPicking(page) {

@@ -202,6 +202,39 @@ class ClientTest(unittest.TestCase):
         goal = self.client.fk(rc.ConfigId(goal_id)).tip
         return rc.PlanRequest(rc.ConfigId(start), rc.Point(*goal), options=rc.Options(**options) if options else None)
 
+    def test_goal_directions_reach_and_tip_frames_are_typed(self):
+        fk = self.client.fk(rc.ConfigId(self.n // 3))
+        self.assertIsInstance(fk.tip_frame, rc.TipFrame)
+        goal = rc.DirectedGoal(rc.Point(*fk.tip), [2 * t for t in fk.tip_frame.tangent], 20)
+        self.assertEqual(goal.to_json()["tolerance_deg"], 20.0)
+        for call in (self.client.plan, self.client.ik):
+            req = rc.PlanRequest(rc.ConfigId(self.n // 7), goal)
+            answer = call(req)
+            status, _, raw = h.request_json(self.server.port, "POST", "/v1/plan" if call == self.client.plan else "/v1/ik",
+                                            req.to_json())
+            self.assertEqual(without_times(answer.raw), without_times(raw))
+            if answer.ok:
+                self.assertLessEqual(answer.direction_error_deg, 20)
+                self.assertEqual(answer.tip_direction, answer.waypoints[-1].tip_tangent)
+        plain = self.client.plan(rc.PlanRequest(rc.ConfigId(self.n // 7), rc.Point(*fk.tip)))
+        self.assertIsNone(plain.tip_direction)
+        self.assertIsNone(plain.direction_error_deg)
+        for bad, field in ((lambda: rc.DirectedGoal(rc.Point(0, 0, 0.3), [0, 0, 0]), "goal.direction"),
+                           (lambda: rc.DirectedGoal(rc.Point(0, 0, 0.3), [1, 0]), "goal.direction"),
+                           (lambda: rc.DirectedGoal(rc.Point(0, 0, 0.3), [1, float("nan"), 0]), "goal.direction[1]"),
+                           (lambda: rc.DirectedGoal(rc.Point(0, 0, 0.3), [1, 0, 0], 0), "goal.tolerance_deg"),
+                           (lambda: rc.DirectedGoal(rc.Point(0, 0, 0.3), [1, 0, 0], 200), "goal.tolerance_deg")):
+            with self.assertRaises(rc.InvalidRequest) as e:
+                bad()
+            self.assertIn(field, str(e.exception))
+        reach = self.client.reach(rc.Point(*fk.tip), bins=16)
+        self.assertIsInstance(reach, rc.ReachAnswer)
+        self.assertEqual(len(reach.counts), 16)
+        self.assertEqual(sum(reach.counts), reach.configs)
+        self.assertGreater(reach.configs, 0)
+        with self.assertRaises(rc.InvalidRequest):
+            self.client.reach([0, 0, 0.3], bins=0)
+
     def test_answers_are_typed_and_equal_the_raw_api(self):
         for k, metric in enumerate(["angles", "actuator", "angles"]):
             req = self.request(k * self.n // 5, (k + 2) * self.n // 5, metric=metric)

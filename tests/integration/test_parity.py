@@ -21,7 +21,8 @@ STATUS = {"malformed_json": 400, "unknown_field": 400, "invalid_field": 400, "mi
           "store_damaged": 500, "internal": 500}
 
 PATHS = {"plan": ("POST", "/v1/plan"), "ik": ("POST", "/v1/ik"), "fk": ("POST", "/v1/fk"),
-         "roadmap": ("GET", "/v1/roadmap"), "batch": ("POST", "/v1/plan/batch")}
+         "roadmap": ("GET", "/v1/roadmap"), "batch": ("POST", "/v1/plan/batch"),
+         "reach": ("POST", "/v1/reach")}
 
 
 def without_timing(value):
@@ -112,6 +113,26 @@ class ParityTest(unittest.TestCase):
         self.assertEqual(ans["status"], "ok")
         self.assertSame("plan", {"start": {"id": 5}, "goal": {"id": 900}, "options": {"refine": "none"}})
         self.assertIn("waypoints", self.assertSame("ik", {"start": {"id": 5}, "goal": {"id": 900}}))
+
+    def test_directions(self):
+        fk = self.assertSame("fk", {"config": {"id": 900}})
+        goal = {"point": fk["tip"], "direction": fk["tip_frame"]["tangent"], "tolerance_deg": 15}
+        for refine in ("none", "cubes", "free"):
+            ans = self.assertSame("plan", {"start": {"id": 5}, "goal": goal, "options": {"refine": refine}})
+            self.assertEqual(ans["status"], "ok")
+            self.assertLessEqual(ans["direction_error_deg"], 15)
+        self.assertIn("tip_direction", self.assertSame("ik", {"start": {"id": 5}, "goal": goal}))
+        self.assertSame("batch", {"queries": [{"start": {"id": 5}, "goal": goal}, {"start": {"id": 5}, "goal": {"id": 900}}]})
+        self.assertSame("plan", {"start": {"id": 5}, "goal": dict(goal, direction=[0, 0, 0])}, code="invalid_field")
+        self.assertSame("plan", {"start": {"id": 5}, "goal": dict(goal, tolerance_deg=0)}, code="invalid_field")
+        ans = self.assertSame("reach", {"point": fk["tip"], "bins": 32})
+        self.assertGreater(ans["configs"], 0)
+        self.assertEqual(sum(ans["histogram"]["counts"]), ans["configs"])
+        self.assertSame("reach", {"point": [5, 5, 5]})
+        self.assertSame("reach", {"point": [0, 0, 0.3], "bins": 0}, code="invalid_field")
+        self.assertSame("reach", {"bins": 3}, code="missing_field")
+        self.assertSame("reach", {"point": [0, 0, 0.3], "x": 1}, code="unknown_field")
+        self.assertSame("reach", {"point": [0, 0, 0.3]}, store="damaged", code="store_damaged")
 
     def test_trajectories(self):
         traj = {"trajectory": {"max_velocity": 0.05, "max_acceleration": 0.05, "dt": 0.05, "path_tolerance": 0.001}}

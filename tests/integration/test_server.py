@@ -87,6 +87,52 @@ class ServerTest(unittest.TestCase):
         self.assertIn("roadmap_queries_in_flight", text)
         self.assertIn('roadmap_info{roadmap="%s"} 1' % self.summary["id"], text)
 
+    def test_goal_directions_and_reach(self):
+        status, _, fk = h.request_json(self.port, "POST", "/v1/fk", {"config": {"id": 1200}})
+        frame = fk["tip_frame"]
+        for a, b in (("tangent", "normal"), ("normal", "binormal"), ("tangent", "binormal")):
+            self.assertAlmostEqual(sum(x * y for x, y in zip(frame[a], frame[b])), 0.0, places=12)
+        tangent = frame["tangent"]
+        for goal in ({"point": fk["tip"], "direction": [3 * t for t in tangent], "tolerance_deg": 5},
+                     {"id": 1200, "direction": tangent},
+                     {"point": fk["tip"], "direction": [-t for t in tangent], "tolerance_deg": 1}):
+            for refine in ("none", "cubes", "free"):
+                req = {"start": {"id": 3}, "goal": goal, "options": {"refine": refine}}
+                validate(req, "plan_request.json")
+                status, _, ans = self.plan(req)
+                self.assertEqual(status, 200, ans)
+                validate(ans, "plan_response.json")
+                if ans["status"] == "ok":
+                    tol = goal.get("tolerance_deg", 10)
+                    self.assertLessEqual(ans["direction_error_deg"], tol)
+                    self.assertEqual(ans["tip_direction"], ans["waypoints"][-1]["tip_tangent"])
+                else:
+                    self.assertEqual(ans["reason"], "direction_unreachable", ans)
+            status, _, ik = h.request_json(self.port, "POST", "/v1/ik", {"start": {"id": 3}, "goal": goal})
+            self.assertEqual(status, 200, ik)
+            validate(ik, "ik_response.json")
+            if ik["status"] == "ok":
+                self.assertLessEqual(ik["direction_error_deg"], goal.get("tolerance_deg", 10))
+        # Without a direction, no new field.
+        status, _, plain = self.plan({"start": {"id": 3}, "goal": {"id": 1200}})
+        self.assertNotIn("tip_direction", plain)
+        self.assertNotIn("tip_tangent", plain["waypoints"][-1])
+        for bad, field in (({"point": fk["tip"], "direction": [0, 0, 0]}, "goal.direction"),
+                           ({"point": fk["tip"], "direction": [1, 0]}, "goal.direction"),
+                           ({"point": fk["tip"], "direction": [1, 0, 0], "tolerance_deg": 181}, "goal.tolerance_deg"),
+                           ({"point": fk["tip"], "tolerance_deg": 10}, "goal.tolerance_deg")):
+            status, _, err = self.plan({"start": {"id": 3}, "goal": bad})
+            self.assertEqual(status, 400, err)
+            self.assertIn(field, err["error"]["message"])
+        req = {"point": fk["tip"], "bins": 20}
+        validate(req, "reach_request.json")
+        status, _, reach = h.request_json(self.port, "POST", "/v1/reach", req)
+        self.assertEqual(status, 200, reach)
+        validate(reach, "reach_response.json")
+        self.assertEqual(len(reach["histogram"]["counts"]), 20)
+        self.assertEqual(sum(reach["histogram"]["counts"]), reach["configs"])
+        self.assertLessEqual(len(reach["directions"]), min(256, reach["configs"]))
+
     def test_plan_answers_equal_roadmap_query(self):
         for req in self.requests:
             status, _, ans = self.plan(req)

@@ -1,4 +1,4 @@
-// The engine's endpoints, one unit each (plan.cpp, ik.cpp, fk.cpp, roadmap.cpp, batch.cpp), each of
+// The engine's endpoints, one unit each (plan.cpp, ik.cpp, fk.cpp, roadmap.cpp, batch.cpp, reach.cpp), each of
 // them parse -> run -> render: the run step does all computing, the render step only formats.
 // The Engine is a table over these (engine.cpp). Private to the api layer; thread-safe.
 #pragma once
@@ -41,6 +41,7 @@ nlohmann::json plan(const Context& c, const nlohmann::json& request);
 nlohmann::json ik(const Context& c, const nlohmann::json& request);
 nlohmann::json fk(const Context& c, const nlohmann::json& request);
 nlohmann::json roadmapInfo(const Context& c, const nlohmann::json& ignored);
+nlohmann::json reach(const Context& c, const nlohmann::json& request);
 // Throws RequestError for a malformed batch only; each query's error is its own result.
 BatchOutcome batch(const Context& c, const nlohmann::json& request, QuerySlots& slots);
 

@@ -12,6 +12,9 @@ namespace {
 json render(const ConfigSpec& c, const Roadmap& rm) {
   json out = waypointJson({rm.lengths(c.id), c.id}, rm, /*with_backbone=*/true);
   out["cube"] = cubeJson(cubeOf(rm.tip(c.id), rm.cubeSize()));
+  // The tip frame of the model (docs/spec.md 12.4): tangent = z axis, normal = x, binormal = y.
+  const Eigen::Matrix3d frame = tipFrame(rm.samples().pose(rm.ordinals(c.id)), rm.robot());
+  out["tip_frame"] = {{"tangent", vec(frame.col(2))}, {"normal", vec(frame.col(0))}, {"binormal", vec(frame.col(1))}};
   if (c.snap_distance) out["snap_distance"] = *c.snap_distance;
   out["roadmap"] = rm.id();
   return out;

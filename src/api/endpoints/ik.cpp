@@ -29,6 +29,7 @@ IkRun run(const Context& c, QueryRequest q) {
   IkOptions opt;
   opt.max_iterations = c.limits.ik_max_iterations;
   opt.deadline = Deadline::afterMs(rq.options.plan.timeout_ms);
+  opt.direction = rq.goal_direction;
   const Roadmap& rm = c.roadmap;
   const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius);
   out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
@@ -49,7 +50,8 @@ json render(const IkRun& k, const Roadmap& rm) {
               {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
                          {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", rm.id()}};
-  addPath(out, r.cube_path, r.path, rm, q.options.include_backbone);
+  addPath(out, r.cube_path, r.path, rm, q.options.include_backbone, q.goal_direction.has_value());
+  addDirection(out, r.path, q.goal_direction, rm);
   if (k.trajectory) out["trajectory"] = renderTrajectory(*k.trajectory);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
   return out;

@@ -18,6 +18,7 @@ PlanRun run(const Context& c, QueryRequest q) {
   if (q.start.is_point) pq.start_point = q.start.point;
   else pq.start_id = q.start.id;
   pq.goal_point = q.goal;
+  pq.goal_direction = q.goal_direction;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
   const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms);  // one for every stage of the query
@@ -53,7 +54,8 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
     out["message"] = r.detail;
   } else {
     out["cost"] = refined ? refined->cost : r.cost;
-    addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone);
+    addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone, q.goal_direction.has_value());
+    addDirection(out, p.answered, q.goal_direction, rm);
     if (p.trajectory) out["trajectory"] = renderTrajectory(*p.trajectory);
   }
   out["metric"] = metricName(q.options.plan.metric);

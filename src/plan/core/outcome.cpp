@@ -20,9 +20,11 @@ const char* reasonName(PlanReason r) {
     case PlanReason::StartInCollision: return "start_in_collision";
     case PlanReason::StartOutsideWorkspace: return "start_outside_workspace";
     case PlanReason::Disconnected: return "disconnected";
+    case PlanReason::DirectionUnreachable: return "direction_unreachable";
     case PlanReason::LocalMinimum: return "local_minimum";
     case PlanReason::IterationLimit: return "iteration_limit";
     case PlanReason::Collision: return "collision";
+    case PlanReason::DirectionMissed: return "direction_missed";
   }
   return "none";
 }

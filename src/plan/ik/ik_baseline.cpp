@@ -40,15 +40,21 @@ class Residual {
            double arm_radius, const IkOptions& opt)
       : robot_(robot), goal_(goal), obstacles_(obstacles), arm_radius_(arm_radius), opt_(opt) {}
 
-  int size() const { return 3 + static_cast<int>(obstacles_.size()) * kSections * kPointsPerSection; }
+  int size() const {
+    return 3 + (opt_.direction ? 3 : 0) + static_cast<int>(obstacles_.size()) * kSections * kPointsPerSection;
+  }
 
   Eigen::VectorXd operator()(const Vec6& q) const {
     Eigen::VectorXd r(size());
     ArmPose pose = forwardKinematics(toLengths(q), robot_);
     r.head<3>() = pose.tip - goal_;
+    int k = 3;
+    if (opt_.direction) {
+      r.segment<3>(3) = opt_.direction_weight * (tipTangent(pose) - opt_.direction->unit);
+      k = 6;
+    }
     if (!obstacles_.empty()) {
       std::vector<Eigen::Vector3d> pts = backbonePoints(pose, robot_, kPointsPerSection);
-      int k = 3;
       double w = std::sqrt(opt_.penalty_weight);
       for (const auto& ob : obstacles_)
         for (size_t p = 1; p < pts.size(); ++p) {
@@ -107,12 +113,17 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
     q[2 * i + 1] = start[i][1];
   }
   Residual residual(robot, goal, validity.obstacles(), validity.armRadius(), opt);
+  // Stop a little inside the direction's tolerance too (at most half of it, and within 1 degree of it).
+  auto aimed = [&](const Vec6& x) {
+    const double err = opt.direction->errorDeg(tipTangent(forwardKinematics(toLengths(x), robot)));
+    return err <= std::max(0.5 * opt.direction->tolerance_deg, opt.direction->tolerance_deg - 1.0);
+  };
   res.path.waypoints.push_back({toLengths(q), std::nullopt});
   bool timed_out = false;
   for (;;) {
     Eigen::VectorXd r = residual(q);
     res.final_error = r.head<3>().norm();
-    if (res.final_error <= target_error) break;
+    if (res.final_error <= target_error && (!opt.direction || aimed(q))) break;
     if (res.iterations >= opt.max_iterations) {
       res.reason = PlanReason::IterationLimit;
       break;
@@ -131,8 +142,13 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
     q = next;
     res.path.waypoints.push_back({toLengths(q), std::nullopt});
   }
-  res.final_error = (forwardKinematics(toLengths(q), robot).tip - goal).norm();
+  const ArmPose final_pose = forwardKinematics(toLengths(q), robot);
+  res.final_error = (final_pose.tip - goal).norm();
+  res.final_tangent = tipTangent(final_pose);
   if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
+  // The tip reached the goal but points elsewhere: reported as such, whatever stopped the solver.
+  if (opt.direction && !timed_out && res.final_error <= tolerance && !opt.direction->accepts(res.final_tangent))
+    res.reason = PlanReason::DirectionMissed;
   // The verdict covers the motion between iterates, not only the iterates (docs/spec.md 10.1).
   std::vector<ArmLengths> iterates;
   for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);

@@ -18,11 +18,13 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
   rq.cube_path = answer.cube_path;
   rq.deadline = deadline;
   rq.solver = solver;
+  rq.end_direction = query.goal_direction;
   RefinedPath out;
   if (mode == RefineMode::Free) {
     // The IK baseline's run as one more seed; refinement validates it (goal cube, motions).
     IkOptions opt;
     opt.deadline = deadline;
+    opt.direction = query.goal_direction;
     IkResult ik = runIkBaseline(validity, rq.disc, rq.seed[0], query.goal_point, rq.metric, opt);
     if (ik.status == PlanStatus::Ok) {
       std::vector<ArmLengths> iterates;
@@ -31,6 +33,14 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
     }
   }
   RefineResult r = refinePath(rq);
+  // Never an answer outside the goal direction's tolerance (docs/spec.md 12.4): the roadmap's answer instead.
+  if (r.improved && query.goal_direction &&
+      !query.goal_direction->accepts(tipTangentOf(r.waypoints.back(), rm.robot()))) {
+    r.improved = false;
+    r.waypoints = rq.seed;
+    r.seed_index.clear();
+    for (size_t i = 0; i < rq.seed.size(); ++i) r.seed_index.push_back(static_cast<int>(i));
+  }
   out.waypoints = r.waypoints;
   for (int index : r.seed_index)
     out.ids.push_back(index >= 0 ? answer.path.waypoints[index].id : std::nullopt);

@@ -36,10 +36,15 @@ struct Candidate {
   std::vector<int> seed_index;   // per waypoint, as RefineResult::seed_index
 };
 
-// Ellipse, actuator range and (when given) the tip's cube, computed as the planner computes them.
-bool waypointValid(const ArmLengths& l, const RefineRequest& rq, const std::optional<CubeKey>& cube) {
+// Ellipse, actuator range, (when given) the tip's cube and, for the last waypoint (`last`), the goal
+// direction, computed as the planner computes them.
+bool waypointValid(const ArmLengths& l, const RefineRequest& rq, const std::optional<CubeKey>& cube, bool last = false) {
   if (!rq.validity->withinActuatorLimits(l)) return false;
-  return !cube || cubeOf(forwardKinematics(l, rq.validity->robot()).tip, rq.disc.cube_size) == *cube;
+  const bool directed = last && rq.end_direction;
+  if (!cube && !directed) return true;
+  const ArmPose pose = forwardKinematics(l, rq.validity->robot());
+  if (cube && cubeOf(pose.tip, rq.disc.cube_size) != *cube) return false;
+  return !directed || rq.end_direction->accepts(tipTangent(pose));
 }
 
 bool motionClear(const RefineRequest& rq, const ArmLengths& a, const ArmLengths& b) {
@@ -87,7 +92,7 @@ Candidate backOff(const PathProblem& problem, const Candidate& seed, const std::
       double xk[6];
       for (int v = 0; v < 6; ++v) xk[v] = x_seed[6 * k + v] + t * (x_opt[6 * k + v] - x_seed[6 * k + v]);
       ArmLengths l = problem.decodeOne(xk);
-      if (waypointValid(l, rq, cubes[k])) {
+      if (waypointValid(l, rq, cubes[k], k + 1 == n)) {
         out.path[k + 1] = l;
         out.seed_index[k + 1] = -1;
         return;
@@ -135,6 +140,10 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
   spec.start = seed.path[0];
   spec.obstacles = &rq.validity->obstacles();
   spec.arm_radius = rq.validity->armRadius();
+  if (rq.end_direction) {
+    spec.end_direction = rq.end_direction->unit;
+    spec.end_cos_tolerance = rq.end_direction->cos_tolerance;
+  }
   for (const auto& c : cubes) {
     if (!c) spec.boxes.emplace_back();
     else {
@@ -192,7 +201,7 @@ Outcome refineFree(const RefineRequest& rq, RefineResult& res) {
   std::vector<Candidate> seeds{roadmapCandidate(rq)};
   for (const auto& path : rq.extra_seeds) {
     if (path.size() < 2 || !(path[0] == rq.seed[0])) continue;
-    bool valid = waypointValid(path.back(), rq, rq.cube_path.back());
+    bool valid = waypointValid(path.back(), rq, rq.cube_path.back(), true);
     for (size_t i = 1; valid && i + 1 < path.size(); ++i) valid = waypointValid(path[i], rq, std::nullopt);
     if (valid) seeds.push_back({path, std::vector<int>(path.size(), -1)});
   }

@@ -103,4 +103,20 @@ TipJet tipJet(const Bending& w, const RobotDescription& robot) {
   return t;
 }
 
+TangentJet tangentJet(const Bending& w, const RobotDescription& robot) {
+  SectionJet s[kSections];
+  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, true);
+  const Eigen::Vector3d z3 = s[2].R.col(2);  // Rz(gamma) on the right leaves the z axis
+  const Eigen::Vector3d z23 = s[1].R * z3;
+  const Eigen::Matrix3d R12 = s[0].R * s[1].R;
+  TangentJet t;
+  t.tangent = s[0].R * z23;
+  for (int k = 0; k < 2; ++k) {
+    t.J.col(k) = s[0].dR[k] * z23;
+    t.J.col(2 + k) = s[0].R * (s[1].dR[k] * z3);
+    t.J.col(4 + k) = R12 * s[2].dR[k].col(2);
+  }
+  return t;
+}
+
 }  // namespace roadmap::refine

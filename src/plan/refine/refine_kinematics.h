@@ -27,4 +27,11 @@ struct TipJet {
 TipJet tipJet(const Bending& w, const RobotDescription& robot);
 Eigen::Vector3d tipOf(const Bending& w, const RobotDescription& robot);  // tipJet(w).tip, cheaper
 
+// The tip tangent (the z axis of the tip frame, docs/spec.md 12.4) and its Jacobian with respect to w.
+struct TangentJet {
+  Eigen::Vector3d tangent;
+  Eigen::Matrix<double, 3, 2 * kSections> J;
+};
+TangentJet tangentJet(const Bending& w, const RobotDescription& robot);
+
 }  // namespace roadmap::refine

@@ -144,6 +144,24 @@ void PathProblem::waypointConstraints(int k, const double* xk, double* c, double
         }
     }
   }
+  if (spec_.end_direction && k + 1 == waypoints()) {
+    constexpr int rd = 24;
+    const Eigen::Vector3d& d = *spec_.end_direction;
+    const double floor = std::max(spec_.end_cos_tolerance, -1.0);
+    const double target = std::min(1.0, floor + spec_.direction_margin);
+    if (jac) {
+      const TangentJet t = tangentJet(w, robot);
+      c[rd] = target - t.tangent.dot(d);
+      for (int i = 0; i < kSections; ++i)
+        for (int j = 0; j < 2; ++j) {
+          double dt = 0;
+          for (int a = 0; a < 3; ++a) dt += d[a] * (t.J(a, 2 * i) * m[i].dw[0][j] + t.J(a, 2 * i + 1) * m[i].dw[1][j]);
+          jac[6 * rd + 2 * i + j] = -dt;
+        }
+    } else {
+      c[rd] = target - tangentJet(w, robot).tangent.dot(d);
+    }
+  }
   const Ellipse& e = robot.ellipse;
   const double fscale = std::max(std::abs(e.f), 1e-12), width = disc.length_max - disc.length_min;
   for (int i = 0; i < kSections; ++i) {

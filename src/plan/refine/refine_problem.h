@@ -48,11 +48,16 @@ struct ProblemSpec {
   double obstacle_weight = 1.0;
   std::vector<char> probe;           // per free waypoint: probe it and the motion into it (empty: all)
   double tip_margin = 1e-3;          // fraction of the cube edge kept inside each box face
+  // The last waypoint's tip tangent t within the goal direction's tolerance: cos_tolerance - t . d <= 0
+  // (docs/spec.md 12.4); a small margin keeps the answer inside under the final check's rounding.
+  std::optional<Eigen::Vector3d> end_direction;
+  double end_cos_tolerance = -1.0;
+  double direction_margin = 1e-4;
 };
 
 class PathProblem {
  public:
-  static constexpr int kPerWaypoint = 24;  // 6 tip, 3 ellipse, 12 range, 3 phi rows (unused rows: c = -1)
+  static constexpr int kPerWaypoint = 25;  // 6 tip, 3 ellipse, 12 range, 3 phi, 1 direction rows (unused rows: c = -1)
 
   explicit PathProblem(ProblemSpec spec);                        // spec.metric's traits
   PathProblem(ProblemSpec spec, RefineMetric metric);            // any metric's: refineMetric<M>()

@@ -99,6 +99,30 @@ class QueryContext {
     return free_.emplace(cube, std::move(out)).first->second;
   }
 
+  // The goal layer (docs/spec.md 12.4): the free configurations of the goal cube, those whose tip tangent
+  // the goal direction accepts when there is one.
+  const std::vector<uint32_t>& goalConfigs(uint64_t cube) {
+    const std::vector<uint32_t>& free = freeConfigs(cube);
+    if (!q_.goal_direction) return free;
+    if (!goal_) {
+      goal_.emplace();
+      for (uint32_t id : free)
+        if (accepts(id)) goal_->push_back(id);
+    }
+    return *goal_;
+  }
+  // Does some configuration of the cube, obstacles aside, point within the tolerance? (No purge.)
+  bool someAccepted(const CubeKey& key) const {
+    IdSpan ids = rm_.configsIn(key);
+    rm_.checkIds(ids, key);
+    for (uint32_t id : ids)
+      if (accepts(id)) return true;
+    return false;
+  }
+  bool accepts(uint32_t id) const {
+    return q_.goal_direction->accepts(tipTangent(rm_.samples().pose(rm_.ordinals(id))));
+  }
+
   // May the cube lie on the cube path? Non-empty, not wholly inside an obstacle, not found blocked.
   // (A cube holding a free configuration is never wholly inside one: its tip lies in the cube.)
   // The search asks again for the same cubes at every rerun; the answer is kept (a point cloud's
@@ -120,6 +144,7 @@ class QueryContext {
   Deadline deadline_;
   PlanStats& stats_;
   std::unordered_map<uint64_t, std::vector<uint32_t>> free_;
+  std::optional<std::vector<uint32_t>> goal_;  // the goal cube's accepted free configurations
   bool usableUncached(uint64_t cube) const {
     CubeKey key = rm_.grid().key(cube);
     if (rm_.configsIn(key).empty()) return false;
@@ -154,8 +179,15 @@ std::optional<PlanResult> checkEnds(const Planner& planner, const PlanQuery& q, 
   } else if (rm.configsIn(qs).empty()) {
     return noPath(PlanReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
   }
-  if (ctx.freeConfigs(rm.grid().index(qt)).empty())
-    return noPath(PlanReason::GoalBlocked, "every configuration of the goal's cube touches an obstacle");
+  if (q.goal_direction && !ctx.someAccepted(qt))
+    return noPath(PlanReason::DirectionUnreachable,
+                  "no configuration of the goal's cube has its tip tangent within " +
+                      std::to_string(q.goal_direction->tolerance_deg) + " degrees of the goal direction");
+  if (ctx.goalConfigs(rm.grid().index(qt)).empty())
+    return noPath(PlanReason::GoalBlocked,
+                  q.goal_direction
+                      ? "every configuration of the goal's cube within the direction's tolerance touches an obstacle"
+                      : "every configuration of the goal's cube touches an obstacle");
   if (!q.start_id && ctx.freeConfigs(rm.grid().index(qs)).empty())
     return noPath(PlanReason::StartInCollision, "every configuration of the start point's cube touches an obstacle");
   return std::nullopt;
@@ -214,12 +246,18 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
     return noPath(PlanReason::Disconnected,
                   "no chain of adjacent cubes with collision-free configurations joins start and goal");
 
+  // With a goal direction and the start in the goal cube: a start point's layer is the goal layer itself;
+  // a start configuration the direction does not accept moves on to the goal layer of the same cube.
+  const uint64_t goal_cube = grid.index(qt);
+  if (q.goal_direction && path->cubes.size() == 1 && q.start_id && !ctx.accepts(*q.start_id))
+    path->cubes.push_back(qt);
   const size_t r = path->cubes.size() - 1;
   std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
   std::vector<uint32_t> start_layer;
   if (q.start_id) start_layer = {*q.start_id};
-  layer_ids[0] = q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs));
-  for (size_t i = 1; i <= r; ++i) layer_ids[i] = &ctx.freeConfigs(grid.index(path->cubes[i]));
+  layer_ids[0] = q.start_id ? &start_layer : r == 0 ? &ctx.goalConfigs(goal_cube) : &ctx.freeConfigs(grid.index(qs));
+  for (size_t i = 1; i <= r; ++i)
+    layer_ids[i] = i == r ? &ctx.goalConfigs(goal_cube) : &ctx.freeConfigs(grid.index(path->cubes[i]));
   for (const auto* ids : layer_ids) stats.configs += ids->size();
   ctx.checkDeadline();
 

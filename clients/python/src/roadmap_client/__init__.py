@@ -11,12 +11,14 @@ Obstacles: Sphere, Box, Capsule, Points (checked when made: InvalidRequest names
 """
 from .client import RoadmapClient
 from .errors import ApiError, InvalidRequest, RoadmapError, TransportError
-from .models import (Arc, ConfigId, ConfigLengths, FkAnswer, Health, Obstacle, Options, PlanAnswer, PlanRequest,
-                     PlanStats, Point, RoadmapInfo, Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
+from .models import (DEFAULT_TOLERANCE_DEG, Arc, ConfigId, ConfigLengths, DirectedGoal, FkAnswer, Health, Obstacle,
+                     Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, TipFrame, Trajectory,
+                     TrajectoryOptions, TrajectoryPoint, Waypoint)
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, Box, Capsule, Points, Sphere
 
 __version__ = "1.0.0"
 __all__ = ["RoadmapClient", "ApiError", "InvalidRequest", "RoadmapError", "TransportError", "Arc", "Box", "Capsule",
            "ConfigId", "ConfigLengths", "FkAnswer", "Health", "MAX_OBSTACLES", "MAX_POINTS", "Obstacle", "Options",
            "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "Sphere", "Trajectory",
-           "TrajectoryOptions", "TrajectoryPoint", "Waypoint"]
+           "TrajectoryOptions", "TrajectoryPoint", "Waypoint", "DEFAULT_TOLERANCE_DEG", "DirectedGoal", "ReachAnswer",
+           "TipFrame"]

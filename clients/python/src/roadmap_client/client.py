@@ -8,7 +8,7 @@ import urllib.request
 from typing import Any, Callable, List, Mapping, Optional, Sequence, Union
 
 from .errors import ApiError, InvalidRequest, TransportError
-from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, RoadmapInfo
+from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, Point, ReachAnswer, RoadmapInfo
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, check_obstacles
 
 RequestLike = Union[PlanRequest, Mapping[str, Any]]
@@ -46,6 +46,15 @@ class RoadmapClient:
 
     def fk(self, config: Config) -> FkAnswer:
         return FkAnswer.from_json(self._call("POST", "/v1/fk", {"config": config.to_json()}))
+
+    def reach(self, point: Union[Point, Sequence[float]], bins: Optional[int] = None) -> ReachAnswer:
+        """POST /v1/reach: the tip directions of the configurations of the point's cube (bins: 1 to 2048)."""
+        body: dict = {"point": point.to_json()["point"] if isinstance(point, Point) else [float(v) for v in point]}
+        if bins is not None:
+            if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= 2048:
+                raise InvalidRequest("bins", "must be an integer in [1, 2048], got %r" % (bins,))
+            body["bins"] = bins
+        return ReachAnswer.from_json(self._call("POST", "/v1/reach", body))
 
     def plan(self, request: RequestLike) -> PlanAnswer:
         return PlanAnswer.from_json(self._call("POST", "/v1/plan", self._request_json(request)))

@@ -5,6 +5,9 @@ JSON in `raw`, and ignore fields they do not know (a newer server may add some).
 from dataclasses import dataclass, field, fields
 from typing import Any, Dict, List, Optional, Sequence, Union
 
+import math
+
+from .errors import InvalidRequest
 from .obstacles import Box, Capsule, Points, Sphere
 
 Vec3 = List[float]
@@ -44,6 +47,42 @@ class Point:
 
 Config = Union[ConfigId, ConfigLengths]
 Target = Union[ConfigId, ConfigLengths, Point]
+
+DEFAULT_TOLERANCE_DEG = 10.0
+
+
+@dataclass(frozen=True)
+class DirectedGoal:
+    """A goal (point or configuration) whose tip tangent must lie within `tolerance_deg` degrees of `direction`
+    (docs/spec.md 12.4; the server's default tolerance is 10 degrees). Checked when made: InvalidRequest names
+    goal.direction or goal.tolerance_deg."""
+    target: Target
+    direction: Sequence[float]
+    tolerance_deg: Optional[float] = None
+
+    def __post_init__(self):
+        d = list(self.direction)
+        if len(d) != 3:
+            raise InvalidRequest("goal.direction", "must be an array of 3 numbers")
+        for k, v in enumerate(d):
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                raise InvalidRequest("goal.direction[%d]" % k, "must be a finite number, got %r" % (v,))
+        if math.sqrt(sum(v * v for v in d)) <= 1e-12:
+            raise InvalidRequest("goal.direction", "must not be the zero vector")
+        t = self.tolerance_deg
+        if t is not None and (isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t)
+                              or not 0 < t <= 180):
+            raise InvalidRequest("goal.tolerance_deg", "must lie in (0, 180], got %r" % (t,))
+
+    def to_json(self) -> dict:
+        out = dict(self.target.to_json())
+        out["direction"] = [float(v) for v in self.direction]
+        if self.tolerance_deg is not None:
+            out["tolerance_deg"] = float(self.tolerance_deg)
+        return out
+
+
+Goal = Union[ConfigId, ConfigLengths, Point, DirectedGoal]
 
 
 @dataclass(frozen=True)
@@ -98,7 +137,7 @@ class Options:
 class PlanRequest:
     """A request of POST /v1/plan and POST /v1/ik (IK needs a configuration as start)."""
     start: Target
-    goal: Target
+    goal: Goal
     obstacles: Sequence[Union[Sphere, Box, Capsule, Points, Obstacle]] = ()
     options: Optional[Options] = None
 
@@ -130,11 +169,12 @@ class Waypoint:
     arcs: List[Arc]
     tip: Vec3
     backbone: Optional[List[Vec3]] = None
+    tip_tangent: Optional[Vec3] = None  # only when the goal has a direction
 
     @classmethod
     def from_json(cls, j: dict) -> "Waypoint":
         return cls(j.get("id"), j["lengths"], [Arc(a["theta"], a["phi"]) for a in j["arcs"]], j["tip"],
-                   j.get("backbone"))
+                   j.get("backbone"), j.get("tip_tangent"))
 
 
 @dataclass
@@ -208,6 +248,8 @@ class PlanAnswer:
     waypoints: List[Waypoint] = field(default_factory=list)
     trajectory: Optional[Trajectory] = None
     start: Dict[str, Any] = field(default_factory=dict)
+    tip_direction: Optional[Vec3] = None         # the last waypoint's tip tangent, when the goal has a direction
+    direction_error_deg: Optional[float] = None  # its angle to the goal direction
     raw: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -226,7 +268,20 @@ class PlanAnswer:
                    message=j.get("message"), cube_path=j.get("cube_path", []),
                    waypoints=[Waypoint.from_json(w) for w in j.get("waypoints", [])],
                    trajectory=Trajectory.from_json(traj) if isinstance(traj, dict) else None,
-                   start=dict(j.get("start", {})), raw=j)
+                   start=dict(j.get("start", {})), tip_direction=j.get("tip_direction"),
+                   direction_error_deg=j.get("direction_error_deg"), raw=j)
+
+
+@dataclass
+class TipFrame:
+    """The model's tip frame: tangent (z axis, where the tip points), normal (x) and binormal (y); unit vectors."""
+    tangent: Vec3
+    normal: Vec3
+    binormal: Vec3
+
+    @classmethod
+    def from_json(cls, j: dict) -> "TipFrame":
+        return cls(j["tangent"], j["normal"], j["binormal"])
 
 
 @dataclass
@@ -239,11 +294,32 @@ class FkAnswer:
     backbone: List[Vec3]
     roadmap: str
     raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+    tip_frame: Optional[TipFrame] = None
 
     @classmethod
     def from_json(cls, j: dict) -> "FkAnswer":
+        frame = j.get("tip_frame")
         return cls(j.get("id"), j["lengths"], [Arc(a["theta"], a["phi"]) for a in j["arcs"]], j["tip"],
-                   j.get("cube", []), j.get("backbone", []), j.get("roadmap", ""), j)
+                   j.get("cube", []), j.get("backbone", []), j.get("roadmap", ""), j,
+                   TipFrame.from_json(frame) if isinstance(frame, dict) else None)
+
+
+@dataclass
+class ReachAnswer:
+    """POST /v1/reach: the tip directions the roadmap holds in the cube of a point."""
+    cube: List[int]
+    configs: int
+    bin_directions: List[Vec3]  # fixed unit vectors (a Fibonacci sphere)
+    counts: List[int]           # configurations whose tip tangent is nearest to each bin direction
+    directions: List[Vec3]      # at most 256 of the tangents themselves
+    roadmap: str
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "ReachAnswer":
+        hist = j.get("histogram", {})
+        return cls(j.get("cube", []), j.get("configs", 0), hist.get("directions", []), hist.get("counts", []),
+                   j.get("directions", []), j.get("roadmap", ""), j)
 
 
 @dataclass

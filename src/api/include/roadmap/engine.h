@@ -58,6 +58,8 @@ class Engine {
   nlohmann::json ik(const nlohmann::json& request) const;
   nlohmann::json fk(const nlohmann::json& request) const;
   nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr) const;
+  // POST /v1/reach (docs/spec.md 12.4): the tip directions of the configurations of a point's cube.
+  nlohmann::json reach(const nlohmann::json& request) const;
   // POST /v1/plan/batch (docs/spec.md 10.5): `request` is {"queries": [...], "options": {...}}; throws
   // RequestError for a malformed batch (no queries, more than limits().max_batch). One bad query never
   // fails the others. Each query is admitted through `slots`; blocks while they wait.

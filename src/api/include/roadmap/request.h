@@ -53,6 +53,7 @@ struct RequestOptions {
 struct QueryRequest {
   ConfigSpec start;
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // a goal configuration is replaced by its tip
+  std::optional<TipDirection> goal_direction;      // goal.direction and goal.tolerance_deg (docs/spec.md 12.4)
   ObstacleList obstacles;
   RequestOptions options;
 };

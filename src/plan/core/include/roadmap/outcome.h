@@ -19,10 +19,12 @@ enum class PlanReason {
   StartInCollision,
   StartOutsideWorkspace,
   Disconnected,
+  DirectionUnreachable,  // no configuration of the goal cube has its tip tangent within the tolerance (docs/spec.md 12.4)
   // Why the IK baseline failed.
   LocalMinimum,
   IterationLimit,
   Collision,
+  DirectionMissed,  // the tip reached the goal, its tangent outside the direction's tolerance
 };
 
 // "ok", "no_path", "failed", "timeout"

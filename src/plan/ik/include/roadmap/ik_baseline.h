@@ -5,6 +5,7 @@
 // where such solvers fail (local minima, knots at maximum bending).
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "roadmap/cube.h"
@@ -14,6 +15,7 @@
 #include "roadmap/outcome.h"
 #include "roadmap/path.h"
 #include "roadmap/robot.h"
+#include "roadmap/tip_direction.h"
 #include "roadmap/validity.h"
 
 namespace roadmap {
@@ -27,16 +29,21 @@ struct IkOptions {
   double penalty_weight = 3.0;   // weight of the obstacle residuals against the goal residual
   double tolerance = 0.0;        // success radius around the goal; 0: d sqrt(3) of the discretization
   Deadline deadline;             // checked every iteration
+  // A goal direction (docs/spec.md 12.4): the residual gains direction_weight * (t - d), t the tip tangent;
+  // success also needs t within the tolerance (else reason DirectionMissed).
+  std::optional<TipDirection> direction;
+  double direction_weight = 0.05;  // metres of tip error per unit of tangent difference
 };
 
 struct IkResult {
   PlanStatus status = PlanStatus::Failed;  // Ok, Failed or Timeout
-  PlanReason reason = PlanReason::None;    // for Failed: LocalMinimum, IterationLimit or Collision
+  PlanReason reason = PlanReason::None;    // for Failed: LocalMinimum, IterationLimit, DirectionMissed or Collision
                                            // (anywhere along the motion through the iterates, motion_check.h)
   Path path;                               // the iterates (no roadmap ids), starting with the start configuration
   std::vector<CubeKey> cube_path;          // the cube of each iterate's tip
   double cost = 0;                         // pathCost(path)
   double final_error = 0;          // distance from the last tip to the goal
+  Eigen::Vector3d final_tangent = Eigen::Vector3d::UnitZ();  // the last iterate's tip tangent
   double min_clearance = INFINITY; // certified along the motion through the iterates (<= 0: collides); +inf without obstacles
   int iterations = 0;
   double time_ms = 0;

@@ -7,6 +7,7 @@
 // aside). Thread-safe: no shared state.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "roadmap/cube.h"
@@ -14,6 +15,7 @@
 #include "roadmap/kinematics.h"
 #include "roadmap/metric.h"
 #include "roadmap/robot.h"
+#include "roadmap/tip_direction.h"
 #include "roadmap/validity.h"
 
 namespace roadmap {
@@ -41,6 +43,9 @@ struct RefineRequest {
   std::vector<std::vector<ArmLengths>> extra_seeds;  // "free": more clear paths from the start to the goal cube
   PathSolverFn solver = nullptr;     // nullptr: the product's solver
   Deadline deadline;
+  // The goal direction (docs/spec.md 12.4): a constraint on the last waypoint's tip tangent, which every
+  // answer keeps (the seed's last waypoint is in the goal layer, so it satisfies it).
+  std::optional<TipDirection> end_direction;
 };
 
 struct RefineResult {

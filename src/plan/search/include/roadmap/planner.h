@@ -17,6 +17,7 @@
 #include "roadmap/reader.h"
 #include "roadmap/deadline.h"
 #include "roadmap/thread_pool.h"
+#include "roadmap/tip_direction.h"
 
 namespace roadmap {
 
@@ -31,6 +32,8 @@ struct PlanQuery {
   std::optional<uint32_t> start_id;      // a start configuration, or
   Eigen::Vector3d start_point = Eigen::Vector3d::Zero();  // a start point (every configuration of its cube)
   Eigen::Vector3d goal_point = Eigen::Vector3d::Zero();
+  // The goal layer holds only the goal cube's configurations whose tip tangent it accepts (docs/spec.md 12.4).
+  std::optional<TipDirection> goal_direction;
   ObstacleList obstacles;
   PlanOptions options;
 };
