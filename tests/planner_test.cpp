@@ -389,12 +389,15 @@ TEST_F(PlannerTest, DirectionGoalsMatchBruteForce) {
       EXPECT_EQ(r.reason, PlanReason::GoalOutsideWorkspace);
       continue;
     }
-    if (!any) {
+    if (!any) {  // refused: for the direction, unless the start is refused first
       ASSERT_EQ(r.status, PlanStatus::NoPath);
-      EXPECT_EQ(r.reason, PlanReason::DirectionUnreachable);
-      ++unreachable;
+      EXPECT_TRUE(r.reason == PlanReason::DirectionUnreachable || r.reason == PlanReason::StartInCollision ||
+                  r.reason == PlanReason::StartOutsideWorkspace)
+          << reasonName(r.reason);
+      unreachable += r.reason == PlanReason::DirectionUnreachable;
       continue;
     }
+    EXPECT_NE(r.reason, PlanReason::DirectionUnreachable);
     if (r.status == PlanStatus::NoPath && r.reason == PlanReason::GoalBlocked) {
       EXPECT_FALSE(any_free);
       ++blocked;
@@ -685,9 +688,13 @@ TEST_F(PlannerTest, IkBaselineKeepsTheDirectionOrSaysItMissed) {
       EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
     } else {
       EXPECT_EQ(r.status, PlanStatus::Failed);
-      if (err <= disc.cube_size * std::sqrt(3.0)) {
-        EXPECT_EQ(r.reason, PlanReason::DirectionMissed);
+      const bool off = referenceAngleDeg(last, opt.direction->unit) > 10.0 + 1e-9;
+      if (err <= disc.cube_size * std::sqrt(3.0) && off) {
+        EXPECT_EQ(r.reason, PlanReason::DirectionMissed) << "the tip reached the goal pointing elsewhere";
+      }
+      if (r.reason == PlanReason::DirectionMissed) {
         EXPECT_GT(referenceAngleDeg(last, opt.direction->unit), 10.0 - 1e-9);
+        EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
         ++missed;
       }
     }
