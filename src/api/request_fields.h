@@ -58,7 +58,7 @@ inline int64_t integerNumber(const nlohmann::json& j, const std::string& path, i
     invalid(path + " must be an integer written without a fraction or exponent, got " + j.dump());
   if (j.is_number_unsigned()) {
     uint64_t v = j.get<uint64_t>();
-    if (v > static_cast<uint64_t>(max))
+    if (v > static_cast<uint64_t>(max) || static_cast<int64_t>(v) < min)
       invalid(path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
     return static_cast<int64_t>(v);
   }
