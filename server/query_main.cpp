@@ -12,7 +12,7 @@ namespace {
 const char* kUsage =
     "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--max-batch-ms MS]\n"
     "                     [--max-batch-points N] [--no-verify]\n"
-    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, roadmap or batch\n"
+    "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, reach, roadmap or batch\n"
     "                   (POST /v1/plan/batch, every query admitted at once)\n"
     "  --max-batch N    queries per batch (default 64, as the server)\n"
     "  --max-batch-ms MS, --max-batch-points N   a batch's total time and trajectory points (60000,\n"

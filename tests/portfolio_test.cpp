@@ -8,6 +8,7 @@
 
 #include "roadmap/motion_check.h"
 #include "roadmap/portfolio_plan.h"
+#include "roadmap/tip_direction.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -125,12 +126,16 @@ TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
 // ends in the goal cube, keeps the actuator limits and is clear under dense sampling.
 TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   std::mt19937_64 rng(72);
-  int ok = 0, roadmap_stage = 0, direct_stage = 0, every_stage = 0;
+  int ok = 0, roadmap_stage = 0, direct_stage = 0, every_stage = 0, directed = 0;
   for (int i = 0; i < 80; ++i) {
     PlanQuery q = randomQuery(rng, i % 4);
     SCOPED_TRACE("query " + std::to_string(i));
     PortfolioOptions options;
     if (i % 2) options.margin = -1;  // never good enough: every stage runs, the cheapest answer wins
+    if (i % 3 == 0) {                // a goal direction: a random configuration's tip tangent, 25 degrees
+      std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+      q.goal_direction = makeTipDirection(tipTangentOf(rm().lengths(id(rng)), rm().robot()), 25.0);
+    }
     PlanResult exact = fx->planner->plan(q);
     PortfolioAnswer a = planPortfolio(*fx->planner, q, Deadline(), options);
     if (exact.status == PlanStatus::NoPath && exact.reason != PlanReason::Disconnected) {
@@ -156,6 +161,11 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     ASSERT_GE(w.size(), 2u);
     EXPECT_EQ(w.front(), rm().lengths(*q.start_id));
     EXPECT_EQ(cubeOf(forwardKinematics(w.back(), rm().robot()).tip, rm().cubeSize()), cubeOf(q.goal_point, rm().cubeSize()));
+    if (q.goal_direction) {
+      const Eigen::Vector3d t = forwardKinematics(w.back(), rm().robot()).section_end[2].R.col(2);
+      EXPECT_LE(std::acos(std::min(1.0, t.dot(q.goal_direction->unit))) * 180 / M_PI, 25.0 + 1e-9);
+      ++directed;
+    }
     const ValidityChecker limits(rm().robot(), rm().record().disc, q.obstacles, 0.0);
     double cost = 0;
     for (size_t k = 0; k < w.size(); ++k) {
@@ -170,6 +180,7 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   EXPECT_GT(ok, 40);
   EXPECT_GT(direct_stage, 10);
   EXPECT_GT(every_stage, 15);
+  EXPECT_GT(directed, 5);
   EXPECT_GT(roadmap_stage, 0) << "some answers must come from the roadmap stage";
 }
 

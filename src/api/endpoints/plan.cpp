@@ -19,6 +19,7 @@ PlanRun run(const Context& c, QueryRequest q) {
   if (q.start.is_point) pq.start_point = q.start.point;
   else pq.start_id = q.start.id;
   pq.goal_point = q.goal;
+  pq.goal_direction = q.goal_direction;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
   // One for every stage of the query, within the caller's bound (a batch's total time, a client gone).
@@ -72,7 +73,8 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
     // The exact layered optimum, refined or not (docs/spec.md 12.1): every explicit mode's answer, and the
     // default's when the roadmap stage produced it.
     out["optimal"] = p.portfolio ? p.portfolio->optimal : true;
-    addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone);
+    addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone, q.goal_direction.has_value());
+    addDirection(out, p.answered, q.goal_direction, rm);
     if (p.trajectory) out["trajectory"] = renderTrajectory(*p.trajectory);
   }
   out["metric"] = metricName(q.options.plan.metric);

@@ -31,6 +31,7 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
   IkOptions opt;
   opt.deadline = deadline;
+  opt.direction = q.goal_direction;
   IkResult ik = runIkBaseline(validity, rm.record().disc, rm.lengths(*q.start_id), q.goal_point, q.options.metric, opt);
   if (ik.status != PlanStatus::Ok) return std::nullopt;
   PlanResult seed;
@@ -42,8 +43,9 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   seed.cube_path.back() = goal_cube;  // the refinement's target for the end
   seed.stats.min_clearance = ik.min_clearance;
   RefinedPath refined = refineAnswer(planner, q, seed, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
-  if (!(cubeOf(forwardKinematics(refined.waypoints.back(), rm.robot()).tip, rm.cubeSize()) == goal_cube))
-    return std::nullopt;
+  const ArmPose end = forwardKinematics(refined.waypoints.back(), rm.robot());
+  if (!(cubeOf(end.tip, rm.cubeSize()) == goal_cube)) return std::nullopt;
+  if (q.goal_direction && !q.goal_direction->accepts(tipTangent(end))) return std::nullopt;
   refined.roadmap_cost = INFINITY;  // not a roadmap answer
   return refined;
 }
