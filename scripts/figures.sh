@@ -16,7 +16,9 @@ bench() { echo "+ roadmap-bench $*" >&2; "$BIN/bench/roadmap-bench" --data "$DAT
 # Table 1 in process (the planner alone), the same cases through the server's engine in process
 # (parse, plan, refine "cubes", render) and through HTTP (server and client share the 2 cores).
 bench --cases "$CASES" --json "$OUT/bench.json"
-bench --cases "$CASES" --no-ik --engine --json "$OUT/bench_engine.json"
+bench --cases "$CASES" --no-ik --engine --mode cubes --json "$OUT/bench_engine.json"
+# The default answer ("auto") beside OMPL's RRT-Connect + PathSimplifier on the same cases, in one run.
+bench --cases "$CASES" --no-ik --engine --peer ompl --json "$OUT/default_vs_ompl.json"
 "$BIN/server/roadmap-server" --data "$DATA" --port "$PORT" 2>"$OUT/server.log" &
 server=$!
 trap 'kill $server 2>/dev/null || true' EXIT
@@ -24,7 +26,7 @@ for _ in $(seq 1 600); do
   curl -sf "http://127.0.0.1:$PORT/v1/health" | grep -q '"roadmap"' && break
   sleep 0.1
 done
-bench --cases "$CASES" --no-ik --server "127.0.0.1:$PORT" --json "$OUT/bench_http.json"
+bench --cases "$CASES" --no-ik --server "127.0.0.1:$PORT" --mode cubes --json "$OUT/bench_http.json"
 kill "$server"
 wait "$server" || true
 trap - EXIT
