@@ -132,6 +132,7 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     SCOPED_TRACE("query " + std::to_string(i));
     PortfolioOptions options;
     if (i % 2) options.margin = -1;  // never good enough: every stage runs, the cheapest answer wins
+    if (i % 5 == 2) q.options.max_step = 2;  // the direct pairs then bound nothing: every stage runs
     if (i % 3 == 0) {                // a goal direction: a random configuration's tip tangent, 25 degrees
       std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
       q.goal_direction = makeTipDirection(tipTangentOf(rm().lengths(id(rng)), rm().robot()), 25.0);
@@ -147,10 +148,11 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
       ASSERT_EQ(a.result.status, PlanStatus::Ok) << a.result.detail;
       EXPECT_LE(a.path.cost, (1 + std::max(options.margin, 0.0)) * exact.cost + 1e-12);
       if (a.roadmap_cost) EXPECT_EQ(*a.roadmap_cost, exact.cost);
-      if (options.margin < 0) {
+      if (options.margin < 0 || q.options.max_step) {
         ASSERT_TRUE(a.roadmap_cost.has_value());
         ++every_stage;
       }
+      if (q.options.max_step) EXPECT_FALSE(std::isfinite(a.lower_bound));
     }
     if (a.result.status != PlanStatus::Ok) continue;
     ++ok;

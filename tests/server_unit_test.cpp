@@ -54,7 +54,7 @@ TEST(Routes, OneTableForPathsMethodsAndToolNames) {
     EXPECT_EQ(r.responder == Responder::Engine, r.call != nullptr) << r.path;
     EXPECT_EQ(r.call != nullptr || r.responder == Responder::Batch, r.tool_name != nullptr) << r.path;
   }
-  EXPECT_EQ(toolNames(), "roadmap, fk, plan, ik, batch");
+  EXPECT_EQ(toolNames(), "roadmap, fk, plan, ik, reach, batch");
 }
 
 TEST(HttpStatus, ClientErrorsAre4xxAndTheRestAsDocumented) {

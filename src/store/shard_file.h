@@ -49,7 +49,8 @@ class MappedShard {
   // Ids of the cube with linear index `cube` (cubeBegin() <= cube < cubeEnd()). The offsets are read
   // from the mapping at every call and checked, so a file changed after it was mapped is never read
   // out of range: throws StoreDamaged instead. The file's size is checked first (fstat of the open
-  // file), so a file truncated after it was mapped is an error, not a SIGBUS at the read.
+  // file), so a file truncated after it was mapped is an error, not a SIGBUS at the read; a truncation
+  // between this check and the caller's read of the span can still raise SIGBUS (a narrow window).
   IdSpan ids(uint64_t cube) const;
   // Throws StoreDamaged if the file is now shorter than when it was mapped.
   void checkSize() const;

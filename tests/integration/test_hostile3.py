@@ -16,9 +16,9 @@ import unittest
 import deployment as d
 import harness as h
 
-# About half a second each on one thread on the slow store (as in test_hostile.py).
-SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}},
-        {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}}]
+# Exact queries ("none"): about half a second each on one thread on the slow store (as in test_hostile.py).
+SLOW = [{"start": {"point": [0.3, 0.0, 0.0]}, "goal": {"point": [-0.3, 0.0, 0.0]}, "options": {"refine": "none"}},
+        {"start": {"point": [0.0, 0.3, 0.1]}, "goal": {"point": [0.0, -0.3, 0.1]}, "options": {"refine": "none"}}]
 TRAJECTORY = {"max_velocity": 0.05, "max_acceleration": 0.5}
 WEB = os.path.join(d.ROOT, "web")
 
@@ -59,8 +59,8 @@ class BareServerTest(unittest.TestCase):
         cls.server = h.Server(cls.store)
         cls.port = cls.server.port
         cls.request = None
-        for req in trajectory_request(cls.summary):  # a path of several waypoints
-            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", req)
+        for req in trajectory_request(cls.summary):  # a path of several waypoints (one per cube with "cubes")
+            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", dict(req, options={"refine": "cubes"}))
             if status == 200 and ans["status"] == "ok" and len(ans["waypoints"]) >= 4:
                 cls.request = req
                 break

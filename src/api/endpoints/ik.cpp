@@ -39,7 +39,7 @@ IkRun run(const Context& c, QueryRequest q) {
                                                         : "the IK baseline exceeded its deadline");
   MotionClearance verdict;  // of the motion through the iterates, certified by the IK run
   verdict.min_clearance = out.result.min_clearance;
-  verdict.clear = !(out.result.min_clearance <= 0);
+  verdict.clear = out.result.reason != PlanReason::Collision;
   out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline, &verdict);
   return out;
 }

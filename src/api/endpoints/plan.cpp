@@ -25,7 +25,9 @@ PlanRun run(const Context& c, QueryRequest q) {
   // One for every stage of the query, within the caller's bound (a batch's total time, a client gone).
   const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms).min(DeadlineScope::current());
   if (!q.options.refine) {  // the default: the portfolio
-    PortfolioAnswer a = planPortfolio(c.planner, pq, deadline);
+    PortfolioOptions po;
+    po.ik_max_iterations = c.limits.ik_max_iterations;
+    PortfolioAnswer a = planPortfolio(c.planner, pq, deadline, po);
     if (a.result.status == PlanStatus::Timeout)
       throw RequestError(ErrorCode::DeadlineExceeded,
                          deadline.cancelled() ? "the client closed its connection; the query was stopped" : a.result.detail);

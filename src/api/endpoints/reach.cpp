@@ -62,7 +62,11 @@ Reach run(const Context& c, const ReachRequest& q) {
   rm.checkIds(ids, out.cube);
   out.configs = ids.size();
   const size_t stride = std::max<size_t>(1, (ids.size() + kMaxDirections - 1) / kMaxDirections);
+  // The server's default deadline, within the caller's bound (a client gone, a batch's time).
+  const Deadline deadline = Deadline::afterMs(c.limits.default_timeout_ms).min(DeadlineScope::current());
   for (size_t i = 0; i < ids.size(); ++i) {
+    if (i % 4096 == 0 && deadline.expired())
+      throw RequestError(ErrorCode::DeadlineExceeded, "the reach query exceeded its deadline");
     const Eigen::Vector3d t = tipTangent(rm.samples().pose(rm.ordinals(ids.first[i])));
     int best = 0;
     for (int b = 1; b < q.bins; ++b)

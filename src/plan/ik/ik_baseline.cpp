@@ -155,9 +155,11 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   if (!timed_out) {
     std::vector<ArmLengths> iterates;
     for (const Waypoint& w : res.path.waypoints) iterates.push_back(w.lengths);
-    MotionClearance motion = validity.pathClearance(iterates);
+    MotionClearance motion = validity.pathClearance(iterates, opt.deadline);
     res.min_clearance = motion.min_clearance;
-    if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
+    if (motion.timed_out) {
+      timed_out = true;
+    } else if (!motion.clear) {  // a collision is the verdict, whatever else stopped the solver
       res.reason = PlanReason::Collision;
       timed_out = false;
     }

@@ -171,7 +171,7 @@ MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const Ro
 }
 
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
-                          const ObstacleList& obstacles, double arm_radius) {
+                          const ObstacleList& obstacles, double arm_radius, Deadline deadline) {
   MotionClearance total;
   if (obstacles.empty() || path.empty()) return total;
   if (path.size() == 1) return checkMotion(path[0], path[0], robot, obstacles, arm_radius);
@@ -179,6 +179,11 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
   std::vector<MotionClearance> first(path.size() - 1);
   double sampled = kInf;
   for (size_t i = 0; i + 1 < path.size(); ++i) {
+    if (deadline.expired()) {  // the rest unchecked: no verdict
+      total.clear = false;
+      total.timed_out = true;
+      return total;
+    }
     MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius);
     first[i] = search.run(0.0, kClearanceTolerance);
     total.evaluations += first[i].evaluations;
@@ -192,7 +197,7 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
   total.min_clearance = sampled;
   for (size_t i = 0; i + 1 < path.size(); ++i) {
     MotionClearance c = first[i];
-    if (c.min_clearance < sampled - kClearanceTolerance) {
+    if (c.min_clearance < sampled - kClearanceTolerance && !deadline.expired()) {  // else a lower bound only
       c = MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius).run(sampled, kClearanceTolerance);
       total.evaluations += c.evaluations;
     }

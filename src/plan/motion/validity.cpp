@@ -27,8 +27,8 @@ MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmL
   return checkMotion(a, b, *robot_, *obstacles_, arm_radius_);
 }
 
-MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path) const {
-  return checkPath(path, *robot_, *obstacles_, arm_radius_);
+MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path, Deadline deadline) const {
+  return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline);
 }
 
 }  // namespace roadmap

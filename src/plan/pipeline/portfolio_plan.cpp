@@ -1,6 +1,7 @@
 #include "roadmap/portfolio_plan.h"
 
 #include <chrono>
+#include <cmath>
 
 #include "roadmap/ik_baseline.h"
 
@@ -26,10 +27,11 @@ std::vector<CubeKey> tipCubes(const std::vector<ArmLengths>& path, const Roadmap
 // The IK baseline's run from the start configuration, as a seed answer that ends in the goal's cube, or
 // nothing (failed, collided, or its refinement could not bring the end into the goal's cube).
 std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, const CubeKey& goal_cube,
-                                   Deadline deadline) {
+                                   Deadline deadline, int max_iterations) {
   const Roadmap& rm = planner.roadmap();
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
   IkOptions opt;
+  opt.max_iterations = max_iterations;
   opt.deadline = deadline;
   opt.direction = q.goal_direction;
   IkResult ik = runIkBaseline(validity, rm.record().disc, rm.lengths(*q.start_id), q.goal_point, q.options.metric, opt);
@@ -64,41 +66,45 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
     best = std::move(candidate);
     out.stage = stage;
   };
-  auto goodEnough = [&] { return best && best->cost <= (1.0 + options.margin) * out.lower_bound; };
+  // Without a finite lower bound (none known, or max_step: the direct pairs are not every path's) no stage
+  // is good enough before the roadmap's.
+  auto goodEnough = [&] {
+    return best && std::isfinite(out.lower_bound) && best->cost <= (1.0 + options.margin) * out.lower_bound;
+  };
   auto finish = [&] {
     out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;
   };
 
+  // Start and goal in one cube: planDirect runs the roadmap query itself.
+  const CubeKey start_cube = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
+  const bool same_cube = start_cube == goal_cube;
   PlanResult direct = planner.planDirect(q, deadline, options.direct_rejections);
   out.result = direct;
-  out.lower_bound = direct.lower_bound;
-  if (direct.status == PlanStatus::NoPath || direct.status == PlanStatus::Timeout) return finish();
+  out.lower_bound = q.options.max_step || same_cube ? INFINITY : direct.lower_bound;
+  if (direct.status == PlanStatus::Timeout) return finish();
+  if (direct.status == PlanStatus::NoPath && !(same_cube && direct.reason == PlanReason::Disconnected)) return finish();
   if (direct.status == PlanStatus::Ok) {
+    if (same_cube) out.roadmap_cost = direct.cost;
     consider(refineAnswer(planner, q, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
-             PortfolioStage::Direct);
-    if (direct.stats.layers != 2) {  // start and goal share a cube: planDirect ran the roadmap query
-      out.roadmap_cost = direct.cost;
-      out.optimal = true;
-      out.stage = PortfolioStage::Roadmap;
-    }
+             same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
   }
-  if (!goodEnough() && q.start_id && !deadline.expired())
-    if (std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline)) consider(std::move(*ik), PortfolioStage::Ik);
-  if (!goodEnough() && !out.optimal && !deadline.expired()) {
+  if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired())
+    if (std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline, options.ik_max_iterations))
+      consider(std::move(*ik), PortfolioStage::Ik);
+  if (!goodEnough() && !same_cube && !deadline.expired()) {
     PlanResult r = planner.plan(q, deadline);
     if (r.status == PlanStatus::Ok) {
       out.roadmap_cost = r.cost;
       RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
-      const bool was = best.has_value();
       consider(std::move(refined), PortfolioStage::Roadmap);
-      if (!was || out.stage == PortfolioStage::Roadmap) out.result = r;
-      out.optimal = out.stage == PortfolioStage::Roadmap;
+      if (out.stage == PortfolioStage::Roadmap) out.result = r;
     } else if (!best) {
       out.result = r;  // NoPath or Timeout, nothing certified before
       return finish();
     }
   }
+  out.optimal = best && out.stage == PortfolioStage::Roadmap;
   if (!best) {  // nothing certified and the deadline passed
     out.result.status = PlanStatus::Timeout;
     out.result.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";

@@ -60,6 +60,7 @@ std::optional<Candidate> shortcut(const Candidate& c, const RefineRequest& rq) {
   out.seed_index.push_back(c.seed_index[0]);
   size_t i = 0;
   while (i + 1 < c.path.size()) {
+    if (rq.deadline.expired()) return std::nullopt;  // out of time: the candidate is not used
     size_t j = c.path.size() - 1;
     while (j > i && !motionClear(rq, c.path[i], c.path[j])) --j;
     if (j == i) return std::nullopt;

@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "roadmap/deadline.h"
 #include "roadmap/kinematics.h"
 #include "roadmap/obstacles.h"
 #include "roadmap/robot.h"
@@ -35,6 +36,7 @@ struct MotionClearance {
   bool clear = true;               // certified: every configuration on the segment is clear
   double min_clearance = INFINITY; // lower bound of the smallest obstacle distance minus arm_radius along the segment (metres)
   uint64_t evaluations = 0;        // distance evaluations spent
+  bool timed_out = false;          // checkPath: the deadline passed before every motion was certified (clear false)
 };
 
 // Certified check of the linear actuator-space motion a -> b. Conservative: `clear` is never true for a motion
@@ -42,9 +44,11 @@ struct MotionClearance {
 // kClearanceTolerance of the true smallest clearance; when not clear it is <= 0 (a lower bound only).
 MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                             const ObstacleList& obstacles, double arm_radius);
-// The same for a whole path (consecutive pairs); min_clearance is the smallest over the path.
+// The same for a whole path (consecutive pairs); min_clearance is the smallest over the path. Past the
+// deadline, before every motion is certified: timed_out (and clear false); after, min_clearance may stay a
+// lower bound coarser than kClearanceTolerance.
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
-                          const ObstacleList& obstacles, double arm_radius);
+                          const ObstacleList& obstacles, double arm_radius, Deadline deadline = Deadline());
 
 // Only the verdict: stops at the first certificate (min_clearance then only a positive lower bound). The
 // cheapest form, for planners that check many candidate motions.

@@ -40,7 +40,7 @@ class ValidityChecker {
   bool isMotionValid(const ArmLengths& a, const ArmLengths& b) const;
   // Certified verdict with the smallest clearance along a -> b, and along a whole path (checkMotion, checkPath).
   MotionClearance motionClearance(const ArmLengths& a, const ArmLengths& b) const;
-  MotionClearance pathClearance(const std::vector<ArmLengths>& path) const;
+  MotionClearance pathClearance(const std::vector<ArmLengths>& path, Deadline deadline = Deadline()) const;
 
  private:
   const RobotDescription* robot_;

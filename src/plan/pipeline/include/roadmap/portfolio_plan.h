@@ -8,7 +8,9 @@
 //            portfolio complete.
 // It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
-// motion was refused). Thread-safe (the planner is immutable).
+// motion was refused). With max_step that pair bounds nothing (the roadmap's paths may use other pairs),
+// and with start and goal in one cube the direct stage is the roadmap query: the bound is then unknown
+// (+inf) and every stage runs. Thread-safe (the planner is immutable).
 #pragma once
 
 #include <cstdint>
@@ -24,6 +26,7 @@ struct PortfolioOptions {
   double margin = 0.05;              // stop when the best answer is within this fraction of the lower bound
                                      // (negative: never; every stage runs and the cheapest answer wins)
   uint64_t direct_rejections = 32;   // refused direct motions before the direct stage gives up
+  int ik_max_iterations = 500;       // of the IK stage's run
 };
 
 enum class PortfolioStage { Direct, Ik, Roadmap };
