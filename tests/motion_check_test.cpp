@@ -191,6 +191,39 @@ TEST(MotionCheck, NeverPassesWhatDenseSamplingFindsColliding) {
   EXPECT_GT(passed_near, 30);
 }
 
+TEST(MotionCheck, GivenEndClearancesGiveTheSameVerdict) {
+  // The search keeps each configuration's part distances across the motions that share it: the verdict and
+  // the bound must be those of certifyMotion, with the ends' evaluations saved.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  int clear = 0, blocked = 0;
+  for (const RobotDescription& robot : robots()) {
+    for (int trial = 0; trial < 300; ++trial) {
+      ArmLengths a = randomConfig(rng, robot), b = nearby(rng, a, trial % 2 ? 0.02 : 0.005, robot);
+      const double arm_radius = trial % 3 ? 0.0 : 0.003;
+      auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
+      Eigen::Vector3d p = parts[2 * (rng() % 3)][rng() % parts[0].size()];
+      Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+      const double radius = 0.005 + 0.1 * unit(rng);
+      ObstacleList obstacles{std::make_shared<Sphere>(p + dir.normalized() * (radius + 0.01 * unit(rng)), radius)};
+      if (trial % 4 == 0) obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0.05, -0.05, 0.2), 0.02));
+      const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
+      for (int k = 0; k < 2 * kSections; ++k)
+        if (robot.sigma == 0 && k % 2) EXPECT_EQ(at_a[k], INFINITY);
+      MotionClearance plain = certifyMotion(a, b, robot, obstacles, arm_radius);
+      MotionClearance given = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
+      EXPECT_EQ(given.clear, plain.clear) << "trial " << trial;
+      EXPECT_EQ(given.min_clearance, plain.min_clearance) << "trial " << trial;
+      const uint64_t ends = 2 * obstacles.size() * (robot.sigma > 0 ? 2 * kSections : kSections);
+      if (given.clear || given.evaluations > 0) EXPECT_EQ(given.evaluations + ends, plain.evaluations);
+      clear += plain.clear;
+      blocked += !plain.clear;
+    }
+  }
+  EXPECT_GT(clear, 50);
+  EXPECT_GT(blocked, 100);
+}
+
 TEST(MotionCheck, RejectsAMotionThatCollidesOnlyBetweenItsEnds) {
   // Section 1 swings from +x to -x through straight; midway the arm stands straight up, the ends are bent.
   RobotDescription robot;

@@ -520,6 +520,41 @@ TEST_F(PlannerTest, ExcludesMotionsThroughObstaclesExactly) {
   EXPECT_GT(changed, 5);
 }
 
+TEST_F(PlannerTest, BigObstacleBesideTheArmMatchesBruteForce) {
+  // The worst case of the lazy search: a large sphere grazing the arm midway through a motion of the
+  // obstacle-free answer, so that most motions between the free configurations around it collide and the
+  // search rejects many of them (each end's part distances computed once and shared by its motions).
+  std::mt19937_64 rng(707);
+  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  uint64_t rejected = 0, checked = 0;
+  int ok = 0, heavy = 0;
+  for (int i = 0; i < 10; ++i) {
+    PlanQuery q = randomQuery(rng, 0, false);
+    PlanResult free = planner().plan(q);
+    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
+    size_t e = 1 + rng() % (free.path.size() - 1);
+    ArmLengths m = interpolateLengths(free.path.waypoints[e - 1].lengths, free.path.waypoints[e].lengths, 0.5);
+    std::vector<Eigen::Vector3d> pts = backbonePoints(forwardKinematics(m, rm().robot()), rm().robot(), 10);
+    const Eigen::Vector3d p = pts[10 + rng() % 21];
+    const double radius = 0.08 + 0.1 * unit(rng);
+    Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+    const double gap = q.options.arm_radius + 0.001 * unit(rng) - 0.0005;
+    q.obstacles.push_back(std::make_shared<Sphere>(p + dir.normalized() * (radius + gap), radius));
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+    rejected += r.stats.edges_rejected;
+    checked += r.stats.edges_checked;
+    ok += r.status == PlanStatus::Ok;
+    heavy += r.stats.edges_rejected >= 20;
+  }
+  std::printf("%d ok, %d with >= 20 rejections, %llu of %llu motions rejected\n", ok, heavy,
+              static_cast<unsigned long long>(rejected), static_cast<unsigned long long>(checked));
+  EXPECT_GE(ok, 3);
+  EXPECT_GE(heavy, 1);
+  EXPECT_GT(rejected, 50u);
+}
+
 TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
   std::mt19937_64 rng(303);
   for (int i = 0; i < 40; ++i) {

@@ -17,7 +17,7 @@ constexpr double kSmallestDisplacement = 1e-9;
 // Bounds the work on a motion that grazes an obstacle: beyond it the motion is not certified.
 constexpr uint64_t kMaxSplits = 100000;
 
-using PartDistances = std::array<double, kParts>;
+using PartDistances = PartClearances;
 
 // Smallest distance of every obstacle to each part of the arm in configuration q (+inf for absent parts).
 PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
@@ -66,9 +66,11 @@ class MotionSearch {
 
   // Branch and bound on [0, 1]. Stops when the interval of lowest bound is certified (bound > 0) and
   // that bound is within tolerance of min(cap, smallest sampled clearance).
-  MotionClearance run(double cap, double tolerance) {
+  // at_a, at_b: the ends' part distances when the caller holds them (partClearances), else computed here.
+  MotionClearance run(double cap, double tolerance, const PartDistances* at_a = nullptr,
+                      const PartDistances* at_b = nullptr) {
     MotionClearance out;
-    PartDistances d0 = distancesAt(0.0, out), d1 = distancesAt(1.0, out);
+    PartDistances d0 = at_a ? *at_a : distancesAt(0.0, out), d1 = at_b ? *at_b : distancesAt(1.0, out);
     upper_ = std::min(smallest(d0), smallest(d1)) - arm_radius_;
     if (upper_ < 0) return collided(out);
     std::priority_queue<Interval, std::vector<Interval>, HigherBound> open;
@@ -168,6 +170,18 @@ MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const Ro
                               const ObstacleList& obstacles, double arm_radius) {
   if (obstacles.empty()) return {};
   return MotionSearch(a, b, robot, obstacles, arm_radius).run(0.0, kClearanceTolerance);
+}
+
+PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles) {
+  uint64_t evaluations = 0;
+  return partDistances(q, robot, obstacles, evaluations);
+}
+
+MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
+                              const ObstacleList& obstacles, double arm_radius, const PartClearances& at_a,
+                              const PartClearances& at_b) {
+  if (obstacles.empty()) return {};
+  return MotionSearch(a, b, robot, obstacles, arm_radius).run(0.0, kClearanceTolerance, &at_a, &at_b);
 }
 
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,

@@ -23,6 +23,15 @@ bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b) co
   return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_).clear;
 }
 
+bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b, const PartClearances& at_a,
+                                    const PartClearances& at_b) const {
+  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, at_a, at_b).clear;
+}
+
+PartClearances ValidityChecker::partClearances(const ArmLengths& q) const {
+  return roadmap::partClearances(q, *robot_, *obstacles_);
+}
+
 MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmLengths& b) const {
   return checkMotion(a, b, *robot_, *obstacles_, arm_radius_);
 }

@@ -51,6 +51,17 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius);
 
+// The smallest obstacle distance (not minus arm_radius) to each part of the arm in configuration q: arc j at
+// 2 j, the joint segment after it at 2 j + 1 (+inf when sigma = 0 or without obstacles). What a motion check
+// evaluates at the ends of a motion; a search that checks many motions sharing an end computes it once.
+using PartClearances = std::array<double, 2 * kSections>;
+PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles);
+// certifyMotion with the ends' part distances given (partClearances(a), partClearances(b) for the same robot
+// and obstacles): the same verdict and min_clearance, and evaluations without the ends'.
+MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
+                              const ObstacleList& obstacles, double arm_radius, const PartClearances& at_a,
+                              const PartClearances& at_b);
+
 // Accuracy of a reported min_clearance (metres).
 constexpr double kClearanceTolerance = 1e-5;
 

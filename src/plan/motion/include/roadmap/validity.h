@@ -38,6 +38,10 @@ class ValidityChecker {
   bool poseClear(const ArmPose& pose) const;
   // Certified verdict on the motion a -> b (certifyMotion): the cheapest form, for searches.
   bool isMotionValid(const ArmLengths& a, const ArmLengths& b) const;
+  // The same with the ends' part distances held by the caller (partClearances of a and b).
+  bool isMotionValid(const ArmLengths& a, const ArmLengths& b, const PartClearances& at_a,
+                     const PartClearances& at_b) const;
+  PartClearances partClearances(const ArmLengths& q) const;
   // Certified verdict with the smallest clearance along a -> b, and along a whole path (checkMotion, checkPath).
   MotionClearance motionClearance(const ArmLengths& a, const ArmLengths& b) const;
   MotionClearance pathClearance(const std::vector<ArmLengths>& path) const;
