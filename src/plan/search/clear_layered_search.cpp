@@ -179,21 +179,12 @@ class ClearLayeredSearch {
     auto [it, fresh] = verdicts_.try_emplace({from, to}, true);
     if (!fresh) return it->second;
     ++out_.edges_checked;
-    const ArmLengths a = rm_.lengths(from), b = rm_.lengths(to);
-    it->second = validity_.isMotionValid(a, b, clearancesOf(from, a), clearancesOf(to, b));
+    it->second = validity_.isMotionValid(rm_.lengths(from), rm_.lengths(to));
     if (!it->second) {
       ++out_.edges_rejected;
       auto& sources = excluded_[i][v];
       sources.insert(std::upper_bound(sources.begin(), sources.end(), u), u);
     }
-    return it->second;
-  }
-
-  // The part distances of a configuration, computed at its first motion: the motions checked into one
-  // target (repair) or out of one source share them, so each end costs one evaluation per query.
-  const PartClearances& clearancesOf(uint32_t id, const ArmLengths& q) {
-    auto [it, fresh] = clearances_.try_emplace(id);
-    if (fresh) it->second = validity_.partClearances(q);
     return it->second;
   }
 
@@ -244,7 +235,6 @@ class ClearLayeredSearch {
   std::vector<std::vector<int32_t>> fresh_;
   std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
   std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
-  std::unordered_map<uint32_t, PartClearances> clearances_;  // per roadmap id (clearancesOf)
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;
   ClearLayeredPath out_;
