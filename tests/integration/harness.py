@@ -5,6 +5,7 @@ import os
 import re
 import signal
 import socket
+import struct
 import subprocess
 import time
 
@@ -172,3 +173,21 @@ def sphere_cloud(center, radius, n, digits=None):
              center[2] + radius * z]
         out.append([round(x, digits) for x in p] if digits is not None else p)
     return out
+
+
+# Shards of a store, for the tests that damage them.
+def shard_files(store):
+    out = []
+    for root, _, files in os.walk(os.path.join(store, "roadmaps")):
+        out += [os.path.join(root, f) for f in files if f.startswith("shard-")]
+    return sorted(out)
+
+
+def overwrite_ids(path, value=0xFFFFFFFF):
+    """Every configuration id of a shard file replaced by `value`, in place (layout: schema/roadmap_format.md)."""
+    with open(path, "r+b") as f:
+        head = f.read(128)
+        id_count, = struct.unpack_from("<Q", head, 72)
+        ids_offset, = struct.unpack_from("<Q", head, 88)
+        f.seek(ids_offset)
+        f.write(struct.pack("<I", value) * id_count)

@@ -30,23 +30,6 @@ def timed(fn, *args, **kw):
     return out, time.monotonic() - start
 
 
-def shard_files(store):
-    out = []
-    for root, _, files in os.walk(os.path.join(store, "roadmaps")):
-        out += [os.path.join(root, f) for f in files if f.startswith("shard-")]
-    return sorted(out)
-
-
-def overwrite_ids(path, value=0xFFFFFFFF):
-    """Every configuration id of a shard file replaced by `value`, in place (layout: schema/roadmap_format.md)."""
-    with open(path, "r+b") as f:
-        head = f.read(128)
-        id_count, = struct.unpack_from("<Q", head, 72)
-        ids_offset, = struct.unpack_from("<Q", head, 88)
-        f.seek(ids_offset)
-        f.write(struct.pack("<I", value) * id_count)
-
-
 def overwrite_offsets(path, value=0x7FFFFFFF):
     """The offsets table after its first entry replaced by `value`, in place."""
     with open(path, "r+b") as f:
@@ -504,8 +487,8 @@ class DeploymentLifecycleTest(unittest.TestCase):
     def test_f04_damaged_shards_are_errors_never_crashes(self):
         store = h.fresh_dir("hostile-damaged")
         h.build_roadmap(store, samples=8)
-        for path in shard_files(store):
-            overwrite_ids(path)
+        for path in h.shard_files(store):
+            h.overwrite_ids(path)
         dep = d.Deployment(store, args=["--no-verify"])
         try:
             for k in range(6):
@@ -524,10 +507,10 @@ class DeploymentLifecycleTest(unittest.TestCase):
         try:
             status, _, ans = h.request_json(dep.port, "POST", "/v1/plan", {"start": {"id": 5}, "goal": {"id": 3000}})
             self.assertEqual(status, 200, ans)
-            files = shard_files(store)
+            files = h.shard_files(store)
             overwrite_offsets(files[0])
             for path in files[1:]:
-                overwrite_ids(path)
+                h.overwrite_ids(path)
             codes = set()
             for k in range(8):
                 req = {"start": {"id": 61 * k}, "goal": {"id": 4000 - 71 * k}}
@@ -558,7 +541,7 @@ class StoreMaintenanceTest(unittest.TestCase):
         first = h.build_roadmap(store, samples=8)
         second = h.build_roadmap(store, samples=9)
         # The second roadmap's directory gets a flipped byte: it must not be recovered.
-        victim = [p for p in shard_files(store) if second["id"] in p][0]
+        victim = [p for p in h.shard_files(store) if second["id"] in p][0]
         with open(victim, "r+b") as f:
             f.seek(200)
             byte = f.read(1)

@@ -29,10 +29,6 @@ def timed(fn, *args, **kw):
     return out, time.monotonic() - start
 
 
-def shard_files(store):
-    return sorted(glob.glob(os.path.join(store, "roadmaps", "*", "shard-*")))
-
-
 def send_and_close(port, body, path="/v1/plan"):
     """A client that sends a whole request and goes away without reading the answer."""
     with socket.create_connection(("127.0.0.1", port), timeout=5) as s:
@@ -205,7 +201,7 @@ class SlowStoreTest(unittest.TestCase):
         server = h.Server(self.slow_store, "--threads", "1", "--max-in-flight", "1", "--max-batch-ms", "800")
         try:
             (status, _, ans), seconds = timed(h.request_json, server.port, "POST", "/v1/plan/batch",
-                                              {"queries": SLOW * 5}, timeout=60)
+                                              {"queries": SLOW * 30}, timeout=60)  # well past the budget
             self.assertEqual(status, 200, ans)
             self.assertLess(seconds, 2.5, "a batch with 800 ms took %.1f s" % seconds)
             late = [r["error"] for r in ans["results"] if "error" in r]
@@ -230,7 +226,7 @@ class SlowStoreTest(unittest.TestCase):
             status, _, ans = h.request_json(dep.port, "POST", "/v1/plan", dict(SLOW[0], options={"timeout_ms": 6000}))
             self.assertEqual((status, ans["error"]["code"]), (400, "invalid_field"), ans)
             (status, _, ans), seconds = timed(h.request_json, dep.port, "POST", "/v1/plan/batch",
-                                              {"queries": SLOW * 5}, timeout=60)
+                                              {"queries": SLOW * 30}, timeout=60)  # well past the budget
             self.assertEqual(status, 200, ans)
             self.assertLess(seconds, 2.5)
             self.assertTrue(any("--max-batch-ms" in r.get("error", {}).get("message", "") for r in ans["results"]))
@@ -270,7 +266,7 @@ class SlowStoreTest(unittest.TestCase):
             try:
                 status, _, ans = h.request_json(port, "POST", "/v1/plan", {"start": {"id": 5}, "goal": {"id": 3000}})
                 self.assertEqual(status, 200, ans)
-                for path in shard_files(store):
+                for path in h.shard_files(store):
                     os.truncate(path, 0)
                 codes = set()
                 for k in range(6):

@@ -5,7 +5,6 @@ import json
 import os
 import re
 import shutil
-import struct
 import subprocess
 import unittest
 
@@ -33,23 +32,6 @@ def without_timing(value):
     return value
 
 
-def shard_files(store):
-    out = []
-    for root, _, files in os.walk(os.path.join(store, "roadmaps")):
-        out += [os.path.join(root, f) for f in files if f.startswith("shard-")]
-    return sorted(out)
-
-
-def overwrite_ids(path, value=0xFFFFFFFF):
-    """Every configuration id of a shard file replaced by `value`, in place (layout: schema/roadmap_format.md)."""
-    with open(path, "r+b") as f:
-        head = f.read(128)
-        id_count, = struct.unpack_from("<Q", head, 72)
-        ids_offset, = struct.unpack_from("<Q", head, 88)
-        f.seek(ids_offset)
-        f.write(struct.pack("<I", value) * id_count)
-
-
 class ParityTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
@@ -59,8 +41,8 @@ class ParityTest(unittest.TestCase):
         cls.n = cls.summary["configurations"]
         cls.damaged = os.path.join(root, "damaged")
         shutil.copytree(cls.store, cls.damaged)
-        for path in shard_files(cls.damaged):
-            overwrite_ids(path)
+        for path in h.shard_files(cls.damaged):
+            h.overwrite_ids(path)
         cls.servers = {}
         cls.servers["sound"] = h.Server(cls.store)
         try:

@@ -347,12 +347,16 @@ PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPoo
 
 }  // namespace
 
-PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
+namespace {
+
+// Runs one of the searches above, timed; a Timeout becomes the answer's status.
+template <class Search>
+PlanResult timedSearch(const PlanQuery& q, Search&& search) {
   auto t0 = Clock::now();
   PlanStats stats;
   PlanResult res;
   try {
-    res = planInner(*this, q, pool_, relax_, deadline, stats);
+    res = search(stats);
   } catch (const Timeout&) {
     res = PlanResult{};
     res.status = PlanStatus::Timeout;
@@ -363,20 +367,15 @@ PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
   return res;
 }
 
+}  // namespace
+
+PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
+  return timedSearch(q, [&](PlanStats& stats) { return planInner(*this, q, pool_, relax_, deadline, stats); });
+}
+
 PlanResult Planner::planDirect(const PlanQuery& q, Deadline deadline, uint64_t max_rejections) const {
-  auto t0 = Clock::now();
-  PlanStats stats;
-  PlanResult res;
-  try {
-    res = planDirectInner(*this, q, pool_, relax_, deadline, max_rejections, stats);
-  } catch (const Timeout&) {
-    res = PlanResult{};
-    res.status = PlanStatus::Timeout;
-    res.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";
-  }
-  res.stats = stats;
-  res.stats.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-  return res;
+  return timedSearch(
+      q, [&](PlanStats& stats) { return planDirectInner(*this, q, pool_, relax_, deadline, max_rejections, stats); });
 }
 
 }  // namespace roadmap
