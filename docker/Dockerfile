@@ -1,29 +1,44 @@
-# Multi-stage build: the build stage runs the same scripts CI runs; the runtime stage runs the default
-# deployment (scripts/serve.sh: Debian's nginx with docker/nginx.conf in front of roadmap-server).
+# The image: one runtime stage, fed by either of two stages (docs/deployment.md, scripts/image.sh).
+#   BINARIES=build     (default) compiles from the sources in a build stage: scripts/install-deps.sh --build-only,
+#                      then the executables only. Context: the repository (.dockerignore).
+#   BINARIES=prebuilt  takes an already built tree laid out by docker/stage.sh (the host is Debian 12 too).
+#                      Context: the directory scripts/image.sh --prebuilt prepares.
+# The optional secret `ca` (a CA bundle, e.g. an inspecting proxy's) reaches npm only, never a layer:
+#   --secret id=ca,src=/etc/ssl/certs/ca-certificates.crt
+ARG BINARIES=build
+
 FROM debian:bookworm AS build
 WORKDIR /src
+COPY scripts/install-deps.sh scripts/
+COPY web/package.json web/package-lock.json web/
+RUN --mount=type=secret,id=ca \
+    if [ -s /run/secrets/ca ]; then export NODE_EXTRA_CA_CERTS=/run/secrets/ca; fi \
+ && scripts/install-deps.sh --build-only && rm -rf /var/lib/apt/lists/*
 COPY . .
-RUN scripts/install-deps.sh && scripts/build.sh
+RUN cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DROADMAP_WITH_OMPL=ON >/dev/null \
+ && cmake --build build -j"$(nproc)" --target roadmap-build roadmap-server roadmap-query roadmap-bench \
+ && docker/stage.sh /src /src/build /stage
 
-FROM debian:bookworm-slim AS runtime
+FROM scratch AS prebuilt
+COPY stage/ /stage/
+
+FROM ${BINARIES} AS binaries
+
+FROM debian:bookworm AS runtime
+# Shared libraries of the four executables only: no compiler, no npm.
 RUN apt-get update -qq \
- && apt-get install -y -qq --no-install-recommends libsqlite3-0 libcpp-httplib0.11 nginx-light libnlopt0 ca-certificates \
- && rm -rf /var/lib/apt/lists/*
-COPY --from=build /src/build/builder/roadmap-build /opt/roadmap/build/builder/
-COPY --from=build /src/build/server/roadmap-server /src/build/server/roadmap-query /opt/roadmap/build/server/
-COPY --from=build /src/build/bench/roadmap-bench /opt/roadmap/build/bench/
-COPY scripts/serve.sh /opt/roadmap/scripts/
-COPY docker/nginx.conf /opt/roadmap/docker/
-# The viewer's static files; roadmap-server finds them at ../share/continuum-roadmap/web from its binary,
-# and is also given --web by serve.sh where that is set.
-COPY --from=build /src/web/*.html /src/web/*.js /src/web/*.css /opt/roadmap/share/continuum-roadmap/web/
-COPY --from=build /src/web/node_modules/three/build /opt/roadmap/share/continuum-roadmap/web/node_modules/three/build
-COPY --from=build /src/web/node_modules/three/examples/jsm /opt/roadmap/share/continuum-roadmap/web/node_modules/three/examples/jsm
-RUN useradd --system --uid 10001 roadmap && ln -s /opt/roadmap/build/builder/roadmap-build /usr/local/bin/ \
+ && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
+      libsqlite3-0 libcpp-httplib0.11 libnlopt0 libompl16 nginx-light ca-certificates >/dev/null \
+ && rm -rf /var/lib/apt/lists/* \
+ && useradd --system --uid 10001 --home-dir /nonexistent --shell /usr/sbin/nologin roadmap \
  && mkdir /data && chown roadmap /data
+COPY --from=binaries /stage/opt/roadmap/ /opt/roadmap/
+RUN ln -s /opt/roadmap/build/builder/roadmap-build /opt/roadmap/build/server/roadmap-query /usr/local/bin/
 
 USER roadmap
 ENV BUILD=/opt/roadmap/build DATA=/data HOST=0.0.0.0 PORT=8080
 EXPOSE 8080
-# The store is mounted at /data (read-only for the server).
+# The store is mounted at /data, read-only for the server (a build job mounts it writable).
+HEALTHCHECK --interval=5s --timeout=3s --retries=3 CMD ["/opt/roadmap/docker/healthcheck.sh"]
+STOPSIGNAL SIGTERM
 ENTRYPOINT ["/opt/roadmap/scripts/serve.sh"]
