@@ -38,7 +38,7 @@ RUN ln -s /opt/roadmap/build/builder/roadmap-build /opt/roadmap/build/server/roa
 USER roadmap
 ENV BUILD=/opt/roadmap/build DATA=/data HOST=0.0.0.0 PORT=8080
 EXPOSE 8080
-# The store is mounted at /data, read-only for the server (a build job mounts it writable).
-HEALTHCHECK --interval=5s --timeout=3s --retries=3 CMD ["/opt/roadmap/docker/healthcheck.sh"]
+# The store is mounted at /data, read-only for the server (a build job mounts it writable). Health checks are
+# the orchestrator's (docker/healthcheck.sh in compose and the stack, httpGet in deploy/k8s/): jobs have none.
 STOPSIGNAL SIGTERM
 ENTRYPOINT ["/opt/roadmap/scripts/serve.sh"]

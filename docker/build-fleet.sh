@@ -8,8 +8,12 @@ FLEET_DIR="${FLEET_DIR:-/opt/roadmap/fleet}"
 shopt -s nullglob
 robots=("$FLEET_DIR"/*.json)
 [ "${#robots[@]}" -gt 0 ] || { echo "build-fleet: no robot descriptions (*.json) in $FLEET_DIR" >&2; exit 2; }
-case "${SLOT:-}" in '' | *[!0-9]*) echo "build-fleet: SLOT must be a non-negative integer" >&2; exit 2 ;; esac
+# Swarm numbers a replicated job's slots from 0, and renders {{.Task.Slot}} of slot 0 as the node's id (as for
+# a global task): anything not a number is slot 0.
+case "${SLOT:-}" in '' | *[!0-9]*) SLOT=0 ;; esac
 robot="${robots[$((SLOT % ${#robots[@]}))]}"
 echo "build-fleet: slot $SLOT builds $robot" >&2
 # BUILD_FLAGS: extra roadmap-build flags (a small discretization for tests), split on spaces.
-exec /opt/roadmap/build/builder/roadmap-build --out "${DATA:-/data}" --robot "$robot" --if-missing ${BUILD_FLAGS:-}
+# --keep: two versions of every robot (today's retention counts a store's roadmaps, whatever their robot).
+exec /opt/roadmap/build/builder/roadmap-build --out "${DATA:-/data}" --robot "$robot" --if-missing \
+  --keep $((2 * ${#robots[@]})) ${BUILD_FLAGS:-}

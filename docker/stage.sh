@@ -4,7 +4,7 @@
 #   docker/stage.sh SRC BUILD DEST
 set -euo pipefail
 SRC="$1" BUILD="$2" DEST="$3/opt/roadmap"
-WEB="$DEST/share/continuum-roadmap/web"  # where roadmap-server looks from its binary (../../share/...)
+WEB="$DEST/build/share/continuum-roadmap/web"  # where roadmap-server looks: ../share/continuum-roadmap/web from its directory
 mkdir -p "$DEST"/build/{builder,server,bench} "$DEST"/{scripts,docker,fleet} "$WEB"
 cp "$BUILD/builder/roadmap-build" "$DEST/build/builder/"
 cp "$BUILD/server/roadmap-server" "$BUILD/server/roadmap-query" "$DEST/build/server/"
