@@ -117,3 +117,13 @@ set_tests_properties(browser.viewer PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATIO
 add_test(NAME layering.optional_benchmark_dependencies
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/optional_dependencies.sh ${PROJECT_SOURCE_DIR}
                  ${ROADMAP_TEST_SCRATCH}/configure-without-optional)
+
+# Deployment on an existing engine (docs/spec.md 12.5). The manifests against the server, as YAML; and the
+# Swarm stack for real (the image, two replicas under load through a kill and a rollout), skipped with its
+# reason where no docker engine can run.
+add_test(NAME deploy.manifests COMMAND ${DEBIAN_PYTHON3} -m unittest -v test_manifests
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/container)
+set_tests_properties(deploy.manifests PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+add_test(NAME container.stack COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/container/test_stack.py)
+set_tests_properties(container.stack PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" LABELS container
+                     SKIP_RETURN_CODE 77 TIMEOUT 900 RESOURCE_LOCK docker_engine)

@@ -121,15 +121,14 @@ class Stack:
         return states.count("complete"), wanted
 
     def close(self):
+        """Services first; then every container of the stack (task history included), its network, its volumes."""
         docker("stack", "rm", self.name, check=False)
         label = "label=com.docker.stack.namespace=%s" % self.name
-        deadline = time.time() + 180
-        while time.time() < deadline:
-            if not docker("ps", "-aq", "--filter", label, check=False) and \
-                    not docker("network", "ls", "-q", "--filter", label, check=False):
-                break
+        deadline = time.time() + 120
+        while time.time() < deadline and (docker("ps", "-q", "--filter", label, check=False) or
+                                          docker("network", "ls", "-q", "--filter", label, check=False)):
             time.sleep(1)
-        for vol in docker("volume", "ls", "-q", "--filter", label, check=False).split():
-            docker("volume", "rm", "-f", vol, check=False)
         for cid in docker("ps", "-aq", "--filter", label, check=False).split():
             docker("rm", "-f", cid, check=False)
+        for vol in docker("volume", "ls", "-q", "--filter", label, check=False).split():
+            docker("volume", "rm", "-f", vol, check=False)

@@ -22,7 +22,7 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ["ROADMAP_BIN"]
 SCRATCH = os.environ["ROADMAP_SCRATCH"]
 IMAGE = "continuum-roadmap:container-test"
-NAME = "roadmaptest"
+NAME = "roadmaptest%d" % os.getpid()  # its volumes name this run's store directories
 CLIENTS = 32
 ROADMAP_UID = 10001  # the image's user
 V1_FLAGS = "--samples 8 --cube 0.05"
@@ -114,7 +114,7 @@ class Load:
         rng = random.Random(k)
         while self.running:
             body = {"start": {"id": rng.randrange(self.n_configs)}, "goal": {"id": rng.randrange(self.n_configs)},
-                    "refine": "none"}
+                    "options": {"refine": "none"}}
             t = time.monotonic()
             try:
                 status, _ = request(self.port, "POST", "/v1/plan", body, timeout=60)
