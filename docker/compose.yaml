@@ -1,21 +1,26 @@
-# The default deployment in a container: the same scripts/serve.sh and docker/nginx.conf as scripts/run.sh
-# (nginx in front of one roadmap-server on a loopback port inside the container).
-#   docker compose -f docker/compose.yaml up --build
-# The one-shot `roadmap` service builds the default roadmap into the volume if it has none.
+# The default deployment in a container on one machine: the same scripts/serve.sh and docker/nginx.conf as
+# scripts/run.sh (nginx in front of one roadmap-server on a loopback port inside the container).
+#   scripts/image.sh && docker compose -f docker/compose.yaml up --no-build    (or docker-compose)
+# (the Dockerfile needs BuildKit, which scripts/image.sh finds; a compose with BuildKit may build it itself).
+# The one-shot `roadmap` service builds the default roadmap into the volume if it has none (BUILD_FLAGS: extra
+# roadmap-build flags). Many machines: docker/stack.yaml; Kubernetes: deploy/k8s/ (docs/deployment.md).
 services:
   roadmap:
+    image: ${IMAGE:-continuum-roadmap:latest}
     build: {context: .., dockerfile: docker/Dockerfile}
-    entrypoint: ["roadmap-build", "--out", "/data", "--if-missing"]
+    entrypoint: ["sh", "-c", "exec roadmap-build --out /data --if-missing $$BUILD_FLAGS"]
+    environment: {BUILD_FLAGS: "${BUILD_FLAGS:-}"}
     volumes: ["roadmap-data:/data"]
 
   server:
+    image: ${IMAGE:-continuum-roadmap:latest}
     build: {context: .., dockerfile: docker/Dockerfile}
     environment: {MAX_QUEUE: "128"}  # MAX_IN_FLIGHT: one per core by default
     ports: ["8080:8080"]
     volumes: ["roadmap-data:/data:ro"]
     depends_on: {roadmap: {condition: service_completed_successfully}}
     healthcheck:
-      test: ["CMD-SHELL", "exec 3<>/dev/tcp/127.0.0.1/8080 && printf 'GET /v1/health HTTP/1.0\\r\\n\\r\\n' >&3 && grep -q '\"ready\":true' <&3"]
+      test: ["CMD", "/opt/roadmap/docker/healthcheck.sh"]
       interval: 5s
       retries: 12
     stop_signal: SIGTERM

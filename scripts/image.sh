@@ -36,7 +36,7 @@ if ! $DOCKER image inspect debian:bookworm >/dev/null 2>&1; then
   tarball="$BASE_CACHE/debian-bookworm-minbase.tar"
   if [ ! -s "$tarball" ]; then
     MIRROR="${MIRROR:-$(sed -n 's/^URIs: *\(http[^ ]*debian\)$/\1/p; s/^deb \(http[^ ]*debian\) bookworm .*/\1/p' \
-      /etc/apt/sources.list.d/*.sources /etc/apt/sources.list 2>/dev/null | head -1)}"
+      /etc/apt/sources.list.d/*.sources /etc/apt/sources.list 2>/dev/null | head -1 || true)}"
     MIRROR="${MIRROR:-http://deb.debian.org/debian}"
     command -v debootstrap >/dev/null || { log "no debootstrap (scripts/install-deps.sh installs it)"; exit 2; }
     rootfs="$(mktemp -d "${TMPDIR:-/tmp}/bookworm-rootfs.XXXXXX")"

@@ -100,8 +100,9 @@ def edge_ready(port):
 class Load:
     """CLIENTS closed-loop plan clients through the edge until stop(); every answer and failure recorded."""
 
-    def __init__(self, port, n_configs):
+    def __init__(self, port, n_configs, options=None):
         self.port, self.n_configs = port, n_configs
+        self.options = options or {"refine": "none"}
         self.lock = threading.Lock()
         self.latencies, self.statuses, self.errors = [], {}, []
         self.running = True
@@ -114,7 +115,7 @@ class Load:
         rng = random.Random(k)
         while self.running:
             body = {"start": {"id": rng.randrange(self.n_configs)}, "goal": {"id": rng.randrange(self.n_configs)},
-                    "options": {"refine": "none"}}
+                    "options": self.options}
             t = time.monotonic()
             try:
                 status, _ = request(self.port, "POST", "/v1/plan", body, timeout=60)
