@@ -100,9 +100,9 @@ def edge_ready(port):
 class Load:
     """CLIENTS closed-loop plan clients through the edge until stop(); every answer and failure recorded."""
 
-    def __init__(self, port, n_configs, options=None):
+    def __init__(self, port, n_configs, make_body=None):
         self.port, self.n_configs = port, n_configs
-        self.options = options or {"refine": "none"}
+        self.make_body = make_body or self.plan_between_ids
         self.lock = threading.Lock()
         self.latencies, self.statuses, self.errors = [], {}, []
         self.running = True
@@ -114,8 +114,7 @@ class Load:
     def client(self, k):
         rng = random.Random(k)
         while self.running:
-            body = {"start": {"id": rng.randrange(self.n_configs)}, "goal": {"id": rng.randrange(self.n_configs)},
-                    "options": self.options}
+            body = self.make_body(rng)
             t = time.monotonic()
             try:
                 status, _ = request(self.port, "POST", "/v1/plan", body, timeout=60)
@@ -126,6 +125,10 @@ class Load:
             with self.lock:
                 self.latencies.append(time.monotonic() - t)
                 self.statuses[status] = self.statuses.get(status, 0) + 1
+
+    def plan_between_ids(self, rng):
+        return {"start": {"id": rng.randrange(self.n_configs)}, "goal": {"id": rng.randrange(self.n_configs)},
+                "options": {"refine": "none"}}
 
     def stop(self):
         self.running = False
