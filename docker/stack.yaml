@@ -7,6 +7,7 @@
 # `volumes`), FLEET_STORE, REPLICAS (one per 2 cores of the nodes), REPLICA_CPUS (threads and computing slots
 # of a replica), EDGE_PORT, BUILD_FLAGS (extra roadmap-build flags, e.g. a small discretization), FLEET_SIZE
 # (the number of descriptions in /opt/roadmap/fleet or FLEET_DIR).
+# The jobs (mode: replicated-job) need a docker client newer than Debian 12's docker.io (20.10); 28.2 was used.
 # A new roadmap version reaches every replica by a rolling restart, start-first and health-gated:
 #   docker service update --force roadmap_server
 services:

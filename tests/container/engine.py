@@ -36,6 +36,11 @@ class Engine:
         self.left_swarm = False
         if not shutil.which("docker"):
             raise Unavailable("no docker client (scripts/install-deps.sh installs docker.io)")
+        client = subprocess.run(["docker", "version", "--format", "{{.Client.Version}}"], capture_output=True,
+                                text=True).stdout.strip() or "unknown"
+        if not client[:2].isdigit() or int(client.split(".")[0]) < 23:
+            # docker stack deploy of older clients (Debian 12's docker.io: 20.10) refuses mode: replicated-job
+            raise Unavailable("the docker client %s cannot deploy stack jobs (replicated-job)" % client)
         if not engine_answers():
             self._start_dockerd(scratch)
         state = docker("info", "--format", "{{.Swarm.LocalNodeState}}")

@@ -13,7 +13,7 @@ import subprocess
 import time
 
 import test_stack as t
-from engine import Stack
+from engine import Stack, docker
 
 
 def plans(port, n_configs):
@@ -30,12 +30,22 @@ def plans(port, n_configs):
     return lambda client_rng: bodies[client_rng.randrange(len(bodies))]
 
 
-def measure(port, n_configs, seconds, make_body):
+def memory_charged(containers):
+    """Memory charged to each container (docker stats: resident memory and the page cache of the store it read)."""
+    out = []
+    for cid in containers:
+        line = docker("stats", "--no-stream", "--format", "{{.MemUsage}}", cid)
+        out.append(line.split("/")[0].strip())
+    return out
+
+
+def measure(port, n_configs, seconds, make_body, containers=()):
     t.wait_for("the deployment", lambda: t.edge_ready(port), 300)
     load = t.Load(port, n_configs, make_body)
     time.sleep(seconds)
+    memory = memory_charged(containers)
     load.stop()
-    return {"answers": len(load.latencies), "seconds": round(load.seconds, 1),
+    return {"memory_per_replica": memory, "answers": len(load.latencies), "seconds": round(load.seconds, 1),
             "plans_per_s": round(load.statuses.get(200, 0) / load.seconds, 2), "p99_ms": round(load.p99_ms()),
             "statuses": {str(k): v for k, v in load.statuses.items()}, "connection_failures": len(load.errors)}
 
@@ -69,7 +79,7 @@ def main():
         try:
             t.wait_for("healthy replicas", lambda: t.healthy_replicas(stack, replicas), 300)
             key = "stack, %d replica(s) x %d thread(s), through the edge" % (replicas, cpus)
-            results[key] = measure(port, n, args.seconds, make_body)
+            results[key] = measure(port, n, args.seconds, make_body, stack.running_containers("server"))
         finally:
             stack.close()
     print(json.dumps(results, indent=1))
