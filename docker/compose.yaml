@@ -1,6 +1,6 @@
 # The default deployment in a container on one machine: the same scripts/serve.sh and docker/nginx.conf as
 # scripts/run.sh (nginx in front of one roadmap-server on a loopback port inside the container).
-#   scripts/image.sh && docker compose -f docker/compose.yaml up --no-build    (or docker-compose)
+#   scripts/image.sh && docker-compose -f docker/compose.yaml up --no-build    (Debian's; or docker compose)
 # (the Dockerfile needs BuildKit, which scripts/image.sh finds; a compose with BuildKit may build it itself).
 # The one-shot `roadmap` service builds the default roadmap into the volume if it has none (BUILD_FLAGS: extra
 # roadmap-build flags). Many machines: docker/stack.yaml; Kubernetes: deploy/k8s/ (docs/deployment.md).
