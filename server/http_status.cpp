@@ -18,7 +18,8 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::InvalidPath:
     case ErrorCode::InvalidHeader:
     case ErrorCode::BadRequest: return 400;
-    case ErrorCode::NotFound: return 404;
+    case ErrorCode::NotFound:
+    case ErrorCode::RobotNotFound: return 404;
     case ErrorCode::MethodNotAllowed: return 405;
     case ErrorCode::LengthRequired: return 411;
     case ErrorCode::PayloadTooLarge: return 413;
@@ -28,7 +29,8 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::ConfigurationNotOnRobot:
     case ErrorCode::StartConfigurationRequired: return 422;
     case ErrorCode::Overloaded:
-    case ErrorCode::NotReady: return 503;
+    case ErrorCode::NotReady:
+    case ErrorCode::RobotUnready: return 503;
     case ErrorCode::DeadlineExceeded: return 504;
     case ErrorCode::StoreDamaged:
     case ErrorCode::Internal: return 500;

@@ -1,4 +1,4 @@
-// roadmap-server: serves the newest complete roadmap of a store over HTTP.
+// roadmap-server: serves the newest complete roadmap of each robot of a store over HTTP.
 #include <malloc.h>
 #include <pthread.h>
 #include <signal.h>
@@ -44,7 +44,10 @@ const char* kUsage =
     "  --no-verify            skip the checksum pass over the shards at load\n"
     "  --port-file PATH       write the bound port to PATH once listening (for port 0)\n"
     "  --web DIR              the viewer's static files, served at / (default: the project's web/)\n"
-    "Signals: SIGHUP reloads the newest complete roadmap, SIGTERM/SIGINT drain and exit 0.\n"
+    "Every route but /metrics and /v1/robots also answers under /v1/robots/NAME/ for each robot of the\n"
+    "store; unprefixed, for its default robot. The default robot is mapped at start, the others on first use.\n"
+    "Signals: SIGHUP rechecks every robot (a rebuilt one is switched to, new robots appear), SIGTERM/SIGINT\n"
+    "drain and exit 0.\n"
     "Safe for trusted clients only (no header-size limit, one thread per connection): in production run it\n"
     "behind scripts/serve.sh, which puts nginx in front (docs/deployment.md).\n";
 
@@ -88,7 +91,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   return c;
 }
 
-// Loads the roadmap in the background: the port is open (and health answers) while it loads.
+// Loads the store's robots in the background: the port is open (and health answers) while they load.
 void loadInBackground(QueryServer& server) {
   std::thread([&server] {
     try {
@@ -100,7 +103,7 @@ void loadInBackground(QueryServer& server) {
   }).detach();
 }
 
-// SIGHUP reloads the newest roadmap; SIGTERM and SIGINT drain the in-flight requests and stop.
+// SIGHUP rechecks every robot; SIGTERM and SIGINT drain the in-flight requests and stop.
 void handleSignals(QueryServer& server, sigset_t signals) {
   std::thread([&server, signals] {
     for (;;) {
@@ -110,7 +113,7 @@ void handleSignals(QueryServer& server, sigset_t signals) {
         try {
           std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reload().c_str());
         } catch (const std::exception& e) {
-          std::fprintf(stderr, "roadmap-server: SIGHUP: reload failed, still serving the previous roadmap: %s\n",
+          std::fprintf(stderr, "roadmap-server: SIGHUP: reload failed, still serving the previous roadmaps: %s\n",
                        e.what());
         }
       } else {

@@ -7,11 +7,37 @@
 #include "roadmap/engine.h"
 #include "roadmap/text.h"
 #include "roadmap_server/routes.h"
+#include "roadmap_server/store_robots.h"
 
 namespace {
+
+// The newest complete roadmap of `robot` ("": the store's default robot), or the server's error for it.
+std::shared_ptr<const roadmap::Roadmap> openRobot(const std::string& store, std::string robot,
+                                                   const roadmap::OpenOptions& open) {
+  using namespace roadmap;
+  if (robot.empty()) robot = server::readStoreRobots(store).default_robot;
+  if (!server::validRobotName(robot))
+    throw RequestError(ErrorCode::RobotNotFound, "no such robot: robot names are 1 to 64 of a-z, 0-9, _ and -");
+  Catalog catalog(store, false);
+  std::optional<RoadmapRecord> newest = server::newestOfRobot(catalog, robot);
+  if (!newest) {
+    for (const server::StoreRobot& r : server::readStoreRobots(store).robots)
+      if (r.name == robot)
+        throw RequestError(ErrorCode::RobotUnready, "robot " + robot + " is unready: no complete roadmap for this robot in the store");
+    throw RequestError(ErrorCode::RobotNotFound, "the store holds no robot named " + robot);
+  }
+  try {
+    return Roadmap::open(store, *newest, open);
+  } catch (const std::exception& e) {
+    throw RequestError(ErrorCode::RobotUnready,
+                       "robot " + robot + " is unready: roadmap " + newest->id + " cannot be mapped: " + e.what());
+  }
+}
 const char* kUsage =
-    "usage: roadmap-query --data DIR [--endpoint NAME] [--threads N] [--max-batch N] [--max-batch-ms MS]\n"
-    "                     [--max-batch-points N] [--no-verify]\n"
+    "usage: roadmap-query --data DIR [--robot NAME] [--endpoint NAME] [--threads N] [--max-batch N]\n"
+    "                     [--max-batch-ms MS] [--max-batch-points N] [--no-verify]\n"
+    "  --robot NAME     the robot of the store to answer for (default: the store's default robot), as\n"
+    "                   /v1/robots/NAME/... of the server\n"
     "  --endpoint NAME  an engine route of the server: plan (default), ik, fk, reach, roadmap or batch\n"
     "                   (POST /v1/plan/batch, every query admitted at once)\n"
     "  --max-batch N    queries per batch (default 64, as the server)\n"
@@ -29,7 +55,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"}, {"no-verify"});
+    CommandLine cl(argc, argv, {"data", "robot", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"},
+                   {"no-verify"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
     if (!route) throw UsageError("--endpoint must be one of " + server::toolNames());
@@ -41,12 +68,12 @@ int main(int argc, char** argv) {
     OpenOptions open;
     open.verify_checksums = !cl.has("no-verify");
     open.threads = threads;
-    auto rm = Roadmap::openNewest(cl.str("data", ""), open);
-    ThreadPool pool(threads);
-    Engine engine(rm, &pool, limits);
     nlohmann::json answer;
     int status = 0;
     try {
+      std::shared_ptr<const Roadmap> rm = openRobot(cl.str("data", ""), cl.has("robot") ? cl.str("robot", "") : "", open);
+      ThreadPool pool(threads);
+      Engine engine(rm, &pool, limits);
       nlohmann::json req;  // GET routes take no body
       if (route->method == server::Method::Post) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());

@@ -45,14 +45,24 @@ std::string requestId(const httplib::Request& req, uint64_t n) {
   return plain ? given : "r" + std::to_string(n);
 }
 
+const std::string kRobotNames = "robot names are 1 to 64 of a-z, 0-9, _ and -";
+
 // Per worker thread: when the request being served started, for the access log.
 thread_local Clock::time_point t_started;
 thread_local bool t_active = false;
 
 }  // namespace
 
+static OpenOptions openOptions(const ServerConfig& c) {
+  OpenOptions open;
+  open.verify_checksums = c.verify_checksums;
+  open.threads = c.planner_threads;
+  return open;
+}
+
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
+      robots_(config_.data_dir, openOptions(config_), &pool_, config_.limits),
       admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
       started_(Clock::now()), static_files_(config_.web_dir) {
   if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
@@ -61,19 +71,22 @@ QueryServer::QueryServer(ServerConfig config)
 
 QueryServer::~QueryServer() = default;
 
+static std::string joined(const std::vector<std::string>& lines, const std::string& none) {
+  std::string out;
+  for (const std::string& l : lines) out += (out.empty() ? "" : "; ") + l;
+  return out.empty() ? none : out;
+}
+
 std::string QueryServer::reload() {
-  std::lock_guard<std::mutex> lock(reload_mu_);
-  Catalog catalog(config_.data_dir, false);
-  auto newest = catalog.newestComplete();
-  if (!newest) throw std::runtime_error(catalog.path() + ": no complete roadmap in this store");
-  auto current = engine();
-  if (current && current->roadmap().id() == newest->id) return "already serving roadmap " + newest->id;
-  OpenOptions open;
-  open.verify_checksums = config_.verify_checksums;
-  open.threads = config_.planner_threads;
-  auto rm = Roadmap::open(config_.data_dir, *newest, open);
-  std::atomic_store(&engine_, std::shared_ptr<const Engine>(std::make_shared<Engine>(rm, &pool_, config_.limits)));
-  return (current ? "switched from roadmap " + current->roadmap().id() + " to " : "serving roadmap ") + newest->id;
+  std::vector<std::string> lines = robots_.refresh();
+  std::optional<RobotStatus> default_robot = robots_.status("");
+  if (default_robot && !default_robot->mapped && default_robot->ready) try {
+      const auto eng = robots_.engine("");
+      lines.push_back("robot " + default_robot->name + " (default): serving roadmap " + eng->roadmap().id());
+    } catch (const RequestError& e) {
+      lines.push_back(e.what());
+    }
+  return joined(lines, "no robot changed");
 }
 
 int QueryServer::bind() {
@@ -94,9 +107,10 @@ int QueryServer::bind() {
 void QueryServer::serve() { http_->listen_after_bind(); }
 void QueryServer::stop() { http_->stop(); }
 
-const Route* QueryServer::routeOf(const std::string& path) const {
-  const Route* route = findRoute(path);
-  return route || !static_files_.resolve(path) ? route : findRoute("/");
+RouteMatch QueryServer::routeOf(const std::string& path) const {
+  RouteMatch match = matchRoute(path);
+  if (!match.route && !match.prefixed && static_files_.resolve(path)) match.route = findRoute("/");
+  return match;
 }
 
 void QueryServer::serveStatic(const httplib::Request& req, httplib::Response& res) const {
@@ -124,23 +138,23 @@ void QueryServer::installRoutes() {
   });
   installErrorHandlers();
   http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) { logRequest(req, res); });
-  for (const Route& route : routes()) {
-    httplib::Server::Handler handler = [this, &route](const httplib::Request& req, httplib::Response& res) {
-      switch (route.responder) {
-        case Responder::Engine: return answer(route, req, res);
-        case Responder::Health: return health(res);
-        case Responder::Metrics: return metrics(res);
-        case Responder::Batch: return batch(req, res);
-        case Responder::Static: return serveStatic(req, res);
-      }
-    };
-    if (route.responder == Responder::Static) continue;
-    if (route.method == Method::Get) http_->Get(route.path, handler);
-    else http_->Post(route.path, handler);
+  // Every path the header checks let through has a route (routeOf); one handler per method finds it,
+  // so robot prefixes and the viewer's files need no pattern of their own.
+  http_->Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
+  http_->Post("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
+}
+
+void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res) {
+  const RouteMatch match = routeOf(req.path);
+  if (!match.route) return replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
+  switch (match.route->responder) {
+    case Responder::Engine: return answer(match, req, res);
+    case Responder::Health: return health(match, res);
+    case Responder::Metrics: return metrics(res);
+    case Responder::Batch: return batch(match, req, res);
+    case Responder::Static: return serveStatic(req, res);
+    case Responder::Robots: return listRobots(res);
   }
-  // Last, so that it shadows no exact route: the viewer takes every GET the header checks let through
-  // as one of its files (routeOf).
-  http_->Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { serveStatic(req, res); });
 }
 
 void QueryServer::configureTransport() {
@@ -185,7 +199,8 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
       replyError(res, ErrorCode::InvalidHeader, std::string("more than one ") + name + " header");
       return true;
     }
-  const Route* route = routeOf(req.path);
+  const RouteMatch match = routeOf(req.path);
+  const Route* route = match.route;
   if (!route) {
     replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
     return true;
@@ -269,29 +284,84 @@ void QueryServer::installErrorHandlers() {
 void QueryServer::logRequest(const httplib::Request& req, const httplib::Response& res) {
   double seconds = t_active ? std::chrono::duration<double>(Clock::now() - t_started).count() : 0.0;
   t_active = false;
-  const Route* route = routeOf(req.path);
-  metrics_.observe(route ? route->path : "other", res.status, seconds);
+  const RouteMatch match = routeOf(req.path);
+  metrics_.observe(match.route ? match.route->path : "other", metricsRobot(match), res.status, seconds);
   std::string rid = res.get_header_value("X-Request-Id");
   std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
                printable(req.path).c_str(), res.status, seconds * 1000.0);
 }
 
-void QueryServer::health(httplib::Response& res) const {
-  auto eng = engine();
-  json body = {{"ready", eng != nullptr},
-               {"status", eng ? "ok" : "loading"},
-               {"roadmap", eng ? json(eng->roadmap().id()) : json(nullptr)},
+std::string QueryServer::metricsRobot(const RouteMatch& match) const {
+  if (!match.route || !match.route->per_robot) return "";
+  if (!match.prefixed) return robots_.defaultRobot();
+  return validRobotName(match.robot) && robots_.status(match.robot) ? match.robot : "";
+}
+
+// Unprefixed: the default robot's health, in the fields it always had; prefixed adds the robot's own.
+void QueryServer::health(const RouteMatch& match, httplib::Response& res) const {
+  std::optional<RobotStatus> robot;
+  if (match.prefixed) {
+    if (!validRobotName(match.robot)) return replyError(res, ErrorCode::RobotNotFound, "no such robot: " + kRobotNames);
+    robot = robots_.status(match.robot);
+    if (!robot && !robots_.defaultRobot().empty())
+      return replyError(res, ErrorCode::RobotNotFound, "the store holds no robot named " + match.robot);
+  } else {
+    robot = robots_.status("");
+  }
+  // The default robot is mapped at start and on reload, so an unprefixed health waits for its mapping.
+  const bool healthy = robot && (match.prefixed ? robot->ready : robot->mapped);
+  const bool unready = robot && !robot->ready && !robot->loading;
+  json body = {{"ready", healthy},
+               {"status", healthy ? "ok" : unready ? "unready" : "loading"},
+               {"roadmap", robot && robot->roadmap ? json(robot->roadmap->id) : json(nullptr)},
                {"in_flight", admission_.inFlight()},
                {"queued", admission_.queued()},
                {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
-  if (eng) body["fingerprint"] = eng->roadmap().record().fingerprint;
-  reply(res, eng ? 200 : 503, body);
+  if (robot && robot->roadmap) body["fingerprint"] = robot->roadmap->fingerprint;
+  if (unready) body["reason"] = robot->reason;
+  if (match.prefixed) {
+    body["robot"] = robot ? robot->name : match.robot;
+    body["mapped"] = robot && robot->mapped;
+  }
+  reply(res, healthy ? 200 : 503, body);
+}
+
+void QueryServer::listRobots(httplib::Response& res) const {
+  const std::string default_robot = robots_.defaultRobot();
+  if (default_robot.empty()) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+  json list = json::array();
+  for (const RobotStatus& r : robots_.statuses()) {
+    json item = {{"name", r.name},
+                 {"default", r.is_default},
+                 {"roadmap", r.roadmap ? json(r.roadmap->id) : json(nullptr)},
+                 {"fingerprint", r.roadmap ? json(r.roadmap->fingerprint) : json(nullptr)},
+                 {"ready", r.ready},
+                 {"mapped", r.mapped}};
+    if (!r.ready) item["reason"] = r.reason;
+    list.push_back(std::move(item));
+  }
+  reply(res, 200, {{"default_robot", default_robot}, {"robots", list}});
 }
 
 void QueryServer::metrics(httplib::Response& res) const {
-  auto eng = engine();
-  res.set_content(metrics_.render(eng ? eng->roadmap().id() : "", admission_.inFlight()) + admission_.render(),
+  std::vector<RobotStatus> robots = robots_.statuses();
+  std::string default_roadmap;
+  for (const RobotStatus& r : robots)
+    if (r.is_default && r.mapped) default_roadmap = r.roadmap->id;
+  res.set_content(metrics_.render(default_roadmap, admission_.inFlight()) + Metrics::renderRobots(robots) +
+                      admission_.render(),
                   "text/plain; version=0.0.4");
+}
+
+std::shared_ptr<const Engine> QueryServer::engineFor(const RouteMatch& match, httplib::Response& res) {
+  try {
+    if (match.prefixed && !validRobotName(match.robot))
+      throw RequestError(ErrorCode::RobotNotFound, "no such robot: " + kRobotNames);
+    return robots_.engine(match.prefixed ? match.robot : "");
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+    return nullptr;
+  }
 }
 
 // On the connection's own thread: waits in the FIFO queue, or answers 503 with Retry-After at once.
@@ -321,9 +391,10 @@ ConnectionWatch::Handle QueryServer::watchClient(const httplib::Request& req) {
 }
 
 // An engine route; POST queries take an admission slot (server/admission.h).
-void QueryServer::answer(const Route& route, const httplib::Request& req, httplib::Response& res) {
-  std::shared_ptr<const Engine> eng = engine();  // this request keeps its roadmap until done
-  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+  const Route& route = *match.route;
+  std::shared_ptr<const Engine> eng = engineFor(match, res);  // this request keeps its roadmap until done
+  if (!eng) return;
   if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
   // A client that goes away stops its query, queued or computing (docs/spec.md 11.1).
   const ConnectionWatch::Handle client = watchClient(req);
@@ -343,9 +414,9 @@ void QueryServer::answer(const Route& route, const httplib::Request& req, httpli
 }
 
 // Not admitted as a whole: each of its queries takes a slot like a single query (BatchSlots).
-void QueryServer::batch(const httplib::Request& req, httplib::Response& res) {
-  std::shared_ptr<const Engine> eng = engine();
-  if (!eng) return replyError(res, ErrorCode::NotReady, "the roadmap is still loading");
+void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engineFor(match, res);
+  if (!eng) return;
   try {
     const ConnectionWatch::Handle client = watchClient(req);
     DeadlineScope scope(Deadline().cancelledBy(client.flag()));

@@ -31,6 +31,8 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::UnsupportedContentEncoding: return "unsupported_content_encoding";
     case ErrorCode::Overloaded: return "overloaded";
     case ErrorCode::NotReady: return "not_ready";
+    case ErrorCode::RobotNotFound: return "robot_not_found";
+    case ErrorCode::RobotUnready: return "robot_unready";
     case ErrorCode::Internal: return "internal";
   }
   return "internal";

@@ -12,6 +12,7 @@
 #include "roadmap_server/metrics.h"
 #include "roadmap_server/static_files.h"
 #include "roadmap/engine.h"
+#include "roadmap_server/robot_registry.h"
 #include "roadmap_server/routes.h"
 
 namespace httplib {
@@ -49,16 +50,18 @@ class QueryServer {
   // Serves until stop(); returns after in-flight requests have finished.
   void serve();
   void stop();
-  // Loads the newest complete roadmap of the store and switches to it if it is new;
-  // requests already running keep the roadmap they started with. Returns what happened.
+  // Reads the store's robots (RobotRegistry::refresh: a robot in use whose newest complete roadmap
+  // changed switches to it; requests already running keep the roadmap they started with) and maps the
+  // default robot if it is not mapped; the others are mapped on first use. Throws std::runtime_error
+  // when the catalog cannot be read or holds no complete roadmap; a default robot that cannot be mapped
+  // is unready while the others serve. Returns what happened.
   std::string reload();
 
  private:
   ServerConfig config_;
   std::unique_ptr<httplib::Server> http_;
   ThreadPool pool_;
-  std::shared_ptr<const Engine> engine_;  // read and written with std::atomic_load/store
-  std::mutex reload_mu_;
+  RobotRegistry robots_;
   Admission admission_;
   std::atomic<uint64_t> request_counter_{0};
   Metrics metrics_;
@@ -67,23 +70,29 @@ class QueryServer {
   int listen_socket_ = -1;  // set by the socket-options hook, before bind
   ConnectionWatch watch_;   // cancels the queries of clients that went away
 
-  std::shared_ptr<const Engine> engine() const { return std::atomic_load(&engine_); }
   void installRoutes();
+  void dispatch(const httplib::Request& req, httplib::Response& res);
+  // The one place that maps a route's robot to its engine: the prefix's robot, or the default robot
+  // for an unprefixed route. Null after answering the request with the error.
+  std::shared_ptr<const Engine> engineFor(const RouteMatch& match, httplib::Response& res);
+  // The robot a request's metrics are labelled with: a robot of the store, or "" (not per robot, unknown).
+  std::string metricsRobot(const RouteMatch& match) const;
   void configureTransport();
   void installErrorHandlers();
   // Each true when it has answered the request with a refusal.
   bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
   bool refuseBody(const httplib::Request& req, httplib::Response& res) const;
   void logRequest(const httplib::Request& req, const httplib::Response& res);
-  void health(httplib::Response& res) const;
+  void health(const RouteMatch& match, httplib::Response& res) const;
+  void listRobots(httplib::Response& res) const;
   void metrics(httplib::Response& res) const;
-  void answer(const Route& route, const httplib::Request& req, httplib::Response& res);
+  void answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
   AdmissionSlot admit(httplib::Response& res, const Deadline& bound);
   ConnectionWatch::Handle watchClient(const httplib::Request& req);
-  void batch(const httplib::Request& req, httplib::Response& res);
+  void batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
   void serveStatic(const httplib::Request& req, httplib::Response& res) const;
-  // The route table's route of a path; the viewer's route for a file it serves.
-  const Route* routeOf(const std::string& path) const;
+  // The route table's route of a path (robot prefix included); the viewer's route for a file it serves.
+  RouteMatch routeOf(const std::string& path) const;
 };
 
 }  // namespace roadmap::server

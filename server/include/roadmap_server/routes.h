@@ -15,8 +15,9 @@ enum class Method { Get, Post };
 const char* methodName(Method m);
 
 // Who answers a route: the engine (transport-neutral), or the server itself. Static is the viewer: its
-// row "/" also stands for every file the viewer's directory serves (static_files.h).
-enum class Responder { Engine, Health, Metrics, Batch, Static };
+// row "/" also stands for every file the viewer's directory serves (static_files.h). Robots is the list of
+// the store's robots (docs/spec.md 12.3).
+enum class Responder { Engine, Health, Metrics, Batch, Static, Robots };
 
 using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
 
@@ -26,7 +27,21 @@ struct Route {
   Responder responder;
   EngineCall call = nullptr;        // for Responder::Engine
   const char* tool_name = nullptr;  // `roadmap-query --endpoint` name, for engine routes and the batch
+  bool per_robot = false;           // also served as /v1/robots/{name}/... for each robot (docs/spec.md 12.3)
 };
+
+// A path matched to its route and, under /v1/robots/{name}/, the robot it names (docs/spec.md 12.3).
+struct RouteMatch {
+  const Route* route = nullptr;  // nullptr: no such endpoint
+  bool prefixed = false;         // the path named a robot; unprefixed per-robot routes serve the default robot
+  std::string robot;             // as written in the path: check validRobotName() before echoing it
+};
+
+// The one place that maps a robot prefix to a route: "/v1/robots/NAME/REST" is the per-robot route
+// "/v1/REST" for robot NAME; any other path is its route of the table.
+RouteMatch matchRoute(const std::string& path);
+// Robot names are 1 to 64 of a-z, 0-9, '_' and '-' (docs/spec.md 12.3).
+bool validRobotName(const std::string& name);
 
 const std::vector<Route>& routes();
 // The route of an exact path, or nullptr.

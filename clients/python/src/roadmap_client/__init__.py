@@ -6,19 +6,22 @@
                                      obstacles=[Sphere([0.0, 0.1, 0.25], 0.05)]))
     print(answer.status, answer.cost, len(answer.waypoints))
 
+A store of several robots: client.robots() lists them; RoadmapClient(url, robot="arm-b") or
+client.for_robot("arm-b") asks one of them, or plan(request, robot="arm-b") for one call.
+
 Obstacles: Sphere, Box, Capsule, Points (checked when made: InvalidRequest names the field), or Obstacle
 (any JSON, unchecked).
 """
 from .client import RoadmapClient
 from .errors import ApiError, InvalidRequest, RoadmapError, TransportError
 from .models import (DEFAULT_TOLERANCE_DEG, Arc, ConfigId, ConfigLengths, DirectedGoal, FkAnswer, Health, Obstacle,
-                     Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, TipFrame, Trajectory,
-                     TrajectoryOptions, TrajectoryPoint, Waypoint)
+                     Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, RobotInfo, TipFrame,
+                     Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, Box, Capsule, Points, Sphere
 
 __version__ = "1.0.0"
 __all__ = ["RoadmapClient", "ApiError", "InvalidRequest", "RoadmapError", "TransportError", "Arc", "Box", "Capsule",
            "ConfigId", "ConfigLengths", "FkAnswer", "Health", "MAX_OBSTACLES", "MAX_POINTS", "Obstacle", "Options",
-           "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "Sphere", "Trajectory",
-           "TrajectoryOptions", "TrajectoryPoint", "Waypoint", "DEFAULT_TOLERANCE_DEG", "DirectedGoal", "ReachAnswer",
+           "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "RobotInfo", "Sphere",
+           "Trajectory", "TrajectoryOptions", "TrajectoryPoint", "Waypoint", "DEFAULT_TOLERANCE_DEG", "DirectedGoal", "ReachAnswer",
            "TipFrame"]

@@ -1,6 +1,8 @@
 """The HTTP client. Standard library only (urllib); one instance may be shared by threads."""
+import copy
 import email.utils
 import json
+import re
 import socket
 import time
 import urllib.error
@@ -8,10 +10,12 @@ import urllib.request
 from typing import Any, Callable, List, Mapping, Optional, Sequence, Union
 
 from .errors import ApiError, InvalidRequest, TransportError
-from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, Point, ReachAnswer, RoadmapInfo
+from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, Point, ReachAnswer, RoadmapInfo, RobotInfo
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, check_obstacles
 
 RequestLike = Union[PlanRequest, Mapping[str, Any]]
+
+ROBOT_NAME = re.compile(r"[a-z0-9_-]{1,64}\Z")
 
 
 class RoadmapClient:
@@ -23,12 +27,16 @@ class RoadmapClient:
              503 is raised at once as ApiError.
     max_obstacles, max_points: the server's --max-obstacles and --max-points (its defaults here); a
              PlanRequest beyond them raises InvalidRequest before it is sent. None: not checked here.
+    robot:   the robot of the store every call asks for (its routes /v1/robots/NAME/...); None: the store's
+             default robot (the unprefixed routes). Each endpoint method also takes robot= for one call.
     """
 
     def __init__(self, base_url: str = "http://127.0.0.1:8080", timeout: float = 30.0, retries: int = 3,
                  max_retry_wait: float = 10.0, sleep: Callable[[float], None] = time.sleep,
-                 max_obstacles: Optional[int] = MAX_OBSTACLES, max_points: Optional[int] = MAX_POINTS):
+                 max_obstacles: Optional[int] = MAX_OBSTACLES, max_points: Optional[int] = MAX_POINTS,
+                 robot: Optional[str] = None):
         self.base_url = base_url.rstrip("/")
+        self.robot = _checked_robot(robot)
         self.timeout = timeout
         self.retries = retries
         self.max_retry_wait = max_retry_wait
@@ -36,44 +44,60 @@ class RoadmapClient:
         self.max_obstacles = max_obstacles
         self.max_points = max_points
 
+    def for_robot(self, robot: Optional[str]) -> "RoadmapClient":
+        """A client like this one whose calls ask for `robot` (None: the default robot)."""
+        other = copy.copy(self)
+        other.robot = _checked_robot(robot)
+        return other
+
     # ---- endpoints ----
 
-    def health(self) -> Health:
-        return Health.from_json(self._call("GET", "/v1/health"))
+    def robots(self) -> List[RobotInfo]:
+        """GET /v1/robots (docs/spec.md 12.3): every robot of the store, sorted by name."""
+        return [RobotInfo.from_json(r) for r in self._call("GET", "/v1/robots").get("robots", [])]
 
-    def roadmap(self) -> RoadmapInfo:
-        return RoadmapInfo.from_json(self._call("GET", "/v1/roadmap"))
+    def health(self, robot: Optional[str] = None) -> Health:
+        return Health.from_json(self._call("GET", self._path(robot, "/health")))
 
-    def fk(self, config: Config) -> FkAnswer:
-        return FkAnswer.from_json(self._call("POST", "/v1/fk", {"config": config.to_json()}))
+    def roadmap(self, robot: Optional[str] = None) -> RoadmapInfo:
+        return RoadmapInfo.from_json(self._call("GET", self._path(robot, "/roadmap")))
 
-    def reach(self, point: Union[Point, Sequence[float]], bins: Optional[int] = None) -> ReachAnswer:
+    def fk(self, config: Config, robot: Optional[str] = None) -> FkAnswer:
+        return FkAnswer.from_json(self._call("POST", self._path(robot, "/fk"), {"config": config.to_json()}))
+
+    def reach(self, point: Union[Point, Sequence[float]], bins: Optional[int] = None,
+              robot: Optional[str] = None) -> ReachAnswer:
         """POST /v1/reach: the tip directions of the configurations of the point's cube (bins: 1 to 2048)."""
         body: dict = {"point": point.to_json()["point"] if isinstance(point, Point) else [float(v) for v in point]}
         if bins is not None:
             if isinstance(bins, bool) or not isinstance(bins, int) or not 1 <= bins <= 2048:
                 raise InvalidRequest("bins", "must be an integer in [1, 2048], got %r" % (bins,))
             body["bins"] = bins
-        return ReachAnswer.from_json(self._call("POST", "/v1/reach", body))
+        return ReachAnswer.from_json(self._call("POST", self._path(robot, "/reach"), body))
 
-    def plan(self, request: RequestLike) -> PlanAnswer:
-        return PlanAnswer.from_json(self._call("POST", "/v1/plan", self._request_json(request)))
+    def plan(self, request: RequestLike, robot: Optional[str] = None) -> PlanAnswer:
+        return PlanAnswer.from_json(self._call("POST", self._path(robot, "/plan"), self._request_json(request)))
 
-    def ik(self, request: RequestLike) -> PlanAnswer:
-        return PlanAnswer.from_json(self._call("POST", "/v1/ik", self._request_json(request)))
+    def ik(self, request: RequestLike, robot: Optional[str] = None) -> PlanAnswer:
+        return PlanAnswer.from_json(self._call("POST", self._path(robot, "/ik"), self._request_json(request)))
 
-    def plan_batch(self, queries: Sequence[RequestLike],
-                   options: Optional[Options] = None) -> List[Union[PlanAnswer, ApiError]]:
+    def plan_batch(self, queries: Sequence[RequestLike], options: Optional[Options] = None,
+                   robot: Optional[str] = None) -> List[Union[PlanAnswer, ApiError]]:
         """POST /v1/plan/batch (docs/spec.md 10.5): one result per query, in order; a query the server refused is
         an ApiError in its place (http_status 0: it has no HTTP status of its own), never raised."""
         body: dict = {"queries": [self._request_json(q, "queries[%d]." % i) for i, q in enumerate(queries)]}
         if options is not None:
             body["options"] = options.to_json()
-        answer = self._call("POST", "/v1/plan/batch", body)
+        answer = self._call("POST", self._path(robot, "/plan/batch"), body)
         results = answer.get("results")
         if not isinstance(results, list) or len(results) != len(queries):
             raise TransportError("batch answer without one result per query")
         return [ApiError.from_body(r, 0) if "error" in r else PlanAnswer.from_json(r) for r in results]
+
+    def _path(self, robot: Optional[str], endpoint: str) -> str:
+        """/v1/robots/NAME + endpoint for the call's robot (else the client's), /v1 + endpoint for neither."""
+        name = _checked_robot(robot) if robot is not None else self.robot
+        return "/v1" + endpoint if name is None else "/v1/robots/%s%s" % (name, endpoint)
 
     def _request_json(self, request: RequestLike, where: str = "") -> dict:
         if not isinstance(request, PlanRequest):
@@ -120,6 +144,12 @@ class RoadmapClient:
         except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as e:
             reason = getattr(e, "reason", e)
             raise TransportError("%s %s%s: %s" % (method, self.base_url, path, reason)) from e
+
+
+def _checked_robot(robot: Optional[str]) -> Optional[str]:
+    if robot is not None and not (isinstance(robot, str) and ROBOT_NAME.match(robot)):
+        raise InvalidRequest("robot", "must be 1 to 64 of a-z, 0-9, _ and -")
+    return robot
 
 
 def _parse(payload: bytes, status: int) -> dict:

@@ -341,6 +341,24 @@ class Health:
 
 
 @dataclass
+class RobotInfo:
+    """One robot of GET /v1/robots; roadmap and fingerprint are None for a robot without a complete roadmap."""
+    name: str
+    default: bool
+    roadmap: Optional[str]
+    fingerprint: Optional[str]
+    ready: bool
+    mapped: bool
+    reason: Optional[str] = None
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "RobotInfo":
+        return cls(j["name"], bool(j.get("default")), j.get("roadmap"), j.get("fingerprint"), bool(j.get("ready")),
+                   bool(j.get("mapped")), j.get("reason"), j)
+
+
+@dataclass
 class RoadmapInfo:
     id: str
     fingerprint: str

@@ -39,6 +39,8 @@ enum class ErrorCode {
   UnsupportedContentEncoding,
   Overloaded,
   NotReady,
+  RobotNotFound,
+  RobotUnready,
   StoreDamaged,
   Internal,
 };

@@ -1,0 +1,158 @@
+#include "roadmap_server/robot_registry.h"
+
+#include <stdexcept>
+
+#include "roadmap_server/routes.h"
+#include "roadmap_server/store_robots.h"
+
+namespace roadmap::server {
+
+struct RobotRegistry::Entry {
+  std::string name;
+  std::mutex load_mu;                    // held while this robot is mapped
+  std::optional<RoadmapRecord> newest;   // the catalog's newest complete roadmap
+  std::shared_ptr<const Engine> engine;  // mapped, or null
+  std::string failure;                   // why `newest` could not be mapped; cleared by refresh()
+  bool loading = false;
+};
+
+RobotRegistry::RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits)
+    : store_dir_(std::move(store_dir)), open_(open), pool_(pool), limits_(limits) {}
+
+std::shared_ptr<RobotRegistry::Entry> RobotRegistry::find(const std::string& name) const {
+  auto it = entries_.find(name.empty() ? default_ : name);
+  return it == entries_.end() ? nullptr : it->second;
+}
+
+std::shared_ptr<const Engine> RobotRegistry::map(Entry& e, const RoadmapRecord& record, std::string* failure) {
+  std::shared_ptr<const Engine> engine;
+  try {
+    engine = std::make_shared<Engine>(Roadmap::open(store_dir_, record, open_), pool_, limits_);
+  } catch (const std::exception& ex) {
+    *failure = "roadmap " + record.id + " cannot be mapped: " + ex.what();
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  e.loading = false;
+  const bool still_newest = e.newest && e.newest->id == record.id;
+  if (!engine) {
+    if (still_newest) e.failure = *failure;
+    return nullptr;
+  }
+  if (still_newest) e.engine = engine;
+  return engine;
+}
+
+std::vector<std::string> RobotRegistry::refresh() {
+  std::lock_guard<std::mutex> serial(refresh_mu_);
+  StoreRobots store = readStoreRobots(store_dir_);
+  bool any = false;
+  for (const StoreRobot& r : store.robots) any = any || r.newest.has_value();
+  if (!any) throw std::runtime_error(store_dir_ + "/" + kCatalogFile + ": no complete roadmap in this store");
+
+  std::vector<std::string> log;
+  std::vector<std::shared_ptr<Entry>> to_map;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    std::map<std::string, std::shared_ptr<Entry>> next;
+    for (const StoreRobot& r : store.robots) {
+      auto it = entries_.find(r.name);
+      std::shared_ptr<Entry> e = it != entries_.end() ? it->second : std::make_shared<Entry>();
+      if (it == entries_.end()) {
+        e->name = r.name;
+        if (catalog_read_) log.push_back("robot " + r.name + ": new in the store");
+      }
+      const bool in_use = e->engine || !e->failure.empty();
+      e->newest = r.newest;
+      e->failure.clear();
+      if (!r.newest) e->failure = "no complete roadmap for this robot in the store";
+      else if (in_use && (!e->engine || e->engine->roadmap().id() != r.newest->id)) to_map.push_back(e);
+      next[r.name] = e;
+    }
+    for (const auto& [name, e] : entries_)
+      if (!next.count(name)) log.push_back("robot " + name + ": no longer in the store");
+    entries_ = std::move(next);
+    default_ = store.default_robot;
+    catalog_read_ = true;
+  }
+  for (const std::shared_ptr<Entry>& e : to_map) {
+    std::lock_guard<std::mutex> loading(e->load_mu);
+    std::optional<RoadmapRecord> record;
+    std::string before;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      record = e->newest;
+      if (e->engine) before = e->engine->roadmap().id();
+      if (!e->engine) e->loading = true;
+    }
+    if (!record || before == record->id) continue;
+    std::string failure;
+    if (map(*e, *record, &failure))
+      log.push_back("robot " + e->name + ": " +
+                    (before.empty() ? "serving roadmap " : "switched from roadmap " + before + " to ") + record->id);
+    else
+      log.push_back("robot " + e->name + ": " + failure +
+                    (before.empty() ? "" : "; still serving roadmap " + before));
+  }
+  return log;
+}
+
+std::shared_ptr<const Engine> RobotRegistry::engine(const std::string& name) {
+  std::shared_ptr<Entry> e;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!catalog_read_) throw RequestError(ErrorCode::NotReady, "the roadmap is still loading");
+    if (!name.empty() && !validRobotName(name))
+      throw RequestError(ErrorCode::RobotNotFound, "no such robot: robot names are 1 to 64 of a-z, 0-9, _ and -");
+    e = find(name);
+    if (!e) throw RequestError(ErrorCode::RobotNotFound, "the store holds no robot named " + name);
+    if (e->engine) return e->engine;
+    if (!e->failure.empty()) throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
+  }
+  std::lock_guard<std::mutex> loading(e->load_mu);  // requests for a robot being mapped wait here
+  std::optional<RoadmapRecord> record;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (e->engine) return e->engine;
+    if (!e->failure.empty()) throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
+    record = e->newest;
+    e->loading = true;
+  }
+  std::string failure;
+  std::shared_ptr<const Engine> engine = map(*e, *record, &failure);
+  if (!engine) throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + failure);
+  return engine;
+}
+
+RobotStatus RobotRegistry::statusOf(const Entry& e) const {
+  RobotStatus s;
+  s.name = e.name;
+  s.is_default = e.name == default_;
+  s.mapped = e.engine != nullptr;
+  s.loading = e.loading && !s.mapped;
+  s.ready = s.mapped || (e.newest && e.failure.empty() && !s.loading);
+  if (!s.ready) s.reason = s.loading ? "its roadmap is being mapped" : e.failure;
+  if (e.engine) s.roadmap = e.engine->roadmap().record();
+  else s.roadmap = e.newest;
+  return s;
+}
+
+std::vector<RobotStatus> RobotRegistry::statuses() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<RobotStatus> out;
+  for (const auto& [name, e] : entries_) out.push_back(statusOf(*e));
+  return out;
+}
+
+std::optional<RobotStatus> RobotRegistry::status(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::shared_ptr<Entry> e = find(name);
+  if (!e) return std::nullopt;
+  return statusOf(*e);
+}
+
+std::string RobotRegistry::defaultRobot() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return default_;
+}
+
+}  // namespace roadmap::server
