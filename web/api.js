@@ -23,8 +23,21 @@ async function call(method, path, body) {
   return data;
 }
 
-export const roadmapInfo = () => call("GET", "/v1/roadmap");
-export const fk = (config) => call("POST", "/v1/fk", { config });
+// The robot every call below asks for (docs/spec.md 12.3): its routes /v1/robots/NAME/...; null: the
+// unprefixed routes, the store's default robot (and all an older server has).
+let robotPrefix = "/v1";
+export function useRobot(name) {
+  robotPrefix = name ? `/v1/robots/${encodeURIComponent(name)}` : "/v1";
+}
+export const prefix = () => robotPrefix;
+
+// The store's robots, or null from a server without GET /v1/robots.
+export const robots = () => call("GET", "/v1/robots").catch((e) => {
+  if (e.status === 404) return null;
+  throw e;
+});
+export const roadmapInfo = () => call("GET", robotPrefix + "/roadmap");
+export const fk = (config) => call("POST", robotPrefix + "/fk", { config });
 
 // Options a server may not know yet (older servers lack them); a server that refuses one as unknown gets
 // the request again without it, and the caller learns which were dropped.
@@ -38,7 +51,7 @@ export async function query(endpoint, request) {
   const dropped = [];
   for (let attempt = 0; attempt < 6; attempt++) {
     try {
-      return { answer: await call("POST", "/v1/" + endpoint, req), dropped, refused: attempt };
+      return { answer: await call("POST", `${robotPrefix}/${endpoint}`, req), dropped, refused: attempt };
     } catch (e) {
       const traj = req.options && req.options.trajectory;
       if (e.code === "too_many_points" && traj) {

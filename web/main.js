@@ -10,6 +10,7 @@ const TRAJECTORY_DT = 0.02;  // seconds between trajectory samples asked of the 
 const MAX_PATH_POINTS = 600;  // tip path samples drawn per motion
 
 const state = {
+  robots: null, robotName: null,  // GET /v1/robots' list (null: an older server) and the robot shown
   info: null, robot: null, cubeSize: 0.01,
   start: { kind: "id", id: 0 }, startLengths: null,
   goal: [0.1, 0.2, 0.3],
@@ -20,7 +21,7 @@ const state = {
   refusedOnPurpose: 0,
 };
 const scene = new Scene3D($("view"));
-window.viewer = { state, scene, toApi };  // read by the browser test
+window.viewer = { state, scene, toApi, api };  // read by the browser test
 
 function setBusy(kind, text) {
   document.body.dataset.state = kind;
@@ -318,18 +319,56 @@ function wire() {
   scene.onObstacleMoved = moveObstacle;
 }
 
-async function init() {
-  wire();
-  setBusy("loading", "");
+// The robot's own roadmap: its geometry (section lengths, offsets) for drawing, its cube size, a start pose.
+async function loadRobot(name) {
+  api.useRobot(name);
+  state.robotName = name;
   state.info = await api.roadmapInfo();
   state.robot = state.info.robot;
   state.cubeSize = state.info.cube_size;
   scene.setRobot(state.robot);
+  const r = state.robot;
   $("roadmap-info").textContent = `${state.info.id}: ${state.info.configurations.toLocaleString("en")} ` +
-    `configurations, ${state.info.nonempty_cubes.toLocaleString("en")} cubes of ${state.cubeSize * 100} cm`;
+    `configurations, ${state.info.nonempty_cubes.toLocaleString("en")} cubes of ${state.cubeSize * 100} cm; ` +
+    `sections of ${(r.L * 100).toFixed(1)} cm` + (r.sigma ? `, joints of ${(r.sigma * 100).toFixed(1)} cm` : "");
   const n = state.info.configurations;
   await setStartId(n > 123456789 ? 123456789 : Math.floor(n / 3));
   setGoal(state.goal);
+}
+
+function fillRobots(list) {
+  const select = $("robot");
+  select.replaceChildren(...list.robots.map((r) => {
+    const o = document.createElement("option");
+    o.value = r.name;
+    o.textContent = r.name + (r.default ? " (default)" : "") + (r.ready ? "" : " - unready");
+    o.disabled = !r.ready;
+    return o;
+  }));
+  $("robot-row").hidden = false;
+}
+
+async function switchRobot(name) {
+  setBusy("loading", "loading robot " + name);
+  clearAnswers();
+  await loadRobot(name);
+  selectObstacle(state.selected);
+  setBusy("idle", "");
+}
+
+async function init() {
+  wire();
+  setBusy("loading", "");
+  state.robots = await api.robots();
+  let name = null;
+  if (state.robots) {
+    fillRobots(state.robots);
+    name = state.robots.default_robot;
+    $("robot").value = name;
+    $("robot").addEventListener("change", () =>
+      switchRobot($("robot").value).catch((e) => setBusy("error", "cannot load the robot: " + e.message)));
+  }
+  await loadRobot(name);
   selectObstacle(-1);
   setBusy("idle", "");
   requestAnimationFrame(tick);
