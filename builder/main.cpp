@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     } else {
       res = buildRoadmap(opt);
       Catalog catalog(opt.store_dir, true);
-      for (const std::string& note : applyRetention(catalog, opt.store_dir, keep))
+      for (const std::string& note : applyRetention(catalog, opt.store_dir, opt.robot_name, keep))
         std::fprintf(stderr, "roadmap-build: %s\n", note.c_str());
     }
     printSummary(res, cl.has("json"));

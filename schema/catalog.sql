@@ -1,6 +1,8 @@
--- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (2).
--- Version 2 adds status 'removed' (a complete roadmap deleted by retention, roadmap-build --keep);
--- a builder migrates a version 1 catalog, readers read both.
+-- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (3).
+-- Version 2 adds status 'removed' (a complete roadmap deleted by retention, roadmap-build --keep).
+-- Version 3 adds named robots (docs/spec.md 12.3): table robots, roadmaps.robot_name, setting default_robot.
+-- A builder migrates a version 1 or 2 catalog in one transaction, its roadmaps becoming robot 'default'
+-- (then the default robot); readers read versions 1 to 3, an older one as the single robot 'default'.
 -- A roadmap is served only when status = 'complete'; that update and its shard rows
 -- are written in one transaction after the shard directory has been synced and renamed.
 CREATE TABLE IF NOT EXISTS roadmaps (
@@ -26,7 +28,22 @@ CREATE TABLE IF NOT EXISTS roadmaps (
   build_seconds        REAL,
   threads              INTEGER,
   builder_pid          INTEGER NOT NULL,
-  builder_host         TEXT NOT NULL
+  builder_host         TEXT NOT NULL,
+  robot_name           TEXT NOT NULL REFERENCES robots(name)
+);
+
+-- A robot is listed from its first build on; description is the robot description (schema/robot.schema.json,
+-- canonical JSON, with its name and discretization) of its newest published roadmap, else of its first build.
+CREATE TABLE IF NOT EXISTS robots (
+  name        TEXT PRIMARY KEY,                -- 1-64 of [a-z0-9_-], starting with a letter or digit
+  description TEXT NOT NULL,
+  created_at  TEXT NOT NULL                    -- UTC, ISO 8601
+);
+
+-- Store settings; key 'default_robot': the robot the unprefixed routes serve.
+CREATE TABLE IF NOT EXISTS settings (
+  key   TEXT PRIMARY KEY,
+  value TEXT NOT NULL
 );
 
 CREATE TABLE IF NOT EXISTS shards (
@@ -49,3 +66,4 @@ CREATE TABLE IF NOT EXISTS build_log (
 );
 
 CREATE INDEX IF NOT EXISTS roadmaps_by_status ON roadmaps (status, completed_at);
+CREATE INDEX IF NOT EXISTS roadmaps_by_robot ON roadmaps (robot_name, status, completed_at);

@@ -18,6 +18,10 @@ roadmap_test(kinematics_test)
 roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
+roadmap_test(fleet_store_test)
+# The migration tests read PRAGMA user_version themselves and copy a store written before named robots.
+target_link_libraries(fleet_store_test PRIVATE SQLite::SQLite3)
+target_compile_definitions(fleet_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 roadmap_test(planner_test)
 roadmap_test(obstacles_test)
 roadmap_test(motion_check_test)

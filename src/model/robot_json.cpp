@@ -61,4 +61,56 @@ nlohmann::json discretizationToJson(const Discretization& disc) {
           {"cube_size", disc.cube_size}};
 }
 
+NamedRobot namedRobotFromJson(const nlohmann::json& j, const NamedRobot& fallback) {
+  if (!j.is_object()) throw std::invalid_argument("robot description: must be a JSON object");
+  NamedRobot out = fallback;
+  nlohmann::json model = nlohmann::json::object();
+  for (const auto& [key, value] : j.items()) {
+    if (key == "name") {
+      if (!value.is_string()) throw std::invalid_argument("robot description: 'name' must be a string");
+      out.name = value.get<std::string>();
+    } else if (key == "discretization") {
+      if (!value.is_object()) throw std::invalid_argument("robot description: 'discretization' must be an object");
+      for (const auto& [k, v] : value.items()) {
+        const std::string field = "discretization." + k;
+        if (k == "samples_per_actuator") {
+          if (!v.is_number_integer()) throw std::invalid_argument("robot description: '" + field + "' must be an integer");
+          const int64_t n = v.get<int64_t>();
+          if (n < 2 || n > 1024) throw std::invalid_argument("robot description: '" + field + "' must be in [2, 1024]");
+          out.disc.samples_per_actuator = static_cast<int>(n);
+        } else if (k == "length_min") out.disc.length_min = finiteNumber(v, field);
+        else if (k == "length_max") out.disc.length_max = finiteNumber(v, field);
+        else if (k == "cube_size") out.disc.cube_size = finiteNumber(v, field);
+        else throw std::invalid_argument("robot description: unknown field '" + field + "'");
+      }
+    } else {
+      model[key] = value;
+    }
+  }
+  // Fields the file leaves out keep the fallback's values, not the defaults of docs/spec.md 1.
+  nlohmann::json merged = robotToJson(fallback.robot);
+  for (const auto& [key, value] : model.items()) {
+    if (key == "ellipse" && value.is_object()) {
+      for (const auto& [k, v] : value.items()) merged["ellipse"][k] = v;
+    } else {
+      merged[key] = value;
+    }
+  }
+  out.robot = robotFromJson(merged);
+  checkRobotName(out.name);
+  try {
+    validate(out.disc);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("robot description: ") + e.what());
+  }
+  return out;
+}
+
+nlohmann::json namedRobotToJson(const NamedRobot& r) {
+  nlohmann::json j = robotToJson(r.robot);
+  j["name"] = r.name;
+  j["discretization"] = discretizationToJson(r.disc);
+  return j;
+}
+
 }  // namespace roadmap

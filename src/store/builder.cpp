@@ -158,6 +158,7 @@ class Build {
   }
 
   void beginRecord() {
+    rec_.robot_name = opt_.robot_name;
     rec_.robot = opt_.robot;
     rec_.disc = opt_.disc;
     rec_.fingerprint = fingerprintHex(fp_);
@@ -170,7 +171,9 @@ class Build {
     tmp_dir_ = roadmaps_dir_ + "/.tmp-" + rec_.id;
     final_dir_ = opt_.store_dir + "/" + rec_.directory;
     catalog_.beginBuild(rec_);
-    catalog_.log(rec_.id, "info", "build started: " + std::to_string(samples_.configurationCount()) +
+    catalog_.setDefaultRobotIfUnset(rec_.robot_name);  // a store's first robot is its default
+    catalog_.log(rec_.id, "info", "build of robot " + rec_.robot_name + " started: " +
+                                      std::to_string(samples_.configurationCount()) +
                                       " configurations, " + std::to_string(threads_) + " threads");
   }
 
@@ -340,6 +343,7 @@ class Build {
 
 BuildResult buildRoadmap(const BuildOptions& opt) {
   validate(opt.disc);
+  checkRobotName(opt.robot_name);
   notify(opt, setAsideUnreadableCatalog(opt.store_dir));  // before Build opens the catalog
   return Build(opt).run();
 }

@@ -59,11 +59,26 @@ class Statement {
   }
 };
 
-const char* kColumns =
+// The columns of versions 1 and 2 (version 3 adds robot_name last).
+const char* kColumnsV2 =
     "id, status, directory, created_at, completed_at, robot_json, samples_per_actuator, length_min, length_max, "
     "cube_size, format_version, fingerprint, samples_per_section, configurations, nonempty_cubes, bbox_min_x, "
     "bbox_min_y, bbox_min_z, bbox_max_x, bbox_max_y, bbox_max_z, grid_origin_x, grid_origin_y, grid_origin_z, "
     "grid_nx, grid_ny, grid_nz, build_seconds, threads";
+const char* kStoredColumnsV2 =
+    "id, status, directory, created_at, completed_at, robot_json, samples_per_actuator, length_min, length_max, "
+    "cube_size, format_version, fingerprint, samples_per_section, configurations, nonempty_cubes, bbox_min_x, "
+    "bbox_min_y, bbox_min_z, bbox_max_x, bbox_max_y, bbox_max_z, grid_origin_x, grid_origin_y, grid_origin_z, "
+    "grid_nx, grid_ny, grid_nz, build_seconds, threads, builder_pid, builder_host";
+
+// The robot description a roadmap was built from, canonical (schema/robot.schema.json).
+std::string descriptionOf(const RoadmapRecord& r) {
+  NamedRobot named;
+  named.name = r.robot_name;
+  named.robot = r.robot;
+  named.disc = r.disc;
+  return namedRobotToJson(named).dump();
+}
 
 }  // namespace
 
@@ -90,41 +105,60 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
   }
   Statement version(db_, "PRAGMA user_version", path_);
   version.step();
-  int64_t v = version.integer(0);
-  if (v == 0) {
-    if (!create) throw std::runtime_error(path_ + ": not a roadmap catalog (schema version 0)");
-    exec("BEGIN IMMEDIATE");
-    exec(kCatalogSql);
-    exec("PRAGMA user_version = " + std::to_string(kCatalogSchemaVersion));
-    exec("COMMIT");
-  } else if (v == 1 && create) {
-    migrateFrom1();
-  } else if (v != kCatalogSchemaVersion && !(v == 1 && !create)) {
-    throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads " +
-                             std::to_string(kCatalogSchemaVersion));
-  }
+  const int64_t v = version.integer(0);
+  if (v < 0 || v > kCatalogSchemaVersion || (v == 0 && !create))
+    throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads 1 to " +
+                             std::to_string(kCatalogSchemaVersion) + (v == 0 ? " (not a roadmap catalog)" : ""));
+  schema_version_ = static_cast<int>(v);
+  if (create && v < kCatalogSchemaVersion) migrate(schema_version_);
 }
 
 Catalog::~Catalog() { sqlite3_close(db_); }
 
-// Version 2 only widens the status CHECK; SQLite cannot alter a CHECK, so the table is rebuilt.
-void Catalog::migrateFrom1() {
-  std::string ddl = kCatalogSql;
-  const std::string head = "CREATE TABLE IF NOT EXISTS roadmaps (";
-  const size_t begin = ddl.find(head), end = ddl.find(");", begin);
-  if (begin == std::string::npos || end == std::string::npos) throw std::logic_error("catalog DDL has no roadmaps table");
-  std::string table = "CREATE TABLE roadmaps_v2 (" + ddl.substr(begin + head.size(), end + 2 - begin - head.size());
+// Versions 1 and 2 to 3 in one transaction: the roadmaps table is rebuilt (SQLite cannot alter a CHECK, nor
+// add a NOT NULL column without a default), its rows becoming robot 'default', which becomes the default.
+void Catalog::migrate(int from) {
   exec("BEGIN IMMEDIATE");
   try {
-    exec(table);
-    exec("INSERT INTO roadmaps_v2 SELECT * FROM roadmaps");
-    exec("DROP TABLE roadmaps");
-    exec("ALTER TABLE roadmaps_v2 RENAME TO roadmaps");
-    exec("CREATE INDEX IF NOT EXISTS roadmaps_by_status ON roadmaps (status, completed_at)");
+    Statement version(db_, "PRAGMA user_version", path_);  // another builder may have migrated meanwhile
+    version.step();
+    from = static_cast<int>(version.integer(0));
+    if (from == 0) {
+      exec(kCatalogSql);
+    } else if (from < kCatalogSchemaVersion) {
+      std::string ddl = kCatalogSql;
+      const std::string head = "CREATE TABLE IF NOT EXISTS roadmaps (";
+      const size_t begin = ddl.find(head), end = ddl.find(");", begin);
+      if (begin == std::string::npos || end == std::string::npos)
+        throw std::logic_error("catalog DDL has no roadmaps table");
+      exec("CREATE TABLE roadmaps_v3 (" + ddl.substr(begin + head.size(), end + 2 - begin - head.size()));
+      exec(std::string("INSERT INTO roadmaps_v3 (") + kStoredColumnsV2 + ", robot_name) SELECT " + kStoredColumnsV2 +
+           ", '" + kDefaultRobotName + "' FROM roadmaps");
+      exec("DROP TABLE roadmaps");
+      exec("ALTER TABLE roadmaps_v3 RENAME TO roadmaps");
+      exec(kCatalogSql);  // robots, settings, indexes
+      schema_version_ = kCatalogSchemaVersion;
+      auto rows = query("ORDER BY status = 'complete' DESC, completed_at DESC, created_at DESC LIMIT 1", nullptr);
+      if (!rows.empty()) {
+        std::string first_created;
+        {
+          Statement oldest(db_, "SELECT MIN(created_at) FROM roadmaps", path_);
+          oldest.step();
+          first_created = oldest.text(0);
+        }
+        Statement robot(db_, "INSERT INTO robots (name, description, created_at) VALUES (?, ?, ?)", path_);
+        robot.bind(1, std::string(kDefaultRobotName)).bind(2, descriptionOf(rows.front())).bind(3, first_created);
+        robot.step();
+        Statement setting(db_, "INSERT INTO settings (key, value) VALUES ('default_robot', ?)", path_);
+        setting.bind(1, std::string(kDefaultRobotName)).step();
+      }
+    }
     exec("PRAGMA user_version = " + std::to_string(kCatalogSchemaVersion));
     exec("COMMIT");
+    schema_version_ = kCatalogSchemaVersion;
   } catch (...) {
     sqlite3_exec(db_, "ROLLBACK", nullptr, nullptr, nullptr);
+    schema_version_ = from;
     throw;
   }
 }
@@ -169,15 +203,20 @@ void Catalog::exec(const std::string& sql) {
 }
 
 void Catalog::beginBuild(const RoadmapRecord& r) {
+  checkRobotName(r.robot_name);
+  {
+    Statement robot(db_, "INSERT OR IGNORE INTO robots (name, description, created_at) VALUES (?, ?, ?)", path_);
+    robot.bind(1, r.robot_name).bind(2, descriptionOf(r)).bind(3, r.created_at).step();
+  }
   Statement s(db_,
               "INSERT INTO roadmaps (id, status, directory, created_at, robot_json, samples_per_actuator, length_min, "
-              "length_max, cube_size, format_version, fingerprint, threads, builder_pid, builder_host) "
-              "VALUES (?, 'building', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              "length_max, cube_size, format_version, fingerprint, threads, builder_pid, builder_host, robot_name) "
+              "VALUES (?, 'building', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
               path_);
   s.bind(1, r.id).bind(2, r.directory).bind(3, r.created_at).bind(4, robotToJson(r.robot).dump());
   s.bind(5, int64_t{r.disc.samples_per_actuator}).bind(6, r.disc.length_min).bind(7, r.disc.length_max);
   s.bind(8, r.disc.cube_size).bind(9, int64_t{r.format_version}).bind(10, r.fingerprint);
-  s.bind(11, int64_t{r.threads}).bind(12, int64_t{getpid()}).bind(13, hostName());
+  s.bind(11, int64_t{r.threads}).bind(12, int64_t{getpid()}).bind(13, hostName()).bind(14, r.robot_name);
   s.step();
 }
 
@@ -198,6 +237,8 @@ void Catalog::publish(const RoadmapRecord& r) {
     u.bind(17, r.build_seconds).bind(18, r.id);
     u.step();
     if (sqlite3_changes(db_) != 1) throw std::runtime_error(path_ + ": roadmap " + r.id + " is not in status building");
+    Statement robot(db_, "UPDATE robots SET description = ? WHERE name = ?", path_);
+    robot.bind(1, descriptionOf(r)).bind(2, r.robot_name).step();
     for (const ShardRecord& sh : r.shards) {
       Statement s(db_,
                   "INSERT INTO shards (roadmap_id, shard_index, file_name, cube_begin, cube_end, id_count, bytes, "
@@ -245,7 +286,8 @@ int Catalog::abandonStaleBuilds() {
 
 std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::string* param) {
   std::vector<RoadmapRecord> out;
-  Statement s(db_, std::string("SELECT ") + kColumns + " FROM roadmaps " + where, path_);
+  const std::string columns = std::string(kColumnsV2) + (hasRobots() ? ", robot_name" : ", 'default'");
+  Statement s(db_, "SELECT " + columns + " FROM roadmaps " + where, path_);
   if (param) s.bind(1, *param);
   while (s.step()) {
     RoadmapRecord r;
@@ -279,6 +321,7 @@ std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::s
     r.grid.nz = static_cast<int32_t>(s.integer(26));
     r.build_seconds = s.real(27);
     r.threads = static_cast<int>(s.integer(28));
+    r.robot_name = s.text(29);
     out.push_back(std::move(r));
   }
   for (RoadmapRecord& r : out) {
@@ -302,8 +345,13 @@ std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::s
   return out;
 }
 
-std::optional<RoadmapRecord> Catalog::newestComplete() {
-  auto rows = query("WHERE status = 'complete' ORDER BY completed_at DESC, id DESC LIMIT 1", nullptr);
+std::optional<RoadmapRecord> Catalog::newestComplete() { return newestComplete(defaultRobot()); }
+
+std::optional<RoadmapRecord> Catalog::newestComplete(const std::string& robot) {
+  std::vector<RoadmapRecord> rows;
+  const char* newest = "status = 'complete' ORDER BY completed_at DESC, id DESC LIMIT 1";
+  if (hasRobots()) rows = query(std::string("WHERE robot_name = ? AND ") + newest, &robot);
+  else if (robot == kDefaultRobotName) rows = query(std::string("WHERE ") + newest, nullptr);
   if (rows.empty()) return std::nullopt;
   return rows.front();
 }
@@ -314,6 +362,51 @@ std::optional<RoadmapRecord> Catalog::find(const std::string& id) {
   return rows.front();
 }
 
-std::vector<RoadmapRecord> Catalog::list() { return query("ORDER BY created_at", nullptr); }
+std::vector<RoadmapRecord> Catalog::list() { return query("ORDER BY created_at, id", nullptr); }
+
+std::vector<RoadmapRecord> Catalog::list(const std::string& robot) {
+  if (hasRobots()) return query("WHERE robot_name = ? ORDER BY created_at, id", &robot);
+  return robot == kDefaultRobotName ? list() : std::vector<RoadmapRecord>{};
+}
+
+std::vector<RobotRecord> Catalog::robots() {
+  std::vector<RobotRecord> out;
+  if (!hasRobots()) {  // one robot 'default' if the store has a roadmap
+    auto rows = query("ORDER BY status = 'complete' DESC, completed_at DESC, created_at DESC LIMIT 1", nullptr);
+    if (rows.empty()) return out;
+    Statement oldest(db_, "SELECT MIN(created_at) FROM roadmaps", path_);
+    oldest.step();
+    out.push_back({kDefaultRobotName, descriptionOf(rows.front()), oldest.text(0)});
+    return out;
+  }
+  Statement s(db_, "SELECT name, description, created_at FROM robots ORDER BY name", path_);
+  while (s.step()) out.push_back({s.text(0), s.text(1), s.text(2)});
+  return out;
+}
+
+std::optional<RobotRecord> Catalog::robot(const std::string& name) {
+  for (RobotRecord& r : robots())
+    if (r.name == name) return std::move(r);
+  return std::nullopt;
+}
+
+std::string Catalog::defaultRobot() {
+  if (!hasRobots()) return kDefaultRobotName;
+  Statement s(db_, "SELECT value FROM settings WHERE key = 'default_robot'", path_);
+  return s.step() ? s.text(0) : std::string(kDefaultRobotName);
+}
+
+void Catalog::setDefaultRobot(const std::string& name) {
+  checkRobotName(name);
+  Statement s(db_, "INSERT OR REPLACE INTO settings (key, value) VALUES ('default_robot', ?)", path_);
+  s.bind(1, name).step();
+}
+
+bool Catalog::setDefaultRobotIfUnset(const std::string& name) {
+  checkRobotName(name);
+  Statement s(db_, "INSERT OR IGNORE INTO settings (key, value) VALUES ('default_robot', ?)", path_);
+  s.bind(1, name).step();
+  return sqlite3_changes(db_) == 1;
+}
 
 }  // namespace roadmap

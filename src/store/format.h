@@ -13,7 +13,7 @@ constexpr uint32_t kEndianTag = 0x01020304u;  // reads 04 03 02 01 on disk: litt
 constexpr uint32_t kShardHeaderSize = 128;
 constexpr uint32_t kSectionAlignment = 64;  // offsets table and id array start on 64-byte boundaries
 
-constexpr int kCatalogSchemaVersion = 2;  // PRAGMA user_version of catalog.sqlite (readers also read 1)
+constexpr int kCatalogSchemaVersion = 3;  // PRAGMA user_version of catalog.sqlite (readers also read 1, 2)
 constexpr const char* kRoadmapsDir = "roadmaps";
 
 #pragma pack(push, 1)

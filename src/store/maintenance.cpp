@@ -93,6 +93,7 @@ json manifestJson(const RoadmapRecord& r) {
           {"directory", r.directory},
           {"created_at", r.created_at},
           {"completed_at", r.completed_at},
+          {"robot_name", r.robot_name},
           {"robot", robotToJson(r.robot)},
           {"samples_per_actuator", r.disc.samples_per_actuator},
           {"length_min", r.disc.length_min},
@@ -120,6 +121,8 @@ RoadmapRecord manifestRecord(const json& j) {
     r.directory = j.at("directory").get<std::string>();
     r.created_at = j.at("created_at").get<std::string>();
     r.completed_at = j.at("completed_at").get<std::string>();
+    r.robot_name = j.value("robot_name", std::string(kDefaultRobotName));  // absent before docs/spec.md 12.3
+    checkRobotName(r.robot_name);
     r.robot = robotFromJson(j.at("robot"));
     r.disc.samples_per_actuator = j.at("samples_per_actuator").get<int>();
     r.disc.length_min = j.at("length_min").get<double>();
@@ -212,10 +215,11 @@ std::vector<std::string> adoptOrphanRoadmaps(Catalog& catalog, const std::string
   return notes;
 }
 
-std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, int keep) {
+std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, const std::string& robot,
+                                        int keep) {
   if (keep < 1) throw std::invalid_argument("retention must keep at least the newest roadmap");
   std::vector<RoadmapRecord> complete;
-  for (RoadmapRecord& r : catalog.list())
+  for (RoadmapRecord& r : catalog.list(robot))
     if (r.status == "complete") complete.push_back(std::move(r));
   // The order of Catalog::newestComplete(): the first is the one servers load.
   std::sort(complete.begin(), complete.end(), [](const RoadmapRecord& a, const RoadmapRecord& b) {
@@ -228,7 +232,8 @@ std::vector<std::string> applyRetention(Catalog& catalog, const std::string& sto
   std::vector<std::string> notes;
   for (size_t i = keep; i < complete.size(); ++i) {
     removeTree(store_dir + "/" + complete[i].directory);
-    notes.push_back("removed roadmap " + complete[i].id + " (keeping the " + std::to_string(keep) + " newest)");
+    notes.push_back("removed roadmap " + complete[i].id + " of robot " + robot + " (keeping its " +
+                    std::to_string(keep) + " newest)");
   }
   return notes;
 }

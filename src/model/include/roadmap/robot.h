@@ -4,6 +4,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 
 namespace roadmap {
 
@@ -35,5 +36,21 @@ constexpr int kSections = 3;
 
 // Checks ranges; throws std::invalid_argument naming the field.
 void validate(const Discretization& disc);
+
+// A robot of a fleet (docs/spec.md 12.3): what one robot description file says (schema/robot.schema.json).
+// The name identifies the robot in a store and in URLs; it plays no part in the roadmap's content.
+struct NamedRobot {
+  std::string name = "default";
+  RobotDescription robot;
+  Discretization disc;
+};
+
+constexpr const char* kDefaultRobotName = "default";
+constexpr size_t kMaxRobotNameLength = 64;
+
+// 1-64 characters of [a-z0-9_-], the first a letter or digit.
+bool isValidRobotName(const std::string& name);
+// Throws std::invalid_argument naming the name (quoted only when it is printable, never raw bytes).
+void checkRobotName(const std::string& name);
 
 }  // namespace roadmap

@@ -15,6 +15,7 @@ constexpr uint64_t kDefaultShardIds = 64ull << 20;
 
 struct BuildOptions {
   std::string store_dir;
+  std::string robot_name = kDefaultRobotName;  // the robot whose new version this is (docs/spec.md 12.3)
   RobotDescription robot;
   Discretization disc;
   int threads = 0;                         // 0: every core

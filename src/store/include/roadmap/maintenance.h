@@ -30,10 +30,12 @@ std::vector<std::string> setAsideUnreadableCatalog(const std::string& store_dir)
 // verify; a directory that does not verify is renamed to .unrecovered-<name> (kept, never served).
 std::vector<std::string> adoptOrphanRoadmaps(Catalog& catalog, const std::string& store_dir);
 
-// Keeps the `keep` (>= 1) newest complete roadmaps, so the one servers load is always kept. The others are
-// marked 'removed' in one transaction first (no server starting or reloading picks them after it), then
-// their directories deleted; a server still mapping one keeps its mapping (unlink never unmaps).
-std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, int keep);
+// Keeps the `keep` (>= 1) newest complete roadmaps of `robot`, so the one servers load for it is always kept;
+// other robots' roadmaps are left alone. The others are marked 'removed' in one transaction first (no
+// server starting or reloading picks them after it), then their directories deleted; a server still
+// mapping one keeps its mapping (unlink never unmaps).
+std::vector<std::string> applyRetention(Catalog& catalog, const std::string& store_dir, const std::string& robot,
+                                        int keep);
 
 // One builder at a time in a store: an exclusive flock on DIR/.build-lock, held while it lives (the kernel
 // drops it when the process dies). A second builder waits (saying so through `notice`) until the first is

@@ -1,0 +1,285 @@
+// Named robots in one store (docs/spec.md 12.3): the catalog, the robot description file, the migration of
+// a store written before named robots, retention per robot.
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <cstdlib>
+#include <fstream>
+
+#include "roadmap/fingerprint.h"
+#include "roadmap/maintenance.h"
+#include "roadmap/reader.h"
+#include "roadmap/robot_json.h"
+#include "test_support.h"
+
+using namespace roadmap;
+using roadmap::testing::scratchDir;
+
+namespace {
+
+BuildResult buildRobot(const std::string& store, const std::string& name, RobotDescription robot = {},
+                       int samples = 6) {
+  BuildOptions opt;
+  opt.store_dir = store;
+  opt.robot_name = name;
+  opt.robot = robot;
+  opt.disc.samples_per_actuator = samples;
+  opt.disc.cube_size = 0.05;
+  opt.threads = 2;
+  return buildRoadmap(opt);
+}
+
+std::string copyFixture(const std::string& name) {
+  std::string to = scratchDir(name);
+  std::string cmd = "cp -a '" ROADMAP_FIXTURES "/catalog-v2-store/.' '" + to + "/'";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  return to;
+}
+
+int userVersion(const std::string& store) {
+  sqlite3* db = nullptr;
+  sqlite3_open_v2((store + "/" + kCatalogFile).c_str(), &db, SQLITE_OPEN_READONLY, nullptr);
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &st, nullptr);
+  sqlite3_step(st);
+  int v = sqlite3_column_int(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return v;
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(RobotName, AcceptsOnlyUrlSafeNamesAndNamesTheBadOne) {
+  for (const char* good : {"a", "0", "arm-1", "arm_b", "x0123456789012345678901234567890123456789012345678901234567890a"})
+    EXPECT_TRUE(isValidRobotName(good)) << good;
+  EXPECT_EQ(std::string(64, 'a').size(), kMaxRobotNameLength);
+  EXPECT_TRUE(isValidRobotName(std::string(64, 'a')));
+  for (std::string bad : {std::string(""), std::string(65, 'a'), std::string("-arm"), std::string("_arm"),
+                          std::string("Arm"), std::string("arm/1"), std::string("arm 1"), std::string("arm.1"),
+                          std::string("\xc3\xa9t\xc3\xa9")})
+    EXPECT_FALSE(isValidRobotName(bad)) << bad;
+  EXPECT_NE(errorOf([] { checkRobotName("Arm"); }).find("robot name \"Arm\""), std::string::npos);
+  // Bytes that are not printable are never echoed.
+  std::string msg = errorOf([] { checkRobotName("a\x01\xff"); });
+  EXPECT_NE(msg.find("robot name of 3 bytes"), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\xff'), std::string::npos);
+}
+
+TEST(RobotFile, NameAndDiscretizationAreOptionalAndOverrideTheFallback) {
+  NamedRobot fallback;
+  fallback.name = "from-flag";
+  fallback.disc.samples_per_actuator = 9;
+  fallback.robot.r = 0.011;
+  NamedRobot plain = namedRobotFromJson({{"L", 0.13}}, fallback);
+  EXPECT_EQ(plain.name, "from-flag");
+  EXPECT_EQ(plain.disc.samples_per_actuator, 9);
+  EXPECT_EQ(plain.robot.L, 0.13);
+  EXPECT_EQ(plain.robot.r, 0.011);
+  EXPECT_EQ(plain.robot.ellipse.b, 0.5789);
+
+  nlohmann::json full = {{"name", "arm-a"},
+                         {"L", 0.17},
+                         {"ellipse", {{"f", 0.0008}}},
+                         {"discretization", {{"samples_per_actuator", 12}, {"length_min", -0.03}, {"cube_size", 0.02}}}};
+  NamedRobot a = namedRobotFromJson(full, fallback);
+  EXPECT_EQ(a.name, "arm-a");
+  EXPECT_EQ(a.robot.ellipse.f, 0.0008);
+  EXPECT_EQ(a.robot.ellipse.a, -0.5766);
+  EXPECT_EQ(a.disc.samples_per_actuator, 12);
+  EXPECT_EQ(a.disc.length_min, -0.03);
+  EXPECT_EQ(a.disc.length_max, 0.0392);
+  EXPECT_EQ(a.disc.cube_size, 0.02);
+  // The canonical form reads back to the same robot, whatever the fallback.
+  NamedRobot back = namedRobotFromJson(namedRobotToJson(a), NamedRobot{});
+  EXPECT_EQ(namedRobotToJson(back), namedRobotToJson(a));
+
+  auto refused = [&](const nlohmann::json& j) { return errorOf([&] { namedRobotFromJson(j, fallback); }); };
+  EXPECT_NE(refused({{"name", "Arm A"}}).find("robot name \"Arm A\""), std::string::npos);
+  EXPECT_NE(refused({{"name", 3}}).find("'name'"), std::string::npos);
+  EXPECT_NE(refused({{"size", 3}}).find("'size'"), std::string::npos);
+  EXPECT_NE(refused({{"discretization", {{"samples", 3}}}}).find("'discretization.samples'"), std::string::npos);
+  EXPECT_NE(refused({{"discretization", {{"samples_per_actuator", 1}}}}).find("samples_per_actuator"),
+            std::string::npos);
+  EXPECT_NE(refused({{"discretization", {{"samples_per_actuator", 2.5}}}}).find("integer"), std::string::npos);
+  EXPECT_NE(refused({{"discretization", {{"length_min", 0.05}}}}).find("actuator range"), std::string::npos);
+  EXPECT_NE(refused({{"discretization", {{"cube_size", 2}}}}).find("cube size"), std::string::npos);
+  EXPECT_NE(refused({{"L", -1}}).find("'L'"), std::string::npos);
+}
+
+TEST(Fingerprint, CoversEveryFieldThatChangesTheRoadmapButNotTheName) {
+  NamedRobot base;
+  const std::string fp = fingerprintHex(fingerprint(base.robot, base.disc));
+  NamedRobot renamed = base;
+  renamed.name = "other";
+  EXPECT_EQ(fingerprintHex(fingerprint(renamed.robot, renamed.disc)), fp);
+  std::vector<nlohmann::json> changes = {
+      {{"L", 0.13}}, {{"r", 0.012}}, {{"sigma", 0.001}}, {{"gamma", 0.1}},
+      {{"ellipse", {{"a", -0.57}}}}, {{"ellipse", {{"b", 0.57}}}}, {{"ellipse", {{"c", -0.57}}}},
+      {{"ellipse", {{"d", 0.001}}}}, {{"ellipse", {{"e", 0.001}}}}, {{"ellipse", {{"f", 0.0008}}}},
+      {{"discretization", {{"samples_per_actuator", 31}}}}, {{"discretization", {{"length_min", -0.039}}}},
+      {{"discretization", {{"length_max", 0.039}}}}, {{"discretization", {{"cube_size", 0.011}}}}};
+  std::set<std::string> seen = {fp};
+  for (const nlohmann::json& change : changes) {
+    NamedRobot r = namedRobotFromJson(change, base);
+    EXPECT_TRUE(seen.insert(fingerprintHex(fingerprint(r.robot, r.disc))).second) << change.dump();
+  }
+}
+
+TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
+  const std::string store = scratchDir("fleet-catalog");
+  RobotDescription short_arm;
+  short_arm.L = 0.13;
+  BuildResult b1 = buildRobot(store, "zeta");
+  BuildResult a1 = buildRobot(store, "alpha", short_arm);
+  BuildResult b2 = buildRobot(store, "zeta");
+  Catalog cat(store, false);
+  EXPECT_EQ(cat.schemaVersion(), 3);
+  auto robots = cat.robots();
+  ASSERT_EQ(robots.size(), 2u);
+  EXPECT_EQ(robots[0].name, "alpha");
+  EXPECT_EQ(robots[1].name, "zeta");
+  NamedRobot alpha = namedRobotFromJson(nlohmann::json::parse(robots[0].description_json), NamedRobot{});
+  EXPECT_EQ(alpha.name, "alpha");
+  EXPECT_EQ(alpha.robot.L, 0.13);
+  EXPECT_EQ(alpha.disc.samples_per_actuator, 6);
+  EXPECT_EQ(alpha.disc.cube_size, 0.05);
+  // The first robot built became the default; newestComplete() is its newest.
+  EXPECT_EQ(cat.defaultRobot(), "zeta");
+  EXPECT_EQ(cat.newestComplete()->id, b2.record.id);
+  EXPECT_EQ(cat.newestComplete("zeta")->id, b2.record.id);
+  EXPECT_EQ(cat.newestComplete("alpha")->id, a1.record.id);
+  EXPECT_EQ(cat.newestComplete("alpha")->robot_name, "alpha");
+  EXPECT_FALSE(cat.newestComplete("nobody"));
+  EXPECT_EQ(cat.list("zeta").size(), 2u);
+  EXPECT_EQ(cat.list().size(), 3u);
+  EXPECT_EQ(Roadmap::openNewest(store)->id(), b2.record.id);
+  {
+    Catalog rw(store, true);
+    rw.setDefaultRobot("alpha");
+    EXPECT_FALSE(rw.setDefaultRobotIfUnset("zeta"));
+    EXPECT_NE(errorOf([&] { rw.setDefaultRobot("Bad Name"); }).find("robot name \"Bad Name\""), std::string::npos);
+  }
+  EXPECT_EQ(Catalog(store, false).defaultRobot(), "alpha");
+  EXPECT_EQ(Roadmap::openNewest(store)->id(), a1.record.id);
+  (void)b1;
+}
+
+TEST(FleetCatalog, ABadRobotNameIsRefusedBeforeAnythingIsWritten) {
+  const std::string store = scratchDir("fleet-bad-name");
+  EXPECT_NE(errorOf([&] { buildRobot(store, "Arm 1"); }).find("robot name \"Arm 1\""), std::string::npos);
+  EXPECT_NE(::access((store + "/" + kCatalogFile).c_str(), F_OK), 0);
+}
+
+TEST(FleetCatalog, RetentionKeepsTheNewestOfEachRobot) {
+  const std::string store = scratchDir("fleet-retention");
+  RobotDescription other;
+  other.L = 0.17;
+  std::vector<std::string> a, b;
+  for (int k = 0; k < 3; ++k) a.push_back(buildRobot(store, "a").record.id);
+  b.push_back(buildRobot(store, "b", other).record.id);
+  {
+    Catalog cat(store, true);
+    auto notes = applyRetention(cat, store, "a", 1);
+    EXPECT_EQ(notes.size(), 2u);
+    EXPECT_TRUE(applyRetention(cat, store, "b", 1).empty());
+  }
+  Catalog cat(store, false);
+  for (const RoadmapRecord& r : cat.list()) {
+    const bool kept = r.id == a.back() || r.id == b.back();
+    EXPECT_EQ(r.status, kept ? "complete" : "removed") << r.id;
+    EXPECT_EQ(::access((store + "/" + r.directory).c_str(), F_OK) == 0, kept) << r.id;
+  }
+  EXPECT_EQ(cat.newestComplete("b")->id, b.back());
+}
+
+TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
+  const std::string store = copyFixture("fleet-v2-read");
+  ASSERT_EQ(userVersion(store), 2);
+  Catalog cat(store, false);
+  EXPECT_EQ(cat.schemaVersion(), 2);
+  EXPECT_EQ(cat.defaultRobot(), "default");
+  auto robots = cat.robots();
+  ASSERT_EQ(robots.size(), 1u);
+  EXPECT_EQ(robots[0].name, "default");
+  auto newest = cat.newestComplete("default");
+  ASSERT_TRUE(newest);
+  EXPECT_EQ(newest->robot.L, 0.13);  // the fixture's second roadmap
+  EXPECT_EQ(newest->robot_name, "default");
+  EXPECT_EQ(cat.newestComplete()->id, newest->id);
+  EXPECT_FALSE(cat.newestComplete("other"));
+  EXPECT_EQ(Roadmap::openNewest(store)->configurationCount(), 512u);
+  EXPECT_EQ(userVersion(store), 2);
+}
+
+TEST(FleetMigration, AVersion2StoreMigratesToRobotDefaultAndStillLoadsAndVerifies) {
+  const std::string store = copyFixture("fleet-v2-migrate");
+  std::vector<RoadmapRecord> before = Catalog(store, false).list();
+  ASSERT_EQ(before.size(), 2u);
+  { Catalog migrated(store, true); }
+  EXPECT_EQ(userVersion(store), 3);
+  Catalog cat(store, false);
+  EXPECT_EQ(cat.schemaVersion(), 3);
+  EXPECT_EQ(cat.defaultRobot(), "default");
+  auto robots = cat.robots();
+  ASSERT_EQ(robots.size(), 1u);
+  EXPECT_EQ(robots[0].name, "default");
+  EXPECT_EQ(robots[0].created_at, before[0].created_at);
+  NamedRobot described = namedRobotFromJson(nlohmann::json::parse(robots[0].description_json), NamedRobot{});
+  EXPECT_EQ(described.robot.L, 0.13);
+  EXPECT_EQ(described.disc.samples_per_actuator, 4);
+  EXPECT_EQ(described.disc.cube_size, 0.1);
+  std::vector<RoadmapRecord> after = cat.list();
+  ASSERT_EQ(after.size(), before.size());
+  for (size_t k = 0; k < after.size(); ++k) {
+    EXPECT_EQ(after[k].id, before[k].id);
+    EXPECT_EQ(after[k].robot_name, "default");
+    EXPECT_EQ(after[k].status, "complete");
+    EXPECT_EQ(after[k].fingerprint, before[k].fingerprint);
+    ASSERT_EQ(after[k].shards.size(), before[k].shards.size());
+    EXPECT_EQ(after[k].shards[0].checksum, before[k].shards[0].checksum);
+    OpenOptions verify;
+    verify.verify_checksums = true;
+    auto rm = Roadmap::open(store, after[k], verify);
+    // Each configuration lies in the cube of its tip, by forward kinematics from its lengths.
+    uint64_t seen = 0;
+    for (uint64_t c = 0; c < rm->grid().cellCount(); ++c)
+      for (uint32_t id : rm->configsIn(rm->grid().key(c))) {
+        ++seen;
+        ASSERT_EQ(cubeOf(forwardKinematics(rm->lengths(id), rm->robot()).tip, rm->cubeSize()), rm->grid().key(c));
+      }
+    EXPECT_EQ(seen, 512u);
+  }
+  EXPECT_EQ(cat.newestComplete()->id, before[1].id);
+  // The migrated store takes new robots beside 'default'.
+  BuildResult next = buildRobot(store, "arm-b");
+  Catalog again(store, false);
+  EXPECT_EQ(again.robots().size(), 2u);
+  EXPECT_EQ(again.defaultRobot(), "default");
+  EXPECT_EQ(again.newestComplete("arm-b")->id, next.record.id);
+  EXPECT_EQ(again.newestComplete()->id, before[1].id);
+}
+
+TEST(FleetMigration, AVersion1StoreMigratesInOneStepToo) {
+  const std::string store = copyFixture("fleet-v1-migrate");
+  // Version 1 differs only in the status CHECK (no 'removed'): the fixture's rows, relabelled version 1.
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open((store + "/" + kCatalogFile).c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version = 1", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(db);
+  { Catalog migrated(store, true); }
+  EXPECT_EQ(userVersion(store), 3);
+  Catalog cat(store, false);
+  EXPECT_EQ(cat.list().size(), 2u);
+  for (const RoadmapRecord& r : cat.list()) EXPECT_EQ(r.robot_name, "default");
+  EXPECT_EQ(Roadmap::openNewest(store)->configurationCount(), 512u);
+}
