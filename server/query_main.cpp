@@ -16,8 +16,8 @@ std::shared_ptr<const roadmap::Roadmap> openRobot(const std::string& store, std:
                                                    const roadmap::OpenOptions& open) {
   using namespace roadmap;
   if (robot.empty()) robot = server::readStoreRobots(store).default_robot;
-  if (!server::validRobotName(robot))
-    throw RequestError(ErrorCode::RobotNotFound, "no such robot: robot names are 1 to 64 of a-z, 0-9, _ and -");
+  if (!isValidRobotName(robot))
+    throw RequestError(ErrorCode::RobotNotFound, std::string("no such robot: ") + server::kRobotNameRule);
   Catalog catalog(store, false);
   std::optional<RoadmapRecord> newest = server::newestOfRobot(catalog, robot);
   if (!newest) {

@@ -45,8 +45,6 @@ std::string requestId(const httplib::Request& req, uint64_t n) {
   return plain ? given : "r" + std::to_string(n);
 }
 
-const std::string kRobotNames = "robot names are 1 to 64 of a-z, 0-9, _ and -";
-
 // Per worker thread: when the request being served started, for the access log.
 thread_local Clock::time_point t_started;
 thread_local bool t_active = false;
@@ -294,14 +292,15 @@ void QueryServer::logRequest(const httplib::Request& req, const httplib::Respons
 std::string QueryServer::metricsRobot(const RouteMatch& match) const {
   if (!match.route || !match.route->per_robot) return "";
   if (!match.prefixed) return robots_.defaultRobot();
-  return validRobotName(match.robot) && robots_.status(match.robot) ? match.robot : "";
+  return isValidRobotName(match.robot) && robots_.status(match.robot) ? match.robot : "";
 }
 
 // Unprefixed: the default robot's health, in the fields it always had; prefixed adds the robot's own.
 void QueryServer::health(const RouteMatch& match, httplib::Response& res) const {
   std::optional<RobotStatus> robot;
   if (match.prefixed) {
-    if (!validRobotName(match.robot)) return replyError(res, ErrorCode::RobotNotFound, "no such robot: " + kRobotNames);
+    if (!isValidRobotName(match.robot))
+      return replyError(res, ErrorCode::RobotNotFound, std::string("no such robot: ") + kRobotNameRule);
     robot = robots_.status(match.robot);
     if (!robot && !robots_.defaultRobot().empty())
       return replyError(res, ErrorCode::RobotNotFound, "the store holds no robot named " + match.robot);
@@ -355,8 +354,8 @@ void QueryServer::metrics(httplib::Response& res) const {
 
 std::shared_ptr<const Engine> QueryServer::engineFor(const RouteMatch& match, httplib::Response& res) {
   try {
-    if (match.prefixed && !validRobotName(match.robot))
-      throw RequestError(ErrorCode::RobotNotFound, "no such robot: " + kRobotNames);
+    if (match.prefixed && !isValidRobotName(match.robot))
+      throw RequestError(ErrorCode::RobotNotFound, std::string("no such robot: ") + kRobotNameRule);
     return robots_.engine(match.prefixed ? match.robot : "");
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());

@@ -101,8 +101,8 @@ std::shared_ptr<const Engine> RobotRegistry::engine(const std::string& name) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (!catalog_read_) throw RequestError(ErrorCode::NotReady, "the roadmap is still loading");
-    if (!name.empty() && !validRobotName(name))
-      throw RequestError(ErrorCode::RobotNotFound, "no such robot: robot names are 1 to 64 of a-z, 0-9, _ and -");
+    if (!name.empty() && !isValidRobotName(name))
+      throw RequestError(ErrorCode::RobotNotFound, std::string("no such robot: ") + kRobotNameRule);
     e = find(name);
     if (!e) throw RequestError(ErrorCode::RobotNotFound, "the store holds no robot named " + name);
     if (e->engine) return e->engine;

@@ -42,13 +42,6 @@ RouteMatch matchRoute(const std::string& path) {
   return m;
 }
 
-bool validRobotName(const std::string& name) {
-  if (name.empty() || name.size() > 64) return false;
-  for (char c : name)
-    if (!((c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_' || c == '-')) return false;
-  return true;
-}
-
 const Route* findToolRoute(const std::string& name) {
   for (const Route& r : routes())
     if (r.tool_name && name == r.tool_name) return &r;

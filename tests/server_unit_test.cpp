@@ -90,17 +90,6 @@ TEST(Routes, RobotPrefixServesEveryPerRobotRoute) {
   EXPECT_EQ(empty.robot, "");
 }
 
-TEST(Routes, RobotNames) {
-  EXPECT_TRUE(validRobotName("default"));
-  EXPECT_TRUE(validRobotName("a"));
-  EXPECT_TRUE(validRobotName("arm_2-b"));
-  EXPECT_TRUE(validRobotName(std::string(64, 'z')));
-  EXPECT_FALSE(validRobotName(std::string(65, 'z')));
-  EXPECT_FALSE(validRobotName(""));
-  for (const char* bad : {"Arm", "a b", "a.b", "a/b", "..", "\xc3\xa9", "a\n", "%41"})
-    EXPECT_FALSE(validRobotName(bad)) << bad;
-}
-
 TEST(Routes, OneTableForPathsMethodsAndToolNames) {
   ASSERT_NE(findRoute("/v1/plan"), nullptr);
   EXPECT_EQ(findRoute("/v1/plan")->method, Method::Post);

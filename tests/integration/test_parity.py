@@ -17,7 +17,7 @@ TIMING_RE = re.compile(rb'"(%s)":[^,}\]]+' % b"|".join(t.encode() for t in TIMIN
 STATUS = {"malformed_json": 400, "unknown_field": 400, "invalid_field": 400, "missing_field": 400,
           "too_many_points": 400, "batch_too_large": 400, "unknown_configuration": 422,
           "configuration_not_on_robot": 422, "start_configuration_required": 422, "deadline_exceeded": 504,
-          "store_damaged": 500, "internal": 500}
+          "store_damaged": 500, "internal": 500, "robot_not_found": 404, "robot_unready": 503}
 
 PATHS = {"plan": ("POST", "/v1/plan"), "ik": ("POST", "/v1/ik"), "fk": ("POST", "/v1/fk"),
          "roadmap": ("GET", "/v1/roadmap"), "batch": ("POST", "/v1/plan/batch"),
@@ -56,18 +56,22 @@ class ParityTest(unittest.TestCase):
         for s in cls.servers.values():
             s.stop()
 
-    def both(self, endpoint, body, store="sound"):
-        """The answer of the server and of the tool to the same request body (bytes or a JSON value)."""
+    def both(self, endpoint, body, store="sound", robot=None):
+        """The answer of the server and of the tool to the same request body (bytes or a JSON value); with a
+        robot, of its route /v1/robots/ROBOT/... and of roadmap-query --robot ROBOT."""
         raw = body if isinstance(body, bytes) else json.dumps(body).encode()
         method, path = PATHS[endpoint]
+        if robot is not None:
+            path = "/v1/robots/%s%s" % (robot, path[len("/v1"):])
         status, _, http_body = h.request(self.servers[store].port, method, path, raw if method == "POST" else None)
         data = self.store if store == "sound" else self.damaged
-        tool = subprocess.run([h.QUERY, "--data", data, "--endpoint", endpoint, "--no-verify"], input=raw,
+        tool = subprocess.run([h.QUERY, "--data", data, "--endpoint", endpoint, "--no-verify"] +
+                              (["--robot", robot] if robot is not None else []), input=raw,
                               capture_output=True, timeout=120)
         return status, http_body, tool
 
-    def assertSame(self, endpoint, body, store="sound", code=None):
-        status, http_body, tool = self.both(endpoint, body, store)
+    def assertSame(self, endpoint, body, store="sound", code=None, robot=None):
+        status, http_body, tool = self.both(endpoint, body, store, robot)
         self.assertTrue(tool.stdout.endswith(b"\n"), (endpoint, body, tool.stderr))
         tool_body = tool.stdout[:-1]
         try:
@@ -153,6 +157,21 @@ class ParityTest(unittest.TestCase):
         self.assertEqual(ans["results"][4]["metric"], "angles")
         traj = {"trajectory": {"max_velocity": 0.05, "max_acceleration": 0.05, "dt": 0.05}}
         self.assertSame("batch", {"queries": queries[:1], "options": traj})
+
+    def test_robot_routes_and_the_robot_flag(self):
+        self.assertSame("roadmap", b"", robot="default")
+        self.assertSame("fk", {"config": {"id": 5}}, robot="default")
+        self.assertEqual(self.assertSame("plan", {"start": {"id": 5}, "goal": {"id": 900}}, robot="default")["status"], "ok")
+        self.assertSame("ik", {"start": {"id": 5}, "goal": {"id": 900}}, robot="default")
+        self.assertSame("reach", {"point": [0, 0, 0.3]}, robot="default")
+        self.assertSame("batch", {"queries": [{"start": {"id": 5}, "goal": {"id": 900}}, "x"]}, robot="default")
+        self.assertSame("plan", b'{"start": ', robot="default", code="malformed_json")
+        ans = self.assertSame("fk", {"config": {"id": 5}}, robot="nobody", code="robot_not_found")
+        self.assertIn("nobody", ans["error"]["message"])
+        ans = self.assertSame("plan", {"start": {"id": 5}, "goal": {"id": 900}}, robot="No-Body", code="robot_not_found")
+        self.assertNotIn("No-Body", ans["error"]["message"])
+        self.assertSame("plan", {"start": {"id": 37}, "goal": {"id": 3000}}, store="damaged", robot="default",
+                        code="store_damaged")
 
     def test_a_damaged_store_is_the_same_json_error(self):
         ans = self.assertSame("plan", {"start": {"id": 37}, "goal": {"id": 3000}}, store="damaged", code="store_damaged")

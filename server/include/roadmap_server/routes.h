@@ -34,14 +34,15 @@ struct Route {
 struct RouteMatch {
   const Route* route = nullptr;  // nullptr: no such endpoint
   bool prefixed = false;         // the path named a robot; unprefixed per-robot routes serve the default robot
-  std::string robot;             // as written in the path: check validRobotName() before echoing it
+  std::string robot;             // as written in the path: check isValidRobotName() before echoing it
 };
 
 // The one place that maps a robot prefix to a route: "/v1/robots/NAME/REST" is the per-robot route
 // "/v1/REST" for robot NAME; any other path is its route of the table.
 RouteMatch matchRoute(const std::string& path);
-// Robot names are 1 to 64 of a-z, 0-9, '_' and '-' (docs/spec.md 12.3).
-bool validRobotName(const std::string& name);
+// What a robot name is (isValidRobotName, roadmap/robot.h), for the messages that refuse a path's name
+// without echoing it.
+constexpr const char* kRobotNameRule = "robot names are 1 to 64 of a-z, 0-9, _ and -, starting with a letter or digit";
 
 const std::vector<Route>& routes();
 // The route of an exact path, or nullptr.

@@ -15,7 +15,7 @@ from .obstacles import MAX_OBSTACLES, MAX_POINTS, check_obstacles
 
 RequestLike = Union[PlanRequest, Mapping[str, Any]]
 
-ROBOT_NAME = re.compile(r"[a-z0-9_-]{1,64}\Z")
+ROBOT_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,63}\Z")
 
 
 class RoadmapClient:
@@ -148,7 +148,7 @@ class RoadmapClient:
 
 def _checked_robot(robot: Optional[str]) -> Optional[str]:
     if robot is not None and not (isinstance(robot, str) and ROBOT_NAME.match(robot)):
-        raise InvalidRequest("robot", "must be 1 to 64 of a-z, 0-9, _ and -")
+        raise InvalidRequest("robot", "must be 1 to 64 of a-z, 0-9, _ and -, the first a letter or digit")
     return robot
 
 
