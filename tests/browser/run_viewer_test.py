@@ -3,9 +3,12 @@
 Without --data it builds a small roadmap and picks, with roadmap-query, a start, goal, sphere, box and
 capsule that have a path (so the test knows the page must show one). With --data it serves that store (for
 the README figure: --data /work/store-full --screenshot docs/figures/viewer.png) and poses the README's
-example query with a box, a capsule and a point cloud beside its sphere.
+example query with a box, a capsule and a point cloud beside its sphere. Its small store holds a second robot
+(shorter sections, a joint offset, docs/spec.md 12.3) that the page is then switched to; --switch-robot NAME
+does the same on a store given with --data.
 """
 import argparse
+import json
 import math
 import os
 import random
@@ -27,6 +30,9 @@ ARM_RADIUS = 0.0125  # the page's default arm radius, sent with every query
 FIGURE_BOX = [0.13, 0.12, 0.14, 0.04, 0.025, 0.015, 35, 20]
 FIGURE_CAPSULE = [-0.16, 0.04, 0.2, 0.1, 0.015, 70, 15]
 FIGURE_CLOUD = [0.17, 0.26, 0.24, 0.03, 600, 0.004]
+# The small store's second robot: 11 cm sections with 2 cm joints between them, rotated 0.5 rad.
+SECOND_ROBOT = {"name": "short", "L": 0.11, "sigma": 0.02, "gamma": 0.5,
+                "discretization": {"samples_per_actuator": 12, "cube_size": 0.02}}
 
 
 # The page's API form of its box, capsule and cloud (web/obstacles.js), for roadmap-query to check.
@@ -93,24 +99,31 @@ def main():
     ap.add_argument("--data", help="serve this store instead of a small test roadmap")
     ap.add_argument("--screenshot", help="where to write the PNG (default: the test scratch directory)")
     ap.add_argument("--refine", default="cubes")
+    ap.add_argument("--switch-robot", help="with --data: the robot to switch the page to after the query")
     args = ap.parse_args()
     modules = os.path.join(HERE, "node_modules", "playwright-core")
     if not os.path.isdir(modules) or not os.path.isdir(os.path.join(SOURCE, "web", "node_modules", "three")):
         sys.exit("npm packages missing: run scripts/install-deps.sh (npm ci in web/ and tests/browser/)")
     if args.data:
-        store, extra = args.data, ["--no-verify"]
+        store, extra, second = args.data, ["--no-verify"], args.switch_robot
         start, goal, sphere = 123456789, [0.1, 0.2, 0.3], [0.0, 0.1, 0.25, 0.05]
         box, capsule, cloud = FIGURE_BOX, FIGURE_CAPSULE, FIGURE_CLOUD
     else:
-        store, extra = h.fresh_dir("viewer"), []
+        store, extra, second = h.fresh_dir("viewer"), [], SECOND_ROBOT["name"]
         summary = h.build_roadmap(store, samples=12, cube=0.02)
+        description = os.path.join(h.fresh_dir("viewer-robots"), "second.json")
+        with open(description, "w") as f:
+            json.dump(SECOND_ROBOT, f)
+        subprocess.run([h.BUILD, "--out", store, "--robot", description], check=True, capture_output=True)
         start, goal, sphere, box, capsule, cloud = solvable_query(store, summary["configurations"])
     shot = os.path.abspath(args.screenshot or os.path.join(h.SCRATCH, "viewer-%d.png" % os.getpid()))
+    robot_shot = os.path.join(os.path.dirname(shot), "viewer-robot-%d.png" % os.getpid())
     server = h.Server(store, "--web", os.path.join(SOURCE, "web"), *extra, log_dir=h.fresh_dir("viewer-log"))
     try:
         values = {"url": "http://127.0.0.1:%d/" % server.port, "start-id": start, "goal": as_arg(goal),
                   "sphere": as_arg(sphere), "box": as_arg(box), "capsule": as_arg(capsule),
-                  "cloud": as_arg(cloud), "refine": args.refine, "screenshot": shot}
+                  "cloud": as_arg(cloud), "refine": args.refine, "screenshot": shot,
+                  "switch-robot": second, "robot-screenshot": robot_shot if second else None}
         # --name=value: a value may start with a minus sign
         cmd = ["node", os.path.join(HERE, "viewer_test.mjs")] + ["--%s=%s" % (k, v) for k, v in values.items() if v]
         print(" ".join(cmd), flush=True)
@@ -118,6 +131,8 @@ def main():
     finally:
         server.stop()
     print("screenshot:", shot)
+    if second:
+        print("screenshot after switching robot:", robot_shot)
     sys.exit(code)
 
 

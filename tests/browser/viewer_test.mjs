@@ -4,7 +4,9 @@
 // fails the test.
 //   node viewer_test.mjs --url http://127.0.0.1:PORT/ --start-id N --goal x,y,z [--sphere x,y,z,r]
 //     [--box x,y,z,hx,hy,hz,yaw,pitch] [--capsule x,y,z,length,r,yaw,pitch] [--cloud x,y,z,extent,count,r]
-//     --screenshot out.png
+//     --screenshot out.png [--switch-robot NAME --robot-screenshot out2.png]
+// With --switch-robot it then picks robot NAME in the page's robot selector and checks that the page draws
+// that robot's own geometry (its /v1/robots/NAME/roadmap and /fk), asks its routes only, and answers a query.
 import { chromium } from "playwright-core";
 import fs from "node:fs";
 import os from "node:os";
@@ -17,6 +19,7 @@ const { values: args } = parseArgs({ options: {
   refine: { type: "string", default: "cubes" },
   screenshot: { type: "string" }, width: { type: "string", default: "1440" }, height: { type: "string", default: "880" },
   "at-fraction": { type: "string", default: "0.55" },
+  "switch-robot": { type: "string" }, "robot-screenshot": { type: "string" },
 } });
 
 const failures = [];
@@ -44,7 +47,8 @@ async function waitState(page, wanted, timeout) {
   return page.evaluate(() => document.body.dataset.state);
 }
 
-// The viewer draws with its own JavaScript kinematics; they must agree with the server's C++ ones.
+// The viewer draws with its own JavaScript kinematics; they must agree with the server's C++ ones, for the
+// robot the page shows (its routes).
 async function checkKinematics(page) {
   const err = await page.evaluate(async () => {
     const { apiBackbone, armShape } = await import("./kinematics.js");
@@ -52,7 +56,7 @@ async function checkKinematics(page) {
     let worst = 0;
     for (let k = 0; k < 8; k++) {
       const id = Math.floor(((k + 0.5) / 8) * n);
-      const res = await fetch("/v1/fk", { method: "POST", headers: { "Content-Type": "application/json" },
+      const res = await fetch(window.viewer.api.prefix() + "/fk", { method: "POST", headers: { "Content-Type": "application/json" },
                                            body: JSON.stringify({ config: { id } }) });
       const fk = await res.json();
       const mine = apiBackbone(fk.lengths, window.viewer.state.robot);
@@ -249,6 +253,47 @@ async function pixelCensus(browser, png, clip) {
   return result;
 }
 
+// Picks another robot in the selector: the page must load that robot's roadmap, draw its arm from its own
+// geometry, send its queries to its own routes and show their answers.
+async function checkRobotSwitch(page, context, name, asked) {
+  const options = await page.$$eval("#robot option", (os) => os.map((o) => o.value));
+  check(options.includes(name) && options.length >= 2, `the robot selector lists the store's robots (${options.join(", ")})`);
+  const before = await page.evaluate(() => ({ L: window.viewer.state.robot.L, id: window.viewer.state.info.id }));
+  asked.length = 0;
+  await page.selectOption("#robot", name);
+  await page.waitForFunction((n) => window.viewer.state.robotName === n && document.body.dataset.state === "idle", name);
+  const own = await page.evaluate(async (n) => (await fetch(`/v1/robots/${n}/roadmap`)).json(), name);
+  const shown = await page.evaluate(() => ({ robot: window.viewer.state.robot, id: window.viewer.state.info.id,
+                                              cube: window.viewer.state.cubeSize }));
+  check(shown.id === own.id && shown.id !== before.id && JSON.stringify(shown.robot) === JSON.stringify(own.robot) &&
+        shown.cube === own.cube_size && shown.robot.L !== before.L,
+        `switching to ${name} loads its own roadmap ${own.id} (sections of ${own.robot.L} m, before ${before.L} m)`);
+  await checkKinematics(page);
+  // The arm drawn is the start pose of this robot: its tip where this robot's /fk puts it.
+  const tipGap = await page.evaluate(async (n) => {
+    const v = window.viewer, s = v.state.start;
+    const fk = await (await fetch(`/v1/robots/${n}/fk`, { method: "POST", headers: { "Content-Type": "application/json" },
+                                                          body: JSON.stringify({ config: { id: s.id } }) })).json();
+    const { armShape } = await import("./kinematics.js");
+    const tip = armShape(v.state.shown, v.state.robot).tip;
+    return Math.max(...tip.map((x, k) => Math.abs(x - fk.tip[k])));
+  }, name);
+  check(tipGap < 1e-9, `the arm shown is ${name}'s start pose (tip within ${tipGap.toExponential(1)} m of its /fk)`);
+  await page.click("#plan");
+  const state = await waitState(page, ["done", "error"], 240000);
+  const answer = await page.evaluate(() => window.viewer.state.answers.plan);
+  check(state === "done" && answer && answer.roadmap === own.id,
+        `${name}'s query is answered from its roadmap (status ${answer && answer.status})`);
+  const elsewhere = asked.filter((u) => u.startsWith("/v1/") && !u.startsWith(`/v1/robots/${name}/`));
+  check(elsewhere.length === 0 && asked.length > 0,
+        `after the switch the page asks only ${name}'s routes (${asked.length} requests, others: ${elsewhere.join(", ")})`);
+  await page.waitForTimeout(300);
+  const png = await page.screenshot({ path: args["robot-screenshot"] });
+  const census = await pixelCensus(context, png, await page.locator("#view").boundingBox());
+  console.log(`pixel census after switching to ${name}:`, JSON.stringify(census));
+  check(census.arm > 400, `${name}'s arm is drawn (${census.arm} px)`);
+}
+
 async function main() {
   const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), "viewer-chromium-"));
   const context = await chromium.launchPersistentContext(userDataDir, {
@@ -260,6 +305,8 @@ async function main() {
   page.on("console", (m) => { if (m.type() === "error") errors.push("console: " + m.text()); });
   page.on("pageerror", (e) => errors.push("page error: " + e.message));
   page.on("requestfailed", (r) => errors.push("request failed: " + r.url()));
+  const asked = [];  // the API paths the page requests
+  page.on("request", (r) => { const u = new URL(r.url()); if (u.pathname.startsWith("/v1/")) asked.push(u.pathname); });
   try {
     await page.goto(args.url, { waitUntil: "load", timeout: 240000 });
     check((await waitState(page, ["idle", "error"], 240000)) === "idle", "the page loads the roadmap and the start pose");
@@ -284,6 +331,7 @@ async function main() {
     const kinds = { sphere: args.sphere, box: args.box, capsule: args.capsule, points: args.cloud };
     for (const [kind, given] of Object.entries(kinds))
       if (given) check(census[kind] > 800, `the ${kind}'s colour is present (${census[kind]} px)`);
+    if (args["switch-robot"]) await checkRobotSwitch(page, context, args["switch-robot"], asked);
   } catch (e) {
     check(false, "unexpected: " + e.message);
   } finally {
