@@ -17,6 +17,9 @@ import unittest
 import harness as h
 import reference_model as ref
 
+CLIENT_SRC = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                          "clients", "python", "src")
+
 DISC = {"samples_per_actuator": 8, "cube_size": 0.05}
 DEFAULT_ELLIPSE = {"a": -0.5766, "b": 0.5789, "c": -0.5766, "d": 0.0, "e": 0.0, "f": 0.0007}
 # Sections of 15, 12 and 18 cm; the calibrations differ in the ellipse, r, sigma and gamma.
@@ -226,6 +229,38 @@ class FleetTest(unittest.TestCase):
                                  input=json.dumps({"config": {"id": 9}}), capture_output=True, text=True)
             self.assertEqual(out.returncode, 0, out.stderr)
             self.assertEqual(json.loads(out.stdout), self.post(name, "fk", {"config": {"id": 9}})[2])
+
+    def test_the_python_client_takes_a_robot(self):
+        import sys
+        sys.path.insert(0, CLIENT_SRC)
+        import roadmap_client as rc
+        client = rc.RoadmapClient("http://127.0.0.1:%d" % self.server.port, retries=0)
+        listed = client.robots()
+        self.assertEqual([r.name for r in listed], sorted(ROBOTS))
+        raw = {r["name"]: r for r in robots(self.server.port)[1]["robots"]}
+        for r in listed:
+            self.assertEqual((r.roadmap, r.fingerprint, r.ready, r.default), (raw[r.name]["roadmap"],
+                             raw[r.name]["fingerprint"], raw[r.name]["ready"], raw[r.name]["default"]))
+        bravo = rc.RoadmapClient("http://127.0.0.1:%d" % self.server.port, robot="bravo")
+        self.assertEqual(bravo.roadmap().robot["L"], 0.12)
+        self.assertEqual(client.for_robot("charlie").roadmap().robot["L"], 0.18)
+        self.assertEqual(client.roadmap(robot="alpha").id, raw["alpha"]["roadmap"])
+        self.assertEqual(client.roadmap().id, raw[robots(self.server.port)[1]["default_robot"]]["roadmap"])
+        fk = bravo.fk(rc.ConfigId(11))
+        self.assertEqual(fk.raw, self.post("bravo", "fk", {"config": {"id": 11}})[2])
+        self.assertEqual(bravo.fk(rc.ConfigId(11), robot="charlie").raw, self.post("charlie", "fk", {"config": {"id": 11}})[2])
+        plan = bravo.plan(rc.PlanRequest(rc.ConfigId(123), rc.Point(0.1, 0.1, 0.2)))
+        self.assertEqual(plan.raw["roadmap"], raw["bravo"]["roadmap"])
+        self.assertEqual(bravo.health().raw["robot"], "bravo")
+        with self.assertRaises(rc.ApiError) as e:
+            client.fk(rc.ConfigId(1), robot="zulu")
+        self.assertEqual((e.exception.code, e.exception.http_status), ("robot_not_found", 404))
+        for bad in ("Bravo", "", "a/b", "x" * 65):
+            with self.assertRaises(rc.InvalidRequest) as e:
+                client.fk(rc.ConfigId(1), robot=bad)
+            self.assertEqual(e.exception.field, "robot")
+        with self.assertRaises(rc.InvalidRequest):
+            rc.RoadmapClient(robot="../v1")
 
     def test_metrics_are_labelled_by_robot(self):
         def count(text, robot):
