@@ -7,6 +7,8 @@
 #include <iostream>
 #include <optional>
 
+#include "batch_report.h"
+#include "roadmap/batch.h"
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
 #include "roadmap/fingerprint.h"
@@ -18,23 +20,37 @@ namespace roadmap {
 namespace {
 
 const char* kUsage =
-    "usage: roadmap-build --out DIR [--robot FILE] [--samples N] [--range MIN,MAX] [--cube D]\n"
+    "usage: roadmap-build --out DIR [--robot FILE] [--name NAME] [--samples N] [--range MIN,MAX] [--cube D]\n"
     "                     [--threads N] [--shard-ids N] [--keep N] [--if-missing] [--json]\n"
+    "       roadmap-build --out DIR --batch PATH [--jobs N] [--memory-budget BYTES] [--summary FILE]\n"
+    "                     [--samples N] [--range MIN,MAX] [--cube D] [--threads N] [--keep N] [--json]\n"
+    "       roadmap-build --out DIR --set-default NAME\n"
     "       roadmap-build --out DIR --list [--json]\n"
     "  --out DIR        roadmap store (catalog.sqlite + roadmaps/); created if missing\n"
-    "  --robot FILE     robot description JSON (default: docs/spec.md 1)\n"
-    "  --samples N      samples per actuator (default 32)\n"
-    "  --range MIN,MAX  actuator length range in metres (default -0.0392,0.0392)\n"
+    "  --robot FILE     robot description JSON (schema/robot.schema.json; default: docs/spec.md 1)\n"
+    "  --name NAME      the robot's name when FILE has none (default: default)\n"
+    "  --batch PATH     build every robot described in PATH (a folder of *.json, or a file listing\n"
+    "                   one description path a line) that has no complete roadmap of the same\n"
+    "                   fingerprint; a description without a name is named after its file\n"
+    "  --jobs N         robots built at once (default 1), each build a process of its own\n"
+    "  --memory-budget BYTES  the estimated peaks of builds running at once stay within it\n"
+    "                   (suffix K, M or G; default 80% of the available memory)\n"
+    "  --summary FILE   also write the batch summary as JSON to FILE\n"
+    "  --set-default NAME  make NAME the robot the unprefixed routes serve, and exit\n"
+    "  --samples N      samples per actuator (default 32)      } where a description leaves\n"
+    "  --range MIN,MAX  actuator length range in metres         } its discretization out\n"
+    "                   (default -0.0392,0.0392)\n"
     "  --cube D         cube edge in metres (default 0.01)\n"
     "  --threads N      worker threads (default: every core)\n"
     "  --shard-ids N    at most N ids per shard file (default 67108864)\n"
     "  --if-missing     do nothing but print the summary if the store already holds a complete\n"
-    "                   roadmap with the same fingerprint\n"
-    "  --keep N         after the build keep the N newest complete roadmaps, remove the others\n"
+    "                   roadmap of this robot with the same fingerprint\n"
+    "  --keep N         after a robot's build keep its N newest complete roadmaps, remove the others\n"
     "                   (default 2; the newest, the one servers load, is always kept)\n"
     "  --list           list the store's roadmaps (every status) and exit\n"
     "  --json           print the summary (or the list) as JSON on stdout\n"
-    "An unreadable catalog.sqlite is moved aside and rebuilt from the roadmap directories that verify.\n";
+    "An unreadable catalog.sqlite is moved aside and rebuilt from the roadmap directories that verify.\n"
+    "A batch exits 1 if any robot failed; the others are built all the same.\n";
 
 // The store's roadmaps, newest last, with their size on disk.
 int listStore(const std::string& store, bool as_json) {
@@ -44,7 +60,7 @@ int listStore(const std::string& store, bool as_json) {
   for (const RoadmapRecord& r : Catalog(store, false).list()) {
     uint64_t bytes = 0;
     for (const ShardRecord& s : r.shards) bytes += s.bytes;
-    rows.push_back({{"id", r.id}, {"status", r.status}, {"created_at", r.created_at},
+    rows.push_back({{"id", r.id}, {"robot", r.robot_name}, {"status", r.status}, {"created_at", r.created_at},
                     {"completed_at", r.completed_at}, {"fingerprint", r.fingerprint},
                     {"samples_per_actuator", r.disc.samples_per_actuator}, {"cube_size", r.disc.cube_size},
                     {"configurations", r.configurations}, {"shards", r.shards.size()}, {"bytes", bytes},
@@ -54,50 +70,96 @@ int listStore(const std::string& store, bool as_json) {
     std::cout << nlohmann::json{{"store", store}, {"roadmaps", rows}}.dump(2) << "\n";
     return 0;
   }
-  std::printf("%-32s %-9s %-24s %-16s %12s %10s\n", "id", "status", "completed", "fingerprint", "configs", "MB");
+  std::printf("%-32s %-16s %-9s %-24s %-16s %12s %10s\n", "id", "robot", "status", "completed", "fingerprint",
+              "configs", "MB");
   for (const auto& r : rows)
-    std::printf("%-32s %-9s %-24s %-16s %12llu %10.1f\n", r["id"].get<std::string>().c_str(),
+    std::printf("%-32s %-16s %-9s %-24s %-16s %12llu %10.1f\n", r["id"].get<std::string>().c_str(),
+                r["robot"].get<std::string>().c_str(),
                 r["status"].get<std::string>().c_str(), r["completed_at"].get<std::string>().c_str(),
                 r["fingerprint"].get<std::string>().c_str(), r["configurations"].get<unsigned long long>(),
                 r["bytes"].get<double>() / 1e6);
   return 0;
 }
 
-BuildOptions buildOptionsOf(const CommandLine& cl) {
-  BuildOptions opt;
-  opt.store_dir = cl.str("out", "");
-  if (cl.has("robot")) {
-    std::ifstream in(cl.str("robot", ""));
-    if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
+// The discretization and name of the flags: what a description leaves out.
+NamedRobot flagsOf(const CommandLine& cl) {
+  NamedRobot flags;
+  if (cl.has("name")) {
+    flags.name = cl.str("name", "");
     try {
-      opt.robot = robotFromJson(j);
+      checkRobotName(flags.name);
     } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--robot: ") + e.what());
+      throw UsageError(std::string("--name: ") + e.what());
     }
   }
-  opt.disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
+  Discretization& disc = flags.disc;
+  disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
   if (cl.has("range")) {
     std::string r = cl.str("range", "");
     auto comma = r.find(',');
     char* end = nullptr;
     if (comma == std::string::npos) throw UsageError("--range must be MIN,MAX");
     std::string lo = r.substr(0, comma), hi = r.substr(comma + 1);
-    opt.disc.length_min = std::strtod(lo.c_str(), &end);
+    disc.length_min = std::strtod(lo.c_str(), &end);
     if (lo.empty() || *end != '\0') throw UsageError("--range: '" + lo + "' is not a number");
-    opt.disc.length_max = std::strtod(hi.c_str(), &end);
+    disc.length_max = std::strtod(hi.c_str(), &end);
     if (hi.empty() || *end != '\0') throw UsageError("--range: '" + hi + "' is not a number");
   }
-  opt.disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
-  opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-  opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
-                                                   1ll << 32));
+  disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
   try {
-    validate(opt.disc);
+    validate(disc);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  return flags;
+}
+
+GivenFlags givenFlags(const CommandLine& cl) {
+  GivenFlags given;
+  given.name = cl.has("name");
+  given.samples = cl.has("samples");
+  given.range = cl.has("range");
+  given.cube = cl.has("cube");
+  return given;
+}
+
+int setDefault(const std::string& store, const std::string& name) {
+  try {
+    checkRobotName(name);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--set-default: ") + e.what());
+  }
+  StoreBuildLock lock(store, [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); });
+  Catalog catalog(store, true);
+  if (!catalog.robot(name)) throw UsageError("--set-default: the store has no robot " + name);
+  catalog.setDefaultRobot(name);
+  std::printf("default robot: %s\n", name.c_str());
+  return 0;
+}
+
+BuildOptions buildOptionsOf(const CommandLine& cl) {
+  BuildOptions opt;
+  opt.store_dir = cl.str("out", "");
+  NamedRobot robot = flagsOf(cl);
+  if (cl.has("robot")) {
+    std::ifstream in(cl.str("robot", ""));
+    if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
+    try {
+      robot = namedRobotFromJson(j, robot);
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--robot: ") + e.what());
+    }
+    const std::string conflict = flagConflict(robot, flagsOf(cl), givenFlags(cl));
+    if (!conflict.empty()) throw UsageError("--robot " + cl.str("robot", "") + ": " + conflict);
+  }
+  opt.robot_name = robot.name;
+  opt.robot = robot.robot;
+  opt.disc = robot.disc;
+  opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+  opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
+                                                   1ll << 32));
   return opt;
 }
 
@@ -112,7 +174,7 @@ std::optional<RoadmapRecord> existingRoadmap(const BuildOptions& opt) {
     Catalog catalog(opt.store_dir, true);
     for (const std::string& note : adoptOrphanRoadmaps(catalog, opt.store_dir)) opt.notice(note);
   }
-  for (RoadmapRecord& r : Catalog(opt.store_dir, false).list())
+  for (RoadmapRecord& r : Catalog(opt.store_dir, false).list(opt.robot_name))
     if (r.status == "complete" && r.fingerprint == fingerprintHex(fingerprint(opt.robot, opt.disc))) existing = r;
   return existing;
 }
@@ -124,6 +186,7 @@ void printSummary(const BuildResult& res, bool as_json) {
   Eigen::Vector3d size = (r.bbox_max - r.bbox_min) * 100.0;
   if (as_json) {
     nlohmann::json j = {{"id", r.id},
+                        {"robot", r.robot_name},
                         {"fingerprint", r.fingerprint},
                         {"samples_per_section", r.samples_per_section},
                         {"configurations", r.configurations},
@@ -137,7 +200,7 @@ void printSummary(const BuildResult& res, bool as_json) {
                         {"threads", r.threads}};
     std::cout << j.dump(2) << "\n";
   } else {
-    std::printf("roadmap %s\n", r.id.c_str());
+    std::printf("roadmap %s of robot %s\n", r.id.c_str(), r.robot_name.c_str());
     std::printf("  fingerprint          %s\n", r.fingerprint.c_str());
     std::printf("  samples per section  %llu\n", static_cast<unsigned long long>(r.samples_per_section));
     std::printf("  configurations       %llu\n", static_cast<unsigned long long>(r.configurations));
@@ -162,11 +225,33 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"out", "robot", "samples", "range", "cube", "threads", "shard-ids", "keep"},
+    CommandLine cl(argc, argv,
+                   {"out", "robot", "name", "samples", "range", "cube", "threads", "shard-ids", "keep", "batch", "jobs",
+                    "memory-budget", "summary", "set-default"},
                    {"json", "if-missing", "list"});
     if (!cl.has("out")) throw UsageError("--out DIR is required");
     if (cl.has("list")) return listStore(cl.str("out", ""), cl.has("json"));
+    if (cl.has("set-default")) return setDefault(cl.str("out", ""), cl.str("set-default", ""));
     const int keep = static_cast<int>(cl.integer("keep", 2, 1, 1000000));
+    if (cl.has("batch")) {
+      for (const char* single : {"robot", "name", "if-missing"})
+        if (cl.has(single)) throw UsageError(std::string("--") + single + " does not go with --batch");
+      BatchOptions b;
+      b.store_dir = cl.str("out", "");
+      b.sources = batchSources(cl.str("batch", ""));
+      b.fallback = flagsOf(cl);
+      b.given = givenFlags(cl);
+      b.jobs = static_cast<int>(cl.integer("jobs", 1, 1, 256));
+      if (cl.has("memory-budget")) b.memory_budget = parseBytes("--memory-budget", cl.str("memory-budget", ""));
+      b.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
+      b.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
+                                                     1ll << 32));
+      b.keep = keep;
+      b.report = [](const std::string& line) { std::fprintf(stderr, "roadmap-build: %s\n", line.c_str()); };
+      return reportBatch(runBatch(b), b.store_dir, cl.has("json"), cl.str("summary", ""));
+    }
+    for (const char* batch_only : {"jobs", "memory-budget", "summary"})
+      if (cl.has(batch_only)) throw UsageError(std::string("--") + batch_only + " goes with --batch only");
     BuildOptions opt = buildOptionsOf(cl);
     ProgressBar bar;
     opt.progress = [&](double f, const char* stage) { bar.update(stage, f); };

@@ -21,7 +21,7 @@ roadmap_layer(model
   PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)
 roadmap_layer(store
   SOURCES store/hash.cpp store/fingerprint.cpp store/catalog.cpp store/shard_file.cpp store/builder.cpp store/reader.cpp
-          store/maintenance.cpp
+          store/maintenance.cpp store/batch.cpp
   PUBLIC_DEPS roadmap_model
   PRIVATE_DEPS SQLite::SQLite3)
 # The planner, in rooms of its own (docs/architecture.md), each a library over the ones before it:

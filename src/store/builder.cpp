@@ -341,6 +341,14 @@ class Build {
 
 }  // namespace
 
+uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretization& disc, int threads) {
+  const SampleSet samples(robot, disc);
+  const uint64_t cells = enclosingGrid(robot, disc.cube_size).cellCount();
+  const uint64_t workers = static_cast<uint64_t>(std::max(1, std::min(resolveThreads(threads), samples.size())));
+  constexpr uint64_t kBase = 32ull << 20;  // the program, its libraries, the catalog
+  return 4 * samples.configurationCount() + workers * 4 * cells + 12 * cells + kBase;
+}
+
 BuildResult buildRoadmap(const BuildOptions& opt) {
   validate(opt.disc);
   checkRobotName(opt.robot_name);

@@ -103,9 +103,12 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
     exec("PRAGMA journal_mode = DELETE");
     exec("PRAGMA synchronous = FULL");
   }
-  Statement version(db_, "PRAGMA user_version", path_);
-  version.step();
-  const int64_t v = version.integer(0);
+  int64_t v = 0;
+  {
+    Statement version(db_, "PRAGMA user_version", path_);
+    version.step();
+    v = version.integer(0);
+  }
   if (v < 0 || v > kCatalogSchemaVersion || (v == 0 && !create))
     throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads 1 to " +
                              std::to_string(kCatalogSchemaVersion) + (v == 0 ? " (not a roadmap catalog)" : ""));
@@ -120,9 +123,11 @@ Catalog::~Catalog() { sqlite3_close(db_); }
 void Catalog::migrate(int from) {
   exec("BEGIN IMMEDIATE");
   try {
-    Statement version(db_, "PRAGMA user_version", path_);  // another builder may have migrated meanwhile
-    version.step();
-    from = static_cast<int>(version.integer(0));
+    {
+      Statement version(db_, "PRAGMA user_version", path_);  // another builder may have migrated meanwhile
+      version.step();
+      from = static_cast<int>(version.integer(0));
+    }
     if (from == 0) {
       exec(kCatalogSql);
     } else if (from < kCatalogSchemaVersion) {

@@ -38,4 +38,9 @@ struct BuildResult {
 // for any thread count.
 BuildResult buildRoadmap(const BuildOptions& options);
 
+// What buildRoadmap is expected to hold in memory at its peak (resident bytes): the id array (4 bytes per
+// configuration), each thread's cube counts over the enclosing grid, the cube offsets, and a fixed base for
+// the program itself. An upper bound of the measured peak (docs/fleet.md).
+uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretization& disc, int threads);
+
 }  // namespace roadmap

@@ -1,0 +1,254 @@
+"""roadmap-build --batch (docs/spec.md 12.3): a fleet of robots in one store, failures kept apart, kills survived."""
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+import unittest
+
+import harness as h
+
+
+def run(*args):
+    return subprocess.run(list(args), capture_output=True, text=True)
+
+
+def describe(folder, file_name, **fields):
+    path = os.path.join(folder, file_name)
+    with open(path, "w") as f:
+        json.dump(fields, f)
+    return path
+
+
+def fleet(folder, samples=8, cube=0.05):
+    """Three robots of different section lengths and calibrations (docs/spec.md 1)."""
+    os.makedirs(folder, exist_ok=True)
+    disc = {"samples_per_actuator": samples, "cube_size": cube}
+    describe(folder, "a.json", name="short", L=0.13, r=0.012,
+             ellipse={"a": -0.58, "b": 0.565, "c": -0.574, "f": 0.000526},
+             discretization=dict(disc, length_min=-0.034, length_max=0.034))
+    describe(folder, "b.json", name="standard", L=0.15, sigma=0.003, discretization=disc)
+    describe(folder, "c.json", name="long", L=0.17, r=0.013, sigma=0.005, gamma=0.0524,
+             ellipse={"a": -0.572, "b": 0.59, "c": -0.579, "f": 0.00089},
+             discretization=dict(disc, length_min=-0.0444, length_max=0.0444))
+
+
+def listing(store):
+    out = run(h.BUILD, "--out", store, "--list", "--json")
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)["roadmaps"]
+
+
+def roadmap_verified(store):
+    """The default robot's roadmap as the query tool loads it, every checksum verified."""
+    out = subprocess.run([h.QUERY, "--data", store, "--endpoint", "roadmap"], input="{}", capture_output=True,
+                         text=True)
+    return out.returncode, json.loads(out.stdout) if out.returncode == 0 else out.stderr
+
+
+def summary_of(path):
+    with open(path) as f:
+        return json.load(f)
+
+
+def by_name(summary):
+    """The summary's robots by name (the first with that name), or by source when unnamed."""
+    out = {}
+    for r in summary["robots"]:
+        out.setdefault(r["name"] or r["source"], r)
+    return out
+
+
+def wait_for_line(proc, pattern, seen, timeout=300):
+    """Reads proc's stderr until a line matches; returns the match."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        line = proc.stderr.readline()
+        if not line:
+            break
+        seen.append(line)
+        m = re.search(pattern, line)
+        if m:
+            return m
+    raise AssertionError("no line matching %r in:\n%s" % (pattern, "".join(seen)))
+
+
+def pid_gone(pid, timeout=10):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            with open("/proc/%d/stat" % pid) as f:
+                if f.read().split(")")[-1].split()[0] == "Z":
+                    return True
+        except FileNotFoundError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+class FleetCliTest(unittest.TestCase):
+    def test_batch_builds_each_robot_keeps_failures_apart_and_skips_on_a_second_run(self):
+        root = h.fresh_dir("fleet-batch")
+        folder, store = os.path.join(root, "fleet"), os.path.join(root, "store")
+        fleet(folder)
+        with open(os.path.join(folder, "broken.json"), "w") as f:
+            f.write('{"name": "broken", "L": 0.1')
+        describe(folder, "invalid.json", name="invalid", L=0.15, radius=0.01)
+        describe(folder, "twin.json", name="short", L=0.14)
+        describe(folder, "Bad Name.json", L=0.14)
+        summary = os.path.join(root, "summary.json")
+        out = run(h.BUILD, "--out", store, "--batch", folder, "--jobs", "2", "--threads", "2", "--summary", summary)
+        self.assertEqual(out.returncode, 1, out.stderr)
+        s = summary_of(summary)
+        robots = by_name(s)
+        self.assertEqual((s["built"], s["skipped"], s["failed"]), (3, 0, 4), out.stdout)
+        for name in ("short", "standard", "long"):
+            self.assertEqual(robots[name]["status"], "built", robots[name])
+        failures = [r for r in s["robots"] if r["status"] == "failed"]
+        errors = "\n".join(r["error"] for r in failures)
+        self.assertIn("broken.json: not valid JSON", errors)
+        self.assertIn("unknown field 'radius'", errors)
+        self.assertIn("robot short is also described by", errors)
+        self.assertIn("Bad Name.json: no \"name\", and the file name is not a valid robot name", errors)
+        # The human summary names every robot and every failure.
+        for word in ("short", "standard", "long", "broken.json", "invalid.json", "twin.json"):
+            self.assertIn(word, out.stdout)
+        # Each robot has its own roadmap, of its own fingerprint.
+        rows = listing(store)
+        self.assertEqual(sorted(r["robot"] for r in rows), ["long", "short", "standard"])
+        self.assertEqual(len({r["fingerprint"] for r in rows}), 3)
+        self.assertTrue(all(r["status"] == "complete" and r["on_disk"] for r in rows))
+        # The first description of the folder (a.json) named the store's default robot.
+        code, info = h.query_cli(store, "roadmap", {})
+        self.assertEqual(info["robot"]["L"], 0.13)
+
+        again = run(h.BUILD, "--out", store, "--batch", folder, "--json")
+        self.assertEqual(again.returncode, 1, again.stderr)
+        s2 = json.loads(again.stdout)
+        self.assertEqual((s2["built"], s2["skipped"], s2["failed"]), (0, 3, 4))
+        for name in ("short", "standard", "long"):
+            self.assertEqual(by_name(s2)[name]["roadmap_id"], robots[name]["roadmap_id"])
+        self.assertEqual(len(listing(store)), 3)
+
+        # A changed calibration is a new fingerprint: only that robot is rebuilt; the others are skipped.
+        describe(folder, "b.json", name="standard", L=0.15, sigma=0.004,
+                 discretization={"samples_per_actuator": 8, "cube_size": 0.05})
+        for bad in ("broken.json", "invalid.json", "twin.json", "Bad Name.json"):
+            os.remove(os.path.join(folder, bad))
+        third = run(h.BUILD, "--out", store, "--batch", folder, "--json", "--keep", "1")
+        self.assertEqual(third.returncode, 0, third.stderr)
+        s3 = json.loads(third.stdout)
+        self.assertEqual((s3["built"], s3["skipped"], s3["failed"]), (1, 2, 0))
+        self.assertEqual(by_name(s3)["standard"]["status"], "built")
+        # Retention per robot: standard keeps one roadmap, the others keep theirs.
+        rows = listing(store)
+        complete = sorted(r["robot"] for r in rows if r["status"] == "complete")
+        self.assertEqual(complete, ["long", "short", "standard"])
+        self.assertEqual([r["status"] for r in rows if r["robot"] == "standard"], ["removed", "complete"])
+
+    def test_a_batch_list_file_and_the_flags_as_fallbacks(self):
+        root = h.fresh_dir("fleet-list")
+        store = os.path.join(root, "store")
+        os.makedirs(os.path.join(root, "d"))
+        describe(os.path.join(root, "d"), "arm-x.json", L=0.12)     # no name: named after the file
+        describe(root, "y.json", name="arm-y", L=0.16, discretization={"cube_size": 0.1})
+        describe(root, "z.json", name="arm-z", L=0.16, discretization={"samples_per_actuator": 6})
+        with open(os.path.join(root, "list.txt"), "w") as f:
+            f.write("# the fleet\n\nd/arm-x.json\n  %s  \nz.json\nmissing.json\n" % os.path.join(root, "y.json"))
+        out = run(h.BUILD, "--out", store, "--batch", os.path.join(root, "list.txt"), "--samples", "5",
+                  "--cube", "0.1", "--json")
+        self.assertEqual(out.returncode, 1, out.stderr)
+        s = by_name(json.loads(out.stdout))
+        self.assertEqual([r["source"] for r in json.loads(out.stdout)["robots"]],
+                         [os.path.join(root, p) for p in ("d/arm-x.json", "y.json", "z.json", "missing.json")])
+        self.assertEqual(s["arm-x"]["status"], "built")
+        self.assertEqual(s["arm-y"]["status"], "built")
+        self.assertEqual(s["arm-z"]["status"], "failed")
+        # A flag is never silently ignored: a description that says otherwise is refused.
+        self.assertIn("--samples 5: the description's discretization.samples_per_actuator is 6", s["arm-z"]["error"])
+        self.assertIn("missing.json: cannot read the file", s[os.path.join(root, "missing.json")]["error"])
+        rows = {r["robot"]: r for r in listing(store)}
+        self.assertEqual(rows["arm-x"]["samples_per_actuator"], 5)   # from --samples
+        self.assertEqual(rows["arm-x"]["cube_size"], 0.1)             # from --cube
+        self.assertEqual(rows["arm-y"]["cube_size"], 0.1)
+        out = run(h.BUILD, "--out", store, "--robot", os.path.join(root, "z.json"), "--samples", "5")
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("discretization.samples_per_actuator is 6", out.stderr)
+        out = run(h.BUILD, "--out", store, "--robot", os.path.join(root, "z.json"), "--name", "other")
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("--name other: the description names its robot arm-z", out.stderr)
+        out = run(h.BUILD, "--out", store, "--batch", root, "--name", "x")
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("--name does not go with --batch", out.stderr)
+        out = run(h.BUILD, "--out", store, "--set-default", "arm-y")
+        self.assertEqual(out.returncode, 0, out.stderr)
+        code, info = h.query_cli(store, "roadmap", {})
+        self.assertEqual(info["robot"]["L"], 0.16)
+        out = run(h.BUILD, "--out", store, "--set-default", "nobody")
+        self.assertEqual(out.returncode, 2)
+        self.assertIn("no robot nobody", out.stderr)
+
+    def test_a_killed_build_leaves_the_others_built_and_a_rerun_builds_only_it(self):
+        root = h.fresh_dir("fleet-kill-one")
+        folder, store = os.path.join(root, "fleet"), os.path.join(root, "store")
+        fleet(folder, samples=24, cube=0.02)
+        summary = os.path.join(root, "summary.json")
+        proc = subprocess.Popen([h.BUILD, "--out", store, "--batch", folder, "--jobs", "1", "--threads", "1",
+                                 "--summary", summary], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        seen = []
+        pid = int(wait_for_line(proc, r"\[standard\] building \(pid (\d+)", seen).group(1))
+        wait_for_line(proc, r"\[standard\] counting", seen)
+        os.kill(pid, signal.SIGKILL)
+        rest = proc.communicate(timeout=600)
+        self.assertEqual(proc.returncode, 1, "".join(seen) + rest[1])
+        s = by_name(summary_of(summary))
+        self.assertEqual(s["short"]["status"], "built")
+        self.assertEqual(s["long"]["status"], "built")
+        self.assertEqual(s["standard"]["status"], "failed")
+        self.assertIn("killed by signal 9", s["standard"]["error"])
+        statuses = {r["robot"]: r["status"] for r in listing(store)}
+        self.assertEqual(statuses, {"short": "complete", "long": "complete", "standard": "abandoned"})
+        again = run(h.BUILD, "--out", store, "--batch", folder, "--threads", "1", "--json")
+        self.assertEqual(again.returncode, 0, again.stderr)
+        s2 = json.loads(again.stdout)
+        self.assertEqual((s2["built"], s2["skipped"]), (1, 2))
+        self.assertEqual(by_name(s2)["standard"]["status"], "built")
+        self.assertEqual(os.listdir(os.path.join(store, "roadmaps")).count(".tmp-"), 0)
+        self.assertFalse([d for d in os.listdir(os.path.join(store, "roadmaps")) if d.startswith(".")])
+
+    def test_a_batch_killed_midway_run_again_completes_with_no_corrupt_roadmap(self):
+        root = h.fresh_dir("fleet-kill-batch")
+        folder, store = os.path.join(root, "fleet"), os.path.join(root, "store")
+        fleet(folder, samples=24, cube=0.02)
+        proc = subprocess.Popen([h.BUILD, "--out", store, "--batch", folder, "--jobs", "1", "--threads", "1"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        seen = []
+        wait_for_line(proc, r"\[short\] built roadmap", seen)
+        child = int(wait_for_line(proc, r"\[standard\] building \(pid (\d+)", seen).group(1))
+        wait_for_line(proc, r"\[standard\] counting", seen)
+        proc.send_signal(signal.SIGKILL)
+        proc.communicate(timeout=60)
+        # The batch's builds die with it: nothing keeps building, or holding the store's lock.
+        self.assertTrue(pid_gone(child), "the build of the killed batch is still running")
+        again = run(h.BUILD, "--out", store, "--batch", folder, "--threads", "1", "--json")
+        self.assertEqual(again.returncode, 0, again.stderr)
+        s = by_name(json.loads(again.stdout))
+        self.assertEqual(s["short"]["status"], "skipped")
+        self.assertEqual(s["standard"]["status"], "built")
+        self.assertEqual(s["long"]["status"], "built")
+        rows = listing(store)
+        self.assertEqual(sorted(r["robot"] for r in rows if r["status"] == "complete"), ["long", "short", "standard"])
+        self.assertTrue(all(r["status"] in ("complete", "abandoned") for r in rows), rows)
+        self.assertFalse([d for d in os.listdir(os.path.join(store, "roadmaps")) if d.startswith(".")])
+        # Every complete roadmap loads with its checksums verified (the query tool opens the default robot's;
+        # the others are made the default in turn).
+        for name in ("short", "standard", "long"):
+            self.assertEqual(run(h.BUILD, "--out", store, "--set-default", name).returncode, 0)
+            code, info = roadmap_verified(store)
+            self.assertEqual(code, 0, info)
+            self.assertEqual(info["id"], s[name]["roadmap_id"])
+
+
+if __name__ == "__main__":
+    unittest.main()
