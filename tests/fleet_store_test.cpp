@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "roadmap/batch.h"
 #include "roadmap/fingerprint.h"
 #include "roadmap/maintenance.h"
 #include "roadmap/reader.h"
@@ -55,6 +56,69 @@ std::string errorOf(const std::function<void()>& f) {
     return e.what();
   }
   return "";
+}
+
+void writeFile(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::trunc) << text; }
+
+// Three robots of different section lengths and calibrations, 7 samples per actuator, 5 cm cubes.
+std::vector<nlohmann::json> threeRobots() {
+  nlohmann::json disc = {{"samples_per_actuator", 7}, {"cube_size", 0.05}};
+  nlohmann::json a = {{"name", "short"}, {"L", 0.13}, {"r", 0.012},
+                      {"ellipse", {{"a", -0.58}, {"b", 0.565}, {"c", -0.574}, {"f", 0.000526}}},
+                      {"discretization", disc}};
+  a["discretization"]["length_min"] = -0.034;
+  a["discretization"]["length_max"] = 0.034;
+  nlohmann::json b = {{"name", "standard"}, {"L", 0.15}, {"sigma", 0.003}, {"discretization", disc}};
+  nlohmann::json c = {{"name", "long"}, {"L", 0.17}, {"r", 0.013}, {"sigma", 0.005}, {"gamma", 0.0524},
+                      {"ellipse", {{"a", -0.572}, {"b", 0.59}, {"c", -0.579}, {"f", 0.00089}}},
+                      {"discretization", disc}};
+  c["discretization"]["length_min"] = -0.0444;
+  c["discretization"]["length_max"] = 0.0444;
+  return {a, b, c};
+}
+
+double number(const nlohmann::json& j, const char* key, double fallback) {
+  return j.contains(key) ? j[key].get<double>() : fallback;
+}
+
+// Every configuration of the robot's roadmap lies in the cube of its tip, and every configuration is there
+// once; the samples, ids and model are taken from the description's JSON here, not from the store.
+void expectRoadmapOfDescription(const std::string& store, const nlohmann::json& d) {
+  RobotDescription model;
+  model.L = number(d, "L", 0.15);
+  model.r = number(d, "r", 0.0125);
+  model.sigma = number(d, "sigma", 0);
+  model.gamma = number(d, "gamma", 0);
+  const nlohmann::json e = d.value("ellipse", nlohmann::json::object());
+  const double a = number(e, "a", -0.5766), b = number(e, "b", 0.5789), c = number(e, "c", -0.5766),
+               f = number(e, "f", 0.0007);
+  const nlohmann::json& disc = d["discretization"];
+  const int n_act = disc["samples_per_actuator"].get<int>();
+  const double lo = number(disc, "length_min", -0.0392), hi = number(disc, "length_max", 0.0392),
+               cube = disc["cube_size"].get<double>();
+  std::vector<SectionLengths> samples;  // row-major (j1, j2), kept where g >= 0 (docs/spec.md 2)
+  for (int j1 = 0; j1 < n_act; ++j1)
+    for (int j2 = 0; j2 < n_act; ++j2) {
+      const double l1 = lo + (hi - lo) * j1 / (n_act - 1), l2 = lo + (hi - lo) * j2 / (n_act - 1);
+      if (a * l1 * l1 + b * l1 * l2 + c * l2 * l2 + f >= 0) samples.push_back({l1, l2});
+    }
+  const uint64_t n = samples.size();
+  auto record = Catalog(store, false).newestComplete(d["name"].get<std::string>());
+  ASSERT_TRUE(record) << d.dump();
+  auto rm = Roadmap::open(store, *record);
+  ASSERT_EQ(rm->configurationCount(), n * n * n);
+  EXPECT_EQ(rm->cubeSize(), cube);
+  std::vector<uint8_t> seen(n * n * n, 0);
+  for (uint64_t k = 0; k < rm->grid().cellCount(); ++k) {
+    const CubeKey key = rm->grid().key(k);
+    for (uint32_t id : rm->configsIn(key)) {
+      ASSERT_LT(id, seen.size());
+      ++seen[id];
+      const ArmLengths lengths = {samples[id / (n * n)], samples[id / n % n], samples[id % n]};
+      ASSERT_EQ(cubeOf(forwardKinematics(lengths, model).tip, cube), key) << d["name"] << " id " << id;
+    }
+  }
+  for (size_t id = 0; id < seen.size(); ++id) ASSERT_EQ(seen[id], 1) << d["name"] << " id " << id;
 }
 
 }  // namespace
@@ -282,4 +346,80 @@ TEST(FleetMigration, AVersion1StoreMigratesInOneStepToo) {
   EXPECT_EQ(cat.list().size(), 2u);
   for (const RoadmapRecord& r : cat.list()) EXPECT_EQ(r.robot_name, "default");
   EXPECT_EQ(Roadmap::openNewest(store)->configurationCount(), 512u);
+}
+
+TEST(FleetBatch, BuildsEachRobotFromItsOwnDescriptionAndKeepsABrokenOneApart) {
+  const std::string root = scratchDir("fleet-batch"), store = root + "/store";
+  std::vector<nlohmann::json> robots = threeRobots();
+  BatchOptions opt;
+  opt.store_dir = store;
+  for (size_t k = 0; k < robots.size(); ++k) {
+    opt.sources.push_back(root + "/robot-" + std::to_string(k) + ".json");
+    writeFile(opt.sources.back(), robots[k].dump());
+    if (k == 0) {
+      opt.sources.push_back(root + "/broken.json");
+      writeFile(opt.sources.back(), "{\"name\": \"broken\", \"L\": ");
+    }
+  }
+  opt.jobs = 2;
+  opt.threads = 2;
+  BatchResult first = runBatch(opt);
+  ASSERT_EQ(first.items.size(), 4u);
+  EXPECT_EQ(first.built, 3);
+  EXPECT_EQ(first.failed, 1);
+  EXPECT_EQ(first.items[1].status, "failed");
+  EXPECT_NE(first.items[1].error.find("broken.json: not valid JSON"), std::string::npos) << first.items[1].error;
+  for (size_t k : {0, 2, 3}) {
+    EXPECT_EQ(first.items[k].status, "built") << first.items[k].error;
+    EXPECT_GT(first.items[k].peak_rss_bytes, 0u);
+  }
+  const nlohmann::json summary = first.toJson(store);
+  EXPECT_EQ(summary["robots"][1]["status"], "failed");
+  EXPECT_EQ(summary["failed"], 1);
+
+  for (const nlohmann::json& d : robots) expectRoadmapOfDescription(store, d);
+  // The three roadmaps differ: fingerprints, and where the tips are.
+  Catalog cat(store, false);
+  std::set<std::string> fingerprints;
+  std::set<double> tops;
+  for (const RobotRecord& r : cat.robots()) {
+    auto rec = cat.newestComplete(r.name);
+    ASSERT_TRUE(rec);
+    fingerprints.insert(rec->fingerprint);
+    tops.insert(rec->bbox_max.z());
+  }
+  EXPECT_EQ(fingerprints.size(), 3u);
+  EXPECT_EQ(tops.size(), 3u);
+  EXPECT_EQ(cat.defaultRobot(), "short");  // the first description of the batch
+
+  // Run again: nothing is built, the same roadmaps are found.
+  BatchResult second = runBatch(opt);
+  EXPECT_EQ(second.built, 0);
+  EXPECT_EQ(second.skipped, 3);
+  for (size_t k : {0, 2, 3}) EXPECT_EQ(second.items[k].roadmap_id, first.items[k].roadmap_id);
+  EXPECT_EQ(Catalog(store, false).list().size(), 3u);
+
+  // A shard file gone: the catalog is not trusted for that robot, which is rebuilt; the others are skipped.
+  auto standard = Catalog(store, false).newestComplete("standard");
+  ASSERT_EQ(std::remove((store + "/" + standard->directory + "/" + standard->shards[0].file_name).c_str()), 0);
+  BatchResult third = runBatch(opt);
+  EXPECT_EQ(third.built, 1);
+  EXPECT_EQ(third.items[2].status, "built");
+  EXPECT_NE(third.items[2].roadmap_id, standard->id);
+  expectRoadmapOfDescription(store, robots[1]);
+}
+
+TEST(FleetBatch, AnEstimateBoundsTheMeasuredPeak) {
+  // The estimate is what the scheduler trusts: it must not be below what a build holds.
+  const std::string store = scratchDir("fleet-estimate");
+  BatchOptions opt;
+  opt.store_dir = store;
+  nlohmann::json d = {{"name", "big"}, {"discretization", {{"samples_per_actuator", 20}, {"cube_size", 0.01}}}};
+  opt.sources = {store + "-big.json"};
+  writeFile(opt.sources[0], d.dump());
+  opt.threads = 2;
+  BatchResult r = runBatch(opt);
+  ASSERT_EQ(r.built, 1) << r.items[0].error;
+  EXPECT_GE(r.items[0].estimated_peak_bytes, r.items[0].peak_rss_bytes);
+  EXPECT_LE(r.items[0].estimated_peak_bytes, r.items[0].peak_rss_bytes * 3);
 }
