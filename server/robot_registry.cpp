@@ -82,9 +82,9 @@ std::vector<std::string> RobotRegistry::refresh() {
       std::lock_guard<std::mutex> lock(mu_);
       record = e->newest;
       if (e->engine) before = e->engine->roadmap().id();
+      if (!record || before == record->id) continue;
       if (!e->engine) e->loading = true;
     }
-    if (!record || before == record->id) continue;
     std::string failure;
     if (map(*e, *record, &failure))
       log.push_back("robot " + e->name + ": " +

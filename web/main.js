@@ -341,7 +341,7 @@ function fillRobots(list) {
   select.replaceChildren(...list.robots.map((r) => {
     const o = document.createElement("option");
     o.value = r.name;
-    o.textContent = r.name + (r.default ? " (default)" : "") + (r.ready ? "" : " - unready");
+    o.textContent = r.name + (r.default && r.name !== "default" ? " (default)" : "") + (r.ready ? "" : " - unready");
     o.disabled = !r.ready;
     return o;
   }));
