@@ -1,12 +1,17 @@
 // Server pieces without sockets: Prometheus metrics, the route table and its robot prefix, the status table.
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <set>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "roadmap_server/http_status.h"
 #include "roadmap_server/metrics.h"
+#include "roadmap_server/robot_registry.h"
 #include "roadmap_server/routes.h"
+#include "test_support.h"
 
 namespace roadmap::server {
 namespace {
@@ -127,6 +132,87 @@ TEST(HttpStatus, ClientErrorsAre4xxAndTheRestAsDocumented) {
   EXPECT_EQ(httpStatus(ErrorCode::RobotUnready), 503);
   EXPECT_EQ(httpStatus(ErrorCode::DeadlineExceeded), 504);
   EXPECT_EQ(httpStatus(ErrorCode::Internal), 500);
+}
+
+// Two robots of different section lengths in one small store.
+std::string twoRobotStore(const std::string& name) {
+  const std::string store = roadmap::testing::scratchDir(name);
+  for (const auto& [robot, length] : {std::pair<const char*, double>{"arm-a", 0.15}, {"arm-b", 0.11}}) {
+    BuildOptions opt;
+    opt.store_dir = store;
+    opt.robot_name = robot;
+    opt.robot.L = length;
+    opt.disc.samples_per_actuator = 6;
+    opt.disc.cube_size = 0.05;
+    opt.threads = 1;
+    buildRoadmap(opt);
+  }
+  return store;
+}
+
+ErrorCode codeOf(RobotRegistry& registry, const std::string& name, std::string* message = nullptr) {
+  try {
+    registry.engine(name);
+  } catch (const RequestError& e) {
+    if (message) *message = e.what();
+    return e.code;
+  }
+  return ErrorCode::Internal;  // no error
+}
+
+TEST(RobotRegistry, MapsEachRobotOnceOnFirstUseWhateverTheConcurrentCallers) {
+  const std::string store = twoRobotStore("registry");
+  ThreadPool pool(1);
+  RobotRegistry registry(store, {}, &pool, {});
+  EXPECT_EQ(codeOf(registry, ""), ErrorCode::NotReady);  // the catalog not read yet
+  registry.refresh();
+  EXPECT_EQ(registry.defaultRobot(), "arm-a");  // the store's first robot
+  std::vector<RobotStatus> all = registry.statuses();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].name, "arm-a");
+  EXPECT_EQ(all[1].name, "arm-b");
+  for (const RobotStatus& r : all) EXPECT_TRUE(r.ready && !r.mapped && r.roadmap) << r.name;
+
+  std::vector<std::shared_ptr<const Engine>> got(8);
+  std::vector<std::thread> callers;
+  for (size_t i = 0; i < got.size(); ++i) callers.emplace_back([&, i] { got[i] = registry.engine("arm-b"); });
+  for (std::thread& t : callers) t.join();
+  for (const auto& e : got) EXPECT_EQ(e, got[0]);  // one mapping, shared
+  EXPECT_DOUBLE_EQ(got[0]->roadmap().robot().L, 0.11);
+  EXPECT_TRUE(registry.status("arm-b")->mapped);
+  EXPECT_FALSE(registry.status("arm-a")->mapped);
+  EXPECT_DOUBLE_EQ(registry.engine("")->roadmap().robot().L, 0.15);  // "" is the default robot
+
+  std::string message;
+  EXPECT_EQ(codeOf(registry, "arm-c", &message), ErrorCode::RobotNotFound);
+  EXPECT_NE(message.find("arm-c"), std::string::npos) << message;
+  EXPECT_EQ(codeOf(registry, "Arm<b>", &message), ErrorCode::RobotNotFound);
+  EXPECT_EQ(message.find("Arm"), std::string::npos) << message;  // not a name: not echoed
+}
+
+TEST(RobotRegistry, ARobotThatCannotBeMappedIsUnreadyWhileTheOthersServe) {
+  const std::string store = twoRobotStore("registry-damaged");
+  ThreadPool pool(1);
+  RobotRegistry registry(store, {}, &pool, {});
+  registry.refresh();
+  const RoadmapRecord b = *registry.status("arm-b")->roadmap;
+  const std::string shard = store + "/" + b.directory + "/" + b.shards.at(0).file_name;
+  {
+    std::fstream f(shard, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(-2, std::ios::end);
+    const char byte = static_cast<char>(f.get() ^ 0xff);  // the checksum no longer matches
+    f.seekp(-2, std::ios::end);
+    f.put(byte);
+  }
+  std::string message;
+  EXPECT_EQ(codeOf(registry, "arm-b", &message), ErrorCode::RobotUnready);
+  EXPECT_NE(message.find(b.shards.at(0).file_name), std::string::npos) << message;
+  std::optional<RobotStatus> status = registry.status("arm-b");
+  EXPECT_FALSE(status->ready);
+  EXPECT_FALSE(status->mapped);
+  EXPECT_EQ(status->reason, message.substr(message.find(": ") + 2)) << message;
+  EXPECT_EQ(codeOf(registry, "arm-b"), ErrorCode::RobotUnready);  // remembered, not mapped again
+  EXPECT_NE(registry.engine("arm-a"), nullptr);
 }
 
 }  // namespace

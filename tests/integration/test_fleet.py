@@ -290,7 +290,7 @@ class DamagedRobotTest(unittest.TestCase):
         try:
             listed, _ = robots(server.port)
             shard = robot_shards(store, listed["charlie"]["roadmap"])[0]
-            with open(shard, "r+b") as f:  # one byte of its ids: the checksum at mapping no longer matches
+            with open(shard, "r+b") as f:  # one byte near its end: the checksum at mapping no longer matches
                 f.seek(os.path.getsize(shard) - 3)
                 byte = f.read(1)
                 f.seek(-1, os.SEEK_CUR)
