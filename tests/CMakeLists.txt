@@ -18,6 +18,10 @@ roadmap_test(kinematics_test)
 roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
+roadmap_test(fleet_store_test)
+# The migration tests read PRAGMA user_version themselves and copy a store written before named robots.
+target_link_libraries(fleet_store_test PRIVATE SQLite::SQLite3)
+target_compile_definitions(fleet_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 roadmap_test(planner_test)
 roadmap_test(obstacles_test)
 roadmap_test(motion_check_test)
@@ -59,7 +63,8 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_hostile test_hostile3 test_cli test_parity test_obstacles test_trajectory test_client test_static)
+foreach(suite test_server test_hostile test_hostile3 test_cli test_fleet_cli test_parity test_obstacles test_trajectory
+              test_client test_static test_fleet)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

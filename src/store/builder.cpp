@@ -158,6 +158,7 @@ class Build {
   }
 
   void beginRecord() {
+    rec_.robot_name = opt_.robot_name;
     rec_.robot = opt_.robot;
     rec_.disc = opt_.disc;
     rec_.fingerprint = fingerprintHex(fp_);
@@ -170,7 +171,9 @@ class Build {
     tmp_dir_ = roadmaps_dir_ + "/.tmp-" + rec_.id;
     final_dir_ = opt_.store_dir + "/" + rec_.directory;
     catalog_.beginBuild(rec_);
-    catalog_.log(rec_.id, "info", "build started: " + std::to_string(samples_.configurationCount()) +
+    catalog_.setDefaultRobotIfUnset(rec_.robot_name);  // a store's first robot is its default
+    catalog_.log(rec_.id, "info", "build of robot " + rec_.robot_name + " started: " +
+                                      std::to_string(samples_.configurationCount()) +
                                       " configurations, " + std::to_string(threads_) + " threads");
   }
 
@@ -338,8 +341,17 @@ class Build {
 
 }  // namespace
 
+uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretization& disc, int threads) {
+  const SampleSet samples(robot, disc);
+  const uint64_t cells = enclosingGrid(robot, disc.cube_size).cellCount();
+  const uint64_t workers = static_cast<uint64_t>(std::max(1, std::min(resolveThreads(threads), samples.size())));
+  constexpr uint64_t kBase = 32ull << 20;  // the program, its libraries, the catalog
+  return 4 * samples.configurationCount() + workers * 4 * cells + 12 * cells + kBase;
+}
+
 BuildResult buildRoadmap(const BuildOptions& opt) {
   validate(opt.disc);
+  checkRobotName(opt.robot_name);
   notify(opt, setAsideUnreadableCatalog(opt.store_dir));  // before Build opens the catalog
   return Build(opt).run();
 }

@@ -15,6 +15,7 @@ constexpr uint64_t kDefaultShardIds = 64ull << 20;
 
 struct BuildOptions {
   std::string store_dir;
+  std::string robot_name = kDefaultRobotName;  // the robot whose new version this is (docs/spec.md 12.3)
   RobotDescription robot;
   Discretization disc;
   int threads = 0;                         // 0: every core
@@ -36,5 +37,10 @@ struct BuildResult {
 // The ids of each cube are in increasing order, so the files are byte-identical
 // for any thread count.
 BuildResult buildRoadmap(const BuildOptions& options);
+
+// What buildRoadmap is expected to hold in memory at its peak (resident bytes): the id array (4 bytes per
+// configuration), each thread's cube counts over the enclosing grid, the cube offsets, and a fixed base for
+// the program itself. An upper bound of the measured peak (docs/fleet.md).
+uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretization& disc, int threads);
 
 }  // namespace roadmap
