@@ -15,13 +15,16 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::NulInBody:
     case ErrorCode::DuplicateKey:
     case ErrorCode::BatchTooLarge:
+    case ErrorCode::InvalidSceneName:
     case ErrorCode::InvalidPath:
     case ErrorCode::InvalidHeader:
     case ErrorCode::BadRequest: return 400;
-    case ErrorCode::NotFound: return 404;
+    case ErrorCode::NotFound:
+    case ErrorCode::SceneNotFound: return 404;
     case ErrorCode::MethodNotAllowed: return 405;
     case ErrorCode::LengthRequired: return 411;
-    case ErrorCode::PayloadTooLarge: return 413;
+    case ErrorCode::PayloadTooLarge:
+    case ErrorCode::SceneTooLarge: return 413;
     case ErrorCode::UnsupportedMediaType:
     case ErrorCode::UnsupportedContentEncoding: return 415;
     case ErrorCode::UnknownConfiguration:

@@ -71,7 +71,7 @@ plan_room(pipeline
   PUBLIC_DEPS roadmap_plan_search roadmap_plan_ik roadmap_plan_refine roadmap_plan_trajectory)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
-          api/endpoints/plan.cpp api/endpoints/ik.cpp api/endpoints/fk.cpp api/endpoints/roadmap.cpp api/endpoints/batch.cpp api/endpoints/reach.cpp
+          api/endpoints/plan.cpp api/endpoints/ik.cpp api/endpoints/fk.cpp api/endpoints/roadmap.cpp api/endpoints/batch.cpp api/endpoints/reach.cpp api/endpoints/scenes.cpp api/scene_store.cpp
   PUBLIC_DEPS roadmap_plan_pipeline)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.

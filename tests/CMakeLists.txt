@@ -43,6 +43,7 @@ set_source_files_properties(metric_extension_kernels_avx512.cpp PROPERTIES COMPI
                             "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mfma")
 set_source_files_properties(metric_extension_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 roadmap_test(request_test)
+roadmap_test(scene_store_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test)
 target_link_libraries(server_unit_test PRIVATE roadmap_server)

@@ -15,6 +15,9 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::NulInBody: return "nul_in_body";
     case ErrorCode::DuplicateKey: return "duplicate_key";
     case ErrorCode::BatchTooLarge: return "batch_too_large";
+    case ErrorCode::InvalidSceneName: return "invalid_scene_name";
+    case ErrorCode::SceneTooLarge: return "scene_too_large";
+    case ErrorCode::SceneNotFound: return "scene_not_found";
     case ErrorCode::InvalidPath: return "invalid_path";
     case ErrorCode::StoreDamaged: return "store_damaged";
     case ErrorCode::UnknownConfiguration: return "unknown_configuration";

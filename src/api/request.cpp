@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "request_fields.h"
+#include "roadmap/scene_store.h"
 #include "roadmap/trajectory_json.h"
 
 namespace roadmap {
@@ -153,7 +154,7 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
 }
 
 QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits) {
-  expectObject(req, "", {"start", "goal", "obstacles", "options"});
+  expectObject(req, "", {"start", "goal", "obstacles", "scene", "options"});
   QueryRequest q;
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
   const json& goal_json = requireField(req, "", "goal");
@@ -169,6 +170,11 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   }
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points);
+  if (const json* scene = field(req, "scene")) {
+    if (!scene->is_string() || !validSceneName(scene->get<std::string>()))
+      invalid("scene must be a scene name: 1 to 64 characters of a-z, 0-9, '_' and '-', starting with a letter or digit");
+    q.scene = scene->get<std::string>();
+  }
   q.options = parseOptions(field(req, "options"), limits);
   return q;
 }

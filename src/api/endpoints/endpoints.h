@@ -10,6 +10,7 @@
 #include "roadmap/engine.h"
 #include "roadmap/portfolio_plan.h"
 #include "roadmap/refined_plan.h"
+#include "roadmap/scene_store.h"
 #include "roadmap/trajectory_json.h"
 
 namespace roadmap::endpoints {
@@ -20,6 +21,7 @@ struct Context {
   const Planner& planner;
   const EngineLimits& limits;
   ThreadPool* pool;
+  SceneStore* scenes;  // nullptr: no scenes (roadmap-query)
 };
 
 // Everything the plan endpoint computed for one request: its render step's input.
@@ -30,6 +32,7 @@ struct PlanRun {
   Path answered;                       // the refined path when there is one, else the exact layered answer
   std::optional<ComputedTrajectory> trajectory;
   std::optional<PortfolioAnswer> portfolio;  // the default mode "auto": the portfolio's answer
+  std::shared_ptr<const Scene> scene;        // the scene the request named, held for the whole query
 };
 // The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
 // request asks for it, its trajectory (throws as computeTrajectory).
@@ -44,6 +47,14 @@ nlohmann::json ik(const Context& c, const nlohmann::json& request);
 nlohmann::json fk(const Context& c, const nlohmann::json& request);
 nlohmann::json roadmapInfo(const Context& c, const nlohmann::json& ignored);
 nlohmann::json reach(const Context& c, const nlohmann::json& request);
+// Scenes (scenes.cpp). attachScene puts the named scene's obstacles before the query's own and returns the
+// scene (nullptr when the request names none); throws scene_not_found.
+std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q);
+nlohmann::json sceneRef(const Scene& s);  // {"name", "version", "digest"}, as answers name their scene
+nlohmann::json putScene(const Context& c, const std::string& name, const nlohmann::json& body);
+nlohmann::json getScene(const Context& c, const std::string& name);
+nlohmann::json listScenes(const Context& c);
+nlohmann::json deleteScene(const Context& c, const std::string& name);
 // Throws RequestError for a malformed batch only; each query's error is its own result.
 BatchOutcome batch(const Context& c, const nlohmann::json& request, QuerySlots& slots);
 

@@ -17,6 +17,7 @@ struct IkRun {
   QueryRequest request;
   IkResult result;
   std::optional<ComputedTrajectory> trajectory;
+  std::shared_ptr<const Scene> scene;  // the scene the request named
 };
 
 IkRun run(const Context& c, QueryRequest q) {
@@ -24,6 +25,7 @@ IkRun run(const Context& c, QueryRequest q) {
     throw RequestError(ErrorCode::StartConfigurationRequired,
                        "the IK baseline starts from a configuration: give start.id or start.lengths");
   IkRun out;
+  out.scene = attachScene(c, q);
   out.request = std::move(q);
   const QueryRequest& rq = out.request;
   IkOptions opt;
@@ -56,6 +58,7 @@ json render(const IkRun& k, const Roadmap& rm) {
   addDirection(out, r.path, q.goal_direction, rm);
   if (k.trajectory) out["trajectory"] = renderTrajectory(*k.trajectory);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
+  if (k.scene) out["scene"] = sceneRef(*k.scene);
   return out;
 }
 

@@ -14,7 +14,7 @@ using nlohmann::json;
 
 namespace {
 
-PlanRun run(const Context& c, QueryRequest q) {
+PlanRun runWithObstacles(const Context& c, QueryRequest q) {
   PlanQuery pq;
   if (q.start.is_point) pq.start_point = q.start.point;
   else pq.start_id = q.start.id;
@@ -45,6 +45,13 @@ PlanRun run(const Context& c, QueryRequest q) {
   std::optional<RefinedPath> refined;
   if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, *q.options.refine, deadline);
   return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
+}
+
+PlanRun run(const Context& c, QueryRequest q) {
+  std::shared_ptr<const Scene> scene = attachScene(c, q);
+  PlanRun out = runWithObstacles(c, std::move(q));
+  out.scene = std::move(scene);
+  return out;
 }
 
 json planStats(const PlanStats& s) {
@@ -98,13 +105,14 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
     out["stats"]["refine_ms"] = refined->refine_ms;
     out["stats"]["min_clearance"] = finiteOrNull(refined->min_clearance);  // of the motion answered
   }
+  if (p.scene) out["scene"] = sceneRef(*p.scene);
   out["roadmap"] = rm.id();
   return out;
 }
 
 PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
                       const Roadmap& rm, Deadline deadline) {
-  PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt};
+  PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt, std::nullopt, nullptr};
   if (out.result.status == PlanStatus::NoPath) return out;
   if (out.refined) {
     for (size_t i = 0; i < out.refined->waypoints.size(); ++i)

@@ -15,6 +15,7 @@
 #include "roadmap/planner.h"
 #include "roadmap/reader.h"
 #include "roadmap/request.h"
+#include "roadmap/scene_store.h"
 #include "roadmap/thread_pool.h"
 
 namespace roadmap {
@@ -50,7 +51,9 @@ struct BatchOutcome {
 
 class Engine {
  public:
-  Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits);
+  // `scenes` may be shared by engines (a reload keeps the uploaded scenes); nullptr: no scenes.
+  Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits,
+         std::shared_ptr<SceneStore> scenes = nullptr);
 
   // One per endpoint, all of one signature (the server's route table points at them), each a row over
   // its unit in src/api/endpoints/ (parse, run, render). Each throws RequestError for a request it
@@ -67,6 +70,12 @@ class Engine {
   // whole ends within limits().max_batch_ms (and DeadlineScope::current()): the queries not done by
   // then answer deadline_exceeded; its trajectories hold at most limits().max_batch_points together.
   BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots) const;
+  // /v1/scenes (docs/spec.md 12.2). `name` comes from the path; each throws RequestError
+  // (invalid_scene_name, scene_not_found, scene_too_large, the obstacles' errors).
+  nlohmann::json putScene(const std::string& name, const nlohmann::json& body) const;
+  nlohmann::json getScene(const std::string& name) const;
+  nlohmann::json deleteScene(const std::string& name) const;
+  nlohmann::json listScenes() const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   const EngineLimits& limits() const { return limits_; }
@@ -76,6 +85,7 @@ class Engine {
   ThreadPool* pool_;
   Planner planner_;
   EngineLimits limits_;
+  std::shared_ptr<SceneStore> scenes_;
 
   endpoints::Context context() const;  // what every endpoint answers from
 };

@@ -22,10 +22,13 @@ enum class ErrorCode {
   NulInBody,
   DuplicateKey,
   BatchTooLarge,
+  InvalidSceneName,
+  SceneTooLarge,
   // Well-formed, but not answerable on this roadmap.
   UnknownConfiguration,
   ConfigurationNotOnRobot,
   StartConfigurationRequired,
+  SceneNotFound,
   DeadlineExceeded,
   // Raised by the transport (the server), named here so that every code has one spelling.
   InvalidHeader,

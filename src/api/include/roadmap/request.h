@@ -59,6 +59,7 @@ struct QueryRequest {
   Eigen::Vector3d goal = Eigen::Vector3d::Zero();  // a goal configuration is replaced by its tip
   std::optional<TipDirection> goal_direction;      // goal.direction and goal.tolerance_deg (docs/spec.md 12.4)
   ObstacleList obstacles;
+  std::string scene;  // "scene": the name of an uploaded scene whose obstacles join these; empty: none
   RequestOptions options;
 };
 

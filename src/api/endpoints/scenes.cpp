@@ -1,0 +1,121 @@
+// /v1/scenes (docs/spec.md 12.2): obstacle sets uploaded once, prepared at upload, named by plans.
+// Errors: scene_not_found, scene_too_large, invalid_scene_name, and the obstacles' own (invalid_field, ...).
+#include <chrono>
+#include <cstdio>
+
+#include "endpoints/endpoints.h"
+#include "request_fields.h"
+#include "roadmap/clock.h"
+#include "roadmap/obstacle_shapes.h"
+#include "roadmap/scene_store.h"
+
+namespace roadmap::endpoints {
+
+using nlohmann::json;
+
+namespace {
+
+SceneStore& storeOf(const Context& c) {
+  if (!c.scenes)
+    throw RequestError(ErrorCode::SceneNotFound, "this engine keeps no scenes: they are uploaded to roadmap-server");
+  return *c.scenes;
+}
+
+void checkName(const std::string& name) {
+  // The name is never echoed when it is not valid: it came from the request's path.
+  if (!validSceneName(name))
+    throw RequestError(ErrorCode::InvalidSceneName,
+                       "a scene name is 1 to 64 characters of a-z, 0-9, '_' and '-', starting with a letter or digit");
+}
+
+// 64-bit FNV-1a, as 16 hex digits.
+std::string digestOf(const std::string& bytes) {
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char ch : bytes) h = (h ^ ch) * 1099511628211ull;
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+json sceneInfo(const Scene& s) {
+  return {{"name", s.name},       {"version", s.version}, {"digest", s.digest},         {"created_at", s.created_at},
+          {"obstacles", s.obstacles.size()}, {"points", s.points}, {"bytes", s.bytes}, {"prepare_ms", s.prepare_ms}};
+}
+
+[[noreturn]] void notFound(const std::string& name) {
+  throw RequestError(ErrorCode::SceneNotFound, "no scene named " + name + " (GET /v1/scenes lists them)");
+}
+
+}  // namespace
+
+json sceneRef(const Scene& s) { return {{"name", s.name}, {"version", s.version}, {"digest", s.digest}}; }
+
+std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q) {
+  if (q.scene.empty()) return nullptr;
+  std::shared_ptr<const Scene> s = storeOf(c).get(q.scene);
+  if (!s) notFound(q.scene);
+  ObstacleList all = s->obstacles;  // the scene's first, then the query's own
+  all.insert(all.end(), q.obstacles.begin(), q.obstacles.end());
+  q.obstacles = std::move(all);
+  return s;
+}
+
+json putScene(const Context& c, const std::string& name, const json& body) {
+  SceneStore& store = storeOf(c);
+  checkName(name);
+  const auto t0 = std::chrono::steady_clock::now();
+  expectObject(body, "", {"obstacles"});
+  const json& obstacles = requireField(body, "", "obstacles");
+  if (!obstacles.is_array()) invalid("obstacles must be an array");
+  const SceneLimits& limits = store.limits();
+  Scene scene;
+  scene.name = name;
+  try {
+    scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points);
+  } catch (const RequestError& e) {
+    if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
+    throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
+  }
+  for (const auto& ob : scene.obstacles)
+    if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get())) scene.points += cloud->points().size();
+  scene.bytes = sceneBytes(scene.obstacles);
+  if (scene.bytes > limits.budget_bytes)
+    throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) +
+                                                     " bytes prepared, the scene budget is " +
+                                                     std::to_string(limits.budget_bytes));
+  scene.digest = digestOf(obstacles.dump());
+  scene.created_at = utcNow();
+  scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const bool replaced = store.get(name) != nullptr;
+  json out = sceneInfo(*store.put(std::move(scene)));
+  out["replaced"] = replaced;
+  return out;
+}
+
+json getScene(const Context& c, const std::string& name) {
+  checkName(name);
+  std::shared_ptr<const Scene> s = storeOf(c).get(name);
+  if (!s) notFound(name);
+  return sceneInfo(*s);
+}
+
+json listScenes(const Context& c) {
+  SceneStore& store = storeOf(c);
+  json list = json::array();
+  for (const auto& s : store.list()) list.push_back(sceneInfo(*s));
+  return {{"scenes", list},
+          {"bytes", store.bytes()},
+          {"budget_bytes", store.limits().budget_bytes},
+          {"max_points", store.limits().max_points},
+          {"dropped", store.dropped()}};
+}
+
+json deleteScene(const Context& c, const std::string& name) {
+  SceneStore& store = storeOf(c);
+  checkName(name);
+  std::shared_ptr<const Scene> s = store.get(name);
+  if (!s || !store.remove(name)) notFound(name);
+  return {{"deleted", sceneRef(*s)}};
+}
+
+}  // namespace roadmap::endpoints

@@ -1,0 +1,78 @@
+// Scenes uploaded once and named by many plans (docs/spec.md 12.2): obstacle sets parsed and prepared
+// (k-d trees, distance fields) at upload, kept within a byte budget, least recently used dropped first.
+// Thread-safe; a Scene is immutable and stays valid while a query holds it, even after it is replaced,
+// deleted or dropped.
+#pragma once
+
+#include <cstdint>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "roadmap/obstacles.h"
+
+namespace roadmap {
+
+struct SceneLimits {
+  size_t max_points = 1000000;       // cloud points of one scene, all its "points" obstacles together
+  size_t max_obstacles = 4096;       // obstacles of one scene
+  size_t budget_bytes = size_t{1} << 30;  // all scenes together, as sceneBytes() counts them
+  size_t max_scenes = 1024;          // scenes kept at once
+};
+
+struct Scene {
+  std::string name;
+  uint64_t version = 0;    // the store's sequence number of the upload; a new upload of a name is a new version
+  std::string digest;      // 16 hex digits over the canonical obstacles: equal scenes, equal digests
+  std::string created_at;  // UTC, ISO 8601
+  ObstacleList obstacles;
+  size_t points = 0;       // cloud points after any downsampling
+  size_t bytes = 0;        // sceneBytes(obstacles)
+  double prepare_ms = 0;   // parsing and preparing the obstacles
+};
+
+// Memory held by prepared obstacles, as the budget counts it: the points and their search structures
+// for clouds, a fixed size for the other kinds.
+size_t sceneBytes(const ObstacleList& obstacles);
+
+// A scene name: 1 to 64 of [a-z0-9_-], starting with a letter or digit (names appear in URLs).
+bool validSceneName(const std::string& name);
+
+class SceneStore {
+ public:
+  explicit SceneStore(SceneLimits limits) : limits_(limits) {}
+
+  // Adds the scene or replaces the one of that name, with the next version, then drops the least
+  // recently used others until the budget holds. Precondition: scene.bytes <= limits().budget_bytes.
+  std::shared_ptr<const Scene> put(Scene scene);
+  // The scene, marked used; nullptr when the store has none of that name.
+  std::shared_ptr<const Scene> get(const std::string& name);
+  // Every scene, by name, without marking them used.
+  std::vector<std::shared_ptr<const Scene>> list() const;
+  // True when there was one.
+  bool remove(const std::string& name);
+
+  size_t bytes() const;
+  uint64_t dropped() const;  // scenes dropped to keep the budget, since start
+  const SceneLimits& limits() const { return limits_; }
+
+ private:
+  struct Entry {
+    std::shared_ptr<const Scene> scene;
+    std::list<std::string>::iterator lru;  // position in lru_, most recent first
+  };
+  const SceneLimits limits_;
+  mutable std::mutex mu_;
+  std::unordered_map<std::string, Entry> scenes_;
+  std::list<std::string> lru_;
+  size_t bytes_ = 0;
+  uint64_t next_version_ = 1;
+  uint64_t dropped_ = 0;
+
+  void eraseLocked(std::unordered_map<std::string, Entry>::iterator it);
+};
+
+}  // namespace roadmap

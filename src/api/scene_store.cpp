@@ -1,0 +1,91 @@
+#include "roadmap/scene_store.h"
+
+#include <algorithm>
+
+#include "roadmap/obstacle_shapes.h"
+
+namespace roadmap {
+
+size_t sceneBytes(const ObstacleList& obstacles) {
+  // A cloud holds its points (24 bytes) and a k-d tree over them (an index and a share of the nodes);
+  // 64 bytes a point bounds both with room to spare.
+  constexpr size_t kBytesPerCloudPoint = 64, kBytesPerShape = 256;
+  size_t total = 0;
+  for (const auto& ob : obstacles) {
+    if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get()))
+      total += kBytesPerShape + kBytesPerCloudPoint * cloud->points().size();
+    else
+      total += kBytesPerShape;
+  }
+  return total;
+}
+
+bool validSceneName(const std::string& name) {
+  if (name.empty() || name.size() > 64) return false;
+  for (size_t i = 0; i < name.size(); ++i) {
+    const char c = name[i];
+    const bool alnum = (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9');
+    if (!alnum && (i == 0 || (c != '_' && c != '-'))) return false;
+  }
+  return true;
+}
+
+std::shared_ptr<const Scene> SceneStore::put(Scene scene) {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (auto it = scenes_.find(scene.name); it != scenes_.end()) eraseLocked(it);
+  scene.version = next_version_++;
+  auto stored = std::make_shared<const Scene>(std::move(scene));
+  // Older scenes go first, until the new one fits in bytes and in count.
+  while (!lru_.empty() && (bytes_ + stored->bytes > limits_.budget_bytes || scenes_.size() + 1 > limits_.max_scenes)) {
+    eraseLocked(scenes_.find(lru_.back()));
+    ++dropped_;
+  }
+  lru_.push_front(stored->name);
+  scenes_[stored->name] = Entry{stored, lru_.begin()};
+  bytes_ += stored->bytes;
+  return stored;
+}
+
+std::shared_ptr<const Scene> SceneStore::get(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = scenes_.find(name);
+  if (it == scenes_.end()) return nullptr;
+  lru_.splice(lru_.begin(), lru_, it->second.lru);
+  return it->second.scene;
+}
+
+std::vector<std::shared_ptr<const Scene>> SceneStore::list() const {
+  std::vector<std::shared_ptr<const Scene>> out;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [name, entry] : scenes_) out.push_back(entry.scene);
+  }
+  std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a->name < b->name; });
+  return out;
+}
+
+bool SceneStore::remove(const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = scenes_.find(name);
+  if (it == scenes_.end()) return false;
+  eraseLocked(it);
+  return true;
+}
+
+size_t SceneStore::bytes() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return bytes_;
+}
+
+uint64_t SceneStore::dropped() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return dropped_;
+}
+
+void SceneStore::eraseLocked(std::unordered_map<std::string, Entry>::iterator it) {
+  bytes_ -= it->second.scene->bytes;
+  lru_.erase(it->second.lru);
+  scenes_.erase(it);
+}
+
+}  // namespace roadmap
