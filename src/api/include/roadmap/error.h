@@ -42,6 +42,8 @@ enum class ErrorCode {
   UnsupportedContentEncoding,
   Overloaded,
   NotReady,
+  RobotNotFound,
+  RobotUnready,
   StoreDamaged,
   Internal,
 };
