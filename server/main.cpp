@@ -38,6 +38,9 @@ const char* kUsage =
     "  --max-obstacles N      obstacles per query (default 64)\n"
     "  --max-points N         points of all point-cloud obstacles of one query (default 100000)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
+    "  --max-scene-points N --max-scene-obstacles N   one uploaded scene (default 1000000, 4096)\n"
+    "  --max-scene-body BYTES body of PUT /v1/scenes/NAME (default 67108864)\n"
+    "  --scene-budget-mb MB --max-scenes N   all scenes together (default 1024, 1024)\n"
     "  --timeout-ms MS        default query deadline (default 10000)\n"
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
     "  --read-timeout S --write-timeout S --keep-alive-timeout S   socket timeouts (5, 10, 5)\n"
@@ -76,6 +79,11 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
   c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
+  c.scenes.max_points = static_cast<size_t>(cl.integer("max-scene-points", 1000000, 0, 100000000));
+  c.scenes.max_obstacles = static_cast<size_t>(cl.integer("max-scene-obstacles", 4096, 0, 1000000));
+  c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 0, 1 << 20)) << 20;
+  c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 0, 1000000));
+  c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 64ll << 20, 64, 1ll << 32));
   c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
   c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
   c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
@@ -137,7 +145,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
-                    "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "max-points", "max-scene-points", "max-scene-obstacles", "max-scene-body", "scene-budget-mb", "max-scenes", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});
     ServerConfig c = configOf(cl, argv[0]);

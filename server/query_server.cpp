@@ -4,6 +4,7 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <chrono>
@@ -62,7 +63,8 @@ static OpenOptions openOptions(const ServerConfig& c) {
 
 QueryServer::QueryServer(ServerConfig config)
     : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
-      robots_(config_.data_dir, openOptions(config_), &pool_, config_.limits),
+      scenes_(std::make_shared<SceneStore>(config_.scenes)),
+      robots_(config_.data_dir, openOptions(config_), &pool_, config_.limits, scenes_),
       admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
       started_(Clock::now()), static_files_(config_.web_dir) {
   if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
@@ -142,6 +144,8 @@ void QueryServer::installRoutes() {
   // so robot prefixes and the viewer's files need no pattern of their own.
   http_->Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
   http_->Post("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
+  http_->Put("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
+  http_->Delete("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
 }
 
 void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res) {
@@ -154,6 +158,7 @@ void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res) 
     case Responder::Batch: return batch(match, req, res);
     case Responder::Static: return serveStatic(req, res);
     case Responder::Robots: return listRobots(res);
+    case Responder::Scenes: return scenes(match, req, res);
   }
 }
 
@@ -161,7 +166,7 @@ void QueryServer::configureTransport() {
   httplib::Server& s = *http_;
   const int http_threads = config_.http_threads;
   s.new_task_queue = [http_threads] { return new httplib::ThreadPool(static_cast<size_t>(http_threads)); };
-  s.set_payload_max_length(config_.max_body_bytes);
+  s.set_payload_max_length(std::max(config_.max_body_bytes, config_.max_scene_body_bytes));  // per route: refuseBody
   s.set_read_timeout(config_.read_timeout_s, 0);
   s.set_write_timeout(config_.write_timeout_s, 0);
   s.set_keep_alive_timeout(config_.keep_alive_timeout_s);
@@ -205,19 +210,24 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
     replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
     return true;
   }
-  const std::string method = methodName(route->method);
-  const bool head_of_get = req.method == "HEAD" && route->method == Method::Get;  // GET without the body
-  if (req.method != method && !head_of_get) {
-    const std::string allow = route->method == Method::Get ? "GET, HEAD" : method;
+  std::optional<Method> method;
+  std::string allow;
+  for (Method m : allowedMethods(match)) {
+    const std::string name = methodName(m);
+    allow += (allow.empty() ? "" : ", ") + name + (m == Method::Get ? ", HEAD" : "");
+    if (req.method == name || (m == Method::Get && req.method == "HEAD")) method = m;  // HEAD: GET without the body
+  }
+  if (!method) {
     res.set_header("Allow", allow);
-    replyError(res, ErrorCode::MethodNotAllowed, req.path + " accepts " + allow + " only");
+    replyError(res, ErrorCode::MethodNotAllowed, printable(req.path) + " accepts " + allow + " only");
     return true;
   }
-  return route->method == Method::Post && refuseBody(req, res);
+  const size_t max_body = route->responder == Responder::Scenes ? config_.max_scene_body_bytes : config_.max_body_bytes;
+  return takesBody(*method) && refuseBody(req, res, max_body);
 }
 
 // A POST body must be plain JSON of a declared, acceptable length.
-bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res) const {
+bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body) const {
   if (req.has_header("Transfer-Encoding")) {
     replyError(res, ErrorCode::LengthRequired,
                "chunked or other transfer encodings are not accepted; send Content-Length");
@@ -249,9 +259,9 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
     return true;
   }
   const unsigned long long n = std::stoull(length);
-  if (n > config_.max_body_bytes) {
+  if (n > max_body) {
     replyError(res, ErrorCode::PayloadTooLarge,
-               "the body has " + length + " bytes, at most " + std::to_string(config_.max_body_bytes) + " are accepted");
+               "the body has " + length + " bytes, at most " + std::to_string(max_body) + " are accepted here");
     res.set_header("Connection", "close");
     return true;
   }
@@ -348,8 +358,13 @@ void QueryServer::metrics(httplib::Response& res) const {
   std::string default_roadmap;
   for (const RobotStatus& r : robots)
     if (r.is_default && r.mapped) default_roadmap = r.roadmap->id;
+  const std::string scenes =
+      "# HELP roadmap_scene_bytes Memory of the uploaded scenes (docs/spec.md 12.2).\n# TYPE roadmap_scene_bytes gauge\n"
+      "roadmap_scene_bytes " + std::to_string(scenes_->bytes()) + "\n"
+      "# HELP roadmap_scenes_dropped_total Scenes dropped to keep the scene budget.\n"
+      "# TYPE roadmap_scenes_dropped_total counter\nroadmap_scenes_dropped_total " + std::to_string(scenes_->dropped()) + "\n";
   res.set_content(metrics_.render(default_roadmap, admission_.inFlight()) + Metrics::renderRobots(robots) +
-                      admission_.render(),
+                      admission_.render() + scenes,
                   "text/plain; version=0.0.4");
 }
 
@@ -427,6 +442,27 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
       std::fprintf(stderr, "roadmap-server: internal error in %s\n", printable(e, 1000).c_str());
     if (out.overloaded > 0) res.set_header("Retry-After", "1");
     reply(res, 200, out.body);
+  } catch (const RequestError& e) {
+    replyError(res, e.code, e.what());
+  }
+}
+
+// /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2) of the route's robot. An upload parses and prepares
+// its obstacles, as heavy as a query: it takes an admission slot; listing, reading and deleting do not.
+void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+  std::shared_ptr<const Engine> eng = engineFor(match, res);
+  if (!eng) return;
+  try {
+    if (!match.has_item) return reply(res, 200, eng->listScenes());
+    if (req.method == "DELETE") return reply(res, 200, eng->deleteScene(match.item));
+    if (req.method != "PUT") return reply(res, 200, eng->getScene(match.item));
+    const ConnectionWatch::Handle client = watchClient(req);
+    const Deadline bound = Deadline().cancelledBy(client.flag());
+    AdmissionSlot slot = admit(res, bound);
+    if (res.status == 503 || res.status == 504) return;
+    json body = parseRequestBody(req.body, eng->limits().max_json_depth);
+    json answer = eng->putScene(match.item, body);
+    reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());
   }

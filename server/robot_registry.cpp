@@ -16,8 +16,9 @@ struct RobotRegistry::Entry {
   bool loading = false;
 };
 
-RobotRegistry::RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits)
-    : store_dir_(std::move(store_dir)), open_(open), pool_(pool), limits_(limits) {}
+RobotRegistry::RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits,
+                             std::shared_ptr<SceneStore> scenes)
+    : store_dir_(std::move(store_dir)), open_(open), pool_(pool), limits_(limits), scenes_(std::move(scenes)) {}
 
 std::shared_ptr<RobotRegistry::Entry> RobotRegistry::find(const std::string& name) const {
   auto it = entries_.find(name.empty() ? default_ : name);
@@ -27,7 +28,7 @@ std::shared_ptr<RobotRegistry::Entry> RobotRegistry::find(const std::string& nam
 std::shared_ptr<const Engine> RobotRegistry::map(Entry& e, const RoadmapRecord& record, std::string* failure) {
   std::shared_ptr<const Engine> engine;
   try {
-    engine = std::make_shared<Engine>(Roadmap::open(store_dir_, record, open_), pool_, limits_);
+    engine = std::make_shared<Engine>(Roadmap::open(store_dir_, record, open_), pool_, limits_, scenes_);
   } catch (const std::exception& ex) {
     *failure = "roadmap " + record.id + " cannot be mapped: " + ex.what();
   }

@@ -12,8 +12,9 @@ namespace {
 
 using nlohmann::json;
 
-Scene sceneOf(const std::string& name, size_t cloud_points) {
+Scene sceneOf(const std::string& name, size_t cloud_points, const std::string& space = "default") {
   Scene s;
+  s.space = space;
   s.name = name;
   std::vector<Eigen::Vector3d> pts;
   for (size_t i = 0; i < cloud_points; ++i) pts.emplace_back(0.01 * i, 0.2, 0.1);
@@ -30,14 +31,27 @@ TEST(SceneStore, VersionsGrowAndReplacingKeepsOneCopy) {
   auto a2 = store.put(sceneOf("a", 20));
   EXPECT_LT(a1->version, b->version);
   EXPECT_LT(b->version, a2->version);
-  EXPECT_EQ(store.get("a"), a2);
-  EXPECT_EQ(store.list().size(), 2u);
+  EXPECT_EQ(store.get("default", "a"), a2);
+  EXPECT_EQ(store.list("default").size(), 2u);
   EXPECT_EQ(store.bytes(), a2->bytes + b->bytes);
   EXPECT_EQ(a1->obstacles.size(), 2u);  // a replaced scene stays whole for whoever still holds it
-  EXPECT_TRUE(store.remove("a"));
-  EXPECT_FALSE(store.remove("a"));
-  EXPECT_EQ(store.get("a"), nullptr);
+  EXPECT_TRUE(store.remove("default", "a"));
+  EXPECT_FALSE(store.remove("default", "a"));
+  EXPECT_EQ(store.get("default", "a"), nullptr);
   EXPECT_EQ(store.bytes(), b->bytes);
+}
+
+TEST(SceneStore, EachSpaceHasItsOwnScenesWithinOneBudget) {
+  SceneStore store(SceneLimits{});
+  auto mine = store.put(sceneOf("cell", 10, "arm-a"));
+  auto theirs = store.put(sceneOf("cell", 30, "arm-b"));
+  EXPECT_EQ(store.get("arm-a", "cell"), mine);
+  EXPECT_EQ(store.get("arm-b", "cell"), theirs);
+  EXPECT_EQ(store.get("default", "cell"), nullptr);
+  EXPECT_EQ(store.list("arm-a").size(), 1u);
+  EXPECT_EQ(store.bytes(), mine->bytes + theirs->bytes);
+  EXPECT_TRUE(store.remove("arm-b", "cell"));
+  EXPECT_EQ(store.get("arm-a", "cell"), mine);
 }
 
 TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
@@ -47,11 +61,11 @@ TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
   SceneStore store(limits);
   store.put(sceneOf("a", 100));
   auto held = store.put(sceneOf("b", 100));
-  ASSERT_NE(store.get("a"), nullptr);  // a is now more recent than b
+  ASSERT_NE(store.get("default", "a"), nullptr);  // a is now more recent than b
   store.put(sceneOf("c", 100));
-  EXPECT_EQ(store.get("b"), nullptr);
-  EXPECT_NE(store.get("a"), nullptr);
-  EXPECT_NE(store.get("c"), nullptr);
+  EXPECT_EQ(store.get("default", "b"), nullptr);
+  EXPECT_NE(store.get("default", "a"), nullptr);
+  EXPECT_NE(store.get("default", "c"), nullptr);
   EXPECT_EQ(store.dropped(), 1u);
   EXPECT_LE(store.bytes(), limits.budget_bytes);
   EXPECT_EQ(held->name, "b");  // dropped, still whole for its holder
@@ -59,8 +73,8 @@ TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
   SceneStore one_scene(limits);
   one_scene.put(sceneOf("a", 0));
   one_scene.put(sceneOf("b", 0));
-  EXPECT_EQ(one_scene.list().size(), 1u);
-  EXPECT_EQ(one_scene.list()[0]->name, "b");
+  EXPECT_EQ(one_scene.list("default").size(), 1u);
+  EXPECT_EQ(one_scene.list("default")[0]->name, "b");
 }
 
 TEST(SceneStore, Names) {

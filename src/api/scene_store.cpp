@@ -32,7 +32,8 @@ bool validSceneName(const std::string& name) {
 
 std::shared_ptr<const Scene> SceneStore::put(Scene scene) {
   std::lock_guard<std::mutex> lock(mu_);
-  if (auto it = scenes_.find(scene.name); it != scenes_.end()) eraseLocked(it);
+  const std::string k = key(scene.space, scene.name);
+  if (auto it = scenes_.find(k); it != scenes_.end()) eraseLocked(it);
   scene.version = next_version_++;
   auto stored = std::make_shared<const Scene>(std::move(scene));
   // Older scenes go first, until the new one fits in bytes and in count.
@@ -40,33 +41,34 @@ std::shared_ptr<const Scene> SceneStore::put(Scene scene) {
     eraseLocked(scenes_.find(lru_.back()));
     ++dropped_;
   }
-  lru_.push_front(stored->name);
-  scenes_[stored->name] = Entry{stored, lru_.begin()};
+  lru_.push_front(k);
+  scenes_[k] = Entry{stored, lru_.begin()};
   bytes_ += stored->bytes;
   return stored;
 }
 
-std::shared_ptr<const Scene> SceneStore::get(const std::string& name) {
+std::shared_ptr<const Scene> SceneStore::get(const std::string& space, const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = scenes_.find(name);
+  auto it = scenes_.find(key(space, name));
   if (it == scenes_.end()) return nullptr;
   lru_.splice(lru_.begin(), lru_, it->second.lru);
   return it->second.scene;
 }
 
-std::vector<std::shared_ptr<const Scene>> SceneStore::list() const {
+std::vector<std::shared_ptr<const Scene>> SceneStore::list(const std::string& space) const {
   std::vector<std::shared_ptr<const Scene>> out;
   {
     std::lock_guard<std::mutex> lock(mu_);
-    for (const auto& [name, entry] : scenes_) out.push_back(entry.scene);
+    for (const auto& [k, entry] : scenes_)
+      if (entry.scene->space == space) out.push_back(entry.scene);
   }
   std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a->name < b->name; });
   return out;
 }
 
-bool SceneStore::remove(const std::string& name) {
+bool SceneStore::remove(const std::string& space, const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
-  auto it = scenes_.find(name);
+  auto it = scenes_.find(key(space, name));
   if (it == scenes_.end()) return false;
   eraseLocked(it);
   return true;

@@ -115,7 +115,7 @@ def request(port, method, path, body=None, content_type="application/json", extr
         body = json.dumps(body).encode()
     body = body or b""
     head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
-    if method == "POST":
+    if method in ("POST", "PUT"):
         if content_type:
             head += "Content-Type: %s\r\n" % content_type
         head += "Content-Length: %d\r\n" % len(body)

@@ -38,6 +38,8 @@ struct ServerConfig {
   bool verify_checksums = true;
   std::string web_dir;             // the viewer's static files; empty: none
   EngineLimits limits;             // also limits.max_batch: queries per POST /v1/plan/batch
+  SceneLimits scenes;              // uploaded scenes, all robots together (docs/spec.md 12.2)
+  size_t max_scene_body_bytes = 64 << 20;  // body of PUT /v1/scenes/{name}
 };
 
 class QueryServer {
@@ -61,6 +63,7 @@ class QueryServer {
   ServerConfig config_;
   std::unique_ptr<httplib::Server> http_;
   ThreadPool pool_;
+  std::shared_ptr<SceneStore> scenes_;  // outlives every engine: reloads keep the uploaded scenes
   RobotRegistry robots_;
   Admission admission_;
   std::atomic<uint64_t> request_counter_{0};
@@ -81,7 +84,7 @@ class QueryServer {
   void installErrorHandlers();
   // Each true when it has answered the request with a refusal.
   bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
-  bool refuseBody(const httplib::Request& req, httplib::Response& res) const;
+  bool refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body) const;
   void logRequest(const httplib::Request& req, const httplib::Response& res);
   void health(const RouteMatch& match, httplib::Response& res) const;
   void listRobots(httplib::Response& res) const;
@@ -90,6 +93,7 @@ class QueryServer {
   AdmissionSlot admit(httplib::Response& res, const Deadline& bound);
   ConnectionWatch::Handle watchClient(const httplib::Request& req);
   void batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
+  void scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
   void serveStatic(const httplib::Request& req, httplib::Response& res) const;
   // The route table's route of a path (robot prefix included); the viewer's route for a file it serves.
   RouteMatch routeOf(const std::string& path) const;

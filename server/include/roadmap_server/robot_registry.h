@@ -26,7 +26,9 @@ struct RobotStatus {
 
 class RobotRegistry {
  public:
-  RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits);
+  // Every engine it maps answers scenes from `scenes` (may be null: no scenes).
+  RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits,
+                std::shared_ptr<SceneStore> scenes = nullptr);
 
   // Reads the catalog again: new robots appear, robots gone from it disappear, and every robot in use
   // (mapped, or found unready) whose newest roadmap changed is mapped anew and switched to. Requests in
@@ -50,6 +52,7 @@ class RobotRegistry {
   OpenOptions open_;
   ThreadPool* pool_;
   EngineLimits limits_;
+  std::shared_ptr<SceneStore> scenes_;
 
   std::mutex refresh_mu_;  // one refresh at a time
   mutable std::mutex mu_;  // guards the map and every entry's fields but its load_mu

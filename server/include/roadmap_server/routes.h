@@ -11,13 +11,14 @@
 
 namespace roadmap::server {
 
-enum class Method { Get, Post };
+enum class Method { Get, Post, Put, Delete };
 const char* methodName(Method m);
 
 // Who answers a route: the engine (transport-neutral), or the server itself. Static is the viewer: its
 // row "/" also stands for every file the viewer's directory serves (static_files.h). Robots is the list of
 // the store's robots (docs/spec.md 12.3).
-enum class Responder { Engine, Health, Metrics, Batch, Static, Robots };
+// Scenes is /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2).
+enum class Responder { Engine, Health, Metrics, Batch, Static, Robots, Scenes };
 
 using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
 
@@ -28,6 +29,7 @@ struct Route {
   EngineCall call = nullptr;        // for Responder::Engine
   const char* tool_name = nullptr;  // `roadmap-query --endpoint` name, for engine routes and the batch
   bool per_robot = false;           // also served as /v1/robots/{name}/... for each robot (docs/spec.md 12.3)
+  bool named_items = false;         // also PATH/{name}, which takes GET, PUT and DELETE
 };
 
 // A path matched to its route and, under /v1/robots/{name}/, the robot it names (docs/spec.md 12.3).
@@ -35,7 +37,14 @@ struct RouteMatch {
   const Route* route = nullptr;  // nullptr: no such endpoint
   bool prefixed = false;         // the path named a robot; unprefixed per-robot routes serve the default robot
   std::string robot;             // as written in the path: check validRobotName() before echoing it
+  std::string item;              // PATH/{item} of a route with named items, as written: check before echoing
+  bool has_item = false;
 };
+
+// The methods a matched route takes, HEAD aside (HEAD goes wherever GET does).
+std::vector<Method> allowedMethods(const RouteMatch& match);
+// Whether a request by this method carries a JSON body, checked from the headers before it is read.
+inline bool takesBody(Method m) { return m == Method::Post || m == Method::Put; }
 
 // The one place that maps a robot prefix to a route: "/v1/robots/NAME/REST" is the per-robot route
 // "/v1/REST" for robot NAME; any other path is its route of the table.

@@ -21,6 +21,9 @@ SceneStore& storeOf(const Context& c) {
   return *c.scenes;
 }
 
+// Each robot has its own scenes: they are in its base frame.
+const std::string& spaceOf(const Context& c) { return c.roadmap.record().robot_name; }
+
 void checkName(const std::string& name) {
   // The name is never echoed when it is not valid: it came from the request's path.
   if (!validSceneName(name))
@@ -52,7 +55,7 @@ json sceneRef(const Scene& s) { return {{"name", s.name}, {"version", s.version}
 
 std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q) {
   if (q.scene.empty()) return nullptr;
-  std::shared_ptr<const Scene> s = storeOf(c).get(q.scene);
+  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), q.scene);
   if (!s) notFound(q.scene);
   ObstacleList all = s->obstacles;  // the scene's first, then the query's own
   all.insert(all.end(), q.obstacles.begin(), q.obstacles.end());
@@ -69,6 +72,7 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   if (!obstacles.is_array()) invalid("obstacles must be an array");
   const SceneLimits& limits = store.limits();
   Scene scene;
+  scene.space = spaceOf(c);
   scene.name = name;
   try {
     scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points);
@@ -86,7 +90,7 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   scene.digest = digestOf(obstacles.dump());
   scene.created_at = utcNow();
   scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const bool replaced = store.get(name) != nullptr;
+  const bool replaced = store.get(scene.space, name) != nullptr;
   json out = sceneInfo(*store.put(std::move(scene)));
   out["replaced"] = replaced;
   return out;
@@ -94,7 +98,7 @@ json putScene(const Context& c, const std::string& name, const json& body) {
 
 json getScene(const Context& c, const std::string& name) {
   checkName(name);
-  std::shared_ptr<const Scene> s = storeOf(c).get(name);
+  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), name);
   if (!s) notFound(name);
   return sceneInfo(*s);
 }
@@ -102,7 +106,7 @@ json getScene(const Context& c, const std::string& name) {
 json listScenes(const Context& c) {
   SceneStore& store = storeOf(c);
   json list = json::array();
-  for (const auto& s : store.list()) list.push_back(sceneInfo(*s));
+  for (const auto& s : store.list(spaceOf(c))) list.push_back(sceneInfo(*s));
   return {{"scenes", list},
           {"bytes", store.bytes()},
           {"budget_bytes", store.limits().budget_bytes},
@@ -113,8 +117,8 @@ json listScenes(const Context& c) {
 json deleteScene(const Context& c, const std::string& name) {
   SceneStore& store = storeOf(c);
   checkName(name);
-  std::shared_ptr<const Scene> s = store.get(name);
-  if (!s || !store.remove(name)) notFound(name);
+  std::shared_ptr<const Scene> s = store.get(spaceOf(c), name);
+  if (!s || !store.remove(spaceOf(c), name)) notFound(name);
   return {{"deleted", sceneRef(*s)}};
 }
 

@@ -24,6 +24,7 @@ struct SceneLimits {
 };
 
 struct Scene {
+  std::string space;       // whose scene it is: a robot's name (each robot has its own scenes)
   std::string name;
   uint64_t version = 0;    // the store's sequence number of the upload; a new upload of a name is a new version
   std::string digest;      // 16 hex digits over the canonical obstacles: equal scenes, equal digests
@@ -45,16 +46,18 @@ class SceneStore {
  public:
   explicit SceneStore(SceneLimits limits) : limits_(limits) {}
 
-  // Adds the scene or replaces the one of that name, with the next version, then drops the least
-  // recently used others until the budget holds. Precondition: scene.bytes <= limits().budget_bytes.
+  // Adds the scene or replaces the one of that space and name, with the next version, then drops the
+  // least recently used others (of any space) until the budget holds.
+  // Precondition: scene.bytes <= limits().budget_bytes.
   std::shared_ptr<const Scene> put(Scene scene);
-  // The scene, marked used; nullptr when the store has none of that name.
-  std::shared_ptr<const Scene> get(const std::string& name);
-  // Every scene, by name, without marking them used.
-  std::vector<std::shared_ptr<const Scene>> list() const;
+  // The scene, marked used; nullptr when the store has none of that name in `space`.
+  std::shared_ptr<const Scene> get(const std::string& space, const std::string& name);
+  // Every scene of `space`, by name, without marking them used.
+  std::vector<std::shared_ptr<const Scene>> list(const std::string& space) const;
   // True when there was one.
-  bool remove(const std::string& name);
+  bool remove(const std::string& space, const std::string& name);
 
+  // Of all spaces together: the budget is one.
   size_t bytes() const;
   uint64_t dropped() const;  // scenes dropped to keep the budget, since start
   const SceneLimits& limits() const { return limits_; }
@@ -66,12 +69,13 @@ class SceneStore {
   };
   const SceneLimits limits_;
   mutable std::mutex mu_;
-  std::unordered_map<std::string, Entry> scenes_;
-  std::list<std::string> lru_;
+  std::unordered_map<std::string, Entry> scenes_;  // by key(space, name)
+  std::list<std::string> lru_;                     // keys
   size_t bytes_ = 0;
   uint64_t next_version_ = 1;
   uint64_t dropped_ = 0;
 
+  static std::string key(const std::string& space, const std::string& name) { return space + '/' + name; }
   void eraseLocked(std::unordered_map<std::string, Entry>::iterator it);
 };
 
