@@ -1,13 +1,19 @@
 """Scenes over HTTP (docs/spec.md 12.2): upload once, plans that name them, the budget, limits and errors."""
 import json
+import os
 import random
 import signal
+import sys
 import time
 import unittest
 
 import harness as h
 import reference_model as ref
 from harness import validate
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
+                                "clients", "python", "src"))
+import roadmap_client as rc  # noqa: E402
 
 
 def without_scene(answer):
@@ -160,6 +166,26 @@ class ScenesTest(unittest.TestCase):
         status, _, err = h.request_json(self.port, "POST", "/v1/plan",
                                         {"start": {"id": 0}, "goal": {"id": 1}, "scene": "No Such"})
         self.assertEqual((status, err["error"]["code"]), (400, "invalid_field"))
+
+    def test_the_python_client_uploads_and_names_scenes(self):
+        client = rc.RoadmapClient("http://127.0.0.1:%d" % self.port)
+        info = client.put_scene("client-cell", [rc.Sphere(self.sphere["center"], self.sphere["radius"])])
+        self.assertIsInstance(info, rc.SceneInfo)
+        self.assertEqual((info.obstacles, info.points, info.replaced), (1, 0, False))
+        self.assertIn("client-cell", [s.name for s in client.scenes()])
+        self.assertEqual(client.scene("client-cell").version, info.version)
+        request = rc.PlanRequest(rc.ConfigId(3), rc.ConfigId(self.n - 5), scene="client-cell")
+        answer = client.plan(request)
+        self.assertEqual(answer.scene, {"name": "client-cell", "version": info.version, "digest": info.digest})
+        inline = client.plan(rc.PlanRequest(rc.ConfigId(3), rc.ConfigId(self.n - 5),
+                                            obstacles=[rc.Sphere(self.sphere["center"], self.sphere["radius"])]))
+        self.assertEqual(without_scene(answer.raw), without_scene(inline.raw))
+        client.delete_scene("client-cell")
+        with self.assertRaises(rc.ApiError) as gone:
+            client.scene("client-cell")
+        self.assertEqual((gone.exception.http_status, gone.exception.code), (404, "scene_not_found"))
+        with self.assertRaises(rc.InvalidRequest):
+            client.put_scene("Bad Name", [])
 
     def test_a_reload_keeps_the_scenes(self):
         _, _, put = self.put("kept", [self.sphere])

@@ -15,13 +15,13 @@ Obstacles: Sphere, Box, Capsule, Points (checked when made: InvalidRequest names
 from .client import RoadmapClient
 from .errors import ApiError, InvalidRequest, RoadmapError, TransportError
 from .models import (DEFAULT_TOLERANCE_DEG, Arc, ConfigId, ConfigLengths, DirectedGoal, FkAnswer, Health, Obstacle,
-                     Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, RobotInfo, TipFrame,
+                     Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, RobotInfo, SceneInfo, TipFrame,
                      Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, Box, Capsule, Points, Sphere
 
 __version__ = "1.0.0"
 __all__ = ["RoadmapClient", "ApiError", "InvalidRequest", "RoadmapError", "TransportError", "Arc", "Box", "Capsule",
            "ConfigId", "ConfigLengths", "FkAnswer", "Health", "MAX_OBSTACLES", "MAX_POINTS", "Obstacle", "Options",
-           "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "RobotInfo", "Sphere",
+           "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "RobotInfo", "SceneInfo", "Sphere",
            "Trajectory", "TrajectoryOptions", "TrajectoryPoint", "Waypoint", "DEFAULT_TOLERANCE_DEG", "DirectedGoal", "ReachAnswer",
            "TipFrame"]

@@ -10,12 +10,13 @@ import urllib.request
 from typing import Any, Callable, List, Mapping, Optional, Sequence, Union
 
 from .errors import ApiError, InvalidRequest, TransportError
-from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, Point, ReachAnswer, RoadmapInfo, RobotInfo
+from .models import Config, FkAnswer, Health, Options, PlanAnswer, PlanRequest, Point, ReachAnswer, RoadmapInfo, RobotInfo, SceneInfo
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, check_obstacles
 
 RequestLike = Union[PlanRequest, Mapping[str, Any]]
 
 ROBOT_NAME = re.compile(r"[a-z0-9_-]{1,64}\Z")
+SCENE_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,63}\Z")
 
 
 class RoadmapClient:
@@ -94,6 +95,23 @@ class RoadmapClient:
             raise TransportError("batch answer without one result per query")
         return [ApiError.from_body(r, 0) if "error" in r else PlanAnswer.from_json(r) for r in results]
 
+    # ---- scenes (docs/spec.md 12.2): obstacles uploaded once, named by plans with PlanRequest(scene=NAME) ----
+
+    def put_scene(self, name: str, obstacles: Sequence[Any], robot: Optional[str] = None) -> SceneInfo:
+        """Uploads (or replaces) scene `name`; the server prepares it once. Answers its version and size."""
+        check_obstacles(obstacles, None, None)
+        body = {"obstacles": [o.to_json() if hasattr(o, "to_json") else dict(o) for o in obstacles]}
+        return SceneInfo.from_json(self._call("PUT", self._path(robot, "/scenes/" + _checked_scene(name)), body))
+
+    def scenes(self, robot: Optional[str] = None) -> List[SceneInfo]:
+        return [SceneInfo.from_json(s) for s in self._call("GET", self._path(robot, "/scenes")).get("scenes", [])]
+
+    def scene(self, name: str, robot: Optional[str] = None) -> SceneInfo:
+        return SceneInfo.from_json(self._call("GET", self._path(robot, "/scenes/" + _checked_scene(name))))
+
+    def delete_scene(self, name: str, robot: Optional[str] = None) -> None:
+        self._call("DELETE", self._path(robot, "/scenes/" + _checked_scene(name)))
+
     def _path(self, robot: Optional[str], endpoint: str) -> str:
         """/v1/robots/NAME + endpoint for the call's robot (else the client's), /v1 + endpoint for neither."""
         name = _checked_robot(robot) if robot is not None else self.robot
@@ -144,6 +162,13 @@ class RoadmapClient:
         except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as e:
             reason = getattr(e, "reason", e)
             raise TransportError("%s %s%s: %s" % (method, self.base_url, path, reason)) from e
+
+
+def _checked_scene(name: str) -> str:
+    if not (isinstance(name, str) and SCENE_NAME.match(name)):
+        raise InvalidRequest("scene", "must be 1 to 64 of a-z, 0-9, _ and -, starting with a letter or digit",
+                             "invalid_scene_name")
+    return name
 
 
 def _checked_robot(robot: Optional[str]) -> Optional[str]:

@@ -140,11 +140,14 @@ class PlanRequest:
     goal: Goal
     obstacles: Sequence[Union[Sphere, Box, Capsule, Points, Obstacle]] = ()
     options: Optional[Options] = None
+    scene: Optional[str] = None  # an uploaded scene (RoadmapClient.put_scene) whose obstacles join these
 
     def to_json(self) -> dict:
         out = {"start": self.start.to_json(), "goal": self.goal.to_json()}
         if self.obstacles:
             out["obstacles"] = [o.to_json() for o in self.obstacles]
+        if self.scene is not None:
+            out["scene"] = self.scene
         if self.options is not None:
             out["options"] = self.options.to_json()
         return out
@@ -253,6 +256,7 @@ class PlanAnswer:
     optimal: Optional[bool] = None            # plan answers: the exact layered optimum (refined or not)
     tip_direction: Optional[Vec3] = None         # the last waypoint's tip tangent, when the goal has a direction
     direction_error_deg: Optional[float] = None  # its angle to the goal direction
+    scene: Optional[Dict[str, Any]] = None       # {"name", "version", "digest"} of the scene the query named
     raw: Dict[str, Any] = field(default_factory=dict, repr=False)
 
     @property
@@ -272,7 +276,7 @@ class PlanAnswer:
                    waypoints=[Waypoint.from_json(w) for w in j.get("waypoints", [])],
                    trajectory=Trajectory.from_json(traj) if isinstance(traj, dict) else None,
                    start=dict(j.get("start", {})), optimal=j.get("optimal"), tip_direction=j.get("tip_direction"),
-                   direction_error_deg=j.get("direction_error_deg"), raw=j)
+                   direction_error_deg=j.get("direction_error_deg"), scene=j.get("scene"), raw=j)
 
 
 @dataclass
@@ -338,6 +342,25 @@ class Health:
     def from_json(cls, j: dict) -> "Health":
         return cls(bool(j.get("ready")), j.get("status", ""), j.get("roadmap"), int(j.get("in_flight", 0)),
                    float(j.get("uptime_s", 0.0)), j)
+
+
+@dataclass
+class SceneInfo:
+    """A scene the server holds (docs/spec.md 12.2): PUT and GET /v1/scenes/NAME, and each of GET /v1/scenes."""
+    name: str
+    version: int
+    digest: str
+    obstacles: int
+    points: int
+    bytes: int
+    prepare_ms: float
+    replaced: Optional[bool] = None  # PUT only: a scene of that name was replaced
+    raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @classmethod
+    def from_json(cls, j: dict) -> "SceneInfo":
+        return cls(j["name"], int(j["version"]), j["digest"], int(j["obstacles"]), int(j["points"]), int(j["bytes"]),
+                   float(j["prepare_ms"]), j.get("replaced"), j)
 
 
 @dataclass
