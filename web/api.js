@@ -46,13 +46,49 @@ const OPTIONAL_OPTIONS = ["refine", "trajectory"];
 // A trajectory of more points than the server allows is asked again, sampled this much more coarsely.
 const COARSER_DT = 5;
 
+// The page's obstacles go up once as its own scene (docs/spec.md 12.2) and its queries name it: a cloud is
+// sent and prepared once, not with every plan. A server without scenes gets them inline.
+const PAGE_SCENE = "viewer-" + Math.random().toString(36).slice(2, 10);
+let sceneUpload = null;  // {key, promise} of the obstacles last uploaded, for this robot
+let scenesMissing = false;
+
+function uploadScene(obstacles) {
+  const key = robotPrefix + " " + JSON.stringify(obstacles);
+  if (!sceneUpload || sceneUpload.key !== key) {
+    const promise = call("PUT", `${robotPrefix}/scenes/${PAGE_SCENE}`, { obstacles });
+    sceneUpload = { key, promise };
+    promise.catch(() => { if (sceneUpload && sceneUpload.promise === promise) sceneUpload = null; });
+  }
+  return sceneUpload.promise;
+}
+
+async function withScene(req) {
+  if (scenesMissing || !req.obstacles || !req.obstacles.length) return req;
+  try {
+    await uploadScene(req.obstacles);
+  } catch (e) {
+    if (e.status === 404 || e.status === 405) scenesMissing = true;  // a server that predates scenes
+    if (scenesMissing) return req;
+    throw e;
+  }
+  const named = { ...req, scene: PAGE_SCENE };
+  delete named.obstacles;
+  return named;
+}
+
 export async function query(endpoint, request) {
-  const req = structuredClone(request);
+  const inline = structuredClone(request);
+  let req = await withScene(inline);
   const dropped = [];
   for (let attempt = 0; attempt < 6; attempt++) {
     try {
       return { answer: await call("POST", `${robotPrefix}/${endpoint}`, req), dropped, refused: attempt };
     } catch (e) {
+      if (e.code === "scene_not_found") {  // dropped by the server's budget, or the server restarted
+        sceneUpload = null;
+        req = await withScene(inline);
+        continue;
+      }
       const traj = req.options && req.options.trajectory;
       if (e.code === "too_many_points" && traj) {
         traj.dt *= COARSER_DT;

@@ -186,6 +186,10 @@ async function checkPlayback(page) {
   await setSlider(at);
   const t3 = await page.evaluate(() => window.viewer.state.t);
   check(Math.abs(t3 - at) < 0.01, `the slider sets the time (${t3.toFixed(2)} s)`);
+  const named = await page.evaluate(() => ({ scene: window.viewer.state.answers.plan.scene,
+                                             obstacles: window.viewer.state.obstacles.length }));
+  check(!named.obstacles || (named.scene && named.scene.name.startsWith("viewer-")),
+        `the page's obstacles went up once as its scene and the plan named it (${JSON.stringify(named.scene)})`);
   const { answer, shown } = await page.evaluate(() => ({ answer: window.viewer.state.answers.plan,
                                                           shown: window.viewer.state.shown }));
   const expected = poseAt(answer, t3);
