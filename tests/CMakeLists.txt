@@ -47,6 +47,7 @@ set_source_files_properties(metric_extension_kernels_avx512.cpp PROPERTIES COMPI
                             "-mavx512f;-mavx512bw;-mavx512dq;-mavx512vl;-mfma")
 set_source_files_properties(metric_extension_kernels_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 roadmap_test(request_test)
+roadmap_test(scene_store_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test)
 target_link_libraries(server_unit_test PRIVATE roadmap_server)
@@ -63,7 +64,7 @@ set(ROADMAP_INTEGRATION_ENV
   ROADMAP_SCHEMAS=${PROJECT_SOURCE_DIR}/schema/http
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
-foreach(suite test_server test_hostile test_hostile3 test_cli test_fleet_cli test_parity test_obstacles test_trajectory
+foreach(suite test_server test_hostile test_hostile3 test_cli test_fleet_cli test_parity test_obstacles test_scenes test_trajectory
               test_client test_static test_fleet)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
