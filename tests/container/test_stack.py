@@ -164,7 +164,7 @@ def check_image():
     assert tools[1:] == [], "the runtime image holds build tools: %s" % tools[1:]
 
 
-def run(engine):
+def run():
     t = time.time()
     subprocess.run([os.path.join(ROOT, "scripts", "image.sh"), "--prebuilt", BIN, "--tag", IMAGE], check=True)
     log("image built the fast way in %.0f s" % (time.time() - t))
@@ -181,6 +181,7 @@ def run(engine):
            "EDGE_PORT": str(port), "BUILD_FLAGS": V1_FLAGS, "FLEET_SIZE": "3"}
     t = time.time()
     stack = Stack(NAME, os.path.join(ROOT, "docker", "stack.yaml"), env)
+    load = None
     try:
         wait_for("two healthy replicas", lambda: healthy_replicas(stack, 2), 120)
         wait_for("the edge", lambda: edge_ready(port), 60)
@@ -218,9 +219,11 @@ def run(engine):
 
         served = {container_health(c).get("roadmap") for c in stack.running_containers("server")}
         edge_ids = {json.loads(request(port, "GET", "/v1/health")[1])["roadmap"] for _ in range(20)}
-        fleet_done = wait_for("the fleet job", lambda: stack.job_done("fleet")[0] >= 3 or None, 120)
+        wait_for("the fleet job", lambda: stack.job_done("fleet")[0] >= 3, 120)
         fleet_prints = {r["fingerprint"] for r in listed(fleet)}
     finally:
+        if load and load.running:
+            load.stop()
         stack.close()
         subprocess.run(["rm", "-rf", base])
 
@@ -242,7 +245,7 @@ def main():
         print("SKIPPED: %s" % e, flush=True)
         return 77
     try:
-        run(engine)
+        run()
     finally:
         engine.close()
     log("passed")
