@@ -227,6 +227,9 @@ TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
   EXPECT_EQ(cat.list("zeta").size(), 2u);
   EXPECT_EQ(cat.list().size(), 3u);
   EXPECT_EQ(Roadmap::openNewest(store)->id(), b2.record.id);
+  EXPECT_EQ(Roadmap::openNewest(store, "alpha")->id(), a1.record.id);
+  EXPECT_NE(errorOf([&] { Roadmap::openNewest(store, "nobody"); }).find("robot nobody has no complete roadmap"),
+            std::string::npos);
   {
     Catalog rw(store, true);
     rw.setDefaultRobot("alpha");

@@ -18,6 +18,14 @@ std::shared_ptr<const Roadmap> Roadmap::openNewest(const std::string& store_dir,
   return open(store_dir, *rec, opts);
 }
 
+std::shared_ptr<const Roadmap> Roadmap::openNewest(const std::string& store_dir, const std::string& robot,
+                                                   const OpenOptions& opts) {
+  Catalog catalog(store_dir, false);
+  auto rec = catalog.newestComplete(robot);
+  if (!rec) throw std::runtime_error(catalog.path() + ": robot " + robot + " has no complete roadmap in this store");
+  return open(store_dir, *rec, opts);
+}
+
 std::shared_ptr<const Roadmap> Roadmap::open(const std::string& store_dir, const RoadmapRecord& record,
                                              const OpenOptions& opts) {
   return std::shared_ptr<const Roadmap>(new Roadmap(store_dir, record, opts));

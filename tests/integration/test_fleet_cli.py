@@ -1,8 +1,10 @@
 """roadmap-build --batch (docs/spec.md 12.3): a fleet of robots in one store, failures kept apart, kills survived."""
+import glob
 import json
 import os
 import re
 import signal
+import sqlite3
 import subprocess
 import time
 import unittest
@@ -87,7 +89,47 @@ def pid_gone(pid, timeout=10):
     return False
 
 
+ROBOT_SCHEMA = os.path.join(h.SCHEMAS, "..", "robot.schema.json")
+EXAMPLES = os.path.join(h.SCHEMAS, "..", "..", "examples", "fleet")
+
+
+def robot_schema_errors(instance):
+    import jsonschema
+    with open(ROBOT_SCHEMA) as f:
+        schema = json.load(f)
+    return [e.message for e in jsonschema.Draft7Validator(schema).iter_errors(instance)]
+
+
 class FleetCliTest(unittest.TestCase):
+    def test_the_examples_and_the_catalogs_descriptions_follow_the_robot_schema(self):
+        examples = sorted(glob.glob(os.path.join(EXAMPLES, "*.json")))
+        self.assertEqual(len(examples), 3)
+        lengths = set()
+        for path in examples:
+            with open(path) as f:
+                d = json.load(f)
+            self.assertEqual(robot_schema_errors(d), [], path)
+            self.assertEqual(d["discretization"]["samples_per_actuator"], 32, path)
+            lengths.add(d["L"])
+        self.assertEqual(len(lengths), 3)
+        # The schema refuses what the builder refuses.
+        self.assertTrue(robot_schema_errors({"name": "Arm A"}))
+        self.assertTrue(robot_schema_errors({"radius": 1}))
+        self.assertTrue(robot_schema_errors({"discretization": {"samples_per_actuator": 1}}))
+        # The catalog's canonical descriptions follow it too.
+        root = h.fresh_dir("fleet-schema")
+        fleet(os.path.join(root, "fleet"))
+        out = run(h.BUILD, "--out", os.path.join(root, "store"), "--batch", os.path.join(root, "fleet"))
+        self.assertEqual(out.returncode, 0, out.stderr)
+        db = sqlite3.connect("file:%s?mode=ro" % os.path.join(root, "store", "catalog.sqlite"), uri=True)
+        rows = db.execute("SELECT name, description FROM robots ORDER BY name").fetchall()
+        db.close()
+        self.assertEqual([r[0] for r in rows], ["long", "short", "standard"])
+        for name, description in rows:
+            d = json.loads(description)
+            self.assertEqual(robot_schema_errors(d), [], name)
+            self.assertEqual(d["name"], name)
+
     def test_batch_builds_each_robot_keeps_failures_apart_and_skips_on_a_second_run(self):
         root = h.fresh_dir("fleet-batch")
         folder, store = os.path.join(root, "fleet"), os.path.join(root, "store")

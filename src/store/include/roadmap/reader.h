@@ -41,6 +41,9 @@ class Roadmap {
   // The newest complete roadmap of the store. Throws std::runtime_error naming
   // the store, the catalog or the offending file.
   static std::shared_ptr<const Roadmap> openNewest(const std::string& store_dir, const OpenOptions& opts = {});
+  // The newest complete roadmap of this robot of the store (docs/spec.md 12.3).
+  static std::shared_ptr<const Roadmap> openNewest(const std::string& store_dir, const std::string& robot,
+                                                   const OpenOptions& opts = {});
   static std::shared_ptr<const Roadmap> open(const std::string& store_dir, const RoadmapRecord& record,
                                              const OpenOptions& opts = {});
   ~Roadmap();
