@@ -269,6 +269,24 @@ TEST(FleetCatalog, RetentionKeepsTheNewestOfEachRobot) {
   EXPECT_EQ(cat.newestComplete("b")->id, b.back());
 }
 
+TEST(FleetCatalog, ACatalogRebuiltFromTheRoadmapDirectoriesKeepsEachRoadmapsRobot) {
+  const std::string store = scratchDir("fleet-recovery");
+  RobotDescription other;
+  other.L = 0.13;
+  BuildResult d = buildRobot(store, "default");
+  BuildResult x = buildRobot(store, "arm-x", other);
+  writeFile(store + "/" + kCatalogFile, std::string(8192, 'x'));  // not a database any more
+  BuildResult y = buildRobot(store, "arm-y");
+  Catalog cat(store, false);
+  auto robots = cat.robots();
+  ASSERT_EQ(robots.size(), 3u);
+  EXPECT_EQ(cat.newestComplete("default")->id, d.record.id);
+  EXPECT_EQ(cat.newestComplete("arm-x")->id, x.record.id);
+  EXPECT_EQ(cat.newestComplete("arm-x")->robot.L, 0.13);
+  EXPECT_EQ(cat.newestComplete("arm-y")->id, y.record.id);
+  EXPECT_EQ(cat.defaultRobot(), "default");
+}
+
 TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
   const std::string store = copyFixture("fleet-v2-read");
   ASSERT_EQ(userVersion(store), 2);

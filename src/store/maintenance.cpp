@@ -204,8 +204,10 @@ std::vector<std::string> adoptOrphanRoadmaps(Catalog& catalog, const std::string
       verify.verify_checksums = true;
       Roadmap::open(store_dir, rec, verify);  // fingerprint, every shard header, every checksum
       catalog.adopt(rec);
-      notes.push_back("recovered roadmap " + name + " (" + std::to_string(rec.shards.size()) +
-                      " shards, headers and checksums verified)");
+      notes.push_back("recovered roadmap " + name + " of robot " + rec.robot_name + " (" +
+                      std::to_string(rec.shards.size()) + " shards, headers and checksums verified)");
+      // Manifests do not say which robot was the default: robot 'default', if recovered, is again.
+      if (rec.robot_name == kDefaultRobotName) catalog.setDefaultRobotIfUnset(kDefaultRobotName);
     } catch (const std::exception& e) {
       const std::string aside = roadmaps + "/.unrecovered-" + name;
       ::rename(dir.c_str(), aside.c_str());
