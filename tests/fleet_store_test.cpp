@@ -227,6 +227,9 @@ TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
   EXPECT_EQ(cat.list("zeta").size(), 2u);
   EXPECT_EQ(cat.list().size(), 3u);
   EXPECT_EQ(Roadmap::openNewest(store)->id(), b2.record.id);
+  EXPECT_EQ(Roadmap::openNewest(store, "alpha")->id(), a1.record.id);
+  EXPECT_NE(errorOf([&] { Roadmap::openNewest(store, "nobody"); }).find("robot nobody has no complete roadmap"),
+            std::string::npos);
   {
     Catalog rw(store, true);
     rw.setDefaultRobot("alpha");
@@ -264,6 +267,24 @@ TEST(FleetCatalog, RetentionKeepsTheNewestOfEachRobot) {
     EXPECT_EQ(::access((store + "/" + r.directory).c_str(), F_OK) == 0, kept) << r.id;
   }
   EXPECT_EQ(cat.newestComplete("b")->id, b.back());
+}
+
+TEST(FleetCatalog, ACatalogRebuiltFromTheRoadmapDirectoriesKeepsEachRoadmapsRobot) {
+  const std::string store = scratchDir("fleet-recovery");
+  RobotDescription other;
+  other.L = 0.13;
+  BuildResult d = buildRobot(store, "default");
+  BuildResult x = buildRobot(store, "arm-x", other);
+  writeFile(store + "/" + kCatalogFile, std::string(8192, 'x'));  // not a database any more
+  BuildResult y = buildRobot(store, "arm-y");
+  Catalog cat(store, false);
+  auto robots = cat.robots();
+  ASSERT_EQ(robots.size(), 3u);
+  EXPECT_EQ(cat.newestComplete("default")->id, d.record.id);
+  EXPECT_EQ(cat.newestComplete("arm-x")->id, x.record.id);
+  EXPECT_EQ(cat.newestComplete("arm-x")->robot.L, 0.13);
+  EXPECT_EQ(cat.newestComplete("arm-y")->id, y.record.id);
+  EXPECT_EQ(cat.defaultRobot(), "default");
 }
 
 TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
