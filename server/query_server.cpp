@@ -292,7 +292,7 @@ void QueryServer::logRequest(const httplib::Request& req, const httplib::Respons
 std::string QueryServer::metricsRobot(const RouteMatch& match) const {
   if (!match.route || !match.route->per_robot) return "";
   if (!match.prefixed) return robots_.defaultRobot();
-  return isValidRobotName(match.robot) && robots_.status(match.robot) ? match.robot : "";
+  return robots_.holds(match.robot) ? match.robot : "";  // names the store lacks would be series without end
 }
 
 // Unprefixed: the default robot's health, in the fields it always had; prefixed adds the robot's own.

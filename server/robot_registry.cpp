@@ -150,6 +150,11 @@ std::optional<RobotStatus> RobotRegistry::status(const std::string& name) const 
   return statusOf(*e);
 }
 
+bool RobotRegistry::holds(const std::string& name) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return entries_.count(name) > 0;
+}
+
 std::string RobotRegistry::defaultRobot() const {
   std::lock_guard<std::mutex> lock(mu_);
   return default_;

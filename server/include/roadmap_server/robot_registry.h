@@ -42,6 +42,7 @@ class RobotRegistry {
   // Never waits for a mapping. Sorted by name.
   std::vector<RobotStatus> statuses() const;
   std::optional<RobotStatus> status(const std::string& name) const;  // "" for the default robot
+  bool holds(const std::string& name) const;                         // a robot of the store
   std::string defaultRobot() const;  // "" before the catalog was first read
 
  private:
