@@ -14,6 +14,7 @@ case "${SLOT:-}" in '' | *[!0-9]*) SLOT=0 ;; esac
 robot="${robots[$((SLOT % ${#robots[@]}))]}"
 echo "build-fleet: slot $SLOT builds $robot" >&2
 # BUILD_FLAGS: extra roadmap-build flags (a small discretization for tests), split on spaces.
-# --keep: two versions of every robot (today's retention counts a store's roadmaps, whatever their robot).
-exec /opt/roadmap/build/builder/roadmap-build --out "${DATA:-/data}" --robot "$robot" --if-missing \
-  --keep $((2 * ${#robots[@]})) ${BUILD_FLAGS:-}
+# Each description is a robot of the store, named after its file (docs/spec.md 12.3); --keep counts per robot.
+name="$(basename "$robot" .json)"
+exec /opt/roadmap/build/builder/roadmap-build --out "${DATA:-/data}" --robot "$robot" --name "$name" --if-missing \
+  --keep 2 ${BUILD_FLAGS:-}

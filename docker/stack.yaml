@@ -82,8 +82,8 @@ services:
       restart_policy: {condition: on-failure, max_attempts: 2}
 
   # The fleet's batch rebuild: one task per robot description, each picking its own by its slot
-  # (docker/build-fleet.sh); a failed task never touches the others' roadmaps. Into a store of its own until a
-  # store serves many robots (docs/spec.md 12.3): today a server serves its store's newest roadmap.
+  # (docker/build-fleet.sh); a failed task never touches the others' roadmaps. Each description is a named robot
+  # of the store FLEET_STORE (docs/spec.md 12.3); set FLEET_STORE to STORE for the servers to answer them too.
   fleet:
     image: ${IMAGE:-continuum-roadmap:latest}
     entrypoint: ["/opt/roadmap/docker/build-fleet.sh"]

@@ -5,7 +5,7 @@
 # SIGTERM/SIGINT: nginx stops accepting and finishes what it has, then the server drains; exit 0.
 # SIGHUP: the server reloads the newest complete roadmap, nginx re-reads its configuration.
 # Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, TIMEOUT_MS, MAX_TIMEOUT_MS,
-# MAX_BATCH_MS, MAX_BODY, PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
+# MAX_BATCH_MS, MAX_BODY, MAX_SCENE_BODY, PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
@@ -19,6 +19,7 @@ MAX_TIMEOUT_MS="${MAX_TIMEOUT_MS:-60000}"
 TIMEOUT_MS="${TIMEOUT_MS:-$((MAX_TIMEOUT_MS < 10000 ? MAX_TIMEOUT_MS : 10000))}"  # the server's default, within the max
 MAX_BATCH_MS="${MAX_BATCH_MS:-$MAX_TIMEOUT_MS}"  # a batch's whole time, queue waits included
 MAX_BODY="${MAX_BODY:-4194304}"
+MAX_SCENE_BODY="${MAX_SCENE_BODY:-67108864}"
 PER_CLIENT="${PER_CLIENT:-512}"
 CONTROL_CONNS=16
 NGINX="${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}"
@@ -42,6 +43,7 @@ need_int MAX_TIMEOUT_MS "$MAX_TIMEOUT_MS" 1 3600000
 need_int TIMEOUT_MS "$TIMEOUT_MS" 1 "$MAX_TIMEOUT_MS"
 need_int MAX_BATCH_MS "$MAX_BATCH_MS" 1 3600000
 need_int MAX_BODY "$MAX_BODY" 64 1073741824
+need_int MAX_SCENE_BODY "$MAX_SCENE_BODY" 64 4294967296
 need_int PER_CLIENT "$PER_CLIENT" 1 4096
 [ -z "${THREADS:-}" ] || need_int THREADS "$THREADS" 0 1024
 
@@ -66,7 +68,7 @@ trap cleanup EXIT
 "$SERVER" --data "$DATA" --host 127.0.0.1 --port 0 --port-file "$RUN_DIR/upstream.port" \
   --http-threads $((query_conns + CONTROL_CONNS + 8)) --max-in-flight "$MAX_IN_FLIGHT" --max-queue "$MAX_QUEUE" \
   --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --timeout-ms "$TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" \
-  --max-batch-ms "$MAX_BATCH_MS" --max-body "$MAX_BODY" \
+  --max-batch-ms "$MAX_BATCH_MS" --max-body "$MAX_BODY" --max-scene-body "$MAX_SCENE_BODY" \
   ${THREADS:+--threads "$THREADS"} "$@" &
 server_pid=$!
 for _ in $(seq 200); do
@@ -79,7 +81,7 @@ upstream="127.0.0.1:$(cat "$RUN_DIR/upstream.port")"
 
 sed -e "s|@USER@|$USER_LINE|" -e "s|@RUN@|$RUN_DIR|g" -e "s|@LISTEN@|$HOST:$PORT|" -e "s|@UPSTREAM@|$upstream|g" \
     -e "s|@QUERY_CONNS@|$query_conns|" -e "s|@CONTROL_CONNS@|$CONTROL_CONNS|" -e "s|@PER_CLIENT@|$PER_CLIENT|g" \
-    -e "s|@MAX_BODY@|$MAX_BODY|g" -e "s|@READ_TIMEOUT@|${read_timeout_s}s|" "$TEMPLATE" >"$RUN_DIR/nginx.conf"
+    -e "s|@MAX_BODY@|$MAX_BODY|g" -e "s|@MAX_SCENE_BODY@|$MAX_SCENE_BODY|g" -e "s|@READ_TIMEOUT@|${read_timeout_s}s|" "$TEMPLATE" >"$RUN_DIR/nginx.conf"
 if grep -q "@[A-Z_]*@" "$RUN_DIR/nginx.conf"; then log "unreplaced placeholder in $TEMPLATE"; kill -TERM "$server_pid"; exit 1; fi
 
 "$NGINX" -p "$RUN_DIR" -c "$RUN_DIR/nginx.conf" -e stderr -g "daemon off;" &
