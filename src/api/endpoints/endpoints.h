@@ -30,6 +30,9 @@ struct PlanRun {
   Path answered;                       // the refined path when there is one, else the exact layered answer
   std::optional<ComputedTrajectory> trajectory;
   std::optional<PortfolioAnswer> portfolio;  // the default mode "auto": the portfolio's answer
+  // The deadline cut the answer short (docs/spec.md 12.1): the search stopped at its incumbent, a stage of the
+  // default answer did not run or finish, or the refinement stopped early.
+  bool deadline_hit = false;
 };
 // The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
 // request asks for it, its trajectory (throws as computeTrajectory).

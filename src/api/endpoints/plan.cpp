@@ -34,8 +34,10 @@ PlanRun run(const Context& c, QueryRequest q) {
     std::optional<RefinedPath> path;
     if (a.result.status == PlanStatus::Ok) path = a.path;
     PlanResult r = a.result;
+    const bool cut_short = a.deadline_hit;
     PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline);
     out.portfolio = std::move(a);
+    out.deadline_hit = cut_short;
     return out;
   }
   PlanResult r = c.planner.plan(pq, deadline);
@@ -44,7 +46,10 @@ PlanRun run(const Context& c, QueryRequest q) {
                        deadline.cancelled() ? "the client closed its connection; the query was stopped" : r.detail);
   std::optional<RefinedPath> refined;
   if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, *q.options.refine, deadline);
-  return finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
+  const bool cut_short = r.status == PlanStatus::Ok && (r.deadline_hit || deadline.expired());
+  PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
+  out.deadline_hit = cut_short;
+  return out;
 }
 
 json planStats(const PlanStats& s) {
@@ -74,7 +79,7 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
     out["cost"] = refined ? refined->cost : r.cost;
     // The exact layered optimum, refined or not (docs/spec.md 12.1): every explicit mode's answer, and the
     // default's when the roadmap stage produced it.
-    out["optimal"] = p.portfolio ? p.portfolio->optimal : true;
+    out["optimal"] = p.portfolio ? p.portfolio->optimal : !r.deadline_hit;
     addPath(out, r.cube_path, p.answered, rm, q.options.include_backbone, q.goal_direction.has_value());
     addDirection(out, p.answered, q.goal_direction, rm);
     if (p.trajectory) out["trajectory"] = renderTrajectory(*p.trajectory);
@@ -83,6 +88,7 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
   out["refine"] = q.options.refine ? refineModeName(*q.options.refine) : "auto";
   out["start"] = startInfo(q.start);
   out["stats"] = planStats(r.stats);
+  if (p.deadline_hit) out["stats"]["deadline_hit"] = true;  // present only then: answers on time are unchanged
   if (p.portfolio) {  // the default answer: what is known of it (docs/spec.md 12.6)
     const PortfolioAnswer& a = *p.portfolio;
     out["stats"]["time_ms"] = a.ms;

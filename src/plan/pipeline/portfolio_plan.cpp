@@ -85,17 +85,19 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   if (direct.status == PlanStatus::Timeout) return finish();
   if (direct.status == PlanStatus::NoPath && !(same_cube && direct.reason == PlanReason::Disconnected)) return finish();
   if (direct.status == PlanStatus::Ok) {
-    if (same_cube) out.roadmap_cost = direct.cost;
+    if (same_cube && !direct.deadline_hit) out.roadmap_cost = direct.cost;
     consider(refineAnswer(planner, q, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
              same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
   }
   if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired())
     if (std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline, options.ik_max_iterations))
       consider(std::move(*ik), PortfolioStage::Ik);
+  bool roadmap_proven = same_cube && direct.status == PlanStatus::Ok && !direct.deadline_hit;
   if (!goodEnough() && !same_cube && !deadline.expired()) {
     PlanResult r = planner.plan(q, deadline);
     if (r.status == PlanStatus::Ok) {
-      out.roadmap_cost = r.cost;
+      if (!r.deadline_hit) out.roadmap_cost = r.cost;  // an incumbent is not the optimum
+      roadmap_proven = !r.deadline_hit;
       RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
       consider(std::move(refined), PortfolioStage::Roadmap);
       if (out.stage == PortfolioStage::Roadmap) out.result = r;
@@ -104,7 +106,9 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
       return finish();
     }
   }
-  out.optimal = best && out.stage == PortfolioStage::Roadmap;
+  out.optimal = best && out.stage == PortfolioStage::Roadmap && roadmap_proven;
+  // Every stage had its say unless the deadline passed (docs/spec.md 12.1).
+  out.deadline_hit = deadline.expired() || direct.deadline_hit;
   if (!best) {  // nothing certified and the deadline passed
     out.result.status = PlanStatus::Timeout;
     out.result.detail = "the query exceeded its deadline of " + std::to_string(q.options.timeout_ms) + " ms";

@@ -61,11 +61,7 @@ uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& exclud
 }
 
 template <class M>
-uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
-                               int32_t& pred) const {
-  cost = kInf;
-  pred = -1;
-  if (n_ == 0) return 0;
+std::vector<std::pair<double, uint32_t>> SourceBlocks::blockOrder(const Feature& t) const {
   std::vector<std::pair<double, uint32_t>> order(blocks_);
   for (uint32_t b = 0; b < blocks_; ++b) {
     double sum = 0;
@@ -76,6 +72,16 @@ uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& exc
     order[b] = {min_cost_[b] + std::sqrt(sum), b};
   }
   std::sort(order.begin(), order.end());
+  return order;
+}
+
+template <class M>
+uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
+                               int32_t& pred) const {
+  cost = kInf;
+  pred = -1;
+  if (n_ == 0) return 0;
+  const std::vector<std::pair<double, uint32_t>> order = blockOrder<M>(t);
   uint64_t evaluations = 0;
   double w[kSize + kernels::kLane];
   for (const auto& [bound, b] : order) {
@@ -94,6 +100,44 @@ uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& exc
     }
   }
   return evaluations;
+}
+
+namespace {
+// Min-heap order of (total, u): the smallest total, then the lowest u, on top.
+bool laterSource(const std::pair<double, int32_t>& x, const std::pair<double, int32_t>& y) { return x > y; }
+}  // namespace
+
+SourceBlocks::Ordered::Ordered(const SourceBlocks& blocks, const Feature& t) : blocks_(blocks), t_(t) {
+  order_ = withMetric(blocks.metric_, [&](auto m) { return blocks.blockOrder<decltype(m)>(t); });
+}
+
+template <class M>
+void SourceBlocks::Ordered::open(uint32_t b) {
+  double w[kSize + kernels::kLane];
+  const uint32_t begin = b * kSize, m = std::min(kSize, blocks_.n_ - begin);
+  const double* soa[kFeatureDims];
+  for (int k = 0; k < kFeatureDims; ++k) soa[k] = blocks_.soa_[k].data() + begin;
+  kernels::leafWeights<M>(soa, blocks_.cost_.data() + begin, m, t_.v, w);
+  evaluations_ += m;
+  for (uint32_t i = 0; i < m; ++i) {
+    if (!(w[i] < kInf)) continue;
+    heap_.emplace_back(w[i], blocks_.index_[begin + i]);
+    std::push_heap(heap_.begin(), heap_.end(), laterSource);
+  }
+}
+
+bool SourceBlocks::Ordered::next(double& total, int32_t& u) {
+  // A block may hold the next source unless its bound is beyond the best total in hand.
+  while (opened_ < order_.size() && (heap_.empty() || !beyond(order_[opened_].first, heap_.front().first))) {
+    const uint32_t b = order_[opened_++].second;
+    withMetric(blocks_.metric_, [&](auto m) { open<decltype(m)>(b); });
+  }
+  if (heap_.empty()) return false;
+  std::pop_heap(heap_.begin(), heap_.end(), laterSource);
+  total = heap_.back().first;
+  u = heap_.back().second;
+  heap_.pop_back();
+  return true;
 }
 
 }  // namespace roadmap

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <limits>
-#include <map>
+#include <queue>
 #include <unordered_map>
 
 #include "roadmap/source_blocks.h"
@@ -15,20 +15,21 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
 // (measured on the obstacle cases of roadmap-bench).
 constexpr size_t kTreeWorthTargets = 64;
-// Motions into one target checked at once after a rejection (then the search goes on lazily).
-constexpr int kRepairChecks = 256;
+
+bool powerOfTwo(uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
 
 class ClearLayeredSearch {
  public:
   explicit ClearLayeredSearch(ClearLayeredSearchInput in)
       : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
-        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), excluded_(layers_.size()), fresh_(layers_.size()),
-        cost_(layers_.size()), pred_(layers_.size()) {
+        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), verdicts_(layers_.size()),
+        clear_(layers_.size()), fresh_(layers_.size()), ends_(layers_.size()), cost_(layers_.size()),
+        pred_(layers_.size()) {
     cost_[0].assign(layers_[0]->size(), 0.0);
   }
 
   ClearLayeredPath run() {
-    if (!relaxAll()) return timedOut();
+    if (!relaxAll()) return atDeadline();
     for (;;) {
       ++out_.rounds;
       std::vector<size_t> path = bestPath();
@@ -37,7 +38,10 @@ class ClearLayeredSearch {
       size_t first_changed = checkMotions(path);
       if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (first_changed == layers_.size()) return found(path);
-      if (!relaxAgain(first_changed)) return timedOut();
+      // An incumbent early, and again as the rounds double: the path certified from its end backwards.
+      if (powerOfTwo(out_.rounds)) first_changed = std::min(first_changed, certifyBackwards(path));
+      if (out_.edges_rejected > max_rejections_) return gaveUp();
+      if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
     }
   }
 
@@ -61,14 +65,15 @@ class ClearLayeredSearch {
   }
 
   // After new exclusions, only targets that lost their best pair or whose predecessor's cost rose can
-  // change (costs only rise). Those are relaxed again, layer by layer.
+  // change (costs only rise). Those are relaxed again, layer by layer; a target whose motion was refused
+  // gets its cheapest clear source at once (repair).
   bool relaxAgain(size_t first) {
     std::vector<char> rose;  // per configuration of the previous layer: its cost rose this round
     for (size_t i = first; i < layers_.size(); ++i) {
       if (control_.deadline.expired()) return false;
       std::vector<int32_t> affected = std::move(fresh_[i]);
       fresh_[i].clear();
-      std::vector<int32_t> rejected = affected;  // targets of the path that lost their motion
+      std::vector<int32_t> rejected = affected;  // targets that lost a motion
       std::sort(rejected.begin(), rejected.end());
       if (!rose.empty())
         for (size_t v = 0; v < pred_[i].size(); ++v)
@@ -77,24 +82,26 @@ class ClearLayeredSearch {
       affected.erase(std::unique(affected.begin(), affected.end()), affected.end());
       rose.assign(affected.empty() ? 0 : layers_[i]->size(), 0);
       if (affected.empty()) continue;
-      LayerPoints subset;
-      for (int32_t v : affected) {
-        subset.features.push_back(points_[i].features[v]);
-        if (control_.max_step) subset.steps.push_back(points_[i].steps[v]);
-      }
       RelaxationOutput r;
+      r.cost.resize(affected.size());
+      r.pred.resize(affected.size());
       const bool plain = affected.size() * kTreeWorthTargets < points_[i - 1].features.size();
       if (plain) {  // cheaper than building the sources' tree
-        r.cost.resize(affected.size());
-        r.pred.resize(affected.size());
-        for (size_t k = 0; k < affected.size(); ++k) bestSource(i, affected[k], r.cost[k], r.pred[k]);
-      } else if (!relax(i, subset, r)) {
-        return false;
+        for (size_t k = 0; k < affected.size(); ++k)
+          if (!std::binary_search(rejected.begin(), rejected.end(), affected[k]))
+            bestSource(i, affected[k], r.cost[k], r.pred[k]);
+      } else {
+        LayerPoints subset;
+        for (int32_t v : affected) {
+          subset.features.push_back(points_[i].features[v]);
+          if (control_.max_step) subset.steps.push_back(points_[i].steps[v]);
+        }
+        if (!relax(i, subset, r)) return false;
+        for (size_t k = 0; k < affected.size(); ++k) excludeFor(i, affected[k], r.cost[k], r.pred[k]);
       }
       for (size_t k = 0; k < affected.size(); ++k) {
         const int32_t v = affected[k];
-        if (!plain) excludeFor(i, v, r.cost[k], r.pred[k]);
-        if (std::binary_search(rejected.begin(), rejected.end(), v)) repair(i, v, r.cost[k], r.pred[k]);
+        if (std::binary_search(rejected.begin(), rejected.end(), v)) cheapestClear(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
         if (auto b = blocks_.find(i); rose[v] && b != blocks_.end()) b->second.update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
@@ -106,37 +113,112 @@ class ClearLayeredSearch {
 
   // A target whose best source is an excluded pair gets the all-pairs minimum over its other sources.
   void excludeFor(size_t layer, int32_t v, double& cost, int32_t& pred) {
-    auto it = excluded_[layer].find(v);
-    if (it == excluded_[layer].end() || pred < 0) return;
-    if (std::binary_search(it->second.begin(), it->second.end(), pred)) bestSource(layer, v, cost, pred);
+    if (pred >= 0 && refused(layer, pred, v)) bestSource(layer, v, cost, pred);
+  }
+
+  // The sources known not clear for v, sorted.
+  std::vector<int32_t> excludedFor(size_t layer, int32_t v) const {
+    auto it = excluded_.find(key(layer, v));
+    return it == excluded_.end() ? std::vector<int32_t>() : it->second;
   }
 
   // The all-pairs minimum of cost(u) + w(u, v) over the sources u not excluded for v (ties: lowest u), in the
   // relaxation's vector kernel (bit-identical weights).
   void bestSource(size_t layer, int32_t v, double& cost, int32_t& pred) {
-    static const std::vector<int32_t> kNone;
-    auto it = excluded_[layer].find(v);
-    const std::vector<int32_t>& excluded = it == excluded_[layer].end() ? kNone : it->second;
+    const std::vector<int32_t> excluded = excludedFor(layer, v);
     const LayerPoints& src = points_[layer - 1];
     const std::vector<double>& c = cost_[layer - 1];
     const size_t n = src.features.size();
     cost = kInf;
     pred = -1;
-    auto consider = [&](size_t u, double w) {
-      if (w < cost && !std::binary_search(excluded.begin(), excluded.end(), static_cast<int32_t>(u))) {
-        cost = w;
-        pred = static_cast<int32_t>(u);
-      }
-    };
     if (control_.max_step) {
       const GridSteps& ts = points_[layer].steps[v];
       for (size_t u = 0; u < n; ++u)
-        if (c[u] < kInf && withinSteps(src.steps[u], ts, *control_.max_step))
-          consider(u, c[u] + edgeWeight(src.features[u], points_[layer].features[v], control_.metric));
+        if (c[u] < kInf && withinSteps(src.steps[u], ts, *control_.max_step)) {
+          const double w = c[u] + edgeWeight(src.features[u], points_[layer].features[v], control_.metric);
+          if (w < cost && !std::binary_search(excluded.begin(), excluded.end(), static_cast<int32_t>(u))) {
+            cost = w;
+            pred = static_cast<int32_t>(u);
+          }
+        }
       out_.relaxations += n;
       return;
     }
     out_.relaxations += blocks(layer - 1).best(points_[layer].features[v], excluded, cost, pred);
+  }
+
+  // The sources of v (layer i) in increasing cost(u) + w(u, v), ties to the lowest u, to `visit` until it
+  // returns false. With max_step only the sources within it.
+  template <class Visit>
+  void walkSources(size_t i, int32_t v, Visit&& visit) {
+    const Feature& t = points_[i].features[v];
+    if (control_.max_step) {
+      const LayerPoints& src = points_[i - 1];
+      const std::vector<double>& c = cost_[i - 1];
+      std::vector<std::pair<double, int32_t>> order;
+      for (size_t u = 0; u < src.features.size(); ++u)
+        if (c[u] < kInf && withinSteps(src.steps[u], points_[i].steps[v], *control_.max_step))
+          order.emplace_back(c[u] + edgeWeight(src.features[u], t, control_.metric), static_cast<int32_t>(u));
+      out_.relaxations += src.features.size();
+      std::sort(order.begin(), order.end());
+      for (const auto& [total, u] : order)
+        if (!visit(total, u)) return;
+      return;
+    }
+    SourceBlocks::Ordered order(blocks(i - 1), t);
+    double total;
+    int32_t u;
+    while (order.next(total, u) && visit(total, u)) {
+    }
+    out_.relaxations += order.evaluations();
+  }
+
+  // v's cheapest source whose motion is certified clear (cost, pred; +inf and -1 when none): the sources are
+  // checked in increasing total until one is clear, so that a run of refusals into one target costs one
+  // round of relaxation, not one round each. Only pairs that are not clear are excluded: the answer stays
+  // the optimum over clear pairs. Past the deadline or the rejection limit, the cheapest source not known
+  // to collide (a lower bound, as the lazy search keeps). Returns whether v's source is certified.
+  bool cheapestClear(size_t i, int32_t v, double& cost, int32_t& pred) {
+    bool certified = true;
+    cost = kInf;
+    pred = -1;
+    walkSources(i, v, [&](double total, int32_t u) {
+      if (refused(i, u, v)) return true;
+      const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_;
+      if (stop || motionClear(i, u, v)) {
+        cost = total;
+        pred = u;
+        certified = !stop;
+        return false;
+      }
+      return true;
+    });
+    return certified;
+  }
+
+  // From the path's end backwards, each configuration's cheapest clear source (cheapestClear), as long as
+  // one exists: a certified complete path when it reaches the first layer (kept by the verdicts, see
+  // incumbent()). Costs are left to the next relaxation; returns the first layer given a new exclusion.
+  size_t certifyBackwards(const std::vector<size_t>& path) {
+    size_t first = layers_.size();
+    int32_t v = static_cast<int32_t>(path.back());
+    for (size_t i = layers_.size() - 1; i > 0 && v >= 0; --i) {
+      const uint64_t before = out_.edges_rejected;
+      double cost;
+      int32_t pred;
+      const bool certified = cheapestClear(i, v, cost, pred);
+      if (out_.edges_rejected > before) {
+        fresh_[i].push_back(v);
+        first = std::min(first, i);
+      }
+      if (!certified) break;
+      v = pred;
+    }
+    for (auto& f : fresh_) {
+      std::sort(f.begin(), f.end());
+      f.erase(std::unique(f.begin(), f.end()), f.end());
+    }
+    return first;
   }
 
   // A layer's sources for bestSource, built at the first need and kept up to date as costs rise.
@@ -172,32 +254,43 @@ class ClearLayeredSearch {
     return first;
   }
 
+  static uint64_t pairKey(int32_t u, int32_t v) { return static_cast<uint64_t>(u) << 32 | static_cast<uint32_t>(v); }
+  static uint64_t key(size_t layer, int32_t v) { return static_cast<uint64_t>(layer) << 32 | static_cast<uint32_t>(v); }
+
+  bool refused(size_t i, int32_t u, int32_t v) const {
+    auto it = verdicts_[i].find(pairKey(u, v));
+    return it != verdicts_[i].end() && !it->second;
+  }
+
   // Whether the motion from source u (layer i - 1) to target v (layer i) is certified clear, each pair
-  // checked once; a pair that is not is excluded for v from then on.
+  // checked once; a pair that is not is excluded for v from then on, a pair that is joins clear_.
   bool motionClear(size_t i, int32_t u, int32_t v) {
-    const uint32_t from = (*layers_[i - 1])[u], to = (*layers_[i])[v];
-    auto [it, fresh] = verdicts_.try_emplace({from, to}, true);
+    if (!validity_.hasObstacles()) return true;
+    auto [it, fresh] = verdicts_[i].try_emplace(pairKey(u, v), true);
     if (!fresh) return it->second;
     ++out_.edges_checked;
-    it->second = validity_.isMotionValid(rm_.lengths(from), rm_.lengths(to));
-    if (!it->second) {
+    const uint32_t from = (*layers_[i - 1])[u], to = (*layers_[i])[v];
+    it->second = validity_.isMotionValid(rm_.lengths(from), rm_.lengths(to), ends(i - 1, u), ends(i, v));
+    if (it->second) {
+      clear_[i].emplace_back(u, v);
+    } else {
       ++out_.edges_rejected;
-      auto& sources = excluded_[i][v];
+      auto& sources = excluded_[key(i, v)];
       sources.insert(std::upper_bound(sources.begin(), sources.end(), u), u);
     }
     return it->second;
   }
 
-  // A target of the path whose motion was just rejected: its next best sources are checked at once,
-  // until one is clear (at most kRepairChecks), so that a run of rejections into one target costs one
-  // round of relaxation, not one round each. Only pairs that are not clear are excluded: the answer
-  // stays the optimum over clear pairs.
-  void repair(size_t i, int32_t v, double& cost, int32_t& pred) {
-    for (int n = 0; n < kRepairChecks && pred >= 0 && out_.edges_rejected <= max_rejections_ && !motionClear(i, pred, v);
-         ++n) {
-      if (control_.deadline.expired()) return;
-      bestSource(i, v, cost, pred);
+  // The part distances of configuration k of a layer, computed once per query (a motion check's ends).
+  const PartClearances& ends(size_t layer, int32_t k) {
+    std::vector<PartClearances>& e = ends_[layer];
+    if (e.empty()) {
+      PartClearances unknown;
+      unknown.fill(-kInf);  // no distance is -inf: marks "not computed"
+      e.assign(layers_[layer]->size(), unknown);
     }
+    if (e[k][0] == -kInf) e[k] = validity_.partClearances(rm_.lengths((*layers_[layer])[k]));
+    return e[k];
   }
 
   ClearLayeredPath found(const std::vector<size_t>& path) {
@@ -213,8 +306,59 @@ class ClearLayeredSearch {
     return out_;
   }
 
-  ClearLayeredPath timedOut() {
-    out_.outcome = ClearLayeredPath::Outcome::Timeout;
+  // The cheapest complete path over the motions certified so far (ties: lowest cost, then the lowest
+  // index), as indices per layer; empty if the certified motions join no start to the last layer.
+  std::vector<size_t> incumbent(double& cost) const {
+    std::vector<double> reach(layers_[0]->size(), 0.0);
+    std::vector<std::vector<int32_t>> via(layers_.size());
+    for (size_t i = 1; i < layers_.size(); ++i) {
+      std::vector<double> next(layers_[i]->size(), kInf);
+      via[i].assign(layers_[i]->size(), -1);
+      std::vector<std::pair<int32_t, int32_t>> edges = clear_[i];
+      std::sort(edges.begin(), edges.end());  // in increasing source: ties go to the lowest
+      for (const auto& [u, v] : edges) {
+        if (!(reach[u] < kInf)) continue;
+        const double c = reach[u] + edgeWeight(points_[i - 1].features[u], points_[i].features[v], control_.metric);
+        if (c < next[v]) {
+          next[v] = c;
+          via[i][v] = u;
+        }
+      }
+      reach = std::move(next);
+    }
+    size_t best = 0;
+    for (size_t k = 1; k < reach.size(); ++k)
+      if (reach[k] < reach[best]) best = k;
+    if (reach.empty() || !(reach[best] < kInf)) return {};
+    cost = reach[best];
+    std::vector<size_t> path(layers_.size());
+    path.back() = best;
+    for (size_t i = layers_.size() - 1; i > 0; --i) path[i - 1] = static_cast<size_t>(via[i][path[i]]);
+    return path;
+  }
+
+  // The deadline passed: the best certified path known, or nothing (Timeout).
+  ClearLayeredPath atDeadline() {
+    double cost = kInf;
+    std::vector<size_t> path = validity_.hasObstacles() ? incumbent(cost) : std::vector<size_t>();
+    if (path.empty()) {
+      out_.outcome = ClearLayeredPath::Outcome::Timeout;
+      return out_;
+    }
+    out_.outcome = ClearLayeredPath::Outcome::Incumbent;
+    out_.cost = cost;
+    out_.waypoints.resize(path.size());
+    for (size_t i = 0; i < path.size(); ++i) out_.waypoints[i] = (*layers_[i])[path[i]];
+    // No time for the sharp figure: the certificates' own lower bound.
+    double clearance = kInf;
+    for (size_t i = 1; i < path.size(); ++i) {
+      const auto u = static_cast<int32_t>(path[i - 1]), v = static_cast<int32_t>(path[i]);
+      const MotionClearance c =
+          certifyMotion(rm_.lengths(out_.waypoints[i - 1]), rm_.lengths(out_.waypoints[i]), validity_.robot(),
+                        validity_.obstacles(), validity_.armRadius(), ends(i - 1, u), ends(i, v));
+      clearance = std::min(clearance, c.min_clearance);
+    }
+    out_.min_clearance = clearance;
     return out_;
   }
 
@@ -230,11 +374,13 @@ class ClearLayeredSearch {
   RelaxationControl control_;
   LayerRelaxationFn relax_;
   uint64_t max_rejections_;
-  // Per layer: target index -> sorted source indices whose motion to it is not clear.
-  std::vector<std::unordered_map<int32_t, std::vector<int32_t>>> excluded_;
+  std::vector<std::unordered_map<uint64_t, bool>> verdicts_;  // per layer: (source, target) -> clear
+  std::vector<std::vector<std::pair<int32_t, int32_t>>> clear_;  // per layer: the pairs certified clear
+  // (layer, target) -> sorted source indices whose motion to it is not clear.
+  std::unordered_map<uint64_t, std::vector<int32_t>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;
+  std::vector<std::vector<PartClearances>> ends_;  // per layer, per configuration; -inf: not yet computed
   std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
-  std::map<std::pair<uint32_t, uint32_t>, bool> verdicts_;
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;
   ClearLayeredPath out_;

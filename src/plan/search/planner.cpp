@@ -302,6 +302,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   res.cost = found.cost;
   res.cube_path = path->cubes;
   res.path = pathOf(rm, found.waypoints);
+  res.deadline_hit = found.outcome == ClearLayeredPath::Outcome::Incumbent;
   stats.layers = r + 1;
   return res;
 }
@@ -341,6 +342,7 @@ PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPoo
   res.status = PlanStatus::Ok;
   res.cost = found.cost;
   res.path = pathOf(rm, found.waypoints);
+  res.deadline_hit = found.outcome == ClearLayeredPath::Outcome::Incumbent;
   stats.layers = 2;
   return res;
 }

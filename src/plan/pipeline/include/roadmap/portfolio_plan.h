@@ -10,7 +10,8 @@
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
 // motion was refused). With max_step that pair bounds nothing (the roadmap's paths may use other pairs),
 // and with start and goal in one cube the direct stage is the roadmap query: the bound is then unknown
-// (+inf) and every stage runs. Thread-safe (the planner is immutable).
+// (+inf) and every stage runs. Past the deadline: the cheapest answer of the stages run so far, a search
+// stopped at its incumbent included (deadline_hit); Timeout only when none has a certified path. Thread-safe (the planner is immutable).
 #pragma once
 
 #include <cstdint>
@@ -41,6 +42,9 @@ struct PortfolioAnswer {
   double lower_bound = INFINITY;       // see above; +inf when unknown
   std::optional<double> roadmap_cost;  // the exact layered optimum, when the roadmap stage ran and found one
   bool optimal = false;                // the answer is the exact layered optimum, refined (roadmap stage)
+  // The deadline passed before every stage had its say (a stage skipped, stopped at its incumbent or
+  // refined short): the answer is the best certified path by then (docs/spec.md 12.1).
+  bool deadline_hit = false;
   double ms = 0;
 };
 

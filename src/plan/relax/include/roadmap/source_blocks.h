@@ -24,11 +24,35 @@ class SourceBlocks {
   // ties to the lowest u; +inf and -1 when none. Returns the weights computed.
   uint64_t best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
 
+  // The sources of one target in increasing cost(u) + w(u, t), ties to the lowest u, one at a time:
+  // blocks are opened in the order of their bounds, only as far as the next source needs. What a
+  // search walks when most of a target's motions are refused. Reads the blocks: none may change
+  // (update) while it lives.
+  class Ordered {
+   public:
+    Ordered(const SourceBlocks& blocks, const Feature& t);
+    // The next source (total = cost(u) + w(u, t)); false when none is left.
+    bool next(double& total, int32_t& u);
+    uint64_t evaluations() const { return evaluations_; }
+
+   private:
+    template <class M>
+    void open(uint32_t b);
+    const SourceBlocks& blocks_;
+    Feature t_;
+    std::vector<std::pair<double, uint32_t>> order_;  // (bound, block), ascending
+    size_t opened_ = 0;
+    std::vector<std::pair<double, int32_t>> heap_;    // min-heap of (total, u)
+    uint64_t evaluations_ = 0;
+  };
+
   // Source u's cost has changed to `cost` (the layered search only raises costs; an unreachable
   // source stays unreachable). Not thread-safe against best().
   void update(uint32_t u, double cost);
 
  private:
+  template <class M>
+  std::vector<std::pair<double, uint32_t>> blockOrder(const Feature& t) const;
   template <class M>  // best() with the metric's traits (metric.h): one dispatch per call
   uint64_t bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
 

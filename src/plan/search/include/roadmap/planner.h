@@ -59,6 +59,9 @@ struct PlanResult {
   std::vector<CubeKey> cube_path;
   Path path;  // one roadmap configuration per cube of cube_path
   double lower_bound = INFINITY;  // planDirect: see there
+  // Ok only: the deadline passed before the optimum was proven; path is the cheapest certified path found by
+  // then (docs/spec.md 12.1), not proven optimal, min_clearance a coarser lower bound.
+  bool deadline_hit = false;
   PlanStats stats;
 };
 
@@ -68,7 +71,8 @@ class Planner {
   // relaxation (relaxLayerTiled; the benchmark's --reference runs relaxLayerAllPairs).
   Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, LayerRelaxationFn relax = relaxLayerTiled);
 
-  // Within `deadline`; the one-argument form allows query.options.timeout_ms from now.
+  // Within `deadline`; the one-argument form allows query.options.timeout_ms from now. Past the deadline:
+  // Ok with deadline_hit when the layered search holds a certified complete path, else Timeout.
   PlanResult plan(const PlanQuery& query, Deadline deadline) const;
   PlanResult plan(const PlanQuery& query) const { return plan(query, Deadline::afterMs(query.options.timeout_ms)); }
 
