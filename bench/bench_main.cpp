@@ -48,6 +48,7 @@ const char* kUsage =
     "  --json FILE    write the figures as JSON\n"
     "  --reference    use the plain all-pairs relaxation (to compare against the pruned one)\n"
     "  --no-ik        skip the IK baseline\n"
+    "  --motion-times in process (no --engine, --server): the time of every motion check, summarized\n"
     "  --engine       in process through the server's engine: the request JSON of --server parsed,\n"
     "                 answered (--mode), rendered and parsed back, without the socket\n"
     "  --mode M       with --engine or --server: the requests' options.refine, auto (the default\n"
@@ -119,7 +120,7 @@ json requestOf(const BenchCase& c, const json& obstacles, const std::string& mod
 }
 
 struct Summary {
-  double mean = 0, median = 0, p95 = 0;
+  double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;
 };
 Summary summarize(std::vector<double> v) {
   Summary s;
@@ -130,6 +131,8 @@ Summary summarize(std::vector<double> v) {
   auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
   s.median = at(0.5);
   s.p95 = at(0.95);
+  s.p99 = at(0.99);
+  s.max = v.back();
   return s;
 }
 
@@ -183,6 +186,7 @@ struct RunOptions {
   size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
   std::string mode = "auto";    // with --engine or --server: the requests' options.refine
   const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
+  std::vector<float>* motion_us = nullptr;     // --motion-times (in process): every motion check's time
 };
 
 // An outcome fetched ahead (a batch's answer) and its share of the batch's round trip.
@@ -208,13 +212,20 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   } else if (opt.http) {
     outcome = opt.http->post("/v1/plan", request);
   } else if (opt.engine) {
-    outcome = json::parse(opt.engine->plan(request).dump());  // the server's work but the socket
+    try {
+      outcome = json::parse(opt.engine->plan(request).dump());  // the server's work but the socket
+    } catch (const RequestError& e) {
+      if (e.code != ErrorCode::DeadlineExceeded) throw;
+      outcome = {{"status", "timeout"}};  // as the HTTP transport counts a 504
+    }
   } else {
     q.start_id = c.start_id;
     q.goal_point = c.goal;
     q.obstacles = obs.list;
     q.options.timeout_ms = 60000;
+    q.options.record_motion_times = opt.motion_us != nullptr;
     r = planner.plan(q);
+    if (opt.motion_us) opt.motion_us->insert(opt.motion_us->end(), r.stats.motion_check_us.begin(), r.stats.motion_check_us.end());
     outcome = {{"status", statusName(r.status)},
                {"cost", r.cost},
                {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
@@ -226,7 +237,8 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
                         : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
   const std::string status = outcome["status"];
-  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", t}, {"alg_status", status}};
+  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}},
+              {"alg_s", t}, {"alg_status", status}};
   if (!prefetched && !opt.http)
     rec["alg_cpu_s"] = (cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * (cpu1.tv_nsec - cpu0.tv_nsec);
   // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
@@ -289,7 +301,8 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
     rejected += rec.value("edges_rejected", uint64_t{0});
   }
   auto stats = [](const Summary& s, double rate) {
-    return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}};
+    return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95},
+                {"p99_s", s.p99}, {"max_s", s.max}};
   };
   const size_t with_path = per_case.size() - no_path;
   double denom = with_path ? static_cast<double>(with_path) : 1.0;
@@ -297,7 +310,8 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
               {"no_path", no_path},
               {"alg", stats(summarize(alg_s), alg_ok / denom)},
               {"alg_timeouts", alg_timeout},
-              {"alg_cpu", {{"median_s", summarize(alg_cpu_s).median}, {"p95_s", summarize(alg_cpu_s).p95}}},
+              {"alg_cpu", {{"median_s", summarize(alg_cpu_s).median}, {"p95_s", summarize(alg_cpu_s).p95},
+                           {"p99_s", summarize(alg_cpu_s).p99}, {"max_s", summarize(alg_cpu_s).max}}},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
   if (peer) {
@@ -342,6 +356,12 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   for (size_t k = 0; k < kinds.size(); ++k) {
     std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
     sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0, opt.refine);
+    if (opt.motion_us && !opt.motion_us->empty()) {  // the motion check's figure over every motion checked
+      const Summary m = summarize(std::vector<double>(opt.motion_us->begin(), opt.motion_us->end()));
+      sets[key]["motion_check_us"] = {{"motions", opt.motion_us->size()}, {"median", m.median}, {"p95", m.p95},
+                                      {"p99", m.p99}, {"mean", m.mean}, {"max", m.max}};
+      opt.motion_us->clear();
+    }
     if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
   }
 }
@@ -547,12 +567,15 @@ void runDirectionSets(const Planner& planner, const std::string& sets, size_t co
 
 void printSummary(const json& report) {
   for (const auto& [name, set] : report["sets"].items()) {
-    std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s", name.c_str(),
+    std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s  p99 %.4f s"
+                "  max %.4f s", name.c_str(),
                 set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
                 set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
-                set["alg"]["p95_s"].get<double>());
-    std::printf("  cpu median %.4f s  p95 %.4f s  timeouts %d", set["alg_cpu"]["median_s"].get<double>(),
-                set["alg_cpu"]["p95_s"].get<double>(), set["alg_timeouts"].get<int>());
+                set["alg"]["p95_s"].get<double>(), set["alg"]["p99_s"].get<double>(), set["alg"]["max_s"].get<double>());
+    std::printf("  cpu median %.4f s  p95 %.4f s  p99 %.4f s  max %.4f s  timeouts %d",
+                set["alg_cpu"]["median_s"].get<double>(), set["alg_cpu"]["p95_s"].get<double>(),
+                set["alg_cpu"]["p99_s"].get<double>(), set["alg_cpu"]["max_s"].get<double>(),
+                set["alg_timeouts"].get<int>());
     if (set.contains("ik"))
       std::printf("  |  ik %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s",
                   100 * set["ik"]["success_rate"].get<double>(), set["ik"]["mean_s"].get<double>(),
@@ -561,6 +584,10 @@ void printSummary(const json& report) {
       std::printf("  |  ompl %.1f%%  median %.4f s  p95 %.4f s  cost/alg median %.3f",
                   100 * set["peer"]["success_rate"].get<double>(), set["peer"]["median_s"].get<double>(),
                   set["peer"]["p95_s"].get<double>(), set["peer"]["median_cost_ratio_to_alg"].get<double>());
+    if (set.contains("motion_check_us"))
+      std::printf("  |  motion check median %.2f us  p95 %.2f us  p99 %.2f us  mean %.2f us",
+                  set["motion_check_us"]["median"].get<double>(), set["motion_check_us"]["p95"].get<double>(),
+                  set["motion_check_us"]["p99"].get<double>(), set["motion_check_us"]["mean"].get<double>());
     std::printf("  |  motions rejected %llu of %llu\n",
                 static_cast<unsigned long long>(set["motions"]["edges_rejected"].get<uint64_t>()),
                 static_cast<unsigned long long>(set["motions"]["edges_checked"].get<uint64_t>()));
@@ -588,7 +615,7 @@ int main(int argc, char** argv) {
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode",
                     "direction-tolerance"},
-                   {"build", "no-ik", "reference", "refine", "engine"});
+                   {"build", "no-ik", "reference", "refine", "engine", "motion-times"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
     const size_t cases = static_cast<size_t>(cl.integer("cases", 1000, 1, 1000000));
@@ -612,6 +639,11 @@ int main(int argc, char** argv) {
     RefineBenchOptions refine;
     RunOptions run = runOptionsOf(cl, http.get(), seed, refine);
     run.engine = engine.get();
+    std::vector<float> motion_us;
+    if (cl.has("motion-times")) {
+      if (engine || http) throw UsageError("--motion-times runs in process: without --engine or --server");
+      run.motion_us = &motion_us;
+    }
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     if (cl.has("direction-tolerance")) {
       runDirectionSets(planner, sets, cases, cl.str("direction-tolerance", ""), run, report);

@@ -224,6 +224,61 @@ TEST(MotionCheck, GivenEndClearancesGiveTheSameVerdict) {
   EXPECT_GT(blocked, 100);
 }
 
+TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
+  // The cheap certificate: when, for every part, the two ends' distances exceed the part's speed bound (how
+  // far any of its points can move over the motion) plus twice the arm radius, the motion is clear with no
+  // configuration sampled in between; dense sampling must agree. When it does not hold for some part, the
+  // check samples (or finds a collision) and its verdict still agrees with dense sampling.
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  int at_once = 0, sampled = 0, collided_at_first_sample = 0;
+  for (const RobotDescription& robot : robots()) {
+    for (int trial = 0; trial < 300; ++trial) {
+      ArmLengths a = randomConfig(rng, robot), b = nearby(rng, a, trial % 2 ? 0.01 : 0.002, robot);
+      const double arm_radius = trial % 3 ? 0.0 : 0.002;
+      auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
+      Eigen::Vector3d p = parts[2 * (rng() % 3)][rng() % parts[0].size()];
+      Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+      const double radius = 0.01 + 0.1 * unit(rng);
+      const double gap = 0.03 * unit(rng) - 0.005;  // sometimes inside: the sphere swallows the arm midway
+      ObstacleList obstacles{std::make_shared<Sphere>(p + dir.normalized() * (radius + gap), radius)};
+      const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
+      if (std::min(*std::min_element(at_a.begin(), at_a.end()), *std::min_element(at_b.begin(), at_b.end())) <
+          arm_radius)
+        continue;  // an end collides: not a motion between free configurations
+      const MotionSpeedBound speed = motionSpeedBound(a, b, robot);
+      bool ends_suffice = true;
+      for (int j = 0; j < kSections; ++j) {
+        ends_suffice &= at_a[2 * j] + at_b[2 * j] - speed.arc[j] > 2 * arm_radius + 1e-7;
+        if (robot.sigma > 0) ends_suffice &= at_a[2 * j + 1] + at_b[2 * j + 1] - speed.joint[j] > 2 * arm_radius + 1e-7;
+      }
+      const MotionClearance c = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
+      const double dense = sampledClearance(a, b, robot, obstacles, arm_radius, 2000);
+      SCOPED_TRACE("trial " + std::to_string(trial));
+      if (ends_suffice) {
+        ++at_once;
+        EXPECT_TRUE(c.clear);
+        EXPECT_EQ(c.evaluations, 0u);  // no configuration between the ends evaluated
+        EXPECT_GT(dense, 0.0);
+        EXPECT_LE(c.min_clearance, dense + 1e-12);
+      } else {
+        ++sampled;
+        EXPECT_GT(c.evaluations, 0u);
+        if (c.clear) {
+          EXPECT_GT(dense, 0.0);
+        }
+        if (!c.clear && c.evaluations == obstacles.size() * (robot.sigma > 0 ? 2 * kSections : kSections))
+          ++collided_at_first_sample;  // the midpoint was inside: refused at once
+      }
+    }
+  }
+  std::printf("%d certified from the ends alone, %d sampled (%d refused at the first sample)\n", at_once, sampled,
+              collided_at_first_sample);
+  EXPECT_GT(at_once, 10);
+  EXPECT_GT(sampled, 50);
+  EXPECT_GT(collided_at_first_sample, 10);
+}
+
 TEST(MotionCheck, RejectsAMotionThatCollidesOnlyBetweenItsEnds) {
   // Section 1 swings from +x to -x through straight; midway the arm stands straight up, the ends are bent.
   RobotDescription robot;

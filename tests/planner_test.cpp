@@ -555,6 +555,98 @@ TEST_F(PlannerTest, BigObstacleBesideTheArmMatchesBruteForce) {
   EXPECT_GT(rejected, 50u);
 }
 
+// A query whose obstacle-free answer is hemmed in: big spheres grazing the arm at points of the answer's
+// motions, on both sides, so that nearly every motion between the free configurations around them collides.
+PlanQuery hemmedIn(const Planner& planner, const PlanResult& free, PlanQuery q, std::mt19937_64& rng, int spheres) {
+  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  for (int k = 0; k < spheres; ++k) {
+    size_t e = 1 + rng() % (free.path.size() - 1);
+    ArmLengths m = interpolateLengths(free.path.waypoints[e - 1].lengths, free.path.waypoints[e].lengths, unit(rng));
+    std::vector<Eigen::Vector3d> pts =
+        backbonePoints(forwardKinematics(m, planner.roadmap().robot()), planner.roadmap().robot(), 10);
+    const Eigen::Vector3d p = pts[10 + rng() % 21];
+    const double radius = 0.12 + 0.15 * unit(rng);
+    Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+    const double gap = q.options.arm_radius + 0.002 * unit(rng) - 0.001;
+    q.obstacles.push_back(std::make_shared<Sphere>(p + dir.normalized() * (radius + gap), radius));
+  }
+  return q;
+}
+
+TEST_F(PlannerTest, HemmedInByBigObstaclesMatchesBruteForce) {
+  // The worst cases of the lazy search on this roadmap: many refusals into the same targets, refused
+  // targets given their cheapest clear source at once, incumbents certified backwards along the way.
+  std::mt19937_64 rng(909);
+  uint64_t rejected = 0;
+  int ok = 0, heavy = 0;
+  for (int i = 0; i < 8; ++i) {
+    PlanQuery base = randomQuery(rng, 0, i % 4 == 3);
+    PlanResult free = planner().plan(base);
+    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
+    PlanQuery q = hemmedIn(planner(), free, base, rng, 1 + i % 2);
+    PlanResult r = planner().plan(q);
+    SCOPED_TRACE("query " + std::to_string(i));
+    checkAnswer(q, r);
+    EXPECT_FALSE(r.deadline_hit);
+    // The same answer with one thread (the verdicts do not depend on the order of the relaxation's work).
+    PlanResult one = fx->planner1->plan(q);
+    EXPECT_EQ(one.status, r.status);
+    EXPECT_EQ(one.cost, r.cost);
+    EXPECT_EQ(one.path.roadmapIds(), r.path.roadmapIds());
+    EXPECT_EQ(one.stats.edges_checked, r.stats.edges_checked);
+    rejected += r.stats.edges_rejected;
+    ok += r.status == PlanStatus::Ok;
+    heavy += r.stats.edges_rejected >= 100;
+  }
+  std::printf("%d ok, %d with >= 100 rejections, %llu motions rejected\n", ok, heavy,
+              static_cast<unsigned long long>(rejected));
+  EXPECT_GE(ok, 2);
+  EXPECT_GE(heavy, 1);
+}
+
+TEST_F(PlannerTest, PastTheDeadlineTheAnswerIsACertifiedPathOrATimeout) {
+  // Hard queries with ever shorter deadlines: each answer is a timeout, the exact answer (finished in time),
+  // or a path cut short by the deadline (docs/spec.md 12.1) that is complete, certified clear under dense
+  // sampling, and costs no less than the optimum.
+  std::mt19937_64 rng(919);
+  int cut = 0, answers = 0;
+  for (int i = 0; i < 24; ++i) {
+    PlanQuery base = randomQuery(rng, 0, false);
+    PlanResult free = planner().plan(base);
+    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
+    PlanQuery q = hemmedIn(planner(), free, base, rng, 2);
+    PlanResult exact = planner().plan(q);
+    if (exact.status != PlanStatus::Ok) continue;
+    for (double fraction : {0.95, 0.9, 0.8, 0.7, 0.6, 0.5, 0.3, 0.1}) {
+      PlanResult r = planner().plan(q, Deadline::afterMs(fraction * exact.stats.time_ms));
+      SCOPED_TRACE("query " + std::to_string(i) + " fraction " + std::to_string(fraction));
+      ++answers;
+      if (r.status == PlanStatus::Timeout) continue;
+      ASSERT_EQ(r.status, PlanStatus::Ok);
+      const std::vector<uint32_t> ids = r.path.roadmapIds();
+      if (!r.deadline_hit) {
+        EXPECT_EQ(r.cost, exact.cost);
+        EXPECT_EQ(ids, exact.path.roadmapIds());
+        continue;
+      }
+      ++cut;
+      EXPECT_GE(r.cost, exact.cost - 1e-12);
+      EXPECT_EQ(r.cost, pathCost(r.path, rm().robot(), q.options.metric));
+      ASSERT_EQ(ids.size(), r.cube_path.size());
+      EXPECT_EQ(ids.front(), *q.start_id);
+      for (size_t k = 0; k < ids.size(); ++k)
+        EXPECT_EQ(cubeOf(rm().tip(ids[k]), rm().cubeSize()), r.cube_path[k]);
+      double clearance = 1e300;
+      for (size_t k = 1; k < ids.size(); ++k) clearance = std::min(clearance, motionClearanceBySampling(q, ids[k - 1], ids[k]));
+      EXPECT_GT(clearance, 0.0);
+      EXPECT_LE(r.stats.min_clearance, clearance + 1e-12);
+      EXPECT_GT(r.stats.min_clearance, 0.0);
+    }
+  }
+  std::printf("%d answers under shorter deadlines, %d cut short with a certified path\n", answers, cut);
+  EXPECT_GE(answers, 10);
+}
+
 TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
   std::mt19937_64 rng(303);
   for (int i = 0; i < 40; ++i) {

@@ -73,8 +73,14 @@ class MotionSearch {
     PartDistances d0 = at_a ? *at_a : distancesAt(0.0, out), d1 = at_b ? *at_b : distancesAt(1.0, out);
     upper_ = std::min(smallest(d0), smallest(d1)) - arm_radius_;
     if (upper_ < 0) return collided(out);
+    // The cheap certificate (docs/motion.md): ends clear by more than any point can move, no sample needed.
+    const Interval whole = interval(0.0, 1.0, d0, d1);
+    if (whole.bound > 0 && cap <= 0) {
+      out.min_clearance = whole.bound;
+      return out;
+    }
     std::priority_queue<Interval, std::vector<Interval>, HigherBound> open;
-    open.push(interval(0.0, 1.0, d0, d1));
+    open.push(whole);
     for (uint64_t splits = 0;; ++splits) {
       Interval top = open.top();
       bool undecidable = max_speed_ * (top.s1 - top.s0) < kSmallestDisplacement || splits >= kMaxSplits;

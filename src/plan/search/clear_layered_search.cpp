@@ -1,9 +1,11 @@
 #include "clear_layered_search.h"
 
 #include <algorithm>
+#include <chrono>
 #include <limits>
 #include <queue>
 #include <unordered_map>
+#include <unordered_set>
 
 #include "roadmap/source_blocks.h"
 
@@ -15,6 +17,10 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
 // (measured on the obstacle cases of roadmap-bench).
 constexpr size_t kTreeWorthTargets = 64;
+// Refusals into one layer beyond which every target relaxed again there is certified at once.
+constexpr uint64_t kHotLayerRefusals = 64;
+// Motions one backward search for a certified complete path may visit.
+constexpr uint64_t kChainMotions = 20000;
 
 bool powerOfTwo(uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
 
@@ -22,8 +28,9 @@ class ClearLayeredSearch {
  public:
   explicit ClearLayeredSearch(ClearLayeredSearchInput in)
       : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
-        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), verdicts_(layers_.size()),
-        clear_(layers_.size()), fresh_(layers_.size()), ends_(layers_.size()), cost_(layers_.size()),
+        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), motion_us_(in.motion_us),
+        verdicts_(layers_.size()),
+        clear_(layers_.size()), fresh_(layers_.size()), refused_in_(layers_.size(), 0), ends_(layers_.size()), cost_(layers_.size()),
         pred_(layers_.size()) {
     cost_[0].assign(layers_[0]->size(), 0.0);
   }
@@ -99,9 +106,12 @@ class ClearLayeredSearch {
         if (!relax(i, subset, r)) return false;
         for (size_t k = 0; k < affected.size(); ++k) excludeFor(i, affected[k], r.cost[k], r.pred[k]);
       }
+      // In a layer where refusals have piled up (beside a large obstacle), every target relaxed again gets its
+      // cheapest clear source now: one round certifies the layer's changes instead of one round per refusal.
+      const bool hot = refused_in_[i] >= kHotLayerRefusals;
       for (size_t k = 0; k < affected.size(); ++k) {
         const int32_t v = affected[k];
-        if (std::binary_search(rejected.begin(), rejected.end(), v)) cheapestClear(i, v, r.cost[k], r.pred[k]);
+        if (hot || std::binary_search(rejected.begin(), rejected.end(), v)) cheapestClear(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
         if (auto b = blocks_.find(i); rose[v] && b != blocks_.end()) b->second.update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
@@ -117,15 +127,16 @@ class ClearLayeredSearch {
   }
 
   // The sources known not clear for v, sorted.
-  std::vector<int32_t> excludedFor(size_t layer, int32_t v) const {
+  const std::vector<int32_t>& excludedFor(size_t layer, int32_t v) const {
+    static const std::vector<int32_t> kNone;
     auto it = excluded_.find(key(layer, v));
-    return it == excluded_.end() ? std::vector<int32_t>() : it->second;
+    return it == excluded_.end() ? kNone : it->second;
   }
 
   // The all-pairs minimum of cost(u) + w(u, v) over the sources u not excluded for v (ties: lowest u), in the
   // relaxation's vector kernel (bit-identical weights).
   void bestSource(size_t layer, int32_t v, double& cost, int32_t& pred) {
-    const std::vector<int32_t> excluded = excludedFor(layer, v);
+    const std::vector<int32_t>& excluded = excludedFor(layer, v);
     const LayerPoints& src = points_[layer - 1];
     const std::vector<double>& c = cost_[layer - 1];
     const size_t n = src.features.size();
@@ -196,29 +207,41 @@ class ClearLayeredSearch {
     return certified;
   }
 
-  // From the path's end backwards, each configuration's cheapest clear source (cheapestClear), as long as
-  // one exists: a certified complete path when it reaches the first layer (kept by the verdicts, see
-  // incumbent()). Costs are left to the next relaxation; returns the first layer given a new exclusion.
+  // A certified complete path, searched from the path's end backwards: depth first, each configuration's
+  // sources in increasing total, the first clear one followed (a dead end backs up to the next), within a
+  // budget of motions. The motions it certifies join the verdicts (see incumbent()); costs are left to the
+  // next relaxation. Returns the first layer given a new exclusion.
   size_t certifyBackwards(const std::vector<size_t>& path) {
-    size_t first = layers_.size();
-    int32_t v = static_cast<int32_t>(path.back());
-    for (size_t i = layers_.size() - 1; i > 0 && v >= 0; --i) {
-      const uint64_t before = out_.edges_rejected;
-      double cost;
-      int32_t pred;
-      const bool certified = cheapestClear(i, v, cost, pred);
-      if (out_.edges_rejected > before) {
-        fresh_[i].push_back(v);
-        first = std::min(first, i);
-      }
-      if (!certified) break;
-      v = pred;
-    }
+    chain_first_ = layers_.size();
+    chain_budget_ = kChainMotions;
+    dead_.clear();
+    chainBack(layers_.size() - 1, static_cast<int32_t>(path.back()));
     for (auto& f : fresh_) {
       std::sort(f.begin(), f.end());
       f.erase(std::unique(f.begin(), f.end()), f.end());
     }
-    return first;
+    return chain_first_;
+  }
+
+  // Whether a chain of certified motions joins configuration v of layer i to the first layer.
+  bool chainBack(size_t i, int32_t v) {
+    if (i == 0) return true;
+    if (dead_.count(key(i, v))) return false;
+    bool joined = false;
+    walkSources(i, v, [&](double, int32_t u) {
+      if (refused(i, u, v)) return true;
+      if (chain_budget_ == 0 || control_.deadline.expired() || out_.edges_rejected > max_rejections_) return false;
+      --chain_budget_;
+      if (!motionClear(i, u, v)) {
+        fresh_[i].push_back(v);
+        chain_first_ = std::min(chain_first_, i);
+        return true;
+      }
+      joined = chainBack(i - 1, u);
+      return !joined && chain_budget_ > 0;
+    });
+    if (!joined) dead_.insert(key(i, v));
+    return joined;
   }
 
   // A layer's sources for bestSource, built at the first need and kept up to date as costs rise.
@@ -269,12 +292,16 @@ class ClearLayeredSearch {
     auto [it, fresh] = verdicts_[i].try_emplace(pairKey(u, v), true);
     if (!fresh) return it->second;
     ++out_.edges_checked;
+    const auto t0 = motion_us_ ? std::chrono::steady_clock::now() : std::chrono::steady_clock::time_point();
     const uint32_t from = (*layers_[i - 1])[u], to = (*layers_[i])[v];
     it->second = validity_.isMotionValid(rm_.lengths(from), rm_.lengths(to), ends(i - 1, u), ends(i, v));
+    if (motion_us_)
+      motion_us_->push_back(std::chrono::duration<float, std::micro>(std::chrono::steady_clock::now() - t0).count());
     if (it->second) {
       clear_[i].emplace_back(u, v);
     } else {
       ++out_.edges_rejected;
+      ++refused_in_[i];
       auto& sources = excluded_[key(i, v)];
       sources.insert(std::upper_bound(sources.begin(), sources.end(), u), u);
     }
@@ -374,11 +401,18 @@ class ClearLayeredSearch {
   RelaxationControl control_;
   LayerRelaxationFn relax_;
   uint64_t max_rejections_;
+  std::vector<float>* motion_us_;
   std::vector<std::unordered_map<uint64_t, bool>> verdicts_;  // per layer: (source, target) -> clear
   std::vector<std::vector<std::pair<int32_t, int32_t>>> clear_;  // per layer: the pairs certified clear
   // (layer, target) -> sorted source indices whose motion to it is not clear.
   std::unordered_map<uint64_t, std::vector<int32_t>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;
+  std::vector<uint64_t> refused_in_;  // per layer: motions into it refused so far
+  // certifyBackwards: the first layer given an exclusion, the motions left, the configurations found to lead
+  // nowhere within the budget.
+  size_t chain_first_ = 0;
+  uint64_t chain_budget_ = 0;
+  std::unordered_set<uint64_t> dead_;
   std::vector<std::vector<PartClearances>> ends_;  // per layer, per configuration; -inf: not yet computed
   std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
   std::vector<std::vector<double>> cost_;

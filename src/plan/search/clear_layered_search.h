@@ -42,6 +42,7 @@ struct ClearLayeredSearchInput {
   RelaxationControl control;
   LayerRelaxationFn relax = relaxLayerTiled;
   uint64_t max_rejections = UINT64_MAX;  // give up after rejecting more motions than this
+  std::vector<float>* motion_us = nullptr;  // when set: each motion check's wall time (microseconds) appended
 };
 
 ClearLayeredPath searchClearLayeredPath(ClearLayeredSearchInput input);

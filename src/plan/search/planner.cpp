@@ -250,6 +250,7 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.control.deadline = deadline;
   in.relax = relax;
   in.max_rejections = max_rejections;
+  if (q.options.record_motion_times) in.motion_us = &stats.motion_check_us;
   ClearLayeredPath found = searchClearLayeredPath(std::move(in));
   stats.relaxations += found.relaxations;
   stats.edges_checked = found.edges_checked;

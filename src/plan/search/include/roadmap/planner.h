@@ -26,6 +26,7 @@ struct PlanOptions {
   std::optional<int> max_step;   // keep pairs whose every actuator grid index differs by at most k
   double arm_radius = 0.0;
   double timeout_ms = 10000.0;  // the budget of plan(query); <= 0: none
+  bool record_motion_times = false;  // the benchmark's figure: PlanStats::motion_check_us
 };
 
 struct PlanQuery {
@@ -49,6 +50,9 @@ struct PlanStats {
   uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
   double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
   double time_ms = 0;
+  // With PlanOptions::record_motion_times: each motion check's wall time in microseconds, its ends' part
+  // distances included when first computed (they are shared by the motions that follow).
+  std::vector<float> motion_check_us;
 };
 
 struct PlanResult {
