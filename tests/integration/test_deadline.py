@@ -79,22 +79,23 @@ class DeadlineTest(unittest.TestCase):
         one whose exact answer rejects the most motions (a count, not a time: the same on every machine)."""
         rng = random.Random(5)
         best = None
-        for _ in range(12):
+        for _ in range(24):
             start, goal = rng.randrange(cls.n), rng.randrange(cls.n)
             free = {"start": {"id": start}, "goal": {"id": goal}, "options": {"refine": "none"}}
             status, _, ans = cls.plan(free)
             if status != 200 or ans["status"] != "ok" or len(ans["waypoints"]) < 4:
                 continue
-            w = ans["waypoints"][len(ans["waypoints"]) // 2]
-            _, _, fk = h.request_json(cls.port, "POST", "/v1/fk", {"config": {"id": w["id"]}})
-            p = fk["backbone"][rng.randrange(10, 31)]
-            radius = 0.1 + 0.1 * rng.random()
-            d = [rng.uniform(-1, 1) for _ in range(3)]
-            norm = math.sqrt(sum(x * x for x in d))
-            gap = 0.001 + 0.003 * rng.random()
-            sphere = {"type": "sphere", "center": [p[i] + d[i] / norm * (radius + gap) for i in range(3)],
-                      "radius": radius}
-            req = dict(free, obstacles=[sphere], options={"refine": "none", "timeout_ms": 60000})
+            spheres = []
+            for w in rng.sample(ans["waypoints"][1:-1], 1):
+                _, _, fk = h.request_json(cls.port, "POST", "/v1/fk", {"config": {"id": w["id"]}})
+                p = fk["backbone"][rng.randrange(10, 31)]
+                radius = 0.12 + 0.15 * rng.random()
+                d = [rng.uniform(-1, 1) for _ in range(3)]
+                norm = math.sqrt(sum(x * x for x in d))
+                gap = 0.0005 + 0.0015 * rng.random()
+                spheres.append({"type": "sphere", "center": [p[i] + d[i] / norm * (radius + gap) for i in range(3)],
+                                "radius": radius})
+            req = dict(free, obstacles=spheres, options={"refine": "none", "timeout_ms": 60000})
             status, _, exact = cls.plan(req)
             if status != 200 or exact["status"] != "ok":
                 continue

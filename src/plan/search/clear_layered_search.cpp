@@ -17,10 +17,17 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // Fewer targets than sources / this: the plain loop over the sources beats building their k-d tree
 // (measured on the obstacle cases of roadmap-bench).
 constexpr size_t kTreeWorthTargets = 64;
-// Refusals into one layer beyond which every target relaxed again there is certified at once.
-constexpr uint64_t kHotLayerRefusals = 64;
-// Motions one backward search for a certified complete path may visit.
-constexpr uint64_t kChainMotions = 20000;
+// Refusals into one layer beyond which every target relaxed again there is certified at once (measured on the
+// slowest obstacle cases of roadmap-bench: 64 tripled the checks of some, 8192 lost most of the gain on others).
+constexpr uint64_t kHotLayerRefusals = 1024;
+// The backward search for a certified complete path: from which round, and how many motions one search may
+// visit.
+constexpr uint64_t kChainFromRound = 1;
+// From this round on, the refusals the backward search finds are handed to the lazy rounds at once: on the
+// slowest cases that is what lets an incumbent form; earlier, on cases that would soon converge, it multiplied
+// their motion checks (roadmap-bench, obstacle set).
+constexpr uint64_t kSteeringChainRound = 32;
+constexpr uint64_t kChainMinMotions = 1000, kChainMotions = 100000;
 
 bool powerOfTwo(uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
 
@@ -45,8 +52,10 @@ class ClearLayeredSearch {
       size_t first_changed = checkMotions(path);
       if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (first_changed == layers_.size()) return found(path);
-      // An incumbent early, and again as the rounds double: the path certified from its end backwards.
-      if (powerOfTwo(out_.rounds)) first_changed = std::min(first_changed, certifyBackwards(path));
+      // An incumbent early, and again as the rounds double: the path certified from its end backwards, within a
+      // budget of half the motions checked so far (at least kChainMinMotions).
+      if (out_.rounds >= kChainFromRound && powerOfTwo(out_.rounds))
+        first_changed = std::min(first_changed, certifyBackwards(path));
       if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
     }
@@ -209,13 +218,18 @@ class ClearLayeredSearch {
 
   // A certified complete path, searched from the path's end backwards: depth first, each configuration's
   // sources in increasing total, the first clear one followed (a dead end backs up to the next), within a
-  // budget of motions. The motions it certifies join the verdicts (see incumbent()); costs are left to the
-  // next relaxation. Returns the first layer given a new exclusion.
+  // budget of motions. The motions it certifies join the verdicts (see incumbent()); from kSteeringChainRound
+  // on, the targets it found a refusal for are relaxed again by the next round (before, the refusals only
+  // raise costs when the rounds meet them: a cost below the optimum over the pairs not refused stays a lower
+  // bound, which is all that exactness needs). Returns the first layer given a new exclusion.
   size_t certifyBackwards(const std::vector<size_t>& path) {
+    chain_budget_ = std::min(kChainMotions, std::max(kChainMinMotions, out_.edges_checked / 2));
     chain_first_ = layers_.size();
-    chain_budget_ = kChainMotions;
+    steer_ = out_.rounds >= kSteeringChainRound;
     dead_.clear();
+    chain_active_ = true;
     chainBack(layers_.size() - 1, static_cast<int32_t>(path.back()));
+    chain_active_ = false;
     for (auto& f : fresh_) {
       std::sort(f.begin(), f.end());
       f.erase(std::unique(f.begin(), f.end()), f.end());
@@ -233,8 +247,10 @@ class ClearLayeredSearch {
       if (chain_budget_ == 0 || control_.deadline.expired() || out_.edges_rejected > max_rejections_) return false;
       --chain_budget_;
       if (!motionClear(i, u, v)) {
-        fresh_[i].push_back(v);
-        chain_first_ = std::min(chain_first_, i);
+        if (steer_) {  // the next round relaxes it again (its cheapest clear source)
+          fresh_[i].push_back(v);
+          chain_first_ = std::min(chain_first_, i);
+        }
         return true;
       }
       joined = chainBack(i - 1, u);
@@ -301,7 +317,7 @@ class ClearLayeredSearch {
       clear_[i].emplace_back(u, v);
     } else {
       ++out_.edges_rejected;
-      ++refused_in_[i];
+      if (!chain_active_) ++refused_in_[i];  // the backward search's refusals do not make a layer hot
       auto& sources = excluded_[key(i, v)];
       sources.insert(std::upper_bound(sources.begin(), sources.end(), u), u);
     }
@@ -407,9 +423,10 @@ class ClearLayeredSearch {
   // (layer, target) -> sorted source indices whose motion to it is not clear.
   std::unordered_map<uint64_t, std::vector<int32_t>> excluded_;
   std::vector<std::vector<int32_t>> fresh_;
-  std::vector<uint64_t> refused_in_;  // per layer: motions into it refused so far
-  // certifyBackwards: the first layer given an exclusion, the motions left, the configurations found to lead
-  // nowhere within the budget.
+  std::vector<uint64_t> refused_in_;  // per layer: motions into it refused so far by the lazy rounds
+  // certifyBackwards: running, the first layer given an exclusion, the motions left, the configurations found
+  // to lead nowhere within the budget.
+  bool chain_active_ = false, steer_ = false;
   size_t chain_first_ = 0;
   uint64_t chain_budget_ = 0;
   std::unordered_set<uint64_t> dead_;
