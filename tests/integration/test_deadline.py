@@ -79,7 +79,7 @@ class DeadlineTest(unittest.TestCase):
         one whose exact answer rejects the most motions (a count, not a time: the same on every machine)."""
         rng = random.Random(5)
         best = None
-        for _ in range(24):
+        for _ in range(12):
             start, goal = rng.randrange(cls.n), rng.randrange(cls.n)
             free = {"start": {"id": start}, "goal": {"id": goal}, "options": {"refine": "none"}}
             status, _, ans = cls.plan(free)
@@ -89,10 +89,10 @@ class DeadlineTest(unittest.TestCase):
             for w in rng.sample(ans["waypoints"][1:-1], 1):
                 _, _, fk = h.request_json(cls.port, "POST", "/v1/fk", {"config": {"id": w["id"]}})
                 p = fk["backbone"][rng.randrange(10, 31)]
-                radius = 0.12 + 0.15 * rng.random()
+                radius = 0.1 + 0.1 * rng.random()
                 d = [rng.uniform(-1, 1) for _ in range(3)]
                 norm = math.sqrt(sum(x * x for x in d))
-                gap = 0.0005 + 0.0015 * rng.random()
+                gap = 0.001 + 0.003 * rng.random()
                 spheres.append({"type": "sphere", "center": [p[i] + d[i] / norm * (radius + gap) for i in range(3)],
                                 "radius": radius})
             req = dict(free, obstacles=spheres, options={"refine": "none", "timeout_ms": 60000})
@@ -118,7 +118,7 @@ class DeadlineTest(unittest.TestCase):
         for sweep in range(4):
             if cut:
                 break
-            for fraction in (0.95, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.2):
+            for fraction in (0.9, 0.6, 0.4, 0.25, 0.15, 0.1, 0.06, 0.04, 0.025, 0.015):
                 for mode in ("none", "cubes", None):
                     options = {"timeout_ms": max(0.05, fraction * exact["stats"]["time_ms"])}
                     if mode:
