@@ -53,8 +53,9 @@ class ClearLayeredSearch {
       if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (first_changed == layers_.size()) return found(path);
       // An incumbent early, and again as the rounds double: the path certified from its end backwards, within a
-      // budget of half the motions checked so far (at least kChainMinMotions).
-      if (out_.rounds >= kChainFromRound && powerOfTwo(out_.rounds))
+      // budget of half the motions checked so far (at least kChainMinMotions). With two layers every certified
+      // motion is already a complete path.
+      if (layers_.size() > 2 && out_.rounds >= kChainFromRound && powerOfTwo(out_.rounds))
         first_changed = std::min(first_changed, certifyBackwards(path));
       if (out_.edges_rejected > max_rejections_) return gaveUp();
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
