@@ -250,6 +250,7 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.control.deadline = deadline;
   in.relax = relax;
   in.max_rejections = max_rejections;
+  if (q.options.record_motion_times) in.motion_us = &stats.motion_check_us;
   ClearLayeredPath found = searchClearLayeredPath(std::move(in));
   stats.relaxations += found.relaxations;
   stats.edges_checked = found.edges_checked;
@@ -302,6 +303,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   res.cost = found.cost;
   res.cube_path = path->cubes;
   res.path = pathOf(rm, found.waypoints);
+  res.deadline_hit = found.outcome == ClearLayeredPath::Outcome::Incumbent;
   stats.layers = r + 1;
   return res;
 }
@@ -341,6 +343,7 @@ PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPoo
   res.status = PlanStatus::Ok;
   res.cost = found.cost;
   res.path = pathOf(rm, found.waypoints);
+  res.deadline_hit = found.outcome == ClearLayeredPath::Outcome::Incumbent;
   stats.layers = 2;
   return res;
 }

@@ -26,6 +26,7 @@ struct PlanOptions {
   std::optional<int> max_step;   // keep pairs whose every actuator grid index differs by at most k
   double arm_radius = 0.0;
   double timeout_ms = 10000.0;  // the budget of plan(query); <= 0: none
+  bool record_motion_times = false;  // the benchmark's figure: PlanStats::motion_check_us
 };
 
 struct PlanQuery {
@@ -49,6 +50,9 @@ struct PlanStats {
   uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
   double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
   double time_ms = 0;
+  // With PlanOptions::record_motion_times: each motion check's wall time in microseconds, its ends' part
+  // distances included when first computed (they are shared by the motions that follow).
+  std::vector<float> motion_check_us;
 };
 
 struct PlanResult {
@@ -59,6 +63,9 @@ struct PlanResult {
   std::vector<CubeKey> cube_path;
   Path path;  // one roadmap configuration per cube of cube_path
   double lower_bound = INFINITY;  // planDirect: see there
+  // Ok only: the deadline passed before the optimum was proven; path is the cheapest certified path found by
+  // then (docs/spec.md 12.1), not proven optimal, min_clearance a coarser lower bound.
+  bool deadline_hit = false;
   PlanStats stats;
 };
 
@@ -68,7 +75,8 @@ class Planner {
   // relaxation (relaxLayerTiled; the benchmark's --reference runs relaxLayerAllPairs).
   Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, LayerRelaxationFn relax = relaxLayerTiled);
 
-  // Within `deadline`; the one-argument form allows query.options.timeout_ms from now.
+  // Within `deadline`; the one-argument form allows query.options.timeout_ms from now. Past the deadline:
+  // Ok with deadline_hit when the layered search holds a certified complete path, else Timeout.
   PlanResult plan(const PlanQuery& query, Deadline deadline) const;
   PlanResult plan(const PlanQuery& query) const { return plan(query, Deadline::afterMs(query.options.timeout_ms)); }
 
