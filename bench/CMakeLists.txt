@@ -1,6 +1,6 @@
 # Benchmarks: tools over the product's libraries, never linked into it. What only a benchmark
 # needs (OMPL, NLopt, Google Benchmark) is optional: the benchmark that needs it is built when found.
-add_library(roadmap_bench_cases STATIC cases.cpp shapes.cpp)
+add_library(roadmap_bench_cases STATIC cases.cpp shapes.cpp camera_scene.cpp)
 target_link_libraries(roadmap_bench_cases PUBLIC roadmap_api)
 
 # Comparison solvers for the refinement reach the refine room's private problem and solver headers.
@@ -46,3 +46,6 @@ endif()
 # Throughput of the AVX-512 operations of the all-pairs kernel, for the roofline (docs/speed.md).
 add_executable(roadmap-peak-probe EXCLUDE_FROM_ALL peak_probe.cpp)
 target_compile_options(roadmap-peak-probe PRIVATE -mavx512f -mavx512dq)
+# The clearance query's cost per configuration for point clouds, with and without the distance field.
+add_executable(roadmap-clearance-bench clearance_bench.cpp)
+target_link_libraries(roadmap-clearance-bench PRIVATE roadmap_bench_cases)

@@ -13,6 +13,7 @@
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
+#include "camera_scene.h"
 #include "cases.h"
 #include "refine_figures.h"
 #include "shapes.h"
@@ -20,7 +21,9 @@
 #include "roadmap/command_line.h"
 #include "roadmap/engine.h"
 #include "roadmap/ik_baseline.h"
+#include "roadmap/obstacle_shapes.h"
 #include "roadmap/progress_bar.h"
+#include "roadmap/request.h"
 #include "roadmap/refined_plan.h"
 #include "roadmap/tip_direction.h"
 #ifdef ROADMAP_WITH_OMPL
@@ -41,6 +44,7 @@ const char* kUsage =
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
     "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine] [--mode M]\n"
+    "                     [--camera-points N] [--field-voxel M] [--field-bytes N]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -59,6 +63,11 @@ const char* kUsage =
     "  --obstacle-kind K[,K...]  run the obstacle set with each sphere replaced by a box, a capsule\n"
     "                 (same volume, seeded orientation) or points on its surface (default sphere)\n"
     "  --cloud-points N  with points: one cloud of N points over all spheres instead of 2,000 per sphere\n"
+    "  --sets camera  also: one depth-camera-like scene (a table with objects, 640x480 rays; bench/camera_scene.h)\n"
+    "                 and --cases plans between free starts and goals\n"
+    "  --camera-points N  the camera cloud's points, evenly subsampled from the hits (default 150000; 0: all)\n"
+    "  --field-voxel M    the clouds' distance-field voxel, metres (default 0: chosen per cloud)\n"
+    "  --field-bytes N    the memory of one cloud's distance field (default 33554432; 0: no field, k-d tree only)\n"
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
     "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
     "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
@@ -183,6 +192,8 @@ struct RunOptions {
   size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
   std::string mode = "auto";    // with --engine or --server: the requests' options.refine
   const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
+  DistanceFieldOptions field;                  // the clouds' distance fields (in process)
+  size_t camera_points = 150000;
 };
 
 // An outcome fetched ahead (a batch's answer) and its share of the batch's round trip.
@@ -335,7 +346,7 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
   for (size_t i = 0; i < cases.size(); ++i) {
     for (size_t k = 0; k < kinds.size(); ++k)
       per_case[k].push_back(runCase(planner, cases[i],
-                                    caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i), opt,
+                                    caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i, opt.field), opt,
                                     batched[k].empty() ? nullptr : &batched[k][i]));
     bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
@@ -344,6 +355,51 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
     sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0, opt.refine);
     if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
   }
+}
+
+// The camera scene (bench/camera_scene.h) and `count` plans between uniformly drawn configurations
+// that are both free in it (the goal point is the goal configuration's tip).
+void runCameraSet(const Planner& planner, size_t count, const RunOptions& opt, json& sets) {
+  const Roadmap& rm = planner.roadmap();
+  const CameraScene scene = cameraScene(opt.seed, opt.camera_points);
+  CaseObstacles obs;
+  obs.points = scene.points.size();
+  obs.json = json::array();
+  if (opt.http || opt.engine) {
+    json arr = json::array();
+    for (const Eigen::Vector3d& p : scene.points) arr.push_back({p.x(), p.y(), p.z()});
+    obs.json.push_back({{"type", "points"}, {"points", arr}, {"radius", scene.point_radius}});
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  auto cloud = std::make_shared<PointCloud>(scene.points, scene.point_radius, opt.field);
+  const double prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  obs.list.push_back(cloud);
+  std::fprintf(stderr, "camera: %zu hits, %zu points, tree and field %.1f ms, field voxel %.4f m, %zu bytes in all\n",
+               scene.hits, scene.points.size(), prepare_ms, cloud->field() ? cloud->field()->voxelSize() : 0.0,
+               cloud->bytes());
+  SplitMix64 rng(opt.seed * 2 + 0xCA);
+  std::vector<BenchCase> cases;
+  while (cases.size() < count) {
+    BenchCase c;
+    c.start_id = static_cast<uint32_t>(rng.below(rm.configurationCount()));
+    c.goal_id = static_cast<uint32_t>(rng.below(rm.configurationCount()));
+    if (planner.collides(c.start_id, obs.list, 0.0) || planner.collides(c.goal_id, obs.list, 0.0)) continue;
+    c.goal = rm.tip(c.goal_id);
+    cases.push_back(c);
+  }
+  json per_case = json::array();
+  ProgressBar bar;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    per_case.push_back(runCase(planner, cases[i], obs, opt, nullptr));
+    bar.update("camera", static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+  }
+  sets["camera"] = summarizeSet(per_case, opt.ik, opt.peer_deadline_ms > 0, opt.refine);
+  sets["camera"]["cloud_points"] = scene.points.size();
+  sets["camera"]["camera_hits"] = scene.hits;
+  sets["camera"]["scene"] = scene.description;
+  sets["camera"]["prepare_ms"] = prepare_ms;
+  sets["camera"]["field_voxel"] = cloud->field() ? cloud->field()->voxelSize() : 0.0;
+  sets["camera"]["cloud_bytes"] = cloud->bytes();
 }
 
 // Builds the default roadmap into the store and returns the build's figures.
@@ -376,6 +432,7 @@ RunOptions runOptionsOf(const CommandLine& cl, HttpPlanner* http, uint64_t seed,
   if (run.mode != "auto" && run.mode != "none" && run.mode != "cubes" && run.mode != "free")
     throw UsageError("--mode must be auto, none, cubes or free");
   run.cloud_points = static_cast<size_t>(cl.integer("cloud-points", 0, 0, 10000000));
+  run.camera_points = static_cast<size_t>(cl.integer("camera-points", 150000, 0, 10000000));
   if (cl.has("peer")) {
     if (cl.str("peer", "") != "ompl") throw UsageError("--peer must be ompl");
     run.peer_deadline_ms = static_cast<double>(cl.integer("peer-deadline-ms", 60000, 1, 3600000));
@@ -587,7 +644,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode",
-                    "direction-tolerance"},
+                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes"},
                    {"build", "no-ik", "reference", "refine", "engine"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -603,8 +660,12 @@ int main(int argc, char** argv) {
     Planner planner(rm, &pool, cl.has("reference") ? relaxLayerAllPairs : relaxLayerTiled);
     std::unique_ptr<HttpPlanner> http;
     if (cl.has("server")) http = std::make_unique<HttpPlanner>(cl.str("server", ""));
+    EngineLimits limits;
+    limits.field_voxel_size = cl.number("field-voxel", 0, 0, kFieldMaxVoxel);
+    limits.field_max_bytes = static_cast<size_t>(cl.integer("field-bytes", 32 << 20, 0, 1ll << 34));
+    limits.max_points = 10000000;  // the camera scene
     std::unique_ptr<Engine> engine;
-    if (cl.has("engine") && !http) engine = std::make_unique<Engine>(rm, &pool, EngineLimits{});
+    if (cl.has("engine") && !http) engine = std::make_unique<Engine>(rm, &pool, limits);
     report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : engine ? "in-process-engine" : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
@@ -612,6 +673,7 @@ int main(int argc, char** argv) {
     RefineBenchOptions refine;
     RunOptions run = runOptionsOf(cl, http.get(), seed, refine);
     run.engine = engine.get();
+    run.field = fieldOptionsFor(*rm, limits, 0.0);
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     if (cl.has("direction-tolerance")) {
       runDirectionSets(planner, sets, cases, cl.str("direction-tolerance", ""), run, report);
@@ -625,6 +687,7 @@ int main(int argc, char** argv) {
     for (const char* name : {"no_obstacles", "obstacles"})
       if (sets.find("," + std::string(name) + ",") != std::string::npos)
         runSet(planner, name, cases, run, report["sets"]);
+    if (sets.find(",camera,") != std::string::npos) runCameraSet(planner, cases, run, report["sets"]);
     printSummary(report);
     if (cl.has("json")) {
       std::ofstream out(cl.str("json", ""));

@@ -32,12 +32,12 @@ void surfacePoints(const SphereSpec& s, size_t n, std::vector<Eigen::Vector3d>& 
   }
 }
 
-void addCloud(CaseObstacles& out, std::vector<Eigen::Vector3d> pts, double radius) {
+void addCloud(CaseObstacles& out, std::vector<Eigen::Vector3d> pts, double radius, const DistanceFieldOptions& field) {
   json arr = json::array();
   for (const Eigen::Vector3d& p : pts) arr.push_back(vec(p));
   out.json.push_back({{"type", "points"}, {"points", arr}, {"radius", radius}});
   out.points += pts.size();
-  out.list.push_back(std::make_shared<PointCloud>(std::move(pts), radius));
+  out.list.push_back(std::make_shared<PointCloud>(std::move(pts), radius, field));
 }
 
 }  // namespace
@@ -60,7 +60,8 @@ const char* kindName(ObstacleKind kind) {
   return "sphere";
 }
 
-CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_points, uint64_t seed, size_t index) {
+CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_points, uint64_t seed, size_t index,
+                            const DistanceFieldOptions& field) {
   CaseObstacles out;
   out.json = json::array();
   SplitMix64 rng(seed * 0x100000001B3ull + index);
@@ -74,7 +75,7 @@ CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_
                                            : static_cast<size_t>(cloud_points * 4 * M_PI * s.radius * s.radius / area);
       surfacePoints(s, n, pts);
     }
-    addCloud(out, std::move(pts), std::sqrt(area / cloud_points));
+    addCloud(out, std::move(pts), std::sqrt(area / cloud_points), field);
     return out;
   }
   for (const SphereSpec& s : c.spheres) {
@@ -98,7 +99,7 @@ CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_
     } else {
       std::vector<Eigen::Vector3d> pts;
       surfacePoints(s, kPointsPerSphere, pts);
-      addCloud(out, std::move(pts), R * std::sqrt(4 * M_PI / kPointsPerSphere));
+      addCloud(out, std::move(pts), R * std::sqrt(4 * M_PI / kPointsPerSphere), field);
     }
   }
   return out;

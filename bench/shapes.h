@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
+#include "roadmap/distance_field.h"
 
 namespace roadmap::bench {
 
@@ -23,6 +24,8 @@ struct CaseObstacles {
 
 // cloud_points 0: 2,000 points per sphere, each point's radius the sampling spacing;
 // otherwise one cloud of that many points over all spheres, spaced evenly by area.
-CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_points, uint64_t seed, size_t index);
+// Clouds build their distance field with `field` (an empty region: none).
+CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_points, uint64_t seed, size_t index,
+                            const DistanceFieldOptions& field = {});
 
 }  // namespace roadmap::bench

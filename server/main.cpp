@@ -37,6 +37,9 @@ const char* kUsage =
     "  --max-body BYTES       request body limit (default 4194304)\n"
     "  --max-obstacles N      obstacles per query (default 64)\n"
     "  --max-points N         points of all point-cloud obstacles of one query (default 100000)\n"
+    "  --field-voxel M        voxel of the point clouds' distance fields, metres (default 0: chosen per cloud)\n"
+    "  --field-bytes N        memory of one cloud's distance field; coarser voxels beyond, 0: no field\n"
+    "                         (default 33554432)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
     "  --timeout-ms MS        default query deadline (default 10000)\n"
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
@@ -73,6 +76,10 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
   c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
+  c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, kFieldMaxVoxel);
+  if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < kFieldMinVoxel)
+    throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");
+  c.limits.field_max_bytes = static_cast<size_t>(cl.integer("field-bytes", 32 << 20, 0, 1ll << 34));
   c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
   c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
   c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
@@ -134,7 +141,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
-                    "max-points", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "max-points", "field-voxel", "field-bytes", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web"},
                    {"no-verify"});
     ServerConfig c = configOf(cl, argv[0]);

@@ -41,7 +41,8 @@ plan_room(core
   PUBLIC_DEPS roadmap_model)
 plan_room(collision
   SOURCES plan/collision/obstacles.cpp plan/collision/obstacle_box.cpp plan/collision/obstacle_capsule.cpp
-          plan/collision/obstacle_points.cpp
+          plan/collision/obstacle_points.cpp plan/collision/distance_field.cpp
+          plan/collision/cloud_downsample.cpp
   PUBLIC_DEPS roadmap_plan_core)
 plan_room(motion
   SOURCES plan/motion/motion_check.cpp plan/motion/validity.cpp

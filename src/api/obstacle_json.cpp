@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "request_fields.h"
+#include "roadmap/cloud_downsample.h"
 #include "roadmap/obstacle_shapes.h"
 #include "roadmap/request.h"
 
@@ -12,11 +13,15 @@ using nlohmann::json;
 
 namespace {
 
-// What one request may still spend on point clouds.
+// What one request may still spend on point clouds, and how its clouds build their fields.
 struct ObstacleBudget {
   size_t points_left = 0;
   size_t max_points = 0;
+  DistanceFieldOptions field;
 };
+
+// options.voxel_size of a cloud: the limits of docs/http.md.
+constexpr double kMinVoxelSize = 1e-4, kMaxVoxelSize = 1.0;
 
 // One obstacle kind of the API. `fields` are its keys besides "type"; `parse` reads an
 // object already known to have only those keys (path: "obstacles[k]" for messages) and
@@ -66,7 +71,8 @@ std::shared_ptr<const Obstacle> parseCapsule(const json& o, const std::string& p
   return std::make_shared<Capsule>(a, b, positiveSize(requireField(o, p, "radius"), p + ".radius"));
 }
 
-// An empty point list is valid: nothing to avoid (nullptr).
+// An empty point list is valid: nothing to avoid (nullptr). With voxel_size the cloud is the
+// input's points nearest the centres of their voxels, one per voxel (docs/obstacles.md).
 std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p, ObstacleBudget& budget) {
   const json& pts = requireField(o, p, "points");
   if (!pts.is_array()) invalid(p + ".points must be an array of [x, y, z] points");
@@ -76,17 +82,22 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
                                           ", at most " + std::to_string(budget.max_points) + " are accepted");
   budget.points_left -= pts.size();
   double radius = positiveSize(requireField(o, p, "radius"), p + ".radius");
+  double voxel = 0;
+  if (const json* v = field(o, "voxel_size"); v && !v->is_null()) {
+    voxel = finiteNumber(*v, p + ".voxel_size", kMinVoxelSize, kMaxVoxelSize);
+  }
   if (pts.empty()) return nullptr;
   std::vector<Eigen::Vector3d> cloud;
   cloud.reserve(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
-  return std::make_shared<PointCloud>(std::move(cloud), radius);
+  if (voxel > 0) cloud = downsampleToVoxels(cloud, voxel);
+  return std::make_shared<PointCloud>(std::move(cloud), radius, budget.field);
 }
 
 const ObstacleKind kObstacleKinds[] = {{"sphere", {"center", "radius"}, parseSphere},
                                        {"box", {"center", "half_extents", "rotation"}, parseBox},
                                        {"capsule", {"a", "b", "radius"}, parseCapsule},
-                                       {"points", {"points", "radius"}, parsePoints}};
+                                       {"points", {"points", "radius", "voxel_size"}, parsePoints}};
 
 // "a", "a" or "b", "a", "b" or "c"
 std::string typeList() {
@@ -117,14 +128,27 @@ std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& 
 
 }  // namespace
 
-ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_points) {
+DistanceFieldOptions fieldOptionsFor(const Roadmap& rm, const EngineLimits& limits, double arm_radius) {
+  DistanceFieldOptions o;
+  if (limits.field_max_bytes == 0) return o;  // no field
+  // Tips fill the box; the backbone's other points stay near it (a query beyond the field falls
+  // back to the tree, so the margin only decides how often that happens).
+  const double margin = 0.05 + arm_radius;
+  o.region = Eigen::AlignedBox3d(rm.record().bbox_min.array() - margin, rm.record().bbox_max.array() + margin);
+  o.voxel_size = limits.field_voxel_size;
+  o.max_bytes = limits.field_max_bytes;
+  o.arm_radius = arm_radius;
+  return o;
+}
+
+ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_points, const DistanceFieldOptions& field) {
   ObstacleList out;
   if (!j || j->is_null()) return out;
   if (!j->is_array()) invalid("obstacles must be an array");
   if (j->size() > max_obstacles)
     invalid(ErrorCode::TooManyObstacles,
             "obstacles holds " + std::to_string(j->size()) + " entries, at most " + std::to_string(max_obstacles));
-  ObstacleBudget budget{max_points, max_points};
+  ObstacleBudget budget{max_points, max_points, field};
   for (size_t k = 0; k < j->size(); ++k)
     if (auto ob = parseObstacle((*j)[k], "obstacles[" + std::to_string(k) + "]", budget)) out.push_back(std::move(ob));
   return out;

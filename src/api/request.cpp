@@ -1,5 +1,6 @@
 #include "roadmap/request.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -168,8 +169,13 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
     goal = parseConfig(goal_json, "goal", true, rm);
   }
   q.goal = goal.is_point ? goal.point : rm.tip(goal.id);
-  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points);
-  q.options = parseOptions(field(req, "options"), limits);
+  // The arm radius only tunes the fields' voxels; the options are checked after the obstacles.
+  const json* options = field(req, "options");
+  const json* arm_radius = options && options->is_object() ? field(*options, "arm_radius") : nullptr;
+  const double radius = arm_radius && arm_radius->is_number() ? std::clamp(arm_radius->get<double>(), 0.0, 1.0) : 0.0;
+  q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points,
+                               fieldOptionsFor(rm, limits, std::isfinite(radius) ? radius : 0.0));
+  q.options = parseOptions(options, limits);
   return q;
 }
 

@@ -16,6 +16,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // point by point; larger ones are bisected first. Metres.
 constexpr double kLeafBall = 2e-3;
 constexpr int kMaxCurveDepth = 30;
+// Where a field exists, sub-curves are bisected on its bounds alone (no tree query) while their
+// enclosing ball is larger than this many voxels.
+constexpr double kFieldSplitVoxels = 2.0;
+// The field covers the cloud's bounding box grown by this (metres); beyond, the box's distance
+// is the bound.
+constexpr double kFieldMargin = 0.1;
 
 struct CloudAdaptor {
   const std::vector<Eigen::Vector3d>* pts;
@@ -45,13 +51,11 @@ struct VisitorSet {
 // The section arc as a curve: enclosing balls of sub-arcs and the exact distance to the arc.
 struct ArcCurve {
   detail::ArcView view;
-  const Frame& base;
-  const ArcParams& arc;
-  double L;
+  ArcPointDistance distance;
   int pieces() const { return view.initialPieces(); }
   Eigen::Vector3d at(double x) const { return view.at(x); }
   double halfChord(double x0, double x1) const { return view.halfChord(x0, x1); }
-  double exact(const Eigen::Vector3d& q) const { return pointToArcDistance(q, base, arc, L); }
+  double exact(const Eigen::Vector3d& q) const { return distance(q); }
 };
 
 struct SegmentCurve {
@@ -69,7 +73,10 @@ class PointCloud::Index {
   using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor,
                                                    3, uint32_t>;
   explicit Index(const std::vector<Eigen::Vector3d>& pts)
-      : adaptor_{&pts}, tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {}
+      : adaptor_{&pts}, tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
+    bytes_ = sizeof(*this) + tree_.usedMemory(tree_);
+  }
+  size_t bytes() const { return bytes_; }
 
   size_t nearest(const Eigen::Vector3d& q, double* distance) const {
     uint32_t idx = 0;
@@ -89,9 +96,30 @@ class PointCloud::Index {
  private:
   CloudAdaptor adaptor_;
   Tree tree_;
+  size_t bytes_ = 0;
 };
 
 namespace {
+
+// The cheap bounds of a cloud: its field (if any) and its bounding box. bound(p) is a certified
+// lower bound of the distance from p to the nearest point centre; *informed says whether the
+// field covered p (its bound is then worth refining by bisection).
+struct Screen {
+  const DistanceField* field;
+  const Eigen::AlignedBox3d& box;
+  double split_ball;
+  double bound(const Eigen::Vector3d& p, bool* informed) const {
+    const double outside = box.exteriorDistance(p) - detail::kRoundingSlack;
+    const double from_field = field ? field->lowerBound(p) : -kInf;
+    *informed = from_field > -kInf;
+    return std::max(outside, from_field);
+  }
+};
+
+Screen screenOf(const PointCloud& cloud) {
+  const DistanceField* field = cloud.field();
+  return {field, cloud.bounds(), field ? kFieldSplitVoxels * field->voxelSize() : kInf};
+}
 
 // A sub-curve [x0, x1] with its end points; its enclosing ball is centred on their midpoint.
 struct CurveNode {
@@ -121,20 +149,53 @@ void bisect(const Curve& curve, const CurveNode& n, CurveNode* out) {
   out[1] = {n.x0, xm, n.p0, pm, n.depth + 1};
 }
 
-// Smallest exact distance from a cloud point to the curve (before the points' radius), by
-// bisection: a sub-curve in ball (c, rho) is left out when no point lies within best + rho of c.
+// Smallest exact distance from a cloud point to the curve (before the points' radius), best first
+// over sub-curves by their lower bound: a sub-curve in ball (c, rho) holds no point closer than
+// best unless some point lies within best + rho of c, so it is left out when a lower bound of
+// the distance from c to the cloud (the field's, the bounding box's, or the parent's nearest
+// point less its radius) reaches best + rho. Leaves measure every point within best + rho of c;
+// their ball is 2 mm or a tenth of best, whichever is larger.
+// Large sub-curves where the field holds are bisected on its bounds alone, without the tree.
 template <class Curve>
-double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve) {
-  std::vector<CurveNode> stack(detail::ArcView::kMaxPieces);
-  stack.resize(initialNodes(curve, stack.data()));
+double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
+                      const Screen& screen) {
+  struct Open {
+    CurveNode node;
+    double lower;  // lower bound of the distance from the sub-curve to the cloud
+    bool informed;
+  };
+  auto higher = [](const Open& a, const Open& b) { return a.lower > b.lower; };
+  std::vector<Open> open;
+  CurveNode first[detail::ArcView::kMaxPieces];
+  const int pieces = initialNodes(curve, first);
   double delta0;
-  double best = curve.exact(pts[index.nearest(0.5 * (stack.back().p0 + stack.front().p1), &delta0)]);
-  while (!stack.empty()) {
-    CurveNode n = stack.back();
-    stack.pop_back();
+  double best = curve.exact(pts[index.nearest(0.5 * (first[pieces - 1].p0 + first[0].p1), &delta0)]);
+  auto push = [&](const CurveNode& n, double centre_lower) {
+    const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
+    bool informed = false;
+    const double lower = std::max(screen.bound(c, &informed), centre_lower) - curve.halfChord(n.x0, n.x1);
+    if (lower >= best) return;
+    open.push_back({n, lower, informed});
+    std::push_heap(open.begin(), open.end(), higher);
+  };
+  for (int k = 0; k < pieces; ++k) push(first[k], -kInf);
+  while (!open.empty()) {
+    std::pop_heap(open.begin(), open.end(), higher);
+    const Open o = open.back();
+    open.pop_back();
+    if (o.lower >= best) break;  // every sub-curve left is at least as far
+    const CurveNode& n = o.node;
     const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
     const double rho = curve.halfChord(n.x0, n.x1);
-    if (rho <= std::max(kLeafBall, 0.1 * best) || n.depth >= kMaxCurveDepth) {
+    const bool leaf = rho <= std::max(kLeafBall, 0.1 * best) || n.depth >= kMaxCurveDepth;
+    CurveNode halves[2];
+    if (o.informed && !leaf && rho > screen.split_ball) {
+      bisect(curve, n, halves);
+      push(halves[0], -kInf);
+      push(halves[1], -kInf);
+      continue;
+    }
+    if (leaf) {
       index.within(c, best + rho, [&](uint32_t i) {
         best = std::min(best, curve.exact(pts[i]));
         return best + rho + detail::kRoundingSlack;
@@ -145,26 +206,43 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     size_t i = index.nearest(c, &delta);
     best = std::min(best, curve.exact(pts[i]));
     if (delta >= best + rho) continue;
-    CurveNode halves[2];
+    // Each half's centre lies within rho of c, so its nearest point is at least delta - rho away.
     bisect(curve, n, halves);
-    stack.push_back(halves[0]);
-    stack.push_back(halves[1]);
+    push(halves[0], delta - rho - detail::kRoundingSlack);
+    push(halves[1], delta - rho - detail::kRoundingSlack);
   }
   return best;
 }
 
 // Whether some cloud point lies closer than `reach` to the curve (exact distances).
+// With a field, sub-curves it proves clear are left out without the tree, and large ones whose
+// centre it proves clear are bisected on its bounds alone: the same verdict.
 template <class Curve>
 bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
-               double reach) {
+               double reach, const Screen& screen) {
   CurveNode stack[detail::ArcView::kMaxPieces + kMaxCurveDepth + 2];
   int top = initialNodes(curve, stack);
   const double leaf_ball = std::max(kLeafBall, reach);
+  // An arc point the field puts within reach of some point decides at once (an exact verdict too).
+  auto hitAt = [&](const Eigen::Vector3d& x) { return screen.field && screen.field->upperBound(x) < reach; };
+  for (int k = 0; k < top; ++k)
+    if (hitAt(stack[k].p0) || hitAt(stack[k].p1)) return true;
   while (top > 0) {
     CurveNode n = stack[--top];
     const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
     const double rho = curve.halfChord(n.x0, n.x1);
     const bool leaf = rho <= leaf_ball || n.depth >= kMaxCurveDepth;
+    bool informed = false;
+    const double centre = screen.bound(c, &informed);
+    if (centre - rho >= reach) continue;
+    // A centre the field proves clear: its halves likely are too, so bisect without the tree;
+    // otherwise the tree's first hit finds a colliding arc at once.
+    if (informed && centre >= reach && !leaf && rho > screen.split_ball) {
+      bisect(curve, n, stack + top);
+      if (hitAt(stack[top].p0)) return true;  // the new midpoint
+      top += 2;
+      continue;
+    }
     bool hit = false, found = false;
     index.within(c, reach + rho + detail::kRoundingSlack, [&](uint32_t i) {
       found = true;
@@ -174,6 +252,7 @@ bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d
     if (hit) return true;
     if (!found || leaf) continue;
     bisect(curve, n, stack + top);
+    if (hitAt(stack[top].p0)) return true;
     top += 2;
   }
   return false;
@@ -182,21 +261,31 @@ bool anyWithin(const PointCloud::Index& index, const std::vector<Eigen::Vector3d
 }  // namespace
 
 PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius)
+    : PointCloud(std::move(points), radius, DistanceFieldOptions{}) {}
+
+PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius, const DistanceFieldOptions& field)
     : points_(std::move(points)), radius_(radius) {
   if (points_.empty()) return;
   index_ = std::make_unique<Index>(points_);
-  Eigen::Vector3d lo = points_[0], hi = points_[0];
-  for (const Eigen::Vector3d& p : points_) {
-    lo = lo.cwiseMin(p);
-    hi = hi.cwiseMax(p);
-  }
-  bound_center_ = 0.5 * (lo + hi);
-  for (const Eigen::Vector3d& p : points_) bound_radius_ = std::max(bound_radius_, (p - bound_center_).norm());
-  bound_radius_ += detail::kRoundingSlack;
+  index_bytes_ = index_->bytes();
+  for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
+  DistanceFieldOptions options = field;
+  if (!(options.voxel_size > 0)) options.voxel_size = chooseVoxelSize(radius_, options.arm_radius);
+  field_ = DistanceField::build(points_, options, kFieldMargin);
+}
+
+size_t PointCloud::bytes() const {
+  return sizeof(*this) + points_.capacity() * sizeof(Eigen::Vector3d) + index_bytes_ + (field_ ? field_->bytes() : 0);
+}
+
+double PointCloud::centreLowerBound(const Eigen::Vector3d& p) const {
+  if (points_.empty()) return kInf;
+  bool informed;
+  return screenOf(*this).bound(p, &informed);
 }
 
 bool PointCloud::anyPointWithin(const Eigen::Vector3d& p, double reach) const {
-  if (points_.empty() || (p - bound_center_).norm() >= reach + bound_radius_) return false;
+  if (points_.empty() || bounds_.exteriorDistance(p) - detail::kRoundingSlack >= reach) return false;
   bool found = false;
   index_->within(p, reach, [&](uint32_t) {
     found = true;
@@ -206,6 +295,7 @@ bool PointCloud::anyPointWithin(const Eigen::Vector3d& p, double reach) const {
 }
 
 bool PointCloud::fartherThan(const Eigen::Vector3d& p, double distance) const {
+  if (points_.empty() || centreLowerBound(p) >= distance + radius_) return true;
   return !anyPointWithin(p, distance + radius_);
 }
 
@@ -231,23 +321,25 @@ double PointCloud::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d
 
 double PointCloud::distanceToArc(const Frame& base, const ArcParams& arc, double L) const {
   if (points_.empty()) return kInf;
-  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), base, arc, L}) - radius_;
+  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)}, screenOf(*this)) - radius_;
 }
 
 bool PointCloud::arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
-  // The arc lies within L of its base point: the bounding ball decides far arcs at once.
-  if (points_.empty() || (base.p - bound_center_).norm() >= L + threshold + radius_ + bound_radius_) return false;
-  return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), base, arc, L}, threshold + radius_);
+  // The arc lies within L of its base point: the cheap bounds decide far arcs at once.
+  if (points_.empty() || centreLowerBound(base.p) >= L + threshold + radius_) return false;
+  return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)}, threshold + radius_,
+                   screenOf(*this));
 }
 
 double PointCloud::distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
   if (points_.empty()) return kInf;
-  return nearestToCurve(*index_, points_, SegmentCurve{a, b}) - radius_;
+  return nearestToCurve(*index_, points_, SegmentCurve{a, b}, screenOf(*this)) - radius_;
 }
 
 // A cube is covered when one point's ball holds it whole, or each of its eight halves is
 // covered; the halving stops where even a ball around a half's centre could not hold it.
 bool PointCloud::coversBoxAt(const Eigen::Vector3d& center, double half_edge, double reach, int depth) const {
+  if (centreLowerBound(center) >= reach) return false;
   double d;
   nearest(center, &d);
   if (!(d < reach)) return false;  // the centre itself is not covered

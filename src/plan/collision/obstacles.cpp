@@ -15,34 +15,44 @@ double pointToSegmentDistance(const Eigen::Vector3d& q, const Eigen::Vector3d& a
   return (a + t * ab - q).norm();
 }
 
-double pointToArcDistance(const Eigen::Vector3d& q, const Frame& base, const ArcParams& arc, double L) {
-  Eigen::Vector3d local = base.R.transpose() * (q - base.p);
-  double c = std::cos(arc.theta), s = std::sin(arc.theta);
-  double u = c * local.x() + s * local.y();   // along the bending direction
-  double h = -s * local.x() + c * local.y();  // normal to the bending plane
+ArcPointDistance::ArcPointDistance(const Frame& base, const ArcParams& arc, double L)
+    : base_(base), phi_(arc.phi), L_(L), c_(std::cos(arc.theta)), s_(std::sin(arc.theta)) {
+  if (phi_ >= kStraightPhi) {
+    lambda_ = L / phi_;
+    end_u_ = lambda_ * (1.0 - std::cos(phi_));
+    end_w_ = lambda_ * std::sin(phi_);
+  }
+}
+
+double ArcPointDistance::operator()(const Eigen::Vector3d& q) const {
+  Eigen::Vector3d local = base_.R.transpose() * (q - base_.p);
+  double u = c_ * local.x() + s_ * local.y();   // along the bending direction
+  double h = -s_ * local.x() + c_ * local.y();  // normal to the bending plane
   double w = local.z();
-  if (arc.phi < kStraightPhi) {
-    double wc = std::clamp(w, 0.0, L);
+  if (phi_ < kStraightPhi) {
+    double wc = std::clamp(w, 0.0, L_);
     return std::sqrt(u * u + h * h + (w - wc) * (w - wc));
   }
   // In the bending plane the arc is (lambda (1 - cos a), lambda sin a), a in [0, phi],
   // a circle of radius lambda about (lambda, 0).
-  double lambda = L / arc.phi;
-  double du = u - lambda;
+  double du = u - lambda_;
   double rho = std::hypot(du, w);
   double beta = std::atan2(w, -du);  // angle of q seen from the centre, same parametrisation as a
   double in_plane;
   if (rho == 0.0) {
-    in_plane = lambda;
-  } else if ((beta >= 0.0 && beta <= arc.phi) || beta <= arc.phi - 2.0 * M_PI) {  // phi may exceed pi slightly
-    in_plane = std::abs(rho - lambda);
+    in_plane = lambda_;
+  } else if ((beta >= 0.0 && beta <= phi_) || beta <= phi_ - 2.0 * M_PI) {  // phi may exceed pi slightly
+    in_plane = std::abs(rho - lambda_);
   } else {
     // Outside the arc's angular range the nearest point is an end point.
-    double eu = lambda * (1.0 - std::cos(arc.phi)), ew = lambda * std::sin(arc.phi);
-    double d0 = std::hypot(u, w), d1 = std::hypot(u - eu, w - ew);
+    double d0 = std::hypot(u, w), d1 = std::hypot(u - end_u_, w - end_w_);
     in_plane = std::min(d0, d1);
   }
   return std::sqrt(h * h + in_plane * in_plane);
+}
+
+double pointToArcDistance(const Eigen::Vector3d& q, const Frame& base, const ArcParams& arc, double L) {
+  return ArcPointDistance(base, arc, L)(q);
 }
 
 double Sphere::distanceToArc(const Frame& base, const ArcParams& arc, double L) const {
@@ -62,6 +72,12 @@ double Sphere::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gr
 
 bool Sphere::coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const {
   return (center - center_).norm() + std::sqrt(3.0) * half_edge < radius_ + margin;
+}
+
+size_t obstacleBytes(const ObstacleList& obstacles) {
+  size_t bytes = obstacles.capacity() * sizeof(obstacles[0]);
+  for (const auto& ob : obstacles) bytes += ob->bytes();
+  return bytes;
 }
 
 bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& arc, const Frame& end,

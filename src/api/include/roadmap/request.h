@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "roadmap/distance_field.h"
 #include "roadmap/error.h"
 #include "roadmap/obstacles.h"
 #include "roadmap/planner.h"
@@ -23,6 +24,10 @@ namespace roadmap {
 struct EngineLimits {
   size_t max_obstacles = 64;
   size_t max_points = 100000;  // points of all "points" obstacles of one query
+  // The point clouds' distance fields (docs/obstacles.md): voxel (0: chosen per cloud) and memory
+  // of one field (0: no field).
+  double field_voxel_size = 0;
+  size_t field_max_bytes = size_t{32} << 20;
   int max_json_depth = 32;
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
@@ -73,7 +78,12 @@ ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap)
 // The parts, for endpoints that embed them. `path` is the field's name in messages.
 ConfigSpec parseConfig(const nlohmann::json& j, const std::string& path, bool allow_point, const Roadmap& roadmap);
 RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits);  // nullptr: defaults
-// Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none.
-ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points);
+// Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none. Point clouds
+// build their distance field with `field` (an empty region: none).
+ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points,
+                            const DistanceFieldOptions& field = {});
+// The distance field of the point clouds of queries on `roadmap`: over the bounding box of its
+// tips grown by a margin the arm's body stays within.
+DistanceFieldOptions fieldOptionsFor(const Roadmap& roadmap, const EngineLimits& limits, double arm_radius);
 
 }  // namespace roadmap

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include "roadmap/distance_field.h"
 #include "roadmap/obstacles.h"
 
 namespace roadmap {
@@ -22,6 +23,7 @@ class Box final : public Obstacle {
   double distanceToPoint(const Eigen::Vector3d& p) const override;
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+  size_t bytes() const override { return sizeof(*this); }
 
   // Used by the arc search: <= the smallest signed distance over segment a-b (exact when apart).
   double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const;
@@ -47,6 +49,7 @@ class Capsule final : public Obstacle {
   double distanceToPoint(const Eigen::Vector3d& p) const override;
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+  size_t bytes() const override { return sizeof(*this); }
 
   double segmentLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
     return distanceToSegment(a, b);
@@ -61,12 +64,17 @@ class Capsule final : public Obstacle {
 };
 
 // The union of balls of one radius around many points, with a k-d tree built once at
-// construction (O(n log n)). Arc and segment distances are exact: candidate points come from
-// the tree via bounding balls of sub-arcs, each is measured with the exact point-to-arc distance.
-// An empty cloud is nowhere: every distance is +infinity.
+// construction (O(n log n)) and, when asked, a distance field (roadmap/distance_field.h) that
+// decides most queries without the tree. Every answer is the same with or without the field:
+// arc and segment distances are exact (candidate points come from the tree via bounding balls of
+// sub-arcs, each measured with the exact point-to-arc distance); the field only leaves out
+// sub-arcs it proves far (docs/obstacles.md). An empty cloud is nowhere: every distance is
+// +infinity. Immutable after construction; thread-safe to read, so one cloud may serve many
+// queries at once.
 class PointCloud final : public Obstacle {
  public:
   PointCloud(std::vector<Eigen::Vector3d> points, double radius);
+  PointCloud(std::vector<Eigen::Vector3d> points, double radius, const DistanceFieldOptions& field);
   ~PointCloud() override;
   double distanceToArc(const Frame& base, const ArcParams& arc, double L) const override;
   bool arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const override;
@@ -75,11 +83,17 @@ class PointCloud final : public Obstacle {
   double distanceToPoint(const Eigen::Vector3d& p) const override;
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+  size_t bytes() const override;
 
   const std::vector<Eigen::Vector3d>& points() const { return points_; }
   // Whether some point centre lies closer than `reach` to p (first hit ends the search).
   bool anyPointWithin(const Eigen::Vector3d& p, double reach) const;
   double radius() const { return radius_; }
+  const DistanceField* field() const { return field_.get(); }
+  const Eigen::AlignedBox3d& bounds() const { return bounds_; }  // of the point centres
+  // A certified lower bound of the distance from p to the nearest point centre, from the field
+  // and the cloud's bounding box (0 inside the box where there is no field).
+  double centreLowerBound(const Eigen::Vector3d& p) const;
 
   class Index;  // the k-d tree (nanoflann), private to obstacle_points.cpp
 
@@ -90,9 +104,10 @@ class PointCloud final : public Obstacle {
 
   std::vector<Eigen::Vector3d> points_;
   double radius_;
-  Eigen::Vector3d bound_center_ = Eigen::Vector3d::Zero();  // a ball holding every point centre
-  double bound_radius_ = 0;
+  Eigen::AlignedBox3d bounds_;  // the point centres' bounding box
   std::unique_ptr<Index> index_;
+  size_t index_bytes_ = 0;
+  std::unique_ptr<const DistanceField> field_;
 };
 
 // Distance between segments p0-p1 and q0-q1 (either may be a point).

@@ -44,6 +44,9 @@ class Obstacle {
   // `margin` to the obstacle, so no configuration with its tip there can be free; false is
   // always safe (the cube is then examined configuration by configuration).
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
+  // Memory held by the obstacle, bytes (its acceleration structures included), for stores that
+  // keep prepared obstacle sets under a byte budget.
+  virtual size_t bytes() const = 0;
 };
 
 class Sphere final : public Obstacle {
@@ -54,6 +57,7 @@ class Sphere final : public Obstacle {
   double distanceToPoint(const Eigen::Vector3d& p) const override { return (p - center_).norm() - radius_; }
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+  size_t bytes() const override { return sizeof(*this); }
   const Eigen::Vector3d& center() const { return center_; }
   double radius() const { return radius_; }
 
@@ -62,10 +66,24 @@ class Sphere final : public Obstacle {
   double radius_;
 };
 
+// A prepared obstacle set: built once, then shared read-only by any number of queries.
 using ObstacleList = std::vector<std::shared_ptr<const Obstacle>>;
+size_t obstacleBytes(const ObstacleList& obstacles);
 
 // Exact distance from point q to a constant-curvature arc of length L in frame `base`.
 double pointToArcDistance(const Eigen::Vector3d& q, const Frame& base, const ArcParams& arc, double L);
+// The same for many points of one arc: the arc's trigonometry once (the same values, bit for bit).
+// Holds a reference to `base`.
+class ArcPointDistance {
+ public:
+  ArcPointDistance(const Frame& base, const ArcParams& arc, double L);
+  double operator()(const Eigen::Vector3d& q) const;
+
+ private:
+  const Frame& base_;
+  double phi_, L_, c_, s_;
+  double lambda_ = 0, end_u_ = 0, end_w_ = 0;  // bending radius and the end point in the bending plane
+};
 double pointToSegmentDistance(const Eigen::Vector3d& q, const Eigen::Vector3d& a, const Eigen::Vector3d& b);
 
 // True when section `arc` (base frame `base`, end frame `end` without the joint) or the straight
