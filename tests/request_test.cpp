@@ -1,9 +1,13 @@
 // The request parser of the api layer: every field, every error code it raises.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
+#include <random>
 #include <set>
 
 #include "roadmap/engine.h"
+#include "roadmap/obstacle_shapes.h"
 #include "roadmap/request.h"
 #include "test_support.h"
 
@@ -190,6 +194,81 @@ TEST_F(RequestTest, Obstacles) {
   EXPECT_EQ(queryCode(head + many.dump() + "}"), ErrorCode::TooManyObstacles);
   many.erase(many.begin());
   EXPECT_EQ(query(head + many.dump() + "}").obstacles.size(), limits_.max_obstacles);
+}
+
+// voxel_size keeps, per world-aligned voxel, the input point nearest its centre (the first on a tie),
+// in input order: checked against a plain quadratic selection written here.
+TEST_F(RequestTest, PointCloudVoxelSizeDownsamples) {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  const double voxel = 0.05;
+  json pts = json::array();
+  std::vector<Eigen::Vector3d> input;
+  for (int k = 0; k < 600; ++k) {
+    // Every tenth point repeats an earlier one: exact ties keep the first.
+    Eigen::Vector3d p = k % 10 == 9 ? input[rng() % input.size()] : Eigen::Vector3d(u(rng), u(rng), u(rng));
+    input.push_back(p);
+    pts.push_back({p.x(), p.y(), p.z()});
+  }
+  const std::string body = json{{"start", {{"id", 0}}}, {"goal", {{"id", 0}}},
+                                {"obstacles", {{{"type", "points"}, {"points", pts}, {"radius", 0.01}, {"voxel_size", voxel}}}}}
+                               .dump();
+  QueryRequest q = query(body);
+  ASSERT_EQ(q.obstacles.size(), 1u);
+  const auto& cloud = dynamic_cast<const PointCloud&>(*q.obstacles[0]);
+  std::vector<Eigen::Vector3d> expected;
+  for (size_t i = 0; i < input.size(); ++i) {
+    auto cell = [&](const Eigen::Vector3d& p) {
+      return std::array<long, 3>{long(std::floor(p.x() / voxel)), long(std::floor(p.y() / voxel)), long(std::floor(p.z() / voxel))};
+    };
+    const auto c = cell(input[i]);
+    const Eigen::Vector3d centre = voxel * (Eigen::Vector3d(c[0], c[1], c[2]) + Eigen::Vector3d::Constant(0.5));
+    bool kept = true;
+    for (size_t j = 0; j < input.size() && kept; ++j) {
+      if (j == i || cell(input[j]) != c) continue;
+      const double dj = (input[j] - centre).squaredNorm(), di = (input[i] - centre).squaredNorm();
+      if (dj < di || (dj == di && j < i)) kept = false;
+    }
+    if (kept) expected.push_back(input[i]);
+  }
+  ASSERT_LT(expected.size(), input.size());
+  ASSERT_EQ(cloud.points().size(), expected.size());
+  for (size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(cloud.points()[k], expected[k]) << k;
+  // Off by default and with null: the cloud as given.
+  json plain = json::parse(body);
+  plain["obstacles"][0].erase("voxel_size");
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points().size(), input.size());
+  plain["obstacles"][0]["voxel_size"] = nullptr;
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points().size(), input.size());
+  // Limits and types.
+  const std::string head = R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0, 0, 0]], "radius": 0.01, "voxel_size": )";
+  std::string message;
+  EXPECT_EQ(queryCode(head + "0}]}", &message), ErrorCode::InvalidField);
+  EXPECT_EQ(message, "obstacles[0].voxel_size must lie in [0.0001, 1.0], got 0.0");
+  EXPECT_EQ(queryCode(head + "2}]}", &message), ErrorCode::InvalidField);
+  EXPECT_EQ(message, "obstacles[0].voxel_size must lie in [0.0001, 1.0], got 2.0");
+  EXPECT_EQ(queryCode(head + "\"5mm\"}]}", &message), ErrorCode::InvalidField);
+  EXPECT_EQ(message, "obstacles[0].voxel_size must be a number, got string");
+  EXPECT_EQ(queryCode(R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.1, "voxel_size": 0.01}]})", &message),
+            ErrorCode::UnknownField);
+  EXPECT_EQ(message, "unknown field obstacles[0].voxel_size");
+}
+
+// Point clouds come with their distance field over the roadmap's workspace, unless the limits say none.
+TEST_F(RequestTest, PointCloudsBuildTheirField) {
+  const std::string body = R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0.1, 0.1, 0.1], [0.12, 0.1, 0.1]], "radius": 0.01}]})";
+  const auto with = query(body);
+  const auto* field = dynamic_cast<const PointCloud&>(*with.obstacles[0]).field();
+  ASSERT_NE(field, nullptr);
+  EXPECT_GE(field->voxelSize(), kFieldMinVoxel);
+  EngineLimits none = limits_;
+  none.field_max_bytes = 0;
+  const auto without = parseQueryRequest(json::parse(body), rm(), none);
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*without.obstacles[0]).field(), nullptr);
+  EngineLimits fixed = limits_;
+  fixed.field_voxel_size = 0.02;
+  const auto chosen = parseQueryRequest(json::parse(body), rm(), fixed);
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*chosen.obstacles[0]).field()->voxelSize(), 0.02);
 }
 
 TEST_F(RequestTest, Options) {

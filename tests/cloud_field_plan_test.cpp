@@ -1,0 +1,127 @@
+// Plans with point clouds on a small roadmap: the distance field is only an accelerator (the same
+// answers, bit for bit, as the k-d tree alone), and every motion of an answer is clear of the
+// exact cloud under dense sampling (brute force over all points, no library distance code).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "roadmap/motion_check.h"
+#include "roadmap/obstacle_shapes.h"
+#include "roadmap/planner.h"
+#include "test_support.h"
+
+using namespace roadmap;
+
+namespace {
+
+struct Fixture {
+  std::shared_ptr<const Roadmap> rm;
+  std::unique_ptr<ThreadPool> pool;
+  std::unique_ptr<Planner> planner;
+};
+Fixture* fx = nullptr;
+
+class CloudFieldPlanTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    fx = new Fixture;
+    const std::string store = roadmap::testing::scratchDir("cloud_field_plan");
+    BuildOptions opt;
+    opt.store_dir = store;
+    opt.disc.samples_per_actuator = 10;
+    opt.disc.cube_size = 0.05;
+    buildRoadmap(opt);
+    fx->rm = Roadmap::openNewest(store);
+    fx->pool = std::make_unique<ThreadPool>(2);
+    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool.get());
+  }
+  const Roadmap& rm() { return *fx->rm; }
+
+  // The field over the roadmap's tips grown by 5 cm, as the request parser builds it.
+  DistanceFieldOptions fieldOptions(double voxel) {
+    DistanceFieldOptions o;
+    o.region = Eigen::AlignedBox3d(rm().record().bbox_min.array() - 0.05, rm().record().bbox_max.array() + 0.05);
+    o.voxel_size = voxel;
+    return o;
+  }
+};
+
+// A table top below the base and a few blobs on tips of random configurations.
+std::vector<Eigen::Vector3d> sceneCloud(std::mt19937_64& rng, const Roadmap& rm) {
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  std::normal_distribution<double> g(0.0, 0.025);
+  std::vector<Eigen::Vector3d> pts;
+  for (int k = 0; k < 1500; ++k) pts.emplace_back(u(rng), u(rng), -0.15);
+  for (int b = 0; b < 2; ++b) {
+    const Eigen::Vector3d c = rm.tip(static_cast<uint32_t>(rng() % rm.configurationCount()));
+    for (int k = 0; k < 400; ++k) pts.push_back(c + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  }
+  return pts;
+}
+
+double bruteForce(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d& q) {
+  double best = INFINITY;
+  for (const Eigen::Vector3d& p : pts) best = std::min(best, (p - q).squaredNorm());
+  return std::sqrt(best);
+}
+
+// Smallest distance from the cloud's balls to the backbone over densely sampled configurations of
+// the motion a -> b, each arc sampled densely too.
+double sampledMotionClearance(const std::vector<Eigen::Vector3d>& pts, double radius, const ArmLengths& a,
+                              const ArmLengths& b, const RobotDescription& robot) {
+  double best = INFINITY;
+  for (int k = 0; k <= 60; ++k) {
+    const ArmPose pose = forwardKinematics(interpolateLengths(a, b, k / 60.0), robot);
+    for (int j = 0; j < kSections; ++j)
+      for (int x = 0; x <= 60; ++x)
+        best = std::min(best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x / 60.0))));
+  }
+  return best - radius;
+}
+
+TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
+  std::mt19937_64 rng(2024);
+  int ok = 0, no_path = 0, motions = 0;
+  for (int i = 0; i < 16; ++i) {
+    const auto pts = sceneCloud(rng, rm());
+    const double radius = 0.01;
+    PlanQuery q;
+    q.goal_point = rm().tip(static_cast<uint32_t>(rng() % rm().configurationCount()));
+    q.options.timeout_ms = 60000;
+    q.options.arm_radius = i % 3 == 0 ? 0.01 : 0.0;
+    q.obstacles = {std::make_shared<PointCloud>(pts, radius)};
+    do {
+      q.start_id = static_cast<uint32_t>(rng() % rm().configurationCount());
+    } while (fx->planner->collides(q.start_id, q.obstacles, q.options.arm_radius));
+    const PlanResult plain = fx->planner->plan(q);
+    for (double voxel : {0.008, 0.02}) {
+      auto cloud = std::make_shared<PointCloud>(pts, radius, fieldOptions(voxel));
+      ASSERT_NE(cloud->field(), nullptr);
+      PlanQuery qf = q;
+      qf.obstacles = {cloud};
+      const PlanResult fielded = fx->planner->plan(qf);
+      SCOPED_TRACE("query " + std::to_string(i) + " voxel " + std::to_string(voxel));
+      ASSERT_EQ(fielded.status, plain.status);
+      EXPECT_EQ(fielded.reason, plain.reason);
+      EXPECT_EQ(fielded.cost, plain.cost);
+      ASSERT_EQ(fielded.path.size(), plain.path.size());
+      for (size_t w = 0; w < plain.path.size(); ++w) EXPECT_EQ(fielded.path.waypoints[w].id, plain.path.waypoints[w].id);
+      EXPECT_EQ(fielded.stats.min_clearance, plain.stats.min_clearance);
+      EXPECT_EQ(fielded.stats.edges_rejected, plain.stats.edges_rejected);
+    }
+    no_path += plain.status == PlanStatus::NoPath;
+    if (plain.status != PlanStatus::Ok) continue;
+    ++ok;
+    for (size_t w = 0; w + 1 < plain.path.size(); ++w, ++motions) {
+      const double sampled = sampledMotionClearance(pts, radius, plain.path.waypoints[w].lengths,
+                                                    plain.path.waypoints[w + 1].lengths, rm().robot());
+      EXPECT_GT(sampled, q.options.arm_radius) << "motion " << w;
+      EXPECT_LE(plain.stats.min_clearance, sampled - q.options.arm_radius + 1e-9) << "motion " << w;
+    }
+  }
+  EXPECT_GE(ok, 5);
+  EXPECT_GE(motions, 20);
+  std::printf("%d ok, %d no path, %d motions sampled\n", ok, no_path, motions);
+}
+
+}  // namespace
