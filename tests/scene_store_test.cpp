@@ -20,7 +20,7 @@ Scene sceneOf(const std::string& name, size_t cloud_points, const std::string& s
   for (size_t i = 0; i < cloud_points; ++i) pts.emplace_back(0.01 * i, 0.2, 0.1);
   if (cloud_points) s.obstacles.push_back(std::make_shared<PointCloud>(pts, 0.01));
   s.obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0, 0, 0.3), 0.05));
-  s.bytes = sceneBytes(s.obstacles);
+  s.bytes = obstacleBytes(s.obstacles);
   return s;
 }
 
@@ -55,7 +55,7 @@ TEST(SceneStore, EachSpaceHasItsOwnScenesWithinOneBudget) {
 }
 
 TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
-  const size_t one = sceneBytes(sceneOf("x", 100).obstacles);
+  const size_t one = obstacleBytes(sceneOf("x", 100).obstacles);
   SceneLimits limits;
   limits.budget_bytes = 2 * one + one / 2;  // two scenes fit, three do not
   SceneStore store(limits);

@@ -2,24 +2,9 @@
 
 #include <algorithm>
 
-#include "roadmap/obstacle_shapes.h"
 #include "roadmap/robot.h"
 
 namespace roadmap {
-
-size_t sceneBytes(const ObstacleList& obstacles) {
-  // A cloud holds its points (24 bytes) and a k-d tree over them (an index and a share of the nodes);
-  // 64 bytes a point bounds both with room to spare.
-  constexpr size_t kBytesPerCloudPoint = 64, kBytesPerShape = 256;
-  size_t total = 0;
-  for (const auto& ob : obstacles) {
-    if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get()))
-      total += kBytesPerShape + kBytesPerCloudPoint * cloud->points().size();
-    else
-      total += kBytesPerShape;
-  }
-  return total;
-}
 
 // Scene names follow the rule of robot names: both appear in URLs.
 bool validSceneName(const std::string& name) { return isValidRobotName(name); }

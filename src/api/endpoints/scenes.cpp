@@ -75,14 +75,16 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   scene.space = spaceOf(c);
   scene.name = name;
   try {
-    scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points);
+    // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md).
+    scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
+                                     fieldOptionsFor(c.roadmap, c.limits, 0.0));
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
   }
   for (const auto& ob : scene.obstacles)
     if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get())) scene.points += cloud->points().size();
-  scene.bytes = sceneBytes(scene.obstacles);
+  scene.bytes = obstacleBytes(scene.obstacles);
   if (scene.bytes > limits.budget_bytes)
     throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) +
                                                      " bytes prepared, the scene budget is " +

@@ -19,7 +19,7 @@ namespace roadmap {
 struct SceneLimits {
   size_t max_points = 1000000;       // cloud points of one scene, all its "points" obstacles together
   size_t max_obstacles = 4096;       // obstacles of one scene
-  size_t budget_bytes = size_t{1} << 30;  // all scenes together, as sceneBytes() counts them
+  size_t budget_bytes = size_t{1} << 30;  // all scenes together, as obstacleBytes() counts them
   size_t max_scenes = 1024;          // scenes kept at once
 };
 
@@ -31,13 +31,9 @@ struct Scene {
   std::string created_at;  // UTC, ISO 8601
   ObstacleList obstacles;
   size_t points = 0;       // cloud points after any downsampling
-  size_t bytes = 0;        // sceneBytes(obstacles)
+  size_t bytes = 0;        // obstacleBytes(obstacles): the points, trees and distance fields held
   double prepare_ms = 0;   // parsing and preparing the obstacles
 };
-
-// Memory held by prepared obstacles, as the budget counts it: the points and their search structures
-// for clouds, a fixed size for the other kinds.
-size_t sceneBytes(const ObstacleList& obstacles);
 
 // A scene name: 1 to 64 of [a-z0-9_-], starting with a letter or digit (names appear in URLs).
 bool validSceneName(const std::string& name);
