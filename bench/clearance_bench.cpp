@@ -2,6 +2,7 @@
 // and without the distance field (docs/obstacles.md): preparation (k-d tree and field), inCollision
 // (the planner's test) and the three arc distances (the motion check's), on one thread, in CPU time.
 #include <ctime>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 
@@ -76,6 +77,31 @@ void measure(const Roadmap& rm, const Scene& scene, const std::string& voxel, si
               }(), prepare_ms, obstacleBytes(list), collide_us, 100.0 * hits / configs, arc_us, sum);
 }
 
+// Upload: the request body's text parsed, the cloud read and prepared (k-d tree and field), as the
+// server does for a query; CPU time of this thread.
+void measureUpload(const Roadmap& rm, const CameraScene& scene, size_t points) {
+  nlohmann::json arr = nlohmann::json::array();
+  for (size_t k = 0; k < points; ++k) {
+    const Eigen::Vector3d& p = scene.points[k * scene.points.size() / points];
+    arr.push_back({std::round(p.x() * 1e6) / 1e6, std::round(p.y() * 1e6) / 1e6, std::round(p.z() * 1e6) / 1e6});
+  }
+  const std::string body =
+      nlohmann::json::array({{{"type", "points"}, {"points", arr}, {"radius", scene.point_radius}}}).dump();
+  EngineLimits limits;
+  limits.max_points = points;
+  double t0 = cpuMs();
+  const nlohmann::json parsed = nlohmann::json::parse(body);
+  const double parse_ms = cpuMs() - t0;
+  t0 = cpuMs();
+  const ObstacleList tree_only = parseObstacles(&parsed, 1, points, DistanceFieldOptions{});
+  const double tree_ms = cpuMs() - t0;
+  t0 = cpuMs();
+  const ObstacleList list = parseObstacles(&parsed, 1, points, fieldOptionsFor(rm, limits, 0.0));
+  const double field_ms = cpuMs() - t0;
+  std::printf("upload %7zu points  %6.1f MB of JSON  parse %6.1f ms  read + k-d tree %6.1f ms  read + k-d tree + field "
+              "%6.1f ms  (bytes %zu)\n", points, body.size() / 1e6, parse_ms, tree_ms, field_ms, obstacleBytes(list));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -93,6 +119,8 @@ int main(int argc, char** argv) {
     Planner planner(rm, &pool);
     const BenchCase c = drawCases(planner, 1, true, seed)[0];
     std::vector<Scene> scenes;
+    const CameraScene all_hits = cameraScene(seed, 0);
+    for (size_t n : {size_t{100000}, all_hits.points.size()}) measureUpload(*rm, all_hits, n);
     const CameraScene camera = cameraScene(seed, 150000);
     scenes.push_back({"camera", {{camera.points, camera.point_radius}}});
     for (const auto& [name, n] : {std::pair<const char*, size_t>{"cloud20k", 20000}, {"points2000", 0}}) {

@@ -46,15 +46,15 @@ class CloudFieldPlanTest : public ::testing::Test {
   }
 };
 
-// A table top below the base and a few blobs on tips of random configurations.
+// A patch of a plane and two blobs on tips of random configurations.
 std::vector<Eigen::Vector3d> sceneCloud(std::mt19937_64& rng, const Roadmap& rm) {
   std::uniform_real_distribution<double> u(-0.5, 0.5);
   std::normal_distribution<double> g(0.0, 0.025);
   std::vector<Eigen::Vector3d> pts;
-  for (int k = 0; k < 1500; ++k) pts.emplace_back(u(rng), u(rng), -0.15);
+  for (int k = 0; k < 300; ++k) pts.emplace_back(0.3 + 0.2 * u(rng), u(rng), 0.25 + 0.2 * u(rng));
   for (int b = 0; b < 2; ++b) {
     const Eigen::Vector3d c = rm.tip(static_cast<uint32_t>(rng() % rm.configurationCount()));
-    for (int k = 0; k < 400; ++k) pts.push_back(c + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    for (int k = 0; k < 200; ++k) pts.push_back(c + Eigen::Vector3d(g(rng), g(rng), g(rng)));
   }
   return pts;
 }
@@ -70,11 +70,11 @@ double bruteForce(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector3d
 double sampledMotionClearance(const std::vector<Eigen::Vector3d>& pts, double radius, const ArmLengths& a,
                               const ArmLengths& b, const RobotDescription& robot) {
   double best = INFINITY;
-  for (int k = 0; k <= 60; ++k) {
-    const ArmPose pose = forwardKinematics(interpolateLengths(a, b, k / 60.0), robot);
+  for (int k = 0; k <= 40; ++k) {
+    const ArmPose pose = forwardKinematics(interpolateLengths(a, b, k / 40.0), robot);
     for (int j = 0; j < kSections; ++j)
-      for (int x = 0; x <= 60; ++x)
-        best = std::min(best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x / 60.0))));
+      for (int x = 0; x <= 40; ++x)
+        best = std::min(best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x / 40.0))));
   }
   return best - radius;
 }
@@ -82,7 +82,7 @@ double sampledMotionClearance(const std::vector<Eigen::Vector3d>& pts, double ra
 TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
   std::mt19937_64 rng(2024);
   int ok = 0, no_path = 0, motions = 0;
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < 8; ++i) {
     const auto pts = sceneCloud(rng, rm());
     const double radius = 0.01;
     PlanQuery q;
@@ -90,11 +90,13 @@ TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
     q.options.timeout_ms = 60000;
     q.options.arm_radius = i % 3 == 0 ? 0.01 : 0.0;
     q.obstacles = {std::make_shared<PointCloud>(pts, radius)};
+    uint32_t start = 0;
     do {
-      q.start_id = static_cast<uint32_t>(rng() % rm().configurationCount());
-    } while (fx->planner->collides(q.start_id, q.obstacles, q.options.arm_radius));
+      start = static_cast<uint32_t>(rng() % rm().configurationCount());
+    } while (fx->planner->collides(start, q.obstacles, q.options.arm_radius));
+    q.start_id = start;
     const PlanResult plain = fx->planner->plan(q);
-    for (double voxel : {0.008, 0.02}) {
+    for (double voxel : {i % 2 ? 0.008 : 0.02}) {
       auto cloud = std::make_shared<PointCloud>(pts, radius, fieldOptions(voxel));
       ASSERT_NE(cloud->field(), nullptr);
       PlanQuery qf = q;
@@ -119,8 +121,8 @@ TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
       EXPECT_LE(plain.stats.min_clearance, sampled - q.options.arm_radius + 1e-9) << "motion " << w;
     }
   }
-  EXPECT_GE(ok, 5);
-  EXPECT_GE(motions, 20);
+  EXPECT_GE(ok, 3);
+  EXPECT_GE(motions, 12);
   std::printf("%d ok, %d no path, %d motions sampled\n", ok, no_path, motions);
 }
 

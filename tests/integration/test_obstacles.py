@@ -109,6 +109,58 @@ class ObstacleKindsTest(unittest.TestCase):
         self.assertEqual(status, 200, ans)
         validate(ans, "plan_response.json")
 
+    def test_voxel_size_keeps_the_point_nearest_each_voxel_centre(self):
+        # The downsampled cloud computed here, sent as is, must give the same answer.
+        import math
+        rng = random.Random(29)
+        _, fk = h.query_cli(self.store, "fk", {"config": {"id": 2024}})
+        pts = h.sphere_cloud(fk["tip"], 0.08, 6000, 6)
+        pts += [pts[rng.randrange(len(pts))] for _ in range(200)]  # exact duplicates: the first one stays
+        voxel = 0.02
+        kept = {}
+        for i, p in enumerate(pts):
+            cell = tuple(math.floor(c / voxel) for c in p)
+            d2 = sum((c - voxel * (k + 0.5)) ** 2 for c, k in zip(p, cell))
+            if cell not in kept or d2 < kept[cell][0]:
+                kept[cell] = (d2, i)
+        reduced = [pts[i] for i in sorted(i for _, i in kept.values())]
+        self.assertLess(len(reduced), len(pts) // 4)
+        for goal in (77, 4096, 12345):
+            req = {"start": {"id": 5}, "goal": {"id": goal}, "options": {"refine": "none"}}
+            status, _, a = self.plan(dict(req, obstacles=[{"type": "points", "points": pts, "radius": 0.02,
+                                                           "voxel_size": voxel}]))
+            self.assertEqual(status, 200, a)
+            _, _, b = self.plan(dict(req, obstacles=[{"type": "points", "points": reduced, "radius": 0.02}]))
+            self.assertEqual(h.without_times(a), h.without_times(b))
+
+    def test_bad_voxel_sizes_name_the_field(self):
+        base = {"start": {"id": 1}, "goal": {"id": 2}}
+        for value, words in ((0, "must lie in [0.0001, 1.0]"), (5, "must lie in [0.0001, 1.0]"),
+                             ("1cm", "must be a number")):
+            status, _, body = h.request_json(self.port, "POST", "/v1/plan", dict(base, obstacles=[
+                {"type": "points", "points": [[0, 0, 1]], "radius": 0.01, "voxel_size": value}]))
+            self.assertEqual(status, 400, body)
+            validate(body, "error_response.json")
+            self.assertEqual(body["error"]["code"], "invalid_field")
+            self.assertIn("obstacles[0].voxel_size " + words, body["error"]["message"])
+
+    def test_answers_are_the_same_without_the_distance_field(self):
+        plain = h.Server(self.store, "--max-points", "30000", "--field-bytes", "0")
+        try:
+            rng = random.Random(31)
+            for i in range(6):
+                _, fk = h.query_cli(self.store, "fk", {"config": {"id": rng.randrange(self.n)}})
+                req = {"start": {"id": rng.randrange(self.n)}, "goal": {"id": rng.randrange(self.n)},
+                       "obstacles": [self.kinds_around(fk["tip"], 0.07)["points"]],
+                       "options": {"refine": "none", "arm_radius": 0.005 * (i % 2)}}
+                status, _, fielded = self.plan(req)
+                self.assertEqual(status, 200, fielded)
+                status, _, tree = h.request_json(plain.port, "POST", "/v1/plan", req)
+                self.assertEqual(status, 200, tree)
+                self.assertEqual(h.without_times(fielded), h.without_times(tree))
+        finally:
+            plain.stop()
+
 
 if __name__ == "__main__":
     unittest.main(verbosity=2)
