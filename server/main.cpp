@@ -76,8 +76,8 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.max_body_bytes = static_cast<size_t>(cl.integer("max-body", 4 << 20, 64, 1ll << 30));
   c.limits.max_obstacles = static_cast<size_t>(cl.integer("max-obstacles", 64, 0, 100000));
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
-  c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, kFieldMaxVoxel);
-  if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < kFieldMinVoxel)
+  c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, roadmap::kFieldMaxVoxel);
+  if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < roadmap::kFieldMinVoxel)
     throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");
   c.limits.field_max_bytes = static_cast<size_t>(cl.integer("field-bytes", 32 << 20, 0, 1ll << 34));
   c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
