@@ -87,8 +87,8 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 0, 1 << 20)) << 20;
   c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 0, 1000000));
   c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 64ll << 20, 64, 1ll << 32));
-  c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, kFieldMaxVoxel);
-  if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < kFieldMinVoxel)
+  c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, roadmap::kFieldMaxVoxel);
+  if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < roadmap::kFieldMinVoxel)
     throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");
   c.limits.field_max_bytes = static_cast<size_t>(cl.integer("field-bytes", 32 << 20, 0, 1ll << 34));
   c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
