@@ -98,6 +98,15 @@ class HttpPlanner {
     return json::parse(res->body);
   }
 
+  // PUT of a JSON body (a scene upload): the answer body; anything but 200/201 throws.
+  json put(const std::string& path, const json& body) {
+    auto res = client_->Put(path.c_str(), body.dump(), "application/json");
+    if (!res) throw std::runtime_error("HTTP request to " + path + " failed: " + httplib::to_string(res.error()));
+    if (res->status != 200 && res->status != 201)
+      throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
+    return json::parse(res->body);
+  }
+
   // Plans through POST /v1/plan/batch, `size` at a time: the outcome of each (as post() gives it) and
   // its share of its batch's round trip.
   std::vector<std::pair<json, double>> planBatches(const std::vector<json>& requests, size_t size) {
@@ -121,11 +130,14 @@ class HttpPlanner {
 };
 
 // mode: the request's options.refine; "auto" (the default answer) leaves it out.
-json requestOf(const BenchCase& c, const json& obstacles, const std::string& mode) {
+// scene: an uploaded scene the request names instead of obstacles ("": none).
+json requestOf(const BenchCase& c, const json& obstacles, const std::string& mode, const std::string& scene = "") {
   json options = {{"timeout_ms", 60000}};
   if (mode != "auto") options["refine"] = mode;
-  return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
-          {"obstacles", obstacles}, {"options", options}};
+  json request = {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
+                  {"obstacles", obstacles}, {"options", options}};
+  if (!scene.empty()) request["scene"] = scene;
+  return request;
 }
 
 struct Summary {
@@ -211,7 +223,7 @@ struct Prefetched {
 json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt,
             const Prefetched* prefetched) {
   const Roadmap& rm = planner.roadmap();
-  const json request = requestOf(c, obs.json, opt.mode);
+  const json request = requestOf(c, obs.json, opt.mode, obs.scene);
   auto t0 = std::chrono::steady_clock::now();
   timespec cpu0{}, cpu1{};  // the whole process's CPU time: the planner's pool threads count too
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu0);
@@ -390,6 +402,18 @@ void runCameraSet(const Planner& planner, size_t count, const RunOptions& opt, j
     for (const Eigen::Vector3d& p : scene.points) arr.push_back({p.x(), p.y(), p.z()});
     obs.json.push_back({{"type", "points"}, {"points", arr}, {"radius", scene.point_radius}});
   }
+  // Over HTTP the scene goes up once (docs/spec.md 12.2) and every plan names it: the upload's round trip
+  // (the body sent, parsed, its tree and field built) is what a camera's new frame costs.
+  json upload;
+  if (opt.http) {
+    auto u0 = std::chrono::steady_clock::now();
+    upload = opt.http->put("/v1/scenes/bench-camera", {{"obstacles", obs.json}});
+    upload["round_trip_ms"] = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - u0).count();
+    obs.json = json::array();
+    obs.scene = "bench-camera";
+    std::fprintf(stderr, "camera: uploaded as scene bench-camera in %.1f ms (server: %.1f ms to prepare)\n",
+                 upload["round_trip_ms"].get<double>(), upload["prepare_ms"].get<double>());
+  }
   auto t0 = std::chrono::steady_clock::now();
   auto cloud = std::make_shared<PointCloud>(scene.points, scene.point_radius, opt.field);
   const double prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -420,6 +444,7 @@ void runCameraSet(const Planner& planner, size_t count, const RunOptions& opt, j
   sets["camera"]["prepare_ms"] = prepare_ms;
   sets["camera"]["field_voxel"] = cloud->field() ? cloud->field()->voxelSize() : 0.0;
   sets["camera"]["cloud_bytes"] = cloud->bytes();
+  if (opt.http) sets["camera"]["upload"] = upload;
 }
 
 // Builds the default roadmap into the store and returns the build's figures.

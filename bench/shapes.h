@@ -20,6 +20,7 @@ struct CaseObstacles {
   ObstacleList list;     // for the planner in process
   nlohmann::json json;   // the same obstacles as a request's "obstacles" array
   size_t points = 0;     // cloud points in all
+  std::string scene;     // over HTTP: an uploaded scene the requests name instead of `json`
 };
 
 // cloud_points 0: 2,000 points per sphere, each point's radius the sampling spacing;
