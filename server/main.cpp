@@ -84,8 +84,8 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.limits.max_points = static_cast<size_t>(cl.integer("max-points", 100000, 0, 100000000));
   c.scenes.max_points = static_cast<size_t>(cl.integer("max-scene-points", 1000000, 0, 100000000));
   c.scenes.max_obstacles = static_cast<size_t>(cl.integer("max-scene-obstacles", 4096, 0, 1000000));
-  c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 0, 1 << 20)) << 20;
-  c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 0, 1000000));
+  c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 1, 1 << 20)) << 20;
+  c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 1, 1000000));
   c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 64ll << 20, 64, 1ll << 32));
   c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, roadmap::kFieldMaxVoxel);
   if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < roadmap::kFieldMinVoxel)

@@ -6,5 +6,7 @@ metadata:
   labels: {app.kubernetes.io/name: roadmap-server}
 spec:
   selector: {app.kubernetes.io/name: roadmap-server}
+  # Uploaded scenes live in one replica's memory (docs/http.md, Scenes): a client stays on one.
+  sessionAffinity: ClientIP
   ports:
     - {name: http, port: 8080, targetPort: http, protocol: TCP}

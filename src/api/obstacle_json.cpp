@@ -77,7 +77,7 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
   const json& pts = requireField(o, p, "points");
   if (!pts.is_array()) invalid(p + ".points must be an array of [x, y, z] points");
   if (pts.size() > budget.points_left)
-    invalid(ErrorCode::TooManyPoints, p + ".points brings the query's cloud points to " +
+    invalid(ErrorCode::TooManyPoints, p + ".points brings the cloud points of the request to " +
                                           std::to_string(budget.max_points - budget.points_left + pts.size()) +
                                           ", at most " + std::to_string(budget.max_points) + " are accepted");
   budget.points_left -= pts.size();

@@ -9,10 +9,12 @@ namespace roadmap {
 // Scene names follow the rule of robot names: both appear in URLs.
 bool validSceneName(const std::string& name) { return isValidRobotName(name); }
 
-std::shared_ptr<const Scene> SceneStore::put(Scene scene) {
+std::shared_ptr<const Scene> SceneStore::put(Scene scene, bool* replaced) {
   std::lock_guard<std::mutex> lock(mu_);
   const std::string k = key(scene.space, scene.name);
-  if (auto it = scenes_.find(k); it != scenes_.end()) eraseLocked(it);
+  auto existing = scenes_.find(k);
+  if (replaced) *replaced = existing != scenes_.end();
+  if (existing != scenes_.end()) eraseLocked(existing);
   scene.version = next_version_++;
   auto stored = std::make_shared<const Scene>(std::move(scene));
   // Older scenes go first, until the new one fits in bytes and in count.

@@ -92,8 +92,8 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   scene.digest = digestOf(obstacles.dump());
   scene.created_at = utcNow();
   scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  const bool replaced = store.get(scene.space, name) != nullptr;
-  json out = sceneInfo(*store.put(std::move(scene)));
+  bool replaced = false;
+  json out = sceneInfo(*store.put(std::move(scene), &replaced));
   out["replaced"] = replaced;
   return out;
 }

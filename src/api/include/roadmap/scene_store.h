@@ -20,14 +20,14 @@ struct SceneLimits {
   size_t max_points = 1000000;       // cloud points of one scene, all its "points" obstacles together
   size_t max_obstacles = 4096;       // obstacles of one scene
   size_t budget_bytes = size_t{1} << 30;  // all scenes together, as obstacleBytes() counts them
-  size_t max_scenes = 1024;          // scenes kept at once
+  size_t max_scenes = 1024;          // scenes kept at once; at least 1
 };
 
 struct Scene {
   std::string space;       // whose scene it is: a robot's name (each robot has its own scenes)
   std::string name;
   uint64_t version = 0;    // the store's sequence number of the upload; a new upload of a name is a new version
-  std::string digest;      // 16 hex digits over the canonical obstacles: equal scenes, equal digests
+  std::string digest;      // 16 hex digits over the obstacles' JSON as the server writes it again
   std::string created_at;  // UTC, ISO 8601
   ObstacleList obstacles;
   size_t points = 0;       // cloud points after any downsampling
@@ -45,7 +45,8 @@ class SceneStore {
   // Adds the scene or replaces the one of that space and name, with the next version, then drops the
   // least recently used others (of any space) until the budget holds.
   // Precondition: scene.bytes <= limits().budget_bytes.
-  std::shared_ptr<const Scene> put(Scene scene);
+  // `replaced` (if given): whether a scene of that space and name was there, decided under the lock.
+  std::shared_ptr<const Scene> put(Scene scene, bool* replaced = nullptr);
   // The scene, marked used; nullptr when the store has none of that name in `space`.
   std::shared_ptr<const Scene> get(const std::string& space, const std::string& name);
   // Every scene of `space`, by name, without marking them used.
