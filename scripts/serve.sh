@@ -116,7 +116,11 @@ while [ -z "$server_rc" ] || [ -z "$nginx_rc" ]; do
     stopping=2
     log "pid $done_pid exited on its own (status $rc); stopping the other"
   fi
-  [ -n "$nginx_rc" ] || kill -QUIT "$nginx_pid" 2>/dev/null || true
+  # A server gone on its own leaves nginx nothing to finish: SIGTERM, which also reaches an nginx that has not
+  # installed its handlers yet (a background command starts with SIGQUIT ignored, so a QUIT sent then is lost).
+  if [ -z "$nginx_rc" ]; then
+    if [ "$stopping" = 2 ]; then kill -TERM "$nginx_pid" 2>/dev/null || true; else kill -QUIT "$nginx_pid" 2>/dev/null || true; fi
+  fi
   [ -n "$server_rc" ] || [ -z "$nginx_rc" ] || kill -TERM "$server_pid" 2>/dev/null || true
 done
 if [ "$stopping" = 1 ] && [ "$server_rc" = 0 ]; then log "stopped"; exit 0; fi

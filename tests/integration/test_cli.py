@@ -55,6 +55,16 @@ class CliTest(unittest.TestCase):
         self.assertEqual(out.returncode, 1)
         self.assertIn("nothing-here", out.stderr)
 
+    def test_the_deployment_exits_when_its_server_cannot_start(self):
+        # scripts/serve.sh must not outlive its roadmap-server: a container whose server failed exits and
+        # is replaced at once, instead of waiting for its health check.
+        import deployment
+        empty = h.fresh_dir("serve-empty")
+        env = dict(os.environ, BUILD=h.BIN, DATA=empty, PORT=str(deployment.free_port()))
+        out = subprocess.run([deployment.SERVE], env=env, capture_output=True, text=True, timeout=30)
+        self.assertEqual(out.returncode, 1, out.stderr)
+        self.assertIn("exited on its own", out.stderr)
+
     def test_query_tool_answers_like_the_server(self):
         store = h.fresh_dir("cli-query")
         h.build_roadmap(store, samples=8)
