@@ -14,6 +14,7 @@
 #include "test_support.h"
 
 using namespace roadmap;
+using roadmap::testing::errorOf;
 using roadmap::testing::scratchDir;
 
 namespace {
@@ -47,15 +48,6 @@ int userVersion(const std::string& store) {
   sqlite3_finalize(st);
   sqlite3_close(db);
   return v;
-}
-
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 
 void writeFile(const std::string& path, const std::string& text) { std::ofstream(path, std::ios::trunc) << text; }

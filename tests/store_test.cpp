@@ -15,6 +15,7 @@
 
 using namespace roadmap;
 using roadmap::testing::buildSmall;
+using roadmap::testing::errorOf;
 using roadmap::testing::scratchDir;
 
 namespace {
@@ -27,14 +28,6 @@ void spit(const std::string& path, const std::string& bytes) {
   ::chmod(path.c_str(), 0644);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << bytes;
-}
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
 }
 // Copies a store so a test may damage the copy.
 std::string copyStore(const std::string& from, const std::string& name) {

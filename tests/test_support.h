@@ -6,6 +6,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <exception>
+#include <functional>
 #include <random>
 #include <string>
 
@@ -21,6 +23,16 @@ inline std::string scratchDir(const std::string& name) {
   std::string cmd = "rm -rf '" + base + "' && mkdir -p '" + base + "'";
   if (std::system(cmd.c_str()) != 0) std::abort();
   return base;
+}
+
+// What `f` throws, as its message; "" when it throws nothing.
+inline std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "";
 }
 
 inline BuildResult buildSmall(const std::string& store, int samples, int threads = 2,

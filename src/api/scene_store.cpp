@@ -47,12 +47,13 @@ std::vector<std::shared_ptr<const Scene>> SceneStore::list(const std::string& sp
   return out;
 }
 
-bool SceneStore::remove(const std::string& space, const std::string& name) {
+std::shared_ptr<const Scene> SceneStore::remove(const std::string& space, const std::string& name) {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = scenes_.find(key(space, name));
-  if (it == scenes_.end()) return false;
+  if (it == scenes_.end()) return nullptr;
+  std::shared_ptr<const Scene> removed = it->second.scene;
   eraseLocked(it);
-  return true;
+  return removed;
 }
 
 size_t SceneStore::bytes() const {

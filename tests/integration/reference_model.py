@@ -78,7 +78,7 @@ def cube_of(point, d):
     return [math.floor(x / d) for x in point]
 
 
-def min_sphere_clearance(waypoints, robot, center, radius, steps=40):
+def min_sphere_clearance(waypoints, robot, center, radius, steps=40, per_section=12):
     """The smallest distance from the backbone to a sphere's surface along the motion through the waypoints
     (lengths interpolated linearly, docs/spec.md 10.1), sampled densely."""
     worst = float("inf")
@@ -86,6 +86,6 @@ def min_sphere_clearance(waypoints, robot, center, radius, steps=40):
         for k in range(steps + 1):
             u = k / steps
             q = [[a[s][j] + u * (b[s][j] - a[s][j]) for j in range(2)] for s in range(3)]
-            for pt in backbone(q, robot, per_section=12, per_joint=3)[0]:
+            for pt in backbone(q, robot, per_section=per_section, per_joint=3)[0]:
                 worst = min(worst, math.dist(pt, center) - radius)
     return worst

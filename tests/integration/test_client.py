@@ -17,6 +17,7 @@ import time
 import unittest
 
 import harness as h
+import reference_model as ref
 
 CLIENT_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))),
                           "clients", "python")
@@ -32,52 +33,9 @@ def without_times(answer):
 
 # ---- independent geometry: the closed-form kinematics of docs/spec.md 1 and each kind's distance ----
 
-def _versine_over_x(x):
-    if abs(x) < 1e-3:
-        return x * (0.5 - x * x * (1 / 24 - x * x / 720))
-    return 2 * math.sin(0.5 * x) ** 2 / x
-
-
-def _sinc(x):
-    return 1 - x * x * (1 / 6 - x * x / 120) if abs(x) < 1e-3 else math.sin(x) / x
-
-
-def _mat_vec(m, v):
-    return [sum(m[i][k] * v[k] for k in range(3)) for i in range(3)]
-
-
-def _mat_mul(a, b):
-    return [[sum(a[i][k] * b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-
-
 def arm_samples(lengths, robot, per_section=24, per_joint=6):
-    """Points on the three arcs and the joint segments of the configuration `lengths` ([[l1, l2, ...] x 3]),
-    and its tip; robot: /v1/roadmap's robot (r, L, sigma, gamma)."""
-    R, p = [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]], [0.0, 0.0, 0.0]
-    pts = []
-    for l1, l2 in ((s[0], s[1]) for s in lengths):
-        theta = math.atan2(math.sqrt(3) * l2, 2 * l1 - l2)
-        phi = 2 * math.sqrt(l1 * l1 - l1 * l2 + l2 * l2) / (robot["r"] * math.sqrt(3))
-        L, c, s = robot["L"], math.cos(theta), math.sin(theta)
-
-        def local(xi):
-            radial = L * xi * _versine_over_x(xi * phi)
-            return [radial * c, radial * s, L * xi * _sinc(xi * phi)]
-        for k in range(per_section + 1):
-            q = _mat_vec(R, local(k / per_section))
-            pts.append([p[i] + q[i] for i in range(3)])
-        end = pts[-1]
-        ca, sa = math.cos(phi), math.sin(phi)
-        bend = [[1 + c * c * (ca - 1), c * s * (ca - 1), c * sa], [c * s * (ca - 1), 1 + s * s * (ca - 1), s * sa],
-                [-c * sa, -s * sa, ca]]
-        R = _mat_mul(R, bend)
-        sigma = robot.get("sigma", 0.0)
-        p = [end[i] + sigma * R[i][2] for i in range(3)]
-        for k in range(1, per_joint + 1):
-            pts.append([end[i] + (p[i] - end[i]) * k / per_joint for i in range(3)])
-        g = robot.get("gamma", 0.0)
-        R = _mat_mul(R, [[math.cos(g), -math.sin(g), 0], [math.sin(g), math.cos(g), 0], [0, 0, 1]])
-    return pts, p
+    """Points on the three arcs and the joint segments of the configuration `lengths`, and its tip."""
+    return ref.backbone(lengths, robot, per_section, per_joint)
 
 
 def motion_samples(waypoints, robot, steps=24):

@@ -5,54 +5,13 @@ import random
 import unittest
 
 import harness as h
+import reference_model as ref
 from harness import validate
 
-L, R = 0.15, 0.0125  # the default robot (docs/spec.md 1)
-
-
-def section_point(l1, l2, xi):
-    """Position and, at xi = 1, rotation of a section's frame at arc fraction xi (docs/spec.md 1)."""
-    theta = math.atan2(math.sqrt(3) * l2, 2 * l1 - l2)
-    phi = 2 * math.sqrt(max(0.0, l1 * l1 - l1 * l2 + l2 * l2)) / (R * math.sqrt(3))
-    a = xi * phi
-    if abs(a) < 1e-9:
-        bend, along = 0.0, L * xi
-    else:
-        bend, along = L * xi * (1 - math.cos(a)) / a, L * xi * math.sin(a) / a
-    c, s = math.cos(theta), math.sin(theta)
-    p = [bend * c, bend * s, along]
-    ca = math.cos(a) - 1
-    rot = [[1 + c * c * ca, c * s * ca, c * math.sin(a)],
-           [c * s * ca, 1 + s * s * ca, s * math.sin(a)],
-           [-c * math.sin(a), -s * math.sin(a), math.cos(a)]]
-    return p, rot
-
-
-def backbone(lengths, per_section=24):
-    """Points along the three arcs, by the chain of docs/spec.md 1, independently of the server."""
-    pos, rot = [0.0, 0.0, 0.0], [[1.0, 0, 0], [0, 1.0, 0], [0, 0, 1.0]]
-    points = [list(pos)]
-    for l1, l2 in lengths:
-        for k in range(1, per_section + 1):
-            p, _ = section_point(l1, l2, k / per_section)
-            points.append([pos[i] + sum(rot[i][j] * p[j] for j in range(3)) for i in range(3)])
-        p, r = section_point(l1, l2, 1.0)
-        pos = [pos[i] + sum(rot[i][j] * p[j] for j in range(3)) for i in range(3)]
-        rot = [[sum(rot[i][k] * r[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
-    return points
-
-
-def sampled_clearance(waypoints, spheres, samples=200):
+def sampled_clearance(waypoints, robot, spheres):
     """Smallest distance from a sampled backbone point to a sphere's surface over each linear motion."""
-    best = math.inf
-    for a, b in zip(waypoints, waypoints[1:]):
-        for k in range(samples + 1):
-            s = k / samples
-            q = [[a[j][i] + s * (b[j][i] - a[j][i]) for i in range(2)] for j in range(3)]
-            for p in backbone(q):
-                for sp in spheres:
-                    best = min(best, math.dist(p, sp["center"]) - sp["radius"])
-    return best
+    return min(ref.min_sphere_clearance(waypoints, robot, sp["center"], sp["radius"], steps=200, per_section=24)
+               for sp in spheres)
 
 
 class DeadlineTest(unittest.TestCase):
@@ -62,6 +21,7 @@ class DeadlineTest(unittest.TestCase):
         cls.n = h.build_roadmap(cls.store, samples=12, cube=0.03)["configurations"]
         cls.server = h.Server(cls.store)
         cls.port = cls.server.port
+        cls.robot = h.request_json(cls.port, "GET", "/v1/roadmap")[2]["robot"]
         cls.hard = cls.hardest_case()
 
     @classmethod
@@ -132,7 +92,7 @@ class DeadlineTest(unittest.TestCase):
                     validate(ans, "plan_response.json")
                     self.assertEqual(ans["status"], "ok")
                     lengths = [[s[:2] for s in w["lengths"]] for w in ans["waypoints"]]
-                    self.assertGreater(sampled_clearance(lengths, spheres), 0.0)
+                    self.assertGreater(sampled_clearance(lengths, self.robot, spheres), 0.0)
                     if mode == "none":
                         self.assertGreaterEqual(ans["cost"], exact["cost"] - 1e-12)
                         if ans["optimal"]:

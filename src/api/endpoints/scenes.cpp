@@ -119,8 +119,8 @@ json listScenes(const Context& c) {
 json deleteScene(const Context& c, const std::string& name) {
   SceneStore& store = storeOf(c);
   checkName(name);
-  std::shared_ptr<const Scene> s = store.get(spaceOf(c), name);
-  if (!s || !store.remove(spaceOf(c), name)) notFound(name);
+  std::shared_ptr<const Scene> s = store.remove(spaceOf(c), name);
+  if (!s) notFound(name);
   return {{"deleted", sceneRef(*s)}};
 }
 

@@ -51,8 +51,8 @@ class SceneStore {
   std::shared_ptr<const Scene> get(const std::string& space, const std::string& name);
   // Every scene of `space`, by name, without marking them used.
   std::vector<std::shared_ptr<const Scene>> list(const std::string& space) const;
-  // True when there was one.
-  bool remove(const std::string& space, const std::string& name);
+  // The scene removed; nullptr when there was none.
+  std::shared_ptr<const Scene> remove(const std::string& space, const std::string& name);
 
   // Of all spaces together: the budget is one.
   size_t bytes() const;
