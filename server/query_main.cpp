@@ -74,19 +74,20 @@ int main(int argc, char** argv) {
       std::shared_ptr<const Roadmap> rm = openRobot(cl.str("data", ""), cl.has("robot") ? cl.str("robot", "") : "", open);
       ThreadPool pool(threads);
       Engine engine(rm, &pool, limits);
-      nlohmann::json req;  // GET routes take no body
+      const RequestBounds bounds;  // the request arrives now: its deadline counts from here
+      nlohmann::json req;          // GET routes take no body
       if (route->method == server::Method::Post) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
         req = parseRequestBody(body, limits.max_json_depth);
       }
       if (route->responder == server::Responder::Batch) {
         AlwaysAdmitted slots;
-        BatchOutcome out = engine.planBatch(req, slots);
+        BatchOutcome out = engine.planBatch(req, slots, bounds);
         for (const std::string& e : out.internal_errors)
           std::fprintf(stderr, "roadmap-query: internal error in %s\n", printable(e, 1000).c_str());
         answer = std::move(out.body);
       } else {
-        answer = (engine.*(route->call))(req);
+        answer = (engine.*(route->call))(req, bounds);
       }
     } catch (const RequestError& e) {
       answer = errorBody(e.code, e.what());

@@ -409,7 +409,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   const Route& route = *match.route;
   std::shared_ptr<const Engine> eng = engineFor(match, res);  // this request keeps its roadmap until done
   if (!eng) return;
-  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
+  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr, RequestBounds{}));
   // A client that goes away stops its query, queued or computing (docs/spec.md 11.1).
   const ConnectionWatch::Handle client = watchClient(req);
   const Deadline bound = Deadline().cancelledBy(client.flag());
@@ -418,9 +418,10 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   if (bound.cancelled())
     return replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
   try {
-    DeadlineScope scope(bound);
+    // The query's deadline counts from its arrival: waiting for a slot and reading the body spend from it.
+    const RequestBounds bounds{t_started, bound};
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-    reply(res, 200, ((*eng).*route.call)(request));
+    reply(res, 200, ((*eng).*route.call)(request, bounds));
   } catch (const RequestError& e) {
     if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
     replyError(res, e.code, e.what());
@@ -433,10 +434,10 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
   if (!eng) return;
   try {
     const ConnectionWatch::Handle client = watchClient(req);
-    DeadlineScope scope(Deadline().cancelledBy(client.flag()));
+    const RequestBounds bounds{t_started, Deadline().cancelledBy(client.flag())};
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     BatchSlots slots(admission_);
-    BatchOutcome out = eng->planBatch(request, slots);
+    BatchOutcome out = eng->planBatch(request, slots, bounds);
     for (const std::string& e : out.internal_errors)
       std::fprintf(stderr, "roadmap-server: internal error in %s\n", printable(e, 1000).c_str());
     if (out.overloaded > 0) res.set_header("Retry-After", "1");
@@ -460,7 +461,7 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
     AdmissionSlot slot = admit(res, bound);
     if (res.status == 503 || res.status == 504) return;
     json body = parseRequestBody(req.body, eng->limits().max_json_depth);
-    json answer = eng->putScene(match.item, body);
+    json answer = eng->putScene(match.item, body, RequestBounds{t_started, bound});
     reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());

@@ -84,13 +84,14 @@ void addDirection(json& out, const Path& path, const std::optional<TipDirection>
 
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline, const MotionClearance* polyline) {
+                                               Deadline deadline, const MotionClearance* polyline,
+                                               TrajectoryPointBudget* budget) {
   if (!q.options.trajectory || path.empty()) return std::nullopt;
   std::vector<ArmLengths> lengths;
   for (const Waypoint& w : path.waypoints) lengths.push_back(w.lengths);
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.plan.arm_radius);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.plan.arm_radius, deadline);
   return computeTrajectory(lengths, *q.options.trajectory, validity, deadline, q.options.max_trajectory_points,
-                           polyline);
+                           polyline, budget);
 }
 
 json startInfo(const ConfigSpec& s) {

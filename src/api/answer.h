@@ -37,6 +37,7 @@ nlohmann::json startInfo(const ConfigSpec& s);
 // (options.trajectory) and the path has waypoints, else empty; polyline as for computeTrajectory.
 // Throws as computeTrajectory.
 std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline, const MotionClearance* polyline);
+                                               Deadline deadline, const MotionClearance* polyline,
+                                               TrajectoryPointBudget* budget);
 
 }  // namespace roadmap

@@ -24,19 +24,31 @@ Engine::Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineL
                std::shared_ptr<SceneStore> scenes)
     : roadmap_(std::move(roadmap)), pool_(pool), planner_(roadmap_, pool), limits_(limits), scenes_(std::move(scenes)) {}
 
-endpoints::Context Engine::context() const { return {*roadmap_, planner_, limits_, pool_, scenes_.get()}; }
+endpoints::Context Engine::context(const RequestBounds& bounds) const {
+  return {*roadmap_, planner_, limits_, pool_, scenes_.get(), bounds};
+}
 
-json Engine::plan(const json& req) const { return guarded([&] { return endpoints::plan(context(), req); }); }
-json Engine::ik(const json& req) const { return guarded([&] { return endpoints::ik(context(), req); }); }
-json Engine::fk(const json& req) const { return guarded([&] { return endpoints::fk(context(), req); }); }
-json Engine::reach(const json& req) const { return guarded([&] { return endpoints::reach(context(), req); }); }
-json Engine::roadmapInfo(const json& req) const { return endpoints::roadmapInfo(context(), req); }
-json Engine::putScene(const std::string& name, const json& body) const { return endpoints::putScene(context(), name, body); }
-json Engine::getScene(const std::string& name) const { return endpoints::getScene(context(), name); }
-json Engine::deleteScene(const std::string& name) const { return endpoints::deleteScene(context(), name); }
-json Engine::listScenes() const { return endpoints::listScenes(context()); }
-BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots) const {
-  return endpoints::batch(context(), req, slots);
+json Engine::plan(const json& req, const RequestBounds& b) const {
+  return guarded([&] { return endpoints::plan(context(b), req); });
+}
+json Engine::ik(const json& req, const RequestBounds& b) const {
+  return guarded([&] { return endpoints::ik(context(b), req); });
+}
+json Engine::fk(const json& req, const RequestBounds& b) const {
+  return guarded([&] { return endpoints::fk(context(b), req); });
+}
+json Engine::reach(const json& req, const RequestBounds& b) const {
+  return guarded([&] { return endpoints::reach(context(b), req); });
+}
+json Engine::roadmapInfo(const json& req, const RequestBounds& b) const { return endpoints::roadmapInfo(context(b), req); }
+json Engine::putScene(const std::string& name, const json& body, const RequestBounds& b) const {
+  return endpoints::putScene(context(b), name, body);
+}
+json Engine::getScene(const std::string& name) const { return endpoints::getScene(context({}), name); }
+json Engine::deleteScene(const std::string& name) const { return endpoints::deleteScene(context({}), name); }
+json Engine::listScenes() const { return endpoints::listScenes(context({})); }
+BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots, const RequestBounds& b) const {
+  return endpoints::batch(context(b), req, slots);
 }
 
 }  // namespace roadmap

@@ -1,4 +1,5 @@
 // Obstacles of a request, parsed through a table keyed by "type".
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -13,12 +14,21 @@ using nlohmann::json;
 
 namespace {
 
-// What one request may still spend on point clouds, and how its clouds build their fields.
+// What one request (or scene) may still spend on point clouds, and how its clouds build their fields:
+// field.max_bytes is what all of its fields may hold together, field.deadline when reading must stop.
 struct ObstacleBudget {
   size_t points_left = 0;
   size_t max_points = 0;
   DistanceFieldOptions field;
+  size_t field_bytes_left = 0;
 };
+
+void checkDeadline(const ObstacleBudget& budget) {
+  if (budget.field.deadline.expired())
+    invalid(ErrorCode::DeadlineExceeded, budget.field.deadline.cancelled()
+                                             ? "the client closed its connection; the request was not read"
+                                             : "the request's deadline passed while its obstacles were read");
+}
 
 // options.voxel_size of a cloud: the limits of docs/http.md.
 constexpr double kMinVoxelSize = 1e-4, kMaxVoxelSize = 1.0;
@@ -89,9 +99,18 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
   if (pts.empty()) return nullptr;
   std::vector<Eigen::Vector3d> cloud;
   cloud.reserve(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
-  if (voxel > 0) cloud = downsampleToVoxels(cloud, voxel);
-  return std::make_shared<PointCloud>(std::move(cloud), radius, budget.field);
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i % 4096 == 0) checkDeadline(budget);
+    cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
+  }
+  // A repeated point costs a distance each time it is met and changes nothing.
+  cloud = voxel > 0 ? downsampleToVoxels(cloud, voxel) : withoutDuplicates(std::move(cloud));
+  DistanceFieldOptions field = budget.field;
+  field.max_bytes = budget.field_bytes_left;
+  auto out = std::make_shared<PointCloud>(std::move(cloud), radius, field);
+  if (out->field()) budget.field_bytes_left -= std::min(budget.field_bytes_left, out->field()->bytes());
+  checkDeadline(budget);
+  return out;
 }
 
 const ObstacleKind kObstacleKinds[] = {{"sphere", {"center", "radius"}, parseSphere},
@@ -128,8 +147,10 @@ std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& 
 
 }  // namespace
 
-DistanceFieldOptions fieldOptionsFor(const Roadmap& rm, const EngineLimits& limits, double arm_radius) {
+DistanceFieldOptions fieldOptionsFor(const Roadmap& rm, const EngineLimits& limits, double arm_radius,
+                                     const Deadline& deadline) {
   DistanceFieldOptions o;
+  o.deadline = deadline;
   if (limits.field_max_bytes == 0) return o;  // no field
   // Tips fill the box; the backbone's other points stay near it (a query beyond the field falls
   // back to the tree, so the margin only decides how often that happens).
@@ -148,9 +169,11 @@ ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_poin
   if (j->size() > max_obstacles)
     invalid(ErrorCode::TooManyObstacles,
             "obstacles holds " + std::to_string(j->size()) + " entries, at most " + std::to_string(max_obstacles));
-  ObstacleBudget budget{max_points, max_points, field};
-  for (size_t k = 0; k < j->size(); ++k)
+  ObstacleBudget budget{max_points, max_points, field, field.region.isEmpty() ? 0 : field.max_bytes};
+  for (size_t k = 0; k < j->size(); ++k) {
+    checkDeadline(budget);
     if (auto ob = parseObstacle((*j)[k], "obstacles[" + std::to_string(k) + "]", budget)) out.push_back(std::move(ob));
+  }
   return out;
 }
 

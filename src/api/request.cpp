@@ -23,8 +23,10 @@ uint32_t parseId(const json& j, const std::string& path, const Roadmap& rm) {
   return static_cast<uint32_t>(v);
 }
 
-// Section i of "lengths": its nearest sample ordinal; adds the squared snap distance to total2.
-int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& rm, double& total2) {
+// Section i of "lengths": its nearest sample ordinal; adds the squared snap distance to total2 and
+// sets *exact to the lengths as given when they lie inside the actuator range and the section's ellipse.
+int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& rm, double& total2,
+                        std::optional<SectionLengths>* exact) {
   const Discretization& disc = rm.record().disc;
   const double step = (disc.length_max - disc.length_min) / (disc.samples_per_actuator - 1);
   if (!sec.is_array() || (sec.size() != 2 && sec.size() != 3)) invalid(sp + " must be [l1, l2] or [l1, l2, l3]");
@@ -41,6 +43,10 @@ int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& r
             sp + " lies " + json(dist).dump() + " m from the nearest valid sample: outside the actuator range "
                  "or the valid ellipse");
   total2 += dist * dist;
+  // What ValidityChecker::withinActuatorLimits asks of a section.
+  const bool inside = l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min &&
+                      l2 <= disc.length_max && rm.robot().ellipse(l1, l2) >= 0.0;
+  if (inside) *exact = SectionLengths{l1, l2};
   return ordinal;
 }
 
@@ -48,11 +54,18 @@ ConfigSpec parseLengths(const json& lengths, const std::string& lp, const Roadma
   if (!lengths.is_array() || lengths.size() != kSections) invalid(lp + " must be an array of 3 sections");
   SectionOrdinals o;
   double total2 = 0;
-  for (int i = 0; i < kSections; ++i)
-    o.s[i] = parseSectionLengths(lengths[i], lp + "[" + std::to_string(i) + "]", rm, total2);
+  ArmLengths given{};
+  bool all_inside = true;
+  for (int i = 0; i < kSections; ++i) {
+    std::optional<SectionLengths> exact;
+    o.s[i] = parseSectionLengths(lengths[i], lp + "[" + std::to_string(i) + "]", rm, total2, &exact);
+    if (exact) given[i] = *exact;
+    all_inside = all_inside && exact.has_value();
+  }
   ConfigSpec c;
   c.id = rm.samples().encode(o);
   c.snap_distance = std::sqrt(total2);
+  if (all_inside) c.lengths = given;
   return c;
 }
 
@@ -154,7 +167,15 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
   return r;
 }
 
-QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits) {
+double requestedTimeoutMs(const json& req, const EngineLimits& limits) {
+  const json* options = req.is_object() ? field(req, "options") : nullptr;
+  const json* t = options && options->is_object() ? field(*options, "timeout_ms") : nullptr;
+  if (!t || !t->is_number()) return limits.default_timeout_ms;
+  const double ms = t->get<double>();
+  return ms > 0 && ms <= limits.max_timeout_ms ? ms : limits.default_timeout_ms;
+}
+
+QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits, const Deadline& deadline) {
   expectObject(req, "", {"start", "goal", "obstacles", "scene", "options"});
   QueryRequest q;
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
@@ -175,7 +196,7 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   const json* arm_radius = options && options->is_object() ? field(*options, "arm_radius") : nullptr;
   const double radius = arm_radius && arm_radius->is_number() ? std::clamp(arm_radius->get<double>(), 0.0, 1.0) : 0.0;
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points,
-                               fieldOptionsFor(rm, limits, std::isfinite(radius) ? radius : 0.0));
+                               fieldOptionsFor(rm, limits, std::isfinite(radius) ? radius : 0.0, deadline));
   q.options = parseOptions(options, limits);
   if (const json* scene = field(req, "scene")) {
     if (!scene->is_string() || !validSceneName(scene->get<std::string>()))

@@ -122,9 +122,8 @@ namespace {
 
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                                      const ValidityChecker& validity, Deadline deadline, size_t max_points,
-                                     const MotionClearance* polyline) {
+                                     const MotionClearance* polyline, TrajectoryPointBudget* budget) {
   auto t0 = std::chrono::steady_clock::now();
-  TrajectoryPointBudget* budget = TrajectoryBudgetScope::current();
   // No motion is shorter than the lower bound: a trajectory over the limits is refused before the blends'
   // collision check, which is most of the work (docs/spec.md 10.4).
   const double shortest = durationLowerBound(distinctWaypoints(waypoints), limits);

@@ -20,7 +20,7 @@ const char* methodName(Method m);
 // Scenes is /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2).
 enum class Responder { Engine, Health, Metrics, Batch, Static, Robots, Scenes };
 
-using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
+using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request, const RequestBounds& bounds) const;
 
 struct Route {
   const char* path;

@@ -64,7 +64,7 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
   // Bounds of the batch as a whole (docs/spec.md 10.5): its time, queue waits included, and the points of
   // all its trajectories, so that a batch never outlives the proxy in front nor holds an answer of
   // hundreds of megabytes.
-  const Deadline bound = Deadline::afterMs(c.limits.max_batch_ms).min(DeadlineScope::current());
+  const Deadline bound = c.bounds.after(c.limits.max_batch_ms);
   const std::string over_time = "the batch ran past its total time of " + json(c.limits.max_batch_ms).dump() +
                                 " ms (--max-batch-ms)";
   auto late = [&] { return bound.cancelled() ? std::string("the client closed its connection") : over_time; };
@@ -84,9 +84,9 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
         return;
       }
       Admitted slot{slots};
-      DeadlineScope within(bound);
-      TrajectoryBudgetScope budget(&points);
-      results[i] = plan(c, query);
+      Context within = c;  // the query's own deadline counts from its admission, within the batch's
+      within.bounds = RequestBounds{Deadline::Clock::now(), bound, &points};
+      results[i] = plan(within, query);
     } catch (const RequestError& e) {
       const bool batch_late = e.code == ErrorCode::DeadlineExceeded && bound.expired() && !bound.cancelled() &&
                               std::string(e.what()).rfind(late(), 0) != 0;

@@ -22,6 +22,7 @@ struct Context {
   const EngineLimits& limits;
   ThreadPool* pool;
   SceneStore* scenes;  // nullptr: no scenes (roadmap-query)
+  RequestBounds bounds;  // the request's arrival and the caller's bounds
 };
 
 // Everything the plan endpoint computed for one request: its render step's input.
@@ -40,7 +41,7 @@ struct PlanRun {
 // The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
 // request asks for it, its trajectory (throws as computeTrajectory).
 PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
-                      const Roadmap& roadmap, Deadline deadline);
+                      const Roadmap& roadmap, Deadline deadline, TrajectoryPointBudget* budget = nullptr);
 // The plan endpoint's render step: formats only.
 nlohmann::json renderPlan(const PlanRun& run, const Roadmap& roadmap);
 

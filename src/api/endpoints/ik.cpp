@@ -20,7 +20,7 @@ struct IkRun {
   std::shared_ptr<const Scene> scene;  // the scene the request named
 };
 
-IkRun run(const Context& c, QueryRequest q) {
+IkRun run(const Context& c, QueryRequest q, const Deadline& deadline) {
   if (q.start.is_point)
     throw RequestError(ErrorCode::StartConfigurationRequired,
                        "the IK baseline starts from a configuration: give start.id or start.lengths");
@@ -30,10 +30,10 @@ IkRun run(const Context& c, QueryRequest q) {
   const QueryRequest& rq = out.request;
   IkOptions opt;
   opt.max_iterations = c.limits.ik_max_iterations;
-  opt.deadline = Deadline::afterMs(rq.options.plan.timeout_ms).min(DeadlineScope::current());
+  opt.deadline = deadline;
   opt.direction = rq.goal_direction;
   const Roadmap& rm = c.roadmap;
-  const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius, deadline);
   out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
   if (out.result.status == PlanStatus::Timeout)
     throw RequestError(ErrorCode::DeadlineExceeded, opt.deadline.cancelled()
@@ -42,7 +42,7 @@ IkRun run(const Context& c, QueryRequest q) {
   MotionClearance verdict;  // of the motion through the iterates, certified by the IK run
   verdict.min_clearance = out.result.min_clearance;
   verdict.clear = out.result.reason != PlanReason::Collision;
-  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline, &verdict);
+  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline, &verdict, c.bounds.trajectory_points);
   return out;
 }
 
@@ -70,7 +70,8 @@ json ik(const Context& c, const json& request) {
     if (auto o = request.find("options"); o != request.end() && o->is_object() && o->contains("refine"))
       throw RequestError(ErrorCode::InvalidField, "options.refine applies to /v1/plan only; /v1/ik answers the "
                                                   "IK baseline's own iterates: remove it");
-  return render(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
+  const Deadline deadline = c.bounds.after(requestedTimeoutMs(request, c.limits));
+  return render(run(c, parseQueryRequest(request, c.roadmap, c.limits, deadline), deadline), c.roadmap);
 }
 
 }  // namespace roadmap::endpoints

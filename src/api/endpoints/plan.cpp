@@ -14,7 +14,7 @@ using nlohmann::json;
 
 namespace {
 
-PlanRun runWithObstacles(const Context& c, QueryRequest q) {
+PlanRun runWithObstacles(const Context& c, QueryRequest q, const Deadline& deadline) {
   PlanQuery pq;
   if (q.start.is_point) pq.start_point = q.start.point;
   else pq.start_id = q.start.id;
@@ -22,8 +22,6 @@ PlanRun runWithObstacles(const Context& c, QueryRequest q) {
   pq.goal_direction = q.goal_direction;
   pq.obstacles = q.obstacles;
   pq.options = q.options.plan;
-  // One for every stage of the query, within the caller's bound (a batch's total time, a client gone).
-  const Deadline deadline = Deadline::afterMs(pq.options.timeout_ms).min(DeadlineScope::current());
   if (!q.options.refine) {  // the default: the portfolio
     PortfolioOptions po;
     po.ik_max_iterations = c.limits.ik_max_iterations;
@@ -35,7 +33,8 @@ PlanRun runWithObstacles(const Context& c, QueryRequest q) {
     if (a.result.status == PlanStatus::Ok) path = a.path;
     PlanResult r = a.result;
     const bool cut_short = a.deadline_hit;
-    PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline);
+    PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline,
+                                c.bounds.trajectory_points);
     out.portfolio = std::move(a);
     out.deadline_hit = cut_short;
     return out;
@@ -47,14 +46,15 @@ PlanRun runWithObstacles(const Context& c, QueryRequest q) {
   std::optional<RefinedPath> refined;
   if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, *q.options.refine, deadline);
   const bool cut_short = r.status == PlanStatus::Ok && (r.deadline_hit || deadline.expired());
-  PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline);
+  PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline,
+                              c.bounds.trajectory_points);
   out.deadline_hit = cut_short;
   return out;
 }
 
-PlanRun run(const Context& c, QueryRequest q) {
+PlanRun run(const Context& c, QueryRequest q, const Deadline& deadline) {
   std::shared_ptr<const Scene> scene = attachScene(c, q);
-  PlanRun out = runWithObstacles(c, std::move(q));
+  PlanRun out = runWithObstacles(c, std::move(q), deadline);
   out.scene = std::move(scene);
   return out;
 }
@@ -117,7 +117,7 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
 }
 
 PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
-                      const Roadmap& rm, Deadline deadline) {
+                      const Roadmap& rm, Deadline deadline, TrajectoryPointBudget* budget) {
   PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt, std::nullopt, nullptr};
   if (out.result.status == PlanStatus::NoPath) return out;
   if (out.refined) {
@@ -129,12 +129,15 @@ PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<Ref
   // The answered motion is certified (docs/spec.md 10.1): the trajectory step may fall back on it.
   MotionClearance certified;
   certified.min_clearance = out.refined ? out.refined->min_clearance : out.result.stats.min_clearance;
-  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline, &certified);
+  out.trajectory = trajectoryOf(out.answered, out.request, rm, deadline, &certified, budget);
   return out;
 }
 
 json plan(const Context& c, const json& request) {
-  return renderPlan(run(c, parseQueryRequest(request, c.roadmap, c.limits)), c.roadmap);
+  // One deadline for every stage of the query, reading its body included, counted from its arrival and
+  // within the caller's bound (a batch's total time, a client gone).
+  const Deadline deadline = c.bounds.after(requestedTimeoutMs(request, c.limits));
+  return renderPlan(run(c, parseQueryRequest(request, c.roadmap, c.limits, deadline), deadline), c.roadmap);
 }
 
 }  // namespace roadmap::endpoints

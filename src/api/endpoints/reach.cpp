@@ -63,7 +63,7 @@ Reach run(const Context& c, const ReachRequest& q) {
   out.configs = ids.size();
   const size_t stride = std::max<size_t>(1, (ids.size() + kMaxDirections - 1) / kMaxDirections);
   // The server's default deadline, within the caller's bound (a client gone, a batch's time).
-  const Deadline deadline = Deadline::afterMs(c.limits.default_timeout_ms).min(DeadlineScope::current());
+  const Deadline deadline = c.bounds.after(c.limits.default_timeout_ms);
   for (size_t i = 0; i < ids.size(); ++i) {
     if (i % 4096 == 0 && deadline.expired())
       throw RequestError(ErrorCode::DeadlineExceeded, "the reach query exceeded its deadline");

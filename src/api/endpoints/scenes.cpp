@@ -75,9 +75,10 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   scene.space = spaceOf(c);
   scene.name = name;
   try {
-    // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md).
+    // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md). An upload
+    // has the default query deadline, from its arrival.
     scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
-                                     fieldOptionsFor(c.roadmap, c.limits, 0.0));
+                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.default_timeout_ms)));
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());

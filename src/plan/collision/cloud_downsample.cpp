@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <unordered_map>
+#include <unordered_set>
 
 namespace roadmap {
 
@@ -46,6 +48,38 @@ std::vector<Eigen::Vector3d> downsampleToVoxels(const std::vector<Eigen::Vector3
   out.reserve(indices.size());
   for (size_t i : indices) out.push_back(points[i]);
   return out;
+}
+
+namespace {
+
+struct PointKey {
+  uint64_t x, y, z;
+  bool operator==(const PointKey& o) const { return x == o.x && y == o.y && z == o.z; }
+};
+struct PointHash {
+  size_t operator()(const PointKey& k) const {
+    return static_cast<size_t>((k.x * 0x9E3779B97F4A7C15ull) ^ (k.y * 0xC2B2AE3D27D4EB4Full) ^
+                               (k.z * 0x165667B19E3779F9ull));
+  }
+};
+uint64_t bitsOf(double v) {
+  v += 0.0;  // -0 becomes +0
+  uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> withoutDuplicates(std::vector<Eigen::Vector3d> points) {
+  std::unordered_set<PointKey, PointHash> seen;
+  seen.reserve(points.size());
+  size_t kept = 0;
+  for (size_t i = 0; i < points.size(); ++i)
+    if (seen.insert({bitsOf(points[i].x()), bitsOf(points[i].y()), bitsOf(points[i].z())}).second)
+      points[kept++] = points[i];
+  points.resize(kept);
+  return points;
 }
 
 }  // namespace roadmap

@@ -49,16 +49,19 @@ void squaredDistance1d(const double* f, int n, double* d, int* v, double* z) {
 
 // One pass of the separable transform along the axis of `stride` (lines of n voxels), over
 // `lines` lines whose first voxels are given by first(line).
+// False when the deadline passed first (the grid is then unfinished).
 template <class First>
-void transformLines(std::vector<float>& grid, int n, size_t stride, size_t lines, First first) {
+bool transformLines(std::vector<float>& grid, int n, size_t stride, size_t lines, First first, const Deadline& deadline) {
   std::vector<double> f(n), d(n), z(n + 1);
   std::vector<int> v(n);
   for (size_t line = 0; line < lines; ++line) {
+    if (line % 1024 == 0 && deadline.expired()) return false;
     const size_t at = first(line);
     for (int q = 0; q < n; ++q) f[q] = grid[at + q * stride];
     squaredDistance1d(f.data(), n, d.data(), v.data(), z.data());
     for (int q = 0; q < n; ++q) grid[at + q * stride] = static_cast<float>(d[q]);
   }
+  return true;
 }
 
 float roundedDown(double x) {
@@ -120,9 +123,11 @@ std::unique_ptr<const DistanceField> DistanceField::build(const std::vector<Eige
     }
     if (inside) grid[(idx[2] * ny + idx[1]) * nx + idx[0]] = 0.0f;
   }
-  transformLines(grid, n[0], 1, ny * nz, [&](size_t line) { return line * nx; });
-  transformLines(grid, n[1], nx, nx * nz, [&](size_t line) { return (line / nx) * nx * ny + line % nx; });
-  transformLines(grid, n[2], nx * ny, nx * ny, [&](size_t line) { return line; });
+  const Deadline& deadline = options.deadline;
+  if (!transformLines(grid, n[0], 1, ny * nz, [&](size_t line) { return line * nx; }, deadline) ||
+      !transformLines(grid, n[1], nx, nx * nz, [&](size_t line) { return (line / nx) * nx * ny + line % nx; }, deadline) ||
+      !transformLines(grid, n[2], nx * ny, nx * ny, [&](size_t line) { return line; }, deadline))
+    return nullptr;
   for (float& g : grid)
     g = g < kFarSquared ? roundedDown(std::sqrt(double(g)) * voxel) : std::numeric_limits<float>::infinity();
   grid.shrink_to_fit();

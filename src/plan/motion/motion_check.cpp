@@ -19,13 +19,23 @@ constexpr uint64_t kMaxSplits = 100000;
 
 using PartDistances = PartClearances;
 
+// Obstacles between two looks at the deadline: a look costs a clock read, an obstacle at least a few.
+constexpr size_t kObstaclesPerDeadlineCheck = 8;
+
 // Smallest distance of every obstacle to each part of the arm in configuration q (+inf for absent parts).
+// Past the deadline: -inf everywhere (no verdict), and *timed_out set.
 PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
-                            uint64_t& evaluations) {
+                            uint64_t& evaluations, const Deadline& deadline, bool* timed_out) {
   PartDistances d;
   d.fill(kInf);
   ArmPose pose = forwardKinematics(q, robot);
-  for (const auto& ob : obstacles)
+  for (size_t k = 0; k < obstacles.size(); ++k) {
+    if (k % kObstaclesPerDeadlineCheck == 0 && deadline.expired()) {
+      d.fill(-kInf);
+      *timed_out = true;
+      return d;
+    }
+    const auto& ob = obstacles[k];
     for (int j = 0; j < kSections; ++j) {
       d[2 * j] = std::min(d[2 * j], ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.L));
       ++evaluations;
@@ -35,6 +45,7 @@ PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, 
         ++evaluations;
       }
     }
+  }
   return d;
 }
 
@@ -54,8 +65,8 @@ struct HigherBound {
 class MotionSearch {
  public:
   MotionSearch(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot, const ObstacleList& obstacles,
-               double arm_radius)
-      : a_(a), b_(b), robot_(robot), obstacles_(obstacles), arm_radius_(arm_radius) {
+               double arm_radius, const Deadline& deadline)
+      : a_(a), b_(b), robot_(robot), obstacles_(obstacles), arm_radius_(arm_radius), deadline_(deadline) {
     MotionSpeedBound speed = motionSpeedBound(a, b, robot);
     for (int j = 0; j < kSections; ++j) {
       speed_[2 * j] = speed.arc[j];
@@ -71,6 +82,7 @@ class MotionSearch {
                       const PartDistances* at_b = nullptr) {
     MotionClearance out;
     PartDistances d0 = at_a ? *at_a : distancesAt(0.0, out), d1 = at_b ? *at_b : distancesAt(1.0, out);
+    if (out.timed_out) return collided(out);
     upper_ = std::min(smallest(d0), smallest(d1)) - arm_radius_;
     if (upper_ < 0) return collided(out);
     // The cheap certificate (docs/motion.md): ends clear by more than any point can move, no sample needed.
@@ -96,6 +108,7 @@ class MotionSearch {
       open.pop();
       double mid = 0.5 * (top.s0 + top.s1);
       PartDistances dm = distancesAt(mid, out);
+      if (out.timed_out) return collided(out);
       upper_ = std::min(upper_, smallest(dm) - arm_radius_);
       if (upper_ < 0) return collided(out);
       open.push(interval(top.s0, mid, top.d0, dm));
@@ -107,7 +120,7 @@ class MotionSearch {
 
  private:
   PartDistances distancesAt(double s, MotionClearance& out) const {
-    return partDistances(interpolateLengths(a_, b_, s), robot_, obstacles_, out.evaluations);
+    return partDistances(interpolateLengths(a_, b_, s), robot_, obstacles_, out.evaluations, deadline_, &out.timed_out);
   }
 
   // A part's distance is speed-Lipschitz in s, so on [s0, s1] it is at least (d0 + d1 - speed (s1 - s0)) / 2.
@@ -123,7 +136,7 @@ class MotionSearch {
 
   MotionClearance collided(MotionClearance out) const {
     out.clear = false;
-    out.min_clearance = upper_;
+    out.min_clearance = out.timed_out ? -kInf : upper_;
     return out;
   }
 
@@ -132,6 +145,7 @@ class MotionSearch {
   const RobotDescription& robot_;
   const ObstacleList& obstacles_;
   double arm_radius_;
+  const Deadline& deadline_;
   std::array<double, kParts> speed_{};
   double max_speed_ = 0;
   double upper_ = kInf;
@@ -167,34 +181,36 @@ MotionSpeedBound motionSpeedBound(const ArmLengths& a, const ArmLengths& b, cons
 }
 
 MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
-                            const ObstacleList& obstacles, double arm_radius) {
+                            const ObstacleList& obstacles, double arm_radius, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius).run(kInf, kClearanceTolerance);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(kInf, kClearanceTolerance);
 }
 
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
-                              const ObstacleList& obstacles, double arm_radius) {
+                              const ObstacleList& obstacles, double arm_radius, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius).run(0.0, kClearanceTolerance);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(0.0, kClearanceTolerance);
 }
 
-PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles) {
+PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
+                              const Deadline& deadline) {
   uint64_t evaluations = 0;
-  return partDistances(q, robot, obstacles, evaluations);
+  bool timed_out = false;
+  return partDistances(q, robot, obstacles, evaluations, deadline, &timed_out);
 }
 
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius, const PartClearances& at_a,
-                              const PartClearances& at_b) {
+                              const PartClearances& at_b, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius).run(0.0, kClearanceTolerance, &at_a, &at_b);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(0.0, kClearanceTolerance, &at_a, &at_b);
 }
 
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
                           const ObstacleList& obstacles, double arm_radius, Deadline deadline) {
   MotionClearance total;
   if (obstacles.empty() || path.empty()) return total;
-  if (path.size() == 1) return checkMotion(path[0], path[0], robot, obstacles, arm_radius);
+  if (path.size() == 1) return checkMotion(path[0], path[0], robot, obstacles, arm_radius, deadline);
   // First certify every motion; then sharpen only the motions whose bound may hold the path's minimum.
   std::vector<MotionClearance> first(path.size() - 1);
   double sampled = kInf;
@@ -204,9 +220,14 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
       total.timed_out = true;
       return total;
     }
-    MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius);
+    MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius, deadline);
     first[i] = search.run(0.0, kClearanceTolerance);
     total.evaluations += first[i].evaluations;
+    if (first[i].timed_out) {
+      total.clear = false;
+      total.timed_out = true;
+      return total;
+    }
     sampled = std::min(sampled, search.sampledClearance());
     if (!first[i].clear) {
       total.clear = false;
@@ -218,8 +239,11 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
   for (size_t i = 0; i + 1 < path.size(); ++i) {
     MotionClearance c = first[i];
     if (c.min_clearance < sampled - kClearanceTolerance && !deadline.expired()) {  // else a lower bound only
-      c = MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius).run(sampled, kClearanceTolerance);
-      total.evaluations += c.evaluations;
+      // The sharpening stops at the deadline too; the first pass's certified bound then stands.
+      const MotionClearance sharp =
+          MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline).run(sampled, kClearanceTolerance);
+      total.evaluations += sharp.evaluations;
+      if (!sharp.timed_out) c = sharp;
     }
     total.min_clearance = std::min(total.min_clearance, c.min_clearance);
   }

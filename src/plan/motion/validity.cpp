@@ -20,24 +20,24 @@ bool ValidityChecker::isValid(const ArmLengths& q) const {
 }
 
 bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b) const {
-  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_).clear;
+  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, deadline_).clear;
 }
 
 bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b, const PartClearances& at_a,
                                     const PartClearances& at_b) const {
-  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, at_a, at_b).clear;
+  return obstacles_->empty() || certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, at_a, at_b, deadline_).clear;
 }
 
 PartClearances ValidityChecker::partClearances(const ArmLengths& q) const {
-  return roadmap::partClearances(q, *robot_, *obstacles_);
+  return roadmap::partClearances(q, *robot_, *obstacles_, deadline_);
 }
 
 MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmLengths& b) const {
-  return checkMotion(a, b, *robot_, *obstacles_, arm_radius_);
+  return checkMotion(a, b, *robot_, *obstacles_, arm_radius_, deadline_);
 }
 
 MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path, Deadline deadline) const {
-  return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline);
+  return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline.min(deadline_));
 }
 
 }  // namespace roadmap

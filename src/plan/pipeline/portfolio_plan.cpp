@@ -29,7 +29,7 @@ std::vector<CubeKey> tipCubes(const std::vector<ArmLengths>& path, const Roadmap
 std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, const CubeKey& goal_cube,
                                    Deadline deadline, int max_iterations) {
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
   IkOptions opt;
   opt.max_iterations = max_iterations;
   opt.deadline = deadline;
@@ -76,12 +76,24 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
     return out;
   };
 
+  // max_step bounds the grid steps between consecutive waypoints, which only the roadmap's own pairs keep:
+  // the answer is the exact layered one, unrefined.
+  if (q.options.max_step) {
+    out.result = planner.plan(q, deadline);
+    if (out.result.status != PlanStatus::Ok) return finish();
+    out.stage = PortfolioStage::Roadmap;
+    out.deadline_hit = out.result.deadline_hit;
+    out.optimal = !out.result.deadline_hit;
+    if (out.optimal) out.roadmap_cost = out.result.cost;
+    out.path = refineAnswer(planner, q, out.result, RefineMode::None, deadline, nullptr, /*ik_seed=*/false);
+    return finish();
+  }
   // Start and goal in one cube: planDirect runs the roadmap query itself.
   const CubeKey start_cube = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const bool same_cube = start_cube == goal_cube;
   PlanResult direct = planner.planDirect(q, deadline, options.direct_rejections);
   out.result = direct;
-  out.lower_bound = q.options.max_step || same_cube ? INFINITY : direct.lower_bound;
+  out.lower_bound = same_cube ? INFINITY : direct.lower_bound;
   if (direct.status == PlanStatus::Timeout) return finish();
   if (direct.status == PlanStatus::NoPath && !(same_cube && direct.reason == PlanReason::Disconnected)) return finish();
   if (direct.status == PlanStatus::Ok) {

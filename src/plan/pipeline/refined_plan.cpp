@@ -8,7 +8,7 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
                          Deadline deadline, PathSolverFn solver, bool ik_seed) {
   const auto t0 = std::chrono::steady_clock::now();
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, query.obstacles, query.options.arm_radius);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, query.obstacles, query.options.arm_radius, deadline);
   RefineRequest rq;
   rq.validity = &validity;
   rq.disc = rm.record().disc;

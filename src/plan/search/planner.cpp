@@ -238,7 +238,7 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
                               Deadline deadline, const std::vector<const std::vector<uint32_t>*>& layer_ids,
                               uint64_t max_rejections, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius);
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
   ClearLayeredSearchInput in;
   in.layers = &layer_ids;
   for (const auto* ids : layer_ids) in.points.push_back(pointsOf(planner, *ids, q.options));

@@ -26,15 +26,17 @@ double armDisplacementBound(double deviation, const RobotDescription& robot) {
 
 void merge(MotionClearance& total, const MotionClearance& part) {
   total.clear = total.clear && part.clear;
+  total.timed_out = total.timed_out || part.timed_out;
   total.min_clearance = std::min(total.min_clearance, part.min_clearance);
   total.evaluations += part.evaluations;
 }
 
-MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity) {
+MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity, const Deadline& deadline) {
   const RobotDescription& robot = validity.robot();
   const ObstacleList& obstacles = validity.obstacles();
   const double arm_radius = validity.armRadius();
-  if (p.corner < 0) return certifyMotion(armLengths(p.at(0)), armLengths(p.at(p.length)), robot, obstacles, arm_radius);
+  if (p.corner < 0)
+    return certifyMotion(armLengths(p.at(0)), armLengths(p.at(p.length)), robot, obstacles, arm_radius, deadline);
   // A chord of length h deviates from the parabola by |q''| h^2 / 8.
   const double bend = p.curvature.cwiseAbs().maxCoeff();
   const int chords = std::max(1, static_cast<int>(std::ceil(p.length * std::sqrt(bend / (8 * kChordDeviation)))));
@@ -43,7 +45,7 @@ MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity) 
   MotionClearance total;
   for (int i = 0; i < chords && total.clear; ++i)
     merge(total, certifyMotion(armLengths(p.at(i * h)), armLengths(p.at(i + 1 == chords ? p.length : (i + 1) * h)),
-                             robot, obstacles, arm_radius + grow));
+                             robot, obstacles, arm_radius + grow, deadline));
   return total;
 }
 
@@ -58,7 +60,14 @@ PathClearance checkBlendedPath(const BlendedPath& path, const ValidityChecker& v
       out.piece_clear.resize(path.pieces.size(), false);
       break;
     }
-    MotionClearance c = validity.hasObstacles() ? checkPiece(p, validity) : MotionClearance{};
+    const Deadline both = deadline.min(validity.deadline());
+    MotionClearance c = validity.hasObstacles() ? checkPiece(p, validity, both) : MotionClearance{};
+    if (c.timed_out) {  // this piece and the rest unchecked: not certified
+      out.timed_out = true;
+      out.total.clear = false;
+      out.piece_clear.resize(path.pieces.size(), false);
+      break;
+    }
     out.piece_clear.push_back(c.clear);
     merge(out.total, c);
   }

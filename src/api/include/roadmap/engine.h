@@ -15,6 +15,7 @@
 #include "roadmap/planner.h"
 #include "roadmap/reader.h"
 #include "roadmap/request.h"
+#include "roadmap/request_bounds.h"
 #include "roadmap/scene_store.h"
 #include "roadmap/thread_pool.h"
 
@@ -57,22 +58,24 @@ class Engine {
 
   // One per endpoint, all of one signature (the server's route table points at them), each a row over
   // its unit in src/api/endpoints/ (parse, run, render). Each throws RequestError for a request it
-  // cannot answer (the message names the field), store_damaged when the store fails under it.
-  nlohmann::json plan(const nlohmann::json& request) const;
-  nlohmann::json ik(const nlohmann::json& request) const;
-  nlohmann::json fk(const nlohmann::json& request) const;
-  nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr) const;
+  // cannot answer (the message names the field), store_damaged when the store fails under it, and
+  // deadline_exceeded once `bounds` (the request's arrival plus its timeout, the caller's outer bound)
+  // expire before an answer exists; parsing spends from the same deadline.
+  nlohmann::json plan(const nlohmann::json& request, const RequestBounds& bounds = {}) const;
+  nlohmann::json ik(const nlohmann::json& request, const RequestBounds& bounds = {}) const;
+  nlohmann::json fk(const nlohmann::json& request, const RequestBounds& bounds = {}) const;
+  nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr, const RequestBounds& bounds = {}) const;
   // POST /v1/reach (docs/spec.md 12.4): the tip directions of the configurations of a point's cube.
-  nlohmann::json reach(const nlohmann::json& request) const;
+  nlohmann::json reach(const nlohmann::json& request, const RequestBounds& bounds = {}) const;
   // POST /v1/plan/batch (docs/spec.md 10.5): `request` is {"queries": [...], "options": {...}}; throws
   // RequestError for a malformed batch (no queries, more than limits().max_batch). One bad query never
   // fails the others. Each query is admitted through `slots`; blocks while they wait. The batch as a
-  // whole ends within limits().max_batch_ms (and DeadlineScope::current()): the queries not done by
+  // whole ends within limits().max_batch_ms of its arrival (and bounds.outer): the queries not done by
   // then answer deadline_exceeded; its trajectories hold at most limits().max_batch_points together.
-  BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots) const;
+  BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots, const RequestBounds& bounds = {}) const;
   // /v1/scenes (docs/spec.md 12.2). `name` comes from the path; each throws RequestError
   // (invalid_scene_name, scene_not_found, scene_too_large, the obstacles' errors).
-  nlohmann::json putScene(const std::string& name, const nlohmann::json& body) const;
+  nlohmann::json putScene(const std::string& name, const nlohmann::json& body, const RequestBounds& bounds = {}) const;
   nlohmann::json getScene(const std::string& name) const;
   nlohmann::json deleteScene(const std::string& name) const;
   nlohmann::json listScenes() const;
@@ -87,7 +90,7 @@ class Engine {
   EngineLimits limits_;
   std::shared_ptr<SceneStore> scenes_;
 
-  endpoints::Context context() const;  // what every endpoint answers from
+  endpoints::Context context(const RequestBounds& bounds) const;  // what every endpoint answers from
 };
 
 }  // namespace roadmap

@@ -24,8 +24,8 @@ namespace roadmap {
 struct EngineLimits {
   size_t max_obstacles = 64;
   size_t max_points = 100000;  // points of all "points" obstacles of one query
-  // The point clouds' distance fields (docs/obstacles.md): voxel (0: chosen per cloud) and memory
-  // of one field (0: no field).
+  // The point clouds' distance fields (docs/obstacles.md): voxel (0: chosen per cloud) and the memory
+  // all fields of one query, or of one scene, hold together (0: no field).
   double field_voxel_size = 0;
   size_t field_max_bytes = size_t{32} << 20;
   int max_json_depth = 32;
@@ -45,6 +45,7 @@ struct ConfigSpec {
   uint32_t id = 0;
   Eigen::Vector3d point = Eigen::Vector3d::Zero();
   std::optional<double> snap_distance;  // for lengths: distance to the sample taken
+  std::optional<ArmLengths> lengths;    // for lengths: as given (l3 implied), inside the range and ellipses
 };
 
 // "options" of plan and ik requests; fields and their checks: the table in request.cpp.
@@ -72,7 +73,12 @@ struct QueryRequest {
 // not an object become RequestError. Never throws anything else.
 nlohmann::json parseRequestBody(const std::string& body, int max_depth);
 
-QueryRequest parseQueryRequest(const nlohmann::json& request, const Roadmap& roadmap, const EngineLimits& limits);
+// `deadline`: when reading must stop (deadline_exceeded), as the request's deadline counts from its arrival.
+QueryRequest parseQueryRequest(const nlohmann::json& request, const Roadmap& roadmap, const EngineLimits& limits,
+                               const Deadline& deadline = Deadline());
+// The request's options.timeout_ms as far as it can be read, else the default: the deadline parsing spends
+// from (the options are checked in full by parseQueryRequest).
+double requestedTimeoutMs(const nlohmann::json& request, const EngineLimits& limits);
 // The body of /v1/fk: {"config": {"id"} or {"lengths"}}.
 ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap);
 
@@ -80,11 +86,14 @@ ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap)
 ConfigSpec parseConfig(const nlohmann::json& j, const std::string& path, bool allow_point, const Roadmap& roadmap);
 RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits);  // nullptr: defaults
 // Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none. Point clouds
-// build their distance field with `field` (an empty region: none).
+// build their distance fields with `field` (an empty region: none), all of them together within
+// field.max_bytes (a cloud's field is coarsened, or left out, before it is allocated). Repeated points
+// are read once. Throws deadline_exceeded once field.deadline passes.
 ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points,
                             const DistanceFieldOptions& field = {});
 // The distance field of the point clouds of queries on `roadmap`: over the bounding box of its
-// tips grown by a margin the arm's body stays within.
-DistanceFieldOptions fieldOptionsFor(const Roadmap& roadmap, const EngineLimits& limits, double arm_radius);
+// tips grown by a margin the arm's body stays within; reading stops at `deadline`.
+DistanceFieldOptions fieldOptionsFor(const Roadmap& roadmap, const EngineLimits& limits, double arm_radius,
+                                     const Deadline& deadline = Deadline());
 
 }  // namespace roadmap

@@ -47,34 +47,17 @@ class TrajectoryPointBudget {
   std::atomic<size_t> used_{0};
 };
 
-// The budget the trajectories computed on this thread take from while the scope lives (a batch's
-// queries); none outside a scope.
-class TrajectoryBudgetScope {
- public:
-  explicit TrajectoryBudgetScope(TrajectoryPointBudget* budget) : previous_(slot()) { slot() = budget; }
-  ~TrajectoryBudgetScope() { slot() = previous_; }
-  TrajectoryBudgetScope(const TrajectoryBudgetScope&) = delete;
-  TrajectoryBudgetScope& operator=(const TrajectoryBudgetScope&) = delete;
-  static TrajectoryPointBudget* current() { return slot(); }
-
- private:
-  static TrajectoryPointBudget*& slot() {
-    static thread_local TrajectoryPointBudget* budget = nullptr;
-    return budget;
-  }
-  TrajectoryPointBudget* previous_;
-};
-
 // Plans, validates and samples the motion through `waypoints` (all the computing; an endpoint's run
 // step calls it). polyline: the certified verdict on the waypoints' own motion, when the caller has
 // one (planMotion then stops at every corner if the deadline passes). Throws RequestError
 // too_many_points (naming options.trajectory.dt) when the samples would be more than max_points (checked
 // first against the duration's lower bound, before any collision check), or more than the points left in
-// the TrajectoryBudgetScope's budget, and deadline_exceeded when the deadline passes before any motion is
+// `budget` (a batch's, when given), and deadline_exceeded when the deadline passes before any motion is
 // certified.
 ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
                                      const ValidityChecker& validity, Deadline deadline, size_t max_points,
-                                     const MotionClearance* polyline = nullptr);
+                                     const MotionClearance* polyline = nullptr,
+                                     TrajectoryPointBudget* budget = nullptr);
 
 // The answer's "trajectory" field; formats only.
 nlohmann::json renderTrajectory(const ComputedTrajectory& trajectory);

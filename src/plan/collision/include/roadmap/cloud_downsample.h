@@ -12,4 +12,8 @@ namespace roadmap {
 // kept points are a subset of the input, in input order. Precondition: voxel > 0 and finite.
 std::vector<Eigen::Vector3d> downsampleToVoxels(const std::vector<Eigen::Vector3d>& points, double voxel);
 
+// The points without exact repeats (equal coordinates; -0 equals 0): the first of each kept, in input
+// order. The same cloud as an obstacle (a point twice is one point), at the cost of one point each.
+std::vector<Eigen::Vector3d> withoutDuplicates(std::vector<Eigen::Vector3d> points);
+
 }  // namespace roadmap

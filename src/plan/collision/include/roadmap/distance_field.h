@@ -11,6 +11,8 @@
 
 #include <Eigen/Geometry>
 
+#include "roadmap/deadline.h"
+
 namespace roadmap {
 
 // How a point cloud obstacle builds its field. An empty region builds none.
@@ -19,6 +21,7 @@ struct DistanceFieldOptions {
   double voxel_size = 0;       // metres; 0: chosen from the cloud (chooseVoxelSize)
   size_t max_bytes = size_t{32} << 20;  // the field's memory; coarser voxels (or no field) beyond it
   double arm_radius = 0;       // expected arm radius, for the automatic voxel size
+  Deadline deadline;           // past it no field is built (the cloud stays exact, only slower)
 };
 
 // The voxels the field never goes below or above, metres (docs/obstacles.md).
@@ -32,8 +35,9 @@ double chooseVoxelSize(double point_radius, double arm_radius);
 class DistanceField {
  public:
   // The field over `points` in `box` (clipped to the cloud's bounding box grown by `margin`),
-  // with voxels of `voxel` metres grown by 1.25x until the grid fits max_bytes; nullptr when
-  // the box is empty or the voxels would exceed kFieldMaxVoxel.
+  // with voxels of `voxel` metres grown by 1.25x until the grid fits max_bytes (decided before any
+  // allocation); nullptr when the box is empty, the voxels would exceed kFieldMaxVoxel, or the
+  // options' deadline passes while it is built.
   static std::unique_ptr<const DistanceField> build(const std::vector<Eigen::Vector3d>& points,
                                                     const DistanceFieldOptions& options, double margin);
 

@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <memory>
 
 namespace roadmap {
@@ -55,26 +56,6 @@ class Deadline {
  private:
   Clock::time_point at_ = Clock::time_point::max();
   CancelFlag cancel_;
-};
-
-// A bound the caller puts on every query it runs on this thread while the scope lives: a batch's
-// total time, a client that went away. Endpoints take the earlier of their own deadline and
-// DeadlineScope::current(). Scopes nest (the inner one should already include the outer).
-class DeadlineScope {
- public:
-  explicit DeadlineScope(Deadline bound) : previous_(slot()) { slot() = bound; }
-  ~DeadlineScope() { slot() = previous_; }
-  DeadlineScope(const DeadlineScope&) = delete;
-  DeadlineScope& operator=(const DeadlineScope&) = delete;
-  // Never expires outside any scope.
-  static Deadline current() { return slot(); }
-
- private:
-  static Deadline& slot() {
-    static thread_local Deadline bound;
-    return bound;
-  }
-  Deadline previous_;
 };
 
 }  // namespace roadmap

@@ -36,14 +36,15 @@ struct MotionClearance {
   bool clear = true;               // certified: every configuration on the segment is clear
   double min_clearance = INFINITY; // lower bound of the smallest obstacle distance minus arm_radius along the segment (metres)
   uint64_t evaluations = 0;        // distance evaluations spent
-  bool timed_out = false;          // checkPath: the deadline passed before every motion was certified (clear false)
+  bool timed_out = false;          // the deadline passed before the verdict: clear false, min_clearance -inf
 };
 
 // Certified check of the linear actuator-space motion a -> b. Conservative: `clear` is never true for a motion
 // that touches an obstacle under arbitrarily dense sampling. When clear, min_clearance is within
 // kClearanceTolerance of the true smallest clearance; when not clear it is <= 0 (a lower bound only).
+// Every check stops once `deadline` passes (looking at it every few obstacles): timed_out, not clear.
 MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
-                            const ObstacleList& obstacles, double arm_radius);
+                            const ObstacleList& obstacles, double arm_radius, const Deadline& deadline = Deadline());
 // The same for a whole path (consecutive pairs); min_clearance is the smallest over the path. Past the
 // deadline, before every motion is certified: timed_out (and clear false); after, min_clearance may stay a
 // lower bound coarser than kClearanceTolerance.
@@ -53,18 +54,20 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
 // Only the verdict: stops at the first certificate (min_clearance then only a positive lower bound). The
 // cheapest form, for planners that check many candidate motions.
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
-                              const ObstacleList& obstacles, double arm_radius);
+                              const ObstacleList& obstacles, double arm_radius, const Deadline& deadline = Deadline());
 
 // The smallest obstacle distance (not minus arm_radius) to each part of the arm in configuration q: arc j at
 // 2 j, the joint segment after it at 2 j + 1 (+inf when sigma = 0 or without obstacles). What a motion check
 // evaluates at the ends of a motion; a search that checks many motions sharing an end computes it once.
 using PartClearances = std::array<double, 2 * kSections>;
-PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles);
+// Past the deadline: -inf for every part (no verdict).
+PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
+                              const Deadline& deadline = Deadline());
 // certifyMotion with the ends' part distances given (partClearances(a), partClearances(b) for the same robot
 // and obstacles): the same verdict and min_clearance, and evaluations without the ends'.
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius, const PartClearances& at_a,
-                              const PartClearances& at_b);
+                              const PartClearances& at_b, const Deadline& deadline = Deadline());
 
 // Accuracy of a reported min_clearance (metres).
 constexpr double kClearanceTolerance = 1e-5;

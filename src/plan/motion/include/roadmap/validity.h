@@ -3,6 +3,7 @@
 // questions every planner asks of them. "Valid" is docs/spec.md 10.1: inside every section's ellipse
 // and the actuator range, and the backbone (grown by arm_radius) clear of every obstacle; a motion is
 // the linear actuator-space motion between two configurations, certified (motion_check.h).
+// Its deadline bounds every motion check it runs: past it, a motion has no verdict and is not valid.
 // Holds references: the robot and the obstacles must outlive it. Immutable; thread-safe.
 #pragma once
 
@@ -18,17 +19,18 @@ namespace roadmap {
 class ValidityChecker {
  public:
   ValidityChecker(const RobotDescription& robot, double length_min, double length_max, const ObstacleList& obstacles,
-                  double arm_radius)
+                  double arm_radius, Deadline deadline = Deadline())
       : robot_(&robot), length_min_(length_min), length_max_(length_max), obstacles_(&obstacles),
-        arm_radius_(arm_radius) {}
+        arm_radius_(arm_radius), deadline_(std::move(deadline)) {}
   ValidityChecker(const RobotDescription& robot, const Discretization& disc, const ObstacleList& obstacles,
-                  double arm_radius)
-      : ValidityChecker(robot, disc.length_min, disc.length_max, obstacles, arm_radius) {}
+                  double arm_radius, Deadline deadline = Deadline())
+      : ValidityChecker(robot, disc.length_min, disc.length_max, obstacles, arm_radius, std::move(deadline)) {}
 
   const RobotDescription& robot() const { return *robot_; }
   const ObstacleList& obstacles() const { return *obstacles_; }
   double armRadius() const { return arm_radius_; }
   bool hasObstacles() const { return !obstacles_->empty(); }
+  const Deadline& deadline() const { return deadline_; }
 
   // Every actuator length within the range and every section inside its ellipse.
   bool withinActuatorLimits(const ArmLengths& q) const;
@@ -51,6 +53,7 @@ class ValidityChecker {
   double length_min_, length_max_;
   const ObstacleList* obstacles_;
   double arm_radius_;
+  Deadline deadline_;
 };
 
 }  // namespace roadmap

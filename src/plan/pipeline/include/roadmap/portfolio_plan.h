@@ -8,9 +8,9 @@
 //            portfolio complete.
 // It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
-// motion was refused). With max_step that pair bounds nothing (the roadmap's paths may use other pairs),
-// and with start and goal in one cube the direct stage is the roadmap query: the bound is then unknown
-// (+inf) and every stage runs. Past the deadline: the cheapest answer of the stages run so far, a search
+// motion was refused). With start and goal in one cube the direct stage is the roadmap query: the bound is
+// then unknown (+inf) and every stage runs. With max_step only the roadmap stage runs, unrefined: only
+// the roadmap's pairs keep within it. Past the deadline: the cheapest answer of the stages run so far, a search
 // stopped at its incumbent included (deadline_hit); Timeout only when none has a certified path. Thread-safe (the planner is immutable).
 #pragma once
 
