@@ -19,6 +19,8 @@ int httpStatus(ErrorCode code) {
     case ErrorCode::InvalidPath:
     case ErrorCode::InvalidHeader:
     case ErrorCode::BadRequest: return 400;
+    case ErrorCode::Unauthorized: return 401;
+    case ErrorCode::Forbidden: return 403;
     case ErrorCode::NotFound:
     case ErrorCode::SceneNotFound:
     case ErrorCode::RobotNotFound: return 404;

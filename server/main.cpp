@@ -50,6 +50,12 @@ const char* kUsage =
     "  --no-verify            skip the checksum pass over the shards at load\n"
     "  --port-file PATH       write the bound port to PATH once listening (for port 0)\n"
     "  --web DIR              the viewer's static files, served at / (default: the project's web/)\n"
+    "  --auth-tokens FILE     access control: lines TOKEN CLIENT SCOPES (scopes read,write; '#' comments);\n"
+    "                         every request but health, metrics and the viewer's files then needs\n"
+    "                         Authorization: Bearer TOKEN (read: queries and GETs, write: PUT/DELETE of scenes).\n"
+    "                         Scenes belong to their client; each writing client has an equal share of\n"
+    "                         --scene-budget-mb and --max-scenes. Reread on SIGHUP (docs/http.md)\n"
+    "  --auth-health          with --auth-tokens: health and metrics need the read scope too\n"
     "Every route but /metrics and /v1/robots also answers under /v1/robots/NAME/ for each robot of the\n"
     "store; unprefixed, for its default robot. The default robot is mapped at start, the others on first use.\n"
     "Signals: SIGHUP rechecks every robot (a rebuilt one is switched to, new robots appear), SIGTERM/SIGINT\n"
@@ -101,6 +107,10 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.web_dir = cl.has("web") ? cl.str("web", "") : defaultWebDir(argv0);
   if (cl.has("web") && !StaticFiles(c.web_dir).enabled())
     throw UsageError("--web " + c.web_dir + " is not a directory");
+  c.auth_tokens = cl.str("auth-tokens", "");
+  if (cl.has("auth-tokens") && c.auth_tokens.empty()) throw UsageError("--auth-tokens needs a file");
+  c.auth_health = cl.has("auth-health");
+  if (c.auth_health && c.auth_tokens.empty()) throw UsageError("--auth-health needs --auth-tokens FILE");
   if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
     throw UsageError("--timeout-ms exceeds --max-timeout-ms");
   return c;
@@ -125,6 +135,7 @@ void handleSignals(QueryServer& server, sigset_t signals) {
       int sig = 0;
       if (sigwait(&signals, &sig) != 0) continue;
       if (sig == SIGHUP) {
+        std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reloadAccess().c_str());
         try {
           std::fprintf(stderr, "roadmap-server: SIGHUP: %s\n", server.reload().c_str());
         } catch (const std::exception& e) {
@@ -153,8 +164,8 @@ int main(int argc, char** argv) {
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
                     "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "scene-budget-mb", "max-scenes", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
-                    "keep-alive-timeout", "port-file", "web"},
-                   {"no-verify"});
+                    "keep-alive-timeout", "port-file", "web", "auth-tokens"},
+                   {"no-verify", "auth-health"});
     ServerConfig c = configOf(cl, argv[0]);
     // A query runs on whichever HTTP thread took it; glibc would give each thread its own malloc arena and
     // keep every arena's freed memory (32 clients: +713 MB in 30 s). Two arenas shared by all: +67 MB.
@@ -174,6 +185,7 @@ int main(int argc, char** argv) {
     int port = server.bind();
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
     std::fprintf(stderr, "roadmap-server: viewer %s\n", c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
+    std::fprintf(stderr, "roadmap-server: %s\n", server.describeAccess().c_str());
     if (cl.has("port-file")) writePortFile(cl.str("port-file", ""), port);
     loadInBackground(server);
     handleSignals(server, signals);

@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "roadmap-query: internal error in %s\n", printable(e, 1000).c_str());
         answer = std::move(out.body);
       } else {
-        answer = (engine.*(route->call))(req);
+        answer = (engine.*(route->call))(req, "");
       }
     } catch (const RequestError& e) {
       answer = errorBody(e.code, e.what());

@@ -49,6 +49,8 @@ std::string requestId(const httplib::Request& req, uint64_t n) {
 // Per worker thread: when the request being served started, for the access log.
 thread_local Clock::time_point t_started;
 thread_local bool t_active = false;
+// Per worker thread: the client of the request being served, from its token (refuseAccess).
+thread_local std::string t_client;
 
 }  // namespace
 
@@ -64,10 +66,20 @@ QueryServer::QueryServer(ServerConfig config)
       scenes_(std::make_shared<SceneStore>(config_.scenes)),
       robots_(config_.data_dir, openOptions(config_), &pool_, config_.limits, scenes_),
       admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
-      started_(Clock::now()), static_files_(config_.web_dir) {
+      started_(Clock::now()), static_files_(config_.web_dir),
+      access_(config_.auth_tokens.empty() ? AccessControl() : AccessControl(config_.auth_tokens, config_.scenes.max_scenes)) {
   if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
+  if (access_.enabled()) scenes_->divideAmong(access_.table()->writers);
   installRoutes();
 }
+
+std::string QueryServer::reloadAccess() {
+  const std::string outcome = access_.reload();
+  if (access_.enabled()) scenes_->divideAmong(access_.table()->writers);
+  return outcome;
+}
+
+const std::string& QueryServer::clientOf(const httplib::Request&) { return t_client; }
 
 QueryServer::~QueryServer() = default;
 
@@ -128,6 +140,7 @@ void QueryServer::installRoutes() {
   http_->set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
     t_started = Clock::now();
     t_active = true;
+    t_client.clear();
     res.set_header("X-Request-Id", requestId(req, ++request_counter_));
     // Range is ignored: every answer is the whole body, once, with 200. cpp-httplib 0.11.4 would build
     // one part per range, unmerged and unbounded (1,000 "0-" ranges in a 3 KB header: 600 MB). It parses
@@ -220,8 +233,29 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
     replyError(res, ErrorCode::MethodNotAllowed, printable(req.path) + " accepts " + allow + " only");
     return true;
   }
+  if (refuseAccess(req, res, *route, *method)) return true;
   const size_t max_body = route->responder == Responder::Scenes ? config_.max_scene_body_bytes : config_.max_body_bytes;
   return takesBody(*method) && refuseBody(req, res, max_body);
+}
+
+// Before the body is read: a request without the scope it needs is never read further.
+bool QueryServer::refuseAccess(const httplib::Request& req, httplib::Response& res, const Route& route,
+                               Method method) const {
+  if (!access_.enabled() || route.responder == Responder::Static) return false;
+  const bool open = route.responder == Responder::Health || route.responder == Responder::Metrics;
+  if (open && !config_.auth_health) return false;
+  std::vector<std::string> given;
+  for (size_t i = 0, n = req.get_header_value_count("Authorization"); i < n; ++i)
+    given.push_back(req.get_header_value("Authorization", i));
+  const bool writes = method == Method::Put || method == Method::Delete;
+  AccessDecision d = access_.check(given, writes ? kWrite : kRead);
+  if (d.status == 200) {
+    t_client = std::move(d.client);
+    return false;
+  }
+  if (d.status == 401) res.set_header("WWW-Authenticate", "Bearer realm=\"roadmap\"");
+  replyError(res, d.status == 401 ? ErrorCode::Unauthorized : ErrorCode::Forbidden, d.message);
+  return true;
 }
 
 // A POST body must be plain JSON of a declared, acceptable length.
@@ -295,8 +329,10 @@ void QueryServer::logRequest(const httplib::Request& req, const httplib::Respons
   const RouteMatch match = routeOf(req.path);
   metrics_.observe(match.route ? match.route->path : "other", metricsRobot(match), res.status, seconds);
   std::string rid = res.get_header_value("X-Request-Id");
-  std::fprintf(stderr, "%s %s %s %s %d %.3fms\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
-               printable(req.path).c_str(), res.status, seconds * 1000.0);
+  std::fprintf(stderr, "%s %s %s %s %d %.3fms%s\n", utcNow().c_str(), rid.c_str(), printable(req.method, 16).c_str(),
+               printable(req.path).c_str(), res.status, seconds * 1000.0,
+               t_client.empty() ? "" : (" client=" + t_client).c_str());
+  t_client.clear();
 }
 
 std::string QueryServer::metricsRobot(const RouteMatch& match) const {
@@ -409,7 +445,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   const Route& route = *match.route;
   std::shared_ptr<const Engine> eng = engineFor(match, res);  // this request keeps its roadmap until done
   if (!eng) return;
-  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr));
+  if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr, clientOf(req)));
   // A client that goes away stops its query, queued or computing (docs/spec.md 11.1).
   const ConnectionWatch::Handle client = watchClient(req);
   const Deadline bound = Deadline().cancelledBy(client.flag());
@@ -420,7 +456,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   try {
     DeadlineScope scope(bound);
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
-    reply(res, 200, ((*eng).*route.call)(request));
+    reply(res, 200, ((*eng).*route.call)(request, clientOf(req)));
   } catch (const RequestError& e) {
     if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
     replyError(res, e.code, e.what());
@@ -436,7 +472,7 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
     DeadlineScope scope(Deadline().cancelledBy(client.flag()));
     json request = parseRequestBody(req.body, eng->limits().max_json_depth);
     BatchSlots slots(admission_);
-    BatchOutcome out = eng->planBatch(request, slots);
+    BatchOutcome out = eng->planBatch(request, slots, clientOf(req));
     for (const std::string& e : out.internal_errors)
       std::fprintf(stderr, "roadmap-server: internal error in %s\n", printable(e, 1000).c_str());
     if (out.overloaded > 0) res.set_header("Retry-After", "1");
@@ -452,15 +488,16 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
   std::shared_ptr<const Engine> eng = engineFor(match, res);
   if (!eng) return;
   try {
-    if (!match.has_item) return reply(res, 200, eng->listScenes());
-    if (req.method == "DELETE") return reply(res, 200, eng->deleteScene(match.item));
-    if (req.method != "PUT") return reply(res, 200, eng->getScene(match.item));
+    const std::string& owner = clientOf(req);
+    if (!match.has_item) return reply(res, 200, eng->listScenes(owner));
+    if (req.method == "DELETE") return reply(res, 200, eng->deleteScene(match.item, owner));
+    if (req.method != "PUT") return reply(res, 200, eng->getScene(match.item, owner));
     const ConnectionWatch::Handle client = watchClient(req);
     const Deadline bound = Deadline().cancelledBy(client.flag());
     AdmissionSlot slot = admit(res, bound);
     if (res.status == 503 || res.status == 504) return;
     json body = parseRequestBody(req.body, eng->limits().max_json_depth);
-    json answer = eng->putScene(match.item, body);
+    json answer = eng->putScene(match.item, body, owner);
     reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());

@@ -53,6 +53,8 @@ roadmap_test(scene_store_test)
 roadmap_test(util_test)
 roadmap_test(server_unit_test)
 target_link_libraries(server_unit_test PRIVATE roadmap_server)
+roadmap_test(access_test)
+target_link_libraries(access_test PRIVATE roadmap_server)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 
 # Integration tests: the real server on loopback, driven from Debian's python3 (with python3-jsonschema).
@@ -67,7 +69,7 @@ set(ROADMAP_INTEGRATION_ENV
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
 foreach(suite test_server test_hostile test_hostile3 test_cli test_fleet_cli test_parity test_obstacles test_scenes test_trajectory
-              test_client test_static test_fleet test_deadline)
+              test_client test_static test_fleet test_deadline test_access)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -12,9 +12,11 @@ namespace {
 
 using nlohmann::json;
 
-Scene sceneOf(const std::string& name, size_t cloud_points, const std::string& space = "default") {
+Scene sceneOf(const std::string& name, size_t cloud_points, const std::string& space = "default",
+              const std::string& client = "") {
   Scene s;
   s.space = space;
+  s.client = client;
   s.name = name;
   std::vector<Eigen::Vector3d> pts;
   for (size_t i = 0; i < cloud_points; ++i) pts.emplace_back(0.01 * i, 0.2, 0.1);
@@ -31,13 +33,13 @@ TEST(SceneStore, VersionsGrowAndReplacingKeepsOneCopy) {
   auto a2 = store.put(sceneOf("a", 20));
   EXPECT_LT(a1->version, b->version);
   EXPECT_LT(b->version, a2->version);
-  EXPECT_EQ(store.get("default", "a"), a2);
-  EXPECT_EQ(store.list("default").size(), 2u);
+  EXPECT_EQ(store.get("default", "", "a"), a2);
+  EXPECT_EQ(store.list("default", "").size(), 2u);
   EXPECT_EQ(store.bytes(), a2->bytes + b->bytes);
   EXPECT_EQ(a1->obstacles.size(), 2u);  // a replaced scene stays whole for whoever still holds it
-  EXPECT_TRUE(store.remove("default", "a"));
-  EXPECT_FALSE(store.remove("default", "a"));
-  EXPECT_EQ(store.get("default", "a"), nullptr);
+  EXPECT_TRUE(store.remove("default", "", "a"));
+  EXPECT_FALSE(store.remove("default", "", "a"));
+  EXPECT_EQ(store.get("default", "", "a"), nullptr);
   EXPECT_EQ(store.bytes(), b->bytes);
 }
 
@@ -45,13 +47,13 @@ TEST(SceneStore, EachSpaceHasItsOwnScenesWithinOneBudget) {
   SceneStore store(SceneLimits{});
   auto mine = store.put(sceneOf("cell", 10, "arm-a"));
   auto theirs = store.put(sceneOf("cell", 30, "arm-b"));
-  EXPECT_EQ(store.get("arm-a", "cell"), mine);
-  EXPECT_EQ(store.get("arm-b", "cell"), theirs);
-  EXPECT_EQ(store.get("default", "cell"), nullptr);
-  EXPECT_EQ(store.list("arm-a").size(), 1u);
+  EXPECT_EQ(store.get("arm-a", "", "cell"), mine);
+  EXPECT_EQ(store.get("arm-b", "", "cell"), theirs);
+  EXPECT_EQ(store.get("default", "", "cell"), nullptr);
+  EXPECT_EQ(store.list("arm-a", "").size(), 1u);
   EXPECT_EQ(store.bytes(), mine->bytes + theirs->bytes);
-  EXPECT_TRUE(store.remove("arm-b", "cell"));
-  EXPECT_EQ(store.get("arm-a", "cell"), mine);
+  EXPECT_TRUE(store.remove("arm-b", "", "cell"));
+  EXPECT_EQ(store.get("arm-a", "", "cell"), mine);
 }
 
 TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
@@ -61,11 +63,11 @@ TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
   SceneStore store(limits);
   store.put(sceneOf("a", 100));
   auto held = store.put(sceneOf("b", 100));
-  ASSERT_NE(store.get("default", "a"), nullptr);  // a is now more recent than b
+  ASSERT_NE(store.get("default", "", "a"), nullptr);  // a is now more recent than b
   store.put(sceneOf("c", 100));
-  EXPECT_EQ(store.get("default", "b"), nullptr);
-  EXPECT_NE(store.get("default", "a"), nullptr);
-  EXPECT_NE(store.get("default", "c"), nullptr);
+  EXPECT_EQ(store.get("default", "", "b"), nullptr);
+  EXPECT_NE(store.get("default", "", "a"), nullptr);
+  EXPECT_NE(store.get("default", "", "c"), nullptr);
   EXPECT_EQ(store.dropped(), 1u);
   EXPECT_LE(store.bytes(), limits.budget_bytes);
   EXPECT_EQ(held->name, "b");  // dropped, still whole for its holder
@@ -73,8 +75,69 @@ TEST(SceneStore, BudgetDropsTheLeastRecentlyUsed) {
   SceneStore one_scene(limits);
   one_scene.put(sceneOf("a", 0));
   one_scene.put(sceneOf("b", 0));
-  EXPECT_EQ(one_scene.list("default").size(), 1u);
-  EXPECT_EQ(one_scene.list("default")[0]->name, "b");
+  EXPECT_EQ(one_scene.list("default", "").size(), 1u);
+  EXPECT_EQ(one_scene.list("default", "")[0]->name, "b");
+}
+
+TEST(SceneStore, ClientsSeeOnlyTheirOwnScenesOfAName) {
+  SceneStore store(SceneLimits{});
+  store.divideAmong({"arm-a", "arm-b"});
+  auto mine = store.put(sceneOf("cell", 10, "default", "arm-a"));
+  EXPECT_EQ(store.get("default", "arm-b", "cell"), nullptr);
+  EXPECT_TRUE(store.list("default", "arm-b").empty());
+  EXPECT_EQ(store.remove("default", "arm-b", "cell"), nullptr);
+  bool replaced = true;
+  auto theirs = store.put(sceneOf("cell", 0, "default", "arm-b"), &replaced);
+  EXPECT_FALSE(replaced);  // a scene of the same name, but another client's: a new one
+  EXPECT_EQ(store.get("default", "arm-a", "cell"), mine);
+  EXPECT_EQ(store.get("default", "arm-b", "cell"), theirs);
+  EXPECT_EQ(store.bytes("arm-a"), mine->bytes);
+  EXPECT_EQ(store.bytes(), mine->bytes + theirs->bytes);
+  EXPECT_EQ(store.put(sceneOf("cell", 0, "default", "stranger")), nullptr);  // no share, nothing stored
+  EXPECT_EQ(store.list("default", "stranger").size(), 0u);
+}
+
+TEST(SceneStore, AClientsUploadsDropOnlyItsOwnOlderScenes) {
+  const size_t one = obstacleBytes(sceneOf("x", 100).obstacles);
+  SceneLimits limits;
+  limits.budget_bytes = 2 * (2 * one + one / 2);  // per client: two scenes fit, three do not
+  limits.max_scenes = 6;                         // per client: 3
+  SceneStore store(limits);
+  store.divideAmong({"arm-a", "arm-b"});
+  EXPECT_EQ(store.share("arm-a").bytes, 2 * one + one / 2);
+  EXPECT_EQ(store.share("arm-a").scenes, 3u);
+  EXPECT_EQ(store.share("nobody").bytes, 0u);
+  store.put(sceneOf("a1", 100, "default", "arm-a"));
+  store.put(sceneOf("a2", 100, "default", "arm-a"));
+  for (int i = 0; i < 5; ++i) store.put(sceneOf("b" + std::to_string(i), 100, "default", "arm-b"));
+  EXPECT_NE(store.get("default", "arm-a", "a1"), nullptr);
+  EXPECT_NE(store.get("default", "arm-a", "a2"), nullptr);
+  EXPECT_EQ(store.list("default", "arm-b").size(), 2u);
+  EXPECT_EQ(store.dropped("arm-b"), 3u);
+  EXPECT_EQ(store.dropped("arm-a"), 0u);
+  EXPECT_LE(store.bytes("arm-b"), store.share("arm-b").bytes);
+  // The count share: four small scenes of one client keep three, the other client's stay.
+  for (int i = 0; i < 4; ++i) store.put(sceneOf("s" + std::to_string(i), 0, "default", "arm-b"));
+  EXPECT_EQ(store.list("default", "arm-b").size(), 3u);
+  EXPECT_EQ(store.list("default", "arm-a").size(), 2u);
+  // a1 is older than a2, but was used last: a2 goes.
+  ASSERT_NE(store.get("default", "arm-a", "a1"), nullptr);
+  store.put(sceneOf("a3", 100, "default", "arm-a"));
+  EXPECT_EQ(store.get("default", "arm-a", "a2"), nullptr);
+  EXPECT_NE(store.get("default", "arm-a", "a1"), nullptr);
+}
+
+TEST(SceneStore, ADividedBudgetDropsTheScenesOfClientsWithoutAShare) {
+  SceneStore store(SceneLimits{});
+  store.divideAmong({"arm-a", "arm-b"});
+  auto a = store.put(sceneOf("cell", 10, "default", "arm-a"));
+  auto b = store.put(sceneOf("cell", 10, "default", "arm-b"));
+  store.divideAmong({"arm-a", "arm-c"});
+  EXPECT_EQ(store.get("default", "arm-a", "cell"), a);
+  EXPECT_EQ(store.get("default", "arm-b", "cell"), nullptr);
+  EXPECT_EQ(store.bytes(), a->bytes);
+  EXPECT_EQ(store.share("arm-c").bytes, SceneLimits{}.budget_bytes / 2);
+  EXPECT_EQ(b->name, "cell");  // still whole for whoever holds it
 }
 
 TEST(SceneStore, Names) {
@@ -225,6 +288,27 @@ TEST_F(SceneEngineTest, ListGetDelete) {
   EXPECT_EQ(engine.getScene("b")["version"], b["version"]);
   EXPECT_EQ(engine.deleteScene("b")["deleted"]["version"], b["version"]);
   EXPECT_EQ(engine.listScenes()["scenes"].size(), 1u);
+}
+
+TEST_F(SceneEngineTest, APlanNamingASceneSeesTheCallersOwnScene) {
+  auto scenes = std::make_shared<SceneStore>(SceneLimits{});
+  scenes->divideAmong({"arm-a", "arm-b"});
+  Engine engine(roadmap_, nullptr, {}, scenes);
+  json a = engine.putScene("cell", {{"obstacles", sceneObstacles()}}, "arm-a");
+  json b = engine.putScene("cell", {{"obstacles", json::array()}}, "arm-b");
+  EXPECT_FALSE(b["replaced"].get<bool>());
+  EXPECT_NE(a["digest"], b["digest"]);
+  const json plan = {{"start", {{"id", 0}}}, {"goal", {{"id", 1}}}, {"scene", "cell"}};
+  EXPECT_EQ(engine.plan(plan, "arm-a")["scene"]["digest"], a["digest"]);
+  EXPECT_EQ(engine.plan(plan, "arm-b")["scene"]["digest"], b["digest"]);
+  AlwaysAdmitted slots;
+  EXPECT_EQ(engine.planBatch({{"queries", {plan}}}, slots, "arm-a").body["results"][0]["scene"]["digest"], a["digest"]);
+  EXPECT_EQ(codeOf([&] { engine.plan(plan, "arm-c"); }), ErrorCode::SceneNotFound);
+  EXPECT_EQ(engine.listScenes("arm-b")["scenes"].size(), 1u);
+  EXPECT_EQ(engine.listScenes("arm-b")["budget_bytes"], SceneLimits{}.budget_bytes / 2);
+  EXPECT_EQ(engine.deleteScene("cell", "arm-b")["deleted"]["digest"], b["digest"]);
+  EXPECT_EQ(engine.getScene("cell", "arm-a")["digest"], a["digest"]);
+  EXPECT_EQ(codeOf([&] { engine.putScene("cell", {{"obstacles", json::array()}}, "arm-c"); }), ErrorCode::Forbidden);
 }
 
 }  // namespace

@@ -24,19 +24,37 @@ Engine::Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineL
                std::shared_ptr<SceneStore> scenes)
     : roadmap_(std::move(roadmap)), pool_(pool), planner_(roadmap_, pool), limits_(limits), scenes_(std::move(scenes)) {}
 
-endpoints::Context Engine::context() const { return {*roadmap_, planner_, limits_, pool_, scenes_.get()}; }
+endpoints::Context Engine::context(const std::string& client) const {
+  return {*roadmap_, planner_, limits_, pool_, scenes_.get(), client};
+}
 
-json Engine::plan(const json& req) const { return guarded([&] { return endpoints::plan(context(), req); }); }
-json Engine::ik(const json& req) const { return guarded([&] { return endpoints::ik(context(), req); }); }
-json Engine::fk(const json& req) const { return guarded([&] { return endpoints::fk(context(), req); }); }
-json Engine::reach(const json& req) const { return guarded([&] { return endpoints::reach(context(), req); }); }
-json Engine::roadmapInfo(const json& req) const { return endpoints::roadmapInfo(context(), req); }
-json Engine::putScene(const std::string& name, const json& body) const { return endpoints::putScene(context(), name, body); }
-json Engine::getScene(const std::string& name) const { return endpoints::getScene(context(), name); }
-json Engine::deleteScene(const std::string& name) const { return endpoints::deleteScene(context(), name); }
-json Engine::listScenes() const { return endpoints::listScenes(context()); }
-BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots) const {
-  return endpoints::batch(context(), req, slots);
+json Engine::plan(const json& req, const std::string& client) const {
+  return guarded([&] { return endpoints::plan(context(client), req); });
+}
+json Engine::ik(const json& req, const std::string& client) const {
+  return guarded([&] { return endpoints::ik(context(client), req); });
+}
+json Engine::fk(const json& req, const std::string& client) const {
+  return guarded([&] { return endpoints::fk(context(client), req); });
+}
+json Engine::reach(const json& req, const std::string& client) const {
+  return guarded([&] { return endpoints::reach(context(client), req); });
+}
+json Engine::roadmapInfo(const json& req, const std::string& client) const {
+  return endpoints::roadmapInfo(context(client), req);
+}
+json Engine::putScene(const std::string& name, const json& body, const std::string& client) const {
+  return endpoints::putScene(context(client), name, body);
+}
+json Engine::getScene(const std::string& name, const std::string& client) const {
+  return endpoints::getScene(context(client), name);
+}
+json Engine::deleteScene(const std::string& name, const std::string& client) const {
+  return endpoints::deleteScene(context(client), name);
+}
+json Engine::listScenes(const std::string& client) const { return endpoints::listScenes(context(client)); }
+BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots, const std::string& client) const {
+  return endpoints::batch(context(client), req, slots);
 }
 
 }  // namespace roadmap

@@ -36,6 +36,8 @@ const char* errorCodeName(ErrorCode code) {
     case ErrorCode::NotReady: return "not_ready";
     case ErrorCode::RobotNotFound: return "robot_not_found";
     case ErrorCode::RobotUnready: return "robot_unready";
+    case ErrorCode::Unauthorized: return "unauthorized";
+    case ErrorCode::Forbidden: return "forbidden";
     case ErrorCode::Internal: return "internal";
   }
   return "internal";

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <string>
 
+#include "roadmap_server/access.h"
 #include "roadmap_server/admission.h"
 #include "roadmap_server/connection_watch.h"
 #include "roadmap_server/metrics.h"
@@ -40,6 +41,8 @@ struct ServerConfig {
   EngineLimits limits;             // also limits.max_batch: queries per POST /v1/plan/batch
   SceneLimits scenes;              // uploaded scenes, all robots together (docs/spec.md 12.2)
   size_t max_scene_body_bytes = 64 << 20;  // body of PUT /v1/scenes/{name}
+  std::string auth_tokens;         // the token file (docs/http.md "Access control"); empty: access control off
+  bool auth_health = false;        // health and metrics need the read scope too
 };
 
 class QueryServer {
@@ -58,6 +61,10 @@ class QueryServer {
   // when the catalog cannot be read or holds no complete roadmap; a default robot that cannot be mapped
   // is unready while the others serve. Returns what happened.
   std::string reload();
+  // Reads the token file again (a file that cannot be used keeps the tokens in force) and divides the
+  // scene budget among its writing clients. Returns what happened.
+  std::string reloadAccess();
+  std::string describeAccess() const { return access_.describe(); }
 
  private:
   ServerConfig config_;
@@ -72,6 +79,7 @@ class QueryServer {
   StaticFiles static_files_;
   int listen_socket_ = -1;  // set by the socket-options hook, before bind
   ConnectionWatch watch_;   // cancels the queries of clients that went away
+  AccessControl access_;
 
   void installRoutes();
   void dispatch(const httplib::Request& req, httplib::Response& res);
@@ -85,6 +93,10 @@ class QueryServer {
   // Each true when it has answered the request with a refusal.
   bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
   bool refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body) const;
+  // Sets the request's client (clientOf) when it may go on.
+  bool refuseAccess(const httplib::Request& req, httplib::Response& res, const Route& route, Method method) const;
+  // The client the request's token named; "" without access control.
+  static const std::string& clientOf(const httplib::Request& req);
   void logRequest(const httplib::Request& req, const httplib::Response& res);
   void health(const RouteMatch& match, httplib::Response& res) const;
   void listRobots(httplib::Response& res) const;

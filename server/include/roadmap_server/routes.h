@@ -20,7 +20,8 @@ const char* methodName(Method m);
 // Scenes is /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2).
 enum class Responder { Engine, Health, Metrics, Batch, Static, Robots, Scenes };
 
-using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request) const;
+// `client`: the caller's client under access control, else "" (Engine::plan).
+using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request, const std::string& client) const;
 
 struct Route {
   const char* path;

@@ -22,6 +22,7 @@ struct Context {
   const EngineLimits& limits;
   ThreadPool* pool;
   SceneStore* scenes;  // nullptr: no scenes (roadmap-query)
+  const std::string& client;  // whose scenes the request sees: its token's client; "" without access control
 };
 
 // Everything the plan endpoint computed for one request: its render step's input.

@@ -45,6 +45,10 @@ json sceneInfo(const Scene& s) {
           {"obstacles", s.obstacles.size()}, {"points", s.points}, {"bytes", s.bytes}, {"prepare_ms", s.prepare_ms}};
 }
 
+std::string budgetName(const Context& c) {
+  return c.client.empty() ? "the scene budget" : "the share of the scene budget of client " + c.client;
+}
+
 [[noreturn]] void notFound(const std::string& name) {
   throw RequestError(ErrorCode::SceneNotFound, "no scene named " + name + " (GET /v1/scenes lists them)");
 }
@@ -55,7 +59,7 @@ json sceneRef(const Scene& s) { return {{"name", s.name}, {"version", s.version}
 
 std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q) {
   if (q.scene.empty()) return nullptr;
-  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), q.scene);
+  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), c.client, q.scene);
   if (!s) notFound(q.scene);
   ObstacleList all = s->obstacles;  // the scene's first, then the query's own
   all.insert(all.end(), q.obstacles.begin(), q.obstacles.end());
@@ -73,6 +77,7 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   const SceneLimits& limits = store.limits();
   Scene scene;
   scene.space = spaceOf(c);
+  scene.client = c.client;
   scene.name = name;
   try {
     // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md).
@@ -85,22 +90,24 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   for (const auto& ob : scene.obstacles)
     if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get())) scene.points += cloud->points().size();
   scene.bytes = obstacleBytes(scene.obstacles);
-  if (scene.bytes > limits.budget_bytes)
-    throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) +
-                                                     " bytes prepared, the scene budget is " +
-                                                     std::to_string(limits.budget_bytes));
+  const SceneShare share = store.share(c.client);
+  if (scene.bytes > share.bytes)
+    throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) + " bytes prepared, " +
+                                                     budgetName(c) + " is " + std::to_string(share.bytes));
   scene.digest = digestOf(obstacles.dump());
   scene.created_at = utcNow();
   scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   bool replaced = false;
-  json out = sceneInfo(*store.put(std::move(scene), &replaced));
+  std::shared_ptr<const Scene> stored = store.put(std::move(scene), &replaced);
+  if (!stored) throw RequestError(ErrorCode::Forbidden, "this client has no share of the scene budget");
+  json out = sceneInfo(*stored);
   out["replaced"] = replaced;
   return out;
 }
 
 json getScene(const Context& c, const std::string& name) {
   checkName(name);
-  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), name);
+  std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), c.client, name);
   if (!s) notFound(name);
   return sceneInfo(*s);
 }
@@ -108,18 +115,18 @@ json getScene(const Context& c, const std::string& name) {
 json listScenes(const Context& c) {
   SceneStore& store = storeOf(c);
   json list = json::array();
-  for (const auto& s : store.list(spaceOf(c))) list.push_back(sceneInfo(*s));
+  for (const auto& s : store.list(spaceOf(c), c.client)) list.push_back(sceneInfo(*s));
   return {{"scenes", list},
-          {"bytes", store.bytes()},
-          {"budget_bytes", store.limits().budget_bytes},
+          {"bytes", store.bytes(c.client)},
+          {"budget_bytes", store.share(c.client).bytes},
           {"max_points", store.limits().max_points},
-          {"dropped", store.dropped()}};
+          {"dropped", store.dropped(c.client)}};
 }
 
 json deleteScene(const Context& c, const std::string& name) {
   SceneStore& store = storeOf(c);
   checkName(name);
-  std::shared_ptr<const Scene> s = store.remove(spaceOf(c), name);
+  std::shared_ptr<const Scene> s = store.remove(spaceOf(c), c.client, name);
   if (!s) notFound(name);
   return {{"deleted", sceneRef(*s)}};
 }

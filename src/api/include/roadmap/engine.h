@@ -58,24 +58,26 @@ class Engine {
   // One per endpoint, all of one signature (the server's route table points at them), each a row over
   // its unit in src/api/endpoints/ (parse, run, render). Each throws RequestError for a request it
   // cannot answer (the message names the field), store_damaged when the store fails under it.
-  nlohmann::json plan(const nlohmann::json& request) const;
-  nlohmann::json ik(const nlohmann::json& request) const;
-  nlohmann::json fk(const nlohmann::json& request) const;
-  nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr) const;
+  // `client`: whose scenes a request sees and writes (its token's client, docs/http.md "Access control");
+  // "" without access control: one space shared by every caller.
+  nlohmann::json plan(const nlohmann::json& request, const std::string& client = "") const;
+  nlohmann::json ik(const nlohmann::json& request, const std::string& client = "") const;
+  nlohmann::json fk(const nlohmann::json& request, const std::string& client = "") const;
+  nlohmann::json roadmapInfo(const nlohmann::json& ignored = nullptr, const std::string& client = "") const;
   // POST /v1/reach (docs/spec.md 12.4): the tip directions of the configurations of a point's cube.
-  nlohmann::json reach(const nlohmann::json& request) const;
+  nlohmann::json reach(const nlohmann::json& request, const std::string& client = "") const;
   // POST /v1/plan/batch (docs/spec.md 10.5): `request` is {"queries": [...], "options": {...}}; throws
   // RequestError for a malformed batch (no queries, more than limits().max_batch). One bad query never
   // fails the others. Each query is admitted through `slots`; blocks while they wait. The batch as a
   // whole ends within limits().max_batch_ms (and DeadlineScope::current()): the queries not done by
   // then answer deadline_exceeded; its trajectories hold at most limits().max_batch_points together.
-  BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots) const;
+  BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots, const std::string& client = "") const;
   // /v1/scenes (docs/spec.md 12.2). `name` comes from the path; each throws RequestError
   // (invalid_scene_name, scene_not_found, scene_too_large, the obstacles' errors).
-  nlohmann::json putScene(const std::string& name, const nlohmann::json& body) const;
-  nlohmann::json getScene(const std::string& name) const;
-  nlohmann::json deleteScene(const std::string& name) const;
-  nlohmann::json listScenes() const;
+  nlohmann::json putScene(const std::string& name, const nlohmann::json& body, const std::string& client = "") const;
+  nlohmann::json getScene(const std::string& name, const std::string& client = "") const;
+  nlohmann::json deleteScene(const std::string& name, const std::string& client = "") const;
+  nlohmann::json listScenes(const std::string& client = "") const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   const EngineLimits& limits() const { return limits_; }
@@ -87,7 +89,7 @@ class Engine {
   EngineLimits limits_;
   std::shared_ptr<SceneStore> scenes_;
 
-  endpoints::Context context() const;  // what every endpoint answers from
+  endpoints::Context context(const std::string& client) const;  // what every endpoint answers from
 };
 
 }  // namespace roadmap

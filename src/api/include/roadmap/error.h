@@ -44,6 +44,8 @@ enum class ErrorCode {
   NotReady,
   RobotNotFound,
   RobotUnready,
+  Unauthorized,  // no token, or a header that is not "Bearer TOKEN"
+  Forbidden,     // a token the server does not hold, or without the scope the request needs
   StoreDamaged,
   Internal,
 };
