@@ -8,8 +8,24 @@ export class ApiError extends Error {
   }
 }
 
+// A server with access control (docs/http.md) wants Authorization: Bearer TOKEN on every API call. The
+// token is kept in sessionStorage: this tab only, gone when it closes.
+const TOKEN_KEY = "roadmap-token";
+let token = "";
+try { token = sessionStorage.getItem(TOKEN_KEY) || ""; } catch (e) { /* storage disabled: the field only */ }
+export const currentToken = () => token;
+export function useToken(value) {
+  token = (value || "").trim();
+  sceneUpload = null;  // another token may be another client, who has its own scenes
+  try {
+    if (token) sessionStorage.setItem(TOKEN_KEY, token);
+    else sessionStorage.removeItem(TOKEN_KEY);
+  } catch (e) { /* storage disabled */ }
+}
+
 async function call(method, path, body) {
   const init = { method, headers: {} };
+  if (token) init.headers["Authorization"] = "Bearer " + token;
   if (body !== undefined) {
     init.headers["Content-Type"] = "application/json";
     init.body = JSON.stringify(body);

@@ -356,8 +356,9 @@ async function switchRobot(name) {
   setBusy("idle", "");
 }
 
-async function init() {
-  wire();
+// The store's robots and the default one's roadmap; again when the token changes.
+let ticking = false;
+async function connect() {
   setBusy("loading", "");
   state.robots = await api.robots();
   let name = null;
@@ -365,13 +366,30 @@ async function init() {
     fillRobots(state.robots);
     name = state.robots.default_robot;
     $("robot").value = name;
-    $("robot").addEventListener("change", () =>
-      switchRobot($("robot").value).catch((e) => setBusy("error", "cannot load the robot: " + e.message)));
   }
   await loadRobot(name);
   selectObstacle(-1);
   setBusy("idle", "");
-  requestAnimationFrame(tick);
+  if (!ticking) requestAnimationFrame(tick);
+  ticking = true;
 }
 
-init().catch((e) => setBusy("error", "cannot reach the roadmap server: " + e.message));
+function cannotConnect(e) {
+  const hint = e.status === 401 || e.status === 403 ? " (enter the server's token above)" : "";
+  setBusy("error", "cannot reach the roadmap server: " + e.message + hint);
+}
+
+async function init() {
+  wire();
+  $("robot").addEventListener("change", () =>
+    switchRobot($("robot").value).catch((e) => setBusy("error", "cannot load the robot: " + e.message)));
+  $("token").value = api.currentToken();
+  $("token").addEventListener("change", () => {
+    api.useToken($("token").value);
+    clearAnswers();
+    connect().catch(cannotConnect);
+  });
+  await connect();
+}
+
+init().catch(cannotConnect);

@@ -34,8 +34,9 @@ def build_roadmap(store, samples=10, cube=0.05):
 class Server:
     """A roadmap-server process on a free loopback port."""
 
-    def __init__(self, store, *extra, log_dir=None, binary=SERVER):
+    def __init__(self, store, *extra, log_dir=None, binary=SERVER, ready_headers=None):
         # log_dir: where the log goes when the store is read-only (default: the store itself)
+        # ready_headers: sent with the health polls (a token, when health needs one)
         self.log_path = os.path.join(log_dir or store, "server-%d.log" % time.monotonic_ns())
         self.log = open(self.log_path, "w")
         self.proc = subprocess.Popen([binary, "--data", store, "--port", "0"] + list(extra),
@@ -51,7 +52,7 @@ class Server:
             time.sleep(0.02)
         while time.time() < deadline:
             try:
-                if request(self.port, "GET", "/v1/health")[0] == 200:
+                if request(self.port, "GET", "/v1/health", extra_headers=ready_headers)[0] == 200:
                     return
             except OSError:
                 pass

@@ -17,6 +17,7 @@ RequestLike = Union[PlanRequest, Mapping[str, Any]]
 
 ROBOT_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,63}\Z")
 SCENE_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,63}\Z")
+TOKEN = re.compile(r"[A-Za-z0-9._~+/=-]{1,512}\Z")
 
 
 class RoadmapClient:
@@ -30,13 +31,18 @@ class RoadmapClient:
              PlanRequest beyond them raises InvalidRequest before it is sent. None: not checked here.
     robot:   the robot of the store every call asks for (its routes /v1/robots/NAME/...); None: the store's
              default robot (the unprefixed routes). Each endpoint method also takes robot= for one call.
+    token:   a bearer token of a server with access control (docs/http.md, "Access control"), sent as
+             Authorization: Bearer TOKEN on every call; None: no header. A missing or malformed token raises
+             ApiError code "unauthorized" (HTTP 401), a token the server does not hold or without the scope
+             "forbidden" (403). The token is never part of an error message or of repr().
     """
 
     def __init__(self, base_url: str = "http://127.0.0.1:8080", timeout: float = 30.0, retries: int = 3,
                  max_retry_wait: float = 10.0, sleep: Callable[[float], None] = time.sleep,
                  max_obstacles: Optional[int] = MAX_OBSTACLES, max_points: Optional[int] = MAX_POINTS,
-                 robot: Optional[str] = None):
+                 robot: Optional[str] = None, token: Optional[str] = None):
         self.base_url = base_url.rstrip("/")
+        self._token = _checked_token(token)
         self.robot = _checked_robot(robot)
         self.timeout = timeout
         self.retries = retries
@@ -146,6 +152,8 @@ class RoadmapClient:
         data = None if body is None else json.dumps(body).encode("utf-8")
         req = urllib.request.Request(self.base_url + path, data=data, method=method)
         req.add_header("Accept", "application/json")
+        if self._token is not None:
+            req.add_header("Authorization", "Bearer " + self._token)
         if data is not None:
             req.add_header("Content-Type", "application/json")
         try:
@@ -169,6 +177,12 @@ def _checked_scene(name: str) -> str:
         raise InvalidRequest("scene", "must be 1 to 64 of a-z, 0-9, _ and -, starting with a letter or digit",
                              "invalid_scene_name")
     return name
+
+
+def _checked_token(token: Optional[str]) -> Optional[str]:
+    if token is not None and not (isinstance(token, str) and TOKEN.match(token)):
+        raise InvalidRequest("token", "must be 1 to 512 of A-Z, a-z, 0-9 and - . _ ~ + / =")
+    return token
 
 
 def _checked_robot(robot: Optional[str]) -> Optional[str]:
