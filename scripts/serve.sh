@@ -3,9 +3,11 @@
 # one roadmap-server on a loopback port of its own choosing, from an existing build and store.
 #   BUILD=build DATA=data HOST=127.0.0.1 PORT=8080 scripts/serve.sh [extra roadmap-server flags]
 # SIGTERM/SIGINT: nginx stops accepting and finishes what it has, then the server drains; exit 0.
-# SIGHUP: the server reloads the newest complete roadmap, nginx re-reads its configuration.
+# SIGHUP: the server reloads the newest complete roadmap and its token file, nginx re-reads its configuration.
 # Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, TIMEOUT_MS, MAX_TIMEOUT_MS,
-# MAX_BATCH_MS, MAX_BODY, MAX_SCENE_BODY, PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
+# MAX_BATCH_MS, MAX_BODY, MAX_SCENE_BODY, PER_CLIENT (connections per client address), AUTH_TOKENS (a token
+# file: access control, --auth-tokens), AUTH_HEALTH=1 (health and metrics need a token too), NGINX, RUN_DIR.
+# See docs/deployment.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
@@ -21,6 +23,8 @@ MAX_BATCH_MS="${MAX_BATCH_MS:-$MAX_TIMEOUT_MS}"  # a batch's whole time, queue w
 MAX_BODY="${MAX_BODY:-4194304}"
 MAX_SCENE_BODY="${MAX_SCENE_BODY:-67108864}"
 PER_CLIENT="${PER_CLIENT:-512}"
+AUTH_TOKENS="${AUTH_TOKENS:-}"
+AUTH_HEALTH="${AUTH_HEALTH:-}"
 CONTROL_CONNS=16
 NGINX="${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}"
 TEMPLATE="${TEMPLATE:-$ROOT/docker/nginx.conf}"
@@ -46,6 +50,9 @@ need_int MAX_BODY "$MAX_BODY" 64 1073741824
 need_int MAX_SCENE_BODY "$MAX_SCENE_BODY" 64 4294967296
 need_int PER_CLIENT "$PER_CLIENT" 1 4096
 [ -z "${THREADS:-}" ] || need_int THREADS "$THREADS" 0 1024
+[ -z "$AUTH_TOKENS" ] || [ -r "$AUTH_TOKENS" ] || { log "AUTH_TOKENS=$AUTH_TOKENS is not a readable file"; exit 2; }
+case "$AUTH_HEALTH" in '' | 0) AUTH_HEALTH="" ;; 1) [ -n "$AUTH_TOKENS" ] || { log "AUTH_HEALTH=1 needs AUTH_TOKENS"; exit 2; } ;;
+  *) log "AUTH_HEALTH=$AUTH_HEALTH must be 1 or 0"; exit 2 ;; esac
 
 RUN_DIR="${RUN_DIR:-$(mktemp -d /tmp/roadmap-serve.XXXXXX)}"
 mkdir -p "$RUN_DIR"/{body,proxy,fastcgi,uwsgi,scgi}
@@ -69,7 +76,7 @@ trap cleanup EXIT
   --http-threads $((query_conns + CONTROL_CONNS + 8)) --max-in-flight "$MAX_IN_FLIGHT" --max-queue "$MAX_QUEUE" \
   --queue-timeout-ms "$QUEUE_TIMEOUT_MS" --timeout-ms "$TIMEOUT_MS" --max-timeout-ms "$MAX_TIMEOUT_MS" \
   --max-batch-ms "$MAX_BATCH_MS" --max-body "$MAX_BODY" --max-scene-body "$MAX_SCENE_BODY" \
-  ${THREADS:+--threads "$THREADS"} "$@" &
+  ${THREADS:+--threads "$THREADS"} ${AUTH_TOKENS:+--auth-tokens "$AUTH_TOKENS"} ${AUTH_HEALTH:+--auth-health} "$@" &
 server_pid=$!
 for _ in $(seq 200); do
   [ -s "$RUN_DIR/upstream.port" ] && break
@@ -96,7 +103,7 @@ stop() {
   kill -QUIT "$nginx_pid" 2>/dev/null || true
 }
 reload() {
-  log "SIGHUP: reloading the roadmap and the nginx configuration"
+  log "SIGHUP: reloading the roadmap, the token file and the nginx configuration"
   kill -HUP "$server_pid" "$nginx_pid" 2>/dev/null || true
 }
 trap stop TERM INT

@@ -120,6 +120,8 @@ TEST(Routes, OneTableForPathsMethodsAndToolNames) {
 TEST(HttpStatus, ClientErrorsAre4xxAndTheRestAsDocumented) {
   EXPECT_EQ(httpStatus(ErrorCode::InvalidField), 400);
   EXPECT_EQ(httpStatus(ErrorCode::MalformedJson), 400);
+  EXPECT_EQ(httpStatus(ErrorCode::Unauthorized), 401);
+  EXPECT_EQ(httpStatus(ErrorCode::Forbidden), 403);
   EXPECT_EQ(httpStatus(ErrorCode::NotFound), 404);
   EXPECT_EQ(httpStatus(ErrorCode::MethodNotAllowed), 405);
   EXPECT_EQ(httpStatus(ErrorCode::LengthRequired), 411);

@@ -8,6 +8,7 @@ import sys
 import time
 import unittest
 
+import deployment as dep
 import harness as h
 import reference_model as ref
 
@@ -289,6 +290,47 @@ class AccessServerTest(unittest.TestCase):
                 self.assertNotIn(token, server.log_text())
         finally:
             server.stop()
+
+
+class AccessDeploymentTest(unittest.TestCase):
+    """scripts/serve.sh passes AUTH_TOKENS and AUTH_HEALTH on; nginx passes the header and the refusals through."""
+
+    def test_serve_sh_passes_the_token_file_and_rereads_it_on_sighup(self):
+        store = h.fresh_dir("access-deploy")
+        h.build_roadmap(store)
+        path = os.path.join(store, "tokens.txt")
+        write_file(path, TOKENS)
+        d = dep.Deployment(store, env={"AUTH_TOKENS": path})
+        try:
+            status, headers, answer = h.request_json(d.port, "GET", "/v1/roadmap")
+            self.assertEqual((status, headers.get("www-authenticate"), answer["error"]["code"]),
+                             (401, REALM, "unauthorized"))
+            self.assertEqual(h.request(d.port, "GET", "/v1/roadmap", extra_headers=bearer(TOKEN_A))[0], 200)
+            status, _, answer = h.request_json(d.port, "PUT", "/v1/scenes/x", {"obstacles": []},
+                                               extra_headers=bearer(TOKEN_VIEWER))
+            self.assertEqual((status, answer["error"]["code"]), (403, "forbidden"))
+            write_file(path, TOKENS + "%s arm-c read\n" % TOKEN_NEW)
+            d.signal(signal.SIGHUP)
+            self.assertTrue(poll(lambda: h.request(d.port, "GET", "/v1/roadmap", extra_headers=bearer(TOKEN_NEW))[0]
+                                 == 200), d.log_text())
+            for token in EVERY_TOKEN:
+                self.assertNotIn(token, d.log_text())
+        finally:
+            self.assertEqual(d.stop(), 0, d.log_text())
+
+    def test_the_healthcheck_sends_a_read_token_when_health_needs_one(self):
+        store = h.fresh_dir("access-health")
+        h.build_roadmap(store)
+        path = os.path.join(store, "tokens.txt")
+        write_file(path, "%s arm-c write\n%s" % (TOKEN_NEW, TOKENS))  # the first token cannot read
+        d = dep.Deployment(store, env={"AUTH_TOKENS": path, "AUTH_HEALTH": "1"}, wait=False)
+        check = os.path.join(dep.ROOT, "docker", "healthcheck.sh")
+        try:
+            env = dict(os.environ, PORT=str(d.port), AUTH_TOKENS=path, AUTH_HEALTH="1")
+            self.assertTrue(poll(lambda: subprocess.run([check], env=env).returncode == 0, 30), d.log_text())
+            self.assertNotEqual(subprocess.run([check], env=dict(env, AUTH_HEALTH="0")).returncode, 0)
+        finally:
+            self.assertEqual(d.stop(), 0, d.log_text())
 
 
 if __name__ == "__main__":
