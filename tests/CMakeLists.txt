@@ -122,6 +122,9 @@ layering_probe(server_includes_routes server roadmap_server/routes.h FALSE)
 add_test(NAME browser.viewer
          COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py)
 set_tests_properties(browser.viewer PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)
+add_test(NAME browser.viewer_token
+         COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py --auth)
+set_tests_properties(browser.viewer_token PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600)
 
 # NLopt and Google Benchmark serve benchmarks only: the product configures without them.
 add_test(NAME layering.optional_benchmark_dependencies

@@ -100,6 +100,8 @@ def main():
     ap.add_argument("--screenshot", help="where to write the PNG (default: the test scratch directory)")
     ap.add_argument("--refine", default="cubes")
     ap.add_argument("--switch-robot", help="with --data: the robot to switch the page to after the query")
+    ap.add_argument("--auth", action="store_true",
+                    help="serve with a token file (access control): the page is refused until its token is entered")
     args = ap.parse_args()
     modules = os.path.join(HERE, "node_modules", "playwright-core")
     if not os.path.isdir(modules) or not os.path.isdir(os.path.join(SOURCE, "web", "node_modules", "three")):
@@ -118,18 +120,28 @@ def main():
         start, goal, sphere, box, capsule, cloud = solvable_query(store, summary["configurations"])
     shot = os.path.abspath(args.screenshot or os.path.join(h.SCRATCH, "viewer-%d.png" % os.getpid()))
     robot_shot = os.path.join(os.path.dirname(shot), "viewer-robot-%d.png" % os.getpid())
+    token = None
+    if args.auth:
+        token = "viewer-token-%d-0123456789abcdef" % os.getpid()
+        tokens = os.path.join(h.fresh_dir("viewer-tokens"), "tokens.txt")
+        with open(tokens, "w") as f:
+            f.write("%s viewer read,write\n" % token)
+        extra = extra + ["--auth-tokens", tokens]
     server = h.Server(store, "--web", os.path.join(SOURCE, "web"), *extra, log_dir=h.fresh_dir("viewer-log"))
     try:
         values = {"url": "http://127.0.0.1:%d/" % server.port, "start-id": start, "goal": as_arg(goal),
                   "sphere": as_arg(sphere), "box": as_arg(box), "capsule": as_arg(capsule),
                   "cloud": as_arg(cloud), "refine": args.refine, "screenshot": shot,
-                  "switch-robot": second, "robot-screenshot": robot_shot if second else None}
+                  "switch-robot": second, "robot-screenshot": robot_shot if second else None, "token": token}
         # --name=value: a value may start with a minus sign
         cmd = ["node", os.path.join(HERE, "viewer_test.mjs")] + ["--%s=%s" % (k, v) for k, v in values.items() if v]
         print(" ".join(cmd), flush=True)
         code = subprocess.run(cmd, cwd=HERE).returncode
     finally:
         server.stop()
+    if token and token in server.log_text():
+        print("FAIL the token appears in the server's log")
+        code = 1
     print("screenshot:", shot)
     if second:
         print("screenshot after switching robot:", robot_shot)

@@ -7,6 +7,8 @@
 //     --screenshot out.png [--switch-robot NAME --robot-screenshot out2.png]
 // With --switch-robot it then picks robot NAME in the page's robot selector and checks that the page draws
 // that robot's own geometry (its /v1/robots/NAME/roadmap and /fk), asks its routes only, and answers a query.
+// With --token the server has access control: the page must be refused, then work once the token is entered
+// in its token field, and keep it in sessionStorage (a reload needs no second entry).
 import { chromium } from "playwright-core";
 import fs from "node:fs";
 import os from "node:os";
@@ -19,7 +21,7 @@ const { values: args } = parseArgs({ options: {
   refine: { type: "string", default: "cubes" },
   screenshot: { type: "string" }, width: { type: "string", default: "1440" }, height: { type: "string", default: "880" },
   "at-fraction": { type: "string", default: "0.55" },
-  "switch-robot": { type: "string" }, "robot-screenshot": { type: "string" },
+  "switch-robot": { type: "string" }, "robot-screenshot": { type: "string" }, token: { type: "string" },
 } });
 
 const failures = [];
@@ -42,6 +44,17 @@ async function setInput(page, id, value) {
   await page.dispatchEvent(`#${id}`, "change");
 }
 
+// The test's own API calls send the page's token as the page does.
+async function defineHeaders(page) {
+  await page.waitForFunction(() => window.viewer && window.viewer.api);
+  await page.evaluate(() => {
+    window.viewer.headers = () => {
+      const t = window.viewer.api.currentToken();
+      return t ? { "Content-Type": "application/json", Authorization: "Bearer " + t } : { "Content-Type": "application/json" };
+    };
+  });
+}
+
 async function waitState(page, wanted, timeout) {
   await page.waitForFunction((w) => w.includes(document.body.dataset.state), wanted, { timeout });
   return page.evaluate(() => document.body.dataset.state);
@@ -56,7 +69,7 @@ async function checkKinematics(page) {
     let worst = 0;
     for (let k = 0; k < 8; k++) {
       const id = Math.floor(((k + 0.5) / 8) * n);
-      const res = await fetch(window.viewer.api.prefix() + "/fk", { method: "POST", headers: { "Content-Type": "application/json" },
+      const res = await fetch(window.viewer.api.prefix() + "/fk", { method: "POST", headers: window.viewer.headers(),
                                            body: JSON.stringify({ config: { id } }) });
       const fk = await res.json();
       const mine = apiBackbone(fk.lengths, window.viewer.state.robot);
@@ -266,7 +279,7 @@ async function checkRobotSwitch(page, context, name, asked) {
   asked.length = 0;
   await page.selectOption("#robot", name);
   await page.waitForFunction((n) => window.viewer.state.robotName === n && document.body.dataset.state === "idle", name);
-  const own = await page.evaluate(async (n) => (await fetch(`/v1/robots/${n}/roadmap`)).json(), name);
+  const own = await page.evaluate(async (n) => (await fetch(`/v1/robots/${n}/roadmap`, { headers: window.viewer.headers() })).json(), name);
   const shown = await page.evaluate(() => ({ robot: window.viewer.state.robot, id: window.viewer.state.info.id,
                                               cube: window.viewer.state.cubeSize }));
   check(shown.id === own.id && shown.id !== before.id && JSON.stringify(shown.robot) === JSON.stringify(own.robot) &&
@@ -276,7 +289,7 @@ async function checkRobotSwitch(page, context, name, asked) {
   // The arm drawn is the start pose of this robot: its tip where this robot's /fk puts it.
   const tipGap = await page.evaluate(async (n) => {
     const v = window.viewer, s = v.state.start;
-    const fk = await (await fetch(`/v1/robots/${n}/fk`, { method: "POST", headers: { "Content-Type": "application/json" },
+    const fk = await (await fetch(`/v1/robots/${n}/fk`, { method: "POST", headers: window.viewer.headers(),
                                                           body: JSON.stringify({ config: { id: s.id } }) })).json();
     const { armShape } = await import("./kinematics.js");
     const tip = armShape(v.state.shown, v.state.robot).tip;
@@ -313,6 +326,12 @@ async function main() {
   page.on("request", (r) => { const u = new URL(r.url()); if (u.pathname.startsWith("/v1/")) asked.push(u.pathname); });
   try {
     await page.goto(args.url, { waitUntil: "load", timeout: 240000 });
+    await defineHeaders(page);
+    if (args.token) {
+      check((await waitState(page, ["idle", "error"], 240000)) === "error" &&
+            (await page.textContent("#message")).includes("token"), "without its token the page says it needs one");
+      await setInput(page, "token", args.token);
+    }
     check((await waitState(page, ["idle", "error"], 240000)) === "idle", "the page loads the roadmap and the start pose");
     check(await page.evaluate(() => !!document.querySelector("#view canvas").getContext("webgl2")), "WebGL 2 is available");
     await checkKinematics(page);
@@ -336,6 +355,13 @@ async function main() {
     for (const [kind, given] of Object.entries(kinds))
       if (given) check(census[kind] > 800, `the ${kind}'s colour is present (${census[kind]} px)`);
     if (args["switch-robot"]) await checkRobotSwitch(page, context, args["switch-robot"], asked);
+    if (args.token) {
+      await page.reload({ waitUntil: "load" });
+      await defineHeaders(page);
+      check((await waitState(page, ["idle", "error"], 240000)) === "idle" &&
+            (await page.evaluate(() => sessionStorage.getItem("roadmap-token"))) === args.token,
+            "the token is kept in sessionStorage: a reload needs no second entry");
+    }
   } catch (e) {
     check(false, "unexpected: " + e.message);
   } finally {
@@ -344,7 +370,11 @@ async function main() {
     const excused = await page.evaluate(() => window.viewer.state.refusedOnPurpose).catch(() => 0);
     const refusal = /^console: Failed to load resource: the server responded with a status of 400/;
     const refusals = errors.filter((e) => refusal.test(e)).length;
-    const others = errors.filter((e) => !refusal.test(e));
+    // With --token: the one refusal before the token is entered.
+    const unauthorized = /^console: Failed to load resource: the server responded with a status of 401/;
+    const unauthorizedCount = errors.filter((e) => unauthorized.test(e)).length;
+    if (args.token) check(unauthorizedCount === 1, `one 401 before the token is entered (${unauthorizedCount})`);
+    const others = errors.filter((e) => !refusal.test(e) && !(args.token && unauthorized.test(e)));
     for (const e of errors) console.log(e);
     if (excused) console.log(`the page retried ${excused} request(s) without an option this server lacks`);
     check(others.length === 0 && refusals <= excused,
