@@ -1,6 +1,7 @@
 #include "roadmap_server/access.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
