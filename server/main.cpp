@@ -58,8 +58,8 @@ const char* kUsage =
     "  --auth-health          with --auth-tokens: health and metrics need the read scope too\n"
     "Every route but /metrics and /v1/robots also answers under /v1/robots/NAME/ for each robot of the\n"
     "store; unprefixed, for its default robot. The default robot is mapped at start, the others on first use.\n"
-    "Signals: SIGHUP rechecks every robot (a rebuilt one is switched to, new robots appear), SIGTERM/SIGINT\n"
-    "drain and exit 0.\n"
+    "Signals: SIGHUP rechecks every robot (a rebuilt one is switched to, new robots appear) and rereads\n"
+    "the token file (a bad one keeps the tokens in force), SIGTERM/SIGINT drain and exit 0.\n"
     "Safe for trusted clients only (no header-size limit, one thread per connection): in production run it\n"
     "behind scripts/serve.sh, which puts nginx in front (docs/deployment.md).\n";
 

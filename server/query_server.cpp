@@ -79,7 +79,7 @@ std::string QueryServer::reloadAccess() {
   return outcome;
 }
 
-const std::string& QueryServer::clientOf(const httplib::Request&) { return t_client; }
+std::string QueryServer::clientOf(const httplib::Request&) { return t_client; }
 
 QueryServer::~QueryServer() = default;
 

@@ -217,6 +217,14 @@ class Compose(unittest.TestCase):
         env = {k: str(v) for k, v in server.get("environment", {}).items()}
         self.assertGreaterEqual(seconds(server["stop_grace_period"]), drain_seconds(env))
 
+    def test_the_access_override_hands_serve_sh_its_mounted_secret(self):
+        auth = yaml.safe_load(text("docker", "compose.auth.yaml"))
+        server = auth["services"]["server"]
+        (secret,) = server["secrets"]
+        self.assertIn(secret, auth["secrets"])
+        self.assertEqual(server["environment"]["AUTH_TOKENS"], "/run/secrets/" + secret)  # compose's mount point
+        self.assertRegex(text("scripts", "serve.sh"), r'--auth-tokens "\$AUTH_TOKENS"')
+
 
 if __name__ == "__main__":
     unittest.main()

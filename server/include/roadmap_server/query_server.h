@@ -96,7 +96,7 @@ class QueryServer {
   // Sets the request's client (clientOf) when it may go on.
   bool refuseAccess(const httplib::Request& req, httplib::Response& res, const Route& route, Method method) const;
   // The client the request's token named; "" without access control.
-  static const std::string& clientOf(const httplib::Request& req);
+  static std::string clientOf(const httplib::Request& req);
   void logRequest(const httplib::Request& req, const httplib::Response& res);
   void health(const RouteMatch& match, httplib::Response& res) const;
   void listRobots(httplib::Response& res) const;
