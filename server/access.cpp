@@ -1,5 +1,7 @@
 #include "roadmap_server/access.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -99,6 +101,9 @@ TokenTable parseTokenFile(const std::string& text, const std::string& where) {
 }
 
 TokenTable loadTokenFile(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw TokenFileError("the token file " + path + " is not a regular file");
   std::ifstream f(path, std::ios::binary);
   if (!f) throw TokenFileError("cannot read the token file " + path + ": " + std::strerror(errno));
   std::ostringstream text;

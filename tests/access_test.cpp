@@ -60,9 +60,10 @@ TEST(TokenFile, AMalformedLineIsNamedWithoutItsToken) {
 }
 
 TEST(TokenFile, AnUnreadableFileIsNamed) {
-  const std::string missing = testing::scratchDir("access") + "/none.txt";
+  const std::string dir = testing::scratchDir("access"), missing = dir + "/none.txt";
   EXPECT_NE(testing::errorOf([&] { loadTokenFile(missing); }).find("cannot read the token file " + missing),
             std::string::npos);
+  EXPECT_NE(testing::errorOf([&] { loadTokenFile(dir); }).find("is not a regular file"), std::string::npos);
 }
 
 TEST(ConstantTimeEqual, EqualOnlyForTheSameBytes) {
