@@ -44,9 +44,13 @@ json Engine::roadmapInfo(const json& req, const RequestBounds& b) const { return
 json Engine::putScene(const std::string& name, const json& body, const RequestBounds& b) const {
   return endpoints::putScene(context(b), name, body);
 }
-json Engine::getScene(const std::string& name) const { return endpoints::getScene(context({}), name); }
-json Engine::deleteScene(const std::string& name) const { return endpoints::deleteScene(context({}), name); }
-json Engine::listScenes() const { return endpoints::listScenes(context({})); }
+json Engine::getScene(const std::string& name, const RequestBounds& b) const {
+  return endpoints::getScene(context(b), name);
+}
+json Engine::deleteScene(const std::string& name, const RequestBounds& b) const {
+  return endpoints::deleteScene(context(b), name);
+}
+json Engine::listScenes(const RequestBounds& b) const { return endpoints::listScenes(context(b)); }
 BatchOutcome Engine::planBatch(const json& req, QuerySlots& slots, const RequestBounds& b) const {
   return endpoints::batch(context(b), req, slots);
 }

@@ -85,7 +85,9 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
       }
       Admitted slot{slots};
       Context within = c;  // the query's own deadline counts from its admission, within the batch's
-      within.bounds = RequestBounds{Deadline::Clock::now(), bound, &points};
+      within.bounds.arrived = Deadline::Clock::now();
+      within.bounds.outer = bound;
+      within.bounds.trajectory_points = &points;
       results[i] = plan(within, query);
     } catch (const RequestError& e) {
       const bool batch_late = e.code == ErrorCode::DeadlineExceeded && bound.expired() && !bound.cancelled() &&

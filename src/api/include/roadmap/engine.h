@@ -76,9 +76,9 @@ class Engine {
   // /v1/scenes (docs/spec.md 12.2). `name` comes from the path; each throws RequestError
   // (invalid_scene_name, scene_not_found, scene_too_large, the obstacles' errors).
   nlohmann::json putScene(const std::string& name, const nlohmann::json& body, const RequestBounds& bounds = {}) const;
-  nlohmann::json getScene(const std::string& name) const;
-  nlohmann::json deleteScene(const std::string& name) const;
-  nlohmann::json listScenes() const;
+  nlohmann::json getScene(const std::string& name, const RequestBounds& bounds = {}) const;
+  nlohmann::json deleteScene(const std::string& name, const RequestBounds& bounds = {}) const;
+  nlohmann::json listScenes(const RequestBounds& bounds = {}) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   const EngineLimits& limits() const { return limits_; }
