@@ -17,6 +17,9 @@ services:
       THREADS: "${REPLICA_CPUS:-2}"
       MAX_IN_FLIGHT: "${REPLICA_CPUS:-2}"  # one computing query per core of the replica
       MAX_QUEUE: "128"
+      # Behind the edge every request comes from its address: the per-client counts are the edge's to keep.
+      SCENE_UPLOADS_PER_CLIENT: "32"
+      LARGE_BODIES_PER_CLIENT: "64"
     volumes:
       - {type: volume, source: store, target: /data, read_only: true}
     networks: [roadmap]

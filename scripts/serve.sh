@@ -5,7 +5,8 @@
 # SIGTERM/SIGINT: nginx stops accepting and finishes what it has, then the server drains; exit 0.
 # SIGHUP: the server reloads the newest complete roadmap, nginx re-reads its configuration.
 # Other settings (env): THREADS, MAX_IN_FLIGHT, MAX_QUEUE, QUEUE_TIMEOUT_MS, TIMEOUT_MS, MAX_TIMEOUT_MS,
-# MAX_BATCH_MS, MAX_BODY, MAX_SCENE_BODY, PER_CLIENT (connections per client address), NGINX, RUN_DIR. See docs/deployment.md.
+# MAX_BATCH_MS, MAX_BODY, MAX_SCENE_BODY, PER_CLIENT (connections per client address), SCENE_UPLOADS,
+# SCENE_UPLOADS_PER_CLIENT, LARGE_BODIES, LARGE_BODIES_PER_CLIENT, BODY_TIMEOUT_S, NGINX, RUN_DIR. See docs/deployment.md.
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 BUILD="${BUILD:-$ROOT/build}"
@@ -19,8 +20,14 @@ MAX_TIMEOUT_MS="${MAX_TIMEOUT_MS:-60000}"
 TIMEOUT_MS="${TIMEOUT_MS:-$((MAX_TIMEOUT_MS < 10000 ? MAX_TIMEOUT_MS : 10000))}"  # the server's default, within the max
 MAX_BATCH_MS="${MAX_BATCH_MS:-$MAX_TIMEOUT_MS}"  # a batch's whole time, queue waits included
 MAX_BODY="${MAX_BODY:-4194304}"
-MAX_SCENE_BODY="${MAX_SCENE_BODY:-67108864}"
+MAX_SCENE_BODY="${MAX_SCENE_BODY:-16777216}"
 PER_CLIENT="${PER_CLIENT:-512}"
+# Bodies waiting in nginx's files at once: scene uploads, and other bodies over 60,000 bytes (docs/deployment.md).
+SCENE_UPLOADS="${SCENE_UPLOADS:-32}"
+SCENE_UPLOADS_PER_CLIENT="${SCENE_UPLOADS_PER_CLIENT:-4}"
+LARGE_BODIES="${LARGE_BODIES:-64}"
+LARGE_BODIES_PER_CLIENT="${LARGE_BODIES_PER_CLIENT:-16}"
+BODY_TIMEOUT_S="${BODY_TIMEOUT_S:-5}"  # the longest pause between two reads of a body
 CONTROL_CONNS=16
 NGINX="${NGINX:-$(command -v nginx || echo /usr/sbin/nginx)}"
 TEMPLATE="${TEMPLATE:-$ROOT/docker/nginx.conf}"
@@ -45,6 +52,11 @@ need_int MAX_BATCH_MS "$MAX_BATCH_MS" 1 3600000
 need_int MAX_BODY "$MAX_BODY" 64 1073741824
 need_int MAX_SCENE_BODY "$MAX_SCENE_BODY" 64 4294967296
 need_int PER_CLIENT "$PER_CLIENT" 1 4096
+need_int SCENE_UPLOADS "$SCENE_UPLOADS" 1 4096
+need_int SCENE_UPLOADS_PER_CLIENT "$SCENE_UPLOADS_PER_CLIENT" 1 "$SCENE_UPLOADS"
+need_int LARGE_BODIES "$LARGE_BODIES" 1 4096
+need_int LARGE_BODIES_PER_CLIENT "$LARGE_BODIES_PER_CLIENT" 1 "$LARGE_BODIES"
+need_int BODY_TIMEOUT_S "$BODY_TIMEOUT_S" 1 60
 [ -z "${THREADS:-}" ] || need_int THREADS "$THREADS" 0 1024
 
 RUN_DIR="${RUN_DIR:-$(mktemp -d /tmp/roadmap-serve.XXXXXX)}"
@@ -81,7 +93,10 @@ upstream="127.0.0.1:$(cat "$RUN_DIR/upstream.port")"
 
 sed -e "s|@USER@|$USER_LINE|" -e "s|@RUN@|$RUN_DIR|g" -e "s|@LISTEN@|$HOST:$PORT|" -e "s|@UPSTREAM@|$upstream|g" \
     -e "s|@QUERY_CONNS@|$query_conns|" -e "s|@CONTROL_CONNS@|$CONTROL_CONNS|" -e "s|@PER_CLIENT@|$PER_CLIENT|g" \
-    -e "s|@MAX_BODY@|$MAX_BODY|g" -e "s|@MAX_SCENE_BODY@|$MAX_SCENE_BODY|g" -e "s|@READ_TIMEOUT@|${read_timeout_s}s|" "$TEMPLATE" >"$RUN_DIR/nginx.conf"
+    -e "s|@MAX_BODY@|$MAX_BODY|g" -e "s|@MAX_SCENE_BODY@|$MAX_SCENE_BODY|g" -e "s|@READ_TIMEOUT@|${read_timeout_s}s|" \
+    -e "s|@SCENE_UPLOADS@|$SCENE_UPLOADS|g" -e "s|@SCENE_UPLOADS_PER_CLIENT@|$SCENE_UPLOADS_PER_CLIENT|g" \
+    -e "s|@LARGE_BODIES@|$LARGE_BODIES|g" -e "s|@LARGE_BODIES_PER_CLIENT@|$LARGE_BODIES_PER_CLIENT|g" \
+    -e "s|@BODY_TIMEOUT@|${BODY_TIMEOUT_S}s|" "$TEMPLATE" >"$RUN_DIR/nginx.conf"
 if grep -q "@[A-Z_]*@" "$RUN_DIR/nginx.conf"; then log "unreplaced placeholder in $TEMPLATE"; kill -TERM "$server_pid"; exit 1; fi
 
 "$NGINX" -p "$RUN_DIR" -c "$RUN_DIR/nginx.conf" -e stderr -g "daemon off;" &
