@@ -21,20 +21,23 @@ namespace {
 
 const char* kUsage =
     "usage: roadmap-build --out DIR [--robot FILE] [--name NAME] [--samples N] [--range MIN,MAX] [--cube D]\n"
-    "                     [--threads N] [--shard-ids N] [--keep N] [--if-missing] [--json]\n"
+    "                     [--threads N] [--shard-ids N] [--keep N] [--if-missing] [--memory-budget BYTES] [--json]\n"
     "       roadmap-build --out DIR --batch PATH [--jobs N] [--memory-budget BYTES] [--summary FILE]\n"
     "                     [--samples N] [--range MIN,MAX] [--cube D] [--threads N] [--keep N] [--json]\n"
     "       roadmap-build --out DIR --set-default NAME\n"
     "       roadmap-build --out DIR --list [--json]\n"
     "  --out DIR        roadmap store (catalog.sqlite + roadmaps/); created if missing\n"
-    "  --robot FILE     robot description JSON (schema/robot.schema.json; default: docs/spec.md 1)\n"
+    "  --robot FILE     robot description JSON (schema/robot.schema.json; default: docs/spec.md 1),\n"
+    "                   a regular file of at most 1 MiB; every number within its physical range\n"
     "  --name NAME      the robot's name when FILE has none (default: default)\n"
     "  --batch PATH     build every robot described in PATH (a folder of *.json, or a file listing\n"
     "                   one description path a line) that has no complete roadmap of the same\n"
     "                   fingerprint; a description without a name is named after its file\n"
     "  --jobs N         robots built at once (default 1), each build a process of its own\n"
     "  --memory-budget BYTES  the estimated peaks of builds running at once stay within it\n"
-    "                   (suffix K, M or G; default 80% of the available memory)\n"
+    "                   (suffix K, M or G; default 80% of the available memory); a robot whose\n"
+    "                   estimate alone exceeds it is refused, not built (a single build checks\n"
+    "                   it only when given)\n"
     "  --summary FILE   also write the batch summary as JSON to FILE\n"
     "  --set-default NAME  make NAME the robot the unprefixed routes serve, and exit\n"
     "  --samples N      samples per actuator (default 32)      } where a description leaves\n"
@@ -142,12 +145,8 @@ BuildOptions buildOptionsOf(const CommandLine& cl) {
   opt.store_dir = cl.str("out", "");
   NamedRobot robot = flagsOf(cl);
   if (cl.has("robot")) {
-    std::ifstream in(cl.str("robot", ""));
-    if (!in) throw UsageError("--robot: cannot read " + cl.str("robot", ""));
-    nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-    if (j.is_discarded()) throw UsageError("--robot: " + cl.str("robot", "") + " is not valid JSON");
     try {
-      robot = namedRobotFromJson(j, robot);
+      robot = namedRobotFromJson(readDescriptionFile(cl.str("robot", "")), robot);
     } catch (const std::invalid_argument& e) {
       throw UsageError(std::string("--robot: ") + e.what());
     }
@@ -250,9 +249,14 @@ int main(int argc, char** argv) {
       b.report = [](const std::string& line) { std::fprintf(stderr, "roadmap-build: %s\n", line.c_str()); };
       return reportBatch(runBatch(b), b.store_dir, cl.has("json"), cl.str("summary", ""));
     }
-    for (const char* batch_only : {"jobs", "memory-budget", "summary"})
+    for (const char* batch_only : {"jobs", "summary"})
       if (cl.has(batch_only)) throw UsageError(std::string("--") + batch_only + " goes with --batch only");
     BuildOptions opt = buildOptionsOf(cl);
+    if (cl.has("memory-budget")) {
+      const std::string over = overMemoryBudget(opt.robot, opt.disc, opt.threads,
+                                                parseBytes("--memory-budget", cl.str("memory-budget", "")));
+      if (!over.empty()) throw std::runtime_error("robot " + opt.robot_name + ": " + over);
+    }
     ProgressBar bar;
     opt.progress = [&](double f, const char* stage) { bar.update(stage, f); };
     opt.notice = [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); };

@@ -2,6 +2,7 @@
 // a store written before named robots, retention per robot.
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -435,4 +436,79 @@ TEST(FleetBatch, AnEstimateBoundsTheMeasuredPeak) {
   ASSERT_EQ(r.built, 1) << r.items[0].error;
   EXPECT_GE(r.items[0].estimated_peak_bytes, r.items[0].peak_rss_bytes);
   EXPECT_LE(r.items[0].estimated_peak_bytes, r.items[0].peak_rss_bytes * 3);
+}
+
+TEST(RobotFile, EveryNumberHasAPhysicalRangeNamedWhenExceeded) {
+  auto refused = [](const nlohmann::json& j) { return errorOf([&] { namedRobotFromJson(j, NamedRobot{}); }); };
+  const std::pair<nlohmann::json, const char*> cases[] = {
+      {{{"L", 1e7}}, "'L' is 1e+07, outside its physical range [0.001, 5]"},
+      {{{"L", 0.0005}}, "'L'"},
+      {{{"r", 2}}, "'r'"},
+      {{{"sigma", 6}}, "'sigma'"},
+      {{{"gamma", 7}}, "'gamma'"},
+      {{{"ellipse", {{"c", -2e6}}}}, "'ellipse.c'"},
+      {{{"discretization", {{"length_min", -1.5}}}}, "'discretization.length_min'"},
+      {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.length_max'"}};
+  for (const auto& [j, field] : cases) EXPECT_NE(refused(j).find(field), std::string::npos) << j.dump();
+  // The ends of each range are inside it.
+  NamedRobot edge = namedRobotFromJson(
+      {{"L", 5}, {"r", 1}, {"sigma", 0}, {"gamma", -6.283185307179586}, {"ellipse", {{"a", -1e6}, {"f", 1e6}}},
+       {"discretization", {{"length_min", -1}, {"length_max", 1}}}},
+      NamedRobot{});
+  EXPECT_EQ(edge.robot.L, 5);
+  EXPECT_EQ(edge.disc.length_max, 1);
+}
+
+TEST(RobotFile, OnlyARegularFileOfAtMostOneMebibyteIsRead) {
+  const std::string dir = scratchDir("fleet-files");
+  ASSERT_EQ(::mkdir((dir + "/dir.json").c_str(), 0755), 0);
+  ASSERT_EQ(::mkfifo((dir + "/pipe.json").c_str(), 0644), 0);  // no writer: a blocking read would never end
+  writeFile(dir + "/big.json", "{\"L\": 0.15" + std::string(kMaxDescriptionBytes, ' ') + "}");
+  writeFile(dir + "/fits.json", "{\"L\": 0.15" + std::string(kMaxDescriptionBytes - 12, ' ') + "}");
+  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/dir.json"); }).find("dir.json: a directory"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/pipe.json"); }).find("pipe.json: a FIFO"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/big.json"); }).find("larger than 1048576 bytes"),
+            std::string::npos);
+  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/none.json"); }).find("none.json: cannot open"), std::string::npos);
+  EXPECT_EQ(readDescriptionFile(dir + "/fits.json")["L"], 0.15);
+}
+
+TEST(FleetBatch, ABuildBeyondTheBudgetIsRefusedNamingWhatWouldFit) {
+  NamedRobot huge;
+  huge.disc.samples_per_actuator = 40;
+  const uint64_t budget = 1ull << 30;
+  const uint64_t estimate = estimateBuildPeakBytes(huge.robot, huge.disc, 2);
+  ASSERT_GT(estimate, budget);
+  const std::string why = overMemoryBudget(huge.robot, huge.disc, 2, budget);
+  EXPECT_NE(why.find("exceeds the memory budget 1.0 GiB"), std::string::npos) << why;
+  const size_t at = why.find("at most ");
+  ASSERT_NE(at, std::string::npos) << why;
+  Discretization fits = huge.disc;
+  fits.samples_per_actuator = std::stoi(why.substr(at + 8));
+  EXPECT_LE(estimateBuildPeakBytes(huge.robot, fits, 2), budget);
+  ++fits.samples_per_actuator;
+  EXPECT_GT(estimateBuildPeakBytes(huge.robot, fits, 2), budget);
+  EXPECT_EQ(overMemoryBudget(huge.robot, Discretization{}, 2, 1ull << 40), "");
+  // Sections of 5 m in cubes of 0.1 mm: the grid alone is beyond any budget, whatever the samples.
+  RobotDescription wide;
+  wide.L = 5;
+  Discretization fine;
+  fine.cube_size = 1e-4;
+  EXPECT_NE(overMemoryBudget(wide, fine, 2, budget).find("no samples per actuator fit: a larger cube_size"),
+            std::string::npos);
+
+  // In a batch: refused before it starts, as its own failure; the other robot builds.
+  const std::string store = scratchDir("fleet-budget");
+  BatchOptions opt;
+  opt.store_dir = store;
+  opt.memory_budget = budget;
+  opt.threads = 2;
+  opt.sources = {store + "-huge.json", store + "-small.json"};
+  writeFile(opt.sources[0], R"({"name": "huge", "discretization": {"samples_per_actuator": 40}})");
+  writeFile(opt.sources[1], R"({"name": "small", "discretization": {"samples_per_actuator": 6, "cube_size": 0.05}})");
+  BatchResult r = runBatch(opt);
+  EXPECT_EQ((std::pair<int, int>{r.built, r.failed}), (std::pair<int, int>{1, 1}));
+  EXPECT_EQ(r.items[0].status, "failed");
+  EXPECT_NE(r.items[0].error.find("exceeds the memory budget"), std::string::npos) << r.items[0].error;
+  EXPECT_EQ(r.items[1].status, "built") << r.items[1].error;
 }

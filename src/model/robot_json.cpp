@@ -1,6 +1,8 @@
 #include "roadmap/robot_json.h"
 
 #include <cmath>
+#include <sstream>
+#include <utility>
 #include <stdexcept>
 
 namespace roadmap {
@@ -11,6 +13,39 @@ double finiteNumber(const nlohmann::json& j, const std::string& field) {
   double v = j.get<double>();
   if (!std::isfinite(v)) throw std::invalid_argument("robot description: '" + field + "' must be finite");
   return v;
+}
+
+// The physical range of each field a description may give (schema/robot.schema.json): beyond it a build
+// would only run out of memory or produce nonsense. Metres and radians.
+struct Range {
+  const char* field;
+  double lo, hi;
+};
+constexpr double kTwoPi = 6.283185307179586;
+constexpr Range kRanges[] = {{"L", 0.001, 5},           {"r", 0.0001, 1},         {"sigma", 0, 5},
+                             {"gamma", -kTwoPi, kTwoPi}, {"ellipse.a", -1e6, 1e6}, {"ellipse.b", -1e6, 1e6},
+                             {"ellipse.c", -1e6, 1e6},   {"ellipse.d", -1e6, 1e6}, {"ellipse.e", -1e6, 1e6},
+                             {"ellipse.f", -1e6, 1e6},   {"discretization.length_min", -1, 1},
+                             {"discretization.length_max", -1, 1}};
+
+void checkRange(const std::string& field, double v) {
+  for (const Range& r : kRanges) {
+    if (field != r.field || (v >= r.lo && v <= r.hi)) continue;
+    std::ostringstream o;
+    o << "robot description: '" << field << "' is " << v << ", outside its physical range [" << r.lo << ", " << r.hi
+      << "]";
+    throw std::invalid_argument(o.str());
+  }
+}
+
+void checkRanges(const NamedRobot& r) {
+  const Ellipse& e = r.robot.ellipse;
+  const std::pair<const char*, double> values[] = {
+      {"L", r.robot.L},     {"r", r.robot.r},     {"sigma", r.robot.sigma}, {"gamma", r.robot.gamma},
+      {"ellipse.a", e.a},   {"ellipse.b", e.b},   {"ellipse.c", e.c},       {"ellipse.d", e.d},
+      {"ellipse.e", e.e},   {"ellipse.f", e.f},   {"discretization.length_min", r.disc.length_min},
+      {"discretization.length_max", r.disc.length_max}};
+  for (const auto& [field, v] : values) checkRange(field, v);
 }
 
 }  // namespace
@@ -97,6 +132,7 @@ NamedRobot namedRobotFromJson(const nlohmann::json& j, const NamedRobot& fallbac
     }
   }
   out.robot = robotFromJson(merged);
+  checkRanges(out);
   checkRobotName(out.name);
   try {
     validate(out.disc);

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -51,20 +52,35 @@ std::string trim(const std::string& s) {
 
 std::string mib(uint64_t bytes) { return std::to_string((bytes + (1 << 19)) >> 20) + " MiB"; }
 
+std::string humanBytes(uint64_t bytes) {
+  const char* units[] = {"MiB", "GiB", "TiB", "PiB", "EiB"};
+  double v = static_cast<double>(bytes) / (1 << 20);
+  int u = 0;
+  while (v >= 1024 && u < 4) v /= 1024, ++u;
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.1f %s", v, units[u]);
+  return buf;
+}
+
+const char* fileKind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
+  return "not a regular file";
+}
+
 void say(const BatchOptions& opt, const std::string& line) {
   if (opt.report) opt.report(line);
 }
 
 // The description of one source, or its error in item.error.
 std::optional<NamedRobot> readDescription(const BatchOptions& opt, BatchItem& item) {
-  std::ifstream in(item.source);
-  if (!in) {
-    item.error = item.source + ": cannot read the file";
-    return std::nullopt;
-  }
-  nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) {
-    item.error = item.source + ": not valid JSON";
+  nlohmann::json j;
+  try {
+    j = readDescriptionFile(item.source);
+  } catch (const std::invalid_argument& e) {
+    item.error = e.what();
     return std::nullopt;
   }
   NamedRobot fallback = opt.fallback;
@@ -213,6 +229,62 @@ std::string flagConflict(const NamedRobot& parsed, const NamedRobot& flags, cons
   return "";
 }
 
+std::string readRegularFile(const std::string& path, uint64_t max_bytes) {
+  // O_NONBLOCK: opening a FIFO without a writer returns at once; fstat then refuses it.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_NOCTTY | O_CLOEXEC);
+  if (fd < 0) throw std::invalid_argument(path + ": cannot open: " + std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st{};
+  if (::fstat(fd, &st) != 0) throw std::invalid_argument(path + ": cannot stat: " + std::strerror(errno));
+  if (!S_ISREG(st.st_mode)) throw std::invalid_argument(path + ": " + fileKind(st.st_mode) + ", not a file");
+  const auto too_large = [&] {
+    return std::invalid_argument(path + ": larger than " + std::to_string(max_bytes) + " bytes");
+  };
+  if (static_cast<uint64_t>(st.st_size) > max_bytes) throw too_large();
+  std::string text;
+  char buf[65536];
+  for (;;) {
+    const ssize_t n = ::read(fd, buf, sizeof buf);
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw std::invalid_argument(path + ": cannot read: " + std::strerror(errno));
+    if (n == 0) return text;
+    text.append(buf, static_cast<size_t>(n));
+    if (text.size() > max_bytes) throw too_large();  // it grew since fstat
+  }
+}
+
+nlohmann::json readDescriptionFile(const std::string& path) {
+  nlohmann::json j = nlohmann::json::parse(readRegularFile(path, kMaxDescriptionBytes), nullptr, false);
+  if (j.is_discarded()) throw std::invalid_argument(path + ": not valid JSON");
+  return j;
+}
+
+std::string overMemoryBudget(const RobotDescription& robot, const Discretization& disc, int threads, uint64_t budget) {
+  const uint64_t estimate = estimateBuildPeakBytes(robot, disc, threads);
+  if (estimate <= budget) return "";
+  std::string fits = "no samples per actuator fit: a larger cube_size";
+  Discretization d = disc;
+  // The estimate grows with the samples; too few leave no sample inside the ellipse (no roadmap at all).
+  int lo = 2, hi = disc.samples_per_actuator - 1, best = 0;
+  while (lo <= hi) {
+    const int n = d.samples_per_actuator = lo + (hi - lo) / 2;
+    bool fits = true;
+    try {
+      fits = estimateBuildPeakBytes(robot, d, threads) <= budget;
+      if (fits) best = n;
+    } catch (const std::invalid_argument&) {
+    }
+    if (fits) lo = n + 1;
+    else hi = n - 1;
+  }
+  if (best) fits = "at most " + std::to_string(best) + " samples per actuator would fit";
+  return "its estimated peak memory " + humanBytes(estimate) + " exceeds the memory budget " + humanBytes(budget) +
+         ": not built; " + fits + ", or a --memory-budget of at least " + humanBytes(estimate);
+}
+
 std::vector<std::string> batchSources(const std::string& path) {
   std::vector<std::string> out;
   if (isDirectory(path)) {
@@ -227,8 +299,12 @@ std::vector<std::string> batchSources(const std::string& path) {
     std::sort(out.begin(), out.end());
     return out;
   }
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot read the batch list");
+  std::istringstream in;
+  try {
+    in.str(readRegularFile(path, 64ull << 20));
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(std::string(e.what()) + " (the batch list)");
+  }
   const size_t slash = path.find_last_of('/');
   const std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   for (std::string line; std::getline(in, line);) {
@@ -304,6 +380,10 @@ BatchResult runBatch(const BatchOptions& opt) {
           item.status = "skipped";
           item.roadmap_id = existing->id;
           item.configurations = existing->configurations;
+        } else if (std::string over = overMemoryBudget(robot->robot, robot->disc, threads_per_build,
+                                                       result.memory_budget); !over.empty()) {
+          item.estimated_peak_bytes = estimateBuildPeakBytes(robot->robot, robot->disc, threads_per_build);
+          item.error = item.source + ": " + over;
         } else {
           item.status = "pending";
           robots[k] = *robot;
@@ -336,9 +416,6 @@ BatchResult runBatch(const BatchOptions& opt) {
       BatchItem& item = result.items[k];
       item.estimated_peak_bytes = estimateBuildPeakBytes(robots[k].robot, robots[k].disc, threads_per_build);
       if (!running.empty() && in_use + item.estimated_peak_bytes > result.memory_budget) break;  // wait for memory
-      if (item.estimated_peak_bytes > result.memory_budget)
-        say(opt, "[" + item.name + "] its estimated peak " + mib(item.estimated_peak_bytes) + " exceeds the budget " +
-                     mib(result.memory_budget) + "; building it alone");
       int fds[2];
       if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
       const pid_t parent = ::getpid();

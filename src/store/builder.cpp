@@ -346,7 +346,9 @@ uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretizat
   const uint64_t cells = enclosingGrid(robot, disc.cube_size).cellCount();
   const uint64_t workers = static_cast<uint64_t>(std::max(1, std::min(resolveThreads(threads), samples.size())));
   constexpr uint64_t kBase = 32ull << 20;  // the program, its libraries, the catalog
-  return 4 * samples.configurationCount() + workers * 4 * cells + 12 * cells + kBase;
+  // In floating point: a grid of huge sections must saturate, never wrap round to a small estimate.
+  const long double bytes = 4.0L * samples.configurationCount() + (4.0L * workers + 12.0L) * cells + kBase;
+  return bytes >= 18446744073709549568.0L ? UINT64_MAX : static_cast<uint64_t>(bytes);
 }
 
 BuildResult buildRoadmap(const BuildOptions& opt) {

@@ -189,6 +189,51 @@ class FleetCliTest(unittest.TestCase):
         self.assertEqual(complete, ["long", "short", "standard"])
         self.assertEqual([r["status"] for r in rows if r["robot"] == "standard"], ["removed", "complete"])
 
+    def test_files_that_are_not_descriptions_and_builds_beyond_the_budget_fail_alone(self):
+        root = h.fresh_dir("fleet-hostile")
+        folder, store = os.path.join(root, "fleet"), os.path.join(root, "store")
+        os.makedirs(folder)
+        describe(folder, "a.json", name="small", discretization={"samples_per_actuator": 8, "cube_size": 0.05})
+        os.mkdir(os.path.join(folder, "x.json"))
+        os.mkfifo(os.path.join(folder, "pipe.json"))  # never opened for writing: reading it would block
+        with open(os.path.join(folder, "big.json"), "w") as f:
+            f.write('{"name": "big", "L": 0.15%s}' % (" " * (1 << 20)))
+        describe(folder, "huge.json", name="huge", discretization={"samples_per_actuator": 40})
+        describe(folder, "wide.json", name="wide", L=5, discretization={"cube_size": 0.0001})
+        describe(folder, "far.json", name="far", L=1e7)
+        summary = os.path.join(root, "summary.json")
+        out = subprocess.run([h.BUILD, "--out", store, "--batch", folder, "--memory-budget", "1G", "--summary",
+                              summary], capture_output=True, text=True, timeout=120)
+        self.assertEqual(out.returncode, 1, out.stderr)
+        s = summary_of(summary)
+        self.assertEqual((s["built"], s["failed"]), (1, 6), s)
+        self.assertEqual(by_name(s)["small"]["status"], "built")
+        errors = {os.path.basename(r["source"]): r["error"] for r in s["robots"] if r["status"] == "failed"}
+        self.assertIn("x.json: a directory", errors["x.json"])
+        self.assertIn("pipe.json: a FIFO", errors["pipe.json"])
+        self.assertIn("larger than 1048576 bytes", errors["big.json"])
+        self.assertIn("'L' is 1e+07, outside its physical range", errors["far.json"])
+        huge = errors["huge.json"]
+        self.assertRegex(huge, r"estimated peak memory [0-9.]+ GiB exceeds the memory budget 1\.0 GiB")
+        n = int(re.search(r"at most (\d+) samples per actuator would fit", huge).group(1))
+        self.assertLess(n, 40)
+        self.assertRegex(errors["wide.json"], r"estimated peak memory [0-9.]+ [TPE]iB exceeds the memory budget 1\.0 GiB: "
+                                              r"not built; no samples per actuator fit: a larger cube_size")
+        self.assertIn("--memory-budget of at least", huge)
+        self.assertNotIn("killed by signal", out.stderr)
+        self.assertEqual([r["robot"] for r in listing(store)], ["small"])
+
+        single = subprocess.run([h.BUILD, "--out", store, "--robot", os.path.join(folder, "huge.json"),
+                                 "--memory-budget", "1G"], capture_output=True, text=True, timeout=60)
+        self.assertEqual(single.returncode, 1, single.stderr)
+        self.assertIn("robot huge: its estimated peak memory", single.stderr)
+        for name, what in (("pipe.json", "a FIFO"), ("x.json", "a directory")):
+            single = subprocess.run([h.BUILD, "--out", store, "--robot", os.path.join(folder, name)],
+                                    capture_output=True, text=True, timeout=60)
+            self.assertEqual(single.returncode, 2, single.stderr)
+            self.assertIn("%s: %s" % (name, what), single.stderr)
+        self.assertEqual([r["robot"] for r in listing(store)], ["small"])
+
     def test_a_batch_list_file_and_the_flags_as_fallbacks(self):
         root = h.fresh_dir("fleet-list")
         store = os.path.join(root, "store")
@@ -209,7 +254,7 @@ class FleetCliTest(unittest.TestCase):
         self.assertEqual(s["arm-z"]["status"], "failed")
         # A flag is never silently ignored: a description that says otherwise is refused.
         self.assertIn("--samples 5: the description's discretization.samples_per_actuator is 6", s["arm-z"]["error"])
-        self.assertIn("missing.json: cannot read the file", s[os.path.join(root, "missing.json")]["error"])
+        self.assertIn("missing.json: cannot open", s[os.path.join(root, "missing.json")]["error"])
         rows = {r["robot"]: r for r in listing(store)}
         self.assertEqual(rows["arm-x"]["samples_per_actuator"], 5)   # from --samples
         self.assertEqual(rows["arm-x"]["cube_size"], 0.1)             # from --cube

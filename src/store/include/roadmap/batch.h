@@ -19,8 +19,18 @@ namespace roadmap {
 
 // The description files of a batch: PATH is a folder (its *.json files, sorted by name) or a file listing
 // one path a line (relative to the list's folder; blank lines and lines starting with '#' skipped).
-// Throws std::runtime_error naming PATH if it cannot be read.
+// Throws std::runtime_error naming PATH if it cannot be read (or is a list that is not a regular file).
 std::vector<std::string> batchSources(const std::string& path);
+
+// A description file read whole: refused without blocking unless it is a regular file (a directory, a FIFO,
+// a device) of at most kMaxDescriptionBytes. Throws std::invalid_argument naming PATH and what is wrong.
+constexpr uint64_t kMaxDescriptionBytes = 1 << 20;
+std::string readRegularFile(const std::string& path, uint64_t max_bytes);
+nlohmann::json readDescriptionFile(const std::string& path);
+
+// Why a build of this robot would not fit `budget` (its estimated peak, the budget, and the largest
+// samples per actuator or the budget that would fit), or "" when it fits.
+std::string overMemoryBudget(const RobotDescription& robot, const Discretization& disc, int threads, uint64_t budget);
 
 // The memory of the machine a batch may plan with: 80% of the available memory (MemAvailable, bounded by
 // the cgroup's limit when there is one).
