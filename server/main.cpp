@@ -42,7 +42,7 @@ const char* kUsage =
     "                         (default 33554432)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
     "  --max-scene-points N --max-scene-obstacles N   one uploaded scene (default 1000000, 4096)\n"
-    "  --max-scene-body BYTES body of PUT /v1/scenes/NAME (default 67108864)\n"
+    "  --max-scene-body BYTES body of PUT /v1/scenes/NAME (default 16777216)\n"
     "  --scene-budget-mb MB --max-scenes N   all scenes together (default 1024, 1024)\n"
     "  --timeout-ms MS        default query deadline (default 10000)\n"
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
@@ -86,7 +86,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.scenes.max_obstacles = static_cast<size_t>(cl.integer("max-scene-obstacles", 4096, 0, 1000000));
   c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 1, 1 << 20)) << 20;
   c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 1, 1000000));
-  c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 64ll << 20, 64, 1ll << 32));
+  c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 16ll << 20, 64, 1ll << 32));
   c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, roadmap::kFieldMaxVoxel);
   if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < roadmap::kFieldMinVoxel)
     throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");

@@ -318,7 +318,7 @@ void QueryServer::health(const RouteMatch& match, httplib::Response& res) const 
     robot = robots_.status("");
   }
   // The default robot is mapped at start and on reload, so an unprefixed health waits for its mapping.
-  const bool healthy = robot && (match.prefixed ? robot->ready : robot->mapped);
+  const bool healthy = robot && robot->ready && (match.prefixed || robot->mapped);
   const bool unready = robot && !robot->ready && !robot->loading;
   json body = {{"ready", healthy},
                {"status", healthy ? "ok" : unready ? "unready" : "loading"},
@@ -328,6 +328,7 @@ void QueryServer::health(const RouteMatch& match, httplib::Response& res) const 
                {"uptime_s", std::chrono::duration<double>(Clock::now() - started_).count()}};
   if (robot && robot->roadmap) body["fingerprint"] = robot->roadmap->fingerprint;
   if (unready) body["reason"] = robot->reason;
+  if (robot && !robot->warning.empty()) body["warning"] = robot->warning;
   if (match.prefixed) {
     body["robot"] = robot ? robot->name : match.robot;
     body["mapped"] = robot && robot->mapped;
@@ -347,6 +348,7 @@ void QueryServer::listRobots(httplib::Response& res) const {
                  {"ready", r.ready},
                  {"mapped", r.mapped}};
     if (!r.ready) item["reason"] = r.reason;
+    if (!r.warning.empty()) item["warning"] = r.warning;
     list.push_back(std::move(item));
   }
   reply(res, 200, {{"default_robot", default_robot}, {"robots", list}});

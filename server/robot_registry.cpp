@@ -1,5 +1,7 @@
 #include "roadmap_server/robot_registry.h"
 
+#include <sys/stat.h>
+
 #include <stdexcept>
 
 #include "roadmap_server/routes.h"
@@ -14,7 +16,57 @@ struct RobotRegistry::Entry {
   std::shared_ptr<const Engine> engine;  // mapped, or null
   std::string failure;                   // why `newest` could not be mapped; cleared by refresh()
   bool loading = false;
+  // The last look at the served (or newest) roadmap's files: when, of which roadmap, and what was wrong.
+  std::chrono::steady_clock::time_point checked{};
+  std::string checked_id;
+  FileCheck files;
 };
+
+namespace {
+
+// stat of every shard file of `r`, none read: a missing file, or one of another size than the catalog's.
+RobotRegistry::FileCheck checkFiles(const std::string& store_dir, const RoadmapRecord& r) {
+  for (const ShardRecord& s : r.shards) {
+    const std::string name = r.directory + "/" + s.file_name;
+    struct stat st{};
+    if (::stat((store_dir + "/" + name).c_str(), &st) != 0)
+      return {true, false, "roadmap " + r.id + ": its file " + name + " is missing from the store"};
+    if (static_cast<uint64_t>(st.st_size) != s.bytes)
+      return {false, true, "roadmap " + r.id + ": its file " + name + " is " + std::to_string(st.st_size) +
+                               " bytes, the catalog records " + std::to_string(s.bytes)};
+  }
+  return {};
+}
+
+// A reason the API shows names files relative to the store: the store's own path is the server's business.
+std::string withoutStorePath(std::string text, const std::string& store_dir) {
+  for (const std::string& prefix : {store_dir + "/", store_dir}) {
+    for (size_t at; !prefix.empty() && (at = text.find(prefix)) != std::string::npos;) text.erase(at, prefix.size());
+  }
+  return text;
+}
+
+}  // namespace
+
+void RobotRegistry::recheckFiles() const {
+  const auto now = std::chrono::steady_clock::now();
+  std::vector<std::pair<std::shared_ptr<Entry>, RoadmapRecord>> due;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    for (const auto& [name, e] : entries_) {
+      const std::optional<RoadmapRecord> r = e->engine ? e->engine->roadmap().record() : e->newest;
+      if (!r || (r->id == e->checked_id && now - e->checked < kFileCheckInterval)) continue;
+      e->checked = now;
+      due.emplace_back(e, *r);
+    }
+  }
+  for (auto& [e, r] : due) {
+    FileCheck result = checkFiles(store_dir_, r);
+    std::lock_guard<std::mutex> lock(mu_);
+    e->checked_id = r.id;
+    e->files = std::move(result);
+  }
+}
 
 RobotRegistry::RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits,
                              std::shared_ptr<SceneStore> scenes)
@@ -30,7 +82,7 @@ std::shared_ptr<const Engine> RobotRegistry::map(Entry& e, const RoadmapRecord& 
   try {
     engine = std::make_shared<Engine>(Roadmap::open(store_dir_, record, open_), pool_, limits_, scenes_);
   } catch (const std::exception& ex) {
-    *failure = "roadmap " + record.id + " cannot be mapped: " + ex.what();
+    *failure = "roadmap " + record.id + " cannot be mapped: " + withoutStorePath(ex.what(), store_dir_);
   }
   std::lock_guard<std::mutex> lock(mu_);
   e.loading = false;
@@ -130,14 +182,22 @@ RobotStatus RobotRegistry::statusOf(const Entry& e) const {
   s.is_default = e.name == default_;
   s.mapped = e.engine != nullptr;
   s.loading = e.loading && !s.mapped;
-  s.ready = s.mapped || (e.newest && e.failure.empty() && !s.loading);
-  if (!s.ready) s.reason = s.loading ? "its roadmap is being mapped" : e.failure;
+  // The check is of the roadmap it serves (or would map): a mapped one whose files were unlinked still answers
+  // from its mapping; one whose file now has another size does not match its catalog and is unready.
+  const bool checked = e.checked_id == (e.engine ? e.engine->roadmap().id() : e.newest ? e.newest->id : "");
+  const FileCheck files = checked ? e.files : FileCheck{};
+  s.ready = (s.mapped && !files.wrong_size) ||
+            (!s.mapped && e.newest && e.failure.empty() && !s.loading && files.text.empty());
+  if (!s.ready) s.reason = s.loading ? "its roadmap is being mapped" : !e.failure.empty() ? e.failure : files.text;
+  if (s.ready && !files.text.empty())
+    s.warning = files.text + "; it answers from its mapping, a restart or reload cannot map it again";
   if (e.engine) s.roadmap = e.engine->roadmap().record();
   else s.roadmap = e.newest;
   return s;
 }
 
 std::vector<RobotStatus> RobotRegistry::statuses() const {
+  recheckFiles();
   std::lock_guard<std::mutex> lock(mu_);
   std::vector<RobotStatus> out;
   for (const auto& [name, e] : entries_) out.push_back(statusOf(*e));
@@ -145,6 +205,7 @@ std::vector<RobotStatus> RobotRegistry::statuses() const {
 }
 
 std::optional<RobotStatus> RobotRegistry::status(const std::string& name) const {
+  recheckFiles();
   std::lock_guard<std::mutex> lock(mu_);
   std::shared_ptr<Entry> e = find(name);
   if (!e) return std::nullopt;

@@ -33,7 +33,7 @@ std::shared_ptr<const Roadmap> Roadmap::open(const std::string& store_dir, const
 
 Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, const OpenOptions& opts)
     : record_(record), samples_(record.robot, record.disc) {
-  const std::string dir = store_dir + "/" + record.directory;
+  const std::string dir = record.directory;  // messages name files relative to the store, never the machine's paths
   if (record.status != "complete") throw std::runtime_error(dir + ": roadmap " + record.id + " is not complete");
   if (record.fingerprint != fingerprintHex(fingerprint(record.robot, record.disc)))
     throw std::runtime_error(dir + ": catalog fingerprint " + record.fingerprint +
@@ -58,7 +58,7 @@ Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, cons
     e.bytes = s.bytes;
     if (s.cube_begin != expect_begin) throw std::runtime_error(dir + ": catalog shard ranges are not contiguous");
     expect_begin = s.cube_end;
-    shards_.push_back(std::make_unique<MappedShard>(dir + "/" + s.file_name, e));
+    shards_.push_back(std::make_unique<MappedShard>(store_dir + "/" + dir + "/" + s.file_name, e, dir + "/" + s.file_name));
   }
   if (expect_begin != record.grid.cellCount()) throw std::runtime_error(dir + ": shards do not cover the cube grid");
 

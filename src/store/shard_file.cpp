@@ -86,8 +86,9 @@ WrittenShard writeShardFile(const std::string& path, const ShardContents& c) {
   return {h.file_size, hash.finish()};
 }
 
-MappedShard::MappedShard(const std::string& path, const ShardExpectation& e) : path_(path) {
-  int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+MappedShard::MappedShard(const std::string& file, const ShardExpectation& e, const std::string& name) : path_(name) {
+  const std::string& path = name;
+  int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) sysFail(path, "cannot open shard");
   struct stat st{};
   if (::fstat(fd, &st) != 0) {

@@ -38,8 +38,9 @@ struct ShardExpectation {
 // A read-only mapping of one shard. Immutable once constructed; thread-safe.
 class MappedShard {
  public:
-  // Throws std::runtime_error whose message names the file and what differs.
-  MappedShard(const std::string& path, const ShardExpectation& expect);
+  // Throws std::runtime_error whose message names the file (as `name`: its path relative to the store)
+  // and what differs; so do the errors of ids() and checkSize(), and path().
+  MappedShard(const std::string& path, const ShardExpectation& expect, const std::string& name);
   ~MappedShard();
   MappedShard(const MappedShard&) = delete;
   MappedShard& operator=(const MappedShard&) = delete;

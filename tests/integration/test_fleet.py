@@ -300,10 +300,12 @@ class DamagedRobotTest(unittest.TestCase):
             self.assertEqual((status, ans["error"]["code"]), (503, "robot_unready"), ans)
             self.assertIn("charlie", ans["error"]["message"])
             self.assertIn(os.path.basename(shard), ans["error"]["message"])
+            self.assertNotIn(root, ans["error"]["message"])  # the server's own paths stay its own
             listed, ans = robots(server.port)
             h.validate(ans, "robots_response.json")
             self.assertFalse(listed["charlie"]["ready"])
             self.assertIn(os.path.basename(shard), listed["charlie"]["reason"])
+            self.assertNotIn(root, listed["charlie"]["reason"])
             status, _, health = h.request_json(server.port, "GET", "/v1/robots/charlie/health")
             self.assertEqual((status, health["status"], health["ready"]), (503, "unready", False))
             h.validate(health, "health_response.json")
@@ -323,6 +325,74 @@ class DamagedRobotTest(unittest.TestCase):
             status, _, plan = h.request_json(server.port, "POST", "/v1/robots/charlie/plan",
                                              {"start": {"id": 1}, "goal": {"id": 200}})
             self.assertEqual((status, plan["status"], plan["roadmap"]), (200, "ok", new_id))
+        finally:
+            self.assertEqual(server.stop(), 0)
+
+
+class StoreFilesTest(unittest.TestCase):
+    """Health looks at the files of each robot's roadmap (stat only, at most once a second per robot)."""
+
+    def wait_health(self, port, name, done, timeout=10):
+        deadline = time.time() + timeout
+        while True:
+            status, _, health = h.request_json(port, "GET", "/v1/robots/%s/health" % name)
+            if done(status, health) or time.time() > deadline:
+                h.validate(health, "health_response.json")
+                return status, health
+
+    def test_health_tells_of_files_gone_from_the_store_naming_them_relative_to_it(self):
+        root = h.fresh_dir("fleet-files")
+        folder = write_descriptions(os.path.join(root, "robots"))
+        store = os.path.join(root, "store")
+        build_fleet(store, folder)
+        server = h.Server(store)
+        try:
+            listed, _ = robots(server.port)
+            self.assertTrue(all(r["ready"] for r in listed.values()), listed)
+            # Unmapped: its files deleted, it is unready at once, not at its first plan.
+            bravo = listed["bravo"]["roadmap"]
+            self.assertFalse(listed["bravo"]["mapped"])
+            shards = robot_shards(store, bravo)
+            for path in shards:
+                os.remove(path)
+            status, health = self.wait_health(server.port, "bravo", lambda st, _: st == 503)
+            self.assertEqual((status, health["status"]), (503, "unready"), health)
+            relative = os.path.relpath(shards[0], store)
+            self.assertIn("roadmap %s: its file %s is missing from the store" % (bravo, relative), health["reason"])
+            self.assertNotIn(root, health["reason"])
+            listed, ans = robots(server.port)
+            h.validate(ans, "robots_response.json")
+            self.assertEqual((listed["bravo"]["ready"], listed["bravo"]["reason"]), (False, health["reason"]))
+            status, _, ans = h.request_json(server.port, "POST", "/v1/robots/bravo/plan", {"start": {"id": 1}, "goal": {"id": 2}})
+            self.assertEqual((status, ans["error"]["code"]), (503, "robot_unready"), ans)
+            self.assertNotIn(root, ans["error"]["message"])
+
+            # Mapped (the default robot): its pages stay valid after the unlink, so it answers, with a warning.
+            alpha = listed["alpha"]["roadmap"]
+            self.assertTrue(listed["alpha"]["mapped"])
+            shard = robot_shards(store, alpha)[0]
+            os.remove(shard)
+            status, health = self.wait_health(server.port, "alpha", lambda _, hl: "warning" in hl)
+            self.assertEqual((status, health["ready"]), (200, True), health)
+            self.assertIn("its file %s is missing" % os.path.relpath(shard, store), health["warning"])
+            self.assertNotIn(root, health["warning"])
+            status, _, plan = h.request_json(server.port, "POST", "/v1/plan", {"start": {"id": 1}, "goal": {"id": 200}})
+            self.assertEqual((status, plan["status"]), (200, "ok"), plan)
+            status, _, top = h.request_json(server.port, "GET", "/v1/health")
+            self.assertEqual((status, top["warning"]), (200, health["warning"]))
+
+            # Mapped, its file replaced by one of another size: the store no longer matches its catalog.
+            status, _, plan = h.request_json(server.port, "POST", "/v1/robots/charlie/plan", {"start": {"id": 1}, "goal": {"id": 200}})
+            self.assertEqual(status, 200, plan)
+            shard = robot_shards(store, listed["charlie"]["roadmap"])[0]
+            size = os.path.getsize(shard)
+            with open(shard + ".new", "wb") as f:
+                f.write(b"\0" * 100)
+            os.replace(shard + ".new", shard)
+            status, health = self.wait_health(server.port, "charlie", lambda st, _: st == 503)
+            self.assertEqual((status, health["status"], health["mapped"]), (503, "unready", True), health)
+            self.assertIn("its file %s is 100 bytes, the catalog records %d" % (os.path.relpath(shard, store), size),
+                          health["reason"])
         finally:
             self.assertEqual(server.stop(), 0)
 

@@ -116,6 +116,9 @@ class FleetCliTest(unittest.TestCase):
         self.assertTrue(robot_schema_errors({"name": "Arm A"}))
         self.assertTrue(robot_schema_errors({"radius": 1}))
         self.assertTrue(robot_schema_errors({"discretization": {"samples_per_actuator": 1}}))
+        for far in ({"L": 1e7}, {"r": 2}, {"sigma": 6}, {"gamma": 7}, {"ellipse": {"a": -2e6}},
+                    {"discretization": {"length_max": 1.5}}):
+            self.assertTrue(robot_schema_errors(far), far)
         # The catalog's canonical descriptions follow it too.
         root = h.fresh_dir("fleet-schema")
         fleet(os.path.join(root, "fleet"))

@@ -39,7 +39,7 @@ struct ServerConfig {
   std::string web_dir;             // the viewer's static files; empty: none
   EngineLimits limits;             // also limits.max_batch: queries per POST /v1/plan/batch
   SceneLimits scenes;              // uploaded scenes, all robots together (docs/spec.md 12.2)
-  size_t max_scene_body_bytes = 64 << 20;  // body of PUT /v1/scenes/{name}
+  size_t max_scene_body_bytes = 16 << 20;  // body of PUT /v1/scenes/{name}
 };
 
 class QueryServer {

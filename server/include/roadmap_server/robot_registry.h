@@ -3,6 +3,7 @@
 // missing or fails to map is unready with the reason while the others serve. Thread-safe.
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -21,11 +22,18 @@ struct RobotStatus {
   bool mapped = false;
   bool loading = false;  // being mapped now, none mapped before
   std::string reason;    // why it is unready
+  std::string warning;   // ready, but its files are no longer in the store as its catalog records them
   std::optional<RoadmapRecord> roadmap;  // the one served when mapped, else the newest complete one
 };
 
 class RobotRegistry {
  public:
+  static constexpr std::chrono::milliseconds kFileCheckInterval{1000};
+  struct FileCheck {
+    bool missing = false, wrong_size = false;
+    std::string text;  // what is wrong, naming the file relative to the store; "" when nothing is
+  };
+
   // Every engine it maps answers scenes from `scenes` (may be null: no scenes).
   RobotRegistry(std::string store_dir, OpenOptions open, ThreadPool* pool, EngineLimits limits,
                 std::shared_ptr<SceneStore> scenes = nullptr);
@@ -41,7 +49,10 @@ class RobotRegistry {
   // first read, robot_not_found, robot_unready (the message says why).
   std::shared_ptr<const Engine> engine(const std::string& name);
 
-  // Never waits for a mapping. Sorted by name.
+  // Never waits for a mapping. Sorted by name. Each looks at the files of every robot's roadmap (stat only,
+  // at most once per kFileCheckInterval per robot): one unmapped whose file is missing or of another size
+  // than its catalog's is unready, so is one mapped whose file has another size; one mapped whose files
+  // were removed stays ready (its mapping holds the pages) with a warning.
   std::vector<RobotStatus> statuses() const;
   std::optional<RobotStatus> status(const std::string& name) const;  // "" for the default robot
   bool holds(const std::string& name) const;                         // a robot of the store
@@ -63,6 +74,7 @@ class RobotRegistry {
 
   std::shared_ptr<Entry> find(const std::string& name) const;  // under mu_
   RobotStatus statusOf(const Entry& e) const;                  // under mu_
+  void recheckFiles() const;                                   // mu_ not held; stats outside it
   // Maps `record` for `e`; on success it becomes the engine of `e` (if still its newest), on failure
   // the reason is kept. Called with e.load_mu held, mu_ not held.
   std::shared_ptr<const Engine> map(Entry& e, const RoadmapRecord& record, std::string* failure);
