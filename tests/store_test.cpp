@@ -107,11 +107,12 @@ class DamagedStore : public ::testing::Test {
     buildSmall(*pristine_, 8, 2, 10000);
   }
   static std::string* pristine_;
-  std::string store_, shard_;
+  std::string store_, shard_, named_;  // named_: the shard as errors name it, relative to the store
   void SetUp() override {
     store_ = copyStore(*pristine_, ::testing::UnitTest::GetInstance()->current_test_info()->name());
     auto rec = Catalog(store_, false).newestComplete();
-    shard_ = store_ + "/" + rec->directory + "/" + rec->shards[1].file_name;
+    named_ = rec->directory + "/" + rec->shards[1].file_name;
+    shard_ = store_ + "/" + named_;
   }
   std::string openError(bool verify = true) {
     OpenOptions o;
@@ -128,7 +129,8 @@ TEST_F(DamagedStore, FingerprintMismatchIsRefusedNamingTheFile) {
   bytes[16] ^= 0x5a;
   spit(shard_, bytes);
   std::string e = openError(false);
-  EXPECT_NE(e.find(shard_), std::string::npos) << e;
+  EXPECT_NE(e.find(named_), std::string::npos) << e;
+  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
   EXPECT_NE(e.find("fingerprint"), std::string::npos) << e;
 }
 
@@ -136,7 +138,8 @@ TEST_F(DamagedStore, TruncatedFileIsRefused) {
   std::string bytes = slurp(shard_);
   spit(shard_, bytes.substr(0, bytes.size() - 4));
   std::string e = openError(false);
-  EXPECT_NE(e.find(shard_), std::string::npos) << e;
+  EXPECT_NE(e.find(named_), std::string::npos) << e;
+  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
   EXPECT_NE(e.find("truncated"), std::string::npos) << e;
   spit(shard_, bytes.substr(0, 100));
   EXPECT_NE(openError(false).find("smaller than the 128-byte header"), std::string::npos);
@@ -159,14 +162,16 @@ TEST_F(DamagedStore, CorruptIdIsCaughtByTheChecksum) {
   bytes[bytes.size() - 3] ^= 1;
   spit(shard_, bytes);
   std::string e = openError(true);
-  EXPECT_NE(e.find(shard_), std::string::npos) << e;
+  EXPECT_NE(e.find(named_), std::string::npos) << e;
+  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
   EXPECT_NE(e.find("checksum"), std::string::npos) << e;
 }
 
 TEST_F(DamagedStore, MissingShardIsRefused) {
   ASSERT_EQ(::unlink(shard_.c_str()), 0);
   std::string e = openError();
-  EXPECT_NE(e.find(shard_), std::string::npos) << e;
+  EXPECT_NE(e.find(named_), std::string::npos) << e;
+  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
 }
 
 TEST(Store, KilledBuildLeavesCompleteRoadmapsIntactAndIsNeverLoaded) {

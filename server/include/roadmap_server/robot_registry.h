@@ -22,8 +22,8 @@ struct RobotStatus {
   bool mapped = false;
   bool loading = false;  // being mapped now, none mapped before
   std::string reason;    // why it is unready
-  std::string warning;   // ready, but its files are no longer in the store as its catalog records them
   std::optional<RoadmapRecord> roadmap;  // the one served when mapped, else the newest complete one
+  std::string warning;   // ready, but its files are no longer in the store as its catalog records them
 };
 
 class RobotRegistry {
