@@ -69,7 +69,8 @@ class SlowBodyTest(unittest.TestCase):
     def setUpClass(cls):
         cls.store = h.fresh_dir("bodies")
         h.build_roadmap(cls.store)
-        cls.dep = d.Deployment(cls.store, env={"SCENE_UPLOADS": "3", "SCENE_UPLOADS_PER_CLIENT": "2"})
+        cls.dep = d.Deployment(cls.store, env={"SCENE_UPLOADS": "3", "SCENE_UPLOADS_PER_CLIENT": "2",
+                                               "LARGE_BODIES_PER_CLIENT": "5"})
         cls.port = cls.dep.port
 
     @classmethod
@@ -130,6 +131,21 @@ class SlowBodyTest(unittest.TestCase):
         s = partial(self.port, b"PUT", "/v1/scenes/after", len(body), sent=body)
         self.assertIn(answer(s, 10)[0], (200, 201))
         s.close()
+
+    def test_one_large_body_beyond_the_count_of_its_address_is_refused_at_once(self):
+        held = [partial(self.port, b"POST", "/v1/plan", 200000, source="127.0.0.9") for _ in range(5)]
+        small = partial(self.port, b"POST", "/v1/plan", 50000, source="127.0.0.9")  # under 60,000: not counted
+        self.plan_answers()
+        s = partial(self.port, b"POST", "/v1/plan", 200000, source="127.0.0.9", sent=b"")
+        (status, ans), seconds = timed(answer, s, 3)
+        s.close()
+        self.assertEqual(status, 429, ans)
+        self.assertEqual(ans["error"]["code"], "too_many_connections")
+        self.assertLess(seconds, 2)
+        small.sendall(b" " * 1000)  # the small body, whole, reached the server (which refuses its spaces)
+        self.assertEqual(answer(small, 10)[1]["error"]["code"], "malformed_json")
+        for s in held + [small]:
+            s.close()
 
     def test_a_scene_body_over_16_mib_is_refused_before_it_is_sent(self):
         s = connect(port=self.port)
