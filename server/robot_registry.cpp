@@ -30,9 +30,9 @@ RobotRegistry::FileCheck checkFiles(const std::string& store_dir, const RoadmapR
     const std::string name = r.directory + "/" + s.file_name;
     struct stat st{};
     if (::stat((store_dir + "/" + name).c_str(), &st) != 0)
-      return {true, false, "roadmap " + r.id + ": its file " + name + " is missing from the store"};
+      return {false, "roadmap " + r.id + ": its file " + name + " is missing from the store"};
     if (static_cast<uint64_t>(st.st_size) != s.bytes)
-      return {false, true, "roadmap " + r.id + ": its file " + name + " is " + std::to_string(st.st_size) +
+      return {true, "roadmap " + r.id + ": its file " + name + " is " + std::to_string(st.st_size) +
                                " bytes, the catalog records " + std::to_string(s.bytes)};
   }
   return {};
@@ -40,9 +40,8 @@ RobotRegistry::FileCheck checkFiles(const std::string& store_dir, const RoadmapR
 
 // A reason the API shows names files relative to the store: the store's own path is the server's business.
 std::string withoutStorePath(std::string text, const std::string& store_dir) {
-  for (const std::string& prefix : {store_dir + "/", store_dir}) {
-    for (size_t at; !prefix.empty() && (at = text.find(prefix)) != std::string::npos;) text.erase(at, prefix.size());
-  }
+  const std::string prefix = store_dir + "/";
+  for (size_t at; (at = text.find(prefix)) != std::string::npos;) text.erase(at, prefix.size());
   return text;
 }
 
@@ -54,10 +53,11 @@ void RobotRegistry::recheckFiles() const {
   {
     std::lock_guard<std::mutex> lock(mu_);
     for (const auto& [name, e] : entries_) {
-      const std::optional<RoadmapRecord> r = e->engine ? e->engine->roadmap().record() : e->newest;
-      if (!r || (r->id == e->checked_id && now - e->checked < kFileCheckInterval)) continue;
+      if (!e->engine && !e->newest) continue;
+      const std::string& id = e->engine ? e->engine->roadmap().id() : e->newest->id;
+      if (id == e->checked_id && now - e->checked < kFileCheckInterval) continue;
       e->checked = now;
-      due.emplace_back(e, *r);
+      due.emplace_back(e, e->engine ? e->engine->roadmap().record() : *e->newest);
     }
   }
   for (auto& [e, r] : due) {

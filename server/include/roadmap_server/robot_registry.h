@@ -30,7 +30,7 @@ class RobotRegistry {
  public:
   static constexpr std::chrono::milliseconds kFileCheckInterval{1000};
   struct FileCheck {
-    bool missing = false, wrong_size = false;
+    bool wrong_size = false;  // else, when text is set, missing
     std::string text;  // what is wrong, naming the file relative to the store; "" when nothing is
   };
 
