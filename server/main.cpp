@@ -41,6 +41,7 @@ const char* kUsage =
     "  --field-bytes N        memory of one cloud's distance field; coarser voxels beyond, 0: no field\n"
     "                         (default 33554432)\n"
     "  --max-depth N          JSON nesting depth (default 32)\n"
+    "  --max-parsed-mb MB     memory of one request body once parsed, estimated before it is (default 256)\n"
     "  --max-scene-points N --max-scene-obstacles N   one uploaded scene (default 1000000, 4096)\n"
     "  --max-scene-body BYTES body of PUT /v1/scenes/NAME (default 16777216)\n"
     "  --scene-budget-mb MB --max-scenes N   all scenes together (default 1024, 1024)\n"
@@ -98,6 +99,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
     throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");
   c.limits.field_max_bytes = static_cast<size_t>(cl.integer("field-bytes", 32 << 20, 0, 1ll << 34));
   c.limits.max_json_depth = static_cast<int>(cl.integer("max-depth", 32, 2, 10000));
+  c.limits.max_parsed_bytes = static_cast<size_t>(cl.integer("max-parsed-mb", 256, 1, 1 << 20)) << 20;
   c.limits.default_timeout_ms = cl.number("timeout-ms", 10000, 1, 3.6e6);
   c.limits.max_timeout_ms = cl.number("max-timeout-ms", 60000, 1, 3.6e6);
   c.read_timeout_s = static_cast<int>(cl.integer("read-timeout", 5, 1, 3600));
@@ -163,7 +165,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
-                    "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "scene-budget-mb", "max-scenes", "max-depth", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "scene-budget-mb", "max-scenes", "max-depth", "max-parsed-mb", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web", "auth-tokens"},
                    {"no-verify", "auth-health"});
     ServerConfig c = configOf(cl, argv[0]);

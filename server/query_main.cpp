@@ -78,7 +78,7 @@ int main(int argc, char** argv) {
       nlohmann::json req;          // GET routes take no body
       if (route->method == server::Method::Post) {
         std::string body((std::istreambuf_iterator<char>(std::cin)), std::istreambuf_iterator<char>());
-        req = parseRequestBody(body, limits.max_json_depth);
+        req = parseRequestBody(body, limits.max_json_depth, limits.max_parsed_bytes);
       }
       if (route->responder == server::Responder::Batch) {
         AlwaysAdmitted slots;

@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <malloc.h>
 #include <sys/socket.h>
 
 #include <algorithm>
@@ -45,6 +46,9 @@ std::string requestId(const httplib::Request& req, uint64_t n) {
   for (char c : given) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_');
   return plain ? given : "r" + std::to_string(n);
 }
+
+// Bodies from this size on give their parsed memory back to the system once answered.
+constexpr size_t kTrimAfterBodyBytes = size_t{1} << 20;
 
 // Per worker thread: when the request being served started, for the access log.
 thread_local Clock::time_point t_started;
@@ -160,6 +164,13 @@ void QueryServer::installRoutes() {
 }
 
 void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res) {
+  // A large body's document is freed in many small pieces that glibc keeps for later unless told.
+  struct TrimAfterLargeBody {
+    bool large;
+    ~TrimAfterLargeBody() {
+      if (large) malloc_trim(0);
+    }
+  } trim{req.body.size() > kTrimAfterBodyBytes};
   const RouteMatch match = routeOf(req.path);
   if (!match.route) return replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
   switch (match.route->responder) {
@@ -460,7 +471,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   try {
     // The query's deadline counts from its arrival: waiting for a slot and reading the body spend from it.
     bounds.outer = bound;
-    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     reply(res, 200, ((*eng).*route.call)(request, bounds));
   } catch (const RequestError& e) {
     if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
@@ -476,7 +487,7 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
     const ConnectionWatch::Handle client = watchClient(req);
     RequestBounds bounds{t_started, Deadline().cancelledBy(client.flag())};
     bounds.client = clientOf(req);
-    json request = parseRequestBody(req.body, eng->limits().max_json_depth);
+    json request = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     BatchSlots slots(admission_);
     BatchOutcome out = eng->planBatch(request, slots, bounds);
     for (const std::string& e : out.internal_errors)
@@ -503,7 +514,7 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
     const Deadline bound = Deadline().cancelledBy(client.flag());
     AdmissionSlot slot = admit(res, bound);
     if (res.status == 503 || res.status == 504) return;
-    json body = parseRequestBody(req.body, eng->limits().max_json_depth);
+    json body = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     bounds.outer = bound;
     json answer = eng->putScene(match.item, body, bounds);
     reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);

@@ -234,12 +234,16 @@ TEST_F(RequestTest, PointCloudVoxelSizeDownsamples) {
   ASSERT_LT(expected.size(), input.size());
   ASSERT_EQ(cloud.points().size(), expected.size());
   for (size_t k = 0; k < expected.size(); ++k) EXPECT_EQ(cloud.points()[k], expected[k]) << k;
-  // Off by default and with null: the cloud as given.
+  // Off by default and with null: the cloud as given, each repeated point read once (the first, in order).
+  std::vector<Eigen::Vector3d> distinct;
+  for (const Eigen::Vector3d& p : input)
+    if (std::find(distinct.begin(), distinct.end(), p) == distinct.end()) distinct.push_back(p);
+  ASSERT_LT(distinct.size(), input.size());
   json plain = json::parse(body);
   plain["obstacles"][0].erase("voxel_size");
-  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points().size(), input.size());
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points(), distinct);
   plain["obstacles"][0]["voxel_size"] = nullptr;
-  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points().size(), input.size());
+  EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points(), distinct);
   // Limits and types.
   const std::string head = R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0, 0, 0]], "radius": 0.01, "voxel_size": )";
   std::string message;

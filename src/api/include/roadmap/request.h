@@ -29,6 +29,7 @@ struct EngineLimits {
   double field_voxel_size = 0;
   size_t field_max_bytes = size_t{32} << 20;
   int max_json_depth = 32;
+  size_t max_parsed_bytes = size_t{256} << 20;  // a request body's parsed document, estimated before it is built
   double default_timeout_ms = 10000;
   double max_timeout_ms = 60000;
   int ik_max_iterations = 500;
@@ -70,8 +71,9 @@ struct QueryRequest {
 };
 
 // Parses a request body: malformed JSON, nesting deeper than max_depth or a body that is
-// not an object become RequestError. Never throws anything else.
-nlohmann::json parseRequestBody(const std::string& body, int max_depth);
+// not an object become RequestError, and so does (payload_too_large) one whose document would take more
+// than max_parsed_bytes, found by a first pass that builds nothing. Never throws anything else.
+nlohmann::json parseRequestBody(const std::string& body, int max_depth, size_t max_parsed_bytes = size_t{256} << 20);
 
 // `deadline`: when reading must stop (deadline_exceeded), as the request's deadline counts from its arrival.
 QueryRequest parseQueryRequest(const nlohmann::json& request, const Roadmap& roadmap, const EngineLimits& limits,
