@@ -50,6 +50,26 @@ std::string requestId(const httplib::Request& req, uint64_t n) {
 // Bodies from this size on give their parsed memory back to the system once answered.
 constexpr size_t kTrimAfterBodyBytes = size_t{1} << 20;
 
+// The Content-Length the header checks accepted (0 when absent).
+size_t declaredLength(const httplib::Request& req) {
+  const std::string length = req.get_header_value("Content-Length");
+  return length.empty() || length.size() > 18 || length.find_first_not_of("0123456789") != std::string::npos
+             ? 0
+             : static_cast<size_t>(std::stoull(length));
+}
+
+// The whole body, read now; the header checks bounded its declared length.
+std::string readBody(const httplib::Request& req, const httplib::ContentReader& reader) {
+  std::string body;
+  body.reserve(declaredLength(req));
+  const bool whole = reader([&](const char* data, size_t n) {
+    body.append(data, n);
+    return true;
+  });
+  if (!whole) throw RequestError(ErrorCode::BadRequest, "the request body ended before its declared Content-Length");
+  return body;
+}
+
 // Per worker thread: when the request being served started, for the access log.
 thread_local Clock::time_point t_started;
 thread_local bool t_active = false;
@@ -157,30 +177,42 @@ void QueryServer::installRoutes() {
   http_->set_logger([this](const httplib::Request& req, const httplib::Response& res) { logRequest(req, res); });
   // Every path the header checks let through has a route (routeOf); one handler per method finds it,
   // so robot prefixes and the viewer's files need no pattern of their own.
-  http_->Get("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
-  http_->Post("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
-  http_->Put("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
-  http_->Delete("/.*", [this](const httplib::Request& req, httplib::Response& res) { dispatch(req, res); });
+  const BodyReader no_body = [] { return std::string(); };
+  http_->Get("/.*", [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
+  http_->Delete("/.*", [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
+  // Bodies are read by the handler, after admission (readBody): a query waiting for a slot holds none. A body
+  // left unread (a refusal) is read to its end and dropped, so that a request pipelined behind it is read
+  // from its own first byte.
+  auto withBody = [this](const httplib::Request& req, httplib::Response& res, const httplib::ContentReader& reader) {
+    bool read = false;
+    dispatch(req, res, [&] {
+      read = true;
+      return readBody(req, reader);
+    });
+    if (!read) reader([](const char*, size_t) { return true; });
+  };
+  http_->Post("/.*", withBody);
+  http_->Put("/.*", withBody);
 }
 
-void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res) {
+void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res, const BodyReader& body) {
   // A large body's document is freed in many small pieces that glibc keeps for later unless told.
   struct TrimAfterLargeBody {
     bool large;
     ~TrimAfterLargeBody() {
       if (large) malloc_trim(0);
     }
-  } trim{req.body.size() > kTrimAfterBodyBytes};
+  } trim{declaredLength(req) > kTrimAfterBodyBytes};
   const RouteMatch match = routeOf(req.path);
   if (!match.route) return replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
   switch (match.route->responder) {
-    case Responder::Engine: return answer(match, req, res);
+    case Responder::Engine: return answer(match, req, res, body);
     case Responder::Health: return health(match, res);
     case Responder::Metrics: return metrics(res);
-    case Responder::Batch: return batch(match, req, res);
+    case Responder::Batch: return batch(match, req, res, body);
     case Responder::Static: return serveStatic(req, res);
     case Responder::Robots: return listRobots(res);
-    case Responder::Scenes: return scenes(match, req, res);
+    case Responder::Scenes: return scenes(match, req, res, body);
   }
 }
 
@@ -454,7 +486,8 @@ ConnectionWatch::Handle QueryServer::watchClient(const httplib::Request& req) {
 }
 
 // An engine route; POST queries take an admission slot (server/admission.h).
-void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res,
+                         const BodyReader& body) {
   const Route& route = *match.route;
   std::shared_ptr<const Engine> eng = engineFor(match, res);  // this request keeps its roadmap until done
   if (!eng) return;
@@ -471,7 +504,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   try {
     // The query's deadline counts from its arrival: waiting for a slot and reading the body spend from it.
     bounds.outer = bound;
-    json request = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
+    json request = parseRequestBody(body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     reply(res, 200, ((*eng).*route.call)(request, bounds));
   } catch (const RequestError& e) {
     if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
@@ -480,14 +513,15 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
 }
 
 // Not admitted as a whole: each of its queries takes a slot like a single query (BatchSlots).
-void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res,
+                        const BodyReader& body) {
   std::shared_ptr<const Engine> eng = engineFor(match, res);
   if (!eng) return;
   try {
     const ConnectionWatch::Handle client = watchClient(req);
     RequestBounds bounds{t_started, Deadline().cancelledBy(client.flag())};
     bounds.client = clientOf(req);
-    json request = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
+    json request = parseRequestBody(body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     BatchSlots slots(admission_);
     BatchOutcome out = eng->planBatch(request, slots, bounds);
     for (const std::string& e : out.internal_errors)
@@ -501,7 +535,8 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
 
 // /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2) of the route's robot. An upload parses and prepares
 // its obstacles, as heavy as a query: it takes an admission slot; listing, reading and deleting do not.
-void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res) {
+void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res,
+                         const BodyReader& read_body) {
   std::shared_ptr<const Engine> eng = engineFor(match, res);
   if (!eng) return;
   try {
@@ -514,7 +549,7 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
     const Deadline bound = Deadline().cancelledBy(client.flag());
     AdmissionSlot slot = admit(res, bound);
     if (res.status == 503 || res.status == 504) return;
-    json body = parseRequestBody(req.body, eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
+    json body = parseRequestBody(read_body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     bounds.outer = bound;
     json answer = eng->putScene(match.item, body, bounds);
     reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);

@@ -4,6 +4,7 @@ building and motion checks, repeated points read once, a client that leaves free
 that must keep their meaning: max_step in the default mode, FK at the lengths given."""
 import json
 import os
+import re
 import socket
 import threading
 import time
@@ -152,6 +153,32 @@ class BoundedWorkTest(unittest.TestCase):
         waited = time.monotonic() - t0
         self.assertLess(waited, 0.5, "a plan waited %.2f s for the slots of two clients gone" % waited)
         h.request_json(self.port, "DELETE", "/v1/scenes/cluster-leave")
+
+    def test_a_body_left_unread_is_never_taken_for_a_request(self):
+        inner = b"GET /v1/health HTTP/1.1\r\nHost: x\r\n\r\n"
+
+        def one_answer(sock):
+            data = b""
+            while b"\r\n\r\n" not in data:
+                data += sock.recv(65536)
+            head, _, rest = data.partition(b"\r\n\r\n")
+            length = int(re.search(rb"(?i)content-length:\s*(\d+)", head).group(1))
+            while len(rest) < length:
+                rest += sock.recv(65536)
+            return int(head.split()[1]), rest[:length], rest[length:]
+
+        for method, path in ((b"POST", b"/v1/robots/nope/plan"), (b"PUT", b"/v1/robots/nope/scenes/x")):
+            with socket.create_connection(("127.0.0.1", self.port), timeout=10) as s:
+                s.sendall(method + b" " + path + b" HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                          b"Content-Length: %d\r\n\r\n" % len(inner) + inner)
+                status, _, extra = one_answer(s)
+                self.assertEqual((status, extra), (404, b""))
+                # The connection goes on with the client's next request: the refused body was no request.
+                s.sendall(b"GET /v1/roadmap HTTP/1.1\r\nHost: x\r\n\r\n")
+                status, body, extra = one_answer(s)
+                self.assertEqual(status, 200)
+                self.assertIn(b'"configurations"', body)
+                self.assertEqual(extra, b"")
 
     def test_max_step_bounds_every_motion_of_the_default_answer(self):
         disc = self.info["discretization"]

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -23,6 +24,10 @@ struct Response;
 }
 
 namespace roadmap::server {
+
+// Reads a request's whole body when called (at most once): handlers admit a query first, so that a
+// waiting query holds no body. Throws RequestError when the client sends less than it declared.
+using BodyReader = std::function<std::string()>;
 
 struct ServerConfig {
   std::string data_dir;
@@ -82,7 +87,7 @@ class QueryServer {
   AccessControl access_;
 
   void installRoutes();
-  void dispatch(const httplib::Request& req, httplib::Response& res);
+  void dispatch(const httplib::Request& req, httplib::Response& res, const BodyReader& body);
   // The one place that maps a route's robot to its engine: the prefix's robot, or the default robot
   // for an unprefixed route. Null after answering the request with the error.
   std::shared_ptr<const Engine> engineFor(const RouteMatch& match, httplib::Response& res);
@@ -101,11 +106,11 @@ class QueryServer {
   void health(const RouteMatch& match, httplib::Response& res) const;
   void listRobots(httplib::Response& res) const;
   void metrics(httplib::Response& res) const;
-  void answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
+  void answer(const RouteMatch& match, const httplib::Request& req, httplib::Response& res, const BodyReader& body);
   AdmissionSlot admit(httplib::Response& res, const Deadline& bound);
   ConnectionWatch::Handle watchClient(const httplib::Request& req);
-  void batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
-  void scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res);
+  void batch(const RouteMatch& match, const httplib::Request& req, httplib::Response& res, const BodyReader& body);
+  void scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res, const BodyReader& body);
   void serveStatic(const httplib::Request& req, httplib::Response& res) const;
   // The route table's route of a path (robot prefix included); the viewer's route for a file it serves.
   RouteMatch routeOf(const std::string& path) const;
