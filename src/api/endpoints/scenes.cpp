@@ -81,9 +81,9 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   scene.name = name;
   try {
     // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md). An upload
-    // has the default query deadline, from its arrival.
+    // may take the longest query deadline, from its arrival.
     scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
-                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.default_timeout_ms)));
+                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.max_timeout_ms)));
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
