@@ -14,6 +14,18 @@ endif()
 # -fno-math-errno: sqrt may then be a vector instruction; nothing here reads errno after math.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno)
 
+# Coverage-guided fuzzing (tests/fuzz/, scripts/fuzz.sh): every library is instrumented for libFuzzer and
+# built under AddressSanitizer and UndefinedBehaviorSanitizer; clang only.
+option(ROADMAP_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(ROADMAP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "ROADMAP_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_package(Threads REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(SQLite3 REQUIRED)
@@ -34,6 +46,10 @@ add_subdirectory(src)
 add_subdirectory(builder)
 add_subdirectory(server)
 add_subdirectory(bench)
+
+if(ROADMAP_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)
