@@ -51,6 +51,8 @@ set_source_files_properties(metric_extension_kernels_avx2.cpp PROPERTIES COMPILE
 roadmap_test(request_test)
 roadmap_test(scene_store_test)
 roadmap_test(util_test)
+roadmap_test(fuzz_regression_test)
+target_include_directories(fuzz_regression_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(server_unit_test)
 target_link_libraries(server_unit_test PRIVATE roadmap_server)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)

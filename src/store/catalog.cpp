@@ -97,23 +97,29 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
     db_ = nullptr;
     throw std::runtime_error(path_ + ": cannot open catalog: " + msg);
   }
-  sqlite3_busy_timeout(db_, 10000);
-  if (create) {
-    // A rollback journal, not WAL: readers then need no write access (read-only volumes).
-    exec("PRAGMA journal_mode = DELETE");
-    exec("PRAGMA synchronous = FULL");
+  // A constructor that throws runs no destructor: the connection (and its file) is closed here.
+  try {
+    sqlite3_busy_timeout(db_, 10000);
+    if (create) {
+      // A rollback journal, not WAL: readers then need no write access (read-only volumes).
+      exec("PRAGMA journal_mode = DELETE");
+      exec("PRAGMA synchronous = FULL");
+    }
+    int64_t v = 0;
+    {
+      Statement version(db_, "PRAGMA user_version", path_);
+      version.step();
+      v = version.integer(0);
+    }
+    if (v < 0 || v > kCatalogSchemaVersion || (v == 0 && !create))
+      throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads 1 to " +
+                               std::to_string(kCatalogSchemaVersion) + (v == 0 ? " (not a roadmap catalog)" : ""));
+    schema_version_ = static_cast<int>(v);
+    if (create && v < kCatalogSchemaVersion) migrate(schema_version_);
+  } catch (...) {
+    sqlite3_close(db_);
+    throw;
   }
-  int64_t v = 0;
-  {
-    Statement version(db_, "PRAGMA user_version", path_);
-    version.step();
-    v = version.integer(0);
-  }
-  if (v < 0 || v > kCatalogSchemaVersion || (v == 0 && !create))
-    throw std::runtime_error(path_ + ": catalog schema version " + std::to_string(v) + ", this program reads 1 to " +
-                             std::to_string(kCatalogSchemaVersion) + (v == 0 ? " (not a roadmap catalog)" : ""));
-  schema_version_ = static_cast<int>(v);
-  if (create && v < kCatalogSchemaVersion) migrate(schema_version_);
 }
 
 Catalog::~Catalog() { sqlite3_close(db_); }

@@ -61,8 +61,8 @@ std::vector<std::pair<uint16_t, uint8_t>> edit(const std::string& path, FuzzedDa
     std::string sql;
     if (op <= 3) {
       const Table& t = kTables[op];
-      sql = std::string("UPDATE ") + t.name + " SET " + in.PickValueInArray<const char*>(
-                                                             t.columns.data(), t.columns.size()) + " = ?";
+      const char* column = t.columns[in.ConsumeIntegralInRange<size_t>(0, t.columns.size() - 1)];
+      sql = std::string("UPDATE ") + t.name + " SET " + column + " = ?";
     } else if (op == 4) {
       sql = "PRAGMA user_version = " + std::to_string(in.ConsumeIntegralInRange(-1, 4));
     } else if (op == 5) {
@@ -109,7 +109,7 @@ void readAsTheServer(const std::string& store) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::string built;
-  roadmap::fuzz::tinyStore(3, 0.1, &built);
+  roadmap::fuzz::tinyStore(4, 0.1, &built);
   // The copy shares the built roadmap's files (read-only here) and gets a fresh catalog each time.
   static const std::string store = [&] {
     std::string s = roadmap::fuzz::tempDir("catalog");

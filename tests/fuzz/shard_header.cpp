@@ -2,7 +2,7 @@
 // catalog's record with checksum verification (a damaged file), and with the record's size and id count
 // taken from the file and no verification (what --no-verify meets). Then every cube is read as a query
 // reads it. Only std::runtime_error (StoreDamaged among them) is expected.
-// max_len: 16384
+// max_len: 8192
 #include <cstring>
 
 #include "format.h"
@@ -29,8 +29,8 @@ void openAndTouch(const std::string& store, const roadmap::RoadmapRecord& record
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace roadmap;
   std::string store;
-  // 3 samples per actuator and 10 cm cubes: one shard of a few kilobytes.
-  const RoadmapRecord& built = fuzz::tinyStore(3, 0.1, &store).record;
+  // 4 samples per actuator and 10 cm cubes: one shard of 4 kB.
+  const RoadmapRecord& built = fuzz::tinyStore(4, 0.1, &store).record;
   if (built.shards.size() != 1) fuzz::finding("the tiny roadmap has more than one shard");
   // The damaged copy lives in a directory of its own, so the built roadmap stays intact.
   static const std::string dir = [&] {

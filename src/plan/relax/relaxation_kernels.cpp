@@ -9,9 +9,16 @@ namespace roadmap::kernels {
 // Four sources at a time in GCC vector types: AVX in the avx2 clone, SSE pairs otherwise.
 typedef double Vec4 __attribute__((vector_size(32)));
 
+// clang (the fuzz build, docs/fuzzing.md) clones no templates: it builds the default only.
+#if defined(__clang__)
+#define ROADMAP_AVX2_CLONE
+#else
+#define ROADMAP_AVX2_CLONE __attribute__((target_clones("avx2", "default")))
+#endif
+
 template <class M>
-__attribute__((target_clones("avx2", "default"))) void leafWeights(const double* const* soa, const double* cost,
-                                                                   uint32_t n, const double* t, double* out) {
+ROADMAP_AVX2_CLONE void leafWeights(const double* const* soa, const double* cost, uint32_t n, const double* t,
+                                    double* out) {
   const Vec4 pi = {M_PI, M_PI, M_PI, M_PI}, two_pi = pi + pi;
   for (uint32_t b = 0; b < n; b += 4) {
     Vec4 sum = {0, 0, 0, 0};
