@@ -11,8 +11,9 @@ root=$PWD
 out=$root/build-fuzz
 launcher=()
 if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-cmake -S . -B "$out" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++-14 -DROADMAP_FUZZ=ON \
-  -DBUILD_TESTING=OFF "${launcher[@]}" >/dev/null
+# -O1 with line tables only: a quick build whose reports still name files and lines.
+cmake -S . -B "$out" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -gline-tables-only" \
+  -DCMAKE_CXX_COMPILER=clang++-14 -DROADMAP_FUZZ=ON -DBUILD_TESTING=OFF "${launcher[@]}" >/dev/null
 cmake --build "$out" -j"$(nproc)" --target fuzz_all >/dev/null
 
 targets=("$@")

@@ -6,9 +6,17 @@
 
 namespace roadmap {
 
+namespace {
+
+int validSamples(const Discretization& disc) {
+  validate(disc);  // before grid_ is sized from it
+  return disc.samples_per_actuator;
+}
+
+}  // namespace
+
 SampleSet::SampleSet(const RobotDescription& robot, const Discretization& disc)
-    : n_(disc.samples_per_actuator), lo_(disc.length_min), hi_(disc.length_max), grid_(n_ * n_, -1) {
-  validate(disc);
+    : n_(validSamples(disc)), lo_(disc.length_min), hi_(disc.length_max), grid_(n_ * n_, -1) {
   for (int j1 = 0; j1 < n_; ++j1) {
     for (int j2 = 0; j2 < n_; ++j2) {
       double l1 = lengthAt(j1), l2 = lengthAt(j2);

@@ -31,8 +31,21 @@ std::shared_ptr<const Roadmap> Roadmap::open(const std::string& store_dir, const
   return std::shared_ptr<const Roadmap>(new Roadmap(store_dir, record, opts));
 }
 
+namespace {
+
+// A record whose robot and discretization give no sample set is a damaged catalog row.
+SampleSet samplesOf(const std::string& dir, const RoadmapRecord& record) {
+  try {
+    return SampleSet(record.robot, record.disc);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(dir + ": roadmap " + record.id + ": " + e.what());
+  }
+}
+
+}  // namespace
+
 Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, const OpenOptions& opts)
-    : record_(record), samples_(record.robot, record.disc) {
+    : record_(record), samples_(samplesOf(store_dir + "/" + record.directory, record)) {
   const std::string dir = store_dir + "/" + record.directory;
   if (record.status != "complete") throw std::runtime_error(dir + ": roadmap " + record.id + " is not complete");
   if (record.fingerprint != fingerprintHex(fingerprint(record.robot, record.disc)))
