@@ -51,6 +51,8 @@ set_source_files_properties(metric_extension_kernels_avx2.cpp PROPERTIES COMPILE
 roadmap_test(request_test)
 roadmap_test(scene_store_test)
 roadmap_test(util_test)
+roadmap_test(fuzz_regression_test)
+target_link_libraries(fuzz_regression_test PRIVATE SQLite::SQLite3)
 roadmap_test(server_unit_test)
 target_link_libraries(server_unit_test PRIVATE roadmap_server)
 roadmap_test(access_test)
