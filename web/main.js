@@ -385,6 +385,8 @@ async function init() {
     switchRobot($("robot").value).catch((e) => setBusy("error", "cannot load the robot: " + e.message)));
   $("token").value = api.currentToken();
   $("token").addEventListener("change", () => {
+    // A field that loses the focus may report a change again: only a new token reconnects.
+    if ($("token").value.trim() === api.currentToken()) return;
     api.useToken($("token").value);
     clearAnswers();
     connect().catch(cannotConnect);
