@@ -102,9 +102,10 @@ class BareServerTest(unittest.TestCase):
         body = dict(start={"id": 1000}, goal={"point": [0.05, 0.05, 0.3]}, obstacles=capsules + [cloud],
                     options={"timeout_ms": 200, "trajectory": {"max_velocity": 0.01, "max_acceleration": 0.05,
                                                                "dt": 0.001}})
-        (status, _, ans), seconds = timed(h.request_json, self.port, "POST", "/v1/ik", body, timeout=60)
+        encoded = json.dumps(body).encode()  # the client's own encoding is not the server's time
+        (status, _, ans), seconds = timed(h.request_json, self.port, "POST", "/v1/ik", encoded, timeout=60)
         self.assertIn(status, (200, 400, 504), ans)
-        # About 0.8 s of it is reading and indexing the 3 MB body, before the deadline starts.
+        # The deadline counts from the request's arrival: reading the 3 MB body spends from it too.
         self.assertLess(seconds, 3.0, "IK with a 200 ms deadline took %.1f s" % seconds)
         # Far beyond the point limit: refused from the duration's lower bound, before any collision check.
         body = dict(self.request, options={"trajectory": {"max_velocity": 1e-5, "max_acceleration": 1e-5,
