@@ -189,7 +189,7 @@ class BoundedWorkTest(unittest.TestCase):
         start, goal = {"id": 5}, {"point": [0.1, 0.1, 0.25]}
         status, _, none0 = h.request_json(self.port, "POST", "/v1/plan",
                                           {"start": start, "goal": goal, "options": {"max_step": 0}})
-        self.assertEqual((status, none0["status"]), (200, "no_path"), none0)
+        self.assertEqual((status, none0["status"], none0["stats"]["stage"]), (200, "no_path", "roadmap"), none0)
         status, _, answer = h.request_json(self.port, "POST", "/v1/plan",
                                            {"start": start, "goal": goal, "options": {"max_step": 3}})
         self.assertEqual((status, answer["status"]), (200, "ok"), answer)

@@ -80,8 +80,8 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   // the answer is the exact layered one, unrefined.
   if (q.options.max_step) {
     out.result = planner.plan(q, deadline);
-    if (out.result.status != PlanStatus::Ok) return finish();
     out.stage = PortfolioStage::Roadmap;
+    if (out.result.status != PlanStatus::Ok) return finish();
     out.deadline_hit = out.result.deadline_hit;
     out.optimal = !out.result.deadline_hit;
     if (out.optimal) out.roadmap_cost = out.result.cost;
