@@ -49,3 +49,6 @@ target_compile_options(roadmap-peak-probe PRIVATE -mavx512f -mavx512dq)
 # The clearance query's cost per configuration for point clouds, with and without the distance field.
 add_executable(roadmap-clearance-bench clearance_bench.cpp)
 target_link_libraries(roadmap-clearance-bench PRIVATE roadmap_bench_cases)
+# What a scene replaced from one depth frame costs before it can be planned against, step by step.
+add_executable(roadmap-prepare-bench prepare_bench.cpp)
+target_link_libraries(roadmap-prepare-bench PRIVATE roadmap_bench_cases)

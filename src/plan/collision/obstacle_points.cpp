@@ -19,9 +19,6 @@ constexpr int kMaxCurveDepth = 30;
 // Where a field exists, sub-curves are bisected on its bounds alone (no tree query) while their
 // enclosing ball is larger than this many voxels.
 constexpr double kFieldSplitVoxels = 2.0;
-// The field covers the cloud's bounding box grown by this (metres); beyond, the box's distance
-// is the bound.
-constexpr double kFieldMargin = 0.1;
 
 struct CloudAdaptor {
   const std::vector<Eigen::Vector3d>* pts;
@@ -271,7 +268,7 @@ PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius, const
   for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
   DistanceFieldOptions options = field;
   if (!(options.voxel_size > 0)) options.voxel_size = chooseVoxelSize(radius_, options.arm_radius);
-  field_ = DistanceField::build(points_, options, kFieldMargin);
+  field_ = DistanceField::build(points_, options, kFieldCloudMargin);
 }
 
 size_t PointCloud::bytes() const {

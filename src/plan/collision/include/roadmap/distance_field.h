@@ -12,6 +12,7 @@
 #include <Eigen/Geometry>
 
 #include "roadmap/deadline.h"
+#include "roadmap/thread_pool.h"
 
 namespace roadmap {
 
@@ -22,11 +23,15 @@ struct DistanceFieldOptions {
   size_t max_bytes = size_t{32} << 20;  // the field's memory; coarser voxels (or no field) beyond it
   double arm_radius = 0;       // expected arm radius, for the automatic voxel size
   Deadline deadline;           // past it no field is built (the cloud stays exact, only slower)
+  ThreadPool* pool = nullptr;  // shares the build's line passes; the field is the same whatever its size
 };
 
 // The voxels the field never goes below or above, metres (docs/obstacles.md).
 constexpr double kFieldMinVoxel = 2e-3;
 constexpr double kFieldMaxVoxel = 0.064;
+// A point cloud's field covers the cloud's bounding box grown by this (metres) within the region; beyond,
+// the box's distance is the bound.
+constexpr double kFieldCloudMargin = 0.1;
 
 // The automatic voxel size: the reach of the collision test (point radius plus arm radius), within
 // [8 mm, 16 mm]. docs/obstacles.md says why.

@@ -1,0 +1,136 @@
+// roadmap-prepare-bench: what a scene replaced from one depth frame costs before it can be planned
+// against (docs/obstacles.md): every hit of the 640x480 camera scene, then duplicate removal or voxel
+// downsampling, the k-d tree and the distance field at the server's default voxel choice, step by
+// step; median and p95 over repetitions, wall and process CPU time (all pool threads).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+#include <map>
+
+#include "camera_scene.h"
+#include "roadmap/cloud_downsample.h"
+#include "roadmap/command_line.h"
+#include "roadmap/obstacle_shapes.h"
+#include "roadmap/request.h"
+#include "roadmap/thread_pool.h"
+
+using namespace roadmap;
+using namespace roadmap::bench;
+
+namespace {
+
+const char* kUsage =
+    "usage: roadmap-prepare-bench --data DIR [--reps N] [--threads T] [--downsample LIST] [--seed S]\n"
+    "  --reps N          repetitions of each measurement (default 30)\n"
+    "  --threads T       threads of the pool building the field, the caller included (default 2)\n"
+    "  --downsample LIST comma-separated voxel_size values in metres, 0 for none (default 0,0.005)\n"
+    "The cloud: every hit of the camera scene of --seed (about 210,000 points).\n";
+
+double processCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+double wallMs() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Wall and CPU samples of each named step, printed in the order first met.
+struct Samples {
+  std::vector<std::string> order;
+  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> by_step;
+  template <class Fn>
+  auto time(const std::string& step, Fn&& fn) {
+    const double w = wallMs(), c = processCpuMs();
+    auto out = fn();
+    add(step, wallMs() - w, processCpuMs() - c);
+    return out;
+  }
+  void add(const std::string& step, double wall, double cpu) {
+    if (!by_step.count(step)) order.push_back(step);
+    by_step[step].first.push_back(wall);
+    by_step[step].second.push_back(cpu);
+  }
+  std::pair<double, double> last(const std::string& step) const {
+    const auto& [w, c] = by_step.at(step);
+    return {w.back(), c.back()};
+  }
+  static double quantile(std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
+  }
+  void print() const {
+    std::printf("  %-34s %10s %10s %10s %10s\n", "step", "wall med", "wall p95", "cpu med", "cpu p95");
+    for (const std::string& s : order) {
+      const auto& [w, c] = by_step.at(s);
+      std::printf("  %-34s %8.2f ms %8.2f ms %8.2f ms %8.2f ms\n", s.c_str(), quantile(w, 0.5), quantile(w, 0.95),
+                  quantile(c, 0.5), quantile(c, 0.95));
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  return runTool("roadmap-prepare-bench", kUsage, [&]() -> int {
+    if (CommandLine::wantsHelp(argc, argv)) {
+      std::cout << kUsage;
+      return 0;
+    }
+    CommandLine cl(argc, argv, {"data", "reps", "threads", "downsample", "seed"}, {});
+    if (!cl.has("data")) throw UsageError("--data DIR is required");
+    const int reps = static_cast<int>(cl.integer("reps", 30, 1, 100000));
+    const int threads = static_cast<int>(cl.integer("threads", 2, 1, 256));
+    const uint64_t seed = static_cast<uint64_t>(cl.integer("seed", 1, 0, 1ll << 62));
+    auto rm = Roadmap::openNewest(cl.str("data", ""), OpenOptions{false, 0});
+    ThreadPool pool(threads);
+    const CameraScene scene = cameraScene(seed, 0);
+    const double radius = scene.point_radius;
+    // A scene upload's options: default limits, arm radius 0, the automatic voxel.
+    DistanceFieldOptions field = fieldOptionsFor(*rm, EngineLimits{}, 0.0);
+    field.pool = &pool;
+    DistanceFieldOptions automatic = field;
+    automatic.voxel_size = chooseVoxelSize(radius, 0.0);
+    std::printf("camera scene: %zu hits, point radius %.4f m, %d thread(s), %d repetitions\n", scene.points.size(),
+                radius, threads, reps);
+    const std::string list = cl.str("downsample", "0,0.005") + ",";
+    for (size_t at = 0, comma; (comma = list.find(',', at)) != std::string::npos; at = comma + 1) {
+      if (comma == at) continue;
+      const double voxel = std::stod(list.substr(at, comma - at));
+      Samples s;
+      size_t kept = 0;
+      Eigen::Vector3i dims(0, 0, 0);
+      double field_voxel = 0;
+      size_t bytes = 0;
+      for (int r = 0; r < reps; ++r) {
+        std::vector<Eigen::Vector3d> input = scene.points;
+        const std::string removal = voxel > 0 ? "voxel downsampling" : "duplicate removal";
+        std::vector<Eigen::Vector3d> pts = s.time(removal, [&] {
+          return voxel > 0 ? downsampleToVoxels(input, voxel) : withoutDuplicates(std::move(input));
+        });
+        kept = pts.size();
+        // The parts of the cloud's preparation alone, then the cloud as the server builds it.
+        s.time("k-d tree + bounds", [&] { return std::make_unique<PointCloud>(pts, radius); });
+        auto f = s.time("distance field", [&] { return DistanceField::build(pts, automatic, kFieldCloudMargin); });
+        if (f) {
+          dims = f->dims();
+          field_voxel = f->voxelSize();
+        }
+        auto cloud = s.time("cloud: tree + bounds + field", [&] {
+          return std::make_unique<PointCloud>(std::move(pts), radius, field);
+        });
+        bytes = cloud->bytes();
+        s.add("total: removal + cloud", s.last(removal).first + s.last("cloud: tree + bounds + field").first,
+              s.last(removal).second + s.last("cloud: tree + bounds + field").second);
+      }
+      std::printf("%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes\n",
+                  voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling", kept, dims[0],
+                  dims[1], dims[2], field_voxel, bytes);
+      s.print();
+    }
+    return 0;
+  });
+}
