@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <iostream>
 #include <map>
@@ -72,6 +73,37 @@ struct Samples {
   }
 };
 
+// FNV-1a over the bits of doubles: equal digests across builds show the same cloud and field.
+struct Digest {
+  uint64_t h = 0xCBF29CE484222325ull;
+  void add(double v) {
+    uint64_t b;
+    std::memcpy(&b, &v, sizeof b);
+    for (int k = 0; k < 8; ++k) h = (h ^ ((b >> (8 * k)) & 0xFF)) * 0x100000001B3ull;
+  }
+};
+uint64_t digestOf(const std::vector<Eigen::Vector3d>& pts) {
+  Digest d;
+  for (const Eigen::Vector3d& p : pts)
+    for (int a = 0; a < 3; ++a) d.add(p[a]);
+  return d.h;
+}
+// Both bounds at every voxel centre (a function of the grid's value there) and the grid's frame.
+uint64_t digestOf(const DistanceField& f) {
+  Digest d;
+  const Eigen::Vector3i n = f.dims();
+  for (int a = 0; a < 3; ++a) d.add(f.origin()[a]);
+  d.add(f.voxelSize());
+  for (int z = 0; z < n[2]; ++z)
+    for (int y = 0; y < n[1]; ++y)
+      for (int x = 0; x < n[0]; ++x) {
+        const Eigen::Vector3d c = f.origin() + f.voxelSize() * Eigen::Vector3d(x + 0.5, y + 0.5, z + 0.5);
+        d.add(f.lowerBound(c));
+        d.add(f.upperBound(c));
+      }
+  return d.h;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -105,6 +137,7 @@ int main(int argc, char** argv) {
       Eigen::Vector3i dims(0, 0, 0);
       double field_voxel = 0;
       size_t bytes = 0;
+      uint64_t points_digest = 0, field_digest = 0;
       for (int r = 0; r < reps; ++r) {
         std::vector<Eigen::Vector3d> input = scene.points;
         const std::string removal = voxel > 0 ? "voxel downsampling" : "duplicate removal";
@@ -112,12 +145,14 @@ int main(int argc, char** argv) {
           return voxel > 0 ? downsampleToVoxels(input, voxel) : withoutDuplicates(std::move(input));
         });
         kept = pts.size();
+        if (r == 0) points_digest = digestOf(pts);
         // The parts of the cloud's preparation alone, then the cloud as the server builds it.
         s.time("k-d tree + bounds", [&] { return std::make_unique<PointCloud>(pts, radius); });
         auto f = s.time("distance field", [&] { return DistanceField::build(pts, automatic, kFieldCloudMargin); });
         if (f) {
           dims = f->dims();
           field_voxel = f->voxelSize();
+          if (r == 0) field_digest = digestOf(*f);
         }
         auto cloud = s.time("cloud: tree + bounds + field", [&] {
           return std::make_unique<PointCloud>(std::move(pts), radius, field);
@@ -126,9 +161,10 @@ int main(int argc, char** argv) {
         s.add("total: removal + cloud", s.last(removal).first + s.last("cloud: tree + bounds + field").first,
               s.last(removal).second + s.last("cloud: tree + bounds + field").second);
       }
-      std::printf("%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes\n",
-                  voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling", kept, dims[0],
-                  dims[1], dims[2], field_voxel, bytes);
+      std::printf("%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes; digests: points %016llx, "
+                  "field %016llx\n", voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling",
+                  kept, dims[0], dims[1], dims[2], field_voxel, bytes, (unsigned long long)points_digest,
+                  (unsigned long long)field_digest);
       s.print();
     }
     return 0;

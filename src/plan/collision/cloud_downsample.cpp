@@ -4,64 +4,80 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
-#include <unordered_map>
-#include <unordered_set>
+#include <vector>
 
 namespace roadmap {
 
 namespace {
 
-struct VoxelKey {
-  int64_t x, y, z;
-  bool operator==(const VoxelKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct VoxelHash {
-  size_t operator()(const VoxelKey& k) const {
-    uint64_t h = static_cast<uint64_t>(k.x) * 0x9E3779B97F4A7C15ull;
-    h ^= static_cast<uint64_t>(k.y) * 0xC2B2AE3D27D4EB4Full + (h << 6) + (h >> 2);
-    h ^= static_cast<uint64_t>(k.z) * 0x165667B19E3779F9ull + (h << 6) + (h >> 2);
-    return static_cast<size_t>(h);
+uint64_t mix(uint64_t h) {  // splitmix64's finalizer
+  h ^= h >> 30;
+  h *= 0xBF58476D1CE4E5B9ull;
+  h ^= h >> 27;
+  h *= 0x94D049BB133111EBull;
+  return h ^ (h >> 31);
+}
+uint64_t hashOf(uint64_t x, uint64_t y, uint64_t z) { return mix(x + mix(y + mix(z))); }
+
+// An open-addressing set of entry numbers (0 free, k + 1 for entry k) with at least twice as many slots
+// as entries: find(hash, same) returns the slot holding an entry `same` accepts, or the free slot where
+// it belongs.
+class Slots {
+ public:
+  explicit Slots(size_t entries) {
+    size_t n = 16;
+    while (n < 2 * entries) n *= 2;
+    slots_.assign(n, 0);
+    mask_ = n - 1;
   }
+  template <class Same>
+  uint32_t& find(uint64_t hash, Same&& same) {
+    for (size_t at = hash & mask_;; at = (at + 1) & mask_) {
+      uint32_t& s = slots_[at];
+      if (s == 0 || same(s - 1)) return s;
+    }
+  }
+
+ private:
+  std::vector<uint32_t> slots_;
+  size_t mask_ = 0;
 };
 
 }  // namespace
 
 std::vector<Eigen::Vector3d> downsampleToVoxels(const std::vector<Eigen::Vector3d>& points, double voxel) {
   struct Kept {
+    int64_t x, y, z;   // the voxel
     size_t index;
     double distance2;  // to the voxel's centre
   };
-  std::unordered_map<VoxelKey, Kept, VoxelHash> kept;
+  std::vector<Kept> kept;
   kept.reserve(points.size());
+  Slots slots(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d cell = (points[i] / voxel).array().floor();
-    const VoxelKey key{static_cast<int64_t>(cell.x()), static_cast<int64_t>(cell.y()), static_cast<int64_t>(cell.z())};
+    const int64_t x = static_cast<int64_t>(cell.x()), y = static_cast<int64_t>(cell.y()), z = static_cast<int64_t>(cell.z());
     const double d2 = (points[i] - voxel * (cell + Eigen::Vector3d::Constant(0.5))).squaredNorm();
-    auto [it, inserted] = kept.try_emplace(key, Kept{i, d2});
-    if (!inserted && d2 < it->second.distance2) it->second = {i, d2};
+    uint32_t& slot = slots.find(hashOf(x, y, z), [&](uint32_t k) { return kept[k].x == x && kept[k].y == y && kept[k].z == z; });
+    if (slot == 0) {
+      kept.push_back({x, y, z, i, d2});
+      slot = static_cast<uint32_t>(kept.size());
+    } else if (d2 < kept[slot - 1].distance2) {
+      kept[slot - 1].index = i;
+      kept[slot - 1].distance2 = d2;
+    }
   }
-  std::vector<size_t> indices;
-  indices.reserve(kept.size());
-  for (const auto& [key, k] : kept) indices.push_back(k.index);
-  std::sort(indices.begin(), indices.end());
+  std::vector<char> keep(points.size(), 0);
+  for (const Kept& k : kept) keep[k.index] = 1;
   std::vector<Eigen::Vector3d> out;
-  out.reserve(indices.size());
-  for (size_t i : indices) out.push_back(points[i]);
+  out.reserve(kept.size());
+  for (size_t i = 0; i < points.size(); ++i)
+    if (keep[i]) out.push_back(points[i]);
   return out;
 }
 
 namespace {
 
-struct PointKey {
-  uint64_t x, y, z;
-  bool operator==(const PointKey& o) const { return x == o.x && y == o.y && z == o.z; }
-};
-struct PointHash {
-  size_t operator()(const PointKey& k) const {
-    return static_cast<size_t>((k.x * 0x9E3779B97F4A7C15ull) ^ (k.y * 0xC2B2AE3D27D4EB4Full) ^
-                               (k.z * 0x165667B19E3779F9ull));
-  }
-};
 uint64_t bitsOf(double v) {
   v += 0.0;  // -0 becomes +0
   uint64_t b;
@@ -72,12 +88,18 @@ uint64_t bitsOf(double v) {
 }  // namespace
 
 std::vector<Eigen::Vector3d> withoutDuplicates(std::vector<Eigen::Vector3d> points) {
-  std::unordered_set<PointKey, PointHash> seen;
-  seen.reserve(points.size());
+  Slots slots(points.size());
   size_t kept = 0;
-  for (size_t i = 0; i < points.size(); ++i)
-    if (seen.insert({bitsOf(points[i].x()), bitsOf(points[i].y()), bitsOf(points[i].z())}).second)
-      points[kept++] = points[i];
+  for (size_t i = 0; i < points.size(); ++i) {
+    const uint64_t x = bitsOf(points[i].x()), y = bitsOf(points[i].y()), z = bitsOf(points[i].z());
+    // Entries are kept points: points[0, kept) are never written again.
+    uint32_t& slot = slots.find(hashOf(x, y, z), [&](uint32_t k) {
+      return bitsOf(points[k].x()) == x && bitsOf(points[k].y()) == y && bitsOf(points[k].z()) == z;
+    });
+    if (slot != 0) continue;
+    points[kept] = points[i];
+    slot = static_cast<uint32_t>(++kept);
+  }
   points.resize(kept);
   return points;
 }

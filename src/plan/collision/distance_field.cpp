@@ -1,7 +1,9 @@
 #include "roadmap/distance_field.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <functional>
 
 namespace roadmap {
 
@@ -47,21 +49,34 @@ void squaredDistance1d(const double* f, int n, double* d, int* v, double* z) {
   }
 }
 
-// One pass of the separable transform along the axis of `stride` (lines of n voxels), over
-// `lines` lines whose first voxels are given by first(line).
-// False when the deadline passed first (the grid is then unfinished).
-template <class First>
-bool transformLines(std::vector<float>& grid, int n, size_t stride, size_t lines, First first, const Deadline& deadline) {
-  std::vector<double> f(n), d(n), z(n + 1);
-  std::vector<int> v(n);
-  for (size_t line = 0; line < lines; ++line) {
-    if (line % 1024 == 0 && deadline.expired()) return false;
-    const size_t at = first(line);
-    for (int q = 0; q < n; ++q) f[q] = grid[at + q * stride];
-    squaredDistance1d(f.data(), n, d.data(), v.data(), z.data());
-    for (int q = 0; q < n; ++q) grid[at + q * stride] = static_cast<float>(d[q]);
+// Scratch of one line's transform.
+struct LineScratch {
+  std::vector<double> f, d, z;
+  std::vector<int> v;
+  explicit LineScratch(int n) : f(n), d(n), z(n + 1), v(n) {}
+};
+
+// The first pass, over seeds (0) and far voxels only: the squared distance to the nearest seed on the
+// line, by a sweep each way (the parabolas' envelope gives the same exact integers).
+void seedDistance1d(float* line, int n) {
+  int last = -1;
+  for (int q = 0; q < n; ++q) {
+    if (line[q] == 0.0f) last = q;
+    else if (last >= 0) line[q] = float(q - last) * float(q - last);
   }
-  return true;
+  if (last < 0) return;  // no seed: every voxel stays far
+  last = -1;
+  for (int q = n - 1; q >= 0; --q) {
+    if (line[q] == 0.0f) last = q;
+    else if (last >= 0 && float(last - q) * float(last - q) < line[q]) line[q] = float(last - q) * float(last - q);
+  }
+}
+
+// The transform of the line of n voxels from `at` with `stride`, in place.
+void transformLine(float* grid, size_t at, size_t stride, int n, LineScratch& s) {
+  for (int q = 0; q < n; ++q) s.f[q] = grid[at + q * stride];
+  squaredDistance1d(s.f.data(), n, s.d.data(), s.v.data(), s.z.data());
+  for (int q = 0; q < n; ++q) grid[at + q * stride] = static_cast<float>(s.d[q]);
 }
 
 float roundedDown(double x) {
@@ -123,13 +138,37 @@ std::unique_ptr<const DistanceField> DistanceField::build(const std::vector<Eige
     }
     if (inside) grid[(idx[2] * ny + idx[1]) * nx + idx[0]] = 0.0f;
   }
+  // The separable transform along x, y, then z, each pass on independent lines (exact per line, so
+  // the grid is the same however the lines are shared out), then the distances in metres.
   const Deadline& deadline = options.deadline;
-  if (!transformLines(grid, n[0], 1, ny * nz, [&](size_t line) { return line * nx; }, deadline) ||
-      !transformLines(grid, n[1], nx, nx * nz, [&](size_t line) { return (line / nx) * nx * ny + line % nx; }, deadline) ||
-      !transformLines(grid, n[2], nx * ny, nx * ny, [&](size_t line) { return line; }, deadline))
-    return nullptr;
-  for (float& g : grid)
-    g = g < kFarSquared ? roundedDown(std::sqrt(double(g)) * voxel) : std::numeric_limits<float>::infinity();
+  std::atomic<bool> expired{false};
+  auto pass = [&](size_t tasks, const std::function<void(size_t, LineScratch&)>& lines, int length) {
+    if (expired) return;
+    runTasks(options.pool, tasks, [&](size_t task) {
+      if (expired || deadline.expired()) {
+        expired = true;
+        return;
+      }
+      LineScratch scratch(length);
+      lines(task, scratch);
+    });
+  };
+  float* g = grid.data();
+  pass(nz, [&](size_t z, LineScratch&) {
+    for (size_t y = 0; y < ny; ++y) seedDistance1d(g + (z * ny + y) * nx, n[0]);
+  }, n[0]);
+  pass(nz, [&](size_t z, LineScratch& s) {
+    for (size_t x = 0; x < nx; ++x) transformLine(g, z * nx * ny + x, nx, n[1], s);
+  }, n[1]);
+  const float far = std::numeric_limits<float>::infinity();
+  pass(ny, [&](size_t y, LineScratch& s) {
+    for (size_t x = 0; x < nx; ++x) {
+      transformLine(g, y * nx + x, nx * ny, n[2], s);
+      for (size_t z = 0, at = y * nx + x; z < nz; ++z, at += nx * ny)
+        g[at] = g[at] < kFarSquared ? roundedDown(std::sqrt(double(g[at])) * voxel) : far;
+    }
+  }, n[2]);
+  if (expired) return nullptr;
   grid.shrink_to_fit();
   return field;
 }

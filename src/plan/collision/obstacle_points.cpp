@@ -263,12 +263,18 @@ PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius)
 PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius, const DistanceFieldOptions& field)
     : points_(std::move(points)), radius_(radius) {
   if (points_.empty()) return;
-  index_ = std::make_unique<Index>(points_);
-  index_bytes_ = index_->bytes();
-  for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
   DistanceFieldOptions options = field;
   if (!(options.voxel_size > 0)) options.voxel_size = chooseVoxelSize(radius_, options.arm_radius);
-  field_ = DistanceField::build(points_, options, kFieldCloudMargin);
+  // The tree and the field are independent: with a pool, both at once.
+  runTasks(options.region.isEmpty() ? nullptr : options.pool, 2, [&](size_t task) {
+    if (task == 1) {
+      field_ = DistanceField::build(points_, options, kFieldCloudMargin);
+      return;
+    }
+    index_ = std::make_unique<Index>(points_);
+    index_bytes_ = index_->bytes();
+    for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
+  });
 }
 
 size_t PointCloud::bytes() const {
