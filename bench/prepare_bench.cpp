@@ -2,6 +2,8 @@
 // against (docs/obstacles.md): every hit of the 640x480 camera scene, then duplicate removal or voxel
 // downsampling, the k-d tree and the distance field at the server's default voxel choice, step by
 // step; median and p95 over repetitions, wall and process CPU time (all pool threads).
+#include <sys/resource.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -9,7 +11,10 @@
 #include <cstring>
 #include <ctime>
 #include <iostream>
+#include <array>
 #include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "camera_scene.h"
 #include "roadmap/cloud_downsample.h"
@@ -35,6 +40,16 @@ double processCpuMs() {
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
   return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
 }
+double threadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
+}
+long minorFaults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_minflt;
+}
 double wallMs() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -42,33 +57,36 @@ double wallMs() {
 // Wall and CPU samples of each named step, printed in the order first met.
 struct Samples {
   std::vector<std::string> order;
-  std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> by_step;
+  std::map<std::string, std::array<std::vector<double>, 4>> by_step;  // wall, CPU, caller CPU, faults
   template <class Fn>
   auto time(const std::string& step, Fn&& fn) {
-    const double w = wallMs(), c = processCpuMs();
+    const double w = wallMs(), c = processCpuMs(), t = threadCpuMs();
+    const long f = minorFaults();
     auto out = fn();
-    add(step, wallMs() - w, processCpuMs() - c);
+    add(step, {wallMs() - w, processCpuMs() - c, threadCpuMs() - t, double(minorFaults() - f)});
     return out;
   }
-  void add(const std::string& step, double wall, double cpu) {
+  void add(const std::string& step, const std::array<double, 4>& sample) {
     if (!by_step.count(step)) order.push_back(step);
-    by_step[step].first.push_back(wall);
-    by_step[step].second.push_back(cpu);
+    for (int k = 0; k < 4; ++k) by_step[step][k].push_back(sample[k]);
   }
-  std::pair<double, double> last(const std::string& step) const {
-    const auto& [w, c] = by_step.at(step);
-    return {w.back(), c.back()};
+  std::array<double, 4> last(const std::string& step) const {
+    std::array<double, 4> out;
+    for (int k = 0; k < 4; ++k) out[k] = by_step.at(step)[k].back();
+    return out;
   }
   static double quantile(std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
     return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(q * v.size())) - 1)];
   }
   void print() const {
-    std::printf("  %-34s %10s %10s %10s %10s\n", "step", "wall med", "wall p95", "cpu med", "cpu p95");
+    std::printf("  %-30s %10s %10s %10s %10s %10s %8s\n", "step", "wall med", "wall p95", "cpu med", "cpu p95",
+                "caller cpu", "faults");
     for (const std::string& s : order) {
-      const auto& [w, c] = by_step.at(s);
-      std::printf("  %-34s %8.2f ms %8.2f ms %8.2f ms %8.2f ms\n", s.c_str(), quantile(w, 0.5), quantile(w, 0.95),
-                  quantile(c, 0.5), quantile(c, 0.95));
+      const auto& v = by_step.at(s);
+      std::printf("  %-30s %7.2f ms %7.2f ms %7.2f ms %7.2f ms %7.2f ms %8.0f\n", s.c_str(), quantile(v[0], 0.5),
+                  quantile(v[0], 0.95), quantile(v[1], 0.5), quantile(v[1], 0.95), quantile(v[2], 0.5),
+                  quantile(v[3], 0.5));
     }
   }
 };
@@ -142,12 +160,13 @@ int main(int argc, char** argv) {
         std::vector<Eigen::Vector3d> input = scene.points;
         const std::string removal = voxel > 0 ? "voxel downsampling" : "duplicate removal";
         std::vector<Eigen::Vector3d> pts = s.time(removal, [&] {
-          return voxel > 0 ? downsampleToVoxels(input, voxel) : withoutDuplicates(std::move(input));
+          return voxel > 0 ? downsampleToVoxels(std::move(input), voxel) : withoutDuplicates(std::move(input));
         });
         kept = pts.size();
         if (r == 0) points_digest = digestOf(pts);
         // The parts of the cloud's preparation alone, then the cloud as the server builds it.
-        s.time("k-d tree + bounds", [&] { return std::make_unique<PointCloud>(pts, radius); });
+        std::vector<Eigen::Vector3d> copy = pts;
+        s.time("k-d tree + bounds", [&] { return std::make_unique<PointCloud>(std::move(copy), radius); });
         auto f = s.time("distance field", [&] { return DistanceField::build(pts, automatic, kFieldCloudMargin); });
         if (f) {
           dims = f->dims();
@@ -158,8 +177,9 @@ int main(int argc, char** argv) {
           return std::make_unique<PointCloud>(std::move(pts), radius, field);
         });
         bytes = cloud->bytes();
-        s.add("total: removal + cloud", s.last(removal).first + s.last("cloud: tree + bounds + field").first,
-              s.last(removal).second + s.last("cloud: tree + bounds + field").second);
+        std::array<double, 4> total = s.last(removal);
+        for (int k = 0; k < 4; ++k) total[k] += s.last("cloud: tree + bounds + field")[k];
+        s.add("total: removal + cloud", total);
       }
       std::printf("%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes; digests: points %016llx, "
                   "field %016llx\n", voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling",
@@ -167,6 +187,21 @@ int main(int argc, char** argv) {
                   (unsigned long long)field_digest);
       s.print();
     }
+    // The server's path from a parsed scene document (the JSON numbers read into the cloud, then as above).
+    nlohmann::json arr = nlohmann::json::array();
+    for (const Eigen::Vector3d& p : scene.points)
+      arr.push_back({std::round(p.x() * 1e6) / 1e6, std::round(p.y() * 1e6) / 1e6, std::round(p.z() * 1e6) / 1e6});
+    const nlohmann::json doc = nlohmann::json::array({{{"type", "points"}, {"points", arr}, {"radius", radius}}});
+    const std::string text = doc.dump();
+    Samples s;
+    s.time("JSON text parsed (nlohmann)", [&] { return nlohmann::json::parse(text).size(); });
+    for (int r = 0; r < reps; ++r) {
+      ObstacleList list = s.time("parseObstacles: read + removal + cloud", [&] {
+        return parseObstacles(&doc, 1, scene.points.size(), fieldOptionsFor(*rm, EngineLimits{}, 0.0, Deadline(), &pool));
+      });
+    }
+    std::printf("scene document: %zu points, %.1f MB of JSON\n", scene.points.size(), text.size() / 1e6);
+    s.print();
     return 0;
   });
 }

@@ -25,6 +25,7 @@ target_compile_definitions(fleet_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CU
 roadmap_test(planner_test)
 roadmap_test(obstacles_test)
 roadmap_test(distance_field_test)
+roadmap_test(cloud_prepare_test)
 roadmap_test(cloud_field_plan_test)
 roadmap_test(motion_check_test)
 roadmap_test(motion_check_shapes_test)

@@ -104,7 +104,7 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
     cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
   }
   // A repeated point costs a distance each time it is met and changes nothing.
-  cloud = voxel > 0 ? downsampleToVoxels(cloud, voxel) : withoutDuplicates(std::move(cloud));
+  cloud = voxel > 0 ? downsampleToVoxels(std::move(cloud), voxel) : withoutDuplicates(std::move(cloud));
   DistanceFieldOptions field = budget.field;
   field.max_bytes = budget.field_bytes_left;
   auto out = std::make_shared<PointCloud>(std::move(cloud), radius, field);
@@ -148,9 +148,10 @@ std::shared_ptr<const Obstacle> parseObstacle(const json& o, const std::string& 
 }  // namespace
 
 DistanceFieldOptions fieldOptionsFor(const Roadmap& rm, const EngineLimits& limits, double arm_radius,
-                                     const Deadline& deadline) {
+                                     const Deadline& deadline, ThreadPool* pool) {
   DistanceFieldOptions o;
   o.deadline = deadline;
+  o.pool = pool;
   if (limits.field_max_bytes == 0) return o;  // no field
   // Tips fill the box; the backbone's other points stay near it (a query beyond the field falls
   // back to the tree, so the margin only decides how often that happens).

@@ -82,8 +82,9 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   try {
     // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md). An upload
     // has the default query deadline, from its arrival.
+    const Deadline deadline = c.bounds.after(c.limits.default_timeout_ms);
     scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
-                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.default_timeout_ms)));
+                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, deadline, c.pool));
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());

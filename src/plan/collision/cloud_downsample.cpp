@@ -37,6 +37,11 @@ class Slots {
       if (s == 0 || same(s - 1)) return s;
     }
   }
+  template <class Visit>
+  void forEach(Visit&& visit) const {
+    for (uint32_t s : slots_)
+      if (s != 0) visit(s - 1);
+  }
 
  private:
   std::vector<uint32_t> slots_;
@@ -45,35 +50,31 @@ class Slots {
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> downsampleToVoxels(const std::vector<Eigen::Vector3d>& points, double voxel) {
-  struct Kept {
-    int64_t x, y, z;   // the voxel
-    size_t index;
-    double distance2;  // to the voxel's centre
+std::vector<Eigen::Vector3d> downsampleToVoxels(std::vector<Eigen::Vector3d> points, double voxel) {
+  // A slot holds the point kept so far for its voxel; the voxel and the distance are computed again
+  // from it (the same arithmetic), which costs less than the memory to hold them.
+  auto cellOf = [&](size_t i) -> Eigen::Vector3d { return (points[i] / voxel).array().floor(); };
+  auto distance2 = [&](size_t i, const Eigen::Vector3d& cell) {
+    return (points[i] - voxel * (cell + Eigen::Vector3d::Constant(0.5))).squaredNorm();
   };
-  std::vector<Kept> kept;
-  kept.reserve(points.size());
   Slots slots(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d cell = (points[i] / voxel).array().floor();
+    const Eigen::Vector3d cell = cellOf(i);
     const int64_t x = static_cast<int64_t>(cell.x()), y = static_cast<int64_t>(cell.y()), z = static_cast<int64_t>(cell.z());
-    const double d2 = (points[i] - voxel * (cell + Eigen::Vector3d::Constant(0.5))).squaredNorm();
-    uint32_t& slot = slots.find(hashOf(x, y, z), [&](uint32_t k) { return kept[k].x == x && kept[k].y == y && kept[k].z == z; });
-    if (slot == 0) {
-      kept.push_back({x, y, z, i, d2});
-      slot = static_cast<uint32_t>(kept.size());
-    } else if (d2 < kept[slot - 1].distance2) {
-      kept[slot - 1].index = i;
-      kept[slot - 1].distance2 = d2;
-    }
+    uint32_t& slot = slots.find(hashOf(x, y, z), [&](uint32_t k) {
+      const Eigen::Vector3d c = cellOf(k);
+      return static_cast<int64_t>(c.x()) == x && static_cast<int64_t>(c.y()) == y && static_cast<int64_t>(c.z()) == z;
+    });
+    if (slot == 0 || distance2(i, cell) < distance2(slot - 1, cell)) slot = static_cast<uint32_t>(i + 1);
   }
   std::vector<char> keep(points.size(), 0);
-  for (const Kept& k : kept) keep[k.index] = 1;
-  std::vector<Eigen::Vector3d> out;
-  out.reserve(kept.size());
+  slots.forEach([&](uint32_t k) { keep[k] = 1; });
+  size_t kept = 0;  // in input order, in place
   for (size_t i = 0; i < points.size(); ++i)
-    if (keep[i]) out.push_back(points[i]);
-  return out;
+    if (keep[i]) points[kept++] = points[i];
+  points.resize(kept);
+  points.shrink_to_fit();
+  return points;
 }
 
 namespace {

@@ -94,8 +94,9 @@ RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& l
 ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points,
                             const DistanceFieldOptions& field = {});
 // The distance field of the point clouds of queries on `roadmap`: over the bounding box of its
-// tips grown by a margin the arm's body stays within; reading stops at `deadline`.
+// tips grown by a margin the arm's body stays within; reading stops at `deadline`; `pool` (if any)
+// shares the building (the same clouds and fields whatever its size).
 DistanceFieldOptions fieldOptionsFor(const Roadmap& roadmap, const EngineLimits& limits, double arm_radius,
-                                     const Deadline& deadline = Deadline());
+                                     const Deadline& deadline = Deadline(), ThreadPool* pool = nullptr);
 
 }  // namespace roadmap
