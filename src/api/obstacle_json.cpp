@@ -81,6 +81,21 @@ std::shared_ptr<const Obstacle> parseCapsule(const json& o, const std::string& p
   return std::make_shared<Capsule>(a, b, positiveSize(requireField(o, p, "radius"), p + ".radius"));
 }
 
+// pointField, with the path (for messages) built only for a point it refuses.
+template <class Path>
+Eigen::Vector3d readPoint(const json& j, Path&& path) {
+  Eigen::Vector3d v;
+  if (j.is_array() && j.size() == 3) {
+    int k = 0;
+    for (; k < 3 && j[k].is_number(); ++k) {
+      v[k] = j[k].get<double>();
+      if (!(v[k] >= -1000.0 && v[k] <= 1000.0)) break;  // also NaN
+    }
+    if (k == 3) return v;
+  }
+  return pointField(j, path());
+}
+
 // An empty point list is valid: nothing to avoid (nullptr). With voxel_size the cloud is the
 // input's points nearest the centres of their voxels, one per voxel (docs/obstacles.md).
 std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p, ObstacleBudget& budget) {
@@ -101,7 +116,7 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
   cloud.reserve(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
     if (i % 4096 == 0) checkDeadline(budget);
-    cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
+    cloud.push_back(readPoint(pts[i], [&] { return p + ".points[" + std::to_string(i) + "]"; }));
   }
   // A repeated point costs a distance each time it is met and changes nothing.
   cloud = voxel > 0 ? downsampleToVoxels(std::move(cloud), voxel) : withoutDuplicates(std::move(cloud));
