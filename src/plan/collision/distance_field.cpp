@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
 #include <functional>
+#include <mutex>
 
 namespace roadmap {
 
@@ -142,6 +144,8 @@ std::unique_ptr<const DistanceField> DistanceField::build(const std::vector<Eige
   // the grid is the same however the lines are shared out), then the distances in metres.
   const Deadline& deadline = options.deadline;
   std::atomic<bool> expired{false};
+  std::exception_ptr failed;  // a task's failure (memory), rethrown on the calling thread
+  std::mutex failed_mu;
   auto pass = [&](size_t tasks, const std::function<void(size_t, LineScratch&)>& lines, int length) {
     if (expired) return;
     runTasks(options.pool, tasks, [&](size_t task) {
@@ -149,9 +153,16 @@ std::unique_ptr<const DistanceField> DistanceField::build(const std::vector<Eige
         expired = true;
         return;
       }
-      LineScratch scratch(length);
-      lines(task, scratch);
+      try {
+        LineScratch scratch(length);
+        lines(task, scratch);
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failed_mu);
+        if (!failed) failed = std::current_exception();
+        expired = true;
+      }
     });
+    if (failed) std::rethrow_exception(failed);
   };
   float* g = grid.data();
   pass(nz, [&](size_t z, LineScratch&) {

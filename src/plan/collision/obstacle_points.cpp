@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "arc_search.h"
@@ -265,16 +266,23 @@ PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius, const
   if (points_.empty()) return;
   DistanceFieldOptions options = field;
   if (!(options.voxel_size > 0)) options.voxel_size = chooseVoxelSize(radius_, options.arm_radius);
-  // The tree and the field are independent: with a pool, both at once.
+  // The tree and the field are independent: with a pool, both at once (a failure is the caller's).
+  std::exception_ptr failed[2];
   runTasks(options.region.isEmpty() ? nullptr : options.pool, 2, [&](size_t task) {
-    if (task == 1) {
-      field_ = DistanceField::build(points_, options, kFieldCloudMargin);
-      return;
+    try {
+      if (task == 1) {
+        field_ = DistanceField::build(points_, options, kFieldCloudMargin);
+        return;
+      }
+      index_ = std::make_unique<Index>(points_);
+      index_bytes_ = index_->bytes();
+      for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
+    } catch (...) {
+      failed[task] = std::current_exception();
     }
-    index_ = std::make_unique<Index>(points_);
-    index_bytes_ = index_->bytes();
-    for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
   });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 }
 
 size_t PointCloud::bytes() const {
