@@ -197,7 +197,8 @@ int main(int argc, char** argv) {
     s.time("JSON text parsed (nlohmann)", [&] { return nlohmann::json::parse(text).size(); });
     for (int r = 0; r < reps; ++r) {
       ObstacleList list = s.time("parseObstacles: read + removal + cloud", [&] {
-        return parseObstacles(&doc, 1, scene.points.size(), fieldOptionsFor(*rm, EngineLimits{}, 0.0, Deadline(), &pool));
+        return parseObstacles(&doc, 1, scene.points.size(),
+                              fieldOptionsFor(*rm, EngineLimits{}, 0.0, Deadline(), &pool));
       });
     }
     std::printf("scene document: %zu points, %.1f MB of JSON\n", scene.points.size(), text.size() / 1e6);

@@ -60,7 +60,8 @@ std::vector<Eigen::Vector3d> downsampleToVoxels(std::vector<Eigen::Vector3d> poi
   Slots slots(points.size());
   for (size_t i = 0; i < points.size(); ++i) {
     const Eigen::Vector3d cell = cellOf(i);
-    const int64_t x = static_cast<int64_t>(cell.x()), y = static_cast<int64_t>(cell.y()), z = static_cast<int64_t>(cell.z());
+    const int64_t x = static_cast<int64_t>(cell.x()), y = static_cast<int64_t>(cell.y());
+    const int64_t z = static_cast<int64_t>(cell.z());
     uint32_t& slot = slots.find(hashOf(x, y, z), [&](uint32_t k) {
       const Eigen::Vector3d c = cellOf(k);
       return static_cast<int64_t>(c.x()) == x && static_cast<int64_t>(c.y()) == y && static_cast<int64_t>(c.z()) == z;
