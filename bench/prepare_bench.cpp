@@ -192,8 +192,9 @@ int main(int argc, char** argv) {
     for (const Eigen::Vector3d& p : scene.points)
       arr.push_back({std::round(p.x() * 1e6) / 1e6, std::round(p.y() * 1e6) / 1e6, std::round(p.z() * 1e6) / 1e6});
     const nlohmann::json doc = nlohmann::json::array({{{"type", "points"}, {"points", arr}, {"radius", radius}}});
-    const std::string text = doc.dump();
     Samples s;
+    // A scene upload also digests its document as dumped text (src/api/endpoints/scenes.cpp).
+    const std::string text = s.time("JSON document dumped", [&] { return doc.dump(); });
     s.time("JSON text parsed (nlohmann)", [&] { return nlohmann::json::parse(text).size(); });
     for (int r = 0; r < reps; ++r) {
       ObstacleList list = s.time("parseObstacles: read + removal + cloud", [&] {
