@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 
 #include "arc_search.h"
@@ -19,9 +20,6 @@ constexpr int kMaxCurveDepth = 30;
 // Where a field exists, sub-curves are bisected on its bounds alone (no tree query) while their
 // enclosing ball is larger than this many voxels.
 constexpr double kFieldSplitVoxels = 2.0;
-// The field covers the cloud's bounding box grown by this (metres); beyond, the box's distance
-// is the bound.
-constexpr double kFieldMargin = 0.1;
 
 struct CloudAdaptor {
   const std::vector<Eigen::Vector3d>* pts;
@@ -266,12 +264,25 @@ PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius)
 PointCloud::PointCloud(std::vector<Eigen::Vector3d> points, double radius, const DistanceFieldOptions& field)
     : points_(std::move(points)), radius_(radius) {
   if (points_.empty()) return;
-  index_ = std::make_unique<Index>(points_);
-  index_bytes_ = index_->bytes();
-  for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
   DistanceFieldOptions options = field;
   if (!(options.voxel_size > 0)) options.voxel_size = chooseVoxelSize(radius_, options.arm_radius);
-  field_ = DistanceField::build(points_, options, kFieldMargin);
+  // The tree and the field are independent: with a pool, both at once (a failure is the caller's).
+  std::exception_ptr failed[2];
+  runTasks(options.region.isEmpty() ? nullptr : options.pool, 2, [&](size_t task) {
+    try {
+      if (task == 1) {
+        field_ = DistanceField::build(points_, options, kFieldCloudMargin);
+        return;
+      }
+      index_ = std::make_unique<Index>(points_);
+      index_bytes_ = index_->bytes();
+      for (const Eigen::Vector3d& p : points_) bounds_.extend(p);
+    } catch (...) {
+      failed[task] = std::current_exception();
+    }
+  });
+  for (const std::exception_ptr& e : failed)
+    if (e) std::rethrow_exception(e);
 }
 
 size_t PointCloud::bytes() const {
