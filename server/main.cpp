@@ -45,6 +45,7 @@ const char* kUsage =
     "  --max-parsed-mb MB     memory of one request body once parsed, estimated before it is (default 256)\n"
     "  --max-scene-points N --max-scene-obstacles N   one uploaded scene (default 1000000, 4096)\n"
     "  --max-scene-body BYTES body of PUT /v1/scenes/NAME (default 16777216)\n"
+    "  --max-depth-pixels N   pixels of an uploaded depth image, points a PCD file declares (default 4194304)\n"
     "  --scene-budget-mb MB --max-scenes N   all scenes together (default 1024, 1024)\n"
     "  --timeout-ms MS        default query deadline (default 10000)\n"
     "  --max-timeout-ms MS    largest deadline a request may ask (default 60000)\n"
@@ -95,6 +96,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   c.scenes.budget_bytes = static_cast<size_t>(cl.integer("scene-budget-mb", 1024, 1, 1 << 20)) << 20;
   c.scenes.max_scenes = static_cast<size_t>(cl.integer("max-scenes", 1024, 1, 1000000));
   c.max_scene_body_bytes = static_cast<size_t>(cl.integer("max-scene-body", 16ll << 20, 64, 1ll << 32));
+  c.scenes.max_depth_pixels = static_cast<size_t>(cl.integer("max-depth-pixels", 1ll << 22, 1, 1ll << 28));
   c.limits.field_voxel_size = cl.number("field-voxel", 0, 0, roadmap::kFieldMaxVoxel);
   if (c.limits.field_voxel_size > 0 && c.limits.field_voxel_size < roadmap::kFieldMinVoxel)
     throw UsageError("--field-voxel must be 0 (automatic) or within [0.002, 0.064] m");
@@ -166,7 +168,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv,
                    {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
-                    "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "scene-budget-mb", "max-scenes", "max-depth", "max-parsed-mb", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
+                    "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "max-depth-pixels", "scene-budget-mb", "max-scenes", "max-depth", "max-parsed-mb", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
                     "keep-alive-timeout", "port-file", "web", "auth-tokens"},
                    {"no-verify", "auth-health"});
     ServerConfig c = configOf(cl, argv[0]);

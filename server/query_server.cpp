@@ -277,8 +277,9 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
     return true;
   }
   if (refuseAccess(req, res, *route, *method)) return true;
-  const size_t max_body = route->responder == Responder::Scenes ? config_.max_scene_body_bytes : config_.max_body_bytes;
-  return takesBody(*method) && refuseBody(req, res, max_body);
+  const bool scene = route->responder == Responder::Scenes;
+  const size_t max_body = scene ? config_.max_scene_body_bytes : config_.max_body_bytes;
+  return takesBody(*method) && refuseBody(req, res, max_body, scene && *method == Method::Put);
 }
 
 // Before the body is read: a request without the scope it needs is never read further.
@@ -301,8 +302,19 @@ bool QueryServer::refuseAccess(const httplib::Request& req, httplib::Response& r
   return true;
 }
 
-// A POST body must be plain JSON of a declared, acceptable length.
-bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body) const {
+// The raw form of a scene upload: the body is a sensor's data, its metadata is this header's JSON.
+constexpr const char* kSceneSource = "Scene-Source";
+constexpr size_t kMaxSceneSourceBytes = 4096;
+
+static std::string mediaType(const httplib::Request& req) {
+  std::string type = lower(req.get_header_value("Content-Type"));
+  std::string media = type.substr(0, type.find(';'));
+  while (!media.empty() && media.back() == ' ') media.pop_back();
+  return media;
+}
+
+// A POST body must be plain JSON of a declared, acceptable length (a scene's PUT also raw sensor data).
+bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body, bool raw_ok) const {
   if (req.has_header("Transfer-Encoding")) {
     replyError(res, ErrorCode::LengthRequired,
                "chunked or other transfer encodings are not accepted; send Content-Length");
@@ -314,12 +326,24 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
                "request bodies must not be compressed (Content-Encoding: " + printable(encoding) + ")");
     return true;
   }
-  std::string type = lower(req.get_header_value("Content-Type"));
-  std::string media = type.substr(0, type.find(';'));
-  while (!media.empty() && media.back() == ' ') media.pop_back();
-  if (media != "application/json") {
+  const std::string type = lower(req.get_header_value("Content-Type"));
+  const std::string media = mediaType(req);
+  const bool raw = raw_ok && media == "application/octet-stream";
+  if (media != "application/json" && !raw) {
     replyError(res, ErrorCode::UnsupportedMediaType,
-               "Content-Type must be application/json" + (type.empty() ? std::string() : ", got " + printable(type)));
+               std::string("Content-Type must be application/json") + (raw_ok ? " or application/octet-stream" : "") +
+                   (type.empty() ? std::string() : ", got " + printable(type)));
+    return true;
+  }
+  const size_t sources = req.get_header_value_count(kSceneSource);
+  if (raw_ok && (sources > 1 || (sources == 1) != raw)) {
+    replyError(res, ErrorCode::InvalidHeader,
+               raw ? "an application/octet-stream body needs exactly one Scene-Source header (its metadata as JSON)"
+                   : "Scene-Source is for application/octet-stream bodies; a JSON body holds its metadata itself");
+    return true;
+  }
+  if (raw && req.get_header_value(kSceneSource).size() > kMaxSceneSourceBytes) {
+    replyError(res, ErrorCode::InvalidHeader, "Scene-Source holds more than " + std::to_string(kMaxSceneSourceBytes) + " bytes");
     return true;
   }
   if (!req.has_header("Content-Length")) {
@@ -533,6 +557,16 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
   }
 }
 
+// GET /v1/scenes/{name}?points=N: at most N of its cloud points (docs/http.md).
+constexpr size_t kMaxSamplePoints = 100000;
+static size_t samplePointsOf(const httplib::Request& req) {
+  if (!req.has_param("points")) return 0;
+  const std::string n = req.get_param_value("points");
+  if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoul(n) > kMaxSamplePoints)
+    throw RequestError(ErrorCode::InvalidField, "points must be an integer in [0, " + std::to_string(kMaxSamplePoints) + "]");
+  return std::stoul(n);
+}
+
 // /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2) of the route's robot. An upload parses and prepares
 // its obstacles, as heavy as a query: it takes an admission slot; listing, reading and deleting do not.
 void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, httplib::Response& res,
@@ -544,14 +578,22 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
     bounds.client = clientOf(req);
     if (!match.has_item) return reply(res, 200, eng->listScenes(bounds));
     if (req.method == "DELETE") return reply(res, 200, eng->deleteScene(match.item, bounds));
-    if (req.method != "PUT") return reply(res, 200, eng->getScene(match.item, bounds));
+    if (req.method != "PUT") return reply(res, 200, eng->getScene(match.item, bounds, samplePointsOf(req)));
     const ConnectionWatch::Handle client = watchClient(req);
     const Deadline bound = Deadline().cancelledBy(client.flag());
     AdmissionSlot slot = admit(res, bound);
     if (res.status == 503 || res.status == 504) return;
-    json body = parseRequestBody(read_body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     bounds.outer = bound;
-    json answer = eng->putScene(match.item, body, bounds);
+    json answer;
+    if (mediaType(req) == "application/octet-stream") {
+      json source = parseRequestBody(req.get_header_value(kSceneSource), eng->limits().max_json_depth,
+                                     eng->limits().max_parsed_bytes);
+      const std::string raw = read_body();
+      answer = eng->putScene(match.item, source, bounds, &raw);
+    } else {
+      json body = parseRequestBody(read_body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
+      answer = eng->putScene(match.item, body, bounds);
+    }
     reply(res, answer["replaced"].get<bool>() ? 200 : 201, answer);
   } catch (const RequestError& e) {
     replyError(res, e.code, e.what());

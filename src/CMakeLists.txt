@@ -16,6 +16,11 @@ roadmap_layer(util
   SOURCES util/clock.cpp util/command_line.cpp util/progress_bar.cpp util/thread_pool.cpp util/text.cpp
   PUBLIC_DEPS Threads::Threads
   PRIVATE_DEPS CLI11::CLI11)
+# Sensor decoders (depth images, PCD files): bytes in, points out; no HTTP or JSON. The api layer reads
+# their metadata from requests.
+roadmap_layer(sensors
+  SOURCES sensors/depth_image.cpp sensors/pcd.cpp sensors/lzf.cpp sensors/sensor_pose.cpp
+  PUBLIC_DEPS Eigen3::Eigen)
 roadmap_layer(model
   SOURCES model/robot.cpp model/robot_json.cpp model/kinematics.cpp model/discretization.cpp
   PUBLIC_DEPS roadmap_util Eigen3::Eigen nlohmann_json::nlohmann_json)
@@ -73,7 +78,8 @@ plan_room(pipeline
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
           api/endpoints/plan.cpp api/endpoints/ik.cpp api/endpoints/fk.cpp api/endpoints/roadmap.cpp api/endpoints/batch.cpp api/endpoints/reach.cpp api/endpoints/scenes.cpp api/scene_store.cpp
-  PUBLIC_DEPS roadmap_plan_pipeline)
+          api/sensor_json.cpp api/base64.cpp
+  PUBLIC_DEPS roadmap_plan_pipeline roadmap_sensors)
 
 # The catalog DDL lives in schema/catalog.sql and is compiled in from there.
 file(READ ${PROJECT_SOURCE_DIR}/schema/catalog.sql ROADMAP_CATALOG_SQL)

@@ -41,11 +41,11 @@ json Engine::reach(const json& req, const RequestBounds& b) const {
   return guarded([&] { return endpoints::reach(context(b), req); });
 }
 json Engine::roadmapInfo(const json& req, const RequestBounds& b) const { return endpoints::roadmapInfo(context(b), req); }
-json Engine::putScene(const std::string& name, const json& body, const RequestBounds& b) const {
-  return endpoints::putScene(context(b), name, body);
+json Engine::putScene(const std::string& name, const json& body, const RequestBounds& b, const std::string* raw) const {
+  return endpoints::putScene(context(b), name, body, raw);
 }
-json Engine::getScene(const std::string& name, const RequestBounds& b) const {
-  return endpoints::getScene(context(b), name);
+json Engine::getScene(const std::string& name, const RequestBounds& b, size_t sample_points) const {
+  return endpoints::getScene(context(b), name, sample_points);
 }
 json Engine::deleteScene(const std::string& name, const RequestBounds& b) const {
   return endpoints::deleteScene(context(b), name);

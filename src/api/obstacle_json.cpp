@@ -81,28 +81,25 @@ std::shared_ptr<const Obstacle> parseCapsule(const json& o, const std::string& p
   return std::make_shared<Capsule>(a, b, positiveSize(requireField(o, p, "radius"), p + ".radius"));
 }
 
-// An empty point list is valid: nothing to avoid (nullptr). With voxel_size the cloud is the
-// input's points nearest the centres of their voxels, one per voxel (docs/obstacles.md).
-std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p, ObstacleBudget& budget) {
-  const json& pts = requireField(o, p, "points");
-  if (!pts.is_array()) invalid(p + ".points must be an array of [x, y, z] points");
-  if (pts.size() > budget.points_left)
+// `count` points take from the request's budget; then radius and voxel_size are read from `o`.
+void takePoints(size_t count, const json& o, const std::string& p, ObstacleBudget& budget, double* radius, double* voxel) {
+  if (count > budget.points_left)
     invalid(ErrorCode::TooManyPoints, p + ".points brings the cloud points of the request to " +
-                                          std::to_string(budget.max_points - budget.points_left + pts.size()) +
+                                          std::to_string(budget.max_points - budget.points_left + count) +
                                           ", at most " + std::to_string(budget.max_points) + " are accepted");
-  budget.points_left -= pts.size();
-  double radius = positiveSize(requireField(o, p, "radius"), p + ".radius");
-  double voxel = 0;
+  budget.points_left -= count;
+  *radius = positiveSize(requireField(o, p, "radius"), p + ".radius");
+  *voxel = 0;
   if (const json* v = field(o, "voxel_size"); v && !v->is_null()) {
-    voxel = finiteNumber(*v, p + ".voxel_size", kMinVoxelSize, kMaxVoxelSize);
+    *voxel = finiteNumber(*v, p + ".voxel_size", kMinVoxelSize, kMaxVoxelSize);
   }
-  if (pts.empty()) return nullptr;
-  std::vector<Eigen::Vector3d> cloud;
-  cloud.reserve(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) {
-    if (i % 4096 == 0) checkDeadline(budget);
-    cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
-  }
+}
+
+// With voxel_size the cloud is the input's points nearest the centres of their voxels, one per voxel
+// (docs/obstacles.md).
+std::shared_ptr<const Obstacle> finishCloud(std::vector<Eigen::Vector3d> cloud, double radius, double voxel,
+                                            ObstacleBudget& budget) {
+  if (cloud.empty()) return nullptr;
   // A repeated point costs a distance each time it is met and changes nothing.
   cloud = voxel > 0 ? downsampleToVoxels(cloud, voxel) : withoutDuplicates(std::move(cloud));
   DistanceFieldOptions field = budget.field;
@@ -111,6 +108,22 @@ std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p,
   if (out->field()) budget.field_bytes_left -= std::min(budget.field_bytes_left, out->field()->bytes());
   checkDeadline(budget);
   return out;
+}
+
+// An empty point list is valid: nothing to avoid (nullptr).
+std::shared_ptr<const Obstacle> parsePoints(const json& o, const std::string& p, ObstacleBudget& budget) {
+  const json& pts = requireField(o, p, "points");
+  if (!pts.is_array()) invalid(p + ".points must be an array of [x, y, z] points");
+  double radius = 0, voxel = 0;
+  takePoints(pts.size(), o, p, budget, &radius, &voxel);
+  if (pts.empty()) return nullptr;
+  std::vector<Eigen::Vector3d> cloud;
+  cloud.reserve(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    if (i % 4096 == 0) checkDeadline(budget);
+    cloud.push_back(pointField(pts[i], p + ".points[" + std::to_string(i) + "]"));
+  }
+  return finishCloud(std::move(cloud), radius, voxel, budget);
 }
 
 const ObstacleKind kObstacleKinds[] = {{"sphere", {"center", "radius"}, parseSphere},
@@ -162,14 +175,21 @@ DistanceFieldOptions fieldOptionsFor(const Roadmap& rm, const EngineLimits& limi
   return o;
 }
 
-ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_points, const DistanceFieldOptions& field) {
+ObstacleList parseObstacles(const json* j, size_t max_obstacles, size_t max_points, const DistanceFieldOptions& field,
+                            DecodedCloud* first) {
   ObstacleList out;
+  ObstacleBudget budget{max_points, max_points, field, field.region.isEmpty() ? 0 : field.max_bytes};
+  if (first) {
+    checkDeadline(budget);
+    double radius = 0, voxel = 0;
+    takePoints(first->points.size(), *first->fields, first->path, budget, &radius, &voxel);
+    if (auto ob = finishCloud(std::move(first->points), radius, voxel, budget)) out.push_back(std::move(ob));
+  }
   if (!j || j->is_null()) return out;
   if (!j->is_array()) invalid("obstacles must be an array");
-  if (j->size() > max_obstacles)
+  if (j->size() + (first ? 1 : 0) > max_obstacles)
     invalid(ErrorCode::TooManyObstacles,
             "obstacles holds " + std::to_string(j->size()) + " entries, at most " + std::to_string(max_obstacles));
-  ObstacleBudget budget{max_points, max_points, field, field.region.isEmpty() ? 0 : field.max_bytes};
   for (size_t k = 0; k < j->size(); ++k) {
     checkDeadline(budget);
     if (auto ob = parseObstacle((*j)[k], "obstacles[" + std::to_string(k) + "]", budget)) out.push_back(std::move(ob));

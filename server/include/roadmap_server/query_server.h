@@ -97,7 +97,8 @@ class QueryServer {
   void installErrorHandlers();
   // Each true when it has answered the request with a refusal.
   bool refuseFromHeaders(const httplib::Request& req, httplib::Response& res) const;
-  bool refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body) const;
+  // `raw_ok`: a scene upload, which may also send application/octet-stream with a Scene-Source header.
+  bool refuseBody(const httplib::Request& req, httplib::Response& res, size_t max_body, bool raw_ok) const;
   // Sets the request's client (clientOf) when it may go on.
   bool refuseAccess(const httplib::Request& req, httplib::Response& res, const Route& route, Method method) const;
   // The client the request's token named; "" without access control.

@@ -55,8 +55,10 @@ nlohmann::json reach(const Context& c, const nlohmann::json& request);
 // scene (nullptr when the request names none); throws scene_not_found.
 std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q);
 nlohmann::json sceneRef(const Scene& s);  // {"name", "version", "digest"}, as answers name their scene
-nlohmann::json putScene(const Context& c, const std::string& name, const nlohmann::json& body);
-nlohmann::json getScene(const Context& c, const std::string& name);
+// `raw`: a raw body's bytes, the data of the sensor source `body` describes (docs/http.md); nullptr: none.
+nlohmann::json putScene(const Context& c, const std::string& name, const nlohmann::json& body,
+                        const std::string* raw = nullptr);
+nlohmann::json getScene(const Context& c, const std::string& name, size_t sample_points = 0);
 nlohmann::json listScenes(const Context& c);
 nlohmann::json deleteScene(const Context& c, const std::string& name);
 // Throws RequestError for a malformed batch only; each query's error is its own result.

@@ -2,12 +2,14 @@
 // Errors: scene_not_found, scene_too_large, invalid_scene_name, and the obstacles' own (invalid_field, ...).
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
 #include "endpoints/endpoints.h"
 #include "request_fields.h"
 #include "roadmap/clock.h"
 #include "roadmap/obstacle_shapes.h"
 #include "roadmap/scene_store.h"
+#include "sensor_json.h"
 
 namespace roadmap::endpoints {
 
@@ -53,6 +55,27 @@ std::string budgetName(const Context& c) {
   throw RequestError(ErrorCode::SceneNotFound, "no scene named " + name + " (GET /v1/scenes lists them)");
 }
 
+// Point k of n chosen is the floor(k * total / n)-th of the clouds' points in order (all when n >= total).
+json samplePoints(const Scene& s, size_t n) {
+  std::vector<const PointCloud*> clouds;
+  size_t total = 0;
+  for (const auto& ob : s.obstacles)
+    if (const auto* cloud = dynamic_cast<const PointCloud*>(ob.get())) {
+      clouds.push_back(cloud);
+      total += cloud->points().size();
+    }
+  const size_t take = std::min(n, total);
+  json out = json::array();
+  size_t cloud = 0, before = 0;  // points of the clouds before `cloud`
+  for (size_t k = 0; k < take; ++k) {
+    const size_t i = static_cast<size_t>(static_cast<unsigned __int128>(k) * total / take);
+    while (i >= before + clouds[cloud]->points().size()) before += clouds[cloud++]->points().size();
+    const Eigen::Vector3d& p = clouds[cloud]->points()[i - before];
+    out.push_back({p.x(), p.y(), p.z()});
+  }
+  return out;
+}
+
 }  // namespace
 
 json sceneRef(const Scene& s) { return {{"name", s.name}, {"version", s.version}, {"digest", s.digest}}; }
@@ -67,14 +90,32 @@ std::shared_ptr<const Scene> attachScene(const Context& c, QueryRequest& q) {
   return s;
 }
 
-json putScene(const Context& c, const std::string& name, const json& body) {
+json putScene(const Context& c, const std::string& name, const json& body, const std::string* raw) {
   SceneStore& store = storeOf(c);
   checkName(name);
   const auto t0 = std::chrono::steady_clock::now();
-  expectObject(body, "", {"obstacles"});
-  const json& obstacles = requireField(body, "", "obstacles");
-  if (!obstacles.is_array()) invalid("obstacles must be an array");
   const SceneLimits& limits = store.limits();
+  // A sensor's scene: its cloud first, then any obstacles beside it (docs/http.md).
+  const bool sensor = isSensorScene(body);
+  if (raw && !sensor) invalid(ErrorCode::MissingField, "a raw body needs a depth_image or pcd in the Scene-Source header");
+  std::optional<DecodedCloud> cloud;
+  std::string digest_input;
+  if (sensor) {
+    try {
+      cloud = sensorCloud(body, raw, limits, &digest_input);
+    } catch (const RequestError& e) {
+      if (e.code != ErrorCode::TooManyPoints) throw;
+      throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
+    }
+  } else {
+    expectObject(body, "", {"obstacles"});
+  }
+  static const json kNone = json::array();
+  const json* obstacles_field = field(body, "obstacles");
+  if (!sensor && !obstacles_field) requireField(body, "", "obstacles");
+  const json& obstacles = obstacles_field ? *obstacles_field : kNone;
+  if (!obstacles.is_array()) invalid("obstacles must be an array");
+  if (!sensor) digest_input = obstacles.dump();
   Scene scene;
   scene.space = spaceOf(c);
   scene.client = c.bounds.client;
@@ -83,7 +124,8 @@ json putScene(const Context& c, const std::string& name, const json& body) {
     // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md). An upload
     // has the default query deadline, from its arrival.
     scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
-                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.default_timeout_ms)));
+                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, c.bounds.after(c.limits.default_timeout_ms)),
+                                     cloud ? &*cloud : nullptr);
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
@@ -95,7 +137,7 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   if (scene.bytes > share.bytes)
     throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) + " bytes prepared, " +
                                                      budgetName(c) + " is " + std::to_string(share.bytes));
-  scene.digest = digestOf(obstacles.dump());
+  scene.digest = digestOf(digest_input);
   scene.created_at = utcNow();
   scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   bool replaced = false;
@@ -106,11 +148,13 @@ json putScene(const Context& c, const std::string& name, const json& body) {
   return out;
 }
 
-json getScene(const Context& c, const std::string& name) {
+json getScene(const Context& c, const std::string& name, size_t sample_points) {
   checkName(name);
   std::shared_ptr<const Scene> s = storeOf(c).get(spaceOf(c), c.bounds.client, name);
   if (!s) notFound(name);
-  return sceneInfo(*s);
+  json out = sceneInfo(*s);
+  if (sample_points > 0) out["sample"] = samplePoints(*s, sample_points);
+  return out;
 }
 
 json listScenes(const Context& c) {

@@ -75,8 +75,11 @@ class Engine {
   BatchOutcome planBatch(const nlohmann::json& request, QuerySlots& slots, const RequestBounds& bounds = {}) const;
   // /v1/scenes (docs/spec.md 12.2). `name` comes from the path; each throws RequestError
   // (invalid_scene_name, scene_not_found, scene_too_large, the obstacles' errors).
-  nlohmann::json putScene(const std::string& name, const nlohmann::json& body, const RequestBounds& bounds = {}) const;
-  nlohmann::json getScene(const std::string& name, const RequestBounds& bounds = {}) const;
+  // `raw`: the bytes of a raw body (a sensor's data; `body` is then its metadata); nullptr: a JSON body.
+  nlohmann::json putScene(const std::string& name, const nlohmann::json& body, const RequestBounds& bounds = {},
+                          const std::string* raw = nullptr) const;
+  // `sample_points` > 0: also at most that many of the scene's cloud points, evenly chosen ("sample").
+  nlohmann::json getScene(const std::string& name, const RequestBounds& bounds = {}, size_t sample_points = 0) const;
   nlohmann::json deleteScene(const std::string& name, const RequestBounds& bounds = {}) const;
   nlohmann::json listScenes(const RequestBounds& bounds = {}) const;
 

@@ -91,8 +91,15 @@ RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& l
 // build their distance fields with `field` (an empty region: none), all of them together within
 // field.max_bytes (a cloud's field is coarsened, or left out, before it is allocated). Repeated points
 // are read once. Throws deadline_exceeded once field.deadline passes.
+// A cloud whose points came decoded (a sensor's, docs/http.md): read as the "points" obstacle with the
+// "radius" and "voxel_size" of `fields` would be, before the obstacles; `path` names it in messages.
+struct DecodedCloud {
+  std::vector<Eigen::Vector3d> points;
+  const nlohmann::json* fields = nullptr;
+  std::string path;
+};
 ObstacleList parseObstacles(const nlohmann::json* obstacles, size_t max_obstacles, size_t max_points,
-                            const DistanceFieldOptions& field = {});
+                            const DistanceFieldOptions& field = {}, DecodedCloud* first = nullptr);
 // The distance field of the point clouds of queries on `roadmap`: over the bounding box of its
 // tips grown by a margin the arm's body stays within; reading stops at `deadline`.
 DistanceFieldOptions fieldOptionsFor(const Roadmap& roadmap, const EngineLimits& limits, double arm_radius,

@@ -21,6 +21,7 @@ struct SceneLimits {
   size_t max_obstacles = 4096;       // obstacles of one scene
   size_t budget_bytes = size_t{1} << 30;  // all scenes together, as obstacleBytes() counts them
   size_t max_scenes = 1024;          // scenes kept at once; at least 1
+  size_t max_depth_pixels = size_t{1} << 22;  // pixels of a depth image, points a PCD file declares
 };
 
 // What one client's scenes may hold together.
