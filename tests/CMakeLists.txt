@@ -14,6 +14,10 @@ function(roadmap_test name)
 endfunction()
 
 include(GoogleTest)
+# The sensor decoders are below the api layer: their test links them alone.
+add_executable(sensors_test sensors_test.cpp)
+target_link_libraries(sensors_test PRIVATE roadmap_sensors GTest::gtest GTest::gtest_main)
+gtest_discover_tests(sensors_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 roadmap_test(kinematics_test)
 roadmap_test(store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
@@ -69,7 +73,8 @@ set(ROADMAP_INTEGRATION_ENV
   PYTHONPATH=${CMAKE_CURRENT_SOURCE_DIR}/integration
   PYTHONDONTWRITEBYTECODE=1)
 foreach(suite test_server test_hostile test_hostile3 test_bodies test_cli test_fleet_cli test_parity test_obstacles test_scenes
-              test_trajectory test_client test_static test_fleet test_deadline test_access test_bounded_work)
+              test_trajectory test_client test_static test_fleet test_deadline test_access test_bounded_work
+              test_sensor_scenes)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -95,6 +100,8 @@ layering_probe(store_includes_planner store roadmap/planner.h TRUE)
 layering_probe(plan_includes_engine plan_pipeline roadmap/engine.h TRUE)
 layering_probe(plan_includes_store_format plan_search format.h TRUE)
 layering_probe(model_includes_kinematics model roadmap/kinematics.h FALSE)
+layering_probe(sensors_includes_request sensors roadmap/request.h TRUE)
+layering_probe(api_includes_pcd api roadmap/pcd.h FALSE)
 layering_probe(api_includes_planner api roadmap/planner.h FALSE)
 # The planner's rooms: core <- collision <- motion <- relax <- search <- (ik, refine, trajectory) <- pipeline.
 layering_probe(core_includes_obstacles plan_core roadmap/obstacles.h TRUE)

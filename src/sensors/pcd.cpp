@@ -226,7 +226,7 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
   const size_t bytes = point_bytes * h.points;
   out.reserve(std::min(h.points, max_points));
   if (kind == "binary") {
-    if (body_size != bytes)
+    if (body_size < bytes)
       bad("data", "the binary data holds " + std::to_string(body_size) + " bytes, POINTS * point size is " + std::to_string(bytes));
     for (size_t i = 0; i < h.points; ++i) {
       const uint8_t* p = body + i * point_bytes;
@@ -236,11 +236,12 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
     return out;
   }
   // binary_compressed: two little-endian uint32 (compressed, uncompressed size), then one LZF block of the
-  // fields one after the other (all points' x, then all points' y, ...).
+  // fields one after the other (all points' x, then all points' y, ...). Bytes after the data are ignored,
+  // as PCL does (its older writers left the file's preallocated tail).
   if (body_size < 8) bad("data", "the compressed data ends before its sizes");
   const size_t compressed = body[0] | body[1] << 8 | body[2] << 16 | size_t{body[3]} << 24;
   const size_t uncompressed = body[4] | body[5] << 8 | body[6] << 16 | size_t{body[7]} << 24;
-  if (compressed != body_size - 8)
+  if (compressed > body_size - 8)
     bad("data", "the compressed block declares " + std::to_string(compressed) + " bytes, " + std::to_string(body_size - 8) +
                     " follow");
   if (uncompressed != bytes)

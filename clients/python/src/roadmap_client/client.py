@@ -1,9 +1,11 @@
 """The HTTP client. Standard library only (urllib); one instance may be shared by threads."""
+import array
 import copy
 import email.utils
 import json
 import re
 import socket
+import sys
 import time
 import urllib.error
 import urllib.request
@@ -109,6 +111,57 @@ class RoadmapClient:
         body = {"obstacles": [o.to_json() if hasattr(o, "to_json") else dict(o) for o in obstacles]}
         return SceneInfo.from_json(self._call("PUT", self._path(robot, "/scenes/" + _checked_scene(name)), body))
 
+    def put_depth_scene(self, name: str, depth: Any, intrinsics: Mapping[str, float], pose: Mapping[str, Any],
+                        depth_scale: float = 0.001, radius: Optional[float] = None, voxel_size: Optional[float] = None,
+                        min_depth: Optional[float] = None, max_depth: Optional[float] = None,
+                        stride: Optional[int] = None, robot: Optional[str] = None) -> SceneInfo:
+        """Uploads a depth camera's frame as scene `name`: the cloud it projects to (docs/http.md, "Scenes from
+        sensors"), a ball of `radius` around each point. Sent raw, its metadata in the Scene-Source header.
+
+        depth: a 2-D NumPy array (unsigned integers: units of depth_scale metres; floats: metres), or without
+               NumPy bytes (little-endian uint16), array('H') (uint16), array('f') (float32 metres), or a list
+               of rows (ints: uint16, floats: metres). Flat data takes width and height from `intrinsics`.
+        intrinsics: fx, fy, cx, cy in pixels (and width, height for flat data).
+        pose: the camera's pose in the arm's base frame, {"position": [x, y, z], "orientation": [w, x, y, z]}.
+        """
+        data, encoding, width, height = _depth_bytes(depth, intrinsics)
+        source = {"width": width, "height": height, "encoding": encoding,
+                  "pose": {"position": list(pose["position"]), "orientation": list(pose["orientation"])}}
+        for key in ("fx", "fy", "cx", "cy"):
+            if key not in intrinsics:
+                raise InvalidRequest("intrinsics." + key, "is required", "missing_field")
+            source[key] = float(intrinsics[key])
+        if encoding == "uint16":
+            source["depth_scale"] = depth_scale
+        for key, value in (("min_depth", min_depth), ("max_depth", max_depth), ("stride", stride)):
+            if value is not None:
+                source[key] = value
+        return self._put_sensor(name, "depth_image", source, data, radius, voxel_size, robot)
+
+    def put_pcd_scene(self, name: str, path: str, pose: Mapping[str, Any], radius: Optional[float] = None,
+                      voxel_size: Optional[float] = None, robot: Optional[str] = None) -> SceneInfo:
+        """Uploads a PCD file (PCL's format: ascii, binary or binary_compressed) as scene `name`, its points
+        mapped by `pose` (the sensor's in the arm's base frame) into balls of `radius`. Sent raw."""
+        with open(path, "rb") as f:
+            data = f.read()
+        source = {"pose": {"position": list(pose["position"]), "orientation": list(pose["orientation"])}}
+        return self._put_sensor(name, "pcd", source, data, radius, voxel_size, robot)
+
+    def _put_sensor(self, name, kind, source, data, radius, voxel_size, robot):
+        if radius is None:
+            raise InvalidRequest("radius", "is required: the ball around every point, metres", "missing_field")
+        meta = {kind: source, "radius": radius}
+        if voxel_size is not None:
+            meta["voxel_size"] = voxel_size
+        headers = {"Content-Type": "application/octet-stream", "Scene-Source": json.dumps(meta, separators=(",", ":"))}
+        path = self._path(robot, "/scenes/" + _checked_scene(name))
+        return SceneInfo.from_json(self._call("PUT", path, raw=(bytes(data), headers)))
+
+    def scene_points(self, name: str, max_points: int = 10000, robot: Optional[str] = None) -> List[List[float]]:
+        """At most max_points of the scene's cloud points, evenly chosen (GET /v1/scenes/NAME?points=N)."""
+        path = self._path(robot, "/scenes/%s?points=%d" % (_checked_scene(name), int(max_points)))
+        return self._call("GET", path).get("sample", [])
+
     def scenes(self, robot: Optional[str] = None) -> List[SceneInfo]:
         return [SceneInfo.from_json(s) for s in self._call("GET", self._path(robot, "/scenes")).get("scenes", [])]
 
@@ -134,11 +187,11 @@ class RoadmapClient:
 
     # ---- transport ----
 
-    def _call(self, method: str, path: str, body: Optional[dict] = None) -> dict:
+    def _call(self, method: str, path: str, body: Optional[dict] = None, raw=None) -> dict:
         attempt = 0
         while True:
             try:
-                return self._exchange(method, path, body)
+                return self._exchange(method, path, body, raw)
             except ApiError as e:
                 if e.http_status != 503 or attempt >= self.retries:
                     raise
@@ -148,13 +201,17 @@ class RoadmapClient:
                 attempt += 1
                 self._sleep(wait)
 
-    def _exchange(self, method: str, path: str, body: Optional[dict]) -> dict:
-        data = None if body is None else json.dumps(body).encode("utf-8")
+    def _exchange(self, method: str, path: str, body: Optional[dict], raw=None) -> dict:
+        # raw: (bytes, headers) sent as they are instead of a JSON body
+        data = raw[0] if raw else None if body is None else json.dumps(body).encode("utf-8")
         req = urllib.request.Request(self.base_url + path, data=data, method=method)
         req.add_header("Accept", "application/json")
         if self._token is not None:
             req.add_header("Authorization", "Bearer " + self._token)
-        if data is not None:
+        if raw:
+            for key, value in raw[1].items():
+                req.add_header(key, value)
+        elif data is not None:
             req.add_header("Content-Type", "application/json")
         try:
             with urllib.request.urlopen(req, timeout=self.timeout) as res:
@@ -170,6 +227,45 @@ class RoadmapClient:
         except (urllib.error.URLError, socket.timeout, ConnectionError, OSError) as e:
             reason = getattr(e, "reason", e)
             raise TransportError("%s %s%s: %s" % (method, self.base_url, path, reason)) from e
+
+
+def _depth_bytes(depth, intrinsics):
+    """(little-endian bytes, "uint16" or "float32", width, height) of a depth frame."""
+    if hasattr(depth, "dtype") and hasattr(depth, "shape"):  # a NumPy array, without importing NumPy
+        if len(depth.shape) != 2:
+            raise InvalidRequest("depth", "must be a 2-D array (rows of pixels)")
+        height, width = depth.shape
+        if depth.dtype.kind == "u":
+            return depth.astype("<u2").tobytes(), "uint16", int(width), int(height)
+        if depth.dtype.kind == "f":
+            return depth.astype("<f4").tobytes(), "float32", int(width), int(height)
+        raise InvalidRequest("depth", "must hold unsigned integers (units of depth_scale) or floats (metres)")
+    if isinstance(depth, list) and depth and isinstance(depth[0], (list, tuple)):
+        height, width = len(depth), len(depth[0])
+        if any(len(row) != width for row in depth):
+            raise InvalidRequest("depth", "rows must all have the same length")
+        flat = [v for row in depth for v in row]
+        floats = any(isinstance(v, float) for v in flat)
+        values = array.array("f" if floats else "H", flat)
+    else:
+        width, height = intrinsics.get("width"), intrinsics.get("height")
+        if not (isinstance(width, int) and isinstance(height, int)):
+            raise InvalidRequest("intrinsics.width", "width and height are required for flat depth data", "missing_field")
+        if isinstance(depth, array.array):
+            if depth.typecode not in ("H", "f"):
+                raise InvalidRequest("depth", "an array must be array('H') (uint16) or array('f') (float32 metres)")
+            values = depth
+        elif isinstance(depth, (bytes, bytearray, memoryview)):
+            return bytes(depth), "uint16", width, height
+        else:
+            flat = list(depth)
+            values = array.array("f" if any(isinstance(v, float) for v in flat) else "H", flat)
+    if values.itemsize != (4 if values.typecode == "f" else 2):
+        raise InvalidRequest("depth", "this platform's array items are not 16-bit integers and 32-bit floats")
+    if sys.byteorder == "big":
+        values = array.array(values.typecode, values)
+        values.byteswap()
+    return values.tobytes(), "float32" if values.typecode == "f" else "uint16", width, height
 
 
 def _checked_scene(name: str) -> str:
