@@ -1,5 +1,6 @@
 # One library per layer, each with only its own public include directory:
 #   util <- model <- store <- plan (rooms below) <- api <- server <- (roadmap-server, roadmap-query)
+#   sensors <- api
 # A layer sees the public headers of the layers below it (linked PUBLIC) and its
 # own private headers (its source directory); a backwards include does not compile
 # (tests/layering/ proves it). docs/architecture.md says what each layer holds.

@@ -278,12 +278,14 @@ TEST(DepthImage, Float32MetresWithNaNsAndAStride) {
   std::vector<Eigen::Vector3d> want;
   for (size_t v = 0; v < 6; ++v)
     for (size_t u = 0; u < 6; ++u) {
-      const float z = u == 2 && v == 2 ? std::numeric_limits<float>::quiet_NaN() : 0.5f + 0.125f * (u + v);
+      const float z = u == 2 && v == 2   ? std::numeric_limits<float>::quiet_NaN()
+                      : u == 4 && v == 0 ? std::numeric_limits<float>::infinity()
+                                         : 0.5f + 0.125f * (u + v);
       bytes += floatBytes(z, 4);
-      if (u % 2 == 0 && v % 2 == 0 && std::isfinite(z)) want.push_back(expected(u, v, z, im));
+      if (u % 2 == 0 && v % 2 == 0 && std::isfinite(z)) want.push_back(expected(u, v, z, im));  // NaN, inf: none
     }
   const std::vector<Eigen::Vector3d> got = project(im, bytes);
-  ASSERT_EQ(got.size(), 8u);
+  ASSERT_EQ(got.size(), 7u);
   for (size_t i = 0; i < want.size(); ++i) EXPECT_LT((got[i] - want[i]).norm(), 1e-12) << i;
 }
 
@@ -301,6 +303,8 @@ TEST(DepthImage, RefusesBadMetadataNamingTheField) {
   EXPECT_EQ(fails([](DepthImage& im) { im.fy = -1; }), "fy");
   EXPECT_EQ(fails([](DepthImage& im) { im.fx = std::numeric_limits<double>::infinity(); }), "fx");
   EXPECT_EQ(fails([](DepthImage& im) { im.cx = kNaN; }), "cx");
+  EXPECT_EQ(fails([](DepthImage& im) { im.fx = 1e-300; }), "fx");  // would project beyond double's range
+  EXPECT_EQ(fails([](DepthImage& im) { im.depth_scale = 1e300; }), "depth_scale");
   EXPECT_EQ(fails([](DepthImage& im) { im.depth_scale = 0; }), "depth_scale");
   EXPECT_EQ(fails([](DepthImage& im) { im.pose.orientation[0] *= 1.00001; }), "pose.orientation");
   EXPECT_EQ(fails([](DepthImage& im) { im.pose.orientation[0] *= 1 + 5e-7; }), "(none)");  // normalised within 1e-6

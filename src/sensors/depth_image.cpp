@@ -1,7 +1,9 @@
 #include "roadmap/depth_image.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 
 #include "roadmap/sensor_error.h"
@@ -14,8 +16,17 @@ size_t bytesPerPixel(DepthEncoding e) { return e == DepthEncoding::Uint16 ? 2 : 
 
 namespace {
 
-void positiveFinite(double v, const char* name) {
-  if (!(std::isfinite(v) && v > 0)) throw SensorError(K::Invalid, name, std::string(name) + " must be a positive finite number");
+std::string shortNumber(double v) {
+  char out[32];
+  std::snprintf(out, sizeof out, "%g", v);
+  return out;
+}
+
+// The bounds keep every projected coordinate finite (at most 2e7 * 3.4e38 / 1e-3 before the pose).
+void within(double v, double lo, double hi, const char* name) {
+  if (!(v >= lo && v <= hi))
+    throw SensorError(K::Invalid, name, std::string(name) + " must be a finite number in [" + shortNumber(lo) + ", " +
+                                            shortNumber(hi) + "]");
 }
 
 // Little-endian on any host.
@@ -35,11 +46,12 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
   if (im.width > max_pixels || im.height > max_pixels / im.width)
     throw SensorError(K::TooLarge, "width", "the image has " + std::to_string(im.width) + " x " + std::to_string(im.height) +
                                                 " pixels, at most " + std::to_string(max_pixels) + " are accepted");
-  positiveFinite(im.fx, "fx");
-  positiveFinite(im.fy, "fy");
-  if (!std::isfinite(im.cx)) throw SensorError(K::Invalid, "cx", "cx must be a finite number");
-  if (!std::isfinite(im.cy)) throw SensorError(K::Invalid, "cy", "cy must be a finite number");
-  if (im.encoding == DepthEncoding::Uint16) positiveFinite(im.depth_scale, "depth_scale");
+  within(im.fx, 1e-3, 1e7, "fx");
+  within(im.fy, 1e-3, 1e7, "fy");
+  within(im.cx, -1e7, 1e7, "cx");
+  within(im.cy, -1e7, 1e7, "cy");
+  if (im.encoding == DepthEncoding::Uint16 && !(im.depth_scale > 0 && im.depth_scale <= 1))
+    throw SensorError(K::Invalid, "depth_scale", "depth_scale must be a number in (0, 1] (metres per unit)");
   if (!(std::isfinite(im.min_depth) && im.min_depth >= 0))
     throw SensorError(K::Invalid, "min_depth", "min_depth must be a finite number >= 0");
   if (!(im.max_depth > im.min_depth)) throw SensorError(K::Invalid, "max_depth", "max_depth must be greater than min_depth");
@@ -50,6 +62,7 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
   if (size != expected)
     throw SensorError(K::Invalid, "data", "data holds " + std::to_string(size) + " bytes, width * height * " +
                                               std::to_string(bpp) + " is " + std::to_string(expected));
+  constexpr double kHuge = std::numeric_limits<double>::infinity();
   const Eigen::Matrix3d r = pose.linear();
   const Eigen::Vector3d t = pose.translation();
   std::vector<Eigen::Vector3d> out;
@@ -59,7 +72,7 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
     const double dv = static_cast<double>(v) - im.cy;
     for (size_t u = 0; u < im.width; u += im.stride) {
       const double z = depthAt(row + u * bpp, im.encoding, im.depth_scale);
-      if (!(z > 0) || z < im.min_depth || z > im.max_depth) continue;  // 0 and NaN: no return
+      if (!(z > 0 && z < kHuge) || z < im.min_depth || z > im.max_depth) continue;  // 0, NaN, infinity: no return
       if (out.size() == max_points)
         throw SensorError(K::TooLarge, "points", "the image projects to more than " + std::to_string(max_points) + " points");
       const Eigen::Vector3d c((static_cast<double>(u) - im.cx) * z / im.fx, dv * z / im.fy, z);

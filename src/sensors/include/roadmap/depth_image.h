@@ -25,10 +25,11 @@ struct DepthImage {
 
 size_t bytesPerPixel(DepthEncoding e);
 
-// Pixel (u, v) at depth z > 0 (not 0, not NaN, within range) is the camera point
+// Pixel (u, v) at depth z > 0 (not 0, NaN or infinite; within range) is the camera point
 // ((u - cx) z / fx, (v - cy) z / fy, z), mapped to the base frame by the pose. Row-major, v outer.
-// Throws SensorError naming the field at fault: width/height (zero, or more than max_pixels), fx..cy
-// (not positive and finite; cx, cy finite), depth_scale, min_depth/max_depth, stride, pose, data (size
+// Throws SensorError naming the field at fault: width/height (zero, or more than max_pixels), fx, fy (not
+// in [1e-3, 1e7]), cx, cy (not in [-1e7, 1e7]), depth_scale (not in (0, 1]), min_depth/max_depth, stride,
+// pose, data (size
 // not width * height * bytesPerPixel), points (more than max_points kept).
 std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& image, const uint8_t* data, size_t size,
                                                size_t max_pixels, size_t max_points);
