@@ -53,6 +53,9 @@ export const robots = () => call("GET", "/v1/robots").catch((e) => {
   throw e;
 });
 export const roadmapInfo = () => call("GET", robotPrefix + "/roadmap");
+// At most `max` of an uploaded scene's cloud points, evenly chosen (docs/http.md "Scenes from sensors").
+export const scenePoints = (name, max) =>
+  call("GET", `${robotPrefix}/scenes/${encodeURIComponent(name)}?points=${max}`);
 export const fk = (config) => call("POST", robotPrefix + "/fk", { config });
 
 // Options a server may not know yet (older servers lack them); a server that refuses one as unknown gets

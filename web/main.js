@@ -314,9 +314,30 @@ function wire() {
       state.t = 0;
       setPlayer();
     });
+  $("scene-show").addEventListener("click", showNamedScene);
+  $("scene-name").addEventListener("keydown", (ev) => { if (ev.key === "Enter") showNamedScene(); });
   scene.onGoalPicked = (p) => setGoal(p);
   scene.onObstacleSelected = selectObstacle;
   scene.onObstacleMoved = moveObstacle;
+}
+
+// Draws the points of an uploaded scene (GET /v1/scenes/NAME?points=N); an empty name clears them.
+const SCENE_POINTS_SHOWN = 20000;
+async function showNamedScene() {
+  const name = $("scene-name").value.trim();
+  if (!name) {
+    scene.setScenePoints([]);
+    $("scene-info").textContent = "";
+    return;
+  }
+  try {
+    const s = await api.scenePoints(name, SCENE_POINTS_SHOWN);
+    scene.setScenePoints(s.sample);
+    $("scene-info").textContent = `${s.sample.length} of ${s.points} points, version ${s.version}`;
+  } catch (e) {
+    scene.setScenePoints([]);
+    $("scene-info").textContent = e.message;
+  }
 }
 
 // The robot's own roadmap: its geometry (section lengths, offsets) for drawing, its cube size, a start pose.

@@ -12,6 +12,7 @@ export const COLORS = {
   cubes: 0x1ec8ff,
   obstacle: { sphere: 0xe5484d, box: 0xe040c0, capsule: 0xe8e030, points: 0x6cb80c },  // red, magenta, yellow, lime
   goal: 0x3ddc84,
+  scenePoints: 0x4fd1c5,  // teal: a named scene's points, drawn but not the page's own obstacles
   tipDirection: 0xfff36b,
   start: 0xf2f2f2,
 };
@@ -35,7 +36,7 @@ export class Scene3D {
     this.controls.addEventListener("change", () => this.requestRender());
     this.addLightsAndFloor();
     this.groups = {};
-    for (const name of ["arm", "obstacles", "cubes", "paths", "goal", "goalDirection", "start", "pickPlane"]) {
+    for (const name of ["arm", "obstacles", "scenePoints", "cubes", "paths", "goal", "goalDirection", "start", "pickPlane"]) {
       this.groups[name] = new THREE.Group();
       this.scene.add(this.groups[name]);
     }
@@ -142,6 +143,17 @@ export class Scene3D {
       object.userData.center = obstacleCenter(o);
       g.add(object);
     });
+  }
+
+  // points: [[x, y, z], ...] of a named scene, drawn as dots (they are not dragged or sent with plans).
+  setScenePoints(points) {
+    const g = this.groups.scenePoints;
+    this.clear(g);
+    if (!points || !points.length) return this.requestRender();
+    const geo = new THREE.BufferGeometry();
+    geo.setAttribute("position", new THREE.Float32BufferAttribute(points.flat(), 3));
+    g.add(new THREE.Points(geo, new THREE.PointsMaterial({ color: COLORS.scenePoints, size: 0.005 })));
+    this.requestRender();
   }
 
   setCubes(cubes, size) {
