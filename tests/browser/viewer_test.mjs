@@ -234,6 +234,33 @@ function poseAt(answer, t) {
 }
 
 // Counts colour classes of the canvas region of a PNG, decoded by the browser itself.
+// A depth frame uploaded raw (a 24x18 wall 30 cm above the base, seen from above) is drawn through the
+// scene control: the page asks for its points and shows how many it drew.
+async function checkNamedScene(page) {
+  const put = await page.evaluate(async () => {
+    const w = 24, h = 18, depth = new Uint16Array(w * h).fill(400);
+    const meta = { depth_image: { width: w, height: h, fx: 60, fy: 60, cx: 11.5, cy: 8.5, encoding: "uint16",
+                                  pose: { position: [0.05, 0.05, 0.7], orientation: [0, 1, 0, 0] } }, radius: 0.004 };
+    const headers = Object.assign(window.viewer.headers(), { "Content-Type": "application/octet-stream",
+                                                             "Scene-Source": JSON.stringify(meta) });
+    const res = await fetch(`${window.viewer.api.prefix()}/scenes/viewer-depth`, { method: "PUT", headers,
+                                                                                  body: new Uint8Array(depth.buffer) });
+    return { status: res.status, body: await res.json() };
+  });
+  check(put.status === 201 && put.body.points === 24 * 18, `a raw depth frame uploads as a scene (${JSON.stringify(put)})`);
+  await page.fill("#scene-name", "viewer-depth");
+  await page.click("#scene-show");
+  await page.waitForFunction(() => document.getElementById("scene-info").textContent.includes("points"), null,
+                             { timeout: 60000 });
+  const info = await page.textContent("#scene-info");
+  const drawn = await page.evaluate(() => window.viewer.scene.groups.scenePoints.children.reduce(
+    (n, c) => n + c.geometry.getAttribute("position").count, 0));
+  check(info.startsWith(`${24 * 18} of ${24 * 18} points`) && drawn === 24 * 18,
+        `the scene control draws the named scene's points (${info}; ${drawn} drawn)`);
+  await page.fill("#scene-name", "");
+  await page.click("#scene-show");
+}
+
 async function pixelCensus(browser, png, clip) {
   const page = await browser.newPage();
   const result = await page.evaluate(async ({ b64, clip }) => {
@@ -354,6 +381,7 @@ async function main() {
     const kinds = { sphere: args.sphere, box: args.box, capsule: args.capsule, points: args.cloud };
     for (const [kind, given] of Object.entries(kinds))
       if (given) check(census[kind] > 800, `the ${kind}'s colour is present (${census[kind]} px)`);
+    await checkNamedScene(page);
     if (args["switch-robot"]) await checkRobotSwitch(page, context, args["switch-robot"], asked);
     if (args.token) {
       await page.reload({ waitUntil: "load" });
