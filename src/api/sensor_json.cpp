@@ -122,8 +122,13 @@ DecodedCloud sensorCloud(const json& body, const std::string* raw, const SceneLi
     if (e.kind == SensorError::Kind::TooLarge) throw RequestError(ErrorCode::SceneTooLarge, "the scene is too large: " + message);
     throw RequestError(ErrorCode::InvalidField, message);
   }
-  json meta = body;
-  meta[name].erase("data");
+  // The metadata without the data, built key by key: a copy of the body would copy its base64 too.
+  json meta = json::object();
+  for (const auto& item : body.items())
+    if (item.key() != name) meta[item.key()] = item.value();
+  json& described = meta[name] = json::object();
+  for (const auto& item : source.items())
+    if (item.key() != "data") described[item.key()] = item.value();
   *digest_input = meta.dump() + '\n' + data;
   return cloud;
 }

@@ -279,6 +279,9 @@ class SensorScenesTest(unittest.TestCase):
             (lambda: self.put_depth("keep", units, check=False, raw=True, encoding="float32"), 400, "invalid_field", "depth_image"),
             (lambda: self.put_depth("keep", units, check=False, fx=0.0), 400, "invalid_field", "depth_image.fx"),
             (lambda: self.put_depth("keep", units, check=False, fy=-42.0), 400, "invalid_field", "depth_image.fy"),
+            (lambda: h.request_json(self.port, "PUT", "/v1/scenes/keep", json.dumps(
+                {"depth_image": dict(depth_meta(), data=sf.b64(u16(units))), "radius": 0.01}).replace(
+                    '"fx": 40.0', '"fx": 1e400').encode()), 400, "malformed_json", ""),  # no infinity in JSON
             (lambda: self.put_depth("keep", units, check=False, orientation=[1.0, 0.0, 0.0, 0.01]), 400, "invalid_field",
              "depth_image.pose.orientation"),
             (lambda: self.put_depth("keep", units, check=False, stride=0), 400, "invalid_field", "depth_image.stride"),
