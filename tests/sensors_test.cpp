@@ -203,6 +203,17 @@ TEST(Pcd, RefusesLyingHeadersTruncationCorruptionAndMissingFields) {
   EXPECT_EQ(fieldOf([&] { parse(pcd(pts, "binary"), 2); }), "points");
 }
 
+TEST(Pcd, ACompressedBlockTooShortForItsSizeIsRefusedAndTheDensestValidOneIsNot) {
+  const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1000000\nHEIGHT 1\nDATA binary_compressed\n";
+  const uint32_t sizes[2] = {4, 12000000};  // 4 bytes can give at most 352
+  const std::string lying = head + std::string(reinterpret_cast<const char*>(sizes), 8) + std::string("\x00\x00\xe0\xff", 4);
+  EXPECT_EQ(fieldOf([&] { parse(lying); }), "data");
+  // All-zero points: one literal, then back references of 264 bytes, the format's densest.
+  const std::vector<TestPoint> zeros(3000, TestPoint{0, 0, 0});
+  std::string dense = pcd(zeros, "binary_compressed");
+  EXPECT_EQ(parse(dense).size(), 3000u);
+}
+
 TEST(Pcd, NeverReadsPastAnyPrefixOfAValidFile) {
   // Run under AddressSanitizer (the fuzz build), a read past the buffer would abort; here each prefix
   // is a separate allocation of exactly its size, and each either parses or names what is wrong.

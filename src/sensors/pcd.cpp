@@ -247,6 +247,9 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
   if (uncompressed != bytes)
     bad("data", "the compressed block declares " + std::to_string(uncompressed) + " bytes decompressed, POINTS * point size is " +
                     std::to_string(bytes));
+  // An LZF block expands at most 88 times (3 bytes of back reference give 264): a larger claim is corrupt,
+  // and refused before its buffer is allocated.
+  if (bytes / 88 > compressed) bad("data", "the compressed block is too short for its declared size");
   if (bytes > kMaxDecodedBytes)
     throw SensorError(K::TooLarge, "data", "the cloud decompresses to more than " + std::to_string(kMaxDecodedBytes) + " bytes");
   if (bytes == 0) return out;
