@@ -6,7 +6,7 @@
 A Kinect frame of PCL's grabber sequences: its 640x480 depth (PCLZF: LZF-compressed uint16 millimetres) is
 cropped to 160x120 pixels and written raw; PCL's organized cloud of the same frame (a binary_compressed PCD)
 gives the x y z of every 4th pixel of every 4th row of the crop, the expectation of the depth projection. Two small PCD files are copied
-as they are. The LZF decoder here is this script's own (the server has another).
+as they are. The LZF decoder is the tests' own (tests/integration/sensor_files.py; the server has another).
 """
 import json
 import os
@@ -16,29 +16,10 @@ import sys
 
 FRAME = "frame_20121214T142256.332395"
 CROP = (240, 180, 160, 120)  # u0, v0, width, height
-OUT = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests", "fixtures", "sensors")
-
-
-def lzf_decompress(data, size):
-    out = bytearray()
-    i = 0
-    while i < len(data):
-        ctrl = data[i]
-        i += 1
-        if ctrl < 32:
-            out += data[i:i + ctrl + 1]
-            i += ctrl + 1
-            continue
-        n = ctrl >> 5
-        if n == 7:
-            n += data[i]
-            i += 1
-        ref = len(out) - ((ctrl & 31) << 8) - data[i] - 1
-        i += 1
-        for k in range(n + 2):
-            out.append(out[ref + k])
-    assert len(out) == size, (len(out), size)
-    return bytes(out)
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+OUT = os.path.join(ROOT, "tests", "fixtures", "sensors")
+sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
+from sensor_files import lzf_decompress  # noqa: E402
 
 
 def show(checkout, rev, path):
