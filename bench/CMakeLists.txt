@@ -1,6 +1,6 @@
 # Benchmarks: tools over the product's libraries, never linked into it. What only a benchmark
 # needs (OMPL, NLopt, Google Benchmark) is optional: the benchmark that needs it is built when found.
-add_library(roadmap_bench_cases STATIC cases.cpp shapes.cpp camera_scene.cpp)
+add_library(roadmap_bench_cases STATIC cases.cpp shapes.cpp camera_scene.cpp scene_file.cpp scene_bench.cpp)
 target_link_libraries(roadmap_bench_cases PUBLIC roadmap_api)
 
 # Comparison solvers for the refinement reach the refine room's private problem and solver headers.

@@ -16,6 +16,9 @@
 #include "camera_scene.h"
 #include "cases.h"
 #include "refine_figures.h"
+#include "scene_bench.h"
+#include "scene_file.h"
+#include "summary.h"
 #include "shapes.h"
 #include "roadmap/builder.h"
 #include "roadmap/command_line.h"
@@ -45,6 +48,7 @@ const char* kUsage =
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
     "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine] [--mode M]\n"
     "                     [--camera-points N] [--field-voxel M] [--field-bytes N]\n"
+    "                     [--scene FILE [--timeout-ms MS]]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -69,6 +73,11 @@ const char* kUsage =
     "  --camera-points N  the camera cloud's points, evenly subsampled from the hits (default 150000; 0: all)\n"
     "  --field-voxel M    the clouds' distance-field voxel, metres (default 0: chosen per cloud)\n"
     "  --field-bytes N    the memory of one cloud's distance field (default 33554432; 0: no field, k-d tree only)\n"
+    "  --scene FILE   instead of the sets: the scene of FILE (.json: a PUT /v1/scenes body, {\"obstacles\": [...]})\n"
+    "                 uploaded once into an in-process engine, and --cases plans on it between free starts and\n"
+    "                 goals, each in the default mode and in \"none\" (and --peer's); bench/scene_bench.h;\n"
+    "                 FILE camera: the camera set's scene (--seed, --camera-points)\n"
+    "  --timeout-ms MS  with --scene: the plans' options.timeout_ms (default: the server's, 10000)\n"
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
     "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
     "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
@@ -138,23 +147,6 @@ json requestOf(const BenchCase& c, const json& obstacles, const std::string& mod
                   {"obstacles", obstacles}, {"options", options}};
   if (!scene.empty()) request["scene"] = scene;
   return request;
-}
-
-struct Summary {
-  double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;
-};
-Summary summarize(std::vector<double> v) {
-  Summary s;
-  if (v.empty()) return s;
-  std::sort(v.begin(), v.end());
-  for (double x : v) s.mean += x;
-  s.mean /= v.size();
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
-  s.median = at(0.5);
-  s.p95 = at(0.95);
-  s.p99 = at(0.99);
-  s.max = v.back();
-  return s;
 }
 
 // The OMPL peer on one case, into the case's record; its seconds, or a negative value without the peer.
@@ -696,7 +688,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode",
-                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes"},
+                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes", "scene", "timeout-ms"},
                    {"build", "no-ik", "reference", "refine", "engine", "motion-times"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -731,6 +723,34 @@ int main(int argc, char** argv) {
       run.motion_us = &motion_us;
     }
     run.field = fieldOptionsFor(*rm, limits, 0.0);
+    if (cl.has("scene")) {
+      SceneBenchOptions so;
+      so.cases = cases;
+      so.seed = seed;
+      so.timeout_ms = cl.number("timeout-ms", 0, 0, 3600000);
+      if (run.peer_deadline_ms > 0)
+        so.peer = [&](const BenchCase& c, const ObstacleList& list, json& rec) {
+          runPeer(*rm, c, list, run.peer_deadline_ms, rec);
+        };
+      const std::string file = cl.str("scene", "");
+      json body;
+      if (file == "camera") {  // the bench's own depth-camera scene (bench/camera_scene.h), as a body
+        const CameraScene scene = cameraScene(seed, run.camera_points);
+        json points = json::array();
+        for (const Eigen::Vector3d& p : scene.points) points.push_back({p.x(), p.y(), p.z()});
+        body = {{"obstacles", {{{"type", "points"}, {"points", points}, {"radius", scene.point_radius}}}}};
+      } else {
+        body = loadSceneFile(file);
+      }
+      report["scene"] = runSceneSet(planner, rm, &pool, limits, body, so);
+      report["scene"]["file"] = cl.str("scene", "");
+      if (cl.has("json")) {
+        std::ofstream out(cl.str("json", ""));
+        out << report.dump(1) << "\n";
+        if (!out) throw std::runtime_error("cannot write " + cl.str("json", ""));
+      }
+      return 0;
+    }
     const std::string sets = "," + cl.str("sets", "no_obstacles,obstacles") + ",";
     if (cl.has("direction-tolerance")) {
       runDirectionSets(planner, sets, cases, cl.str("direction-tolerance", ""), run, report);

@@ -1,0 +1,27 @@
+// Order statistics of a bench's timings (nearest rank).
+#pragma once
+
+#include <algorithm>
+#include <vector>
+
+namespace roadmap::bench {
+
+struct Summary {
+  double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;
+};
+
+inline Summary summarize(std::vector<double> v) {
+  Summary s;
+  if (v.empty()) return s;
+  std::sort(v.begin(), v.end());
+  for (double x : v) s.mean += x;
+  s.mean /= v.size();
+  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5))]; };
+  s.median = at(0.5);
+  s.p95 = at(0.95);
+  s.p99 = at(0.99);
+  s.max = v.back();
+  return s;
+}
+
+}  // namespace roadmap::bench
