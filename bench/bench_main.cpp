@@ -48,7 +48,7 @@ const char* kUsage =
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
     "                     [--refine] [--refine-solvers newton,al,slsqp,mma] [--engine] [--mode M]\n"
     "                     [--camera-points N] [--field-voxel M] [--field-bytes N]\n"
-    "                     [--scene FILE [--timeout-ms MS]]\n"
+    "                     [--scene FILE [--timeout-ms MS] [--profile-ms MS] [--first-case K]]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
@@ -78,6 +78,9 @@ const char* kUsage =
     "                 goals, each in the default mode and in \"none\" (and --peer's); bench/scene_bench.h;\n"
     "                 FILE camera: the camera set's scene (--seed, --camera-points)\n"
     "  --timeout-ms MS  with --scene: the plans' options.timeout_ms (default: the server's, 10000)\n"
+    "  --profile-ms MS  with --scene: default answers slower than MS run again in process, each stage's time,\n"
+    "                 motion checks and relaxation rounds recorded (per_case[].profile)\n"
+    "  --first-case K   with --scene: skip the first K of the --cases drawn (to rerun the slow ones)\n"
     "  --peer ompl    also run OMPL RRT-Connect + PathSimplifier on every case with a path (needs a build\n"
     "                 with -DROADMAP_WITH_OMPL=ON); --peer-deadline-ms its deadline (default 60000, the plan's)\n"
     "  --refine       also refine every answer (\"cubes\" and \"free\", in process) and report path quality\n"
@@ -688,7 +691,7 @@ int main(int argc, char** argv) {
     }
     CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
                     "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode",
-                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes", "scene", "timeout-ms"},
+                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes", "scene", "timeout-ms", "profile-ms", "first-case"},
                    {"build", "no-ik", "reference", "refine", "engine", "motion-times"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -728,6 +731,8 @@ int main(int argc, char** argv) {
       so.cases = cases;
       so.seed = seed;
       so.timeout_ms = cl.number("timeout-ms", 0, 0, 3600000);
+      so.profile_ms = cl.number("profile-ms", 0, 0, 3600000);
+      so.first_case = static_cast<size_t>(cl.integer("first-case", 0, 0, 1000000));
       if (run.peer_deadline_ms > 0)
         so.peer = [&](const BenchCase& c, const ObstacleList& list, json& rec) {
           runPeer(*rm, c, list, run.peer_deadline_ms, rec);

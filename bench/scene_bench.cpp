@@ -7,6 +7,7 @@
 #include <map>
 
 #include "summary.h"
+#include "roadmap/portfolio_plan.h"
 #include "roadmap/progress_bar.h"
 #include "roadmap/request.h"
 #include "roadmap/scene_store.h"
@@ -79,6 +80,24 @@ json planOnScene(const Engine& engine, const BenchCase& c, const std::string& mo
   return rec;
 }
 
+// The default answer again, in process over the same obstacles: what each stage spent.
+json profileCase(const Planner& planner, const BenchCase& c, const ObstacleList& obstacles, double timeout_ms) {
+  PlanQuery q;
+  q.start_id = c.start_id;
+  q.goal_point = c.goal;
+  q.obstacles = obstacles;
+  q.options.timeout_ms = timeout_ms > 0 ? timeout_ms : 10000;
+  const PortfolioAnswer a = planPortfolio(planner, q, Deadline::afterMs(q.options.timeout_ms));
+  json stages = json::array();
+  for (const PortfolioAnswer::StageTime& st : a.stage_times)
+    stages.push_back({{"stage", stageName(st.stage)}, {"search_ms", st.search_ms}, {"refine_ms", st.refine_ms},
+                      {"edges_checked", st.stats.edges_checked}, {"edges_rejected", st.stats.edges_rejected},
+                      {"rounds", st.stats.rounds}, {"relaxations", st.stats.relaxations},
+                      {"configs", st.stats.configs}, {"purged", st.stats.purged}, {"layers", st.stats.layers}});
+  return {{"ms", a.ms}, {"stage", stageName(a.stage)}, {"lower_bound", a.lower_bound},
+          {"cost", a.path.cost}, {"stages", stages}};
+}
+
 json summarizeMode(const json& per_case, const std::string& mode, bool peer) {
   std::vector<double> wall, cpu, ratio;
   size_t ok = 0, no_path = 0, timeout = 0, deadline_hit = 0, both = 0, at_most = 0;
@@ -148,10 +167,12 @@ json runSceneSet(const Planner& planner, std::shared_ptr<const Roadmap> roadmap,
   const std::vector<BenchCase> cases = drawSceneCases(planner, list, opt.cases, opt.seed);
   json per_case = json::array();
   ProgressBar bar;
-  for (size_t i = 0; i < cases.size(); ++i) {
+  for (size_t i = opt.first_case; i < cases.size(); ++i) {
     const BenchCase& c = cases[i];
     json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}}};
     for (const char* mode : {"auto", "none"}) rec[mode] = planOnScene(engine, c, mode, opt.timeout_ms);
+    if (opt.profile_ms > 0 && rec["auto"]["wall_s"].get<double>() * 1000 > opt.profile_ms)
+      rec["profile"] = profileCase(planner, c, list, opt.timeout_ms);
     if (opt.peer) opt.peer(c, list, rec);
     per_case.push_back(rec);
     bar.update("scene", static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));

@@ -18,6 +18,8 @@ struct SceneBenchOptions {
   size_t cases = 100;
   uint64_t seed = 1;
   double timeout_ms = 0;  // the plans' options.timeout_ms; 0: the engine's default
+  size_t first_case = 0;  // run only the cases from this index on (the same draws)
+  double profile_ms = 0;  // > 0: default answers slower than this run again in process, each stage timed
   // Runs the peer on a case into its record (peer_s, peer_status, peer_cost); empty: no peer.
   std::function<void(const BenchCase&, const ObstacleList&, nlohmann::json&)> peer;
 };

@@ -647,6 +647,45 @@ TEST_F(PlannerTest, PastTheDeadlineTheAnswerIsACertifiedPathOrATimeout) {
   EXPECT_GE(answers, 10);
 }
 
+TEST_F(PlannerTest, AWorkBudgetAnswersACertifiedIncumbentNoCheaperThanTheOptimum) {
+  // Hard queries with a budget of motion checks far below what the exact answer needs: the answer is a
+  // complete certified path that costs no less than the optimum, found with fewer checks; a budget above
+  // the exact answer's work changes nothing.
+  std::mt19937_64 rng(929);
+  int cut = 0;
+  for (int i = 0; i < 16; ++i) {
+    PlanQuery base = randomQuery(rng, 0, false);
+    PlanResult free = planner().plan(base);
+    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
+    PlanQuery q = hemmedIn(planner(), free, base, rng, 2);
+    PlanResult exact = planner().plan(q);
+    if (exact.status != PlanStatus::Ok || exact.stats.edges_checked < 40) continue;
+    SCOPED_TRACE("query " + std::to_string(i));
+    PlanQuery roomy = q;
+    roomy.options.incumbent_after_checks = exact.stats.edges_checked + 1;
+    PlanResult same = planner().plan(roomy);
+    EXPECT_FALSE(same.deadline_hit);
+    EXPECT_EQ(same.cost, exact.cost);
+    EXPECT_EQ(same.path.roadmapIds(), exact.path.roadmapIds());
+    PlanQuery tight = q;
+    tight.options.incumbent_after_checks = exact.stats.edges_checked / 8;
+    PlanResult r = planner().plan(tight);
+    ASSERT_EQ(r.status, PlanStatus::Ok);
+    if (!r.deadline_hit) continue;  // no incumbent before the optimum was proven
+    ++cut;
+    EXPECT_LT(r.stats.edges_checked, exact.stats.edges_checked);
+    EXPECT_GE(r.cost, exact.cost - 1e-12);
+    EXPECT_EQ(r.cost, pathCost(r.path, rm().robot(), q.options.metric));
+    const std::vector<uint32_t> ids = r.path.roadmapIds();
+    ASSERT_EQ(ids.size(), r.cube_path.size());
+    EXPECT_EQ(ids.front(), *q.start_id);
+    for (size_t k = 0; k < ids.size(); ++k) EXPECT_EQ(cubeOf(rm().tip(ids[k]), rm().cubeSize()), r.cube_path[k]);
+    for (size_t k = 1; k < ids.size(); ++k) EXPECT_GT(motionClearanceBySampling(q, ids[k - 1], ids[k]), 0.0);
+  }
+  std::printf("%d answers stopped at an incumbent by the work budget\n", cut);
+  EXPECT_GE(cut, 1);
+}
+
 TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
   std::mt19937_64 rng(303);
   for (int i = 0; i < 40; ++i) {

@@ -71,6 +71,9 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   auto goodEnough = [&] {
     return best && std::isfinite(out.lower_bound) && best->cost <= (1.0 + options.margin) * out.lower_bound;
   };
+  auto since = [](std::chrono::steady_clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+  };
   auto finish = [&] {
     out.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -91,26 +94,40 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   // Start and goal in one cube: planDirect runs the roadmap query itself.
   const CubeKey start_cube = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const bool same_cube = start_cube == goal_cube;
+  auto t = std::chrono::steady_clock::now();
   PlanResult direct = planner.planDirect(q, deadline, options.direct_rejections);
+  out.stage_times.push_back({PortfolioStage::Direct, since(t), 0, direct.stats});
   out.result = direct;
   out.lower_bound = same_cube ? INFINITY : direct.lower_bound;
   if (direct.status == PlanStatus::Timeout) return finish();
   if (direct.status == PlanStatus::NoPath && !(same_cube && direct.reason == PlanReason::Disconnected)) return finish();
   if (direct.status == PlanStatus::Ok) {
     if (same_cube && !direct.deadline_hit) out.roadmap_cost = direct.cost;
+    t = std::chrono::steady_clock::now();
     consider(refineAnswer(planner, q, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
              same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
+    out.stage_times.back().refine_ms = since(t);
   }
-  if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired())
-    if (std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline, options.ik_max_iterations))
-      consider(std::move(*ik), PortfolioStage::Ik);
+  if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired()) {
+    t = std::chrono::steady_clock::now();
+    std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline, options.ik_max_iterations);
+    out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, PlanStats()});
+    if (ik) consider(std::move(*ik), PortfolioStage::Ik);
+  }
   bool roadmap_proven = same_cube && direct.status == PlanStatus::Ok && !direct.deadline_hit;
   if (!goodEnough() && !same_cube && !deadline.expired()) {
-    PlanResult r = planner.plan(q, deadline);
+    t = std::chrono::steady_clock::now();
+    PlanQuery bounded = q;
+    bounded.options.incumbent_after_checks = options.roadmap_checks;
+    bounded.options.incumbent_after_relaxations = options.roadmap_relaxations;
+    PlanResult r = planner.plan(bounded, deadline);
+    out.stage_times.push_back({PortfolioStage::Roadmap, since(t), 0, r.stats});
     if (r.status == PlanStatus::Ok) {
       if (!r.deadline_hit) out.roadmap_cost = r.cost;  // an incumbent is not the optimum
       roadmap_proven = !r.deadline_hit;
+      t = std::chrono::steady_clock::now();
       RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+      out.stage_times.back().refine_ms = since(t);
       consider(std::move(refined), PortfolioStage::Roadmap);
       if (out.stage == PortfolioStage::Roadmap) out.result = r;
     } else if (!best) {

@@ -35,7 +35,9 @@ class ClearLayeredSearch {
  public:
   explicit ClearLayeredSearch(ClearLayeredSearchInput in)
       : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
-        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections), motion_us_(in.motion_us),
+        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections),
+        incumbent_after_checks_(in.incumbent_after_checks), incumbent_after_relaxations_(in.incumbent_after_relaxations),
+        motion_us_(in.motion_us),
         verdicts_(layers_.size()),
         clear_(layers_.size()), fresh_(layers_.size()), refused_in_(layers_.size(), 0), ends_(layers_.size()), cost_(layers_.size()),
         pred_(layers_.size()) {
@@ -43,7 +45,7 @@ class ClearLayeredSearch {
   }
 
   ClearLayeredPath run() {
-    if (!relaxAll()) return atDeadline();
+    if (!relaxAll() || !relaxToGo()) return atDeadline();
     for (;;) {
       ++out_.rounds;
       std::vector<size_t> path = bestPath();
@@ -55,14 +57,26 @@ class ClearLayeredSearch {
       // An incumbent early, and again as the rounds double: the path certified from its end backwards, within a
       // budget of half the motions checked so far (at least kChainMinMotions). With two layers every certified
       // motion is already a complete path.
-      if (layers_.size() > 2 && out_.rounds >= kChainFromRound && powerOfTwo(out_.rounds))
+      if (layers_.size() > 2 && out_.rounds >= kChainFromRound && powerOfTwo(out_.rounds)) {
         first_changed = std::min(first_changed, certifyBackwards(path));
+        updateIncumbent();
+      } else if (!togo_.empty() && clearPairs() > 2 * incumbent_pairs_) {
+        updateIncumbent();
+      }
       if (out_.edges_rejected > max_rejections_) return gaveUp();
+      if (overBudget()) {
+        double cost;
+        if (!incumbent(cost).empty()) return atDeadline();
+      }
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
     }
   }
 
  private:
+  bool overBudget() const {
+    return out_.edges_checked >= incumbent_after_checks_ || out_.relaxations >= incumbent_after_relaxations_;
+  }
+
   bool relaxAll() {
     for (size_t i = 1; i < layers_.size(); ++i) {
       if (control_.deadline.expired()) return false;
@@ -73,6 +87,43 @@ class ClearLayeredSearch {
       points_[i].order = std::move(r.target_order);  // the next relaxation's source order, sorted once
     }
     return true;
+  }
+
+  // Per layer, a lower bound of the cost from each configuration to the last layer: the layered optimum
+  // backwards without obstacles (the weights are symmetric; excluding pairs only raises costs). Not with
+  // max_step, whose pairs the bound would have to keep too.
+  bool relaxToGo() {
+    if (control_.max_step || !validity_.hasObstacles() || layers_.size() < 3) return true;
+    togo_.resize(layers_.size());
+    togo_.back().assign(layers_.back()->size(), 0.0);
+    for (size_t i = layers_.size() - 1; i > 1; --i) {
+      if (control_.deadline.expired()) return false;
+      RelaxationOutput r;
+      if (!relax_(points_[i], togo_[i], points_[i - 1], control_, r)) return false;
+      out_.relaxations += r.evaluations;
+      togo_[i - 1] = std::move(r.cost);
+    }
+    return true;
+  }
+
+  // Whether every path through v (layer i) reached at `total` costs more than a certified complete path:
+  // then v's motions need not be certified (its cost stays a lower bound, above the incumbent's).
+  bool beyondIncumbent(size_t i, int32_t v, double total) const {
+    return i < togo_.size() && !togo_[i].empty() && total + togo_[i][v] > incumbent_cost_ * (1 + 1e-9) + 1e-12;
+  }
+
+  // The cheapest complete certified path so far bounds which motions are worth certifying.
+  void updateIncumbent() {
+    if (togo_.empty()) return;
+    double cost = kInf;
+    if (!incumbent(cost).empty()) incumbent_cost_ = std::min(incumbent_cost_, cost);
+    incumbent_pairs_ = clearPairs();
+  }
+
+  size_t clearPairs() const {
+    size_t n = 0;
+    for (const auto& c : clear_) n += c.size();
+    return n;
   }
 
   bool relax(size_t layer, const LayerPoints& targets, RelaxationOutput& r) {
@@ -205,6 +256,12 @@ class ClearLayeredSearch {
     pred = -1;
     walkSources(i, v, [&](double total, int32_t u) {
       if (refused(i, u, v)) return true;
+      if (beyondIncumbent(i, v, total)) {  // a lower bound, left uncertified: no cheaper path passes here
+        cost = total;
+        pred = u;
+        certified = false;
+        return false;
+      }
       const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_;
       if (stop || motionClear(i, u, v)) {
         cost = total;
@@ -418,6 +475,7 @@ class ClearLayeredSearch {
   RelaxationControl control_;
   LayerRelaxationFn relax_;
   uint64_t max_rejections_;
+  uint64_t incumbent_after_checks_, incumbent_after_relaxations_;
   std::vector<float>* motion_us_;
   std::vector<std::unordered_map<uint64_t, bool>> verdicts_;  // per layer: (source, target) -> clear
   std::vector<std::vector<std::pair<int32_t, int32_t>>> clear_;  // per layer: the pairs certified clear
@@ -435,6 +493,9 @@ class ClearLayeredSearch {
   std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;
+  std::vector<std::vector<double>> togo_;  // relaxToGo; empty: no bound
+  double incumbent_cost_ = kInf;
+  size_t incumbent_pairs_ = 0;  // clear pairs when the incumbent was last sought
   ClearLayeredPath out_;
 };
 

@@ -42,6 +42,8 @@ struct ClearLayeredSearchInput {
   RelaxationControl control;
   LayerRelaxationFn relax = relaxLayerTiled;
   uint64_t max_rejections = UINT64_MAX;  // give up after rejecting more motions than this
+  // Past this many motions checked or weights evaluated, the incumbent (Outcome::Incumbent) once one exists.
+  uint64_t incumbent_after_checks = UINT64_MAX, incumbent_after_relaxations = UINT64_MAX;
   std::vector<float>* motion_us = nullptr;  // when set: each motion check's wall time (microseconds) appended
 };
 

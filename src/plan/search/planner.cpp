@@ -250,11 +250,14 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.control.deadline = deadline;
   in.relax = relax;
   in.max_rejections = max_rejections;
+  if (q.options.incumbent_after_checks) in.incumbent_after_checks = q.options.incumbent_after_checks;
+  if (q.options.incumbent_after_relaxations) in.incumbent_after_relaxations = q.options.incumbent_after_relaxations;
   if (q.options.record_motion_times) in.motion_us = &stats.motion_check_us;
   ClearLayeredPath found = searchClearLayeredPath(std::move(in));
   stats.relaxations += found.relaxations;
   stats.edges_checked = found.edges_checked;
   stats.edges_rejected = found.edges_rejected;
+  stats.rounds = found.rounds;
   stats.min_clearance = found.min_clearance;
   return found;
 }

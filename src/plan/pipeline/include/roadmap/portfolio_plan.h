@@ -28,6 +28,11 @@ struct PortfolioOptions {
                                      // (negative: never; every stage runs and the cheapest answer wins)
   uint64_t direct_rejections = 32;   // refused direct motions before the direct stage gives up
   int ik_max_iterations = 500;       // of the IK stage's run
+  // The roadmap stage's work, after which it answers its incumbent (a certified path, not proven optimal)
+  // once it holds one: motions checked, weights evaluated (counts, not time: the answer stays the same on
+  // every machine). 0: no limit.
+  uint64_t roadmap_checks = 2048;
+  uint64_t roadmap_relaxations = 400000000;
 };
 
 enum class PortfolioStage { Direct, Ik, Roadmap };
@@ -46,6 +51,13 @@ struct PortfolioAnswer {
   // refined short): the answer is the best certified path by then (docs/spec.md 12.1).
   bool deadline_hit = false;
   double ms = 0;
+  // What each stage that ran spent (for benchmarks; answers do not show it).
+  struct StageTime {
+    PortfolioStage stage;
+    double search_ms = 0, refine_ms = 0;
+    PlanStats stats;  // of the stage's search (none for ik)
+  };
+  std::vector<StageTime> stage_times;
 };
 
 PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& query, Deadline deadline,

@@ -27,6 +27,10 @@ struct PlanOptions {
   double arm_radius = 0.0;
   double timeout_ms = 10000.0;  // the budget of plan(query); <= 0: none
   bool record_motion_times = false;  // the benchmark's figure: PlanStats::motion_check_us
+  // Work after which the layered search answers its incumbent (a certified path, deadline_hit set, not
+  // proven optimal) when it holds one: motions checked, weights evaluated. 0: no limit (the exact answer).
+  uint64_t incumbent_after_checks = 0;
+  uint64_t incumbent_after_relaxations = 0;
 };
 
 struct PlanQuery {
@@ -48,6 +52,7 @@ struct PlanStats {
   uint64_t cubes_blocked = 0;  // cubes left out because none of their configurations is free
   uint64_t edges_checked = 0;  // motions between waypoints given to the certified motion check (docs/spec.md 10.1)
   uint64_t edges_rejected = 0; // of which not clear, excluded before re-relaxing
+  uint64_t rounds = 0;         // relaxations of the layers by the lazy search (1 + re-relaxations)
   double min_clearance = INFINITY;  // smallest obstacle distance minus arm_radius along the answer; +inf without obstacles
   double time_ms = 0;
   // With PlanOptions::record_motion_times: each motion check's wall time in microseconds, its ends' part
