@@ -64,8 +64,10 @@ class ClearLayeredSearch {
         updateIncumbent();
       }
       if (out_.edges_rejected > max_rejections_) return gaveUp();
-      if (overBudget()) {
+      if (overBudget()) {  // past the work budget: the incumbent, sought every round until there is one
         double cost;
+        if (incumbent(cost).empty() && layers_.size() > 2 && !powerOfTwo(out_.rounds))
+          first_changed = std::min(first_changed, certifyBackwards(path));
         if (!incumbent(cost).empty()) return atDeadline();
       }
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
