@@ -313,6 +313,73 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
 
 
 // The cheapest single certified motion from the start to a free configuration of the goal cube.
+// The direct stage from a start configuration among obstacles: the goal cube's configurations in increasing
+// weight from the start (ties to the lower id, as the two-layer search breaks them), each tested free only
+// when its turn comes and its motion certified then; the first clear one is the answer. The same answer,
+// bound and refusals as the two-layer search over the whole cube purged, without purging all of it.
+PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline deadline, uint64_t max_rejections,
+                          const CubeKey& qs, const CubeKey& qt, PlanStats& stats) {
+  const Roadmap& rm = planner.roadmap();
+  if (rm.configsIn(qt).empty())
+    return noPath(PlanReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
+  if (planner.collides(*q.start_id, q.obstacles, q.options.arm_radius))
+    return noPath(PlanReason::StartInCollision, "the start configuration touches an obstacle");
+  const IdSpan ids = rm.configsIn(qt);
+  rm.checkIds(ids, qt);
+  const Feature from = planner.feature(*q.start_id, q.options.metric);
+  std::vector<std::pair<double, uint32_t>> order;
+  for (uint32_t id : ids)
+    if (!q.goal_direction || q.goal_direction->accepts(tipTangent(rm.samples().pose(rm.ordinals(id)))))
+      order.emplace_back(edgeWeight(from, planner.feature(id, q.options.metric), q.options.metric), id);
+  stats.relaxations += order.size();
+  if (q.goal_direction && order.empty())
+    return noPath(PlanReason::DirectionUnreachable,
+                  "no configuration of the goal's cube has its tip tangent within " +
+                      std::to_string(q.goal_direction->tolerance_deg) + " degrees of the goal direction");
+  std::sort(order.begin(), order.end());
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
+  const ArmLengths& a = rm.lengths(*q.start_id);
+  const PartClearances at_a = validity.partClearances(a);
+  PlanResult res;
+  res.cube_path = {qs, qt};
+  stats.configs = 1;
+  for (const auto& [w, id] : order) {
+    if (deadline.expired()) throw Timeout{};
+    if (planner.collides(id, q.obstacles, q.options.arm_radius)) {
+      ++stats.purged;
+      continue;
+    }
+    ++stats.configs;
+    if (!(res.lower_bound < INFINITY)) res.lower_bound = w;
+    const ArmLengths& b = rm.lengths(id);
+    ++stats.edges_checked;
+    ++stats.rounds;
+    if (validity.isMotionValid(a, b, at_a, validity.partClearances(b))) {
+      res.status = PlanStatus::Ok;
+      res.cost = w;
+      res.path = pathOf(rm, {*q.start_id, id});
+      stats.min_clearance = validity.pathClearance({a, b}).min_clearance;
+      stats.layers = 2;
+      return res;
+    }
+    ++stats.edges_rejected;
+    if (stats.edges_rejected > max_rejections) {
+      res.status = PlanStatus::Failed;
+      res.detail = "more than " + std::to_string(max_rejections) + " direct motions to the goal's cube collide";
+      return res;
+    }
+    if (deadline.expired()) throw Timeout{};
+  }
+  if (stats.configs == 1)
+    return noPath(PlanReason::GoalBlocked,
+                  q.goal_direction
+                      ? "every configuration of the goal's cube within the direction's tolerance touches an obstacle"
+                      : "every configuration of the goal's cube touches an obstacle");
+  res.status = PlanStatus::Failed;
+  res.detail = "no direct motion to the goal's cube is clear and within max_step";
+  return res;
+}
+
 PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
                            Deadline deadline, uint64_t max_rejections, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
@@ -320,6 +387,8 @@ PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPoo
   const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const CubeKey qt = cubeOf(q.goal_point, rm.cubeSize());
   if (qs == qt) return planInner(planner, q, pool, relax, deadline, stats);  // one layer: the roadmap's answer
+  if (q.start_id && !q.obstacles.empty() && !q.options.max_step)
+    return planDirectWalk(planner, q, deadline, max_rejections, qs, qt, stats);
   QueryContext ctx(planner, q, pool, deadline, stats);
   if (std::optional<PlanResult> refused = checkEnds(planner, q, ctx, qs, qt)) return *refused;
   std::vector<uint32_t> start_layer;
