@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "roadmap/ik_baseline.h"
+#include "roadmap/motion_check.h"
 
 namespace roadmap {
 
@@ -52,6 +53,21 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   return refined;
 }
 
+// The sharp min_clearance of a certified path (docs/spec.md 10.1); past the deadline, the certificates' own
+// lower bound of each motion (as an incumbent's).
+double answerClearance(const Roadmap& rm, const PlanQuery& q, const std::vector<ArmLengths>& path, Deadline deadline) {
+  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
+  const MotionClearance sharp = validity.pathClearance(path);
+  if (!sharp.timed_out) return sharp.min_clearance;
+  double bound = INFINITY;
+  for (size_t i = 0; i + 1 < path.size(); ++i)
+    bound = std::min(bound, certifyMotion(path[i], path[i + 1], rm.robot(), q.obstacles, q.options.arm_radius,
+                                          Deadline()).min_clearance);
+  if (path.size() == 1)
+    bound = checkMotion(path[0], path[0], rm.robot(), q.obstacles, q.options.arm_radius, Deadline()).min_clearance;
+  return bound;
+}
+
 }  // namespace
 
 PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadline deadline,
@@ -91,11 +107,14 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
     out.path = refineAnswer(planner, q, out.result, RefineMode::None, deadline, nullptr, /*ik_seed=*/false);
     return finish();
   }
+  // The stages' answers without their sharp min_clearance: it is computed once, for the answer kept.
+  PlanQuery sq = q;
+  sq.options.answer_clearance = false;
   // Start and goal in one cube: planDirect runs the roadmap query itself.
   const CubeKey start_cube = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const bool same_cube = start_cube == goal_cube;
   auto t = std::chrono::steady_clock::now();
-  PlanResult direct = planner.planDirect(q, deadline, options.direct_rejections);
+  PlanResult direct = planner.planDirect(sq, deadline, options.direct_rejections);
   out.stage_times.push_back({PortfolioStage::Direct, since(t), 0, direct.stats});
   out.result = direct;
   out.lower_bound = same_cube ? INFINITY : direct.lower_bound;
@@ -104,20 +123,20 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   if (direct.status == PlanStatus::Ok) {
     if (same_cube && !direct.deadline_hit) out.roadmap_cost = direct.cost;
     t = std::chrono::steady_clock::now();
-    consider(refineAnswer(planner, q, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
+    consider(refineAnswer(planner, sq, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
              same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
     out.stage_times.back().refine_ms = since(t);
   }
   if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired()) {
     t = std::chrono::steady_clock::now();
-    std::optional<RefinedPath> ik = ikStage(planner, q, goal_cube, deadline, options.ik_max_iterations);
+    std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, deadline, options.ik_max_iterations);
     out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, PlanStats()});
     if (ik) consider(std::move(*ik), PortfolioStage::Ik);
   }
   bool roadmap_proven = same_cube && direct.status == PlanStatus::Ok && !direct.deadline_hit;
   if (!goodEnough() && !same_cube && !deadline.expired()) {
     t = std::chrono::steady_clock::now();
-    PlanQuery bounded = q;
+    PlanQuery bounded = sq;
     bounded.options.incumbent_after_checks = options.roadmap_checks;
     bounded.options.incumbent_after_relaxations = options.roadmap_relaxations;
     PlanResult r = planner.plan(bounded, deadline);
@@ -126,7 +145,7 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
       if (!r.deadline_hit) out.roadmap_cost = r.cost;  // an incumbent is not the optimum
       roadmap_proven = !r.deadline_hit;
       t = std::chrono::steady_clock::now();
-      RefinedPath refined = refineAnswer(planner, q, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+      RefinedPath refined = refineAnswer(planner, sq, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
       out.stage_times.back().refine_ms = since(t);
       consider(std::move(refined), PortfolioStage::Roadmap);
       if (out.stage == PortfolioStage::Roadmap) out.result = r;
@@ -144,6 +163,8 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
     return finish();
   }
   out.path = std::move(*best);
+  if (!q.obstacles.empty() && std::isnan(out.path.min_clearance))
+    out.path.min_clearance = answerClearance(rm, q, out.path.waypoints, deadline);
   out.result.status = PlanStatus::Ok;
   out.result.cost = out.path.cost;
   if (out.stage != PortfolioStage::Roadmap) out.result.cube_path = tipCubes(out.path.waypoints, rm);

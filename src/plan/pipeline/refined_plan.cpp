@@ -1,5 +1,7 @@
 #include "roadmap/refined_plan.h"
 
+#include <limits>
+
 #include "roadmap/ik_baseline.h"
 
 namespace roadmap {
@@ -50,7 +52,8 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
   out.motions_rejected = r.motions_rejected;
   out.min_clearance = answer.stats.min_clearance;
   if (r.improved && !query.obstacles.empty())
-    out.min_clearance = validity.pathClearance(out.waypoints).min_clearance;
+    out.min_clearance = query.options.answer_clearance ? validity.pathClearance(out.waypoints).min_clearance
+                                                       : std::numeric_limits<double>::quiet_NaN();
   out.refine_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

@@ -37,7 +37,7 @@ class ClearLayeredSearch {
       : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
         control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections),
         incumbent_after_checks_(in.incumbent_after_checks), incumbent_after_relaxations_(in.incumbent_after_relaxations),
-        motion_us_(in.motion_us),
+        motion_us_(in.motion_us), answer_clearance_(in.answer_clearance),
         verdicts_(layers_.size()),
         clear_(layers_.size()), fresh_(layers_.size()), refused_in_(layers_.size(), 0), ends_(layers_.size()), cost_(layers_.size()),
         pred_(layers_.size()) {
@@ -401,7 +401,9 @@ class ClearLayeredSearch {
     out_.cost = cost_.back()[path.back()];
     out_.waypoints.resize(path.size());
     for (size_t i = 0; i < path.size(); ++i) out_.waypoints[i] = (*layers_[i])[path[i]];
-    if (validity_.hasObstacles()) {
+    if (validity_.hasObstacles() && !answer_clearance_) {
+      out_.min_clearance = std::numeric_limits<double>::quiet_NaN();
+    } else if (validity_.hasObstacles()) {
       std::vector<ArmLengths> lengths;
       for (uint32_t id : out_.waypoints) lengths.push_back(rm_.lengths(id));
       out_.min_clearance = validity_.pathClearance(lengths).min_clearance;
@@ -479,6 +481,7 @@ class ClearLayeredSearch {
   uint64_t max_rejections_;
   uint64_t incumbent_after_checks_, incumbent_after_relaxations_;
   std::vector<float>* motion_us_;
+  bool answer_clearance_;
   std::vector<std::unordered_map<uint64_t, bool>> verdicts_;  // per layer: (source, target) -> clear
   std::vector<std::vector<std::pair<int32_t, int32_t>>> clear_;  // per layer: the pairs certified clear
   // (layer, target) -> sorted source indices whose motion to it is not clear.

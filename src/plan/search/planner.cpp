@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <limits>
 #include <optional>
 #include <unordered_map>
 #include <unordered_set>
@@ -250,6 +251,7 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.control.deadline = deadline;
   in.relax = relax;
   in.max_rejections = max_rejections;
+  in.answer_clearance = q.options.answer_clearance;
   if (q.options.incumbent_after_checks) in.incumbent_after_checks = q.options.incumbent_after_checks;
   if (q.options.incumbent_after_relaxations) in.incumbent_after_relaxations = q.options.incumbent_after_relaxations;
   if (q.options.record_motion_times) in.motion_us = &stats.motion_check_us;
@@ -358,7 +360,8 @@ PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline d
       res.status = PlanStatus::Ok;
       res.cost = w;
       res.path = pathOf(rm, {*q.start_id, id});
-      stats.min_clearance = validity.pathClearance({a, b}).min_clearance;
+      stats.min_clearance = q.options.answer_clearance ? validity.pathClearance({a, b}).min_clearance
+                                                       : std::numeric_limits<double>::quiet_NaN();
       stats.layers = 2;
       return res;
     }

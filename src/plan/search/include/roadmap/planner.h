@@ -31,6 +31,9 @@ struct PlanOptions {
   // proven optimal) when it holds one: motions checked, weights evaluated. 0: no limit (the exact answer).
   uint64_t incumbent_after_checks = 0;
   uint64_t incumbent_after_relaxations = 0;
+  // Whether the answer's min_clearance is computed (the sharp figure, within kClearanceTolerance); false:
+  // NaN, for a caller that computes it once for the answer it keeps (the portfolio's stages).
+  bool answer_clearance = true;
 };
 
 struct PlanQuery {
