@@ -207,10 +207,12 @@ MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const Ro
 }
 
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
-                          const ObstacleList& obstacles, double arm_radius, Deadline deadline) {
+                          const ObstacleList& obstacles, double arm_radius, Deadline deadline, double tolerance) {
+  if (!(tolerance >= 0)) tolerance = kClearanceTolerance;
   MotionClearance total;
   if (obstacles.empty() || path.empty()) return total;
-  if (path.size() == 1) return checkMotion(path[0], path[0], robot, obstacles, arm_radius, deadline);
+  if (path.size() == 1)
+    return MotionSearch(path[0], path[0], robot, obstacles, arm_radius, deadline).run(INFINITY, tolerance);
   // First certify every motion; then sharpen only the motions whose bound may hold the path's minimum.
   std::vector<MotionClearance> first(path.size() - 1);
   double sampled = kInf;
@@ -221,7 +223,7 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
       return total;
     }
     MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius, deadline);
-    first[i] = search.run(0.0, kClearanceTolerance);
+    first[i] = search.run(0.0, tolerance);
     total.evaluations += first[i].evaluations;
     if (first[i].timed_out) {
       total.clear = false;
@@ -238,10 +240,10 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
   total.min_clearance = sampled;
   for (size_t i = 0; i + 1 < path.size(); ++i) {
     MotionClearance c = first[i];
-    if (c.min_clearance < sampled - kClearanceTolerance && !deadline.expired()) {  // else a lower bound only
+    if (c.min_clearance < sampled - tolerance && !deadline.expired()) {  // else a lower bound only
       // The sharpening stops at the deadline too; the first pass's certified bound then stands.
       const MotionClearance sharp =
-          MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline).run(sampled, kClearanceTolerance);
+          MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline).run(sampled, tolerance);
       total.evaluations += sharp.evaluations;
       if (!sharp.timed_out) c = sharp;
     }

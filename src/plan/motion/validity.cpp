@@ -36,8 +36,9 @@ MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmL
   return checkMotion(a, b, *robot_, *obstacles_, arm_radius_, deadline_);
 }
 
-MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path, Deadline deadline) const {
-  return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline.min(deadline_));
+MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& path, Deadline deadline,
+                                               double tolerance) const {
+  return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline.min(deadline_), tolerance);
 }
 
 }  // namespace roadmap

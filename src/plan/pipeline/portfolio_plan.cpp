@@ -53,11 +53,15 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   return refined;
 }
 
-// The sharp min_clearance of a certified path (docs/spec.md 10.1); past the deadline, the certificates' own
-// lower bound of each motion (as an incumbent's).
+// The default answer's min_clearance: a certified lower bound within this of the smallest clearance (metres):
+// near a dense cloud the explicit modes' 1e-5 m costs the answer's whole time again.
+constexpr double kDefaultClearanceTolerance = 1e-3;
+
+// The min_clearance of a certified path (docs/spec.md 10.1) within kDefaultClearanceTolerance; past the
+// deadline, the certificates' own lower bound of each motion (as an incumbent's).
 double answerClearance(const Roadmap& rm, const PlanQuery& q, const std::vector<ArmLengths>& path, Deadline deadline) {
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
-  const MotionClearance sharp = validity.pathClearance(path);
+  const MotionClearance sharp = validity.pathClearance(path, Deadline(), kDefaultClearanceTolerance);
   if (!sharp.timed_out) return sharp.min_clearance;
   double bound = INFINITY;
   for (size_t i = 0; i + 1 < path.size(); ++i)

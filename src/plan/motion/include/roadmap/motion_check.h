@@ -47,9 +47,10 @@ MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const Robo
                             const ObstacleList& obstacles, double arm_radius, const Deadline& deadline = Deadline());
 // The same for a whole path (consecutive pairs); min_clearance is the smallest over the path. Past the
 // deadline, before every motion is certified: timed_out (and clear false); after, min_clearance may stay a
-// lower bound coarser than kClearanceTolerance.
+// lower bound coarser than the tolerance (kClearanceTolerance unless given).
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
-                          const ObstacleList& obstacles, double arm_radius, Deadline deadline = Deadline());
+                          const ObstacleList& obstacles, double arm_radius, Deadline deadline = Deadline(),
+                          double tolerance = -1);
 
 // Only the verdict: stops at the first certificate (min_clearance then only a positive lower bound). The
 // cheapest form, for planners that check many candidate motions.

@@ -46,7 +46,9 @@ class ValidityChecker {
   PartClearances partClearances(const ArmLengths& q) const;
   // Certified verdict with the smallest clearance along a -> b, and along a whole path (checkMotion, checkPath).
   MotionClearance motionClearance(const ArmLengths& a, const ArmLengths& b) const;
-  MotionClearance pathClearance(const std::vector<ArmLengths>& path, Deadline deadline = Deadline()) const;
+  // tolerance < 0: kClearanceTolerance.
+  MotionClearance pathClearance(const std::vector<ArmLengths>& path, Deadline deadline = Deadline(),
+                                double tolerance = -1) const;
 
  private:
   const RobotDescription* robot_;
