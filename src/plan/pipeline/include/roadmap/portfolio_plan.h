@@ -4,8 +4,9 @@
 //   direct   the cheapest single certified motion from the start to a configuration of the goal's cube
 //            (Planner::planDirect), refined "free" (its end moves continuously within the goal cube);
 //   ik       the IK baseline's run, when certified, refined "free" into the goal cube;
-//   roadmap  the exact layered answer (Planner::plan), refined "free": the stage that makes the
-//            portfolio complete.
+//   roadmap  the exact layered answer (Planner::plan), or its incumbent once past the options' work budget,
+//            refined "free": the stage that makes the portfolio complete.
+// The stages' answers carry no min_clearance; the answer kept gets one, within 1 mm.
 // It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
 // motion was refused). With start and goal in one cube the direct stage is the roadmap query: the bound is
