@@ -4,8 +4,9 @@
 //   direct   the cheapest single certified motion from the start to a configuration of the goal's cube
 //            (Planner::planDirect), refined "free" (its end moves continuously within the goal cube);
 //   ik       the IK baseline's run, when certified, refined "free" into the goal cube;
-//   roadmap  the exact layered answer (Planner::plan), refined "free": the stage that makes the
-//            portfolio complete.
+//   roadmap  the exact layered answer (Planner::plan), or its incumbent once past the options' work budget,
+//            refined "free": the stage that makes the portfolio complete.
+// The stages' answers carry no min_clearance; the answer kept gets one, within 1 mm.
 // It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
 // motion was refused). With start and goal in one cube the direct stage is the roadmap query: the bound is
@@ -28,6 +29,11 @@ struct PortfolioOptions {
                                      // (negative: never; every stage runs and the cheapest answer wins)
   uint64_t direct_rejections = 32;   // refused direct motions before the direct stage gives up
   int ik_max_iterations = 500;       // of the IK stage's run
+  // The roadmap stage's work, after which it answers its incumbent (a certified path, not proven optimal)
+  // once it holds one: motions checked, weights evaluated (counts, not time: the answer stays the same on
+  // every machine). 0: no limit.
+  uint64_t roadmap_checks = 2048;
+  uint64_t roadmap_relaxations = 400000000;
 };
 
 enum class PortfolioStage { Direct, Ik, Roadmap };
@@ -46,6 +52,13 @@ struct PortfolioAnswer {
   // refined short): the answer is the best certified path by then (docs/spec.md 12.1).
   bool deadline_hit = false;
   double ms = 0;
+  // What each stage that ran spent (for benchmarks; answers do not show it).
+  struct StageTime {
+    PortfolioStage stage;
+    double search_ms = 0, refine_ms = 0;
+    PlanStats stats;  // of the stage's search (none for ik)
+  };
+  std::vector<StageTime> stage_times;
 };
 
 PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& query, Deadline deadline,
