@@ -11,33 +11,12 @@ Points that are not finite are dropped; the rest are subsampled evenly (in file 
 import argparse
 import json
 import math
+import os
 import struct
 import sys
 
-
-def lzf_decompress(data, size):
-    out = bytearray()
-    i = 0
-    while i < len(data):
-        ctrl = data[i]
-        i += 1
-        if ctrl < 32:  # a literal run of ctrl + 1 bytes
-            out += data[i:i + ctrl + 1]
-            i += ctrl + 1
-            continue
-        length = ctrl >> 5
-        if length == 7:
-            length += data[i]
-            i += 1
-        ref = len(out) - ((ctrl & 0x1F) << 8) - data[i] - 1
-        i += 1
-        if ref < 0:
-            raise ValueError("corrupt LZF data")
-        for k in range(length + 2):  # may overlap the bytes it writes
-            out.append(out[ref + k])
-    if len(out) != size:
-        raise ValueError("LZF data decompressed to %d bytes, expected %d" % (len(out), size))
-    return bytes(out)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "tests", "integration"))
+from sensor_files import lzf_decompress  # noqa: E402  (the tests' own decoder; the server has another)
 
 
 def read_pcd(path):
