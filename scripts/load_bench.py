@@ -5,7 +5,7 @@ Starts scripts/serve.sh on DATA (the full roadmap by default) on a free loopback
 plan clients (1, 8, 32, 128 by default, DURATION s each) and last the same full load together with 64 slow
 senders while a prober checks /v1/health ten times a second. Prints a markdown table and writes JSON.
 
-  python3 scripts/load_bench.py --data /work/store-full --duration 60 --json load.json
+  python3 scripts/load_bench.py --data data --duration 60 --json load.json
 
 Every request goes to 127.0.0.1 only, and every loop stops by itself at its deadline.
 """
@@ -155,7 +155,7 @@ def health_probe(port, end, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--data", default="/work/store-full")
+    ap.add_argument("--data", default="data")
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--duration", type=float, default=60)
     ap.add_argument("--clients", default="1,8,32,128")

@@ -2,7 +2,7 @@
 
 Without --data it builds a small roadmap and picks, with roadmap-query, a start, goal, sphere, box and
 capsule that have a path (so the test knows the page must show one). With --data it serves that store (for
-the README figure: --data /work/store-full --screenshot docs/figures/viewer.png) and poses the README's
+the README figure: --data data --screenshot docs/figures/viewer.png) and poses the README's
 example query with a box, a capsule and a point cloud beside its sphere. Its small store holds a second robot
 (shorter sections, a joint offset, docs/spec.md 12.3) that the page is then switched to; --switch-robot NAME
 does the same on a store given with --data.
