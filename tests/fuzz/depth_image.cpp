@@ -5,9 +5,8 @@
 #include <cstring>
 #include <vector>
 
-#include "fuzz_support.h"
 #include "roadmap/depth_image.h"
-#include "roadmap/sensor_error.h"
+#include "sensor_fuzz.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace roadmap;
@@ -28,15 +27,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::memcpy(im.pose.orientation, q, sizeof q);
   const std::vector<uint8_t> pixels(data + 40, data + size);  // an allocation of exactly the pixels
   constexpr size_t kMaxPoints = 2048;
-  try {
-    const std::vector<Eigen::Vector3d> pts = sensors::projectDepthImage(im, pixels.data(), pixels.size(), 4096, kMaxPoints);
-    if (pts.size() > kMaxPoints) fuzz::finding("more points than the limit");
-    for (const Eigen::Vector3d& p : pts)
-      if (!p.allFinite()) fuzz::finding("a point that is not finite");
-  } catch (const sensors::SensorError& e) {
-    if (e.field.empty()) fuzz::finding("a SensorError naming no field");
-  } catch (const std::exception& e) {
-    fuzz::finding(std::string("not a SensorError: ") + e.what());
-  }
+  fuzz::checkDecodedPoints([&] { return sensors::projectDepthImage(im, pixels.data(), pixels.size(), 4096, kMaxPoints); }, kMaxPoints);
   return 0;
 }
