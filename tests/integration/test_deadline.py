@@ -75,7 +75,7 @@ class DeadlineTest(unittest.TestCase):
         cut = 0
         # Budgets around the exact answer's own time (measured once, so the sweep is repeated): every answer is
         # a 504, the optimum, or a certified path cut short that never costs less than the optimum.
-        for sweep in range(4):
+        for sweep in range(10):  # the deadline counts from arrival: a short one is often spent before the search
             if cut:
                 break
             for fraction in (0.9, 0.6, 0.4, 0.25, 0.15, 0.1, 0.06, 0.04, 0.025, 0.015):

@@ -53,15 +53,13 @@ MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity, 
 
 PathClearance checkBlendedPath(const BlendedPath& path, const ValidityChecker& validity, Deadline deadline) {
   PathClearance out;
+  const Deadline both = deadline.min(validity.deadline());
   for (const PathPiece& p : path.pieces) {
-    if (validity.hasObstacles() && deadline.expired()) {  // the rest unchecked: not certified
-      out.timed_out = true;
-      out.total.clear = false;
-      out.piece_clear.resize(path.pieces.size(), false);
-      break;
+    MotionClearance c;
+    if (validity.hasObstacles()) {
+      if (both.expired()) c.timed_out = true;
+      else c = checkPiece(p, validity, both);
     }
-    const Deadline both = deadline.min(validity.deadline());
-    MotionClearance c = validity.hasObstacles() ? checkPiece(p, validity, both) : MotionClearance{};
     if (c.timed_out) {  // this piece and the rest unchecked: not certified
       out.timed_out = true;
       out.total.clear = false;
