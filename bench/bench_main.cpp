@@ -3,12 +3,12 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <ctime>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
-#include <optional>
 #include <iostream>
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -16,19 +16,19 @@
 #include "camera_scene.h"
 #include "cases.h"
 #include "refine_figures.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/api/request.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/core/tip_direction.h"
+#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/pipeline/refined_plan.h"
+#include "roadmap/store/builder.h"
+#include "roadmap/util/command_line.h"
+#include "roadmap/util/progress_bar.h"
 #include "scene_bench.h"
 #include "scene_file.h"
-#include "summary.h"
 #include "shapes.h"
-#include "roadmap/builder.h"
-#include "roadmap/command_line.h"
-#include "roadmap/engine.h"
-#include "roadmap/ik_baseline.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/progress_bar.h"
-#include "roadmap/request.h"
-#include "roadmap/refined_plan.h"
-#include "roadmap/tip_direction.h"
+#include "summary.h"
 #ifdef ROADMAP_WITH_OMPL
 #include "ompl_peer.h"
 #endif
@@ -107,7 +107,8 @@ class HttpPlanner {
     auto res = client_->Post(path.c_str(), body.dump(), "application/json");
     if (!res) throw std::runtime_error("HTTP request to " + path + " failed: " + httplib::to_string(res.error()));
     if (res->status == 504) return {{"status", "timeout"}};
-    if (res->status != 200) throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
+    if (res->status != 200)
+      throw std::runtime_error(path + " answered " + std::to_string(res->status) + ": " + res->body);
     return json::parse(res->body);
   }
 
@@ -147,8 +148,10 @@ class HttpPlanner {
 json requestOf(const BenchCase& c, const json& obstacles, const std::string& mode, const std::string& scene = "") {
   json options = {{"timeout_ms", 60000}};
   if (mode != "auto") options["refine"] = mode;
-  json request = {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
-                  {"obstacles", obstacles}, {"options", options}};
+  json request = {{"start", {{"id", c.start_id}}},
+                  {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
+                  {"obstacles", obstacles},
+                  {"options", options}};
   if (!scene.empty()) request["scene"] = scene;
   return request;
 }
@@ -187,9 +190,13 @@ json peerCostFigures(const json& per_case) {
     }
   Summary s = summarize(ratio);
   const double n = ratio.empty() ? 1.0 : static_cast<double>(ratio.size());
-  return {{"both_ok", ratio.size()}, {"median_cost_ratio_to_alg", s.median}, {"p95_cost_ratio_to_alg", s.p95},
-          {"share_cheaper_than_alg", cheaper / n}, {"share_alg_at_most_peer", at_most / n},
-          {"median_alg_cost", summarize(alg_cost).median}, {"median_peer_cost", summarize(peer_cost).median}};
+  return {{"both_ok", ratio.size()},
+          {"median_cost_ratio_to_alg", s.median},
+          {"p95_cost_ratio_to_alg", s.p95},
+          {"share_cheaper_than_alg", cheaper / n},
+          {"share_alg_at_most_peer", at_most / n},
+          {"median_alg_cost", summarize(alg_cost).median},
+          {"median_peer_cost", summarize(peer_cost).median}};
 }
 
 struct RunOptions {
@@ -199,9 +206,9 @@ struct RunOptions {
   std::vector<ObstacleKind> kinds{ObstacleKind::Sphere};
   size_t cloud_points = 0;
   uint64_t seed = 1;
-  double peer_deadline_ms = 0;  // > 0: run the OMPL peer too
-  size_t batch = 1;             // > 1 with http: plans through POST /v1/plan/batch
-  std::string mode = "auto";    // with --engine or --server: the requests' options.refine
+  double peer_deadline_ms = 0;                 // > 0: run the OMPL peer too
+  size_t batch = 1;                            // > 1 with http: plans through POST /v1/plan/batch
+  std::string mode = "auto";                   // with --engine or --server: the requests' options.refine
   const RefineBenchOptions* refine = nullptr;  // path quality of the refinement (in process only)
   std::vector<float>* motion_us = nullptr;     // --motion-times (in process): every motion check's time
   DistanceFieldOptions field;                  // the clouds' distance fields (in process)
@@ -217,7 +224,7 @@ struct Prefetched {
 // One case with one obstacle kind, through the planner in process or over HTTP; the record of
 // per_case, with the outcome in the server's vocabulary.
 json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& obs, const RunOptions& opt,
-            const Prefetched* prefetched) {
+             const Prefetched* prefetched) {
   const Roadmap& rm = planner.roadmap();
   const json request = requestOf(c, obs.json, opt.mode, obs.scene);
   auto t0 = std::chrono::steady_clock::now();
@@ -244,22 +251,29 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
     q.options.timeout_ms = 60000;
     q.options.record_motion_times = opt.motion_us != nullptr;
     r = planner.plan(q);
-    if (opt.motion_us) opt.motion_us->insert(opt.motion_us->end(), r.stats.motion_check_us.begin(), r.stats.motion_check_us.end());
+    if (opt.motion_us)
+      opt.motion_us->insert(opt.motion_us->end(), r.stats.motion_check_us.begin(), r.stats.motion_check_us.end());
     outcome = {{"status", statusName(r.status)},
                {"cost", r.cost},
-               {"stats", {{"layers", r.stats.layers}, {"configs", r.stats.configs},
-                          {"relaxations", r.stats.relaxations}, {"purged", r.stats.purged},
-                          {"edges_checked", r.stats.edges_checked}, {"edges_rejected", r.stats.edges_rejected}}}};
+               {"stats",
+                {{"layers", r.stats.layers},
+                 {"configs", r.stats.configs},
+                 {"relaxations", r.stats.relaxations},
+                 {"purged", r.stats.purged},
+                 {"edges_checked", r.stats.edges_checked},
+                 {"edges_rejected", r.stats.edges_rejected}}}};
     if (r.status == PlanStatus::NoPath) outcome["reason"] = reasonName(r.reason);
   }
-  double t = prefetched ? prefetched->seconds
-                        : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double t =
+      prefetched ? prefetched->seconds : std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &cpu1);
   const std::string status = outcome["status"];
-  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}},
-              {"alg_s", t}, {"alg_status", status}};
-  if (!prefetched && !opt.http)
-    rec["alg_cpu_s"] = (cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * (cpu1.tv_nsec - cpu0.tv_nsec);
+  json rec = {{"start_id", c.start_id},
+              {"goal_id", c.goal_id},
+              {"goal", {c.goal[0], c.goal[1], c.goal[2]}},
+              {"alg_s", t},
+              {"alg_status", status}};
+  if (!prefetched && !opt.http) rec["alg_cpu_s"] = (cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * (cpu1.tv_nsec - cpu0.tv_nsec);
   // The case's spheres (each kind derives from them deterministically); clouds would be megabytes.
   rec["spheres"] = caseObstacles(c, ObstacleKind::Sphere, 0, 0, 0).json;
   if (obs.points) rec["cloud_points"] = obs.points;
@@ -271,7 +285,8 @@ json runCase(const Planner& planner, const BenchCase& c, const CaseObstacles& ob
   if (opt.peer_deadline_ms > 0) runPeer(rm, c, obs.list, opt.peer_deadline_ms, rec);
   std::optional<IkResult> ik;
   if (!opt.ik) {
-    if (opt.refine && !opt.http && r.status == PlanStatus::Ok) rec["quality"] = refineCase(planner, q, r, nullptr, *opt.refine);
+    if (opt.refine && !opt.http && r.status == PlanStatus::Ok)
+      rec["quality"] = refineCase(planner, q, r, nullptr, *opt.refine);
     return rec;
   }
   if (opt.http) {
@@ -306,8 +321,10 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
       ++no_path;
       continue;
     }
-    if (status == "ok") ++alg_ok;
-    else ++alg_timeout;
+    if (status == "ok")
+      ++alg_ok;
+    else
+      ++alg_timeout;
     if (rec.contains("ik_s")) {
       ik_s.push_back(rec["ik_s"]);
       ik_ok += rec["ik_status"] == "ok";
@@ -320,8 +337,8 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
     rejected += rec.value("edges_rejected", uint64_t{0});
   }
   auto stats = [](const Summary& s, double rate) {
-    return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95},
-                {"p99_s", s.p99}, {"max_s", s.max}};
+    return json{{"success_rate", rate}, {"mean_s", s.mean}, {"median_s", s.median},
+                {"p95_s", s.p95},       {"p99_s", s.p99},   {"max_s", s.max}};
   };
   const size_t with_path = per_case.size() - no_path;
   double denom = with_path ? static_cast<double>(with_path) : 1.0;
@@ -329,8 +346,11 @@ json summarizeSet(const json& per_case, bool ik, bool peer, const RefineBenchOpt
               {"no_path", no_path},
               {"alg", stats(summarize(alg_s), alg_ok / denom)},
               {"alg_timeouts", alg_timeout},
-              {"alg_cpu", {{"median_s", summarize(alg_cpu_s).median}, {"p95_s", summarize(alg_cpu_s).p95},
-                           {"p99_s", summarize(alg_cpu_s).p99}, {"max_s", summarize(alg_cpu_s).max}}},
+              {"alg_cpu",
+               {{"median_s", summarize(alg_cpu_s).median},
+                {"p95_s", summarize(alg_cpu_s).p95},
+                {"p99_s", summarize(alg_cpu_s).p99},
+                {"max_s", summarize(alg_cpu_s).max}}},
               {"per_case", per_case}};
   if (ik) out["ik"] = stats(summarize(ik_s), ik_ok / denom);
   if (peer) {
@@ -360,7 +380,8 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
     for (size_t k = 0; k < kinds.size(); ++k) {
       std::vector<json> requests;
       for (size_t i = 0; i < cases.size(); ++i)
-        requests.push_back(requestOf(cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i).json, opt.mode));
+        requests.push_back(
+            requestOf(cases[i], caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i).json, opt.mode));
       for (auto& [outcome, seconds] : opt.http->planBatches(requests, opt.batch))
         batched[k].push_back({outcome, seconds});
     }
@@ -370,15 +391,20 @@ void runSet(const Planner& planner, const std::string& name, size_t count, const
       per_case[k].push_back(runCase(planner, cases[i],
                                     caseObstacles(cases[i], kinds[k], opt.cloud_points, opt.seed, i, opt.field), opt,
                                     batched[k].empty() ? nullptr : &batched[k][i]));
-    bar.update(name, static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+    bar.update(name, static_cast<double>(i + 1) / cases.size(),
+               std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   for (size_t k = 0; k < kinds.size(); ++k) {
     std::string key = kinds[k] == ObstacleKind::Sphere ? name : name + "/" + kindName(kinds[k]);
     sets[key] = summarizeSet(per_case[k], opt.ik, opt.peer_deadline_ms > 0, opt.refine);
     if (opt.motion_us && !opt.motion_us->empty()) {  // the motion check's figure over every motion checked
       const Summary m = summarize(std::vector<double>(opt.motion_us->begin(), opt.motion_us->end()));
-      sets[key]["motion_check_us"] = {{"motions", opt.motion_us->size()}, {"median", m.median}, {"p95", m.p95},
-                                      {"p99", m.p99}, {"mean", m.mean}, {"max", m.max}};
+      sets[key]["motion_check_us"] = {{"motions", opt.motion_us->size()},
+                                      {"median", m.median},
+                                      {"p95", m.p95},
+                                      {"p99", m.p99},
+                                      {"mean", m.mean},
+                                      {"max", m.max}};
       opt.motion_us->clear();
     }
     if (kinds[k] == ObstacleKind::Points) sets[key]["cloud_points"] = opt.cloud_points ? opt.cloud_points : 2000;
@@ -431,7 +457,8 @@ void runCameraSet(const Planner& planner, size_t count, const RunOptions& opt, j
   ProgressBar bar;
   for (size_t i = 0; i < cases.size(); ++i) {
     per_case.push_back(runCase(planner, cases[i], obs, opt, nullptr));
-    bar.update("camera", static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+    bar.update("camera", static_cast<double>(i + 1) / cases.size(),
+               std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
   sets["camera"] = summarizeSet(per_case, opt.ik, opt.peer_deadline_ms > 0, opt.refine);
   sets["camera"]["cloud_points"] = scene.points.size();
@@ -453,10 +480,13 @@ json buildDefault(const std::string& data, int threads) {
   double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
-  json figures = {{"roadmap", b.record.id}, {"configurations", b.record.configurations},
-                     {"nonempty_cubes", b.record.nonempty_cubes}, {"wall_s", wall},
-                     {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
-                     {"bytes_on_disk", b.bytes_on_disk}, {"threads", b.record.threads}};
+  json figures = {{"roadmap", b.record.id},
+                  {"configurations", b.record.configurations},
+                  {"nonempty_cubes", b.record.nonempty_cubes},
+                  {"wall_s", wall},
+                  {"peak_rss_bytes", static_cast<uint64_t>(ru.ru_maxrss) * 1024},
+                  {"bytes_on_disk", b.bytes_on_disk},
+                  {"threads", b.record.threads}};
   std::fprintf(stderr, "build: %.2f s wall, peak RSS %.0f MiB, %llu bytes on disk\n", wall, ru.ru_maxrss / 1024.0,
                static_cast<unsigned long long>(b.bytes_on_disk));
   return figures;
@@ -533,8 +563,12 @@ json runDirectionCase(const Planner& planner, const BenchCase& c, const Eigen::V
   q.goal_direction = makeTipDirection(d, tol);
   t0 = std::chrono::steady_clock::now();
   PlanResult r = planner.plan(q);
-  json rec = {{"start_id", c.start_id}, {"goal_id", c.goal_id}, {"alg_s", seconds(t0)}, {"plain_s", plain_s},
-              {"plain_status", statusName(plain.status)}, {"alg_status", statusName(r.status)},
+  json rec = {{"start_id", c.start_id},
+              {"goal_id", c.goal_id},
+              {"alg_s", seconds(t0)},
+              {"plain_s", plain_s},
+              {"plain_status", statusName(plain.status)},
+              {"alg_status", statusName(r.status)},
               {"goal_angle_deg", endAngleDeg(rm.lengths(c.goal_id), robot, d)}};
   if (r.status == PlanStatus::NoPath) {
     rec["reason"] = reasonName(r.reason);
@@ -548,9 +582,9 @@ json runDirectionCase(const Planner& planner, const BenchCase& c, const Eigen::V
   rec["refine_ms"] = refined.refine_ms;
   rec["refined_improved"] = refined.improved;
   rec["refined_angle_deg"] = endAngleDeg(refined.waypoints.back(), robot, d);
-  rec["refined_within"] = rec["refined_angle_deg"].get<double>() <= tol &&
-                          cubeOf(forwardKinematics(refined.waypoints.back(), robot).tip, disc.cube_size) ==
-                              cubeOf(c.goal, disc.cube_size);
+  rec["refined_within"] =
+      rec["refined_angle_deg"].get<double>() <= tol &&
+      cubeOf(forwardKinematics(refined.waypoints.back(), robot).tip, disc.cube_size) == cubeOf(c.goal, disc.cube_size);
   rec["refined_cost_ratio"] = r.cost > 0 ? refined.cost / r.cost : 1.0;
   if (!opt.ik) return rec;
   IkOptions io;
@@ -593,10 +627,16 @@ json summarizeDirectionSet(const json& per_case, bool ik) {
   }
   const double denom = with_path ? static_cast<double>(with_path) : 1.0;
   auto times = [](const Summary& s) { return json{{"mean_s", s.mean}, {"median_s", s.median}, {"p95_s", s.p95}}; };
-  json out = {{"cases", per_case.size()}, {"direction_unreachable", unreachable}, {"other_no_path", other_no_path},
-              {"with_path", with_path}, {"alg_success", alg_ok / denom}, {"refined_success", refined_ok / denom},
-              {"ok_outside_tolerance", outside}, {"alg", times(summarize(alg_s))},
-              {"plain", times(summarize(plain_s))}, {"median_time_ratio", summarize(ratio).median},
+  json out = {{"cases", per_case.size()},
+              {"direction_unreachable", unreachable},
+              {"other_no_path", other_no_path},
+              {"with_path", with_path},
+              {"alg_success", alg_ok / denom},
+              {"refined_success", refined_ok / denom},
+              {"ok_outside_tolerance", outside},
+              {"alg", times(summarize(alg_s))},
+              {"plain", times(summarize(plain_s))},
+              {"median_time_ratio", summarize(ratio).median},
               {"refine_ms", {{"median", summarize(refine_ms).median}, {"p95", summarize(refine_ms).p95}}},
               {"per_case", per_case}};
   if (ik) {
@@ -623,21 +663,24 @@ void runDirectionSets(const Planner& planner, const std::string& sets, size_t co
     for (double tol : tols) {
       json per_case = json::array();
       for (size_t i = 0; i < cases.size(); ++i) {
-        per_case.push_back(runDirectionCase(planner, cases[i], caseDirection(planner.roadmap(), cases[i], opt.seed, i),
-                                            tol, opt));
+        per_case.push_back(
+            runDirectionCase(planner, cases[i], caseDirection(planner.roadmap(), cases[i], opt.seed, i), tol, opt));
         bar.update(std::string(name) + " " + std::to_string(static_cast<int>(tol)) + " deg",
-                   static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+                   static_cast<double>(i + 1) / cases.size(),
+                   std::to_string(i + 1) + "/" + std::to_string(cases.size()));
       }
       json s = summarizeDirectionSet(per_case, opt.ik);
-      std::printf("%-13s tol %5.1f deg  cases %4zu  unreachable %3zu  other no_path %3zu  roadmap %.1f%%  refined %.1f%%",
-                  name, tol, cases.size(), s["direction_unreachable"].get<size_t>(), s["other_no_path"].get<size_t>(),
-                  100 * s["alg_success"].get<double>(), 100 * s["refined_success"].get<double>());
+      std::printf(
+          "%-13s tol %5.1f deg  cases %4zu  unreachable %3zu  other no_path %3zu  roadmap %.1f%%  refined %.1f%%", name,
+          tol, cases.size(), s["direction_unreachable"].get<size_t>(), s["other_no_path"].get<size_t>(),
+          100 * s["alg_success"].get<double>(), 100 * s["refined_success"].get<double>());
       if (opt.ik) std::printf("  ik %.1f%%", 100 * s["ik_success"].get<double>());
-      std::printf("  |  roadmap median %.4f s p95 %.4f s (point-only %.4f s; per-case ratio median %.3f)"
-                  "  refine median %.2f ms  ok outside tolerance %zu\n",
-                  s["alg"]["median_s"].get<double>(), s["alg"]["p95_s"].get<double>(),
-                  s["plain"]["median_s"].get<double>(), s["median_time_ratio"].get<double>(),
-                  s["refine_ms"]["median"].get<double>(), s["ok_outside_tolerance"].get<size_t>());
+      std::printf(
+          "  |  roadmap median %.4f s p95 %.4f s (point-only %.4f s; per-case ratio median %.3f)"
+          "  refine median %.2f ms  ok outside tolerance %zu\n",
+          s["alg"]["median_s"].get<double>(), s["alg"]["p95_s"].get<double>(), s["plain"]["median_s"].get<double>(),
+          s["median_time_ratio"].get<double>(), s["refine_ms"]["median"].get<double>(),
+          s["ok_outside_tolerance"].get<size_t>());
       report["direction"][name][std::to_string(static_cast<int>(tol))] = s;
     }
   }
@@ -645,11 +688,13 @@ void runDirectionSets(const Planner& planner, const std::string& sets, size_t co
 
 void printSummary(const json& report) {
   for (const auto& [name, set] : report["sets"].items()) {
-    std::printf("%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s  p99 %.4f s"
-                "  max %.4f s", name.c_str(),
-                set["cases"].get<int>(), set["no_path"].get<int>(), 100 * set["alg"]["success_rate"].get<double>(),
-                set["alg"]["mean_s"].get<double>(), set["alg"]["median_s"].get<double>(),
-                set["alg"]["p95_s"].get<double>(), set["alg"]["p99_s"].get<double>(), set["alg"]["max_s"].get<double>());
+    std::printf(
+        "%-17s cases %4d  no_path %4d  alg %.1f%%  mean %.4f s  median %.4f s  p95 %.4f s  p99 %.4f s"
+        "  max %.4f s",
+        name.c_str(), set["cases"].get<int>(), set["no_path"].get<int>(),
+        100 * set["alg"]["success_rate"].get<double>(), set["alg"]["mean_s"].get<double>(),
+        set["alg"]["median_s"].get<double>(), set["alg"]["p95_s"].get<double>(), set["alg"]["p99_s"].get<double>(),
+        set["alg"]["max_s"].get<double>());
     std::printf("  cpu median %.4f s  p95 %.4f s  p99 %.4f s  max %.4f s  timeouts %d",
                 set["alg_cpu"]["median_s"].get<double>(), set["alg_cpu"]["p95_s"].get<double>(),
                 set["alg_cpu"]["p99_s"].get<double>(), set["alg_cpu"]["max_s"].get<double>(),
@@ -672,13 +717,13 @@ void printSummary(const json& report) {
     if (set.contains("quality"))
       for (const auto& [solver, modes] : set["quality"].items())
         for (const auto& [mode, qa] : modes.items())
-          std::printf("  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
-                      "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
-                      solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(),
-                      qa["p90_cost_ratio"].get<double>(), 100 * qa["at_or_below_ik"].get<double>(),
-                      qa["cases_with_ik"].get<int>(), qa["colliding_motions"].get<int>(),
-                      qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(), qa["p95_ms"].get<double>(),
-                      qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
+          std::printf(
+              "  refine %-6s %-5s cost/none median %.3f p90 %.3f  <= IK %.1f%% of %d  colliding %d  "
+              "refused %d  ms median %.2f p95 %.2f  cpu median %.2f p95 %.2f\n",
+              solver.c_str(), mode.c_str(), qa["median_cost_ratio"].get<double>(), qa["p90_cost_ratio"].get<double>(),
+              100 * qa["at_or_below_ik"].get<double>(), qa["cases_with_ik"].get<int>(),
+              qa["colliding_motions"].get<int>(), qa["motions_rejected"].get<int>(), qa["median_ms"].get<double>(),
+              qa["p95_ms"].get<double>(), qa["median_cpu_ms"].get<double>(), qa["p95_cpu_ms"].get<double>());
   }
 }
 
@@ -690,9 +735,29 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "threads", "json", "sets", "server", "obstacle-kind",
-                    "cloud-points", "peer", "peer-deadline-ms", "batch", "refine-solvers", "mode",
-                    "direction-tolerance", "camera-points", "field-voxel", "field-bytes", "scene", "timeout-ms", "profile-ms", "first-case"},
+    CommandLine cl(argc, argv,
+                   {"data",
+                    "cases",
+                    "seed",
+                    "threads",
+                    "json",
+                    "sets",
+                    "server",
+                    "obstacle-kind",
+                    "cloud-points",
+                    "peer",
+                    "peer-deadline-ms",
+                    "batch",
+                    "refine-solvers",
+                    "mode",
+                    "direction-tolerance",
+                    "camera-points",
+                    "field-voxel",
+                    "field-bytes",
+                    "scene",
+                    "timeout-ms",
+                    "profile-ms",
+                    "first-case"},
                    {"build", "no-ik", "reference", "refine", "engine", "motion-times"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -714,7 +779,9 @@ int main(int argc, char** argv) {
     limits.max_points = 10000000;  // the camera scene
     std::unique_ptr<Engine> engine;
     if (cl.has("engine") && !http) engine = std::make_unique<Engine>(rm, &pool, limits);
-    report["transport"] = http ? (cl.has("batch") ? "http-batch" : "http") : engine ? "in-process-engine" : "in-process";
+    report["transport"] = http     ? (cl.has("batch") ? "http-batch" : "http")
+                          : engine ? "in-process-engine"
+                                   : "in-process";
     report["roadmap"] = rm->id();
     report["threads"] = pool.size();
     report["seed"] = seed;

@@ -14,12 +14,13 @@ namespace {
 
 constexpr double kNoHit = std::numeric_limits<double>::infinity();
 constexpr int kWidth = 640, kHeight = 480;
-constexpr double kFocal = 525.0;         // pixels (a Kinect-like 62 degree horizontal field of view)
-constexpr double kTableTop = -0.12;      // metres; the arm's base is at the origin, pointing up
-constexpr double kDepthNoise = 0.001;    // standard deviation along the ray, metres
+constexpr double kFocal = 525.0;       // pixels (a Kinect-like 62 degree horizontal field of view)
+constexpr double kTableTop = -0.12;    // metres; the arm's base is at the origin, pointing up
+constexpr double kDepthNoise = 0.001;  // standard deviation along the ray, metres
 
 // Ray o + t d (d unit) against an axis-aligned box: the entry distance, or kNoHit.
-double hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+double hitBox(const Eigen::Vector3d& o, const Eigen::Vector3d& d, const Eigen::Vector3d& lo,
+              const Eigen::Vector3d& hi) {
   double t0 = 0, t1 = kNoHit;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(d[a]) < 1e-15) {

@@ -15,9 +15,9 @@ namespace roadmap::bench {
 
 struct CameraScene {
   std::vector<Eigen::Vector3d> points;
-  double point_radius = 0;     // each point's ball: about the pixel footprint at the far table edge
-  size_t hits = 0;             // pixels whose ray met a surface, before subsampling
-  std::string description;     // the objects, for the report
+  double point_radius = 0;  // each point's ball: about the pixel footprint at the far table edge
+  size_t hits = 0;          // pixels whose ray met a surface, before subsampling
+  std::string description;  // the objects, for the report
 };
 
 // max_points 0: every hit.

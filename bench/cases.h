@@ -7,7 +7,7 @@
 
 #include <Eigen/Core>
 
-#include "roadmap/planner.h"
+#include "roadmap/search/planner.h"
 
 namespace roadmap::bench {
 

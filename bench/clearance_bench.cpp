@@ -1,17 +1,17 @@
 // roadmap-clearance-bench: the cost of one clearance query per configuration for point clouds, with
 // and without the distance field (docs/obstacles.md): preparation (k-d tree and field), inCollision
 // (the planner's test) and the three arc distances (the motion check's), on one thread, in CPU time.
-#include <ctime>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 
 #include "camera_scene.h"
 #include "cases.h"
+#include "roadmap/api/request.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/util/command_line.h"
 #include "shapes.h"
-#include "roadmap/command_line.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/request.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -98,8 +98,10 @@ void measureUpload(const Roadmap& rm, const CameraScene& scene, size_t points) {
   t0 = cpuMs();
   const ObstacleList list = parseObstacles(&parsed, 1, points, fieldOptionsFor(rm, limits, 0.0));
   const double field_ms = cpuMs() - t0;
-  std::printf("upload %7zu points  %6.1f MB of JSON  parse %6.1f ms  read + k-d tree %6.1f ms  read + k-d tree + field "
-              "%6.1f ms  (bytes %zu)\n", points, body.size() / 1e6, parse_ms, tree_ms, field_ms, obstacleBytes(list));
+  std::printf(
+      "upload %7zu points  %6.1f MB of JSON  parse %6.1f ms  read + k-d tree %6.1f ms  read + k-d tree + field "
+      "%6.1f ms  (bytes %zu)\n",
+      points, body.size() / 1e6, parse_ms, tree_ms, field_ms, obstacleBytes(list));
 }
 
 }  // namespace

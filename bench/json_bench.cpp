@@ -11,12 +11,12 @@
 #include <cstring>
 #include <string>
 
-#include "endpoints/endpoints.h"
 #include "cases.h"
-#include "roadmap/engine.h"
-#include "roadmap/refined_plan.h"
-#include "roadmap/request.h"
-#include "roadmap/trajectory.h"
+#include "endpoints/endpoints.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/api/request.h"
+#include "roadmap/pipeline/refined_plan.h"
+#include "roadmap/trajectory/trajectory.h"
 
 using namespace roadmap;
 using nlohmann::json;
@@ -39,11 +39,14 @@ json requestOf(const bench::BenchCase& c, bool trajectory, bool spheres) {
   json obstacles = json::array();
   if (spheres)
     for (const bench::SphereSpec& s : c.spheres)
-      obstacles.push_back({{"type", "sphere"}, {"center", {s.center[0], s.center[1], s.center[2]}}, {"radius", s.radius}});
+      obstacles.push_back(
+          {{"type", "sphere"}, {"center", {s.center[0], s.center[1], s.center[2]}}, {"radius", s.radius}});
   json options = {{"timeout_ms", 60000}};
   if (trajectory) options["trajectory"] = {{"max_velocity", 0.01}, {"max_acceleration", 0.05}};
-  return {{"start", {{"id", c.start_id}}}, {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
-          {"obstacles", obstacles}, {"options", options}};
+  return {{"start", {{"id", c.start_id}}},
+          {"goal", {{"point", {c.goal[0], c.goal[1], c.goal[2]}}}},
+          {"obstacles", obstacles},
+          {"options", options}};
 }
 
 PlanQuery planQueryOf(const QueryRequest& q) {
@@ -77,8 +80,8 @@ void setUp(const std::string& data, size_t count) {
   const PlanQuery pq = planQueryOf(fx->q);
   fx->r = fx->planner->plan(pq);
   fx->refined = refineAnswer(*fx->planner, pq, fx->r, RefineMode::Cubes, Deadline());
-  std::fprintf(stderr, "median case: start %u goal %u, %zu waypoints (%zu refined), cost %.6f\n", c.start_id,
-               c.goal_id, fx->r.path.waypoints.size(), fx->refined.waypoints.size(), fx->r.cost);
+  std::fprintf(stderr, "median case: start %u goal %u, %zu waypoints (%zu refined), cost %.6f\n", c.start_id, c.goal_id,
+               fx->r.path.waypoints.size(), fx->refined.waypoints.size(), fx->r.cost);
 }
 
 // As the server renders a body (server/query_server.cpp).
@@ -173,9 +176,12 @@ int main(int argc, char** argv) {
   size_t cases = 21;
   std::vector<char*> rest{argv[0]};
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--data") && i + 1 < argc) data = argv[++i];
-    else if (!std::strcmp(argv[i], "--cases") && i + 1 < argc) cases = std::stoul(argv[++i]);
-    else rest.push_back(argv[i]);
+    if (!std::strcmp(argv[i], "--data") && i + 1 < argc)
+      data = argv[++i];
+    else if (!std::strcmp(argv[i], "--cases") && i + 1 < argc)
+      cases = std::stoul(argv[++i]);
+    else
+      rest.push_back(argv[i]);
   }
   if (data.empty()) {
     std::fprintf(stderr, "usage: roadmap-json-bench --data DIR [--cases N] [--benchmark_...]\n");

@@ -285,8 +285,7 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
       upper = worst();
       continue;
     }
-    pushChildren(stack, top, n, groupLowerBound<M>(T.nodes[n.left], box),
-                 groupLowerBound<M>(T.nodes[n.right], box));
+    pushChildren(stack, top, n, groupLowerBound<M>(T.nodes[n.left], box), groupLowerBound<M>(T.nodes[n.right], box));
   }
 }
 
@@ -374,8 +373,10 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
     }
     uint64_t evals = 0;
     const size_t begin = task * kTargetsPerTask, end = std::min(nt, begin + kTargetsPerTask);
-    if (control.max_step) relaxWithSteps(T, targets, order, begin, end, control.metric, *control.max_step, out, evals);
-    else relaxGroups(T, targets, order, begin, end, control.metric, out, evals);
+    if (control.max_step)
+      relaxWithSteps(T, targets, order, begin, end, control.metric, *control.max_step, out, evals);
+    else
+      relaxGroups(T, targets, order, begin, end, control.metric, out, evals);
     evaluations += evals;
   });
   out.evaluations = evaluations.load();

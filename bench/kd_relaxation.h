@@ -3,7 +3,7 @@
 // Same results as relaxLayerAllPairs (ties to the lowest source index).
 #pragma once
 
-#include "roadmap/layered_relaxation.h"
+#include "roadmap/relax/layered_relaxation.h"
 
 namespace roadmap {
 

@@ -10,8 +10,8 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
-#include "roadmap/cube.h"
-#include "roadmap/motion_check.h"
+#include "roadmap/model/cube.h"
+#include "roadmap/motion/motion_check.h"
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
@@ -45,8 +45,8 @@ struct Problem {
 
   bool valid(const ArmLengths& l) const {
     for (const auto& s : l)
-      if (robot.ellipse(s[0], s[1]) < 0 || s[0] < disc.length_min || s[0] > disc.length_max ||
-          s[1] < disc.length_min || s[1] > disc.length_max)
+      if (robot.ellipse(s[0], s[1]) < 0 || s[0] < disc.length_min || s[0] > disc.length_max || s[1] < disc.length_min ||
+          s[1] > disc.length_max)
         return false;
     return obstacles.empty() || !inCollision(forwardKinematics(l, robot), robot, obstacles, arm_radius);
   }

@@ -9,16 +9,16 @@
 #include <string>
 #include <vector>
 
-#include "roadmap/ik_baseline.h"
-#include "roadmap/reader.h"
+#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/store/reader.h"
 
 namespace roadmap::bench {
 
 struct PeerResult {
   bool success = false;
-  std::string status;          // ok, no_goal_sample, not_solved, invalid_path (a bug if it ever shows)
-  double time_ms = 0;          // goal sampling + planning + simplification
-  double cost = 0;             // the metric's sum over the simplified path
+  std::string status;  // ok, no_goal_sample, not_solved, invalid_path (a bug if it ever shows)
+  double time_ms = 0;  // goal sampling + planning + simplification
+  double cost = 0;     // the metric's sum over the simplified path
   size_t waypoints = 0;
   size_t goal_samples = 0;
   double min_clearance = INFINITY;

@@ -21,15 +21,25 @@ constexpr long kIterations = 20'000'000;
 // Twelve named chains (an array would live in memory and bind on store forwarding).
 template <class Op>
 double instructionsPerNs(Op op) {
-  __m512d x0 = _mm512_set1_pd(1.0), x1 = x0, x2 = x0, x3 = x0, x4 = x0, x5 = x0, x6 = x0, x7 = x0, x8 = x0,
-          x9 = x0, x10 = x0, x11 = x0;
+  __m512d x0 = _mm512_set1_pd(1.0), x1 = x0, x2 = x0, x3 = x0, x4 = x0, x5 = x0, x6 = x0, x7 = x0, x8 = x0, x9 = x0,
+          x10 = x0, x11 = x0;
   const double t0 = cpuSeconds();
   for (long n = 0; n < kIterations; ++n) {
 #define STEP(x) \
   x = op(x);    \
   __asm__ volatile("" : "+v"(x))
-    STEP(x0); STEP(x1); STEP(x2); STEP(x3); STEP(x4); STEP(x5);
-    STEP(x6); STEP(x7); STEP(x8); STEP(x9); STEP(x10); STEP(x11);
+    STEP(x0);
+    STEP(x1);
+    STEP(x2);
+    STEP(x3);
+    STEP(x4);
+    STEP(x5);
+    STEP(x6);
+    STEP(x7);
+    STEP(x8);
+    STEP(x9);
+    STEP(x10);
+    STEP(x11);
 #undef STEP
   }
   const double s = cpuSeconds() - t0;
@@ -42,7 +52,8 @@ double instructionsPerNs(Op op) {
 double clockGHz() {
   long x = 0;
   const double t0 = cpuSeconds();
-  for (long n = 0; n < kIterations * 10; ++n) __asm__ volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
+  for (long n = 0; n < kIterations * 10; ++n)
+    __asm__ volatile("add $1, %0\n\tadd $1, %0\n\tadd $1, %0\n\tadd $1, %0" : "+r"(x));
   return 4.0 * kIterations * 10 / ((cpuSeconds() - t0) * 1e9);
 }
 
@@ -57,9 +68,8 @@ int main() {
   report("vaddpd", instructionsPerNs([&](__m512d x) { return _mm512_add_pd(x, c); }));
   report("vmulpd", instructionsPerNs([&](__m512d x) { return _mm512_mul_pd(x, one); }));
   report("vminpd", instructionsPerNs([&](__m512d x) { return _mm512_min_pd(x, one); }));
-  report("vpandq", instructionsPerNs([&](__m512d x) {
-    return _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(x), mask));
-  }));
+  report("vpandq", instructionsPerNs(
+                       [&](__m512d x) { return _mm512_castsi512_pd(_mm512_and_si512(_mm512_castpd_si512(x), mask)); }));
   report("vsqrtpd", instructionsPerNs([&](__m512d x) { return _mm512_sqrt_pd(x); }));
   return 0;
 }

@@ -5,23 +5,23 @@
 #include <sys/resource.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
 #include <iostream>
-#include <array>
 #include <map>
 
 #include <nlohmann/json.hpp>
 
 #include "camera_scene.h"
-#include "roadmap/cloud_downsample.h"
-#include "roadmap/command_line.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/request.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/api/request.h"
+#include "roadmap/collision/cloud_downsample.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/util/command_line.h"
+#include "roadmap/util/thread_pool.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -173,18 +173,18 @@ int main(int argc, char** argv) {
           field_voxel = f->voxelSize();
           if (r == 0) field_digest = digestOf(*f);
         }
-        auto cloud = s.time("cloud: tree + bounds + field", [&] {
-          return std::make_unique<PointCloud>(std::move(pts), radius, field);
-        });
+        auto cloud = s.time("cloud: tree + bounds + field",
+                            [&] { return std::make_unique<PointCloud>(std::move(pts), radius, field); });
         bytes = cloud->bytes();
         std::array<double, 4> total = s.last(removal);
         for (int k = 0; k < 4; ++k) total[k] += s.last("cloud: tree + bounds + field")[k];
         s.add("total: removal + cloud", total);
       }
-      std::printf("%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes; digests: points %016llx, "
-                  "field %016llx\n", voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling",
-                  kept, dims[0], dims[1], dims[2], field_voxel, bytes, (unsigned long long)points_digest,
-                  (unsigned long long)field_digest);
+      std::printf(
+          "%s: %zu points kept; field %dx%dx%d voxels of %.4f m; cloud %zu bytes; digests: points %016llx, "
+          "field %016llx\n",
+          voxel > 0 ? ("voxel_size " + std::to_string(voxel)).c_str() : "no downsampling", kept, dims[0], dims[1],
+          dims[2], field_voxel, bytes, (unsigned long long)points_digest, (unsigned long long)field_digest);
       s.print();
     }
     // The server's path from a parsed scene document (the JSON numbers read into the cloud, then as above).

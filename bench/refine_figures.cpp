@@ -1,13 +1,12 @@
 #include "refine_figures.h"
 
 #include "refine_solvers.h"
-#include "roadmap/motion_check.h"
-#include "roadmap/refined_plan.h"
+#include "roadmap/motion/motion_check.h"
+#include "roadmap/pipeline/refined_plan.h"
 
 #include <time.h>
 
 #include <algorithm>
-
 
 namespace roadmap::bench {
 
@@ -25,11 +24,13 @@ json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
       const double cpu_ms = (c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) * 1e-6;
       // Independent of the refinement's own bookkeeping: the certified check of the answer's whole motion.
-      const bool clear = query.obstacles.empty() ||
-                         checkPath(r.waypoints, planner.roadmap().robot(), query.obstacles, query.options.arm_radius).clear;
-      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost}, {"ms", r.refine_ms}, {"cpu_ms", cpu_ms},
-                                                     {"rejected", r.motions_rejected}, {"improved", r.improved},
-                                                     {"waypoints", r.waypoints.size()}, {"colliding", !clear}};
+      const bool clear =
+          query.obstacles.empty() ||
+          checkPath(r.waypoints, planner.roadmap().robot(), query.obstacles, query.options.arm_radius).clear;
+      rec["refine"][solver][refineModeName(mode)] = {{"cost", r.cost},         {"ms", r.refine_ms},
+                                                     {"cpu_ms", cpu_ms},       {"rejected", r.motions_rejected},
+                                                     {"improved", r.improved}, {"waypoints", r.waypoints.size()},
+                                                     {"colliding", !clear}};
     }
   return rec;
 }
@@ -64,11 +65,19 @@ json refineSummary(const json& per_case, const RefineBenchOptions& options) {
           ik_ratio.push_back(r["cost"].get<double>() / c["ik_cost"].get<double>());
         }
       }
-      out[solver][mode] = {{"cases", ratio.size()}, {"median_cost_ratio", quantile(ratio, 0.5)},
-                           {"p90_cost_ratio", quantile(ratio, 0.9)}, {"cases_with_ik", with_ik},
+      out[solver][mode] = {{"cases", ratio.size()},
+                           {"median_cost_ratio", quantile(ratio, 0.5)},
+                           {"p90_cost_ratio", quantile(ratio, 0.9)},
+                           {"cases_with_ik", with_ik},
                            {"at_or_below_ik", with_ik ? double(at_or_below_ik) / with_ik : 0.0},
-                           {"median_ratio_to_ik", quantile(ik_ratio, 0.5)}, {"motions_rejected", rejected},
-                           {"improved", improved}, {"colliding_motions", colliding}, {"median_ms", quantile(ms, 0.5)}, {"p95_ms", quantile(ms, 0.95)}, {"median_cpu_ms", quantile(cpu_ms, 0.5)}, {"p95_cpu_ms", quantile(cpu_ms, 0.95)}};
+                           {"median_ratio_to_ik", quantile(ik_ratio, 0.5)},
+                           {"motions_rejected", rejected},
+                           {"improved", improved},
+                           {"colliding_motions", colliding},
+                           {"median_ms", quantile(ms, 0.5)},
+                           {"p95_ms", quantile(ms, 0.95)},
+                           {"median_cpu_ms", quantile(cpu_ms, 0.5)},
+                           {"p95_cpu_ms", quantile(cpu_ms, 0.95)}};
     }
   return out;
 }

@@ -8,9 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "roadmap/ik_baseline.h"
-#include "roadmap/planner.h"
-#include "roadmap/refine.h"
+#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/refine/refine.h"
+#include "roadmap/search/planner.h"
 
 namespace roadmap::bench {
 
@@ -19,8 +19,8 @@ struct RefineBenchOptions {
 };
 
 // Refines one answered case in both modes with each solver; the record of the case.
-nlohmann::json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult& answer,
-                          const IkResult* ik, const RefineBenchOptions& options);
+nlohmann::json refineCase(const Planner& planner, const PlanQuery& query, const PlanResult& answer, const IkResult* ik,
+                          const RefineBenchOptions& options);
 // Summary over the per-case records of a set.
 nlohmann::json refineSummary(const nlohmann::json& per_case, const RefineBenchOptions& options);
 

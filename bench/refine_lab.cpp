@@ -7,7 +7,7 @@
 
 #include "cases.h"
 #include "refine_figures.h"
-#include "roadmap/command_line.h"
+#include "roadmap/util/command_line.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -32,8 +32,12 @@ int main(int argc, char** argv) {
       json cubes = json::array(), spheres = json::array();
       for (const CubeKey& k : r.cube_path) cubes.push_back({k.x, k.y, k.z});
       for (const SphereSpec& s : c.spheres) spheres.push_back({s.center[0], s.center[1], s.center[2], s.radius});
-      out.push_back({{"start", c.start_id}, {"goal", {c.goal[0], c.goal[1], c.goal[2]}}, {"ids", r.path.roadmapIds()},
-                     {"cubes", cubes}, {"cost", r.cost}, {"spheres", spheres}});
+      out.push_back({{"start", c.start_id},
+                     {"goal", {c.goal[0], c.goal[1], c.goal[2]}},
+                     {"ids", r.path.roadmapIds()},
+                     {"cubes", cubes},
+                     {"cost", r.cost},
+                     {"spheres", spheres}});
       std::cerr << "." << std::flush;
     }
     std::ofstream(cl.str("save", "")) << out.dump();
@@ -58,8 +62,8 @@ int main(int argc, char** argv) {
     for (uint32_t id : c["ids"].get<std::vector<uint32_t>>()) r.path.waypoints.push_back({rm->lengths(id), id});
     for (const json& k : c["cubes"]) r.cube_path.push_back({k[0], k[1], k[2]});
     const ValidityChecker validity(rm->robot(), rm->record().disc, q.obstacles, 0.0);
-    IkResult ik = runIkBaseline(validity, rm->record().disc, rm->lengths(*q.start_id), q.goal_point, Metric::Angles,
-                                IkOptions{});
+    IkResult ik =
+        runIkBaseline(validity, rm->record().disc, rm->lengths(*q.start_id), q.goal_point, Metric::Angles, IkOptions{});
     per_case.push_back(refineCase(planner, q, r, &ik, opt));
   }
   std::cout << refineSummary(per_case, opt).dump(1) << "\n";

@@ -15,11 +15,11 @@ namespace roadmap::bench {
 
 namespace {
 
+using refine::dot;
 using refine::Lagrangian;
 using refine::PathProblem;
 using refine::SolveOptions;
 using refine::SolveReport;
-using refine::dot;
 using Clock = std::chrono::steady_clock;
 using Function = std::function<double(const std::vector<double>&, std::vector<double>&)>;
 
@@ -40,7 +40,8 @@ int minimizeLbfgs(const Function& f, std::vector<double>& x, int max_iterations,
       alpha[j] = dot(S[j], d) / dot(Y[j], S[j]);
       for (size_t i = 0; i < n; ++i) d[i] -= alpha[j] * Y[j][i];
     }
-    const double gamma = S.empty() ? 1.0 / std::max(1.0, std::sqrt(dot(g, g))) : dot(S.back(), Y.back()) / dot(Y.back(), Y.back());
+    const double gamma =
+        S.empty() ? 1.0 / std::max(1.0, std::sqrt(dot(g, g))) : dot(S.back(), Y.back()) / dot(Y.back(), Y.back());
     for (double& v : d) v *= gamma;
     for (size_t j = 0; j < S.size(); ++j) {
       double beta = dot(Y[j], d) / dot(Y[j], S[j]);
@@ -109,14 +110,12 @@ SolveReport solveNlopt(const PathProblem& problem, std::vector<double>& x, nlopt
   };
   using Objective = decltype(objective);
   using Constraints = decltype(constraints);
-  solver.set_min_objective(
-      [](unsigned n, const double* xv, double* grad, void* data) { return (*static_cast<Objective*>(data))(n, xv, grad); },
-      &objective);
-  solver.add_inequality_mconstraint(
-      [](unsigned mm, double* c, unsigned n, const double* xv, double* grad, void* data) {
-        (*static_cast<Constraints*>(data))(mm, c, n, xv, grad);
-      },
-      &constraints, std::vector<double>(m, opt.tolerance));
+  solver.set_min_objective([](unsigned n, const double* xv, double* grad,
+                              void* data) { return (*static_cast<Objective*>(data))(n, xv, grad); },
+                           &objective);
+  solver.add_inequality_mconstraint([](unsigned mm, double* c, unsigned n, const double* xv, double* grad,
+                                       void* data) { (*static_cast<Constraints*>(data))(mm, c, n, xv, grad); },
+                                    &constraints, std::vector<double>(m, opt.tolerance));
   solver.set_ftol_rel(opt.tolerance * 1e-3);
   solver.set_maxeval(opt.max_evaluations);
   double remaining = std::chrono::duration<double>(opt.deadline - Clock::now()).count();

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "roadmap/refine.h"
+#include "roadmap/refine/refine.h"
 
 namespace roadmap::bench {
 

@@ -8,9 +8,9 @@
 #include <cstring>
 #include <string>
 
+#include <map>
 #include "cases.h"
 #include "kd_relaxation.h"
-#include <map>
 
 using namespace roadmap;
 
@@ -57,7 +57,8 @@ Run relaxChain(std::vector<LayerPoints> layers, RelaxFn fn, const RelaxationCont
 }  // namespace
 
 int main(int argc, char** argv) {
-  // --data DIR [--cases N] [--seed S] [--metric angles|actuator] [--max-step K] [--methods old,tiled,allpairs] [--repeat R]
+  // --data DIR [--cases N] [--seed S] [--metric angles|actuator] [--max-step K] [--methods old,tiled,allpairs]
+  // [--repeat R]
   std::map<std::string, std::string> arg;
   for (int i = 1; i + 1 < argc; i += 2) arg[std::string(argv[i]).substr(2)] = argv[i + 1];
   struct {
@@ -70,7 +71,8 @@ int main(int argc, char** argv) {
   Planner planner(rm, nullptr);
   const size_t count = static_cast<size_t>(cl.integer("cases", 15, 1, 100000));
   const std::string methods = "," + cl.str("methods", "old,tiled") + ",";
-  auto cases = bench::drawCases(planner, count, cl.has("obstacles"), static_cast<uint64_t>(cl.integer("seed", 1, 0, 1 << 30)));
+  auto cases =
+      bench::drawCases(planner, count, cl.has("obstacles"), static_cast<uint64_t>(cl.integer("seed", 1, 0, 1 << 30)));
   RelaxationControl control;
   control.metric = cl.str("metric", "angles") == "actuator" ? Metric::Actuator : Metric::Angles;
   if (cl.has("max-step")) control.max_step = static_cast<int>(cl.integer("max-step", 2, 0, 64));
@@ -93,7 +95,8 @@ int main(int argc, char** argv) {
     uint64_t configs = 0, pairs = 0;
     for (size_t i = 0; i < res.cube_path.size(); ++i) {
       std::vector<uint32_t> ids;
-      if (i == 0) ids = {*q.start_id};
+      if (i == 0)
+        ids = {*q.start_id};
       else {
         IdSpan span = rm->configsIn(res.cube_path[i]);
         ids.assign(span.begin(), span.end());

@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <map>
 
+#include "roadmap/api/request.h"
+#include "roadmap/api/scene_store.h"
+#include "roadmap/pipeline/portfolio_plan.h"
+#include "roadmap/util/progress_bar.h"
 #include "summary.h"
-#include "roadmap/portfolio_plan.h"
-#include "roadmap/progress_bar.h"
-#include "roadmap/request.h"
-#include "roadmap/scene_store.h"
 
 namespace roadmap::bench {
 
@@ -90,12 +90,21 @@ json profileCase(const Planner& planner, const BenchCase& c, const ObstacleList&
   const PortfolioAnswer a = planPortfolio(planner, q, Deadline::afterMs(q.options.timeout_ms));
   json stages = json::array();
   for (const PortfolioAnswer::StageTime& st : a.stage_times)
-    stages.push_back({{"stage", stageName(st.stage)}, {"search_ms", st.search_ms}, {"refine_ms", st.refine_ms},
-                      {"edges_checked", st.stats.edges_checked}, {"edges_rejected", st.stats.edges_rejected},
-                      {"rounds", st.stats.rounds}, {"relaxations", st.stats.relaxations},
-                      {"configs", st.stats.configs}, {"purged", st.stats.purged}, {"layers", st.stats.layers}});
-  return {{"ms", a.ms}, {"stage", stageName(a.stage)}, {"lower_bound", a.lower_bound},
-          {"cost", a.path.cost}, {"stages", stages}};
+    stages.push_back({{"stage", stageName(st.stage)},
+                      {"search_ms", st.search_ms},
+                      {"refine_ms", st.refine_ms},
+                      {"edges_checked", st.stats.edges_checked},
+                      {"edges_rejected", st.stats.edges_rejected},
+                      {"rounds", st.stats.rounds},
+                      {"relaxations", st.stats.relaxations},
+                      {"configs", st.stats.configs},
+                      {"purged", st.stats.purged},
+                      {"layers", st.stats.layers}});
+  return {{"ms", a.ms},
+          {"stage", stageName(a.stage)},
+          {"lower_bound", a.lower_bound},
+          {"cost", a.path.cost},
+          {"stages", stages}};
 }
 
 json summarizeMode(const json& per_case, const std::string& mode, bool peer) {
@@ -122,11 +131,17 @@ json summarizeMode(const json& per_case, const std::string& mode, bool peer) {
   auto figures = [](const Summary& s) {
     return json{{"median_s", s.median}, {"p95_s", s.p95}, {"p99_s", s.p99}, {"max_s", s.max}, {"mean_s", s.mean}};
   };
-  json out = {{"cases", per_case.size()}, {"ok", ok}, {"no_path", no_path}, {"timeout", timeout},
-              {"deadline_hit", deadline_hit}, {"wall", figures(summarize(wall))}, {"cpu", figures(summarize(cpu))},
+  json out = {{"cases", per_case.size()},
+              {"ok", ok},
+              {"no_path", no_path},
+              {"timeout", timeout},
+              {"deadline_hit", deadline_hit},
+              {"wall", figures(summarize(wall))},
+              {"cpu", figures(summarize(cpu))},
               {"stages", stages}};
   if (peer)
-    out["vs_ompl"] = {{"both_ok", both}, {"share_ours_at_most_ompl", both ? static_cast<double>(at_most) / both : 0.0},
+    out["vs_ompl"] = {{"both_ok", both},
+                      {"share_ours_at_most_ompl", both ? static_cast<double>(at_most) / both : 0.0},
                       {"median_ompl_cost_over_ours", summarize(ratio).median}};
   return out;
 }
@@ -140,7 +155,9 @@ json summarizePeer(const json& per_case) {
     ok += rec["peer_status"] == "ok";
   }
   const Summary s = summarize(wall);
-  return {{"name", "ompl-rrtconnect+simplifier"}, {"ok", ok}, {"cases", wall.size()},
+  return {{"name", "ompl-rrtconnect+simplifier"},
+          {"ok", ok},
+          {"cases", wall.size()},
           {"wall", {{"median_s", s.median}, {"p95_s", s.p95}, {"p99_s", s.p99}, {"max_s", s.max}}}};
 }
 
@@ -173,22 +190,27 @@ json runSceneSet(const Planner& planner, std::shared_ptr<const Roadmap> roadmap,
       rec["profile"] = profileCase(planner, c, list, opt.timeout_ms);
     if (opt.peer) opt.peer(c, list, rec);
     per_case.push_back(rec);
-    bar.update("scene", static_cast<double>(i + 1) / cases.size(), std::to_string(i + 1) + "/" + std::to_string(cases.size()));
+    bar.update("scene", static_cast<double>(i + 1) / cases.size(),
+               std::to_string(i + 1) + "/" + std::to_string(cases.size()));
   }
-  json out = {{"obstacles", list.size()}, {"cloud_points", points}, {"upload", upload},
-              {"cases_drawn", "start: a uniformly drawn roadmap configuration, drawn again until free; goal: the tip "
-                              "of another such configuration in another cube"}};
+  json out = {{"obstacles", list.size()},
+              {"cloud_points", points},
+              {"upload", upload},
+              {"cases_drawn",
+               "start: a uniformly drawn roadmap configuration, drawn again until free; goal: the tip "
+               "of another such configuration in another cube"}};
   for (const char* mode : {"auto", "none"}) out[mode] = summarizeMode(per_case, mode, static_cast<bool>(opt.peer));
   if (opt.peer) out["ompl"] = summarizePeer(per_case);
   out["per_case"] = per_case;
   for (const char* mode : {"auto", "none"}) {
     const json& s = out[mode];
-    std::printf("scene %-4s cases %zu ok %zu no_path %zu timeout %zu deadline_hit %zu  wall median %.4f s p95 %.4f s "
-                "p99 %.4f s max %.4f s  cpu median %.4f s p95 %.4f s max %.4f s",
-                mode, s["cases"].get<size_t>(), s["ok"].get<size_t>(), s["no_path"].get<size_t>(),
-                s["timeout"].get<size_t>(), s["deadline_hit"].get<size_t>(), s["wall"]["median_s"].get<double>(),
-                s["wall"]["p95_s"].get<double>(), s["wall"]["p99_s"].get<double>(), s["wall"]["max_s"].get<double>(),
-                s["cpu"]["median_s"].get<double>(), s["cpu"]["p95_s"].get<double>(), s["cpu"]["max_s"].get<double>());
+    std::printf(
+        "scene %-4s cases %zu ok %zu no_path %zu timeout %zu deadline_hit %zu  wall median %.4f s p95 %.4f s "
+        "p99 %.4f s max %.4f s  cpu median %.4f s p95 %.4f s max %.4f s",
+        mode, s["cases"].get<size_t>(), s["ok"].get<size_t>(), s["no_path"].get<size_t>(), s["timeout"].get<size_t>(),
+        s["deadline_hit"].get<size_t>(), s["wall"]["median_s"].get<double>(), s["wall"]["p95_s"].get<double>(),
+        s["wall"]["p99_s"].get<double>(), s["wall"]["max_s"].get<double>(), s["cpu"]["median_s"].get<double>(),
+        s["cpu"]["p95_s"].get<double>(), s["cpu"]["max_s"].get<double>());
     if (s.contains("vs_ompl"))
       std::printf("  |  vs ompl: both ok %zu, ours <= ompl %.1f%%, ompl/ours median %.3f",
                   s["vs_ompl"]["both_ok"].get<size_t>(), 100 * s["vs_ompl"]["share_ours_at_most_ompl"].get<double>(),

@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
-#include "roadmap/engine.h"
+#include "roadmap/api/engine.h"
 
 namespace roadmap::bench {
 

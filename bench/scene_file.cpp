@@ -48,8 +48,9 @@ json readPcdFile(const std::string& path) {
   if (!in) throw std::invalid_argument("--scene: cannot read " + path);
   std::stringstream bytes;
   bytes << in.rdbuf();
-  return {{"pcd", {{"pose", {{"position", {0.0, 0.0, 0.0}}, {"orientation", {1.0, 0.0, 0.0, 0.0}}}},
-                   {"data", base64Of(bytes.str())}}},
+  return {{"pcd",
+           {{"pose", {{"position", {0.0, 0.0, 0.0}}, {"orientation", {1.0, 0.0, 0.0, 0.0}}}},
+            {"data", base64Of(bytes.str())}}},
           {"radius", 0.005}};
 }
 

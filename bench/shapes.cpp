@@ -3,8 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "roadmap/command_line.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/util/command_line.h"
 
 namespace roadmap::bench {
 
@@ -52,10 +52,14 @@ ObstacleKind parseObstacleKind(const std::string& name) {
 
 const char* kindName(ObstacleKind kind) {
   switch (kind) {
-    case ObstacleKind::Sphere: return "sphere";
-    case ObstacleKind::Box: return "box";
-    case ObstacleKind::Capsule: return "capsule";
-    case ObstacleKind::Points: return "points";
+    case ObstacleKind::Sphere:
+      return "sphere";
+    case ObstacleKind::Box:
+      return "box";
+    case ObstacleKind::Capsule:
+      return "capsule";
+    case ObstacleKind::Points:
+      return "points";
   }
   return "sphere";
 }
@@ -87,7 +91,9 @@ CaseObstacles caseObstacles(const BenchCase& c, ObstacleKind kind, size_t cloud_
       Eigen::Quaterniond q = randomRotation(rng);
       Eigen::Vector3d half = Eigen::Vector3d::Constant(R * std::cbrt(M_PI / 6));  // the sphere's volume
       out.list.push_back(std::make_shared<Box>(s.center, half, q));
-      out.json.push_back({{"type", "box"}, {"center", vec(s.center)}, {"half_extents", vec(half)},
+      out.json.push_back({{"type", "box"},
+                          {"center", vec(s.center)},
+                          {"half_extents", vec(half)},
                           {"rotation", {q.w(), q.x(), q.y(), q.z()}}});
     } else if (kind == ObstacleKind::Capsule) {
       // Radius 0.7 R and axis half-length h with pi r^2 2h + 4/3 pi r^3 = 4/3 pi R^3.

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
-#include "roadmap/distance_field.h"
+#include "roadmap/collision/distance_field.h"
 
 namespace roadmap::bench {
 
@@ -17,10 +17,10 @@ ObstacleKind parseObstacleKind(const std::string& name);  // throws std::invalid
 const char* kindName(ObstacleKind kind);
 
 struct CaseObstacles {
-  ObstacleList list;     // for the planner in process
-  nlohmann::json json;   // the same obstacles as a request's "obstacles" array
-  size_t points = 0;     // cloud points in all
-  std::string scene;     // over HTTP: an uploaded scene the requests name instead of `json`
+  ObstacleList list;    // for the planner in process
+  nlohmann::json json;  // the same obstacles as a request's "obstacles" array
+  size_t points = 0;    // cloud points in all
+  std::string scene;    // over HTTP: an uploaded scene the requests name instead of `json`
 };
 
 // cloud_points 0: 2,000 points per sphere, each point's radius the sampling spacing;

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cases.h"
-#include "roadmap/command_line.h"
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
+#include "roadmap/util/command_line.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -68,9 +68,14 @@ json runSet(const Planner& planner, bool obstacles, size_t count, uint64_t seed,
     reduced += m.corners_reduced > 0;
     not_clear += !m.clearance.clear;
   }
-  return {{"answers", ratio.size()},        {"waypoints", summary(waypoints)},   {"duration_s", summary(duration)},
-          {"duration_over_lower_bound", summary(ratio)}, {"stop_at_corners_over_blended", summary(stop_ratio)},
-          {"compute_ms", summary(ms)},      {"answers_with_reduced_blends", reduced}, {"answers_not_clear", not_clear}};
+  return {{"answers", ratio.size()},
+          {"waypoints", summary(waypoints)},
+          {"duration_s", summary(duration)},
+          {"duration_over_lower_bound", summary(ratio)},
+          {"stop_at_corners_over_blended", summary(stop_ratio)},
+          {"compute_ms", summary(ms)},
+          {"answers_with_reduced_blends", reduced},
+          {"answers_not_clear", not_clear}};
 }
 
 }  // namespace
@@ -81,8 +86,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "cases", "seed", "velocity", "acceleration", "dt", "tolerance", "arm-radius",
-                                "json"}, {});
+    CommandLine cl(argc, argv,
+                   {"data", "cases", "seed", "velocity", "acceleration", "dt", "tolerance", "arm-radius", "json"}, {});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     TrajectoryLimits limits;
     limits.max_velocity.setConstant(cl.number("velocity", 0.01, 1e-6, 10));
@@ -95,9 +100,14 @@ int main(int argc, char** argv) {
     auto rm = Roadmap::openNewest(cl.str("data", ""), OpenOptions{});
     ThreadPool pool(0);
     Planner planner(rm, &pool);
-    json report = {{"roadmap", rm->id()}, {"cases", cases}, {"seed", seed},
-                   {"limits", {{"max_velocity", limits.max_velocity[0]}, {"max_acceleration", limits.max_acceleration[0]},
-                               {"dt", limits.dt}, {"path_tolerance", limits.path_tolerance}}}};
+    json report = {{"roadmap", rm->id()},
+                   {"cases", cases},
+                   {"seed", seed},
+                   {"limits",
+                    {{"max_velocity", limits.max_velocity[0]},
+                     {"max_acceleration", limits.max_acceleration[0]},
+                     {"dt", limits.dt},
+                     {"path_tolerance", limits.path_tolerance}}}};
     for (bool obstacles : {false, true})
       report[obstacles ? "obstacles" : "no_obstacles"] = runSet(planner, obstacles, cases, seed, limits, arm_radius);
     std::cout << report.dump(2) << "\n";

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <iostream>
 
-#include "roadmap/command_line.h"
+#include "roadmap/util/command_line.h"
 
 namespace roadmap {
 
@@ -12,7 +12,11 @@ uint64_t parseBytes(const std::string& flag, const std::string& text) {
   char* end = nullptr;
   const double value = std::strtod(text.c_str(), &end);
   const std::string unit = end ? std::string(end) : "";
-  const double scale = unit.empty() ? 1 : unit == "K" ? 1024.0 : unit == "M" ? 1024.0 * 1024 : unit == "G" ? 1024.0 * 1024 * 1024 : -1;
+  const double scale = unit.empty()  ? 1
+                       : unit == "K" ? 1024.0
+                       : unit == "M" ? 1024.0 * 1024
+                       : unit == "G" ? 1024.0 * 1024 * 1024
+                                     : -1;
   if (text.empty() || end == text.c_str() || scale < 0 || !(value > 0) || value * scale > 1e18)
     throw UsageError(flag + " must be a positive number of bytes, with an optional K, M or G");
   return static_cast<uint64_t>(value * scale);

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string>
 
-#include "roadmap/batch.h"
+#include "roadmap/store/batch.h"
 
 namespace roadmap {
 

@@ -8,13 +8,13 @@
 #include <optional>
 
 #include "batch_report.h"
-#include "roadmap/batch.h"
-#include "roadmap/builder.h"
-#include "roadmap/command_line.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/maintenance.h"
-#include "roadmap/progress_bar.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/batch.h"
+#include "roadmap/store/builder.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/store/maintenance.h"
+#include "roadmap/util/command_line.h"
+#include "roadmap/util/progress_bar.h"
 
 namespace roadmap {
 namespace {
@@ -63,10 +63,17 @@ int listStore(const std::string& store, bool as_json) {
   for (const RoadmapRecord& r : Catalog(store, false).list()) {
     uint64_t bytes = 0;
     for (const ShardRecord& s : r.shards) bytes += s.bytes;
-    rows.push_back({{"id", r.id}, {"robot", r.robot_name}, {"status", r.status}, {"created_at", r.created_at},
-                    {"completed_at", r.completed_at}, {"fingerprint", r.fingerprint},
-                    {"samples_per_actuator", r.disc.samples_per_actuator}, {"cube_size", r.disc.cube_size},
-                    {"configurations", r.configurations}, {"shards", r.shards.size()}, {"bytes", bytes},
+    rows.push_back({{"id", r.id},
+                    {"robot", r.robot_name},
+                    {"status", r.status},
+                    {"created_at", r.created_at},
+                    {"completed_at", r.completed_at},
+                    {"fingerprint", r.fingerprint},
+                    {"samples_per_actuator", r.disc.samples_per_actuator},
+                    {"cube_size", r.disc.cube_size},
+                    {"configurations", r.configurations},
+                    {"shards", r.shards.size()},
+                    {"bytes", bytes},
                     {"on_disk", ::access((store + "/" + r.directory).c_str(), F_OK) == 0}});
   }
   if (as_json) {
@@ -77,10 +84,9 @@ int listStore(const std::string& store, bool as_json) {
               "configs", "MB");
   for (const auto& r : rows)
     std::printf("%-32s %-16s %-9s %-24s %-16s %12llu %10.1f\n", r["id"].get<std::string>().c_str(),
-                r["robot"].get<std::string>().c_str(),
-                r["status"].get<std::string>().c_str(), r["completed_at"].get<std::string>().c_str(),
-                r["fingerprint"].get<std::string>().c_str(), r["configurations"].get<unsigned long long>(),
-                r["bytes"].get<double>() / 1e6);
+                r["robot"].get<std::string>().c_str(), r["status"].get<std::string>().c_str(),
+                r["completed_at"].get<std::string>().c_str(), r["fingerprint"].get<std::string>().c_str(),
+                r["configurations"].get<unsigned long long>(), r["bytes"].get<double>() / 1e6);
   return 0;
 }
 
@@ -132,7 +138,8 @@ int setDefault(const std::string& store, const std::string& name) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("--set-default: ") + e.what());
   }
-  StoreBuildLock lock(store, [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); });
+  StoreBuildLock lock(store,
+                      [](const std::string& note) { std::fprintf(stderr, "roadmap-build: %s\n", note.c_str()); });
   Catalog catalog(store, true);
   if (!catalog.robot(name)) throw UsageError("--set-default: the store has no robot " + name);
   catalog.setDefaultRobot(name);
@@ -157,8 +164,8 @@ BuildOptions buildOptionsOf(const CommandLine& cl) {
   opt.robot = robot.robot;
   opt.disc = robot.disc;
   opt.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-  opt.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
-                                                   1ll << 32));
+  opt.shard_ids =
+      static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1, 1ll << 32));
   return opt;
 }
 
@@ -243,8 +250,8 @@ int main(int argc, char** argv) {
       b.jobs = static_cast<int>(cl.integer("jobs", 1, 1, 256));
       if (cl.has("memory-budget")) b.memory_budget = parseBytes("--memory-budget", cl.str("memory-budget", ""));
       b.threads = static_cast<int>(cl.integer("threads", 0, 0, 1024));
-      b.shard_ids = static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1,
-                                                     1ll << 32));
+      b.shard_ids =
+          static_cast<uint64_t>(cl.integer("shard-ids", static_cast<long long>(kDefaultShardIds), 1, 1ll << 32));
       b.keep = keep;
       b.report = [](const std::string& line) { std::fprintf(stderr, "roadmap-build: %s\n", line.c_str()); };
       return reportBatch(runBatch(b), b.store_dir, cl.has("json"), cl.str("summary", ""));

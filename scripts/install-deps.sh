@@ -12,10 +12,11 @@ build_packages=(build-essential cmake pkg-config
   libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libcli11-dev
   libnanoflann-dev libompl-dev libglpk-dev libnlopt-cxx-dev)
 # The container test (tests/container/) also needs docker.io and debootstrap; the manifest test python3-yaml;
-# the fuzz targets (scripts/fuzz.sh) clang with libFuzzer and the sanitizer runtimes, llvm-14 the symbolizer.
+# the fuzz targets (scripts/fuzz.sh) clang with libFuzzer and the sanitizer runtimes, llvm-14 the symbolizer;
+# the style checks clang-format and clang-tidy (14).
 test_packages=(python3-matplotlib sqlite3 curl iproute2 nginx-light python3 python3-jsonschema python3-yaml
   python3-pip python3-setuptools python3-wheel python3-venv chromium docker.io debootstrap
-  clang-14 libclang-rt-14-dev llvm-14)
+  clang-14 libclang-rt-14-dev llvm-14 clang-format-14 clang-tidy-14)
 npm_dirs=(web tests/browser)
 if [ "${1:-}" = --build-only ]; then
   test_packages=() npm_dirs=(web)

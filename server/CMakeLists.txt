@@ -1,5 +1,5 @@
 # Everything of the server but its two mains: the HTTP adapter, the route table, the robots' registry,
-# admission, metrics and the viewer's files. Its public headers are under include/roadmap_server/; nothing reaches them
+# admission, metrics and the viewer's files. Its public headers are under include/roadmap/server/; nothing reaches them
 # but through linking roadmap_server (tests/layering/ proves the api layer cannot).
 add_library(roadmap_server STATIC query_server.cpp access.cpp metrics.cpp routes.cpp http_status.cpp admission.cpp static_files.cpp
   connection_watch.cpp robot_registry.cpp store_robots.cpp)

@@ -1,4 +1,4 @@
-#include "roadmap_server/access.h"
+#include "roadmap/server/access.h"
 
 #include <sys/stat.h>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "roadmap/robot.h"
+#include "roadmap/model/robot.h"
 
 namespace roadmap::server {
 
@@ -41,9 +41,12 @@ unsigned scopesOf(const std::string& list) {
   for (;;) {
     const size_t comma = list.find(',', begin);
     const std::string s = list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
-    if (s == "read") scopes |= kRead;
-    else if (s == "write") scopes |= kWrite;
-    else return 0;
+    if (s == "read")
+      scopes |= kRead;
+    else if (s == "write")
+      scopes |= kWrite;
+    else
+      return 0;
     if (comma == std::string::npos) return scopes;
     begin = comma + 1;
   }
@@ -77,12 +80,12 @@ TokenTable parseTokenFile(const std::string& text, const std::string& where) {
     if (f.empty()) continue;
     if (f.size() != 3)
       fail("expected TOKEN CLIENT SCOPES, found " + std::to_string(f.size()) + " field" + (f.size() == 1 ? "" : "s"));
-    if (!tokenChars(f[0]))
-      fail("the token holds a character other than A-Z, a-z, 0-9 and - . _ ~ + / =");
+    if (!tokenChars(f[0])) fail("the token holds a character other than A-Z, a-z, 0-9 and - . _ ~ + / =");
     if (f[0].size() < kMinTokenLength)
-      fail("the token has " + std::to_string(f[0].size()) + " characters, at least " +
-           std::to_string(kMinTokenLength) + " are required");
-    if (f[0].size() > kMaxTokenLength) fail("the token has more than " + std::to_string(kMaxTokenLength) + " characters");
+      fail("the token has " + std::to_string(f[0].size()) + " characters, at least " + std::to_string(kMinTokenLength) +
+           " are required");
+    if (f[0].size() > kMaxTokenLength)
+      fail("the token has more than " + std::to_string(kMaxTokenLength) + " characters");
     if (!isValidRobotName(f[1]))
       fail("the client name is not 1 to 64 of a-z, 0-9, _ and -, starting with a letter or digit");
     const unsigned scopes = scopesOf(f[2]);
@@ -118,8 +121,9 @@ AccessControl::AccessControl(std::string path, size_t max_writers)
 std::shared_ptr<const TokenTable> AccessControl::load() const {
   auto t = std::make_shared<const TokenTable>(loadTokenFile(path_));
   if (t->writers.size() > max_writers_)
-    throw TokenFileError(path_ + ": " + std::to_string(t->writers.size()) + " clients may write, more than --max-scenes " +
-                         std::to_string(max_writers_) + " (each has a share of at least one scene)");
+    throw TokenFileError(path_ + ": " + std::to_string(t->writers.size()) +
+                         " clients may write, more than --max-scenes " + std::to_string(max_writers_) +
+                         " (each has a share of at least one scene)");
   return t;
 }
 

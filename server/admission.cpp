@@ -1,4 +1,4 @@
-#include "roadmap_server/admission.h"
+#include "roadmap/server/admission.h"
 
 #include <algorithm>
 #include <sstream>
@@ -9,7 +9,9 @@ const std::vector<double> kWaitBuckets = {0.001, 0.005, 0.01, 0.05, 0.1, 0.25, 0
 }
 
 Admission::Admission(int max_in_flight, int max_queue, std::chrono::milliseconds queue_timeout)
-    : max_in_flight_(max_in_flight), max_queue_(max_queue), queue_timeout_(queue_timeout),
+    : max_in_flight_(max_in_flight),
+      max_queue_(max_queue),
+      queue_timeout_(queue_timeout),
       wait_counts_(kWaitBuckets.size(), 0) {}
 
 Admission::Outcome Admission::acquire(double* waited_s, const Deadline& bound) {
@@ -113,10 +115,14 @@ std::string Admission::render() const {
 std::optional<std::string> BatchSlots::acquire(const Deadline& bound) {
   double waited = 0;
   switch (a_.acquire(&waited, bound)) {
-    case Admission::Outcome::admitted: return std::nullopt;
-    case Admission::Outcome::queue_full: return std::string("the wait queue is full; retry later");
-    case Admission::Outcome::gave_up: return std::string("stopped waiting for a slot");
-    case Admission::Outcome::wait_expired: break;
+    case Admission::Outcome::admitted:
+      return std::nullopt;
+    case Admission::Outcome::queue_full:
+      return std::string("the wait queue is full; retry later");
+    case Admission::Outcome::gave_up:
+      return std::string("stopped waiting for a slot");
+    case Admission::Outcome::wait_expired:
+      break;
   }
   return "waited " + std::to_string(a_.queueTimeout().count()) + " ms in the queue without a free slot; retry later";
 }

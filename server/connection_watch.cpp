@@ -1,4 +1,4 @@
-#include "roadmap_server/connection_watch.h"
+#include "roadmap/server/connection_watch.h"
 
 #include <arpa/inet.h>
 #include <dirent.h>

@@ -5,21 +5,21 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <iostream>
 #include <stdexcept>
 #include <string>
-#include <iostream>
 #include <thread>
 
-#include "roadmap_server/query_server.h"
-#include "roadmap/command_line.h"
+#include "roadmap/server/query_server.h"
+#include "roadmap/util/command_line.h"
 
 namespace {
 using roadmap::CommandLine;
 using roadmap::UsageError;
+using roadmap::server::defaultWebDir;
 using roadmap::server::QueryServer;
 using roadmap::server::ServerConfig;
 using roadmap::server::StaticFiles;
-using roadmap::server::defaultWebDir;
 
 const char* kUsage =
     "usage: roadmap-server --data DIR [--host 127.0.0.1] [--port 8080] [--threads N] [options]\n"
@@ -116,8 +116,7 @@ ServerConfig configOf(const CommandLine& cl, const char* argv0) {
   if (cl.has("auth-tokens") && c.auth_tokens.empty()) throw UsageError("--auth-tokens needs a file");
   c.auth_health = cl.has("auth-health");
   if (c.auth_health && c.auth_tokens.empty()) throw UsageError("--auth-health needs --auth-tokens FILE");
-  if (c.limits.default_timeout_ms > c.limits.max_timeout_ms)
-    throw UsageError("--timeout-ms exceeds --max-timeout-ms");
+  if (c.limits.default_timeout_ms > c.limits.max_timeout_ms) throw UsageError("--timeout-ms exceeds --max-timeout-ms");
   return c;
 }
 
@@ -148,7 +147,8 @@ void handleSignals(QueryServer& server, sigset_t signals) {
                        e.what());
         }
       } else {
-        std::fprintf(stderr, "roadmap-server: %s: draining in-flight requests\n", sig == SIGTERM ? "SIGTERM" : "SIGINT");
+        std::fprintf(stderr, "roadmap-server: %s: draining in-flight requests\n",
+                     sig == SIGTERM ? "SIGTERM" : "SIGINT");
         server.stop();
         return;
       }
@@ -167,9 +167,38 @@ int main(int argc, char** argv) {
       return 0;
     }
     CommandLine cl(argc, argv,
-                   {"data", "host", "port", "threads", "http-threads", "max-in-flight", "max-queue", "queue-timeout-ms", "max-batch", "max-batch-ms", "max-batch-points", "max-body", "max-obstacles",
-                    "max-points", "field-voxel", "field-bytes", "max-scene-points", "max-scene-obstacles", "max-scene-body", "max-depth-pixels", "scene-budget-mb", "max-scenes", "max-depth", "max-parsed-mb", "timeout-ms", "max-timeout-ms", "read-timeout", "write-timeout",
-                    "keep-alive-timeout", "port-file", "web", "auth-tokens"},
+                   {"data",
+                    "host",
+                    "port",
+                    "threads",
+                    "http-threads",
+                    "max-in-flight",
+                    "max-queue",
+                    "queue-timeout-ms",
+                    "max-batch",
+                    "max-batch-ms",
+                    "max-batch-points",
+                    "max-body",
+                    "max-obstacles",
+                    "max-points",
+                    "field-voxel",
+                    "field-bytes",
+                    "max-scene-points",
+                    "max-scene-obstacles",
+                    "max-scene-body",
+                    "max-depth-pixels",
+                    "scene-budget-mb",
+                    "max-scenes",
+                    "max-depth",
+                    "max-parsed-mb",
+                    "timeout-ms",
+                    "max-timeout-ms",
+                    "read-timeout",
+                    "write-timeout",
+                    "keep-alive-timeout",
+                    "port-file",
+                    "web",
+                    "auth-tokens"},
                    {"no-verify", "auth-health"});
     ServerConfig c = configOf(cl, argv[0]);
     // A query runs on whichever HTTP thread took it; glibc would give each thread its own malloc arena and
@@ -189,7 +218,8 @@ int main(int argc, char** argv) {
     QueryServer server(c);
     int port = server.bind();
     std::fprintf(stderr, "roadmap-server: listening on %s:%d, loading %s\n", c.host.c_str(), port, c.data_dir.c_str());
-    std::fprintf(stderr, "roadmap-server: viewer %s\n", c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
+    std::fprintf(stderr, "roadmap-server: viewer %s\n",
+                 c.web_dir.empty() ? "not installed (no web directory)" : ("at / from " + c.web_dir).c_str());
     std::fprintf(stderr, "roadmap-server: %s\n", server.describeAccess().c_str());
     if (cl.has("port-file")) writePortFile(cl.str("port-file", ""), port);
     loadInBackground(server);

@@ -1,4 +1,4 @@
-#include "roadmap_server/metrics.h"
+#include "roadmap/server/metrics.h"
 
 #include <sstream>
 

@@ -3,17 +3,17 @@
 #include <iostream>
 #include <iterator>
 
-#include "roadmap/command_line.h"
-#include "roadmap/engine.h"
-#include "roadmap/text.h"
-#include "roadmap_server/routes.h"
-#include "roadmap_server/store_robots.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/server/routes.h"
+#include "roadmap/server/store_robots.h"
+#include "roadmap/util/command_line.h"
+#include "roadmap/util/text.h"
 
 namespace {
 
 // The newest complete roadmap of `robot` ("": the store's default robot), or the server's error for it.
 std::shared_ptr<const roadmap::Roadmap> openRobot(const std::string& store, std::string robot,
-                                                   const roadmap::OpenOptions& open) {
+                                                  const roadmap::OpenOptions& open) {
   using namespace roadmap;
   if (robot.empty()) robot = server::readStoreRobots(store).default_robot;
   if (!isValidRobotName(robot))
@@ -23,7 +23,8 @@ std::shared_ptr<const roadmap::Roadmap> openRobot(const std::string& store, std:
   if (!newest) {
     for (const server::StoreRobot& r : server::readStoreRobots(store).robots)
       if (r.name == robot)
-        throw RequestError(ErrorCode::RobotUnready, "robot " + robot + " is unready: no complete roadmap for this robot in the store");
+        throw RequestError(ErrorCode::RobotUnready,
+                           "robot " + robot + " is unready: no complete roadmap for this robot in the store");
     throw RequestError(ErrorCode::RobotNotFound, "the store holds no robot named " + robot);
   }
   try {
@@ -46,7 +47,7 @@ const char* kUsage =
     "  reads the request JSON on stdin (not for roadmap) and prints the answer body the server's\n"
     "  route would give; exit status 0 for an answer, 1 for an error answer (the server's error\n"
     "  body, also for a store found damaged while answering), 2 for a bad command line.\n";
-}
+}  // namespace
 
 int main(int argc, char** argv) {
   using namespace roadmap;
@@ -55,7 +56,8 @@ int main(int argc, char** argv) {
       std::cout << kUsage;
       return 0;
     }
-    CommandLine cl(argc, argv, {"data", "robot", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"},
+    CommandLine cl(argc, argv,
+                   {"data", "robot", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"},
                    {"no-verify"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const server::Route* route = server::findToolRoute(cl.str("endpoint", "plan"));
@@ -71,7 +73,8 @@ int main(int argc, char** argv) {
     nlohmann::json answer;
     int status = 0;
     try {
-      std::shared_ptr<const Roadmap> rm = openRobot(cl.str("data", ""), cl.has("robot") ? cl.str("robot", "") : "", open);
+      std::shared_ptr<const Roadmap> rm =
+          openRobot(cl.str("data", ""), cl.has("robot") ? cl.str("robot", "") : "", open);
       ThreadPool pool(threads);
       Engine engine(rm, &pool, limits);
       const RequestBounds bounds;  // the request arrives now: its deadline counts from here

@@ -1,4 +1,4 @@
-#include "roadmap_server/query_server.h"
+#include "roadmap/server/query_server.h"
 
 #include <httplib.h>
 
@@ -12,10 +12,10 @@
 #include <cstdio>
 #include <cstring>
 
-#include "roadmap_server/http_status.h"
-#include "roadmap/clock.h"
-#include "roadmap/text.h"
-#include "roadmap_server/routes.h"
+#include "roadmap/server/http_status.h"
+#include "roadmap/server/routes.h"
+#include "roadmap/util/clock.h"
+#include "roadmap/util/text.h"
 
 namespace roadmap::server {
 namespace {
@@ -86,12 +86,16 @@ static OpenOptions openOptions(const ServerConfig& c) {
 }
 
 QueryServer::QueryServer(ServerConfig config)
-    : config_(std::move(config)), http_(std::make_unique<httplib::Server>()), pool_(config_.planner_threads),
+    : config_(std::move(config)),
+      http_(std::make_unique<httplib::Server>()),
+      pool_(config_.planner_threads),
       scenes_(std::make_shared<SceneStore>(config_.scenes)),
       robots_(config_.data_dir, openOptions(config_), &pool_, config_.limits, scenes_),
       admission_(config_.max_in_flight, config_.max_queue, std::chrono::milliseconds(config_.queue_timeout_ms)),
-      started_(Clock::now()), static_files_(config_.web_dir),
-      access_(config_.auth_tokens.empty() ? AccessControl() : AccessControl(config_.auth_tokens, config_.scenes.max_scenes)) {
+      started_(Clock::now()),
+      static_files_(config_.web_dir),
+      access_(config_.auth_tokens.empty() ? AccessControl()
+                                          : AccessControl(config_.auth_tokens, config_.scenes.max_scenes)) {
   if (config_.http_threads <= 0) config_.http_threads = config_.max_in_flight + config_.max_queue + 16;
   if (access_.enabled()) scenes_->divideAmong(access_.table()->writers);
   installRoutes();
@@ -178,8 +182,10 @@ void QueryServer::installRoutes() {
   // Every path the header checks let through has a route (routeOf); one handler per method finds it,
   // so robot prefixes and the viewer's files need no pattern of their own.
   const BodyReader no_body = [] { return std::string(); };
-  http_->Get("/.*", [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
-  http_->Delete("/.*", [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
+  http_->Get("/.*",
+             [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
+  http_->Delete("/.*",
+                [this, no_body](const httplib::Request& req, httplib::Response& res) { dispatch(req, res, no_body); });
   // Bodies are read by the handler, after admission (readBody): a query waiting for a slot holds none. A body
   // left unread (a refusal) is read to its end and dropped, so that a request pipelined behind it is read
   // from its own first byte.
@@ -206,13 +212,20 @@ void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res, 
   const RouteMatch match = routeOf(req.path);
   if (!match.route) return replyError(res, ErrorCode::NotFound, "no such endpoint: " + printable(req.path));
   switch (match.route->responder) {
-    case Responder::Engine: return answer(match, req, res, body);
-    case Responder::Health: return health(match, res);
-    case Responder::Metrics: return metrics(res);
-    case Responder::Batch: return batch(match, req, res, body);
-    case Responder::Static: return serveStatic(req, res);
-    case Responder::Robots: return listRobots(res);
-    case Responder::Scenes: return scenes(match, req, res, body);
+    case Responder::Engine:
+      return answer(match, req, res, body);
+    case Responder::Health:
+      return health(match, res);
+    case Responder::Metrics:
+      return metrics(res);
+    case Responder::Batch:
+      return batch(match, req, res, body);
+    case Responder::Static:
+      return serveStatic(req, res);
+    case Responder::Robots:
+      return listRobots(res);
+    case Responder::Scenes:
+      return scenes(match, req, res, body);
   }
 }
 
@@ -343,7 +356,8 @@ bool QueryServer::refuseBody(const httplib::Request& req, httplib::Response& res
     return true;
   }
   if (raw && req.get_header_value(kSceneSource).size() > kMaxSceneSourceBytes) {
-    replyError(res, ErrorCode::InvalidHeader, "Scene-Source holds more than " + std::to_string(kMaxSceneSourceBytes) + " bytes");
+    replyError(res, ErrorCode::InvalidHeader,
+               "Scene-Source holds more than " + std::to_string(kMaxSceneSourceBytes) + " bytes");
     return true;
   }
   if (!req.has_header("Content-Length")) {
@@ -382,8 +396,7 @@ void QueryServer::installErrorHandlers() {
       if (ep) std::rethrow_exception(ep);
     } catch (const std::exception& e) {
       what = e.what();
-    } catch (...) {
-    }
+    } catch (...) {}
     std::fprintf(stderr, "roadmap-server: internal error on %s %s: %s\n", printable(req.method).c_str(),
                  printable(req.path).c_str(), printable(what).c_str());
     replyError(res, ErrorCode::Internal, "internal error; see the server log");
@@ -424,7 +437,9 @@ void QueryServer::health(const RouteMatch& match, httplib::Response& res) const 
   const bool healthy = robot && robot->ready && (match.prefixed || robot->mapped);
   const bool unready = robot && !robot->ready && !robot->loading;
   json body = {{"ready", healthy},
-               {"status", healthy ? "ok" : unready ? "unready" : "loading"},
+               {"status", healthy   ? "ok"
+                          : unready ? "unready"
+                                    : "loading"},
                {"roadmap", robot && robot->roadmap ? json(robot->roadmap->id) : json(nullptr)},
                {"in_flight", admission_.inFlight()},
                {"queued", admission_.queued()},
@@ -463,10 +478,14 @@ void QueryServer::metrics(httplib::Response& res) const {
   for (const RobotStatus& r : robots)
     if (r.is_default && r.mapped) default_roadmap = r.roadmap->id;
   const std::string scenes =
-      "# HELP roadmap_scene_bytes Memory of the uploaded scenes (docs/spec.md 12.2).\n# TYPE roadmap_scene_bytes gauge\n"
-      "roadmap_scene_bytes " + std::to_string(scenes_->bytes()) + "\n"
+      "# HELP roadmap_scene_bytes Memory of the uploaded scenes (docs/spec.md 12.2).\n# TYPE roadmap_scene_bytes "
+      "gauge\n"
+      "roadmap_scene_bytes " +
+      std::to_string(scenes_->bytes()) +
+      "\n"
       "# HELP roadmap_scenes_dropped_total Scenes dropped to keep the scene budget.\n"
-      "# TYPE roadmap_scenes_dropped_total counter\nroadmap_scenes_dropped_total " + std::to_string(scenes_->dropped()) + "\n";
+      "# TYPE roadmap_scenes_dropped_total counter\nroadmap_scenes_dropped_total " +
+      std::to_string(scenes_->dropped()) + "\n";
   res.set_content(metrics_.render(default_roadmap, admission_.inFlight()) + Metrics::renderRobots(robots) +
                       admission_.render() + scenes,
                   "text/plain; version=0.0.4");
@@ -495,8 +514,9 @@ AdmissionSlot QueryServer::admit(httplib::Response& res, const Deadline& bound) 
                      " waiting (the queue is full); retry later");
       break;
     case Admission::Outcome::wait_expired:
-      replyError(res, ErrorCode::Overloaded,
-                 "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
+      replyError(
+          res, ErrorCode::Overloaded,
+          "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
       break;
     case Admission::Outcome::gave_up:
       replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
@@ -531,7 +551,8 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
     json request = parseRequestBody(body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     reply(res, 200, ((*eng).*route.call)(request, bounds));
   } catch (const RequestError& e) {
-    if (e.code == ErrorCode::StoreDamaged) std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
+    if (e.code == ErrorCode::StoreDamaged)
+      std::fprintf(stderr, "roadmap-server: %s\n", printable(e.what(), 1000).c_str());
     replyError(res, e.code, e.what());
   }
 }
@@ -562,8 +583,10 @@ constexpr size_t kMaxSamplePoints = 100000;
 static size_t samplePointsOf(const httplib::Request& req) {
   if (!req.has_param("points")) return 0;
   const std::string n = req.get_param_value("points");
-  if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos || std::stoul(n) > kMaxSamplePoints)
-    throw RequestError(ErrorCode::InvalidField, "points must be an integer in [0, " + std::to_string(kMaxSamplePoints) + "]");
+  if (n.empty() || n.size() > 6 || n.find_first_not_of("0123456789") != std::string::npos ||
+      std::stoul(n) > kMaxSamplePoints)
+    throw RequestError(ErrorCode::InvalidField,
+                       "points must be an integer in [0, " + std::to_string(kMaxSamplePoints) + "]");
   return std::stoul(n);
 }
 

@@ -1,11 +1,11 @@
-#include "roadmap_server/robot_registry.h"
+#include "roadmap/server/robot_registry.h"
 
 #include <sys/stat.h>
 
 #include <stdexcept>
 
-#include "roadmap_server/routes.h"
-#include "roadmap_server/store_robots.h"
+#include "roadmap/server/routes.h"
+#include "roadmap/server/store_robots.h"
 
 namespace roadmap::server {
 
@@ -28,12 +28,12 @@ namespace {
 RobotRegistry::FileCheck checkFiles(const std::string& store_dir, const RoadmapRecord& r) {
   for (const ShardRecord& s : r.shards) {
     const std::string name = r.directory + "/" + s.file_name;
-    struct stat st{};
+    struct stat st {};
     if (::stat((store_dir + "/" + name).c_str(), &st) != 0)
       return {false, "roadmap " + r.id + ": its file " + name + " is missing from the store"};
     if (static_cast<uint64_t>(st.st_size) != s.bytes)
       return {true, "roadmap " + r.id + ": its file " + name + " is " + std::to_string(st.st_size) +
-                               " bytes, the catalog records " + std::to_string(s.bytes)};
+                        " bytes, the catalog records " + std::to_string(s.bytes)};
   }
   return {};
 }
@@ -117,8 +117,10 @@ std::vector<std::string> RobotRegistry::refresh() {
       const bool in_use = e->engine || !e->failure.empty();
       e->newest = r.newest;
       e->failure.clear();
-      if (!r.newest) e->failure = "no complete roadmap for this robot in the store";
-      else if (in_use && (!e->engine || e->engine->roadmap().id() != r.newest->id)) to_map.push_back(e);
+      if (!r.newest)
+        e->failure = "no complete roadmap for this robot in the store";
+      else if (in_use && (!e->engine || e->engine->roadmap().id() != r.newest->id))
+        to_map.push_back(e);
       next[r.name] = e;
     }
     for (const auto& [name, e] : entries_)
@@ -143,8 +145,7 @@ std::vector<std::string> RobotRegistry::refresh() {
       log.push_back("robot " + e->name + ": " +
                     (before.empty() ? "serving roadmap " : "switched from roadmap " + before + " to ") + record->id);
     else
-      log.push_back("robot " + e->name + ": " + failure +
-                    (before.empty() ? "" : "; still serving roadmap " + before));
+      log.push_back("robot " + e->name + ": " + failure + (before.empty() ? "" : "; still serving roadmap " + before));
   }
   return log;
 }
@@ -159,14 +160,16 @@ std::shared_ptr<const Engine> RobotRegistry::engine(const std::string& name) {
     e = find(name);
     if (!e) throw RequestError(ErrorCode::RobotNotFound, "the store holds no robot named " + name);
     if (e->engine) return e->engine;
-    if (!e->failure.empty()) throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
+    if (!e->failure.empty())
+      throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
   }
   std::lock_guard<std::mutex> loading(e->load_mu);  // requests for a robot being mapped wait here
   std::optional<RoadmapRecord> record;
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (e->engine) return e->engine;
-    if (!e->failure.empty()) throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
+    if (!e->failure.empty())
+      throw RequestError(ErrorCode::RobotUnready, "robot " + e->name + " is unready: " + e->failure);
     record = e->newest;
     e->loading = true;
   }
@@ -191,8 +194,10 @@ RobotStatus RobotRegistry::statusOf(const Entry& e) const {
   if (!s.ready) s.reason = s.loading ? "its roadmap is being mapped" : !e.failure.empty() ? e.failure : files.text;
   if (s.ready && !files.text.empty())
     s.warning = files.text + "; it answers from its mapping, a restart or reload cannot map it again";
-  if (e.engine) s.roadmap = e.engine->roadmap().record();
-  else s.roadmap = e.newest;
+  if (e.engine)
+    s.roadmap = e.engine->roadmap().record();
+  else
+    s.roadmap = e.newest;
   return s;
 }
 

@@ -1,13 +1,17 @@
-#include "roadmap_server/routes.h"
+#include "roadmap/server/routes.h"
 
 namespace roadmap::server {
 
 const char* methodName(Method m) {
   switch (m) {
-    case Method::Get: return "GET";
-    case Method::Post: return "POST";
-    case Method::Put: return "PUT";
-    case Method::Delete: return "DELETE";
+    case Method::Get:
+      return "GET";
+    case Method::Post:
+      return "POST";
+    case Method::Put:
+      return "PUT";
+    case Method::Delete:
+      return "DELETE";
   }
   return "GET";
 }

@@ -1,12 +1,12 @@
-#include "roadmap_server/static_files.h"
+#include "roadmap/server/static_files.h"
 
+#include <sys/stat.h>
+#include <unistd.h>
 #include <cctype>
 #include <climits>
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <vector>
 
 namespace roadmap::server {

@@ -1,4 +1,4 @@
-#include "roadmap_server/store_robots.h"
+#include "roadmap/server/store_robots.h"
 
 #include <algorithm>
 
@@ -19,7 +19,8 @@ StoreRobots readStoreRobots(const std::string& store_dir) {
                                   [&](const StoreRobot& r) { return r.name == out.default_robot; });
   if (!listed) {
     out.robots.push_back({out.default_robot, std::nullopt});
-    std::sort(out.robots.begin(), out.robots.end(), [](const StoreRobot& a, const StoreRobot& b) { return a.name < b.name; });
+    std::sort(out.robots.begin(), out.robots.end(),
+              [](const StoreRobot& a, const StoreRobot& b) { return a.name < b.name; });
   }
   return out;
 }

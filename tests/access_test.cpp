@@ -5,7 +5,7 @@
 #include <fstream>
 #include <string>
 
-#include "roadmap_server/access.h"
+#include "roadmap/server/access.h"
 #include "test_support.h"
 
 namespace roadmap::server {
@@ -69,9 +69,9 @@ TEST(TokenFile, AnUnreadableFileIsNamed) {
 TEST(ConstantTimeEqual, EqualOnlyForTheSameBytes) {
   EXPECT_TRUE(constantTimeEqual(kTokA, kTokA));
   EXPECT_FALSE(constantTimeEqual(kTokA, kTokB));
-  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA.substr(0, 10)));          // a prefix
-  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA + kTokA));                // the token repeated
-  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA.substr(0, 21) + "g"));    // the last byte
+  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA.substr(0, 10)));        // a prefix
+  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA + kTokA));              // the token repeated
+  EXPECT_FALSE(constantTimeEqual(kTokA, kTokA.substr(0, 21) + "g"));  // the last byte
   EXPECT_FALSE(constantTimeEqual(kTokA, ""));
   EXPECT_FALSE(constantTimeEqual("", "a"));
   EXPECT_TRUE(constantTimeEqual("", ""));
@@ -102,9 +102,7 @@ TEST(ConstantTimeEqual, ADifferenceInTheFirstByteTakesAsLongAsOneInTheLast) {
 
 class AccessControlTest : public ::testing::Test {
  protected:
-  void write(const std::string& text) {
-    std::ofstream(path_) << text;
-  }
+  void write(const std::string& text) { std::ofstream(path_) << text; }
   std::string path_ = testing::scratchDir("access-control") + "/tokens.txt";
 };
 

@@ -5,9 +5,9 @@
 
 #include <random>
 
-#include "roadmap/motion_check.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/planner.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/motion/motion_check.h"
+#include "roadmap/search/planner.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -74,7 +74,8 @@ double sampledMotionClearance(const std::vector<Eigen::Vector3d>& pts, double ra
     const ArmPose pose = forwardKinematics(interpolateLengths(a, b, k / 40.0), robot);
     for (int j = 0; j < kSections; ++j)
       for (int x = 0; x <= 40; ++x)
-        best = std::min(best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x / 40.0))));
+        best = std::min(
+            best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x / 40.0))));
   }
   return best - radius;
 }
@@ -107,7 +108,8 @@ TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
       EXPECT_EQ(fielded.reason, plain.reason);
       EXPECT_EQ(fielded.cost, plain.cost);
       ASSERT_EQ(fielded.path.size(), plain.path.size());
-      for (size_t w = 0; w < plain.path.size(); ++w) EXPECT_EQ(fielded.path.waypoints[w].id, plain.path.waypoints[w].id);
+      for (size_t w = 0; w < plain.path.size(); ++w)
+        EXPECT_EQ(fielded.path.waypoints[w].id, plain.path.waypoints[w].id);
       EXPECT_EQ(fielded.stats.min_clearance, plain.stats.min_clearance);
       EXPECT_EQ(fielded.stats.edges_rejected, plain.stats.edges_rejected);
     }

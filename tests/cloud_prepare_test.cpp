@@ -12,10 +12,10 @@
 #include <random>
 #include <set>
 
-#include "roadmap/cloud_downsample.h"
-#include "roadmap/distance_field.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/collision/cloud_downsample.h"
+#include "roadmap/collision/distance_field.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/util/thread_pool.h"
 
 using namespace roadmap;
 
@@ -29,12 +29,19 @@ std::vector<Eigen::Vector3d> awkwardCloud(std::mt19937_64& rng, size_t n, double
   std::vector<Eigen::Vector3d> pts;
   while (pts.size() < n) {
     switch (rng() % 5) {
-      case 0: pts.emplace_back(u(rng), u(rng), u(rng)); break;
+      case 0:
+        pts.emplace_back(u(rng), u(rng), u(rng));
+        break;
       case 1:
         if (!pts.empty()) pts.push_back(pts[rng() % pts.size()]);
         break;
-      case 2: pts.emplace_back(0.0, -0.0, u(rng)); pts.emplace_back(-0.0, 0.0, pts.back().z()); break;
-      case 3: pts.emplace_back(cell(rng) * voxel, cell(rng) * voxel, u(rng)); break;
+      case 2:
+        pts.emplace_back(0.0, -0.0, u(rng));
+        pts.emplace_back(-0.0, 0.0, pts.back().z());
+        break;
+      case 3:
+        pts.emplace_back(cell(rng) * voxel, cell(rng) * voxel, u(rng));
+        break;
       default: {
         const Eigen::Vector3d c = voxel * (Eigen::Vector3d(cell(rng), cell(rng), cell(rng)).array() + 0.5).matrix();
         const Eigen::Vector3d d(voxel / 4, voxel / 8, 0);

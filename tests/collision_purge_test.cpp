@@ -8,8 +8,8 @@
 #include <tuple>
 
 #include "collision_purge.h"
-#include "roadmap/cube.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/model/cube.h"
 
 using namespace roadmap;
 
@@ -29,9 +29,10 @@ ObstacleList scene(Rng& rng, const std::vector<Eigen::Vector3d>& tips, int kind)
     if (kind == 0) out.push_back(std::make_shared<Sphere>(c, rng.uniform(0.01, 0.06)));
     if (kind == 1) {
       Eigen::Quaterniond q =
-          Eigen::Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
-      out.push_back(std::make_shared<Box>(c, Eigen::Vector3d(rng.uniform(0.005, 0.05), rng.uniform(0.005, 0.05),
-                                                             rng.uniform(0.005, 0.05)), q));
+          Eigen::Quaterniond(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1))
+              .normalized();
+      out.push_back(std::make_shared<Box>(
+          c, Eigen::Vector3d(rng.uniform(0.005, 0.05), rng.uniform(0.005, 0.05), rng.uniform(0.005, 0.05)), q));
     }
     if (kind == 2) {
       Eigen::Vector3d b = k == 0 ? c : Eigen::Vector3d(c + rng.vec(0.06));  // one degenerate capsule

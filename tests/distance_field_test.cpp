@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
-#include "roadmap/distance_field.h"
-#include "roadmap/kinematics.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/distance_field.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/model/kinematics.h"
 
 using namespace roadmap;
 

@@ -7,11 +7,11 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "roadmap/batch.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/maintenance.h"
-#include "roadmap/reader.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/batch.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/store/maintenance.h"
+#include "roadmap/store/reader.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -56,13 +56,19 @@ void writeFile(const std::string& path, const std::string& text) { std::ofstream
 // Three robots of different section lengths and calibrations, 7 samples per actuator, 5 cm cubes.
 std::vector<nlohmann::json> threeRobots() {
   nlohmann::json disc = {{"samples_per_actuator", 7}, {"cube_size", 0.05}};
-  nlohmann::json a = {{"name", "short"}, {"L", 0.13}, {"r", 0.012},
+  nlohmann::json a = {{"name", "short"},
+                      {"L", 0.13},
+                      {"r", 0.012},
                       {"ellipse", {{"a", -0.58}, {"b", 0.565}, {"c", -0.574}, {"f", 0.000526}}},
                       {"discretization", disc}};
   a["discretization"]["length_min"] = -0.034;
   a["discretization"]["length_max"] = 0.034;
   nlohmann::json b = {{"name", "standard"}, {"L", 0.15}, {"sigma", 0.003}, {"discretization", disc}};
-  nlohmann::json c = {{"name", "long"}, {"L", 0.17}, {"r", 0.013}, {"sigma", 0.005}, {"gamma", 0.0524},
+  nlohmann::json c = {{"name", "long"},
+                      {"L", 0.17},
+                      {"r", 0.013},
+                      {"sigma", 0.005},
+                      {"gamma", 0.0524},
                       {"ellipse", {{"a", -0.572}, {"b", 0.59}, {"c", -0.579}, {"f", 0.00089}}},
                       {"discretization", disc}};
   c["discretization"]["length_min"] = -0.0444;
@@ -117,13 +123,14 @@ void expectRoadmapOfDescription(const std::string& store, const nlohmann::json& 
 }  // namespace
 
 TEST(RobotName, AcceptsOnlyUrlSafeNamesAndNamesTheBadOne) {
-  for (const char* good : {"a", "0", "arm-1", "arm_b", "x0123456789012345678901234567890123456789012345678901234567890a"})
+  for (const char* good :
+       {"a", "0", "arm-1", "arm_b", "x0123456789012345678901234567890123456789012345678901234567890a"})
     EXPECT_TRUE(isValidRobotName(good)) << good;
   EXPECT_EQ(std::string(64, 'a').size(), kMaxRobotNameLength);
   EXPECT_TRUE(isValidRobotName(std::string(64, 'a')));
-  for (std::string bad : {std::string(""), std::string(65, 'a'), std::string("-arm"), std::string("_arm"),
-                          std::string("Arm"), std::string("arm/1"), std::string("arm 1"), std::string("arm.1"),
-                          std::string("\xc3\xa9t\xc3\xa9")})
+  for (std::string bad :
+       {std::string(""), std::string(65, 'a'), std::string("-arm"), std::string("_arm"), std::string("Arm"),
+        std::string("arm/1"), std::string("arm 1"), std::string("arm.1"), std::string("\xc3\xa9t\xc3\xa9")})
     EXPECT_FALSE(isValidRobotName(bad)) << bad;
   EXPECT_NE(errorOf([] { checkRobotName("Arm"); }).find("robot name \"Arm\""), std::string::npos);
   // Bytes that are not printable are never echoed.
@@ -144,10 +151,11 @@ TEST(RobotFile, NameAndDiscretizationAreOptionalAndOverrideTheFallback) {
   EXPECT_EQ(plain.robot.r, 0.011);
   EXPECT_EQ(plain.robot.ellipse.b, 0.5789);
 
-  nlohmann::json full = {{"name", "arm-a"},
-                         {"L", 0.17},
-                         {"ellipse", {{"f", 0.0008}}},
-                         {"discretization", {{"samples_per_actuator", 12}, {"length_min", -0.03}, {"cube_size", 0.02}}}};
+  nlohmann::json full = {
+      {"name", "arm-a"},
+      {"L", 0.17},
+      {"ellipse", {{"f", 0.0008}}},
+      {"discretization", {{"samples_per_actuator", 12}, {"length_min", -0.03}, {"cube_size", 0.02}}}};
   NamedRobot a = namedRobotFromJson(full, fallback);
   EXPECT_EQ(a.name, "arm-a");
   EXPECT_EQ(a.robot.ellipse.f, 0.0008);
@@ -179,12 +187,20 @@ TEST(Fingerprint, CoversEveryFieldThatChangesTheRoadmapButNotTheName) {
   NamedRobot renamed = base;
   renamed.name = "other";
   EXPECT_EQ(fingerprintHex(fingerprint(renamed.robot, renamed.disc)), fp);
-  std::vector<nlohmann::json> changes = {
-      {{"L", 0.13}}, {{"r", 0.012}}, {{"sigma", 0.001}}, {{"gamma", 0.1}},
-      {{"ellipse", {{"a", -0.57}}}}, {{"ellipse", {{"b", 0.57}}}}, {{"ellipse", {{"c", -0.57}}}},
-      {{"ellipse", {{"d", 0.001}}}}, {{"ellipse", {{"e", 0.001}}}}, {{"ellipse", {{"f", 0.0008}}}},
-      {{"discretization", {{"samples_per_actuator", 31}}}}, {{"discretization", {{"length_min", -0.039}}}},
-      {{"discretization", {{"length_max", 0.039}}}}, {{"discretization", {{"cube_size", 0.011}}}}};
+  std::vector<nlohmann::json> changes = {{{"L", 0.13}},
+                                         {{"r", 0.012}},
+                                         {{"sigma", 0.001}},
+                                         {{"gamma", 0.1}},
+                                         {{"ellipse", {{"a", -0.57}}}},
+                                         {{"ellipse", {{"b", 0.57}}}},
+                                         {{"ellipse", {{"c", -0.57}}}},
+                                         {{"ellipse", {{"d", 0.001}}}},
+                                         {{"ellipse", {{"e", 0.001}}}},
+                                         {{"ellipse", {{"f", 0.0008}}}},
+                                         {{"discretization", {{"samples_per_actuator", 31}}}},
+                                         {{"discretization", {{"length_min", -0.039}}}},
+                                         {{"discretization", {{"length_max", 0.039}}}},
+                                         {{"discretization", {{"cube_size", 0.011}}}}};
   std::set<std::string> seen = {fp};
   for (const nlohmann::json& change : changes) {
     NamedRobot r = namedRobotFromJson(change, base);
@@ -451,10 +467,13 @@ TEST(RobotFile, EveryNumberHasAPhysicalRangeNamedWhenExceeded) {
       {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.length_max'"}};
   for (const auto& [j, field] : cases) EXPECT_NE(refused(j).find(field), std::string::npos) << j.dump();
   // The ends of each range are inside it.
-  NamedRobot edge = namedRobotFromJson(
-      {{"L", 5}, {"r", 1}, {"sigma", 0}, {"gamma", -6.283185307179586}, {"ellipse", {{"a", -1e6}, {"f", 1e6}}},
-       {"discretization", {{"length_min", -1}, {"length_max", 1}}}},
-      NamedRobot{});
+  NamedRobot edge = namedRobotFromJson({{"L", 5},
+                                        {"r", 1},
+                                        {"sigma", 0},
+                                        {"gamma", -6.283185307179586},
+                                        {"ellipse", {{"a", -1e6}, {"f", 1e6}}},
+                                        {"discretization", {{"length_min", -1}, {"length_max", 1}}}},
+                                       NamedRobot{});
   EXPECT_EQ(edge.robot.L, 5);
   EXPECT_EQ(edge.disc.length_max, 1);
 }
@@ -469,7 +488,8 @@ TEST(RobotFile, OnlyARegularFileOfAtMostOneMebibyteIsRead) {
   EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/pipe.json"); }).find("pipe.json: a FIFO"), std::string::npos);
   EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/big.json"); }).find("larger than 1048576 bytes"),
             std::string::npos);
-  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/none.json"); }).find("none.json: cannot open"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readDescriptionFile(dir + "/none.json"); }).find("none.json: cannot open"),
+            std::string::npos);
   EXPECT_EQ(readDescriptionFile(dir + "/fits.json")["L"], 0.15);
 }
 

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <string>
 
-#include "roadmap/catalog.h"
-#include "roadmap/discretization.h"
-#include "roadmap/reader.h"
+#include "roadmap/model/discretization.h"
+#include "roadmap/store/catalog.h"
+#include "roadmap/store/reader.h"
 #include "test_support.h"
 
 namespace roadmap {

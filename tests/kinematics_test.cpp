@@ -5,8 +5,8 @@
 
 #include <Eigen/Geometry>
 
-#include "roadmap/discretization.h"
-#include "roadmap/kinematics.h"
+#include "roadmap/model/discretization.h"
+#include "roadmap/model/kinematics.h"
 
 using namespace roadmap;
 

@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "roadmap/metric.h"
+#include "roadmap/core/metric.h"
 
 namespace roadmap::test_metrics {
 

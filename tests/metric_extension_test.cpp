@@ -79,14 +79,17 @@ RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double
     for (size_t u = 0; u < sources.features.size(); ++u) {
       if (!(cost[u] < kInf)) continue;
       bool near = true;
-      for (int k = 0; k < 6 && max_step; ++k) near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
+      for (int k = 0; k < 6 && max_step; ++k)
+        near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
       if (!near) continue;
       double sum = 0;
       for (int i = 0; i < kSections; ++i) {
         const double bend = sources.features[u].v[2 * i] - targets.features[v].v[2 * i];
         double turn = sources.features[u].v[2 * i + 1] - targets.features[v].v[2 * i + 1];
-        if (turn > M_PI) turn -= 2 * M_PI;
-        else if (turn <= -M_PI) turn += 2 * M_PI;
+        if (turn > M_PI)
+          turn -= 2 * M_PI;
+        else if (turn <= -M_PI)
+          turn += 2 * M_PI;
         sum += bend * bend;
         sum += turn * turn;
       }

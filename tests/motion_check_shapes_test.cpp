@@ -10,8 +10,8 @@
 #include <functional>
 #include <random>
 
-#include "roadmap/motion_check.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/motion/motion_check.h"
 
 using namespace roadmap;
 
@@ -191,8 +191,8 @@ Eigen::Vector3d unitVector(std::mt19937_64& rng) {
 
 // Random motions (nearby and far apart) with one shape of the kind placed at a random distance in
 // [-3, 30] mm from a random arm point along the motion, sometimes with a second shape elsewhere.
-void runKind(const std::function<Shape(std::mt19937_64&, const Eigen::Vector3d&)>& kind, int trials,
-             const Sampling& s, uint64_t seed) {
+void runKind(const std::function<Shape(std::mt19937_64&, const Eigen::Vector3d&)>& kind, int trials, const Sampling& s,
+             uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> unit(0, 1);
   Tally t;
@@ -232,41 +232,51 @@ Eigen::Quaterniond randomRotation(std::mt19937_64& rng) {
 }  // namespace
 
 TEST(MotionCheckShapes, Sphere) {
-  runKind([](std::mt19937_64& rng, const Eigen::Vector3d& c) {
-    return sphereShape(c, std::uniform_real_distribution<double>(0.004, 0.03)(rng));
-  }, 60, {}, 1);
+  runKind(
+      [](std::mt19937_64& rng, const Eigen::Vector3d& c) {
+        return sphereShape(c, std::uniform_real_distribution<double>(0.004, 0.03)(rng));
+      },
+      60, {}, 1);
 }
 
 TEST(MotionCheckShapes, RotatedBox) {
-  runKind([](std::mt19937_64& rng, const Eigen::Vector3d& c) {
-    std::uniform_real_distribution<double> h(0.002, 0.03);
-    Eigen::Vector3d half(h(rng), h(rng), h(rng));
-    return boxShape(c, half, randomRotation(rng));
-  }, 60, {}, 2);
+  runKind(
+      [](std::mt19937_64& rng, const Eigen::Vector3d& c) {
+        std::uniform_real_distribution<double> h(0.002, 0.03);
+        Eigen::Vector3d half(h(rng), h(rng), h(rng));
+        return boxShape(c, half, randomRotation(rng));
+      },
+      60, {}, 2);
 }
 
 TEST(MotionCheckShapes, Capsule) {
-  runKind([](std::mt19937_64& rng, const Eigen::Vector3d& c) {
-    std::uniform_real_distribution<double> u(-0.03, 0.03), r(0.003, 0.02);
-    Eigen::Vector3d half(u(rng), u(rng), u(rng));
-    return capsuleShape(c - half, c + half, r(rng));
-  }, 60, {}, 3);
+  runKind(
+      [](std::mt19937_64& rng, const Eigen::Vector3d& c) {
+        std::uniform_real_distribution<double> u(-0.03, 0.03), r(0.003, 0.02);
+        Eigen::Vector3d half(u(rng), u(rng), u(rng));
+        return capsuleShape(c - half, c + half, r(rng));
+      },
+      60, {}, 3);
 }
 
 TEST(MotionCheckShapes, DegenerateCapsule) {
-  runKind([](std::mt19937_64& rng, const Eigen::Vector3d& c) {
-    return capsuleShape(c, c, std::uniform_real_distribution<double>(0.003, 0.02)(rng));
-  }, 40, {}, 4);
+  runKind(
+      [](std::mt19937_64& rng, const Eigen::Vector3d& c) {
+        return capsuleShape(c, c, std::uniform_real_distribution<double>(0.003, 0.02)(rng));
+      },
+      40, {}, 4);
 }
 
 TEST(MotionCheckShapes, PointCloud) {
   // A clump of points of small balls: some motions slip between them.
-  runKind([](std::mt19937_64& rng, const Eigen::Vector3d& c) {
-    std::uniform_real_distribution<double> u(-0.02, 0.02);
-    std::vector<Eigen::Vector3d> pts;
-    for (int k = 0; k < 60; ++k) pts.push_back(c + Eigen::Vector3d(u(rng), u(rng), u(rng)));
-    return cloudShape(pts, std::uniform_real_distribution<double>(0.0005, 0.004)(rng));
-  }, 40, {400, 50}, 5);
+  runKind(
+      [](std::mt19937_64& rng, const Eigen::Vector3d& c) {
+        std::uniform_real_distribution<double> u(-0.02, 0.02);
+        std::vector<Eigen::Vector3d> pts;
+        for (int k = 0; k < 60; ++k) pts.push_back(c + Eigen::Vector3d(u(rng), u(rng), u(rng)));
+        return cloudShape(pts, std::uniform_real_distribution<double>(0.0005, 0.004)(rng));
+      },
+      40, {400, 50}, 5);
 }
 
 TEST(MotionCheckShapes, PointOnTheArmIsNeverPassed) {
@@ -276,8 +286,8 @@ TEST(MotionCheckShapes, PointOnTheArmIsNeverPassed) {
       Motion m = randomMotion(rng, robot, trial % 2 ? 0.0 : 0.01);
       Eigen::Vector3d p = pointOnMotion(rng, m, robot);
       // The arm passes through the point itself; a tiny ball and no arm radius still touch it.
-      ObstacleList cloud{std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{p + Eigen::Vector3d(0.3, 0, 0), p},
-                                                      1e-6)};
+      ObstacleList cloud{
+          std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{p + Eigen::Vector3d(0.3, 0, 0), p}, 1e-6)};
       MotionClearance c = checkMotion(m.a, m.b, robot, cloud, 0.0);
       EXPECT_FALSE(c.clear) << "trial " << trial;
       EXPECT_LE(c.min_clearance, 0.0);

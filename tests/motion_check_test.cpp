@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <random>
 
-#include "roadmap/motion_check.h"
+#include "roadmap/motion/motion_check.h"
 
 using namespace roadmap;
 
@@ -152,8 +152,8 @@ TEST(MotionCheck, NeverPassesWhatDenseSamplingFindsColliding) {
       Eigen::Vector3d centre = p + dir.normalized() * (radius + arm_radius + 0.014 * unit(rng) - 0.002);
       ObstacleList obstacles{std::make_shared<Sphere>(centre, radius)};
       if (trial % 4 == 0)  // a second obstacle elsewhere
-        obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0.1 * gauss_free(rng), 0.1 * gauss_free(rng),
-                                                                     0.1 + 0.2 * unit(rng)), 0.01));
+        obstacles.push_back(std::make_shared<Sphere>(
+            Eigen::Vector3d(0.1 * gauss_free(rng), 0.1 * gauss_free(rng), 0.1 + 0.2 * unit(rng)), 0.01));
       const int samples = 2000;
       double dense = sampledClearance(a, b, robot, obstacles, arm_radius, samples);
       MotionClearance c = checkMotion(a, b, robot, obstacles, arm_radius);

@@ -6,7 +6,7 @@
 #include <optional>
 #include <random>
 
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
 
 using namespace roadmap;
 
@@ -82,8 +82,8 @@ struct Scene {
     return {pose.section_base[i], pose.arcs[i]};
   }
   std::shared_ptr<Obstacle> box() {
-    return std::make_shared<Box>(point(), Eigen::Vector3d(uniform(0.005, 0.12), uniform(0.005, 0.12), uniform(0.005, 0.12)),
-                                 rotation());
+    return std::make_shared<Box>(
+        point(), Eigen::Vector3d(uniform(0.005, 0.12), uniform(0.005, 0.12), uniform(0.005, 0.12)), rotation());
   }
   std::shared_ptr<Obstacle> capsule(bool degenerate = false) {
     Eigen::Vector3d a = point();
@@ -118,7 +118,7 @@ void checkArcs(Scene& s, const std::function<std::shared_ptr<Obstacle>()>& make,
       ++overlap;
       EXPECT_LE(d, 0.0);
     } else {
-      EXPECT_LE(d, sampled + 1e-12);                 // no false "clear"
+      EXPECT_LE(d, sampled + 1e-12);                  // no false "clear"
       EXPECT_GE(d, sampled - spacing - tol - 1e-12);  // within the stated tolerance
     }
     if (std::abs(sampled) < 0.02) ++near;
@@ -141,17 +141,20 @@ void checkArcs(Scene& s, const std::function<std::shared_ptr<Obstacle>()>& make,
 
 TEST(ObstacleShapes, BoxArcDistanceMatchesDenseSampling) {
   Scene s;
-  checkArcs(s, [&] { return s.box(); }, 400, kArcDistanceTolerance);
+  checkArcs(
+      s, [&] { return s.box(); }, 400, kArcDistanceTolerance);
 }
 
 TEST(ObstacleShapes, CapsuleArcDistanceMatchesDenseSampling) {
   Scene s;
-  checkArcs(s, [&] { return s.capsule(); }, 400, kArcDistanceTolerance);
+  checkArcs(
+      s, [&] { return s.capsule(); }, 400, kArcDistanceTolerance);
 }
 
 TEST(ObstacleShapes, DegenerateCapsuleIsASphere) {
   Scene s;
-  checkArcs(s, [&] { return s.capsule(true); }, 200, 1e-9);
+  checkArcs(
+      s, [&] { return s.capsule(true); }, 200, 1e-9);
   for (int t = 0; t < 200; ++t) {
     Eigen::Vector3d a = s.point();
     double r = s.uniform(0.01, 0.1);
@@ -167,7 +170,8 @@ TEST(ObstacleShapes, DegenerateCapsuleIsASphere) {
 
 TEST(ObstacleShapes, PointCloudArcDistanceIsExact) {
   Scene s;
-  checkArcs(s, [&] { return s.cloud(); }, 150, 0.0);
+  checkArcs(
+      s, [&] { return s.cloud(); }, 150, 0.0);
 }
 
 TEST(ObstacleShapes, PointsOnTheArmCollide) {
@@ -261,7 +265,8 @@ TEST(ObstacleShapes, CoversBoxIsConservative) {
       const double e = 0.005, margin = t % 2 ? 0.0 : 0.01;
       Eigen::Vector3d c = s.point();
       if (kind == 1) c = static_cast<const Capsule&>(*o).a() + Eigen::Vector3d(s.uniform(-0.03, 0.03), 0, 0);
-      if (kind == 2) c = static_cast<const PointCloud&>(*o).points()[t] + Eigen::Vector3d(0, 0, s.uniform(-0.005, 0.005));
+      if (kind == 2)
+        c = static_cast<const PointCloud&>(*o).points()[t] + Eigen::Vector3d(0, 0, s.uniform(-0.005, 0.005));
       if (!o->coversBox(c, e, margin)) continue;
       ++covered;
       for (int i = 0; i <= 10; ++i)
@@ -281,10 +286,10 @@ TEST(ObstacleShapes, JointSegmentCounts) {
   ArmPose pose = forwardKinematics({}, robot);  // straight up: sections 0..0.15, joint to 0.18, ...
   Eigen::Vector3d mid = pose.section_end[0].p + Eigen::Vector3d(0, 0, 0.015);
   ObstacleList box = {std::make_shared<Box>(mid + Eigen::Vector3d(0.012, 0, 0), Eigen::Vector3d(0.01, 0.01, 0.005))};
-  ObstacleList capsule = {std::make_shared<Capsule>(mid + Eigen::Vector3d(0.012, -0.05, 0),
-                                                    mid + Eigen::Vector3d(0.012, 0.05, 0), 0.01)};
-  ObstacleList cloud = {std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{mid + Eigen::Vector3d(0.012, 0, 0)},
-                                                     0.01)};
+  ObstacleList capsule = {
+      std::make_shared<Capsule>(mid + Eigen::Vector3d(0.012, -0.05, 0), mid + Eigen::Vector3d(0.012, 0.05, 0), 0.01)};
+  ObstacleList cloud = {
+      std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{mid + Eigen::Vector3d(0.012, 0, 0)}, 0.01)};
   for (const ObstacleList* obs : {&box, &capsule, &cloud}) {
     EXPECT_FALSE(inCollision(pose, robot, *obs, 0.0));
     EXPECT_TRUE(inCollision(pose, robot, *obs, 0.003));

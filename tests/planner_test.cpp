@@ -10,9 +10,9 @@
 #include <random>
 #include <set>
 
-#include "roadmap/ik_baseline.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/planner.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/search/planner.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -29,11 +29,12 @@ double sampledClearance(const ArmPose& pose, const RobotDescription& robot, cons
   double best = 1e300;
   for (int i = 0; i < 3; ++i) {
     for (int k = 0; k <= n; ++k)
-      best = std::min(best, o.distanceToPoint(applyFrame(pose.section_base[i],
-                                                         sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
+      best = std::min(best, o.distanceToPoint(
+                                applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
     const Frame& e = pose.section_end[i];
     if (robot.sigma > 0)
-      for (int k = 0; k <= n; ++k) best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
+      for (int k = 0; k <= n; ++k)
+        best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
   }
   return best;
 }
@@ -172,7 +173,8 @@ class PlannerTest : public ::testing::Test {
     for (size_t i = q.start_id ? 1 : 0; i < path.size(); ++i) {
       std::vector<ReferencePoint> l;
       for (uint32_t id : rm().configsIn(path[i]))
-        if (freeConfig(id, q.obstacles, q.options.arm_radius) && (!goal_filter || i + 1 < path.size() || goal_filter(id)))
+        if (freeConfig(id, q.obstacles, q.options.arm_radius) &&
+            (!goal_filter || i + 1 < path.size() || goal_filter(id)))
           l.push_back(referencePoint(id));
       layers.push_back(l);
     }
@@ -249,7 +251,8 @@ class PlannerTest : public ::testing::Test {
     ASSERT_EQ(r.cube_path.back(), qt);
     double len = 0;
     for (size_t i = 1; i < r.cube_path.size(); ++i) {
-      int dx = std::abs(r.cube_path[i].x - r.cube_path[i - 1].x), dy = std::abs(r.cube_path[i].y - r.cube_path[i - 1].y),
+      int dx = std::abs(r.cube_path[i].x - r.cube_path[i - 1].x),
+          dy = std::abs(r.cube_path[i].y - r.cube_path[i - 1].y),
           dz = std::abs(r.cube_path[i].z - r.cube_path[i - 1].z);
       ASSERT_TRUE(std::max({dx, dy, dz}) == 1);
       len += std::sqrt(double(dx * dx + dy * dy + dz * dz));
@@ -266,8 +269,7 @@ class PlannerTest : public ::testing::Test {
     for (size_t i = 0; i < waypoints.size(); ++i) {
       ArmPose pose = forwardKinematics(rm().lengths(waypoints[i]), rm().robot());
       EXPECT_EQ(cubeOf(pose.tip, d), r.cube_path[i]);
-      for (const auto& o : obs)
-        EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
+      for (const auto& o : obs) EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
       if (i > 0) {
         sum += referenceWeight(rm().lengths(waypoints[i - 1]), rm().lengths(waypoints[i]), q.options.metric,
                                rm().robot().r);
@@ -306,8 +308,10 @@ class PlannerTest : public ::testing::Test {
     std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
     std::uniform_real_distribution<double> radius(0.03, 0.25), unit(0, 1);
     PlanQuery q;
-    if (point_start) q.start_point = rm().tip(id(rng));
-    else q.start_id = id(rng);
+    if (point_start)
+      q.start_point = rm().tip(id(rng));
+    else
+      q.start_id = id(rng);
     q.goal_point = rm().tip(id(rng));
     for (int k = 0; k < spheres; ++k) q.obstacles.push_back(std::make_shared<Sphere>(rm().tip(id(rng)), radius(rng)));
     q.options.metric = unit(rng) < 0.5 ? Metric::Angles : Metric::Actuator;
@@ -372,11 +376,14 @@ TEST_F(PlannerTest, DirectionGoalsMatchBruteForce) {
     const double tol = std::vector<double>{2, 10, 30, 60, 180}[i % 5];
     if (i % 2 == 0) {  // near some configuration of the goal cube
       IdSpan ids = rm().configsIn(cubeOf(q.goal_point, rm().cubeSize()));
-      if (!ids.empty()) d = referenceTangent(rm().lengths(ids.first[rng() % ids.size()]), rm().robot()) + 0.3 * d.normalized();
+      if (!ids.empty())
+        d = referenceTangent(rm().lengths(ids.first[rng() % ids.size()]), rm().robot()) + 0.3 * d.normalized();
     }
     if (i % 7 == 0 && q.start_id) q.goal_point = rm().tip(*q.start_id);  // start and goal in one cube
     q.goal_direction = makeTipDirection(d, tol);
-    auto within = [&](uint32_t id) { return referenceAngleDeg(referenceTangent(rm().lengths(id), rm().robot()), d) <= tol; };
+    auto within = [&](uint32_t id) {
+      return referenceAngleDeg(referenceTangent(rm().lengths(id), rm().robot()), d) <= tol;
+    };
     PlanResult r = planner().plan(q);
     const CubeKey qt = cubeOf(q.goal_point, rm().cubeSize());
     bool any = false, any_free = false;
@@ -634,10 +641,10 @@ TEST_F(PlannerTest, PastTheDeadlineTheAnswerIsACertifiedPathOrATimeout) {
       EXPECT_EQ(r.cost, pathCost(r.path, rm().robot(), q.options.metric));
       ASSERT_EQ(ids.size(), r.cube_path.size());
       EXPECT_EQ(ids.front(), *q.start_id);
-      for (size_t k = 0; k < ids.size(); ++k)
-        EXPECT_EQ(cubeOf(rm().tip(ids[k]), rm().cubeSize()), r.cube_path[k]);
+      for (size_t k = 0; k < ids.size(); ++k) EXPECT_EQ(cubeOf(rm().tip(ids[k]), rm().cubeSize()), r.cube_path[k]);
       double clearance = 1e300;
-      for (size_t k = 1; k < ids.size(); ++k) clearance = std::min(clearance, motionClearanceBySampling(q, ids[k - 1], ids[k]));
+      for (size_t k = 1; k < ids.size(); ++k)
+        clearance = std::min(clearance, motionClearanceBySampling(q, ids[k - 1], ids[k]));
       EXPECT_GT(clearance, 0.0);
       EXPECT_LE(r.stats.min_clearance, clearance + 1e-12);
       EXPECT_GT(r.stats.min_clearance, 0.0);
@@ -816,7 +823,8 @@ TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
       EXPECT_EQ(r.reason, PlanReason::None);
     } else {
       EXPECT_EQ(r.status, PlanStatus::Failed);
-      EXPECT_TRUE(r.reason == PlanReason::LocalMinimum || r.reason == PlanReason::IterationLimit) << reasonName(r.reason);
+      EXPECT_TRUE(r.reason == PlanReason::LocalMinimum || r.reason == PlanReason::IterationLimit)
+          << reasonName(r.reason);
     }
     if (i % 2) {
       EXPECT_EQ(r.status, PlanStatus::Ok) << "a goal 10% away in length space is within reach";
@@ -880,9 +888,10 @@ TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
     Eigen::Vector3d c = rm().tip(id(rng));
     std::vector<Eigen::Vector3d> cloud;
     for (int k = 0; k < 300; ++k) cloud.push_back(c + 0.08 * Eigen::Vector3d::Unit(k % 3) * std::cos(k));
-    std::shared_ptr<const Obstacle> kinds[] = {
-        std::make_shared<Sphere>(c, 0.08), std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
-        std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05), std::make_shared<PointCloud>(cloud, 0.01)};
+    std::shared_ptr<const Obstacle> kinds[] = {std::make_shared<Sphere>(c, 0.08),
+                                               std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
+                                               std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05),
+                                               std::make_shared<PointCloud>(cloud, 0.01)};
     ObstacleList obs = {kinds[i % 4]};
     IkResult r = runIkBaseline(ValidityChecker(robot, rm().record().disc, obs, 0.0), rm().record().disc,
                                rm().lengths(a), rm().tip(id(rng)), Metric::Angles, IkOptions{});

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <random>
 
-#include "roadmap/motion_check.h"
-#include "roadmap/portfolio_plan.h"
-#include "roadmap/tip_direction.h"
+#include "roadmap/core/tip_direction.h"
+#include "roadmap/motion/motion_check.h"
+#include "roadmap/pipeline/portfolio_plan.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -131,9 +131,9 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     PlanQuery q = randomQuery(rng, i % 4);
     SCOPED_TRACE("query " + std::to_string(i));
     PortfolioOptions options;
-    if (i % 2) options.margin = -1;  // never good enough: every stage runs, the cheapest answer wins
+    if (i % 2) options.margin = -1;          // never good enough: every stage runs, the cheapest answer wins
     if (i % 5 == 2) q.options.max_step = 2;  // the direct pairs then bound nothing: every stage runs
-    if (i % 3 == 0) {                // a goal direction: a random configuration's tip tangent, 25 degrees
+    if (i % 3 == 0) {                        // a goal direction: a random configuration's tip tangent, 25 degrees
       std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
       q.goal_direction = makeTipDirection(tipTangentOf(rm().lengths(id(rng)), rm().robot()), 25.0);
     }
@@ -162,7 +162,8 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     const std::vector<ArmLengths>& w = a.path.waypoints;
     ASSERT_GE(w.size(), 2u);
     EXPECT_EQ(w.front(), rm().lengths(*q.start_id));
-    EXPECT_EQ(cubeOf(forwardKinematics(w.back(), rm().robot()).tip, rm().cubeSize()), cubeOf(q.goal_point, rm().cubeSize()));
+    EXPECT_EQ(cubeOf(forwardKinematics(w.back(), rm().robot()).tip, rm().cubeSize()),
+              cubeOf(q.goal_point, rm().cubeSize()));
     if (q.goal_direction) {
       const Eigen::Vector3d t = forwardKinematics(w.back(), rm().robot()).section_end[2].R.col(2);
       EXPECT_LE(std::acos(std::min(1.0, t.dot(q.goal_direction->unit))) * 180 / M_PI, 25.0 + 1e-9);

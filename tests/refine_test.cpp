@@ -6,9 +6,9 @@
 
 #include <Eigen/Geometry>
 
-#include "roadmap/engine.h"
 #include "refine_problem.h"
-#include "roadmap/refined_plan.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/pipeline/refined_plan.h"
 #include "test_support.h"
 
 using namespace roadmap;
@@ -35,7 +35,8 @@ double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const Ro
     ArmPose pose = forwardKinematics(l, robot);
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k <= per_section; ++k) {
-        Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / per_section));
+        Eigen::Vector3d p =
+            applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / per_section));
         for (const Sphere& sp : spheres) best = std::min(best, (p - sp.center()).norm() - sp.radius() - arm_radius);
       }
   }
@@ -79,7 +80,8 @@ class RefineTest : public ::testing::Test {
     EXPECT_LE(cost, referenceCost(none_path, q.options.metric, robot.r) + 1e-12) << "costs more than \"none\"";
     EXPECT_NEAR(p.roadmap_cost, none.cost, 1e-12);
     const CubeKey goal = cubeOf(q.goal_point, disc.cube_size);
-    EXPECT_EQ(cubeOf(forwardKinematics(p.waypoints.back(), robot).tip, disc.cube_size), goal) << "ends in the goal cube";
+    EXPECT_EQ(cubeOf(forwardKinematics(p.waypoints.back(), robot).tip, disc.cube_size), goal)
+        << "ends in the goal cube";
     if (mode == RefineMode::Cubes) {
       ASSERT_EQ(p.waypoints.size(), none.cube_path.size());
       for (size_t i = 0; i < p.waypoints.size(); ++i)
@@ -233,7 +235,8 @@ TEST_F(RefineTest, AnswersAreIdenticalWithOneAndTwoThreads) {
   for (auto [start, goal] : randomPairs(rm(), 6, 21))
     for (const char* mode : {"none", "cubes", "free"}) {
       const Eigen::Vector3d g = rm().tip(goal);
-      nlohmann::json req = {{"start", {{"id", start}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}},
+      nlohmann::json req = {{"start", {{"id", start}}},
+                            {"goal", {{"point", {g[0], g[1], g[2]}}}},
                             {"obstacles", {{{"type", "sphere"}, {"center", {0.05, 0.05, 0.2}}, {"radius", 0.05}}}},
                             {"options", {{"refine", mode}, {"arm_radius", 0.002}}}};
       nlohmann::json a = one.plan(req), b = two.plan(req);
@@ -246,8 +249,8 @@ TEST_F(RefineTest, AnswersAreIdenticalWithOneAndTwoThreads) {
 TEST_F(RefineTest, RefineOptionIsChecked) {
   Engine engine(fx->rm, fx->pool2.get(), {});
   const Eigen::Vector3d g = rm().tip(7);
-  nlohmann::json req = {{"start", {{"id", 1}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}},
-                        {"options", {{"refine", "smooth"}}}};
+  nlohmann::json req = {
+      {"start", {{"id", 1}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}}, {"options", {{"refine", "smooth"}}}};
   try {
     engine.plan(req);
     FAIL() << "refine: \"smooth\" accepted";

@@ -6,9 +6,9 @@
 #include <random>
 #include <set>
 
-#include "roadmap/engine.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/request.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/api/request.h"
+#include "roadmap/collision/obstacle_shapes.h"
 #include "test_support.h"
 
 namespace roadmap {
@@ -67,7 +67,7 @@ TEST_F(RequestTest, AmbiguousBodiesAreRefused) {
   EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xff\"}", 32); }, &message), ErrorCode::InvalidUtf8);
   EXPECT_EQ(message.find('\xff'), std::string::npos) << "the raw byte is echoed";
   EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xed\xa0\x80\"}", 32); }), ErrorCode::InvalidUtf8);  // surrogate
-  EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xc0\xaf\"}", 32); }), ErrorCode::InvalidUtf8);  // overlong
+  EXPECT_EQ(codeOf([] { parseRequestBody("{\"a\": \"\xc0\xaf\"}", 32); }), ErrorCode::InvalidUtf8);      // overlong
   EXPECT_NO_THROW(parseRequestBody("{\"a\": \"\xc3\xa9\xe2\x82\xac\xf0\x9f\x98\x80\"}", 32));
   EXPECT_EQ(codeOf([] { parseRequestBody(R"({"a": 1, "b": 2, "a": 3})", 32); }, &message), ErrorCode::DuplicateKey);
   EXPECT_NE(message.find("\"a\""), std::string::npos) << message;
@@ -117,7 +117,9 @@ TEST_F(RequestTest, ConfigurationsByLengthsSnapToTheirSample) {
   ConfigSpec c = parseConfig({{"lengths", off}}, "start", true, rm());
   EXPECT_EQ(c.id, 5u);
   EXPECT_NEAR(*c.snap_distance, std::sqrt(2.0) * 0.001, 1e-12);
-  auto code = [&](const json& lengths) { return codeOf([&] { parseConfig({{"lengths", lengths}}, "s", true, rm()); }); };
+  auto code = [&](const json& lengths) {
+    return codeOf([&] { parseConfig({{"lengths", lengths}}, "s", true, rm()); });
+  };
   EXPECT_EQ(code(json{{0, 0}, {0, 0}}), ErrorCode::InvalidField);
   EXPECT_EQ(code(json{{0, 0}, {0}, {0, 0}}), ErrorCode::InvalidField);
   EXPECT_EQ(code(json{{0, 0, 0.01}, {0, 0}, {0, 0}}), ErrorCode::ConfigurationNotOnRobot);
@@ -210,16 +212,19 @@ TEST_F(RequestTest, PointCloudVoxelSizeDownsamples) {
     input.push_back(p);
     pts.push_back({p.x(), p.y(), p.z()});
   }
-  const std::string body = json{{"start", {{"id", 0}}}, {"goal", {{"id", 0}}},
-                                {"obstacles", {{{"type", "points"}, {"points", pts}, {"radius", 0.01}, {"voxel_size", voxel}}}}}
-                               .dump();
+  const std::string body =
+      json{{"start", {{"id", 0}}},
+           {"goal", {{"id", 0}}},
+           {"obstacles", {{{"type", "points"}, {"points", pts}, {"radius", 0.01}, {"voxel_size", voxel}}}}}
+          .dump();
   QueryRequest q = query(body);
   ASSERT_EQ(q.obstacles.size(), 1u);
   const auto& cloud = dynamic_cast<const PointCloud&>(*q.obstacles[0]);
   std::vector<Eigen::Vector3d> expected;
   for (size_t i = 0; i < input.size(); ++i) {
     auto cell = [&](const Eigen::Vector3d& p) {
-      return std::array<long, 3>{long(std::floor(p.x() / voxel)), long(std::floor(p.y() / voxel)), long(std::floor(p.z() / voxel))};
+      return std::array<long, 3>{long(std::floor(p.x() / voxel)), long(std::floor(p.y() / voxel)),
+                                 long(std::floor(p.z() / voxel))};
     };
     const auto c = cell(input[i]);
     const Eigen::Vector3d centre = voxel * (Eigen::Vector3d(c[0], c[1], c[2]) + Eigen::Vector3d::Constant(0.5));
@@ -245,7 +250,8 @@ TEST_F(RequestTest, PointCloudVoxelSizeDownsamples) {
   plain["obstacles"][0]["voxel_size"] = nullptr;
   EXPECT_EQ(dynamic_cast<const PointCloud&>(*query(plain.dump()).obstacles[0]).points(), distinct);
   // Limits and types.
-  const std::string head = R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0, 0, 0]], "radius": 0.01, "voxel_size": )";
+  const std::string head =
+      R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0, 0, 0]], "radius": 0.01, "voxel_size": )";
   std::string message;
   EXPECT_EQ(queryCode(head + "0}]}", &message), ErrorCode::InvalidField);
   EXPECT_EQ(message, "obstacles[0].voxel_size must lie in [0.0001, 1.0], got 0.0");
@@ -253,14 +259,18 @@ TEST_F(RequestTest, PointCloudVoxelSizeDownsamples) {
   EXPECT_EQ(message, "obstacles[0].voxel_size must lie in [0.0001, 1.0], got 2.0");
   EXPECT_EQ(queryCode(head + "\"5mm\"}]}", &message), ErrorCode::InvalidField);
   EXPECT_EQ(message, "obstacles[0].voxel_size must be a number, got string");
-  EXPECT_EQ(queryCode(R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.1, "voxel_size": 0.01}]})", &message),
-            ErrorCode::UnknownField);
+  EXPECT_EQ(
+      queryCode(
+          R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "sphere", "center": [0, 0, 0], "radius": 0.1, "voxel_size": 0.01}]})",
+          &message),
+      ErrorCode::UnknownField);
   EXPECT_EQ(message, "unknown field obstacles[0].voxel_size");
 }
 
 // Point clouds come with their distance field over the roadmap's workspace, unless the limits say none.
 TEST_F(RequestTest, PointCloudsBuildTheirField) {
-  const std::string body = R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0.1, 0.1, 0.1], [0.12, 0.1, 0.1]], "radius": 0.01}]})";
+  const std::string body =
+      R"({"start": {"id": 0}, "goal": {"id": 0}, "obstacles": [{"type": "points", "points": [[0.1, 0.1, 0.1], [0.12, 0.1, 0.1]], "radius": 0.01}]})";
   const auto with = query(body);
   const auto* field = dynamic_cast<const PointCloud&>(*with.obstacles[0]).field();
   ASSERT_NE(field, nullptr);

@@ -2,9 +2,9 @@
 // name a scene answered as the same plans with the scene's obstacles inline.
 #include <gtest/gtest.h>
 
-#include "roadmap/engine.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/scene_store.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/api/scene_store.h"
+#include "roadmap/collision/obstacle_shapes.h"
 #include "test_support.h"
 
 namespace roadmap {
@@ -101,7 +101,7 @@ TEST(SceneStore, AClientsUploadsDropOnlyItsOwnOlderScenes) {
   const size_t one = obstacleBytes(sceneOf("x", 100).obstacles);
   SceneLimits limits;
   limits.budget_bytes = 2 * (2 * one + one / 2);  // per client: two scenes fit, three do not
-  limits.max_scenes = 6;                         // per client: 3
+  limits.max_scenes = 6;                          // per client: 3
   SceneStore store(limits);
   store.divideAmong({"arm-a", "arm-b"});
   EXPECT_EQ(store.share("arm-a").bytes, 2 * one + one / 2);
@@ -143,7 +143,8 @@ TEST(SceneStore, ADividedBudgetDropsTheScenesOfClientsWithoutAShare) {
 TEST(SceneStore, Names) {
   for (const char* ok : {"a", "0", "cell-3_table", "abcdefghijklmnopqrstuvwxyz0123456789-_abcdefghijklmnopqrstuvwxyz0"})
     EXPECT_EQ(validSceneName(ok), std::string(ok).size() <= 64) << ok;
-  for (const char* bad : {"", "-a", "_a", "A", "a b", "a/b", "a.b", "..", "caf\xc3\xa9"}) EXPECT_FALSE(validSceneName(bad)) << bad;
+  for (const char* bad : {"", "-a", "_a", "A", "a b", "a/b", "a.b", "..", "caf\xc3\xa9"})
+    EXPECT_FALSE(validSceneName(bad)) << bad;
 }
 
 // Timing fields differ run to run; everything else must not.
@@ -184,7 +185,8 @@ class SceneEngineTest : public ::testing::Test {
   // Obstacles near the arm's reach, so that they change answers: a sphere and a cloud.
   static json sceneObstacles() {
     json cloud = json::array();
-    for (int i = 0; i < 40; ++i) cloud.push_back({0.05 * std::cos(i * 0.3), 0.15 + 0.002 * i, 0.2 + 0.05 * std::sin(i * 0.3)});
+    for (int i = 0; i < 40; ++i)
+      cloud.push_back({0.05 * std::cos(i * 0.3), 0.15 + 0.002 * i, 0.2 + 0.05 * std::sin(i * 0.3)});
     return json::array({{{"type", "sphere"}, {"center", {0.12, -0.05, 0.25}}, {"radius", 0.06}},
                         {{"type", "points"}, {"points", cloud}, {"radius", 0.01}}});
   }
@@ -206,7 +208,8 @@ TEST_F(SceneEngineTest, APlanNamingASceneAnswersAsItsObstaclesInline) {
   const Roadmap& rm = *roadmap_;
   int compared = 0, differs_without = 0;
   for (uint32_t k = 0; k < 12; ++k) {
-    const uint32_t start = (k * 7919u) % static_cast<uint32_t>(rm.configurationCount()), goal = (k * 104729u + 17u) % static_cast<uint32_t>(rm.configurationCount());
+    const uint32_t start = (k * 7919u) % static_cast<uint32_t>(rm.configurationCount()),
+                   goal = (k * 104729u + 17u) % static_cast<uint32_t>(rm.configurationCount());
     for (const char* refine : {"auto", "none"}) {
       json base = {{"start", {{"id", start}}}, {"goal", {{"id", goal}}}, {"options", {{"refine", refine}}}};
       json inline_all = base, named = base, named_plus = base, bare = base;
@@ -231,7 +234,9 @@ TEST_F(SceneEngineTest, APlanNamingASceneAnswersAsItsObstaclesInline) {
   }
   EXPECT_EQ(compared, 24);
   EXPECT_GT(differs_without, 0) << "the scene's obstacles changed no answer: the test would not see them ignored";
-  json ik = {{"start", {{"id", 5}}}, {"goal", {{"id", 900 % static_cast<uint32_t>(rm.configurationCount())}}}, {"scene", "cell"}};
+  json ik = {{"start", {{"id", 5}}},
+             {"goal", {{"id", 900 % static_cast<uint32_t>(rm.configurationCount())}}},
+             {"scene", "cell"}};
   json ik_inline = ik;
   ik_inline.erase("scene");
   ik_inline["obstacles"] = sceneObstacles();
@@ -260,7 +265,10 @@ TEST_F(SceneEngineTest, ErrorsNameWhatIsWrong) {
   EXPECT_EQ(codeOf([&] { engine.putScene("ok", {{"obstacles", sceneObstacles()}}); }), ErrorCode::SceneTooLarge);
   EXPECT_EQ(codeOf([&] { engine.putScene("ok", json::object()); }), ErrorCode::MissingField);
   EXPECT_EQ(codeOf([&] { engine.putScene("ok", {{"obstacles", 1}}); }), ErrorCode::InvalidField);
-  EXPECT_EQ(codeOf([&] { engine.putScene("ok", {{"obstacles", json::array()}, {"extra", 1}}); }), ErrorCode::UnknownField);
+  EXPECT_EQ(codeOf([&] {
+              engine.putScene("ok", {{"obstacles", json::array()}, {"extra", 1}});
+            }),
+            ErrorCode::UnknownField);
   EXPECT_EQ(codeOf([&] { engine.getScene("ok"); }), ErrorCode::SceneNotFound);
   EXPECT_EQ(codeOf([&] { engine.deleteScene("ok"); }), ErrorCode::SceneNotFound);
   EXPECT_EQ(engine.listScenes()["scenes"].size(), 0u);  // refused uploads leave nothing behind
@@ -307,13 +315,17 @@ TEST_F(SceneEngineTest, APlanNamingASceneSeesTheCallersOwnScene) {
   EXPECT_EQ(engine.plan(plan, as("arm-a"))["scene"]["digest"], a["digest"]);
   EXPECT_EQ(engine.plan(plan, as("arm-b"))["scene"]["digest"], b["digest"]);
   AlwaysAdmitted slots;
-  EXPECT_EQ(engine.planBatch({{"queries", {plan}}}, slots, as("arm-a")).body["results"][0]["scene"]["digest"], a["digest"]);
+  EXPECT_EQ(engine.planBatch({{"queries", {plan}}}, slots, as("arm-a")).body["results"][0]["scene"]["digest"],
+            a["digest"]);
   EXPECT_EQ(codeOf([&] { engine.plan(plan, as("arm-c")); }), ErrorCode::SceneNotFound);
   EXPECT_EQ(engine.listScenes(as("arm-b"))["scenes"].size(), 1u);
   EXPECT_EQ(engine.listScenes(as("arm-b"))["budget_bytes"], SceneLimits{}.budget_bytes / 2);
   EXPECT_EQ(engine.deleteScene("cell", as("arm-b"))["deleted"]["digest"], b["digest"]);
   EXPECT_EQ(engine.getScene("cell", as("arm-a"))["digest"], a["digest"]);
-  EXPECT_EQ(codeOf([&] { engine.putScene("cell", {{"obstacles", json::array()}}, as("arm-c")); }), ErrorCode::Forbidden);
+  EXPECT_EQ(codeOf([&] {
+              engine.putScene("cell", {{"obstacles", json::array()}}, as("arm-c"));
+            }),
+            ErrorCode::Forbidden);
 }
 
 }  // namespace

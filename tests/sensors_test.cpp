@@ -2,9 +2,9 @@
 // an LZF compressor of this file's own, and the pinhole projection written out per axis.
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <ctime>
 #include <functional>
-#include <cstring>
 #include <limits>
 #include <random>
 #include <string>
@@ -12,10 +12,10 @@
 
 #include <gtest/gtest.h>
 
-#include "roadmap/depth_image.h"
-#include "roadmap/lzf.h"
-#include "roadmap/pcd.h"
-#include "roadmap/sensor_error.h"
+#include "roadmap/sensors/depth_image.h"
+#include "roadmap/sensors/lzf.h"
+#include "roadmap/sensors/pcd.h"
+#include "roadmap/sensors/sensor_error.h"
 
 namespace roadmap::sensors {
 namespace {
@@ -63,7 +63,8 @@ std::string lzfCompress(const std::string& in) {
 
 bool decompress(const std::string& in, std::string* out, size_t size) {
   out->assign(size, '\0');
-  return lzfDecompress(reinterpret_cast<const uint8_t*>(in.data()), in.size(), reinterpret_cast<uint8_t*>(&(*out)[0]), size);
+  return lzfDecompress(reinterpret_cast<const uint8_t*>(in.data()), in.size(), reinterpret_cast<uint8_t*>(&(*out)[0]),
+                       size);
 }
 
 TEST(Lzf, RoundTripsDataCompressedByAnIndependentCompressor) {
@@ -80,10 +81,21 @@ TEST(Lzf, RoundTripsDataCompressedByAnIndependentCompressor) {
 
 TEST(Lzf, RefusesBackReferencesBeforeTheStartTruncationAndTheWrongSize) {
   std::string out;
-  EXPECT_FALSE(decompress(std::string("\x20\x00", 2), &out, 3));            // a copy with nothing before it
-  EXPECT_FALSE(decompress(std::string("\x04" "ab", 3), &out, 5));            // a literal run past the input
-  EXPECT_FALSE(decompress(std::string("\x00" "a" "\xe0", 3), &out, 20));     // a long copy without its length
-  EXPECT_FALSE(decompress(std::string("\x00" "a" "\x20", 3), &out, 4));      // a copy without its offset
+  EXPECT_FALSE(decompress(std::string("\x20\x00", 2), &out, 3));  // a copy with nothing before it
+  EXPECT_FALSE(decompress(std::string("\x04"
+                                      "ab",
+                                      3),
+                          &out, 5));  // a literal run past the input
+  EXPECT_FALSE(decompress(std::string("\x00"
+                                      "a"
+                                      "\xe0",
+                                      3),
+                          &out, 20));  // a long copy without its length
+  EXPECT_FALSE(decompress(std::string("\x00"
+                                      "a"
+                                      "\x20",
+                                      3),
+                          &out, 4));  // a copy without its offset
   const std::string packed = lzfCompress(std::string(100, 'q'));
   EXPECT_FALSE(decompress(packed, &out, 99));
   EXPECT_FALSE(decompress(packed, &out, 101));
@@ -110,7 +122,8 @@ std::string pcd(const std::vector<TestPoint>& pts, const std::string& kind, int 
                 const std::string& points_line = "") {
   const char t = 'F';
   std::string h = "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y rgb z normal label\n";
-  h += "SIZE " + std::to_string(xyz_size) + " " + std::to_string(xyz_size) + " 4 " + std::to_string(xyz_size) + " 8 2\n";
+  h +=
+      "SIZE " + std::to_string(xyz_size) + " " + std::to_string(xyz_size) + " 4 " + std::to_string(xyz_size) + " 8 2\n";
   h += std::string("TYPE ") + t + " " + t + " U " + t + " F I\nCOUNT 1 1 1 1 3 1\n";
   h += "WIDTH " + std::to_string(pts.size()) + "\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n";
   h += points_line.empty() ? "POINTS " + std::to_string(pts.size()) + "\n" : points_line;
@@ -206,7 +219,8 @@ TEST(Pcd, RefusesLyingHeadersTruncationCorruptionAndMissingFields) {
 TEST(Pcd, ACompressedBlockTooShortForItsSizeIsRefusedAndTheDensestValidOneIsNot) {
   const std::string head = "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 1000000\nHEIGHT 1\nDATA binary_compressed\n";
   const uint32_t sizes[2] = {4, 12000000};  // 4 bytes can give at most 352
-  const std::string lying = head + std::string(reinterpret_cast<const char*>(sizes), 8) + std::string("\x00\x00\xe0\xff", 4);
+  const std::string lying =
+      head + std::string(reinterpret_cast<const char*>(sizes), 8) + std::string("\x00\x00\xe0\xff", 4);
   EXPECT_EQ(fieldOf([&] { parse(lying); }), "data");
   // All-zero points: one literal, then back references of 264 bytes, the format's densest.
   const std::vector<TestPoint> zeros(3000, TestPoint{0, 0, 0});
@@ -223,8 +237,7 @@ TEST(Pcd, NeverReadsPastAnyPrefixOfAValidFile) {
       std::vector<uint8_t> prefix(whole.begin(), whole.begin() + n);
       try {
         parsePcd(prefix.data(), prefix.size(), 1000, 1000);
-      } catch (const SensorError&) {
-      }
+      } catch (const SensorError&) {}
     }
   }
 }
@@ -232,7 +245,8 @@ TEST(Pcd, NeverReadsPastAnyPrefixOfAValidFile) {
 // The pinhole camera written out per axis, the pose applied as R = quaternion matrix by hand.
 Eigen::Vector3d expected(double u, double v, double z, const DepthImage& im) {
   const double cam[3] = {(u - im.cx) * z / im.fx, (v - im.cy) * z / im.fy, z};
-  const double w = im.pose.orientation[0], x = im.pose.orientation[1], y = im.pose.orientation[2], q = im.pose.orientation[3];
+  const double w = im.pose.orientation[0], x = im.pose.orientation[1], y = im.pose.orientation[2],
+               q = im.pose.orientation[3];
   const double r[3][3] = {{1 - 2 * (y * y + q * q), 2 * (x * y - q * w), 2 * (x * q + y * w)},
                           {2 * (x * y + q * w), 1 - 2 * (x * x + q * q), 2 * (y * q - x * w)},
                           {2 * (x * q - y * w), 2 * (y * q + x * w), 1 - 2 * (x * x + y * y)}};
@@ -326,7 +340,8 @@ TEST(DepthImage, RefusesBadMetadataNamingTheField) {
   EXPECT_EQ(fails([](DepthImage& im) { im.max_depth = im.min_depth; }), "max_depth");
   DepthImage im = camera(4, 3);
   EXPECT_EQ(fieldOf([&] { project(im, bytes, 11); }), "points");
-  EXPECT_EQ(fieldOf([&] { projectDepthImage(im, reinterpret_cast<const uint8_t*>(bytes.data()), 24, 11, 100); }), "width");
+  EXPECT_EQ(fieldOf([&] { projectDepthImage(im, reinterpret_cast<const uint8_t*>(bytes.data()), 24, 11, 100); }),
+            "width");
 }
 
 TEST(DepthImage, AVgaFrameProjectsInAFewMilliseconds) {

@@ -7,10 +7,10 @@
 #include <thread>
 #include <vector>
 
-#include "roadmap_server/http_status.h"
-#include "roadmap_server/metrics.h"
-#include "roadmap_server/robot_registry.h"
-#include "roadmap_server/routes.h"
+#include "roadmap/server/http_status.h"
+#include "roadmap/server/metrics.h"
+#include "roadmap/server/robot_registry.h"
+#include "roadmap/server/routes.h"
 #include "test_support.h"
 
 namespace roadmap::server {
@@ -51,7 +51,8 @@ TEST(Metrics, PerRobotSeriesBesideTheServerWideOnes) {
   EXPECT_TRUE(has(t, "roadmap_robot_requests_total{robot=\"arm-a\",route=\"/v1/plan\",status=\"200\"} 1"));
   EXPECT_TRUE(has(t, "roadmap_robot_requests_total{robot=\"arm-b\",route=\"/v1/plan\",status=\"200\"} 1"));
   EXPECT_TRUE(has(t, "roadmap_robot_requests_total{robot=\"arm-b\",route=\"/v1/plan\",status=\"503\"} 1"));
-  EXPECT_TRUE(has(t, "roadmap_robot_request_duration_seconds_bucket{robot=\"arm-b\",route=\"/v1/plan\",le=\"0.25\"} 2"));
+  EXPECT_TRUE(
+      has(t, "roadmap_robot_request_duration_seconds_bucket{robot=\"arm-b\",route=\"/v1/plan\",le=\"0.25\"} 2"));
   EXPECT_TRUE(has(t, "roadmap_robot_request_duration_seconds_count{robot=\"arm-a\",route=\"/v1/plan\"} 1"));
   EXPECT_EQ(t.find("route=\"/v1/robots\",status"), t.rfind("route=\"/v1/robots\",status")) << "counted once";
   RobotStatus a{"arm-a", true, true, true, false, "", RoadmapRecord{}};
@@ -83,7 +84,7 @@ TEST(Routes, RobotPrefixServesEveryPerRobotRoute) {
   }
   EXPECT_EQ(matchRoute("/v1/robots").route, findRoute("/v1/robots"));
   EXPECT_FALSE(findRoute("/v1/robots")->per_robot);
-  EXPECT_EQ(matchRoute("/v1/robots/a/metrics").route, nullptr);   // server-wide only
+  EXPECT_EQ(matchRoute("/v1/robots/a/metrics").route, nullptr);  // server-wide only
   EXPECT_EQ(matchRoute("/v1/robots/a/robots").route, nullptr);
   EXPECT_EQ(matchRoute("/v1/robots/a").route, nullptr);
   EXPECT_EQ(matchRoute("/v1/robots/a/").route, nullptr);

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <random>
 
-#include "roadmap/layered_relaxation.h"
-#include "roadmap/source_blocks.h"
+#include "roadmap/relax/layered_relaxation.h"
+#include "roadmap/relax/source_blocks.h"
 
 using namespace roadmap;
 

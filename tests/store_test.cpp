@@ -8,9 +8,9 @@
 #include <thread>
 
 #include "format.h"  // the store's private on-disk layout: these tests damage files on purpose
-#include "roadmap/fingerprint.h"
-#include "roadmap/reader.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/store/reader.h"
 #include "test_support.h"
 
 using namespace roadmap;

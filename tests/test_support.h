@@ -11,9 +11,9 @@
 #include <random>
 #include <string>
 
-#include "roadmap/builder.h"
-#include "roadmap/kinematics.h"
-#include "roadmap/metric.h"
+#include "roadmap/core/metric.h"
+#include "roadmap/model/kinematics.h"
+#include "roadmap/store/builder.h"
 
 namespace roadmap::testing {
 

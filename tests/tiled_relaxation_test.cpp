@@ -10,7 +10,7 @@
 #include <optional>
 #include <random>
 
-#include "roadmap/layered_relaxation.h"
+#include "roadmap/relax/layered_relaxation.h"
 
 using namespace roadmap;
 
@@ -19,8 +19,7 @@ namespace {
 Feature randomFeature(std::mt19937_64& rng, Metric metric) {
   std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.0, 2.5), len(-0.05, 0.05);
   Feature f;
-  for (int k = 0; k < 6; ++k)
-    f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
+  for (int k = 0; k < 6; ++k) f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
   if (metric == Metric::Angles && rng() % 8 == 0) f.v[0] = (rng() % 2 ? M_PI : -M_PI + 1e-12);  // the wrap's edges
   return f;
 }
@@ -77,14 +76,17 @@ RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double
     for (size_t u = 0; u < sources.features.size(); ++u) {
       if (!(cost[u] < std::numeric_limits<double>::infinity())) continue;
       bool near = true;
-      for (int k = 0; k < 6 && max_step; ++k) near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
+      for (int k = 0; k < 6 && max_step; ++k)
+        near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
       if (!near) continue;
       double sum = 0;
       for (int k = 0; k < 6; ++k) {
         double d = sources.features[u].v[k] - targets.features[v].v[k];
         if (metric == Metric::Angles && k % 2 == 0) {
-          if (d > M_PI) d -= 2 * M_PI;
-          else if (d <= -M_PI) d += 2 * M_PI;
+          if (d > M_PI)
+            d -= 2 * M_PI;
+          else if (d <= -M_PI)
+            d += 2 * M_PI;
         }
         sum += d * d;
       }

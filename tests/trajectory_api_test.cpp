@@ -1,8 +1,8 @@
 // options.trajectory parsing and the answer's trajectory field.
 #include <gtest/gtest.h>
 
-#include "roadmap/error.h"
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/error.h"
+#include "roadmap/api/trajectory_json.h"
 
 using namespace roadmap;
 using nlohmann::json;
@@ -34,10 +34,12 @@ TEST(TrajectoryOptions, BadLimitsAreErrorsNamingTheField) {
       {{{"max_velocity", json::array({0.01, 0.01})}}, "options.trajectory.max_velocity", "invalid_field"},
       {{{"max_velocity", json(std::vector<double>(10, 0.01))}}, "options.trajectory.max_velocity", "invalid_field"},
       {{{"max_velocity", json({0.01, 0.01, 0.01, 0.01, -1.0, 0.01, 0.01, 0.01, 0.01})}},
-       "options.trajectory.max_velocity[4]", "invalid_field"},
+       "options.trajectory.max_velocity[4]",
+       "invalid_field"},
       {{{"max_velocity", 1e9}}, "options.trajectory.max_velocity", "invalid_field"},
       {{{"max_acceleration", 0.0}}, "options.trajectory.max_acceleration", "invalid_field"},
-      {{{"max_acceleration", json(std::vector<double>(8, 0.05))}}, "options.trajectory.max_acceleration",
+      {{{"max_acceleration", json(std::vector<double>(8, 0.05))}},
+       "options.trajectory.max_acceleration",
        "invalid_field"},
       {{{"max_acceleration", nullptr}}, "options.trajectory.max_acceleration", "invalid_field"},
       {{{"dt", 0}}, "options.trajectory.dt", "invalid_field"},
@@ -69,12 +71,13 @@ TEST(TrajectoryOptions, BadLimitsAreErrorsNamingTheField) {
 }
 
 TEST(TrajectoryOptions, OneValueOrNine) {
-  TrajectoryLimits l = parseTrajectoryOptions({{"max_velocity", 0.02}, {"max_acceleration", json(std::vector<double>{
-                                                   0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9})}});
+  TrajectoryLimits l = parseTrajectoryOptions(
+      {{"max_velocity", 0.02},
+       {"max_acceleration", json(std::vector<double>{0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 0.9})}});
   EXPECT_EQ(l.max_velocity, ActuatorVector::Constant(0.02));
   EXPECT_EQ(l.max_acceleration[0], 0.1);
   EXPECT_EQ(l.max_acceleration[8], 0.9);
-  EXPECT_EQ(l.dt, 0.01);                // defaults
+  EXPECT_EQ(l.dt, 0.01);  // defaults
   EXPECT_EQ(l.path_tolerance, 0.0005);
   l = parseTrajectoryOptions({{"max_velocity", 0.02}, {"max_acceleration", 0.1}, {"dt", 0.05}, {"path_tolerance", 0}});
   EXPECT_EQ(l.dt, 0.05);

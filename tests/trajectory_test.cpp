@@ -7,7 +7,7 @@
 
 #include <random>
 
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
 
 using namespace roadmap;
 
@@ -27,8 +27,7 @@ ActuatorVector actuators(std::array<double, 6> six) {
   return actuatorVector({SectionLengths{six[0], six[1]}, {six[2], six[3]}, {six[4], six[5]}});
 }
 
-TimedPath timeWaypoints(const std::vector<ActuatorVector>& w, const TrajectoryLimits& l,
-                        std::vector<double> tol = {}) {
+TimedPath timeWaypoints(const std::vector<ActuatorVector>& w, const TrajectoryLimits& l, std::vector<double> tol = {}) {
   if (tol.empty()) tol.assign(w.size(), l.path_tolerance);
   return TimedPath(blendCorners(w, tol), l.max_velocity, l.max_acceleration);
 }
@@ -65,8 +64,7 @@ void expectWithinLimits(const std::vector<TrajectorySample>& pts, const Trajecto
   const double slack = 1 + 1e-9;
   for (size_t k = 0; k < pts.size(); ++k) {
     const TrajectorySample& p = pts[k];
-    for (int i = 0; i < kSections; ++i)
-      ASSERT_EQ(p.lengths[3 * i + 2], -(p.lengths[3 * i] + p.lengths[3 * i + 1]));
+    for (int i = 0; i < kSections; ++i) ASSERT_EQ(p.lengths[3 * i + 2], -(p.lengths[3 * i] + p.lengths[3 * i + 1]));
     for (int j = 0; j < kActuators; ++j) {
       ASSERT_LE(std::abs(p.velocities[j]), l.max_velocity[j] * slack) << "sample " << k << " actuator " << j;
       ASSERT_LE(std::abs(p.accelerations[j]), l.max_acceleration[j] * slack) << "sample " << k;
@@ -190,8 +188,9 @@ TEST(Trajectory, UnblendedCornerStopsThere) {
     ActuatorVector d = w[k + 1] - w[k];
     double len = d.norm(), vs = 1e300, as = 1e300;
     for (int j = 0; j < kActuators; ++j)
-      if (d[j] != 0) vs = std::min(vs, l.max_velocity[j] * len / std::abs(d[j])),
-                     as = std::min(as, l.max_acceleration[j] * len / std::abs(d[j]));
+      if (d[j] != 0)
+        vs = std::min(vs, l.max_velocity[j] * len / std::abs(d[j])),
+        as = std::min(as, l.max_acceleration[j] * len / std::abs(d[j]));
     optimum += bangBang(len, vs, as);
   }
   TimedPath m = timeWaypoints(w, l);
@@ -229,9 +228,12 @@ bool discreteFeasible(const DiscreteProblem& p, int steps, double h, const std::
   for (int i = 0; i < n; ++i) glp_set_col_bnds(lp, col(axes, i), GLP_DB, 0, 1);
   for (int ax = 0; ax < axes; ++ax)
     for (int i = 0; i < n; ++i) {
-      if (i == 0) glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.front()[ax], 0);
-      else if (i == steps) glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.back()[ax], 0);
-      else glp_set_col_bnds(lp, col(ax, i), GLP_FR, 0, 0);
+      if (i == 0)
+        glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.front()[ax], 0);
+      else if (i == steps)
+        glp_set_col_bnds(lp, col(ax, i), GLP_FX, p.waypoints.back()[ax], 0);
+      else
+        glp_set_col_bnds(lp, col(ax, i), GLP_FR, 0, 0);
     }
   // One row: sum_k w_k * (actuator value at step i_k) within [lo, hi].
   auto addRow = [&](const std::vector<double>& c, std::vector<std::pair<int, double>> terms, double lo, double hi) {
@@ -320,8 +322,10 @@ TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
   for (size_t c = 0; c < cases.size(); ++c) {
     const Case& k = cases[c];
     DiscreteProblem p{k.w, {}, v, a, k.e};
-    if (k.axis[1] == 1) p.actuators = {{1, 0}, {0, 1}, {-1, -1}};
-    else p.actuators = {{1, 0}, {0, 1}};
+    if (k.axis[1] == 1)
+      p.actuators = {{1, 0}, {0, 1}, {-1, -1}};
+    else
+      p.actuators = {{1, 0}, {0, 1}};
     std::vector<ActuatorVector> w;
     for (const std::vector<double>& q : k.w) {
       std::array<double, 6> six{};
@@ -354,8 +358,7 @@ double sampledClearance(const ArmLengths& l, const RobotDescription& robot, cons
   return best;
 }
 
-double motionClearance(const TimedPath& m, const RobotDescription& robot, const Sphere& s, double arm_radius,
-                       int n) {
+double motionClearance(const TimedPath& m, const RobotDescription& robot, const Sphere& s, double arm_radius, int n) {
   double best = 1e300;
   for (int i = 0; i <= n; ++i)
     best = std::min(best, sampledClearance(armLengths(m.at(m.duration() * i / n).lengths), robot, s, arm_radius));
@@ -367,8 +370,8 @@ double polylineClearance(const std::vector<ActuatorVector>& w, const RobotDescri
   double best = 1e300;
   for (size_t k = 0; k + 1 < w.size(); ++k)
     for (int i = 0; i <= per_segment; ++i)
-      best = std::min(best, sampledClearance(armLengths(w[k] + (w[k + 1] - w[k]) * (double(i) / per_segment)), robot,
-                                             s, arm_radius));
+      best = std::min(best, sampledClearance(armLengths(w[k] + (w[k + 1] - w[k]) * (double(i) / per_segment)), robot, s,
+                                             arm_radius));
   return best;
 }
 
@@ -389,8 +392,8 @@ TEST(Trajectory, BlendThatWouldCollideIsShrunk) {
     for (const PathPiece& p : wide.pieces) blend = p.corner == 1 ? &p : blend;
     if (!blend) continue;
     ArmPose mid = forwardKinematics(armLengths(blend->at(blend->length / 2)), robot);
-    auto sphere = std::make_shared<Sphere>(applyFrame(mid.section_base[2], sectionPoint(mid.arcs[2], robot.L, 0.7)),
-                                           0.004);
+    auto sphere =
+        std::make_shared<Sphere>(applyFrame(mid.section_base[2], sectionPoint(mid.arcs[2], robot.L, 0.7)), 0.004);
     if (polylineClearance(w, robot, *sphere, arm_radius, 400) < 0.002) continue;  // the polyline must be clear
     ++found;
     const ObstacleList obstacles{sphere}, none;

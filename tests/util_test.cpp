@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "hash.h"  // the store's private hash
-#include "roadmap/command_line.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/util/command_line.h"
+#include "roadmap/util/thread_pool.h"
 
 namespace roadmap {
 namespace {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "roadmap/robot_json.h"
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/trajectory_json.h"
+#include "roadmap/model/robot_json.h"
 
 namespace roadmap {
 

@@ -7,10 +7,10 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "roadmap/path.h"
-#include "roadmap/reader.h"
-#include "roadmap/request.h"
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/request.h"
+#include "roadmap/api/trajectory_json.h"
+#include "roadmap/core/path.h"
+#include "roadmap/store/reader.h"
 
 namespace roadmap {
 

@@ -1,4 +1,4 @@
-#include "roadmap/engine.h"
+#include "roadmap/api/engine.h"
 
 #include "endpoints/endpoints.h"
 
@@ -22,7 +22,11 @@ json guarded(Fn&& fn) {
 
 Engine::Engine(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, EngineLimits limits,
                std::shared_ptr<SceneStore> scenes)
-    : roadmap_(std::move(roadmap)), pool_(pool), planner_(roadmap_, pool), limits_(limits), scenes_(std::move(scenes)) {}
+    : roadmap_(std::move(roadmap)),
+      pool_(pool),
+      planner_(roadmap_, pool),
+      limits_(limits),
+      scenes_(std::move(scenes)) {}
 
 endpoints::Context Engine::context(const RequestBounds& bounds) const {
   return {*roadmap_, planner_, limits_, pool_, scenes_.get(), bounds};
@@ -40,7 +44,9 @@ json Engine::fk(const json& req, const RequestBounds& b) const {
 json Engine::reach(const json& req, const RequestBounds& b) const {
   return guarded([&] { return endpoints::reach(context(b), req); });
 }
-json Engine::roadmapInfo(const json& req, const RequestBounds& b) const { return endpoints::roadmapInfo(context(b), req); }
+json Engine::roadmapInfo(const json& req, const RequestBounds& b) const {
+  return endpoints::roadmapInfo(context(b), req);
+}
 json Engine::putScene(const std::string& name, const json& body, const RequestBounds& b, const std::string* raw) const {
   return endpoints::putScene(context(b), name, body, raw);
 }

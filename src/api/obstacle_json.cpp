@@ -4,9 +4,9 @@
 #include <vector>
 
 #include "request_fields.h"
-#include "roadmap/cloud_downsample.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/request.h"
+#include "roadmap/api/request.h"
+#include "roadmap/collision/cloud_downsample.h"
+#include "roadmap/collision/obstacle_shapes.h"
 
 namespace roadmap {
 
@@ -36,7 +36,7 @@ constexpr double kMinVoxelSize = 1e-4, kMaxVoxelSize = 1.0;
 // One obstacle kind of the API. `fields` are its keys besides "type"; `parse` reads an
 // object already known to have only those keys (path: "obstacles[k]" for messages) and
 // may return nullptr for an obstacle that is nowhere (an empty cloud).
-// A new kind is a row here and a class implementing Obstacle (roadmap/obstacles.h).
+// A new kind is a row here and a class implementing Obstacle (roadmap/collision/obstacles.h).
 struct ObstacleKind {
   const char* type;
   std::vector<const char*> fields;
@@ -97,7 +97,8 @@ Eigen::Vector3d readPoint(const json& j, Path&& path) {
 }
 
 // `count` points take from the request's budget; then radius and voxel_size are read from `o`.
-void takePoints(size_t count, const json& o, const std::string& p, ObstacleBudget& budget, double* radius, double* voxel) {
+void takePoints(size_t count, const json& o, const std::string& p, ObstacleBudget& budget, double* radius,
+                double* voxel) {
   if (count > budget.points_left)
     invalid(ErrorCode::TooManyPoints, p + ".points brings the cloud points of the request to " +
                                           std::to_string(budget.max_points - budget.points_left + count) +

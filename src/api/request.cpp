@@ -1,12 +1,12 @@
-#include "roadmap/request.h"
+#include "roadmap/api/request.h"
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "request_fields.h"
-#include "roadmap/scene_store.h"
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/scene_store.h"
+#include "roadmap/api/trajectory_json.h"
 
 namespace roadmap {
 
@@ -17,9 +17,9 @@ namespace {
 uint32_t parseId(const json& j, const std::string& path, const Roadmap& rm) {
   int64_t v = integerNumber(j, path, 0, std::numeric_limits<int64_t>::max());
   if (static_cast<uint64_t>(v) >= rm.configurationCount())
-    invalid(ErrorCode::UnknownConfiguration,
-            path + " " + std::to_string(v) + " is not a configuration of this roadmap (ids are 0 to " +
-                std::to_string(rm.configurationCount() - 1) + ")");
+    invalid(ErrorCode::UnknownConfiguration, path + " " + std::to_string(v) +
+                                                 " is not a configuration of this roadmap (ids are 0 to " +
+                                                 std::to_string(rm.configurationCount() - 1) + ")");
   return static_cast<uint32_t>(v);
 }
 
@@ -39,9 +39,9 @@ int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& r
   double dist = 0;
   int ordinal = rm.samples().nearest(l1, l2, &dist);
   if (dist > 1.5 * step)
-    invalid(ErrorCode::ConfigurationNotOnRobot,
-            sp + " lies " + json(dist).dump() + " m from the nearest valid sample: outside the actuator range "
-                 "or the valid ellipse");
+    invalid(ErrorCode::ConfigurationNotOnRobot, sp + " lies " + json(dist).dump() +
+                                                    " m from the nearest valid sample: outside the actuator range "
+                                                    "or the valid ellipse");
   total2 += dist * dist;
   // What ValidityChecker::withinActuatorLimits asks of a section.
   const bool inside = l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min &&
@@ -79,7 +79,8 @@ struct OptionField {
 void parseMetric(const json& m, const EngineLimits&, RequestOptions& out) {
   if (!m.is_string()) invalid("options.metric must be \"angles\" or \"actuator\"");
   std::string s = m.get<std::string>();
-  if (!metricFromName(s, &out.plan.metric)) invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
+  if (!metricFromName(s, &out.plan.metric))
+    invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
 }
 void parseMaxStep(const json& k, const EngineLimits&, RequestOptions& out) {
   if (!k.is_null()) out.plan.max_step = static_cast<int>(integerNumber(k, "options.max_step", 0, 127));
@@ -102,11 +103,16 @@ void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
 
 void parseRefine(const json& m, const EngineLimits&, RequestOptions& out) {
   const std::string s = m.is_string() ? m.get<std::string>() : "";
-  if (s == "auto") out.refine = std::nullopt;
-  else if (s == "none") out.refine = RefineMode::None;
-  else if (s == "cubes") out.refine = RefineMode::Cubes;
-  else if (s == "free") out.refine = RefineMode::Free;
-  else invalid("options.refine must be \"auto\", \"none\", \"cubes\" or \"free\"");
+  if (s == "auto")
+    out.refine = std::nullopt;
+  else if (s == "none")
+    out.refine = RefineMode::None;
+  else if (s == "cubes")
+    out.refine = RefineMode::Cubes;
+  else if (s == "free")
+    out.refine = RefineMode::Free;
+  else
+    invalid("options.refine must be \"auto\", \"none\", \"cubes\" or \"free\"");
 }
 
 const OptionField kOptionFields[] = {{"metric", parseMetric},
@@ -140,7 +146,8 @@ std::optional<TipDirection> parseGoalDirection(const json& goal) {
 
 ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point, const Roadmap& rm) {
   expectObject(j, path, {"id", "lengths", "point"});
-  if (j.size() != 1) invalid(path + " must have exactly one of " + (allow_point ? "id, lengths, point" : "id, lengths"));
+  if (j.size() != 1)
+    invalid(path + " must have exactly one of " + (allow_point ? "id, lengths, point" : "id, lengths"));
   if (const json* id = field(j, "id")) {
     ConfigSpec c;
     c.id = parseId(*id, path + ".id", rm);
@@ -175,7 +182,8 @@ double requestedTimeoutMs(const json& req, const EngineLimits& limits) {
   return ms > 0 && ms <= limits.max_timeout_ms ? ms : limits.default_timeout_ms;
 }
 
-QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits, const Deadline& deadline) {
+QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineLimits& limits,
+                               const Deadline& deadline) {
   expectObject(req, "", {"start", "goal", "obstacles", "scene", "options"});
   QueryRequest q;
   q.start = parseConfig(requireField(req, "", "start"), "start", true, rm);
@@ -200,7 +208,8 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   q.options = parseOptions(options, limits);
   if (const json* scene = field(req, "scene")) {
     if (!scene->is_string() || !validSceneName(scene->get<std::string>()))
-      invalid("scene must be a scene name: 1 to 64 characters of a-z, 0-9, '_' and '-', starting with a letter or digit");
+      invalid(
+          "scene must be a scene name: 1 to 64 characters of a-z, 0-9, '_' and '-', starting with a letter or digit");
     q.scene = scene->get<std::string>();
   }
   return q;

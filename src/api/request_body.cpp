@@ -6,8 +6,8 @@
 #include <vector>
 
 #include "request_fields.h"
-#include "roadmap/request.h"
-#include "roadmap/text.h"
+#include "roadmap/api/request.h"
+#include "roadmap/util/text.h"
 
 namespace roadmap {
 

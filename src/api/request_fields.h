@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
-#include "roadmap/error.h"
+#include "roadmap/api/error.h"
 
 namespace roadmap {
 
@@ -47,8 +47,8 @@ inline double finiteNumber(const nlohmann::json& j, const std::string& path, dou
   double v = j.get<double>();
   if (!std::isfinite(v)) invalid(path + " must be a finite number");
   if (v < min || v > max)
-    invalid(path + " must lie in [" + nlohmann::json(min).dump() + ", " + nlohmann::json(max).dump() +
-                                 "], got " + nlohmann::json(v).dump());
+    invalid(path + " must lie in [" + nlohmann::json(min).dump() + ", " + nlohmann::json(max).dump() + "], got " +
+            nlohmann::json(v).dump());
   return v;
 }
 
@@ -64,8 +64,7 @@ inline int64_t integerNumber(const nlohmann::json& j, const std::string& path, i
   }
   if (!j.is_number_integer()) invalid(path + " must be an integer, got " + typeName(j));
   int64_t v = j.get<int64_t>();
-  if (v < min || v > max)
-    invalid(path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
+  if (v < min || v > max) invalid(path + " must lie in [" + std::to_string(min) + ", " + std::to_string(max) + "]");
   return v;
 }
 

@@ -1,8 +1,8 @@
-#include "roadmap/scene_store.h"
+#include "roadmap/api/scene_store.h"
 
 #include <algorithm>
 
-#include "roadmap/robot.h"
+#include "roadmap/model/robot.h"
 
 namespace roadmap {
 

@@ -4,9 +4,9 @@
 
 #include "base64.h"
 #include "request_fields.h"
-#include "roadmap/depth_image.h"
-#include "roadmap/pcd.h"
-#include "roadmap/sensor_error.h"
+#include "roadmap/sensors/depth_image.h"
+#include "roadmap/sensors/pcd.h"
+#include "roadmap/sensors/sensor_error.h"
 
 namespace roadmap {
 
@@ -60,10 +60,12 @@ size_t integerOr(const json& o, const std::string& p, const char* name, size_t f
   return static_cast<size_t>(integerNumber(*v, p + "." + name, 1, max));
 }
 
-std::vector<Eigen::Vector3d> depthPoints(const json& o, const std::string* raw, const SceneLimits& limits, std::string* data) {
+std::vector<Eigen::Vector3d> depthPoints(const json& o, const std::string* raw, const SceneLimits& limits,
+                                         std::string* data) {
   const std::string p = "depth_image";
-  expectObject(o, p, {"width", "height", "fx", "fy", "cx", "cy", "encoding", "depth_scale", "min_depth", "max_depth",
-                      "stride", "pose", "data"});
+  expectObject(o, p,
+               {"width", "height", "fx", "fy", "cx", "cy", "encoding", "depth_scale", "min_depth", "max_depth",
+                "stride", "pose", "data"});
   sensors::DepthImage im;
   im.width = static_cast<size_t>(integerNumber(requireField(o, p, "width"), p + ".width", 1, 1 << 20));
   im.height = static_cast<size_t>(integerNumber(requireField(o, p, "height"), p + ".height", 1, 1 << 20));
@@ -86,7 +88,8 @@ std::vector<Eigen::Vector3d> depthPoints(const json& o, const std::string* raw, 
                                     limits.max_depth_pixels, limits.max_points);
 }
 
-std::vector<Eigen::Vector3d> pcdPoints(const json& o, const std::string* raw, const SceneLimits& limits, std::string* data) {
+std::vector<Eigen::Vector3d> pcdPoints(const json& o, const std::string* raw, const SceneLimits& limits,
+                                       std::string* data) {
   const std::string p = "pcd";
   expectObject(o, p, {"pose", "data"});
   const sensors::Pose pose = poseField(o, p);
@@ -104,7 +107,8 @@ bool isSensorScene(const json& body) {
   return body.is_object() && (body.contains("depth_image") || body.contains("pcd"));
 }
 
-DecodedCloud sensorCloud(const json& body, const std::string* raw, const SceneLimits& limits, std::string* digest_input) {
+DecodedCloud sensorCloud(const json& body, const std::string* raw, const SceneLimits& limits,
+                         std::string* digest_input) {
   expectObject(body, "", {"depth_image", "pcd", "radius", "voxel_size", "obstacles"});
   const bool depth = body.contains("depth_image");
   if (depth && body.contains("pcd")) invalid("a scene has one sensor source: depth_image or pcd, not both");
@@ -119,7 +123,8 @@ DecodedCloud sensorCloud(const json& body, const std::string* raw, const SceneLi
     cloud.points = depth ? depthPoints(source, raw, limits, &data) : pcdPoints(source, raw, limits, &data);
   } catch (const SensorError& e) {
     const std::string message = cloud.path + "." + e.field + ": " + e.what();
-    if (e.kind == SensorError::Kind::TooLarge) throw RequestError(ErrorCode::SceneTooLarge, "the scene is too large: " + message);
+    if (e.kind == SensorError::Kind::TooLarge)
+      throw RequestError(ErrorCode::SceneTooLarge, "the scene is too large: " + message);
     throw RequestError(ErrorCode::InvalidField, message);
   }
   // The metadata without the data, built key by key: a copy of the body would copy its base64 too.

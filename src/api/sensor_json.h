@@ -6,8 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "roadmap/request.h"
-#include "roadmap/scene_store.h"
+#include "roadmap/api/request.h"
+#include "roadmap/api/scene_store.h"
 
 namespace roadmap {
 

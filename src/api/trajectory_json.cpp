@@ -1,4 +1,4 @@
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/trajectory_json.h"
 
 #include <chrono>
 #include <string>
@@ -11,16 +11,16 @@ using nlohmann::json;
 
 namespace {
 
-constexpr double kMaxVelocity = 10.0;       // m/s: anything faster is a unit mistake
-constexpr double kMaxAcceleration = 1000.0; // m/s^2
-constexpr double kMaxDt = 10.0;             // s
-constexpr double kMaxTolerance = 0.01;      // m: a centimetre of actuator length is a quarter of its range
+constexpr double kMaxVelocity = 10.0;        // m/s: anything faster is a unit mistake
+constexpr double kMaxAcceleration = 1000.0;  // m/s^2
+constexpr double kMaxDt = 10.0;              // s
+constexpr double kMaxTolerance = 0.01;       // m: a centimetre of actuator length is a quarter of its range
 // The smallest limits that mean a motion (docs/spec.md 10.4): a micrometre per second, a micrometre per
 // second squared, a nanometre of blend. Below them the timing's squared speeds underflow; no actuator
 // is driven that slowly, and a blend under a nanometre is a stop at the corner (path_tolerance 0).
-constexpr double kMinVelocity = 1e-6;       // m/s
-constexpr double kMinAcceleration = 1e-6;   // m/s^2
-constexpr double kMinTolerance = 1e-9;      // m, unless 0
+constexpr double kMinVelocity = 1e-6;      // m/s
+constexpr double kMinAcceleration = 1e-6;  // m/s^2
+constexpr double kMinTolerance = 1e-9;     // m, unless 0
 
 double positiveNumber(const json& j, const std::string& path, double max) {
   double v = finiteNumber(j, path, 0.0, max);
@@ -41,7 +41,7 @@ ActuatorVector perActuator(const json& j, const std::string& path, double min, d
   if (j.is_array()) {
     if (j.size() != kActuators)
       invalid(path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
-                                   std::to_string(j.size()));
+              std::to_string(j.size()));
     for (int k = 0; k < kActuators; ++k) v[k] = limitNumber(j[k], path + "[" + std::to_string(k) + "]", min, max);
   } else {
     v.setConstant(limitNumber(j, path, min, max));
@@ -80,8 +80,8 @@ TrajectoryLimits parseTrajectoryOptions(const json& j) {
   expectObject(j, p, {"max_velocity", "max_acceleration", "dt", "path_tolerance"});
   TrajectoryLimits l;
   l.max_velocity = perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", kMinVelocity, kMaxVelocity);
-  l.max_acceleration = perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMinAcceleration,
-                                   kMaxAcceleration);
+  l.max_acceleration =
+      perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMinAcceleration, kMaxAcceleration);
   if (const json* dt = field(j, "dt")) l.dt = positiveNumber(*dt, p + ".dt", kMaxDt);
   if (const json* e = field(j, "path_tolerance")) {
     l.path_tolerance = finiteNumber(*e, p + ".path_tolerance", 0.0, kMaxTolerance);
@@ -103,12 +103,11 @@ namespace {
 
 [[noreturn]] void tooManyPoints(const TrajectoryLimits& limits, size_t count, double duration, size_t max_points,
                                 bool at_least) {
-  invalid(ErrorCode::TooManyPoints, "options.trajectory.dt " + json(limits.dt).dump() + " s gives " +
-                                        std::string(at_least ? "at least " : "") +
-                                        (count > 1e12 ? std::string("too many") : std::to_string(count)) +
-                                        " points over the trajectory's " + (at_least ? "shortest possible " : "") +
-                                        json(duration).dump() + " s, more than the limit of " +
-                                        std::to_string(max_points) + ": raise dt");
+  invalid(ErrorCode::TooManyPoints,
+          "options.trajectory.dt " + json(limits.dt).dump() + " s gives " + std::string(at_least ? "at least " : "") +
+              (count > 1e12 ? std::string("too many") : std::to_string(count)) + " points over the trajectory's " +
+              (at_least ? "shortest possible " : "") + json(duration).dump() + " s, more than the limit of " +
+              std::to_string(max_points) + ": raise dt");
 }
 
 [[noreturn]] void overBudget(const TrajectoryPointBudget& budget, size_t count) {
@@ -132,7 +131,8 @@ ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, c
   if (budget && at_least > budget->left()) overBudget(*budget, at_least);
   ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline, polyline), {}, limits, 0};
   const PlannedMotion& m = out.planned;
-  if (m.timed_out) invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
+  if (m.timed_out)
+    invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
   const size_t count = sampleCount(m.motion.duration(), limits.dt);
   if (count > max_points) tooManyPoints(limits, count, m.motion.duration(), max_points, false);
   if (budget && !budget->take(count)) overBudget(*budget, count);

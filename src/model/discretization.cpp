@@ -1,4 +1,4 @@
-#include "roadmap/discretization.h"
+#include "roadmap/model/discretization.h"
 
 #include <cmath>
 #include <limits>

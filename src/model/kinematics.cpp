@@ -1,4 +1,4 @@
-#include "roadmap/kinematics.h"
+#include "roadmap/model/kinematics.h"
 
 #include <cmath>
 
@@ -44,9 +44,7 @@ Frame sectionTransform(const ArcParams& arc, const RobotDescription& robot, doub
   double half = std::sin(0.5 * a);
   double cam1 = -2.0 * half * half;  // cos(a) - 1 without cancellation
   Frame f;
-  f.R << 1.0 + c * c * cam1, c * s * cam1, c * sa,
-         c * s * cam1, 1.0 + s * s * cam1, s * sa,
-         -c * sa, -s * sa, ca;
+  f.R << 1.0 + c * c * cam1, c * s * cam1, c * sa, c * s * cam1, 1.0 + s * s * cam1, s * sa, -c * sa, -s * sa, ca;
   f.p = sectionPoint(arc, robot.L, xi);
   if (with_joint) {
     f.p += robot.sigma * f.R.col(2);
@@ -80,8 +78,8 @@ std::vector<Eigen::Vector3d> backbonePoints(const ArmPose& pose, const RobotDesc
   pts.push_back(Eigen::Vector3d::Zero());
   for (int i = 0; i < kSections; ++i)
     for (int k = 1; k <= per_section; ++k)
-      pts.push_back(applyFrame(pose.section_base[i],
-                               sectionPoint(pose.arcs[i], robot.L, static_cast<double>(k) / per_section)));
+      pts.push_back(
+          applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, static_cast<double>(k) / per_section)));
   return pts;
 }
 

@@ -1,4 +1,4 @@
-#include "roadmap/robot.h"
+#include "roadmap/model/robot.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -20,8 +20,9 @@ void checkRobotName(const std::string& name) {
   for (char c : name) printable = printable && c >= 0x20 && c < 0x7f && c != '"' && c != '\\';
   const std::string which =
       printable ? "robot name \"" + name + "\"" : "robot name of " + std::to_string(name.size()) + " bytes";
-  throw std::invalid_argument(which + " is not valid: it must be 1-64 characters of a-z, 0-9, '_' and '-', "
-                                      "starting with a letter or digit");
+  throw std::invalid_argument(which +
+                              " is not valid: it must be 1-64 characters of a-z, 0-9, '_' and '-', "
+                              "starting with a letter or digit");
 }
 
 void validate(const Discretization& disc) {

@@ -1,9 +1,9 @@
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
 
 #include <cmath>
 #include <sstream>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 namespace roadmap {
 namespace {
@@ -22,10 +22,17 @@ struct Range {
   double lo, hi;
 };
 constexpr double kTwoPi = 6.283185307179586;
-constexpr Range kRanges[] = {{"L", 0.001, 5},           {"r", 0.0001, 1},         {"sigma", 0, 5},
-                             {"gamma", -kTwoPi, kTwoPi}, {"ellipse.a", -1e6, 1e6}, {"ellipse.b", -1e6, 1e6},
-                             {"ellipse.c", -1e6, 1e6},   {"ellipse.d", -1e6, 1e6}, {"ellipse.e", -1e6, 1e6},
-                             {"ellipse.f", -1e6, 1e6},   {"discretization.length_min", -1, 1},
+constexpr Range kRanges[] = {{"L", 0.001, 5},
+                             {"r", 0.0001, 1},
+                             {"sigma", 0, 5},
+                             {"gamma", -kTwoPi, kTwoPi},
+                             {"ellipse.a", -1e6, 1e6},
+                             {"ellipse.b", -1e6, 1e6},
+                             {"ellipse.c", -1e6, 1e6},
+                             {"ellipse.d", -1e6, 1e6},
+                             {"ellipse.e", -1e6, 1e6},
+                             {"ellipse.f", -1e6, 1e6},
+                             {"discretization.length_min", -1, 1},
                              {"discretization.length_max", -1, 1}};
 
 void checkRange(const std::string& field, double v) {
@@ -40,11 +47,18 @@ void checkRange(const std::string& field, double v) {
 
 void checkRanges(const NamedRobot& r) {
   const Ellipse& e = r.robot.ellipse;
-  const std::pair<const char*, double> values[] = {
-      {"L", r.robot.L},     {"r", r.robot.r},     {"sigma", r.robot.sigma}, {"gamma", r.robot.gamma},
-      {"ellipse.a", e.a},   {"ellipse.b", e.b},   {"ellipse.c", e.c},       {"ellipse.d", e.d},
-      {"ellipse.e", e.e},   {"ellipse.f", e.f},   {"discretization.length_min", r.disc.length_min},
-      {"discretization.length_max", r.disc.length_max}};
+  const std::pair<const char*, double> values[] = {{"L", r.robot.L},
+                                                   {"r", r.robot.r},
+                                                   {"sigma", r.robot.sigma},
+                                                   {"gamma", r.robot.gamma},
+                                                   {"ellipse.a", e.a},
+                                                   {"ellipse.b", e.b},
+                                                   {"ellipse.c", e.c},
+                                                   {"ellipse.d", e.d},
+                                                   {"ellipse.e", e.e},
+                                                   {"ellipse.f", e.f},
+                                                   {"discretization.length_min", r.disc.length_min},
+                                                   {"discretization.length_max", r.disc.length_max}};
   for (const auto& [field, v] : values) checkRange(field, v);
 }
 
@@ -54,21 +68,32 @@ RobotDescription robotFromJson(const nlohmann::json& j) {
   if (!j.is_object()) throw std::invalid_argument("robot description: must be a JSON object");
   RobotDescription robot;
   for (const auto& [key, value] : j.items()) {
-    if (key == "L") robot.L = finiteNumber(value, key);
-    else if (key == "r") robot.r = finiteNumber(value, key);
-    else if (key == "sigma") robot.sigma = finiteNumber(value, key);
-    else if (key == "gamma") robot.gamma = finiteNumber(value, key);
+    if (key == "L")
+      robot.L = finiteNumber(value, key);
+    else if (key == "r")
+      robot.r = finiteNumber(value, key);
+    else if (key == "sigma")
+      robot.sigma = finiteNumber(value, key);
+    else if (key == "gamma")
+      robot.gamma = finiteNumber(value, key);
     else if (key == "ellipse") {
       if (!value.is_object()) throw std::invalid_argument("robot description: 'ellipse' must be an object");
       for (const auto& [k, v] : value.items()) {
         double x = finiteNumber(v, "ellipse." + k);
-        if (k == "a") robot.ellipse.a = x;
-        else if (k == "b") robot.ellipse.b = x;
-        else if (k == "c") robot.ellipse.c = x;
-        else if (k == "d") robot.ellipse.d = x;
-        else if (k == "e") robot.ellipse.e = x;
-        else if (k == "f") robot.ellipse.f = x;
-        else throw std::invalid_argument("robot description: unknown field 'ellipse." + k + "'");
+        if (k == "a")
+          robot.ellipse.a = x;
+        else if (k == "b")
+          robot.ellipse.b = x;
+        else if (k == "c")
+          robot.ellipse.c = x;
+        else if (k == "d")
+          robot.ellipse.d = x;
+        else if (k == "e")
+          robot.ellipse.e = x;
+        else if (k == "f")
+          robot.ellipse.f = x;
+        else
+          throw std::invalid_argument("robot description: unknown field 'ellipse." + k + "'");
       }
     } else {
       throw std::invalid_argument("robot description: unknown field '" + key + "'");
@@ -109,14 +134,19 @@ NamedRobot namedRobotFromJson(const nlohmann::json& j, const NamedRobot& fallbac
       for (const auto& [k, v] : value.items()) {
         const std::string field = "discretization." + k;
         if (k == "samples_per_actuator") {
-          if (!v.is_number_integer()) throw std::invalid_argument("robot description: '" + field + "' must be an integer");
+          if (!v.is_number_integer())
+            throw std::invalid_argument("robot description: '" + field + "' must be an integer");
           const int64_t n = v.get<int64_t>();
           if (n < 2 || n > 1024) throw std::invalid_argument("robot description: '" + field + "' must be in [2, 1024]");
           out.disc.samples_per_actuator = static_cast<int>(n);
-        } else if (k == "length_min") out.disc.length_min = finiteNumber(v, field);
-        else if (k == "length_max") out.disc.length_max = finiteNumber(v, field);
-        else if (k == "cube_size") out.disc.cube_size = finiteNumber(v, field);
-        else throw std::invalid_argument("robot description: unknown field '" + field + "'");
+        } else if (k == "length_min")
+          out.disc.length_min = finiteNumber(v, field);
+        else if (k == "length_max")
+          out.disc.length_max = finiteNumber(v, field);
+        else if (k == "cube_size")
+          out.disc.cube_size = finiteNumber(v, field);
+        else
+          throw std::invalid_argument("robot description: unknown field '" + field + "'");
       }
     } else {
       model[key] = value;

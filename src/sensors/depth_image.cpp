@@ -1,4 +1,4 @@
-#include "roadmap/depth_image.h"
+#include "roadmap/sensors/depth_image.h"
 
 #include <cmath>
 #include <cstdio>
@@ -6,7 +6,7 @@
 #include <limits>
 #include <string>
 
-#include "roadmap/sensor_error.h"
+#include "roadmap/sensors/sensor_error.h"
 
 namespace roadmap::sensors {
 
@@ -25,8 +25,9 @@ std::string shortNumber(double v) {
 // The bounds keep every projected coordinate finite (at most 2e7 * 3.4e38 / 1e-3 before the pose).
 void within(double v, double lo, double hi, const char* name) {
   if (!(v >= lo && v <= hi))
-    throw SensorError(K::Invalid, name, std::string(name) + " must be a finite number in [" + shortNumber(lo) + ", " +
-                                            shortNumber(hi) + "]");
+    throw SensorError(
+        K::Invalid, name,
+        std::string(name) + " must be a finite number in [" + shortNumber(lo) + ", " + shortNumber(hi) + "]");
 }
 
 // Little-endian on any host.
@@ -44,8 +45,9 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
                                                size_t max_pixels, size_t max_points) {
   if (im.width == 0 || im.height == 0) throw SensorError(K::Invalid, "width", "width and height must be positive");
   if (im.width > max_pixels || im.height > max_pixels / im.width)
-    throw SensorError(K::TooLarge, "width", "the image has " + std::to_string(im.width) + " x " + std::to_string(im.height) +
-                                                " pixels, at most " + std::to_string(max_pixels) + " are accepted");
+    throw SensorError(K::TooLarge, "width",
+                      "the image has " + std::to_string(im.width) + " x " + std::to_string(im.height) +
+                          " pixels, at most " + std::to_string(max_pixels) + " are accepted");
   within(im.fx, 1e-3, 1e7, "fx");
   within(im.fy, 1e-3, 1e7, "fy");
   within(im.cx, -1e7, 1e7, "cx");
@@ -54,14 +56,17 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
     throw SensorError(K::Invalid, "depth_scale", "depth_scale must be a number in (0, 1] (metres per unit)");
   if (!(std::isfinite(im.min_depth) && im.min_depth >= 0))
     throw SensorError(K::Invalid, "min_depth", "min_depth must be a finite number >= 0");
-  if (!(im.max_depth > im.min_depth)) throw SensorError(K::Invalid, "max_depth", "max_depth must be greater than min_depth");
-  if (im.stride == 0 || im.stride > 1024) throw SensorError(K::Invalid, "stride", "stride must be an integer in [1, 1024]");
+  if (!(im.max_depth > im.min_depth))
+    throw SensorError(K::Invalid, "max_depth", "max_depth must be greater than min_depth");
+  if (im.stride == 0 || im.stride > 1024)
+    throw SensorError(K::Invalid, "stride", "stride must be an integer in [1, 1024]");
   const Eigen::Isometry3d pose = checkPose(im.pose);
   const size_t bpp = bytesPerPixel(im.encoding);
   const size_t expected = im.width * im.height * bpp;
   if (size != expected)
-    throw SensorError(K::Invalid, "data", "data holds " + std::to_string(size) + " bytes, width * height * " +
-                                              std::to_string(bpp) + " is " + std::to_string(expected));
+    throw SensorError(K::Invalid, "data",
+                      "data holds " + std::to_string(size) + " bytes, width * height * " + std::to_string(bpp) +
+                          " is " + std::to_string(expected));
   constexpr double kHuge = std::numeric_limits<double>::infinity();
   const Eigen::Matrix3d r = pose.linear();
   const Eigen::Vector3d t = pose.translation();
@@ -74,7 +79,8 @@ std::vector<Eigen::Vector3d> projectDepthImage(const DepthImage& im, const uint8
       const double z = depthAt(row + u * bpp, im.encoding, im.depth_scale);
       if (!(z > 0 && z < kHuge) || z < im.min_depth || z > im.max_depth) continue;  // 0, NaN, infinity: no return
       if (out.size() == max_points)
-        throw SensorError(K::TooLarge, "points", "the image projects to more than " + std::to_string(max_points) + " points");
+        throw SensorError(K::TooLarge, "points",
+                          "the image projects to more than " + std::to_string(max_points) + " points");
       const Eigen::Vector3d c((static_cast<double>(u) - im.cx) * z / im.fx, dv * z / im.fy, z);
       out.push_back(r * c + t);
     }

@@ -1,4 +1,4 @@
-#include "roadmap/lzf.h"
+#include "roadmap/sensors/lzf.h"
 
 #include <cstring>
 

@@ -1,14 +1,14 @@
-#include "roadmap/pcd.h"
+#include "roadmap/sensors/pcd.h"
 
 #include <charconv>
 #include <cmath>
-#include <limits>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <string_view>
 
-#include "roadmap/lzf.h"
-#include "roadmap/sensor_error.h"
+#include "roadmap/sensors/lzf.h"
+#include "roadmap/sensors/sensor_error.h"
 
 namespace roadmap::sensors {
 
@@ -21,7 +21,9 @@ constexpr size_t kMaxFields = 256;
 constexpr size_t kMaxPointBytes = 64 * 1024;
 constexpr size_t kMaxDecodedBytes = size_t{256} << 20;  // a binary_compressed block, decompressed
 
-[[noreturn]] void bad(const std::string& field, const std::string& message) { throw SensorError(K::Invalid, field, message); }
+[[noreturn]] void bad(const std::string& field, const std::string& message) {
+  throw SensorError(K::Invalid, field, message);
+}
 
 struct Field {
   std::string_view name;
@@ -100,7 +102,8 @@ Header readHeader(const uint8_t* data, size_t size) {
       listOf(t, h, key);
       for (size_t k = 1; k < t.size(); ++k) {
         h.fields[k - 1].count = count(t[k], key);
-        if (h.fields[k - 1].count == 0 || h.fields[k - 1].count > kMaxPointBytes) bad("COUNT", "COUNT entries must be in [1, 65536]");
+        if (h.fields[k - 1].count == 0 || h.fields[k - 1].count > kMaxPointBytes)
+          bad("COUNT", "COUNT entries must be in [1, 65536]");
       }
     } else if (key == "WIDTH" || key == "HEIGHT" || key == "POINTS") {
       if (t.size() != 2) bad(key, key + " must be one integer");
@@ -125,7 +128,8 @@ Header readHeader(const uint8_t* data, size_t size) {
   if (h.height != 0 && h.width > (size_t{1} << 40) / h.height) bad("WIDTH", "WIDTH * HEIGHT is too large");
   if (!h.has_points) h.points = h.width * h.height;
   if (h.points != h.width * h.height)
-    bad("POINTS", "POINTS is " + std::to_string(h.points) + ", WIDTH * HEIGHT is " + std::to_string(h.width * h.height));
+    bad("POINTS",
+        "POINTS is " + std::to_string(h.points) + ", WIDTH * HEIGHT is " + std::to_string(h.width * h.height));
   size_t offset = 0, token = 0;
   for (Field& f : h.fields) {
     f.offset = h.kind == "ascii" ? token : offset;
@@ -166,7 +170,8 @@ struct Sink {
   void add(double x, double y, double z) {
     if (!(std::isfinite(x) && std::isfinite(y) && std::isfinite(z))) return;
     if (out.size() == max_points)
-      throw SensorError(K::TooLarge, "points", "the cloud holds more than " + std::to_string(max_points) + " finite points");
+      throw SensorError(K::TooLarge, "points",
+                        "the cloud holds more than " + std::to_string(max_points) + " finite points");
     out.emplace_back(x, y, z);
   }
 };
@@ -199,7 +204,8 @@ void readAscii(std::string_view body, const Header& h, const Field* xyz[3], Sink
     ++seen;
   }
   if (seen != h.points)
-    bad("data", "the data ends after " + std::to_string(seen) + " of the " + std::to_string(h.points) + " points declared");
+    bad("data",
+        "the data ends after " + std::to_string(seen) + " of the " + std::to_string(h.points) + " points declared");
 }
 
 }  // namespace
@@ -210,8 +216,9 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
   const size_t body_at = h.body_at;
   const std::string_view kind = h.kind;
   if (h.points > max_declared)
-    throw SensorError(K::TooLarge, "POINTS", "the cloud declares " + std::to_string(h.points) + " points, at most " +
-                                                 std::to_string(max_declared) + " are accepted");
+    throw SensorError(K::TooLarge, "POINTS",
+                      "the cloud declares " + std::to_string(h.points) + " points, at most " +
+                          std::to_string(max_declared) + " are accepted");
   const Field* xyz[3] = {&axis(h, "x"), &axis(h, "y"), &axis(h, "z")};
   std::vector<Eigen::Vector3d> out;
   Sink sink{max_points, out};
@@ -227,7 +234,8 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
   out.reserve(std::min(h.points, max_points));
   if (kind == "binary") {
     if (body_size < bytes)
-      bad("data", "the binary data holds " + std::to_string(body_size) + " bytes, POINTS * point size is " + std::to_string(bytes));
+      bad("data", "the binary data holds " + std::to_string(body_size) + " bytes, POINTS * point size is " +
+                      std::to_string(bytes));
     for (size_t i = 0; i < h.points; ++i) {
       const uint8_t* p = body + i * point_bytes;
       sink.add(readFloat(p + xyz[0]->offset, xyz[0]->size), readFloat(p + xyz[1]->offset, xyz[1]->size),
@@ -242,16 +250,17 @@ std::vector<Eigen::Vector3d> parsePcd(const uint8_t* data, size_t size, size_t m
   const size_t compressed = body[0] | body[1] << 8 | body[2] << 16 | size_t{body[3]} << 24;
   const size_t uncompressed = body[4] | body[5] << 8 | body[6] << 16 | size_t{body[7]} << 24;
   if (compressed > body_size - 8)
-    bad("data", "the compressed block declares " + std::to_string(compressed) + " bytes, " + std::to_string(body_size - 8) +
-                    " follow");
+    bad("data", "the compressed block declares " + std::to_string(compressed) + " bytes, " +
+                    std::to_string(body_size - 8) + " follow");
   if (uncompressed != bytes)
-    bad("data", "the compressed block declares " + std::to_string(uncompressed) + " bytes decompressed, POINTS * point size is " +
-                    std::to_string(bytes));
+    bad("data", "the compressed block declares " + std::to_string(uncompressed) +
+                    " bytes decompressed, POINTS * point size is " + std::to_string(bytes));
   // An LZF block expands at most 88 times (3 bytes of back reference give 264): a larger claim is corrupt,
   // and refused before its buffer is allocated.
   if (bytes / 88 > compressed) bad("data", "the compressed block is too short for its declared size");
   if (bytes > kMaxDecodedBytes)
-    throw SensorError(K::TooLarge, "data", "the cloud decompresses to more than " + std::to_string(kMaxDecodedBytes) + " bytes");
+    throw SensorError(K::TooLarge, "data",
+                      "the cloud decompresses to more than " + std::to_string(kMaxDecodedBytes) + " bytes");
   if (bytes == 0) return out;
   std::vector<uint8_t> plain(bytes);
   if (!lzfDecompress(body + 8, compressed, plain.data(), bytes))

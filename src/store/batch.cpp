@@ -1,4 +1,4 @@
-#include "roadmap/batch.h"
+#include "roadmap/store/batch.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -20,13 +20,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "roadmap/builder.h"
-#include "roadmap/catalog.h"
-#include "roadmap/discretization.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/maintenance.h"
-#include "roadmap/robot_json.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/model/discretization.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/builder.h"
+#include "roadmap/store/catalog.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/store/maintenance.h"
+#include "roadmap/util/thread_pool.h"
 
 namespace roadmap {
 namespace {
@@ -35,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 bool isDirectory(const std::string& path) {
-  struct stat st{};
+  struct stat st {};
   return ::stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
@@ -113,7 +113,7 @@ std::optional<RoadmapRecord> trustedRoadmap(Catalog& catalog, const BatchOptions
     if (it->status != "complete" || it->fingerprint != item.fingerprint) continue;
     bool whole = !it->shards.empty();
     for (const ShardRecord& s : it->shards) {
-      struct stat st{};
+      struct stat st {};
       const std::string file = opt.store_dir + "/" + it->directory + "/" + s.file_name;
       if (::stat(file.c_str(), &st) != 0 || static_cast<uint64_t>(st.st_size) != s.bytes) {
         say(opt, "[" + item.name + "] roadmap " + it->id + " is listed complete but " + file +
@@ -201,8 +201,7 @@ void finish(const BatchOptions& opt, BatchItem& item, Child& child, int status) 
   if (!WIFEXITED(status)) {  // its row is still 'building': say at once that it is dead
     try {
       Catalog(opt.store_dir, true).abandonStaleBuilds();
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
   }
 }
 
@@ -214,12 +213,14 @@ std::string flagConflict(const NamedRobot& parsed, const NamedRobot& flags, cons
     o << v;
     return o.str();
   };
-  if (given.name && parsed.name != flags.name) return "--name " + flags.name + ": the description names its robot " + parsed.name;
+  if (given.name && parsed.name != flags.name)
+    return "--name " + flags.name + ": the description names its robot " + parsed.name;
   if (given.samples && parsed.disc.samples_per_actuator != flags.disc.samples_per_actuator)
     return "--samples " + std::to_string(flags.disc.samples_per_actuator) +
            ": the description's discretization.samples_per_actuator is " +
            std::to_string(parsed.disc.samples_per_actuator);
-  if (given.range && (parsed.disc.length_min != flags.disc.length_min || parsed.disc.length_max != flags.disc.length_max))
+  if (given.range &&
+      (parsed.disc.length_min != flags.disc.length_min || parsed.disc.length_max != flags.disc.length_max))
     return "--range " + text(flags.disc.length_min) + "," + text(flags.disc.length_max) +
            ": the description's discretization range is " + text(parsed.disc.length_min) + "," +
            text(parsed.disc.length_max);
@@ -237,7 +238,7 @@ std::string readRegularFile(const std::string& path, uint64_t max_bytes) {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) != 0) throw std::invalid_argument(path + ": cannot stat: " + std::strerror(errno));
   if (!S_ISREG(st.st_mode)) throw std::invalid_argument(path + ": " + fileKind(st.st_mode) + ", not a file");
   const auto too_large = [&] {
@@ -275,10 +276,11 @@ std::string overMemoryBudget(const RobotDescription& robot, const Discretization
     try {
       fits = estimateBuildPeakBytes(robot, d, threads) <= budget;
       if (fits) best = n;
-    } catch (const std::invalid_argument&) {
-    }
-    if (fits) lo = n + 1;
-    else hi = n - 1;
+    } catch (const std::invalid_argument&) {}
+    if (fits)
+      lo = n + 1;
+    else
+      hi = n - 1;
   }
   if (best) fits = "at most " + std::to_string(best) + " samples per actuator would fit";
   return "its estimated peak memory " + humanBytes(estimate) + " exceeds the memory budget " + humanBytes(budget) +
@@ -345,8 +347,9 @@ nlohmann::json BatchResult::toJson(const std::string& store_dir) const {
     }
     robots.push_back(r);
   }
-  return {{"store", store_dir}, {"robots", robots},        {"built", built},
-          {"skipped", skipped}, {"failed", failed},         {"wall_seconds", wall_seconds},
+  return {{"store", store_dir}, {"robots", robots},
+          {"built", built},     {"skipped", skipped},
+          {"failed", failed},   {"wall_seconds", wall_seconds},
           {"jobs", jobs},       {"memory_budget_bytes", memory_budget}};
 }
 
@@ -380,8 +383,9 @@ BatchResult runBatch(const BatchOptions& opt) {
           item.status = "skipped";
           item.roadmap_id = existing->id;
           item.configurations = existing->configurations;
-        } else if (std::string over = overMemoryBudget(robot->robot, robot->disc, threads_per_build,
-                                                       result.memory_budget); !over.empty()) {
+        } else if (std::string over =
+                       overMemoryBudget(robot->robot, robot->disc, threads_per_build, result.memory_budget);
+                   !over.empty()) {
           item.estimated_peak_bytes = estimateBuildPeakBytes(robot->robot, robot->disc, threads_per_build);
           item.error = item.source + ": " + over;
         } else {
@@ -395,7 +399,8 @@ BatchResult runBatch(const BatchOptions& opt) {
       if (item.status == "skipped")
         say(opt, "[" + item.name + "] skipped: roadmap " + item.roadmap_id + " has this description's fingerprint " +
                      item.fingerprint);
-      if (item.status == "failed") say(opt, "[" + (item.name.empty() ? item.source : item.name) + "] failed: " + item.error);
+      if (item.status == "failed")
+        say(opt, "[" + (item.name.empty() ? item.source : item.name) + "] failed: " + item.error);
       result.items.push_back(item);
     }
   }  // no catalog connection crosses a fork
@@ -464,8 +469,7 @@ BatchResult runBatch(const BatchOptions& opt) {
       if (n < 0 && errno == EINTR) continue;
       ::close(c.fd);
       int status = 0;
-      while (::waitpid(pids[i], &status, 0) < 0 && errno == EINTR) {
-      }
+      while (::waitpid(pids[i], &status, 0) < 0 && errno == EINTR) {}
       BatchItem& item = result.items[c.index];
       finish(opt, item, c, status);
       in_use -= c.estimate;

@@ -1,4 +1,4 @@
-#include "roadmap/builder.h"
+#include "roadmap/store/builder.h"
 
 #include <dirent.h>
 #include <fcntl.h>
@@ -7,22 +7,22 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
-#include "roadmap/cube.h"
-#include "roadmap/discretization.h"
-#include "roadmap/clock.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/maintenance.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/model/cube.h"
+#include "roadmap/model/discretization.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/store/maintenance.h"
+#include "roadmap/util/clock.h"
+#include "roadmap/util/thread_pool.h"
 #include "shard_file.h"
 
 namespace roadmap {
@@ -97,9 +97,15 @@ void notify(const BuildOptions& opt, const std::vector<std::string>& notes) {
 class Build {
  public:
   Build(const BuildOptions& opt)
-      : opt_(opt), samples_(opt.robot, opt.disc), n_(samples_.size()), fp_(fingerprint(opt.robot, opt.disc)),
-        d_(opt.disc.cube_size), threads_(std::min(resolveThreads(opt.threads), n_)), catalog_(opt.store_dir, true),
-        roadmaps_dir_(opt.store_dir + "/" + kRoadmapsDir), pool_(threads_) {}
+      : opt_(opt),
+        samples_(opt.robot, opt.disc),
+        n_(samples_.size()),
+        fp_(fingerprint(opt.robot, opt.disc)),
+        d_(opt.disc.cube_size),
+        threads_(std::min(resolveThreads(opt.threads), n_)),
+        catalog_(opt.store_dir, true),
+        roadmaps_dir_(opt.store_dir + "/" + kRoadmapsDir),
+        pool_(threads_) {}
 
   BuildResult run() {
     catalog_.abandonStaleBuilds();
@@ -116,8 +122,7 @@ class Build {
       removeTree(final_dir_);  // renamed but not published
       try {
         catalog_.markFailed(rec_.id, e.what());
-      } catch (...) {
-      }
+      } catch (...) {}
       throw;
     }
   }
@@ -172,9 +177,9 @@ class Build {
     final_dir_ = opt_.store_dir + "/" + rec_.directory;
     catalog_.beginBuild(rec_);
     catalog_.setDefaultRobotIfUnset(rec_.robot_name);  // a store's first robot is its default
-    catalog_.log(rec_.id, "info", "build of robot " + rec_.robot_name + " started: " +
-                                      std::to_string(samples_.configurationCount()) +
-                                      " configurations, " + std::to_string(threads_) + " threads");
+    catalog_.log(rec_.id, "info",
+                 "build of robot " + rec_.robot_name + " started: " + std::to_string(samples_.configurationCount()) +
+                     " configurations, " + std::to_string(threads_) + " threads");
   }
 
   // Runs body(slice) for every slice on the pool while this thread reports progress.
@@ -333,9 +338,9 @@ class Build {
       throw std::runtime_error(final_dir_ + ": rename: " + std::strerror(errno));
     fsyncPath(roadmaps_dir_);
     catalog_.publish(rec_);
-    catalog_.log(rec_.id, "info", "published: " + std::to_string(rec_.nonempty_cubes) + " non-empty cubes, " +
-                                      std::to_string(rec_.shards.size()) + " shards, " + std::to_string(written) +
-                                      " bytes");
+    catalog_.log(rec_.id, "info",
+                 "published: " + std::to_string(rec_.nonempty_cubes) + " non-empty cubes, " +
+                     std::to_string(rec_.shards.size()) + " shards, " + std::to_string(written) + " bytes");
   }
 };
 

@@ -1,4 +1,4 @@
-#include "roadmap/catalog.h"
+#include "roadmap/store/catalog.h"
 
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -12,8 +12,8 @@
 
 #include "catalog_sql.h"
 #include "format.h"
-#include "roadmap/clock.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/util/clock.h"
 
 namespace roadmap {
 namespace {
@@ -234,12 +234,13 @@ void Catalog::beginBuild(const RoadmapRecord& r) {
 void Catalog::publish(const RoadmapRecord& r) {
   exec("BEGIN IMMEDIATE");
   try {
-    Statement u(db_,
-                "UPDATE roadmaps SET status = 'complete', completed_at = ?, samples_per_section = ?, configurations = ?, "
-                "nonempty_cubes = ?, bbox_min_x = ?, bbox_min_y = ?, bbox_min_z = ?, bbox_max_x = ?, bbox_max_y = ?, "
-                "bbox_max_z = ?, grid_origin_x = ?, grid_origin_y = ?, grid_origin_z = ?, grid_nx = ?, grid_ny = ?, "
-                "grid_nz = ?, build_seconds = ? WHERE id = ? AND status = 'building'",
-                path_);
+    Statement u(
+        db_,
+        "UPDATE roadmaps SET status = 'complete', completed_at = ?, samples_per_section = ?, configurations = ?, "
+        "nonempty_cubes = ?, bbox_min_x = ?, bbox_min_y = ?, bbox_min_z = ?, bbox_max_x = ?, bbox_max_y = ?, "
+        "bbox_max_z = ?, grid_origin_x = ?, grid_origin_y = ?, grid_origin_z = ?, grid_nx = ?, grid_ny = ?, "
+        "grid_nz = ?, build_seconds = ? WHERE id = ? AND status = 'building'",
+        path_);
     u.bind(1, r.completed_at).bind(2, int64_t(r.samples_per_section)).bind(3, int64_t(r.configurations));
     u.bind(4, int64_t(r.nonempty_cubes));
     for (int i = 0; i < 3; ++i) u.bind(5 + i, r.bbox_min[i]).bind(8 + i, r.bbox_max[i]);
@@ -361,8 +362,10 @@ std::optional<RoadmapRecord> Catalog::newestComplete() { return newestComplete(d
 std::optional<RoadmapRecord> Catalog::newestComplete(const std::string& robot) {
   std::vector<RoadmapRecord> rows;
   const char* newest = "status = 'complete' ORDER BY completed_at DESC, id DESC LIMIT 1";
-  if (hasRobots()) rows = query(std::string("WHERE robot_name = ? AND ") + newest, &robot);
-  else if (robot == kDefaultRobotName) rows = query(std::string("WHERE ") + newest, nullptr);
+  if (hasRobots())
+    rows = query(std::string("WHERE robot_name = ? AND ") + newest, &robot);
+  else if (robot == kDefaultRobotName)
+    rows = query(std::string("WHERE ") + newest, nullptr);
   if (rows.empty()) return std::nullopt;
   return rows.front();
 }

@@ -1,4 +1,4 @@
-#include "roadmap/fingerprint.h"
+#include "roadmap/store/fingerprint.h"
 
 #include <cstdio>
 #include <string>
@@ -11,8 +11,8 @@ namespace roadmap {
 uint64_t fingerprint(const RobotDescription& robot, const Discretization& disc) {
   // Canonical text: every parameter printed with round-trip precision, in a fixed order.
   const Ellipse& e = robot.ellipse;
-  const double values[] = {robot.L, robot.r, robot.sigma, robot.gamma, e.a, e.b, e.c, e.d, e.e, e.f,
-                           disc.length_min, disc.length_max, disc.cube_size};
+  const double values[] = {robot.L, robot.r, robot.sigma,     robot.gamma,     e.a,           e.b, e.c, e.d,
+                           e.e,     e.f,     disc.length_min, disc.length_max, disc.cube_size};
   std::string text = "continuum-roadmap;format=" + std::to_string(kFormatVersion) +
                      ";samples=" + std::to_string(disc.samples_per_actuator);
   char buf[40];

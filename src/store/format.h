@@ -26,8 +26,8 @@ struct ShardHeader {
   uint32_t shard_count;
   int32_t grid_origin[3];
   uint32_t grid_dims[3];
-  uint64_t cube_begin;      // first linear cube index held
-  uint64_t cube_end;        // one past the last
+  uint64_t cube_begin;  // first linear cube index held
+  uint64_t cube_end;    // one past the last
   uint64_t id_count;
   uint64_t offsets_offset;  // byte offset of uint32 offsets[cube_end - cube_begin + 1]
   uint64_t ids_offset;      // byte offset of uint32 ids[id_count]

@@ -13,8 +13,7 @@ class Hasher {
   uint64_t finish() const;
 
  private:
-  uint64_t lanes_[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull,
-                        0x082EFA98EC4E6C89ull};
+  uint64_t lanes_[4] = {0x243F6A8885A308D3ull, 0x13198A2E03707344ull, 0xA4093822299F31D0ull, 0x082EFA98EC4E6C89ull};
   unsigned char pending_[32] = {};
   size_t pending_size_ = 0;
   uint64_t total_ = 0;

@@ -1,10 +1,10 @@
-#include "roadmap/maintenance.h"
+#include "roadmap/store/maintenance.h"
 
 #include <dirent.h>
 #include <fcntl.h>
+#include <sqlite3.h>
 #include <sys/file.h>
 #include <sys/stat.h>
-#include <sqlite3.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -14,9 +14,9 @@
 #include <stdexcept>
 
 #include "format.h"
-#include "roadmap/clock.h"
-#include "roadmap/reader.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/reader.h"
+#include "roadmap/util/clock.h"
 
 namespace roadmap {
 
@@ -87,8 +87,13 @@ std::string compactUtc() {
 json manifestJson(const RoadmapRecord& r) {
   json shards = json::array();
   for (const ShardRecord& s : r.shards)
-    shards.push_back({{"index", s.index}, {"file_name", s.file_name}, {"cube_begin", s.cube_begin},
-                      {"cube_end", s.cube_end}, {"id_count", s.id_count}, {"bytes", s.bytes}, {"checksum", s.checksum}});
+    shards.push_back({{"index", s.index},
+                      {"file_name", s.file_name},
+                      {"cube_begin", s.cube_begin},
+                      {"cube_end", s.cube_end},
+                      {"id_count", s.id_count},
+                      {"bytes", s.bytes},
+                      {"checksum", s.checksum}});
   return {{"id", r.id},
           {"directory", r.directory},
           {"created_at", r.created_at},

@@ -1,12 +1,12 @@
-#include "roadmap/reader.h"
+#include "roadmap/store/reader.h"
 
 #include <algorithm>
 #include <stdexcept>
 
 #include "format.h"
 #include "hash.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/thread_pool.h"
+#include "roadmap/store/fingerprint.h"
+#include "roadmap/util/thread_pool.h"
 #include "shard_file.h"
 
 namespace roadmap {
@@ -72,7 +72,8 @@ Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, cons
     e.bytes = s.bytes;
     if (s.cube_begin != expect_begin) throw std::runtime_error(dir + ": catalog shard ranges are not contiguous");
     expect_begin = s.cube_end;
-    shards_.push_back(std::make_unique<MappedShard>(store_dir + "/" + dir + "/" + s.file_name, e, dir + "/" + s.file_name));
+    shards_.push_back(
+        std::make_unique<MappedShard>(store_dir + "/" + dir + "/" + s.file_name, e, dir + "/" + s.file_name));
   }
   if (expect_begin != record.grid.cellCount()) throw std::runtime_error(dir + ": shards do not cover the cube grid");
 

@@ -10,8 +10,8 @@
 #include <stdexcept>
 #include <vector>
 
-#include "roadmap/fingerprint.h"
 #include "hash.h"
+#include "roadmap/store/fingerprint.h"
 
 namespace roadmap {
 namespace {
@@ -90,7 +90,7 @@ MappedShard::MappedShard(const std::string& file, const ShardExpectation& e, con
   const std::string& path = name;
   int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) sysFail(path, "cannot open shard");
-  struct stat st{};
+  struct stat st {};
   if (::fstat(fd, &st) != 0) {
     ::close(fd);
     sysFail(path, "stat");
@@ -147,7 +147,8 @@ MappedShard::MappedShard(const std::string& file, const ShardExpectation& e, con
     if (offsets_[0] != 0 || offsets_[cubes] != h.id_count) refuse("offsets table does not match the id count");
     // A corrupt table must not turn into reads outside the mapping.
     for (uint64_t i = 0; i < cubes; ++i)
-      if (offsets_[i] > offsets_[i + 1]) refuse("offsets table is not monotonic at cube " + std::to_string(h.cube_begin + i));
+      if (offsets_[i] > offsets_[i + 1])
+        refuse("offsets table is not monotonic at cube " + std::to_string(h.cube_begin + i));
     begin_ = h.cube_begin;
     id_count_ = e.id_count;
     end_ = h.cube_end;
@@ -166,9 +167,8 @@ MappedShard::~MappedShard() {
 // A page of a mapping beyond the end of its file raises SIGBUS when read: the size is checked before
 // every read of the mapping (one fstat, well under a microsecond; a query reads a few hundred cubes).
 void MappedShard::checkSize() const {
-  struct stat st{};
-  if (::fstat(fd_, &st) != 0)
-    throw StoreDamaged(path_ + ": cannot stat the mapped file: " + std::strerror(errno));
+  struct stat st {};
+  if (::fstat(fd_, &st) != 0) throw StoreDamaged(path_ + ": cannot stat the mapped file: " + std::strerror(errno));
   if (static_cast<uint64_t>(st.st_size) < size_)
     throw StoreDamaged(path_ + ": truncated to " + std::to_string(st.st_size) + " bytes after it was loaded (" +
                        std::to_string(size_) + " mapped)");

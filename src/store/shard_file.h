@@ -4,9 +4,9 @@
 #include <cstdint>
 #include <string>
 
-#include "roadmap/cube.h"
 #include "format.h"
-#include "roadmap/reader.h"
+#include "roadmap/model/cube.h"
+#include "roadmap/store/reader.h"
 
 namespace roadmap {
 

@@ -1,4 +1,4 @@
-#include "roadmap/clock.h"
+#include "roadmap/util/clock.h"
 
 #include <unistd.h>
 

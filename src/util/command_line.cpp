@@ -1,4 +1,4 @@
-#include "roadmap/command_line.h"
+#include "roadmap/util/command_line.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -61,8 +61,8 @@ long long CommandLine::integer(const std::string& name, long long fallback, long
   errno = 0;
   long long v = std::strtoll(it->second.c_str(), &end, 10);
   if (errno != 0 || end == it->second.c_str() || *end != '\0' || v < min || v > max)
-    throw UsageError("--" + name + " must be an integer in [" + std::to_string(min) + ", " +
-                                std::to_string(max) + "], got '" + it->second + "'");
+    throw UsageError("--" + name + " must be an integer in [" + std::to_string(min) + ", " + std::to_string(max) +
+                     "], got '" + it->second + "'");
   return v;
 }
 
@@ -72,8 +72,8 @@ double CommandLine::number(const std::string& name, double fallback, double min,
   char* end = nullptr;
   double v = std::strtod(it->second.c_str(), &end);
   if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v) || v < min || v > max)
-    throw UsageError("--" + name + " must be a number in [" + std::to_string(min) + ", " +
-                                std::to_string(max) + "], got '" + it->second + "'");
+    throw UsageError("--" + name + " must be a number in [" + std::to_string(min) + ", " + std::to_string(max) +
+                     "], got '" + it->second + "'");
   return v;
 }
 

@@ -1,4 +1,4 @@
-#include "roadmap/progress_bar.h"
+#include "roadmap/util/progress_bar.h"
 
 #include <unistd.h>
 

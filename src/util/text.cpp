@@ -1,4 +1,4 @@
-#include "roadmap/text.h"
+#include "roadmap/util/text.h"
 
 #include <cstdio>
 

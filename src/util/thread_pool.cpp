@@ -1,4 +1,4 @@
-#include "roadmap/thread_pool.h"
+#include "roadmap/util/thread_pool.h"
 
 #include <algorithm>
 #include <atomic>

@@ -11,7 +11,7 @@
 
 #include "format.h"
 #include "fuzz_support.h"
-#include "roadmap/catalog.h"
+#include "roadmap/store/catalog.h"
 
 namespace {
 
@@ -24,10 +24,35 @@ struct Table {
 
 const Table kTables[] = {
     {"roadmaps",
-     {"id", "status", "directory", "created_at", "completed_at", "robot_json", "samples_per_actuator", "length_min",
-      "length_max", "cube_size", "format_version", "fingerprint", "samples_per_section", "configurations",
-      "nonempty_cubes", "bbox_min_x", "bbox_min_y", "bbox_min_z", "bbox_max_x", "bbox_max_y", "bbox_max_z",
-      "grid_origin_x", "grid_origin_y", "grid_origin_z", "grid_nx", "grid_ny", "grid_nz", "build_seconds", "threads",
+     {"id",
+      "status",
+      "directory",
+      "created_at",
+      "completed_at",
+      "robot_json",
+      "samples_per_actuator",
+      "length_min",
+      "length_max",
+      "cube_size",
+      "format_version",
+      "fingerprint",
+      "samples_per_section",
+      "configurations",
+      "nonempty_cubes",
+      "bbox_min_x",
+      "bbox_min_y",
+      "bbox_min_z",
+      "bbox_max_x",
+      "bbox_max_y",
+      "bbox_max_z",
+      "grid_origin_x",
+      "grid_origin_y",
+      "grid_origin_z",
+      "grid_nx",
+      "grid_ny",
+      "grid_nz",
+      "build_seconds",
+      "threads",
       "robot_name"}},
     {"shards", {"roadmap_id", "shard_index", "file_name", "cube_begin", "cube_end", "id_count", "bytes", "checksum"}},
     {"robots", {"name", "description", "created_at"}},
@@ -36,9 +61,15 @@ const Table kTables[] = {
 
 void bindValue(sqlite3_stmt* s, FuzzedDataProvider& in) {
   switch (in.ConsumeIntegralInRange(0, 4)) {
-    case 0: sqlite3_bind_null(s, 1); break;
-    case 1: sqlite3_bind_int64(s, 1, in.ConsumeIntegral<int64_t>()); break;
-    case 2: sqlite3_bind_double(s, 1, in.ConsumeFloatingPoint<double>()); break;
+    case 0:
+      sqlite3_bind_null(s, 1);
+      break;
+    case 1:
+      sqlite3_bind_int64(s, 1, in.ConsumeIntegral<int64_t>());
+      break;
+    case 2:
+      sqlite3_bind_double(s, 1, in.ConsumeFloatingPoint<double>());
+      break;
     case 3: {
       std::string t = in.ConsumeRandomLengthString(256);
       sqlite3_bind_text(s, 1, t.data(), static_cast<int>(t.size()), SQLITE_TRANSIENT);
@@ -99,8 +130,7 @@ void readAsTheServer(const std::string& store) {
     for (bool verify : {true, false}) {
       try {
         openAndTouch(store, *record, verify);
-      } catch (const std::runtime_error&) {
-      }
+      } catch (const std::runtime_error&) {}
     }
   }
 }

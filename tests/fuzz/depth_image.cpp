@@ -5,7 +5,7 @@
 #include <cstring>
 #include <vector>
 
-#include "roadmap/depth_image.h"
+#include "roadmap/sensors/depth_image.h"
 #include "sensor_fuzz.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
@@ -27,6 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::memcpy(im.pose.orientation, q, sizeof q);
   const std::vector<uint8_t> pixels(data + 40, data + size);  // an allocation of exactly the pixels
   constexpr size_t kMaxPoints = 2048;
-  fuzz::checkDecodedPoints([&] { return sensors::projectDepthImage(im, pixels.data(), pixels.size(), 4096, kMaxPoints); }, kMaxPoints);
+  fuzz::checkDecodedPoints(
+      [&] { return sensors::projectDepthImage(im, pixels.data(), pixels.size(), 4096, kMaxPoints); }, kMaxPoints);
   return 0;
 }

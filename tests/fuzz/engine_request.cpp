@@ -5,7 +5,7 @@
 // answer; any other exception, and a batch query that failed inside, is a finding.
 // max_len: 4096
 #include "fuzz_support.h"
-#include "roadmap/engine.h"
+#include "roadmap/api/engine.h"
 
 namespace {
 
@@ -45,8 +45,7 @@ void scene(const Engine& e, const json& body) {
   json plan = {{"start", {{"id", 0}}}, {"goal", {{"id", 1}}}, {"scene", "fuzz"}};
   try {
     e.plan(plan);
-  } catch (const RequestError&) {
-  }
+  } catch (const RequestError&) {}
   e.getScene("fuzz");
   e.listScenes();
   e.deleteScene("fuzz");
@@ -57,17 +56,26 @@ void run(const Engine& e, uint8_t selector, const json& body) {
   size_t which = names.find(static_cast<char>(selector));
   if (which == std::string::npos) which = selector % names.size();
   switch (which) {
-    case 0: e.plan(body); break;
-    case 1: e.ik(body); break;
-    case 2: e.fk(body); break;
-    case 3: e.reach(body); break;
+    case 0:
+      e.plan(body);
+      break;
+    case 1:
+      e.ik(body);
+      break;
+    case 2:
+      e.fk(body);
+      break;
+    case 3:
+      e.reach(body);
+      break;
     case 4: {
       AlwaysAdmitted slots;
       BatchOutcome out = e.planBatch(body, slots);
       if (!out.internal_errors.empty()) fuzz::finding(out.internal_errors.front());
       break;
     }
-    default: scene(e, body);
+    default:
+      scene(e, body);
   }
 }
 
@@ -77,8 +85,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const Engine& e = tinyEngine();
   if (size == 0) return 0;
   try {
-    json body = parseRequestBody(std::string(reinterpret_cast<const char*>(data) + 1, size - 1),
-                                 e.limits().max_json_depth);
+    json body =
+        parseRequestBody(std::string(reinterpret_cast<const char*>(data) + 1, size - 1), e.limits().max_json_depth);
     run(e, data[0], body);
   } catch (const RequestError&) {
   } catch (const std::exception& e) {
@@ -87,7 +95,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   // A scene left by a refused step must not change what the next input meets.
   try {
     e.deleteScene("fuzz");
-  } catch (const RequestError&) {
-  }
+  } catch (const RequestError&) {}
   return 0;
 }

@@ -12,8 +12,8 @@
 #include <string>
 #include <utility>
 
-#include "roadmap/builder.h"
-#include "roadmap/reader.h"
+#include "roadmap/store/builder.h"
+#include "roadmap/store/reader.h"
 
 namespace roadmap::fuzz {
 
@@ -26,12 +26,13 @@ namespace roadmap::fuzz {
 // A fresh directory under $TMPDIR (else /tmp), removed at a normal exit.
 inline std::string tempDir(const std::string& name) {
   const char* base = std::getenv("TMPDIR");
-  std::string dir = std::string(base && *base ? base : "/tmp") + "/roadmap-fuzz-" + name + "-" +
-                    std::to_string(getpid());
+  std::string dir =
+      std::string(base && *base ? base : "/tmp") + "/roadmap-fuzz-" + name + "-" + std::to_string(getpid());
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   static std::vector<std::string> made;
-  if (made.empty()) std::atexit([] {
+  if (made.empty())
+    std::atexit([] {
       std::error_code ignored;
       for (const std::string& d : made) std::filesystem::remove_all(d, ignored);
     });

@@ -2,7 +2,7 @@
 // reads the same after a round trip through its own serialization.
 // max_len: 4096
 #include "fuzz_support.h"
-#include "roadmap/request.h"
+#include "roadmap/api/request.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace roadmap;

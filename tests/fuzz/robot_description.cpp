@@ -4,9 +4,9 @@
 // form unchanged.
 // max_len: 2048
 #include "fuzz_support.h"
-#include "roadmap/discretization.h"
-#include "roadmap/fingerprint.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/discretization.h"
+#include "roadmap/model/robot_json.h"
+#include "roadmap/store/fingerprint.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace roadmap;
@@ -30,8 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (robot.disc.samples_per_actuator <= 128) {
     try {
       (void)SampleSet(robot.robot, robot.disc).configurationCount();
-    } catch (const std::invalid_argument&) {
-    }
+    } catch (const std::invalid_argument&) {}
   }
   return 0;
 }

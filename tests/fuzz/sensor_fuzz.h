@@ -8,7 +8,7 @@
 #include <Eigen/Core>
 
 #include "fuzz_support.h"
-#include "roadmap/sensor_error.h"
+#include "roadmap/sensors/sensor_error.h"
 
 namespace roadmap::fuzz {
 

@@ -8,7 +8,7 @@
 #include "format.h"
 #include "fuzz_support.h"
 #include "hash.h"
-#include "roadmap/fingerprint.h"
+#include "roadmap/store/fingerprint.h"
 
 namespace {
 

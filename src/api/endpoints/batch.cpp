@@ -21,7 +21,8 @@ namespace {
 
 // The query with the batch's options as defaults under its own.
 json withDefaults(const json& query, const json& defaults) {
-  if (!query.is_object()) throw RequestError(ErrorCode::InvalidField, std::string("a query must be an object, got ") + query.type_name());
+  if (!query.is_object())
+    throw RequestError(ErrorCode::InvalidField, std::string("a query must be an object, got ") + query.type_name());
   json merged = query;
   if (defaults.empty()) return merged;
   json options = defaults;
@@ -47,14 +48,16 @@ struct Admitted {
 
 BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
   for (const auto& item : request.items())
-    if (item.key() != "queries" && item.key() != "options") badBatch(ErrorCode::UnknownField, "unknown field " + item.key());
+    if (item.key() != "queries" && item.key() != "options")
+      badBatch(ErrorCode::UnknownField, "unknown field " + item.key());
   auto q = request.find("queries");
   if (q == request.end()) badBatch(ErrorCode::MissingField, "missing field queries");
-  if (!q->is_array() || q->empty()) badBatch(ErrorCode::InvalidField, "queries must be a non-empty array of plan requests");
+  if (!q->is_array() || q->empty())
+    badBatch(ErrorCode::InvalidField, "queries must be a non-empty array of plan requests");
   const size_t max_batch = c.limits.max_batch;
   if (q->size() > max_batch)
     badBatch(ErrorCode::BatchTooLarge, "queries has " + std::to_string(q->size()) + " entries, at most " +
-                                    std::to_string(max_batch) + " are accepted (--max-batch)");
+                                           std::to_string(max_batch) + " are accepted (--max-batch)");
   json defaults = json::object();
   if (auto o = request.find("options"); o != request.end()) {
     if (!o->is_object()) badBatch(ErrorCode::InvalidField, "options must be an object");
@@ -65,8 +68,8 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
   // all its trajectories, so that a batch never outlives the proxy in front nor holds an answer of
   // hundreds of megabytes.
   const Deadline bound = c.bounds.after(c.limits.max_batch_ms);
-  const std::string over_time = "the batch ran past its total time of " + json(c.limits.max_batch_ms).dump() +
-                                " ms (--max-batch-ms)";
+  const std::string over_time =
+      "the batch ran past its total time of " + json(c.limits.max_batch_ms).dump() + " ms (--max-batch-ms)";
   auto late = [&] { return bound.cancelled() ? std::string("the client closed its connection") : over_time; };
   TrajectoryPointBudget points(c.limits.max_batch_points);
   std::vector<json> results(queries.size());
@@ -100,7 +103,8 @@ BatchOutcome batch(const Context& c, const json& request, QuerySlots& slots) {
       results[i] = errorOf(path, ErrorCode::Internal, "internal error; see the server log");
     }
   };
-  if (c.pool) c.pool->run(queries.size(), one);
+  if (c.pool)
+    c.pool->run(queries.size(), one);
   else
     for (size_t i = 0; i < queries.size(); ++i) one(i);
   BatchOutcome out;

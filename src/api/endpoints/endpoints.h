@@ -7,11 +7,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "roadmap/engine.h"
-#include "roadmap/portfolio_plan.h"
-#include "roadmap/refined_plan.h"
-#include "roadmap/scene_store.h"
-#include "roadmap/trajectory_json.h"
+#include "roadmap/api/engine.h"
+#include "roadmap/api/scene_store.h"
+#include "roadmap/api/trajectory_json.h"
+#include "roadmap/pipeline/portfolio_plan.h"
+#include "roadmap/pipeline/refined_plan.h"
 
 namespace roadmap::endpoints {
 
@@ -21,7 +21,7 @@ struct Context {
   const Planner& planner;
   const EngineLimits& limits;
   ThreadPool* pool;
-  SceneStore* scenes;  // nullptr: no scenes (roadmap-query)
+  SceneStore* scenes;    // nullptr: no scenes (roadmap-query)
   RequestBounds bounds;  // the request's arrival and the caller's bounds
 };
 

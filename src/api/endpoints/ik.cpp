@@ -5,7 +5,7 @@
 
 #include "answer.h"
 #include "endpoints/endpoints.h"
-#include "roadmap/ik_baseline.h"
+#include "roadmap/ik/ik_baseline.h"
 
 namespace roadmap::endpoints {
 
@@ -49,10 +49,15 @@ IkRun run(const Context& c, QueryRequest q, const Deadline& deadline) {
 json render(const IkRun& k, const Roadmap& rm) {
   const IkResult& r = k.result;
   const QueryRequest& q = k.request;
-  json out = {{"status", statusName(r.status)}, {"cost", r.cost}, {"metric", metricName(q.options.plan.metric)},
+  json out = {{"status", statusName(r.status)},
+              {"cost", r.cost},
+              {"metric", metricName(q.options.plan.metric)},
               {"start", startInfo(q.start)},
-              {"stats", {{"iterations", r.iterations}, {"final_error", r.final_error}, {"time_ms", r.time_ms},
-                         {"min_clearance", finiteOrNull(r.min_clearance)}}},
+              {"stats",
+               {{"iterations", r.iterations},
+                {"final_error", r.final_error},
+                {"time_ms", r.time_ms},
+                {"min_clearance", finiteOrNull(r.min_clearance)}}},
               {"roadmap", rm.id()}};
   addPath(out, r.cube_path, r.path, rm, q.options.include_backbone, q.goal_direction.has_value());
   addDirection(out, r.path, q.goal_direction, rm);
@@ -68,8 +73,9 @@ json ik(const Context& c, const json& request) {
   // Refinement is of the roadmap's answer (docs/spec.md 10.2); the IK baseline answers its own iterates.
   if (request.is_object())
     if (auto o = request.find("options"); o != request.end() && o->is_object() && o->contains("refine"))
-      throw RequestError(ErrorCode::InvalidField, "options.refine applies to /v1/plan only; /v1/ik answers the "
-                                                  "IK baseline's own iterates: remove it");
+      throw RequestError(ErrorCode::InvalidField,
+                         "options.refine applies to /v1/plan only; /v1/ik answers the "
+                         "IK baseline's own iterates: remove it");
   const Deadline deadline = c.bounds.after(requestedTimeoutMs(request, c.limits));
   return render(run(c, parseQueryRequest(request, c.roadmap, c.limits, deadline), deadline), c.roadmap);
 }

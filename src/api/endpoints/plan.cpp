@@ -5,8 +5,8 @@
 
 #include "answer.h"
 #include "endpoints/endpoints.h"
-#include "roadmap/portfolio_plan.h"
-#include "roadmap/refined_plan.h"
+#include "roadmap/pipeline/portfolio_plan.h"
+#include "roadmap/pipeline/refined_plan.h"
 
 namespace roadmap::endpoints {
 
@@ -16,8 +16,10 @@ namespace {
 
 PlanRun runWithObstacles(const Context& c, QueryRequest q, const Deadline& deadline) {
   PlanQuery pq;
-  if (q.start.is_point) pq.start_point = q.start.point;
-  else pq.start_id = q.start.id;
+  if (q.start.is_point)
+    pq.start_point = q.start.point;
+  else
+    pq.start_id = q.start.id;
   pq.goal_point = q.goal;
   pq.goal_direction = q.goal_direction;
   pq.obstacles = q.obstacles;
@@ -27,14 +29,15 @@ PlanRun runWithObstacles(const Context& c, QueryRequest q, const Deadline& deadl
     po.ik_max_iterations = c.limits.ik_max_iterations;
     PortfolioAnswer a = planPortfolio(c.planner, pq, deadline, po);
     if (a.result.status == PlanStatus::Timeout)
-      throw RequestError(ErrorCode::DeadlineExceeded,
-                         deadline.cancelled() ? "the client closed its connection; the query was stopped" : a.result.detail);
+      throw RequestError(ErrorCode::DeadlineExceeded, deadline.cancelled()
+                                                          ? "the client closed its connection; the query was stopped"
+                                                          : a.result.detail);
     std::optional<RefinedPath> path;
     if (a.result.status == PlanStatus::Ok) path = a.path;
     PlanResult r = a.result;
     const bool cut_short = a.deadline_hit;
-    PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline,
-                                c.bounds.trajectory_points);
+    PlanRun out =
+        finishPlanRun(std::move(q), std::move(r), std::move(path), c.roadmap, deadline, c.bounds.trajectory_points);
     out.portfolio = std::move(a);
     out.deadline_hit = cut_short;
     return out;
@@ -46,8 +49,8 @@ PlanRun runWithObstacles(const Context& c, QueryRequest q, const Deadline& deadl
   std::optional<RefinedPath> refined;
   if (r.status == PlanStatus::Ok) refined = refineAnswer(c.planner, pq, r, *q.options.refine, deadline);
   const bool cut_short = r.status == PlanStatus::Ok && (r.deadline_hit || deadline.expired());
-  PlanRun out = finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline,
-                              c.bounds.trajectory_points);
+  PlanRun out =
+      finishPlanRun(std::move(q), std::move(r), std::move(refined), c.roadmap, deadline, c.bounds.trajectory_points);
   out.deadline_hit = cut_short;
   return out;
 }
@@ -116,8 +119,8 @@ json renderPlan(const PlanRun& p, const Roadmap& rm) {
   return out;
 }
 
-PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
-                      const Roadmap& rm, Deadline deadline, TrajectoryPointBudget* budget) {
+PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined, const Roadmap& rm,
+                      Deadline deadline, TrajectoryPointBudget* budget) {
   PlanRun out{std::move(request), std::move(result), std::move(refined), Path(), std::nullopt, std::nullopt, nullptr};
   if (out.result.status == PlanStatus::NoPath) return out;
   if (out.refined) {

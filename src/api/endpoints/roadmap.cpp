@@ -1,7 +1,7 @@
 // GET /v1/roadmap: the record of the roadmap being served. No request, no errors.
 #include "answer.h"
 #include "endpoints/endpoints.h"
-#include "roadmap/robot_json.h"
+#include "roadmap/model/robot_json.h"
 
 namespace roadmap::endpoints {
 
@@ -12,8 +12,11 @@ namespace {
 json render(const RoadmapRecord& r) {
   json shards = json::array();
   for (const ShardRecord& s : r.shards)
-    shards.push_back({{"file", s.file_name}, {"cubes", {s.cube_begin, s.cube_end}}, {"ids", s.id_count},
-                      {"bytes", s.bytes}, {"checksum", s.checksum}});
+    shards.push_back({{"file", s.file_name},
+                      {"cubes", {s.cube_begin, s.cube_end}},
+                      {"ids", s.id_count},
+                      {"bytes", s.bytes},
+                      {"checksum", s.checksum}});
   return {{"id", r.id},
           {"fingerprint", r.fingerprint},
           {"format_version", r.format_version},

@@ -6,9 +6,9 @@
 
 #include "endpoints/endpoints.h"
 #include "request_fields.h"
-#include "roadmap/clock.h"
-#include "roadmap/obstacle_shapes.h"
-#include "roadmap/scene_store.h"
+#include "roadmap/api/scene_store.h"
+#include "roadmap/collision/obstacle_shapes.h"
+#include "roadmap/util/clock.h"
 #include "sensor_json.h"
 
 namespace roadmap::endpoints {
@@ -43,8 +43,14 @@ std::string digestOf(const std::string& bytes) {
 }
 
 json sceneInfo(const Scene& s) {
-  return {{"name", s.name},       {"version", s.version}, {"digest", s.digest},         {"created_at", s.created_at},
-          {"obstacles", s.obstacles.size()}, {"points", s.points}, {"bytes", s.bytes}, {"prepare_ms", s.prepare_ms}};
+  return {{"name", s.name},
+          {"version", s.version},
+          {"digest", s.digest},
+          {"created_at", s.created_at},
+          {"obstacles", s.obstacles.size()},
+          {"points", s.points},
+          {"bytes", s.bytes},
+          {"prepare_ms", s.prepare_ms}};
 }
 
 std::string budgetName(const Context& c) {
@@ -97,7 +103,8 @@ json putScene(const Context& c, const std::string& name, const json& body, const
   const SceneLimits& limits = store.limits();
   // A sensor's scene: its cloud first, then any obstacles beside it (docs/http.md).
   const bool sensor = isSensorScene(body);
-  if (raw && !sensor) invalid(ErrorCode::MissingField, "a raw body needs a depth_image or pcd in the Scene-Source header");
+  if (raw && !sensor)
+    invalid(ErrorCode::MissingField, "a raw body needs a depth_image or pcd in the Scene-Source header");
   std::optional<DecodedCloud> cloud;
   std::string digest_input;
   if (sensor) {
@@ -124,9 +131,9 @@ json putScene(const Context& c, const std::string& name, const json& body, const
     // Prepared for any arm radius: the fields' voxels are chosen for radius 0 (docs/obstacles.md). An upload
     // may take the longest query deadline, from its arrival.
     const Deadline deadline = c.bounds.after(c.limits.max_timeout_ms);
-    scene.obstacles = parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
-                                     fieldOptionsFor(c.roadmap, c.limits, 0.0, deadline, c.pool),
-                                     cloud ? &*cloud : nullptr);
+    scene.obstacles =
+        parseObstacles(&obstacles, limits.max_obstacles, limits.max_points,
+                       fieldOptionsFor(c.roadmap, c.limits, 0.0, deadline, c.pool), cloud ? &*cloud : nullptr);
   } catch (const RequestError& e) {
     if (e.code != ErrorCode::TooManyObstacles && e.code != ErrorCode::TooManyPoints) throw;
     throw RequestError(ErrorCode::SceneTooLarge, std::string("the scene is too large: ") + e.what());
@@ -136,8 +143,9 @@ json putScene(const Context& c, const std::string& name, const json& body, const
   scene.bytes = obstacleBytes(scene.obstacles);
   const SceneShare share = store.share(c.bounds.client);
   if (scene.bytes > share.bytes)
-    throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) + " bytes prepared, " +
-                                                     budgetName(c) + " is " + std::to_string(share.bytes));
+    throw RequestError(ErrorCode::SceneTooLarge, "the scene needs " + std::to_string(scene.bytes) +
+                                                     " bytes prepared, " + budgetName(c) + " is " +
+                                                     std::to_string(share.bytes));
   scene.digest = digestOf(digest_input);
   scene.created_at = utcNow();
   scene.prepare_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();

@@ -7,8 +7,8 @@
 #include <cmath>
 #include <limits>
 
-#include "roadmap/kinematics.h"
-#include "roadmap/obstacles.h"
+#include "roadmap/collision/obstacles.h"
+#include "roadmap/model/kinematics.h"
 
 namespace roadmap::detail {
 

@@ -1,4 +1,4 @@
-#include "roadmap/cloud_downsample.h"
+#include "roadmap/collision/cloud_downsample.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "roadmap/distance_field.h"
+#include "roadmap/collision/distance_field.h"
 
 #include <algorithm>
 #include <atomic>
@@ -63,14 +63,18 @@ struct LineScratch {
 void seedDistance1d(float* line, int n) {
   int last = -1;
   for (int q = 0; q < n; ++q) {
-    if (line[q] == 0.0f) last = q;
-    else if (last >= 0) line[q] = float(q - last) * float(q - last);
+    if (line[q] == 0.0f)
+      last = q;
+    else if (last >= 0)
+      line[q] = float(q - last) * float(q - last);
   }
   if (last < 0) return;  // no seed: every voxel stays far
   last = -1;
   for (int q = n - 1; q >= 0; --q) {
-    if (line[q] == 0.0f) last = q;
-    else if (last >= 0 && float(last - q) * float(last - q) < line[q]) line[q] = float(last - q) * float(last - q);
+    if (line[q] == 0.0f)
+      last = q;
+    else if (last >= 0 && float(last - q) * float(last - q) < line[q])
+      line[q] = float(last - q) * float(last - q);
   }
 }
 
@@ -165,20 +169,29 @@ std::unique_ptr<const DistanceField> DistanceField::build(const std::vector<Eige
     if (failed) std::rethrow_exception(failed);
   };
   float* g = grid.data();
-  pass(nz, [&](size_t z, LineScratch&) {
-    for (size_t y = 0; y < ny; ++y) seedDistance1d(g + (z * ny + y) * nx, n[0]);
-  }, n[0]);
-  pass(nz, [&](size_t z, LineScratch& s) {
-    for (size_t x = 0; x < nx; ++x) transformLine(g, z * nx * ny + x, nx, n[1], s);
-  }, n[1]);
+  pass(
+      nz,
+      [&](size_t z, LineScratch&) {
+        for (size_t y = 0; y < ny; ++y) seedDistance1d(g + (z * ny + y) * nx, n[0]);
+      },
+      n[0]);
+  pass(
+      nz,
+      [&](size_t z, LineScratch& s) {
+        for (size_t x = 0; x < nx; ++x) transformLine(g, z * nx * ny + x, nx, n[1], s);
+      },
+      n[1]);
   const float far = std::numeric_limits<float>::infinity();
-  pass(ny, [&](size_t y, LineScratch& s) {
-    for (size_t x = 0; x < nx; ++x) {
-      transformLine(g, y * nx + x, nx * ny, n[2], s);
-      for (size_t z = 0, at = y * nx + x; z < nz; ++z, at += nx * ny)
-        g[at] = g[at] < kFarSquared ? roundedDown(std::sqrt(double(g[at])) * voxel) : far;
-    }
-  }, n[2]);
+  pass(
+      ny,
+      [&](size_t y, LineScratch& s) {
+        for (size_t x = 0; x < nx; ++x) {
+          transformLine(g, y * nx + x, nx * ny, n[2], s);
+          for (size_t z = 0, at = y * nx + x; z < nz; ++z, at += nx * ny)
+            g[at] = g[at] < kFarSquared ? roundedDown(std::sqrt(double(g[at])) * voxel) : far;
+        }
+      },
+      n[2]);
   if (expired) return nullptr;
   grid.shrink_to_fit();
   return field;

@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "arc_search.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
 
 namespace roadmap {
 

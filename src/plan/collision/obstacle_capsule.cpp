@@ -2,7 +2,7 @@
 #include <cmath>
 
 #include "arc_search.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
 
 namespace roadmap {
 
@@ -22,9 +22,7 @@ double segmentToSegmentDistance(const Eigen::Vector3d& p0, const Eigen::Vector3d
   return best;
 }
 
-double Capsule::distanceToPoint(const Eigen::Vector3d& p) const {
-  return pointToSegmentDistance(p, a_, b_) - radius_;
-}
+double Capsule::distanceToPoint(const Eigen::Vector3d& p) const { return pointToSegmentDistance(p, a_, b_) - radius_; }
 
 double Capsule::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const {
   Eigen::Vector3d ab = b_ - a_;

@@ -6,7 +6,7 @@
 #include <limits>
 
 #include "arc_search.h"
-#include "roadmap/obstacle_shapes.h"
+#include "roadmap/collision/obstacle_shapes.h"
 
 namespace roadmap {
 
@@ -26,7 +26,9 @@ struct CloudAdaptor {
   size_t kdtree_get_point_count() const { return pts->size(); }
   double kdtree_get_pt(size_t i, size_t dim) const { return (*pts)[i][static_cast<int>(dim)]; }
   template <class Box>
-  bool kdtree_get_bbox(Box&) const { return false; }
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
 };
 
 // A nanoflann result set that hands each point within the current radius to `visit`, which
@@ -68,8 +70,8 @@ struct SegmentCurve {
 
 class PointCloud::Index {
  public:
-  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor,
-                                                   3, uint32_t>;
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, CloudAdaptor>, CloudAdaptor, 3,
+                                                   uint32_t>;
   explicit Index(const std::vector<Eigen::Vector3d>& pts)
       : adaptor_{&pts}, tree_(3, adaptor_, nanoflann::KDTreeSingleIndexAdaptorParams(12)) {
     bytes_ = sizeof(*this) + tree_.usedMemory(tree_);
@@ -332,14 +334,16 @@ double PointCloud::distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d
 
 double PointCloud::distanceToArc(const Frame& base, const ArcParams& arc, double L) const {
   if (points_.empty()) return kInf;
-  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)}, screenOf(*this)) - radius_;
+  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
+                        screenOf(*this)) -
+         radius_;
 }
 
 bool PointCloud::arcCloserThan(const Frame& base, const ArcParams& arc, double L, double threshold) const {
   // The arc lies within L of its base point: the cheap bounds decide far arcs at once.
   if (points_.empty() || centreLowerBound(base.p) >= L + threshold + radius_) return false;
-  return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)}, threshold + radius_,
-                   screenOf(*this));
+  return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
+                   threshold + radius_, screenOf(*this));
 }
 
 double PointCloud::distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {
@@ -358,8 +362,7 @@ bool PointCloud::coversBoxAt(const Eigen::Vector3d& center, double half_edge, do
   const double h = 0.5 * half_edge;
   if (depth >= 2 || !(std::sqrt(3.0) * h < reach)) return false;
   for (int k = 0; k < 8; ++k)
-    if (!coversBoxAt(center + h * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1), h, reach,
-                     depth + 1))
+    if (!coversBoxAt(center + h * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1), h, reach, depth + 1))
       return false;
   return true;
 }

@@ -1,4 +1,4 @@
-#include "roadmap/obstacles.h"
+#include "roadmap/collision/obstacles.h"
 
 #include <algorithm>
 #include <cmath>
@@ -88,8 +88,7 @@ bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& 
   return robot.sigma > 0 && ob.distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)) < arm_radius;
 }
 
-bool inCollision(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles,
-                 double arm_radius) {
+bool inCollision(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius) {
   for (const auto& ob : obstacles)
     for (int i = 0; i < kSections; ++i)
       if (sectionInCollision(*ob, pose.section_base[i], pose.arcs[i], pose.section_end[i], robot, arm_radius))

@@ -1,4 +1,4 @@
-#include "roadmap/metric.h"
+#include "roadmap/core/metric.h"
 
 namespace roadmap {
 
@@ -23,7 +23,8 @@ Feature featureOfLengths(const ArmLengths& lengths, const RobotDescription& robo
   Feature f;
   for (int i = 0; i < kSections; ++i) {
     const double l1 = lengths[i][0], l2 = lengths[i][1];
-    withMetric(metric, [&](auto m) { decltype(m)::sectionFeature(l1, l2, arcFromLengths(l1, l2, robot.r), &f.v[2 * i]); });
+    withMetric(metric,
+               [&](auto m) { decltype(m)::sectionFeature(l1, l2, arcFromLengths(l1, l2, robot.r), &f.v[2 * i]); });
   }
   return f;
 }

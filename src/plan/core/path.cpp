@@ -1,4 +1,4 @@
-#include "roadmap/path.h"
+#include "roadmap/core/path.h"
 
 namespace roadmap {
 

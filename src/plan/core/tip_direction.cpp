@@ -1,4 +1,4 @@
-#include "roadmap/tip_direction.h"
+#include "roadmap/core/tip_direction.h"
 
 #include <cmath>
 #include <limits>
@@ -13,8 +13,8 @@ TipDirection makeTipDirection(const Eigen::Vector3d& direction, double tolerance
   TipDirection d;
   d.unit = direction.normalized();
   d.tolerance_deg = tolerance_deg;
-  d.cos_tolerance = tolerance_deg >= 180.0 ? -std::numeric_limits<double>::infinity()
-                                           : std::cos(tolerance_deg * M_PI / 180.0);
+  d.cos_tolerance =
+      tolerance_deg >= 180.0 ? -std::numeric_limits<double>::infinity() : std::cos(tolerance_deg * M_PI / 180.0);
   return d;
 }
 

@@ -1,5 +1,4 @@
-#include "roadmap/ik_baseline.h"
-
+#include "roadmap/ik/ik_baseline.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -12,9 +11,7 @@ namespace {
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 constexpr int kPointsPerSection = 10;  // the paper's 30 backbone points
 
-ArmLengths toLengths(const Vec6& q) {
-  return {{{q[0], q[1]}, {q[2], q[3]}, {q[4], q[5]}}};
-}
+ArmLengths toLengths(const Vec6& q) { return {{{q[0], q[1]}, {q[2], q[3]}, {q[4], q[5]}}}; }
 
 // Pulls (l1, l2) back along the ray to the origin onto the valid ellipse and into the range.
 void project(Vec6& q, const RobotDescription& robot, const Discretization& disc) {
@@ -36,8 +33,8 @@ void project(Vec6& q, const RobotDescription& robot, const Discretization& disc)
 
 class Residual {
  public:
-  Residual(const RobotDescription& robot, const Eigen::Vector3d& goal, const ObstacleList& obstacles,
-           double arm_radius, const IkOptions& opt)
+  Residual(const RobotDescription& robot, const Eigen::Vector3d& goal, const ObstacleList& obstacles, double arm_radius,
+           const IkOptions& opt)
       : robot_(robot), goal_(goal), obstacles_(obstacles), arm_radius_(arm_radius), opt_(opt) {}
 
   int size() const {
@@ -98,8 +95,7 @@ Vec6 dampedStep(const Residual& residual, const Vec6& q, const Eigen::VectorXd& 
 }  // namespace
 
 IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
-                       const Eigen::Vector3d& goal, Metric metric,
-                       const IkOptions& opt) {
+                       const Eigen::Vector3d& goal, Metric metric, const IkOptions& opt) {
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
   const RobotDescription& robot = validity.robot();
@@ -145,7 +141,8 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   const ArmPose final_pose = forwardKinematics(toLengths(q), robot);
   res.final_error = (final_pose.tip - goal).norm();
   res.final_tangent = tipTangent(final_pose);
-  if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance) res.reason = PlanReason::LocalMinimum;
+  if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance)
+    res.reason = PlanReason::LocalMinimum;
   // The tip reached the goal but points elsewhere: reported as such, whatever stopped the solver.
   if (opt.direction && !timed_out && res.final_error <= tolerance && !opt.direction->accepts(res.final_tangent))
     res.reason = PlanReason::DirectionMissed;

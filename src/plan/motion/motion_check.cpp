@@ -1,4 +1,4 @@
-#include "roadmap/motion_check.h"
+#include "roadmap/motion/motion_check.h"
 
 #include <algorithm>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "roadmap/validity.h"
+#include "roadmap/motion/validity.h"
 
 namespace roadmap {
 

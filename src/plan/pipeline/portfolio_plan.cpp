@@ -1,18 +1,21 @@
-#include "roadmap/portfolio_plan.h"
+#include "roadmap/pipeline/portfolio_plan.h"
 
 #include <chrono>
 #include <cmath>
 
-#include "roadmap/ik_baseline.h"
-#include "roadmap/motion_check.h"
+#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/motion/motion_check.h"
 
 namespace roadmap {
 
 const char* stageName(PortfolioStage stage) {
   switch (stage) {
-    case PortfolioStage::Direct: return "direct";
-    case PortfolioStage::Ik: return "ik";
-    case PortfolioStage::Roadmap: return "roadmap";
+    case PortfolioStage::Direct:
+      return "direct";
+    case PortfolioStage::Ik:
+      return "ik";
+    case PortfolioStage::Roadmap:
+      return "roadmap";
   }
   return "direct";
 }
@@ -65,8 +68,9 @@ double answerClearance(const Roadmap& rm, const PlanQuery& q, const std::vector<
   if (!sharp.timed_out) return sharp.min_clearance;
   double bound = INFINITY;
   for (size_t i = 0; i + 1 < path.size(); ++i)
-    bound = std::min(bound, certifyMotion(path[i], path[i + 1], rm.robot(), q.obstacles, q.options.arm_radius,
-                                          Deadline()).min_clearance);
+    bound = std::min(
+        bound,
+        certifyMotion(path[i], path[i + 1], rm.robot(), q.obstacles, q.options.arm_radius, Deadline()).min_clearance);
   if (path.size() == 1)
     bound = checkMotion(path[0], path[0], rm.robot(), q.obstacles, q.options.arm_radius, Deadline()).min_clearance;
   return bound;

@@ -1,8 +1,8 @@
-#include "roadmap/refined_plan.h"
+#include "roadmap/pipeline/refined_plan.h"
 
 #include <limits>
 
-#include "roadmap/ik_baseline.h"
+#include "roadmap/ik/ik_baseline.h"
 
 namespace roadmap {
 
@@ -44,8 +44,7 @@ RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const P
     for (size_t i = 0; i < rq.seed.size(); ++i) r.seed_index.push_back(static_cast<int>(i));
   }
   out.waypoints = r.waypoints;
-  for (int index : r.seed_index)
-    out.ids.push_back(index >= 0 ? answer.path.waypoints[index].id : std::nullopt);
+  for (int index : r.seed_index) out.ids.push_back(index >= 0 ? answer.path.waypoints[index].id : std::nullopt);
   out.cost = r.improved ? r.cost : answer.cost;
   out.roadmap_cost = answer.cost;
   out.improved = r.improved;

@@ -146,10 +146,10 @@ SolveReport solveAugmentedLagrangian(const PathProblem& problem, std::vector<dou
 }
 
 SolveReport solveNewton(const PathProblem& problem, std::vector<double>& x, const SolveOptions& options) {
-  return solveAugmentedLagrangian(problem, x, options,
-                                  [](const Lagrangian& L, std::vector<double>& xv, const SolveOptions& opt, double& mu) {
-                                    return minimizeNewton(L, xv, opt.max_newton, opt.tolerance, opt.deadline, mu);
-                                  });
+  return solveAugmentedLagrangian(
+      problem, x, options, [](const Lagrangian& L, std::vector<double>& xv, const SolveOptions& opt, double& mu) {
+        return minimizeNewton(L, xv, opt.max_newton, opt.tolerance, opt.deadline, mu);
+      });
 }
 
 }  // namespace roadmap::refine

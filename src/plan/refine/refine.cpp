@@ -1,4 +1,4 @@
-#include "roadmap/refine.h"
+#include "roadmap/refine/refine.h"
 
 #include <algorithm>
 #include <cmath>
@@ -14,9 +14,12 @@ using Clock = std::chrono::steady_clock;
 
 const char* refineModeName(RefineMode m) {
   switch (m) {
-    case RefineMode::None: return "none";
-    case RefineMode::Cubes: return "cubes";
-    case RefineMode::Free: return "free";
+    case RefineMode::None:
+      return "none";
+    case RefineMode::Cubes:
+      return "cubes";
+    case RefineMode::Free:
+      return "free";
   }
   return "none";
 }
@@ -24,8 +27,8 @@ const char* refineModeName(RefineMode m) {
 double pathCostOfLengths(const std::vector<ArmLengths>& path, const RobotDescription& robot, Metric metric) {
   double cost = 0;
   for (size_t i = 1; i < path.size(); ++i)
-    cost = cost + edgeWeight(featureOfLengths(path[i - 1], robot, metric), featureOfLengths(path[i], robot, metric),
-                             metric);
+    cost = cost +
+           edgeWeight(featureOfLengths(path[i - 1], robot, metric), featureOfLengths(path[i], robot, metric), metric);
   return cost;
 }
 
@@ -38,7 +41,8 @@ struct Candidate {
 
 // Ellipse, actuator range, (when given) the tip's cube and, for the last waypoint (`last`), the goal
 // direction, computed as the planner computes them.
-bool waypointValid(const ArmLengths& l, const RefineRequest& rq, const std::optional<CubeKey>& cube, bool last = false) {
+bool waypointValid(const ArmLengths& l, const RefineRequest& rq, const std::optional<CubeKey>& cube,
+                   bool last = false) {
   if (!rq.validity->withinActuatorLimits(l)) return false;
   const bool directed = last && rq.end_direction;
   if (!cube && !directed) return true;
@@ -146,7 +150,8 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
     spec.end_cos_tolerance = rq.end_direction->cos_tolerance;
   }
   for (const auto& c : cubes) {
-    if (!c) spec.boxes.emplace_back();
+    if (!c)
+      spec.boxes.emplace_back();
     else {
       const double d = rq.disc.cube_size;
       const Eigen::Vector3d lo(c->x * d, c->y * d, c->z * d);
@@ -214,7 +219,8 @@ Outcome refineFree(const RefineRequest& rq, RefineResult& res) {
     std::vector<std::optional<CubeKey>> cubes(shortened->path.size() - 1);
     cubes.back() = rq.cube_path.back();
     Outcome o = optimize(*shortened, cubes, rq, res);
-    if (std::optional<Candidate> again = shortcut(o.path, rq)) o = {*again, pathCostOfLengths(again->path, rq.validity->robot(), rq.metric)};
+    if (std::optional<Candidate> again = shortcut(o.path, rq))
+      o = {*again, pathCostOfLengths(again->path, rq.validity->robot(), rq.metric)};
     if (o.cost < best.cost) best = o;
   }
   return best;

@@ -8,8 +8,8 @@
 
 #include <Eigen/Core>
 
-#include "roadmap/kinematics.h"
-#include "roadmap/robot.h"
+#include "roadmap/model/kinematics.h"
+#include "roadmap/model/robot.h"
 
 namespace roadmap::refine {
 

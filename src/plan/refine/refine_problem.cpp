@@ -130,8 +130,10 @@ void PathProblem::waypointConstraints(int k, const double* xk, double* c, double
   if (const auto& box = spec_.boxes[k]) {
     const double edge = spec_.disc.cube_size, margin = spec_.tip_margin;
     TipJet t;
-    if (jac) t = tipJet(w, robot);
-    else t.tip = tipOf(w, robot);
+    if (jac)
+      t = tipJet(w, robot);
+    else
+      t.tip = tipOf(w, robot);
     for (int a = 0; a < 3; ++a) {
       c[2 * a] = (box->lo[a] - t.tip[a]) / edge + margin;
       c[2 * a + 1] = (t.tip[a] - box->hi[a]) / edge + margin;

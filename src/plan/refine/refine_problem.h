@@ -12,8 +12,8 @@
 #include <vector>
 
 #include "refine_kinematics.h"
-#include "roadmap/metric.h"
-#include "roadmap/obstacles.h"
+#include "roadmap/collision/obstacles.h"
+#include "roadmap/core/metric.h"
 
 namespace roadmap::refine {
 
@@ -23,11 +23,11 @@ struct TipBox {
 
 // What the program needs of a metric's traits M, as values (refineMetric<M>()).
 struct RefineMetric {
-  double scale;                 // M::kRefineScale
-  int non_negative;             // M::kRefineNonNegative
-  bool periodic[kFeatureDims];  // M::periodic(k)
-  void (*feature)(double l1, double l2, const ArcParams& arc, double out[2]);       // M::sectionFeature
-  void (*bending)(const double x[2], double r, double w[2], double dw[2][2]);      // M::sectionBending
+  double scale;                                                                // M::kRefineScale
+  int non_negative;                                                            // M::kRefineNonNegative
+  bool periodic[kFeatureDims];                                                 // M::periodic(k)
+  void (*feature)(double l1, double l2, const ArcParams& arc, double out[2]);  // M::sectionFeature
+  void (*bending)(const double x[2], double r, double w[2], double dw[2][2]);  // M::sectionBending
 };
 template <class M>
 RefineMetric refineMetric() {
@@ -44,10 +44,10 @@ struct ProblemSpec {
   std::vector<std::optional<TipBox>> boxes;  // one per free waypoint (waypoints 1..n)
   const ObstacleList* obstacles = nullptr;
   double arm_radius = 0.0;
-  double obstacle_margin = 0.004;   // the penalty acts below this clearance, metres
+  double obstacle_margin = 0.004;  // the penalty acts below this clearance, metres
   double obstacle_weight = 1.0;
-  std::vector<char> probe;           // per free waypoint: probe it and the motion into it (empty: all)
-  double tip_margin = 1e-3;          // fraction of the cube edge kept inside each box face
+  std::vector<char> probe;   // per free waypoint: probe it and the motion into it (empty: all)
+  double tip_margin = 1e-3;  // fraction of the cube edge kept inside each box face
   // The last waypoint's tip tangent t within the goal direction's tolerance: cos_tolerance - t . d <= 0
   // (docs/spec.md 12.4); a small margin keeps the answer inside under the final check's rounding.
   std::optional<Eigen::Vector3d> end_direction;
@@ -59,8 +59,8 @@ class PathProblem {
  public:
   static constexpr int kPerWaypoint = 25;  // 6 tip, 3 ellipse, 12 range, 3 phi, 1 direction rows (unused rows: c = -1)
 
-  explicit PathProblem(ProblemSpec spec);                        // spec.metric's traits
-  PathProblem(ProblemSpec spec, RefineMetric metric);            // any metric's: refineMetric<M>()
+  explicit PathProblem(ProblemSpec spec);              // spec.metric's traits
+  PathProblem(ProblemSpec spec, RefineMetric metric);  // any metric's: refineMetric<M>()
 
   int waypoints() const { return static_cast<int>(spec_.boxes.size()); }
   int dims() const { return 6 * waypoints(); }
@@ -91,7 +91,7 @@ class PathProblem {
 
   ProblemSpec spec_;
   RefineMetric metric_;
-  double scale_;         // x = metric coordinate / scale_
+  double scale_;            // x = metric coordinate / scale_
   std::vector<double> x0_;  // the start in x
 };
 

@@ -37,8 +37,8 @@ void loadPlainTile(const LayerPoints& targets, size_t first, int count, bool use
 
 }  // namespace layered
 
-bool relaxLayerAllPairs(const LayerPoints& sources, const std::vector<double>& source_cost,
-                        const LayerPoints& targets, const RelaxationControl& control, RelaxationOutput& out) {
+bool relaxLayerAllPairs(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                        const RelaxationControl& control, RelaxationOutput& out) {
   return withMetric(control.metric, [&](auto m) {
     return layered::relaxLayerAllPairsFor<decltype(m)>(sources, source_cost, targets, control, out);
   });

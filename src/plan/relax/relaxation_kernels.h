@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "roadmap/metric.h"
+#include "roadmap/core/metric.h"
 
 namespace roadmap::kernels {
 

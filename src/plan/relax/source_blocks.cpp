@@ -1,4 +1,4 @@
-#include "roadmap/source_blocks.h"
+#include "roadmap/relax/source_blocks.h"
 
 #include <algorithm>
 #include <cmath>
@@ -55,8 +55,7 @@ void SourceBlocks::update(uint32_t u, double cost) {
   for (uint32_t i = b * kSize; i < std::min(n_, (b + 1) * kSize); ++i) min_cost_[b] = std::min(min_cost_[b], cost_[i]);
 }
 
-uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
-                            int32_t& pred) const {
+uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const {
   return withMetric(metric_, [&](auto m) { return bestFor<decltype(m)>(t, excluded, cost, pred); });
 }
 

@@ -9,30 +9,30 @@
 
 #include <cstdint>
 
-#include "roadmap/metric.h"
+#include "roadmap/core/metric.h"
 
 namespace roadmap::tile {
 
-constexpr int kTile = 16;         // targets per tile
-constexpr uint32_t kBlock = 32;   // sources per block (a multiple of kTile)
+constexpr int kTile = 16;        // targets per tile
+constexpr uint32_t kBlock = 32;  // sources per block (a multiple of kTile)
 
 // A tile's targets, coordinates by dimension; lanes past the tile's size repeat its last target.
 struct alignas(64) TileTargets {
   double t[6][kTile];
   double best[kTile];
-  int64_t pred[kTile];      // source id of best, -1 while best is +inf
-  uint64_t steps[kTile];    // the six actuator grid indices, one byte each (bytes 6, 7 zero)
-  float tf[6][kTile];       // t rounded to float, for the screen
+  int64_t pred[kTile];    // source id of best, -1 while best is +inf
+  uint64_t steps[kTile];  // the six actuator grid indices, one byte each (bytes 6, 7 zero)
+  float tf[6][kTile];     // t rounded to float, for the screen
 };
 
 // Sources of a layer in tile order, coordinates by dimension.
 struct SourceArrays {
   const double* s[6];
   const double* cost;
-  const int64_t* id;        // index in the source layer (ties go to the lowest)
-  const uint64_t* steps;    // packed like TileTargets::steps; may be null without max_step
-  const float* sf[6];       // s rounded to float, for the screen
-  const float* cost_f;      // cost rounded to float
+  const int64_t* id;      // index in the source layer (ties go to the lowest)
+  const uint64_t* steps;  // packed like TileTargets::steps; may be null without max_step
+  const float* sf[6];     // s rounded to float, for the screen
+  const float* cost_f;    // cost rounded to float
   // Bound on |float distance - double distance| for every pair of the layer (see screenSlack).
   double slack;
 };
@@ -63,9 +63,18 @@ struct MetricKernels {
 
 // One kernel table per instruction set and metric, defined in tile_kernels_impl.h and
 // instantiated explicitly, for every metric of the product, in tile_kernels_<isa>.cpp.
-namespace avx512 { template <class M> const MetricKernels<M>& kernels(); }
-namespace avx2 { template <class M> const MetricKernels<M>& kernels(); }
-namespace baseline { template <class M> const MetricKernels<M>& kernels(); }
+namespace avx512 {
+template <class M>
+const MetricKernels<M>& kernels();
+}
+namespace avx2 {
+template <class M>
+const MetricKernels<M>& kernels();
+}
+namespace baseline {
+template <class M>
+const MetricKernels<M>& kernels();
+}
 
 enum class Isa { Avx512, Avx2, Baseline };
 Isa isaOfThisCpu();  // the best of the three this CPU runs, found once
@@ -74,9 +83,12 @@ Isa isaOfThisCpu();  // the best of the three this CPU runs, found once
 template <class M>
 const MetricKernels<M>& kernelsFor() {
   switch (isaOfThisCpu()) {
-    case Isa::Avx512: return avx512::kernels<M>();
-    case Isa::Avx2: return avx2::kernels<M>();
-    case Isa::Baseline: break;
+    case Isa::Avx512:
+      return avx512::kernels<M>();
+    case Isa::Avx2:
+      return avx2::kernels<M>();
+    case Isa::Baseline:
+      break;
   }
   return baseline::kernels<M>();
 }

@@ -78,7 +78,9 @@ constexpr unsigned kPeriodic = [] {
   return mask;
 }();
 template <class M>
-constexpr bool periodic(int k) { return (kPeriodic<M> >> k) & 1u; }
+constexpr bool periodic(int k) {
+  return (kPeriodic<M> >> k) & 1u;
+}
 
 // Squared distance from a source to the targets of one vector, as edgeWeight computes
 // it. A wrapped difference has the magnitude min(|d|, 2 pi - |d|) exactly: wrapAngle
@@ -204,8 +206,10 @@ void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t en
 
 template <class M>
 void relax(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  if (max_step >= 0) relaxRun<M, true>(T, S, begin, end, max_step);
-  else relaxRun<M, false>(T, S, begin, end, max_step);
+  if (max_step >= 0)
+    relaxRun<M, true>(T, S, begin, end, max_step);
+  else
+    relaxRun<M, false>(T, S, begin, end, max_step);
 }
 
 // relaxRun without the screen and with a strict comparison (sources in increasing id order):
@@ -239,8 +243,10 @@ void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t
 
 template <class M>
 void allPairs(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  if (max_step >= 0) allPairsRun<M, true>(T, S, begin, end, max_step);
-  else allPairsRun<M, false>(T, S, begin, end, max_step);
+  if (max_step >= 0)
+    allPairsRun<M, true>(T, S, begin, end, max_step);
+  else
+    allPairsRun<M, false>(T, S, begin, end, max_step);
 }
 
 // Whether some lane's bound on the block (its min cost plus the distance from the lane's

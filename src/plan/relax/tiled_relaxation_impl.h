@@ -11,7 +11,7 @@
 #include <numeric>
 #include <vector>
 
-#include "roadmap/layered_relaxation.h"
+#include "roadmap/relax/layered_relaxation.h"
 #include "tile_kernels.h"
 
 namespace roadmap::layered {
@@ -134,7 +134,8 @@ uint64_t relaxTile(const Sources& S, const tile::MetricKernels<M>& K, const Rela
   // order), or else the block of smallest bound; then every block that may still improve.
   const uint32_t* hint_end = hints + hint_count;
   if (hint_count == 0) {
-    const uint32_t first = static_cast<uint32_t>(std::min_element(bound.begin(), bound.begin() + S.blocks) - bound.begin());
+    const uint32_t first =
+        static_cast<uint32_t>(std::min_element(bound.begin(), bound.begin() + S.blocks) - bound.begin());
     if (!(bound[first] < kInf)) return 0;
     hints[0] = first;
     hint_end = hints + 1;
@@ -146,7 +147,8 @@ uint64_t relaxTile(const Sources& S, const tile::MetricKernels<M>& K, const Rela
   uint64_t open[4096];
   uint32_t n_open = 0;
   for (uint32_t b = 0; b < S.blocks; ++b) {
-    if (!(bound[b] < kInf) || beyond(bound[b], upper) || std::find<const uint32_t*>(hints, hint_end, b) != hint_end) continue;
+    if (!(bound[b] < kInf) || beyond(bound[b], upper) || std::find<const uint32_t*>(hints, hint_end, b) != hint_end)
+      continue;
     open[n_open++] = (static_cast<uint64_t>(orderedBits(floatBelow(bound[b]))) << 32) | b;
   }
   std::sort(open, open + n_open);  // by bound, rounded down to a float
@@ -216,7 +218,6 @@ bool relaxLayerTiledFor(const LayerPoints& sources, const std::vector<double>& s
   out.evaluations = evaluations.load();
   return !cancelled.load();
 }
-
 
 // The finite-cost sources in index order (the all-pairs kernels' tie rule needs it), by dimension.
 struct PlainSources {

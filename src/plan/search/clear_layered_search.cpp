@@ -7,7 +7,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include "roadmap/source_blocks.h"
+#include "roadmap/relax/source_blocks.h"
 
 namespace roadmap {
 
@@ -34,12 +34,23 @@ bool powerOfTwo(uint64_t n) { return n != 0 && (n & (n - 1)) == 0; }
 class ClearLayeredSearch {
  public:
   explicit ClearLayeredSearch(ClearLayeredSearchInput in)
-      : layers_(*in.layers), points_(std::move(in.points)), rm_(*in.roadmap), validity_(*in.validity),
-        control_(in.control), relax_(in.relax), max_rejections_(in.max_rejections),
-        incumbent_after_checks_(in.incumbent_after_checks), incumbent_after_relaxations_(in.incumbent_after_relaxations),
-        motion_us_(in.motion_us), answer_clearance_(in.answer_clearance),
+      : layers_(*in.layers),
+        points_(std::move(in.points)),
+        rm_(*in.roadmap),
+        validity_(*in.validity),
+        control_(in.control),
+        relax_(in.relax),
+        max_rejections_(in.max_rejections),
+        incumbent_after_checks_(in.incumbent_after_checks),
+        incumbent_after_relaxations_(in.incumbent_after_relaxations),
+        motion_us_(in.motion_us),
+        answer_clearance_(in.answer_clearance),
         verdicts_(layers_.size()),
-        clear_(layers_.size()), fresh_(layers_.size()), refused_in_(layers_.size(), 0), ends_(layers_.size()), cost_(layers_.size()),
+        clear_(layers_.size()),
+        fresh_(layers_.size()),
+        refused_in_(layers_.size(), 0),
+        ends_(layers_.size()),
+        cost_(layers_.size()),
         pred_(layers_.size()) {
     cost_[0].assign(layers_[0]->size(), 0.0);
   }
@@ -176,7 +187,8 @@ class ClearLayeredSearch {
         const int32_t v = affected[k];
         if (hot || std::binary_search(rejected.begin(), rejected.end(), v)) cheapestClear(i, v, r.cost[k], r.pred[k]);
         rose[v] = r.cost[k] != cost_[i][v];
-        if (auto b = blocks_.find(i); rose[v] && b != blocks_.end()) b->second.update(static_cast<uint32_t>(v), r.cost[k]);
+        if (auto b = blocks_.find(i); rose[v] && b != blocks_.end())
+          b->second.update(static_cast<uint32_t>(v), r.cost[k]);
         cost_[i][v] = r.cost[k];
         pred_[i][v] = r.pred[k];
       }
@@ -242,8 +254,7 @@ class ClearLayeredSearch {
     SourceBlocks::Ordered order(blocks(i - 1), t);
     double total;
     int32_t u;
-    while (order.next(total, u) && visit(total, u)) {
-    }
+    while (order.next(total, u) && visit(total, u)) {}
     out_.relaxations += order.evaluations();
   }
 
@@ -323,7 +334,8 @@ class ClearLayeredSearch {
   // A layer's sources for bestSource, built at the first need and kept up to date as costs rise.
   const SourceBlocks& blocks(size_t layer) {
     auto it = blocks_.find(layer);
-    if (it == blocks_.end()) it = blocks_.emplace(layer, SourceBlocks(points_[layer], cost_[layer], control_.metric)).first;
+    if (it == blocks_.end())
+      it = blocks_.emplace(layer, SourceBlocks(points_[layer], cost_[layer], control_.metric)).first;
     return it->second;
   }
 
@@ -482,7 +494,7 @@ class ClearLayeredSearch {
   uint64_t incumbent_after_checks_, incumbent_after_relaxations_;
   std::vector<float>* motion_us_;
   bool answer_clearance_;
-  std::vector<std::unordered_map<uint64_t, bool>> verdicts_;  // per layer: (source, target) -> clear
+  std::vector<std::unordered_map<uint64_t, bool>> verdicts_;     // per layer: (source, target) -> clear
   std::vector<std::vector<std::pair<int32_t, int32_t>>> clear_;  // per layer: the pairs certified clear
   // (layer, target) -> sorted source indices whose motion to it is not clear.
   std::unordered_map<uint64_t, std::vector<int32_t>> excluded_;
@@ -494,7 +506,7 @@ class ClearLayeredSearch {
   size_t chain_first_ = 0;
   uint64_t chain_budget_ = 0;
   std::unordered_set<uint64_t> dead_;
-  std::vector<std::vector<PartClearances>> ends_;  // per layer, per configuration; -inf: not yet computed
+  std::vector<std::vector<PartClearances>> ends_;    // per layer, per configuration; -inf: not yet computed
   std::unordered_map<size_t, SourceBlocks> blocks_;  // per layer whose targets needed a best source
   std::vector<std::vector<double>> cost_;
   std::vector<std::vector<int32_t>> pred_;

@@ -3,16 +3,16 @@
 // check the answer's own motions, exclude the pairs that collide, re-relax from the first layer that changed,
 // until the answer's motions are all clear; a refused target gets its cheapest clear source at once, and as
 // the rounds double the current path is certified from its end backwards, so that the certified motions
-// soon hold a complete path (the incumbent answered at the deadline). Exact: the result equals an all-pairs relaxation over the pairs
-// whose motion is clear (ties to the lowest source index). Per query; not shared between threads.
+// soon hold a complete path (the incumbent answered at the deadline). Exact: the result equals an all-pairs relaxation
+// over the pairs whose motion is clear (ties to the lowest source index). Per query; not shared between threads.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
-#include "roadmap/layered_relaxation.h"
-#include "roadmap/reader.h"
-#include "roadmap/validity.h"
+#include "roadmap/motion/validity.h"
+#include "roadmap/relax/layered_relaxation.h"
+#include "roadmap/store/reader.h"
 
 namespace roadmap {
 
@@ -23,11 +23,11 @@ struct ClearLayeredPath {
   enum class Outcome { Found, NoPath, Timeout, GaveUp, Incumbent } outcome = Outcome::NoPath;
   double cost = 0;
   double unconstrained_cost = INFINITY;  // the optimum before any motion was excluded: a lower bound of cost
-  std::vector<uint32_t> waypoints;  // one id per layer
-  uint64_t relaxations = 0;         // edge weights evaluated, every round
-  uint64_t rounds = 0;              // relaxations of the layers (1 + re-relaxations)
-  uint64_t edges_checked = 0;       // distinct motions given to the motion check
-  uint64_t edges_rejected = 0;      // of which found not clear (then excluded)
+  std::vector<uint32_t> waypoints;       // one id per layer
+  uint64_t relaxations = 0;              // edge weights evaluated, every round
+  uint64_t rounds = 0;                   // relaxations of the layers (1 + re-relaxations)
+  uint64_t edges_checked = 0;            // distinct motions given to the motion check
+  uint64_t edges_rejected = 0;           // of which found not clear (then excluded)
   double min_clearance = INFINITY;  // of the answer's motion; +inf without obstacles (Incumbent: a coarser lower bound)
 };
 
@@ -44,7 +44,7 @@ struct ClearLayeredSearchInput {
   uint64_t max_rejections = UINT64_MAX;  // give up after rejecting more motions than this
   // Past this many motions checked or weights evaluated, the incumbent (Outcome::Incumbent) once one exists.
   uint64_t incumbent_after_checks = UINT64_MAX, incumbent_after_relaxations = UINT64_MAX;
-  bool answer_clearance = true;  // false: the answer's min_clearance is NaN (not computed)
+  bool answer_clearance = true;             // false: the answer's min_clearance is NaN (not computed)
   std::vector<float>* motion_us = nullptr;  // when set: each motion check's wall time (microseconds) appended
 };
 

@@ -7,8 +7,8 @@
 #include <memory>
 #include <vector>
 
-#include "roadmap/discretization.h"
-#include "roadmap/obstacles.h"
+#include "roadmap/collision/obstacles.h"
+#include "roadmap/model/discretization.h"
 
 namespace roadmap {
 

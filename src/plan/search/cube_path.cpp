@@ -1,4 +1,4 @@
-#include "roadmap/cube_path.h"
+#include "roadmap/search/cube_path.h"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "roadmap/planner.h"
+#include "roadmap/search/planner.h"
 
 #include <algorithm>
 #include <atomic>
@@ -9,7 +9,7 @@
 
 #include "clear_layered_search.h"
 #include "collision_purge.h"
-#include "roadmap/cube_path.h"
+#include "roadmap/search/cube_path.h"
 
 namespace roadmap {
 
@@ -61,8 +61,7 @@ class QueryContext {
  public:
   QueryContext(const Planner& planner, const PlanQuery& q, ThreadPool* pool, Deadline deadline, PlanStats& stats)
       : rm_(planner.roadmap()), q_(q), pool_(pool), deadline_(deadline), stats_(stats) {
-    if (!q.obstacles.empty())
-      purge_.emplace(rm_.samples(), rm_.robot(), q.obstacles, q.options.arm_radius);
+    if (!q.obstacles.empty()) purge_.emplace(rm_.samples(), rm_.robot(), q.obstacles, q.options.arm_radius);
   }
 
   void checkDeadline() const {
@@ -157,7 +156,7 @@ class QueryContext {
 
   std::unordered_set<uint64_t> blocked_;
   std::unordered_map<uint64_t, bool> usable_;  // before blocking
-  std::optional<CollisionPurge> purge_;  // with obstacles only
+  std::optional<CollisionPurge> purge_;        // with obstacles only
 };
 
 PlanResult noPath(PlanReason reason, std::string detail) {
@@ -181,9 +180,9 @@ std::optional<PlanResult> checkEnds(const Planner& planner, const PlanQuery& q, 
     return noPath(PlanReason::StartOutsideWorkspace, "the start point's cube holds no configuration of the roadmap");
   }
   if (q.goal_direction && !ctx.someAccepted(qt))
-    return noPath(PlanReason::DirectionUnreachable,
-                  "no configuration of the goal's cube has its tip tangent within " +
-                      std::to_string(q.goal_direction->tolerance_deg) + " degrees of the goal direction");
+    return noPath(PlanReason::DirectionUnreachable, "no configuration of the goal's cube has its tip tangent within " +
+                                                        std::to_string(q.goal_direction->tolerance_deg) +
+                                                        " degrees of the goal direction");
   if (ctx.goalConfigs(rm.grid().index(qt)).empty())
     return noPath(PlanReason::GoalBlocked,
                   q.goal_direction
@@ -280,8 +279,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   // With a goal direction and the start in the goal cube: a start point's layer is the goal layer itself;
   // a start configuration the direction does not accept moves on to the goal layer of the same cube.
   const uint64_t goal_cube = grid.index(qt);
-  if (q.goal_direction && path->cubes.size() == 1 && q.start_id && !ctx.accepts(*q.start_id))
-    path->cubes.push_back(qt);
+  if (q.goal_direction && path->cubes.size() == 1 && q.start_id && !ctx.accepts(*q.start_id)) path->cubes.push_back(qt);
   const size_t r = path->cubes.size() - 1;
   std::vector<const std::vector<uint32_t>*> layer_ids(r + 1);
   std::vector<uint32_t> start_layer;
@@ -295,11 +293,11 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   ClearLayeredPath found = searchLayers(planner, q, pool, relax, deadline, layer_ids, UINT64_MAX, stats);
   if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
   if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
-    PlanResult none = noPath(PlanReason::Disconnected,
-                             found.edges_rejected > 0
-                                 ? "no sequence of configurations along the cube path keeps within max_step "
-                                   "with every motion collision-free"
-                                 : "no sequence of configurations along the cube path keeps within max_step");
+    PlanResult none =
+        noPath(PlanReason::Disconnected,
+               found.edges_rejected > 0 ? "no sequence of configurations along the cube path keeps within max_step "
+                                          "with every motion collision-free"
+                                        : "no sequence of configurations along the cube path keeps within max_step");
     none.cube_path = path->cubes;
     return none;
   }
@@ -312,7 +310,6 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   stats.layers = r + 1;
   return res;
 }
-
 
 // The cheapest single certified motion from the start to a free configuration of the goal cube.
 // The direct stage from a start configuration among obstacles: the goal cube's configurations in increasing
@@ -335,9 +332,9 @@ PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline d
       order.emplace_back(edgeWeight(from, planner.feature(id, q.options.metric), q.options.metric), id);
   stats.relaxations += order.size();
   if (q.goal_direction && order.empty())
-    return noPath(PlanReason::DirectionUnreachable,
-                  "no configuration of the goal's cube has its tip tangent within " +
-                      std::to_string(q.goal_direction->tolerance_deg) + " degrees of the goal direction");
+    return noPath(PlanReason::DirectionUnreachable, "no configuration of the goal's cube has its tip tangent within " +
+                                                        std::to_string(q.goal_direction->tolerance_deg) +
+                                                        " degrees of the goal direction");
   std::sort(order.begin(), order.end());
   const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
   const ArmLengths& a = rm.lengths(*q.start_id);

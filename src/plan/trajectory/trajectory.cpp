@@ -1,5 +1,5 @@
 // Trajectory helpers: actuator vectors, limits, the duration lower bound, sampling.
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
 
 namespace roadmap {
 
@@ -45,7 +45,7 @@ MotionClearance checkPiece(const PathPiece& p, const ValidityChecker& validity, 
   MotionClearance total;
   for (int i = 0; i < chords && total.clear; ++i)
     merge(total, certifyMotion(armLengths(p.at(i * h)), armLengths(p.at(i + 1 == chords ? p.length : (i + 1) * h)),
-                             robot, obstacles, arm_radius + grow, deadline));
+                               robot, obstacles, arm_radius + grow, deadline));
   return total;
 }
 
@@ -57,8 +57,10 @@ PathClearance checkBlendedPath(const BlendedPath& path, const ValidityChecker& v
   for (const PathPiece& p : path.pieces) {
     MotionClearance c;
     if (validity.hasObstacles()) {
-      if (both.expired()) c.timed_out = true;
-      else c = checkPiece(p, validity, both);
+      if (both.expired())
+        c.timed_out = true;
+      else
+        c = checkPiece(p, validity, both);
     }
     if (c.timed_out) {  // this piece and the rest unchecked: not certified
       out.timed_out = true;
@@ -101,8 +103,13 @@ PlannedMotion planMotion(const std::vector<ArmLengths>& waypoints, const Traject
     path = blendCorners(w, tolerance);
     check = PathClearance{std::vector<bool>(path.pieces.size(), polyline->clear), *polyline, false};
   }
-  PlannedMotion out{TimedPath(path, limits.max_velocity, limits.max_acceleration), w.back(), durationLowerBound(w, limits),
-                    tolerance, 0, check.total, check.timed_out};
+  PlannedMotion out{TimedPath(path, limits.max_velocity, limits.max_acceleration),
+                    w.back(),
+                    durationLowerBound(w, limits),
+                    tolerance,
+                    0,
+                    check.total,
+                    check.timed_out};
   out.corners_reduced = static_cast<int>(std::count_if(shrunk.begin(), shrunk.end(), [](int s) { return s > 0; }));
   return out;
 }

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
 
 namespace roadmap {
 
@@ -45,8 +45,8 @@ BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector
   std::vector<double> seg(n - 1), blend(n, 0.0);
   for (size_t k = 0; k + 1 < n; ++k) {
     seg[k] = (w[k + 1] - w[k]).norm();
-    if (!(seg[k] > 0)) throw std::invalid_argument("waypoints " + std::to_string(k) + " and " +
-                                                   std::to_string(k + 1) + " coincide");
+    if (!(seg[k] > 0))
+      throw std::invalid_argument("waypoints " + std::to_string(k) + " and " + std::to_string(k + 1) + " coincide");
     dir[k] = (w[k + 1] - w[k]) / seg[k];
   }
   // The blend each corner wants (tolerance-limited), then each segment shared between its
@@ -57,8 +57,10 @@ BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector
   for (size_t k = 1; k + 1 < n; ++k) {
     double turn = (dir[k] - dir[k - 1]).cwiseAbs().maxCoeff();
     if (turn < kSameDirection) continue;
-    if (!(corner_tolerance[k] > 0)) sharp[k] = true;
-    else want[k] = 4 * corner_tolerance[k] / turn;
+    if (!(corner_tolerance[k] > 0))
+      sharp[k] = true;
+    else
+      want[k] = 4 * corner_tolerance[k] / turn;
   }
   auto share = [&](size_t corner, size_t segment) {
     size_t other = segment == corner ? segment + 1 : segment;

@@ -14,7 +14,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "roadmap/trajectory.h"
+#include "roadmap/trajectory/trajectory.h"
 
 namespace roadmap {
 
@@ -35,8 +35,8 @@ struct Interval {
 
 // The constraints on (x, u) at the start node of `iv`, given the largest squared speed
 // x_next_max allowed at its end node.
-std::vector<Halfplane> intervalConstraints(const Interval& iv, const ActuatorVector& vmax,
-                                           const ActuatorVector& amax, double x_next_max) {
+std::vector<Halfplane> intervalConstraints(const Interval& iv, const ActuatorVector& vmax, const ActuatorVector& amax,
+                                           double x_next_max) {
   const ActuatorVector tl = iv.piece->tangent(iv.s0), tr = iv.piece->tangent(iv.s0 + iv.delta);
   const ActuatorVector& k = iv.piece->curvature;
   std::vector<Halfplane> h;
@@ -135,8 +135,8 @@ TimedPath::TimedPath(BlendedPath path, const ActuatorVector& vmax, const Actuato
   const size_t m = grid.size();
   std::vector<double> reachable(m + 1, 0.0);  // largest squared speed from which the end is reached
   for (size_t i = m; i-- > 0;)
-    reachable[i] = stop_at[i] ? 0.0 : largestFeasibleX(intervalConstraints(grid[i], vmax, amax, reachable[i + 1]),
-                                                       kNoLimit);
+    reachable[i] =
+        stop_at[i] ? 0.0 : largestFeasibleX(intervalConstraints(grid[i], vmax, amax, reachable[i + 1]), kNoLimit);
   std::vector<double> x(m + 1, 0.0);
   for (size_t i = 0; i < m; ++i) {
     URange r = admissibleU(intervalConstraints(grid[i], vmax, amax, reachable[i + 1]), x[i]);

@@ -1,0 +1,56 @@
+// Robot description and discretization: the immutable inputs of a roadmap.
+// Units: metres and radians. Defaults are those of docs/spec.md sections 1 and 2.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+
+namespace roadmap {
+
+// Valid actuator region of one section: g(l1, l2) >= 0.
+struct Ellipse {
+  double a = -0.5766, b = 0.5789, c = -0.5766, d = 0.0, e = 0.0, f = 0.0007;
+  double operator()(double l1, double l2) const {
+    return a * l1 * l1 + b * l1 * l2 + c * l2 * l2 + d * l1 + e * l2 + f;
+  }
+};
+
+// Three identical sections, numbered from the base.
+struct RobotDescription {
+  double L = 0.15;    // backbone length of a section
+  double r = 0.0125;  // actuator distance from the neutral axis
+  Ellipse ellipse;
+  double sigma = 0.0;  // joint offset along +Z between sections
+  double gamma = 0.0;  // joint rotation about +Z between sections
+};
+
+struct Discretization {
+  int samples_per_actuator = 32;
+  double length_min = -0.0392;
+  double length_max = 0.0392;
+  double cube_size = 0.01;
+};
+
+constexpr int kSections = 3;
+
+// Checks ranges; throws std::invalid_argument naming the field.
+void validate(const Discretization& disc);
+
+// A robot of a fleet (docs/spec.md 12.3): what one robot description file says (schema/robot.schema.json).
+// The name identifies the robot in a store and in URLs; it plays no part in the roadmap's content.
+struct NamedRobot {
+  std::string name = "default";
+  RobotDescription robot;
+  Discretization disc;
+};
+
+constexpr const char* kDefaultRobotName = "default";
+constexpr size_t kMaxRobotNameLength = 64;
+
+// 1-64 characters of [a-z0-9_-], the first a letter or digit.
+bool isValidRobotName(const std::string& name);
+// Throws std::invalid_argument naming the name (quoted only when it is printable, never raw bytes).
+void checkRobotName(const std::string& name);
+
+}  // namespace roadmap
