@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO=sudo; fi
 export DEBIAN_FRONTEND=noninteractive
-build_packages=(build-essential cmake pkg-config
+build_packages=(build-essential cmake pkg-config python3
   libeigen3-dev libsqlite3-dev libcpp-httplib-dev nlohmann-json3-dev libgtest-dev libbenchmark-dev libcli11-dev
   libnanoflann-dev libompl-dev libglpk-dev libnlopt-cxx-dev)
 # The container test (tests/container/) also needs docker.io and debootstrap; the manifest test python3-yaml;

@@ -14,3 +14,14 @@ target_link_libraries(roadmap-query PRIVATE roadmap_server)
 
 add_executable(roadmap-server main.cpp)
 target_link_libraries(roadmap-server PRIVATE roadmap_server)
+
+# The OpenAPI document (docs/http.md), built from schema/http/ and served at GET /v1/openapi.json.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+file(GLOB ROADMAP_HTTP_SCHEMAS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/schema/http/*.json)
+add_custom_command(
+  OUTPUT ${PROJECT_BINARY_DIR}/openapi.json ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/openapi.py --schemas ${PROJECT_SOURCE_DIR}/schema/http
+          --out ${PROJECT_BINARY_DIR}/openapi.json --cpp ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp
+  DEPENDS ${PROJECT_SOURCE_DIR}/scripts/openapi.py ${ROADMAP_HTTP_SCHEMAS}
+  COMMENT "OpenAPI document from schema/http/")
+target_sources(roadmap_server PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/openapi_document.cpp)

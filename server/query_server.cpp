@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "openapi_document.h"
 #include "roadmap/server/http_status.h"
 #include "roadmap/server/routes.h"
 #include "roadmap/util/clock.h"
@@ -226,6 +227,9 @@ void QueryServer::dispatch(const httplib::Request& req, httplib::Response& res, 
       return listRobots(res);
     case Responder::Scenes:
       return scenes(match, req, res, body);
+    case Responder::OpenApi:
+      res.status = 200;
+      return res.set_content(openApiDocument(), "application/json");
   }
 }
 
@@ -298,7 +302,7 @@ bool QueryServer::refuseFromHeaders(const httplib::Request& req, httplib::Respon
 // Before the body is read: a request without the scope it needs is never read further.
 bool QueryServer::refuseAccess(const httplib::Request& req, httplib::Response& res, const Route& route,
                                Method method) const {
-  if (!access_.enabled() || route.responder == Responder::Static) return false;
+  if (!access_.enabled() || route.responder == Responder::Static || route.responder == Responder::OpenApi) return false;
   const bool open = route.responder == Responder::Health || route.responder == Responder::Metrics;
   if (open && !config_.auth_health) return false;
   std::vector<std::string> given;

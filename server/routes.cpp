@@ -27,6 +27,7 @@ const std::vector<Route>& routes() {
       {"/v1/roadmap", Method::Get, Responder::Engine, &Engine::roadmapInfo, "roadmap", true},
       {"/metrics", Method::Get, Responder::Metrics},
       {"/v1/robots", Method::Get, Responder::Robots},
+      {"/v1/openapi.json", Method::Get, Responder::OpenApi},
       {"/v1/fk", Method::Post, Responder::Engine, &Engine::fk, "fk", true},
       {"/v1/plan", Method::Post, Responder::Engine, &Engine::plan, "plan", true},
       {"/v1/ik", Method::Post, Responder::Engine, &Engine::ik, "ik", true},

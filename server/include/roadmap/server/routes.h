@@ -17,8 +17,8 @@ const char* methodName(Method m);
 // Who answers a route: the engine (transport-neutral), or the server itself. Static is the viewer: its
 // row "/" also stands for every file the viewer's directory serves (static_files.h). Robots is the list of
 // the store's robots (docs/spec.md 12.3).
-// Scenes is /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2).
-enum class Responder { Engine, Health, Metrics, Batch, Static, Robots, Scenes };
+// Scenes is /v1/scenes and /v1/scenes/{name} (docs/spec.md 12.2). OpenApi is the API's own description.
+enum class Responder { Engine, Health, Metrics, Batch, Static, Robots, Scenes, OpenApi };
 
 using EngineCall = nlohmann::json (Engine::*)(const nlohmann::json& request, const RequestBounds& bounds) const;
 
