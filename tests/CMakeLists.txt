@@ -159,3 +159,9 @@ if(ROADMAP_CLANG_FORMAT)
 else()
   message(STATUS "clang-format not found: the style.format test is not registered")
 endif()
+
+# Docs: every code name docs/architecture.md mentions, and every path and flag of README.md and docs/, is in the tree.
+add_test(NAME style.docs_names COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/docs_names_check.py)
+add_test(NAME style.docs_names_catches_misses COMMAND ${DEBIAN_PYTHON3} -m unittest -v docs_names_check_test
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/style)
+set_tests_properties(style.docs_names style.docs_names_catches_misses PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")

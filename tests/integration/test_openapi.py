@@ -55,7 +55,8 @@ class OpenApiTest(unittest.TestCase):
         cls.server.stop()
 
     def call(self, method, path, body=None):
-        path = path.replace("{robot}", self.robot).replace("{scene}", "cell")
+        scene = "cell-r" if "{robot}" in path else "cell"  # each variant its own scene: they share one robot
+        path = path.replace("{robot}", self.robot).replace("{scene}", scene)
         return h.request(self.server.port, method.upper(), path, body)
 
     def check(self, answer, schema):
@@ -85,7 +86,7 @@ class OpenApiTest(unittest.TestCase):
             status, _, body = self.call(method, path, BODIES.get(suffix) if method in ("post", "put") else None)
             self.assertNotIn(status, (404, 405), "%s %s: %s" % (method, path, body[:200]))
             documented = self.doc["paths"][path][method]["responses"]
-            self.assertTrue(str(status) in documented or status >= 400, "%s %s answered %d" % (method, path, status))
+            self.assertIn(str(status), documented, "%s %s answered %d: %s" % (method, path, status, body[:200]))
             if status < 300 and "application/json" in documented[str(status)]["content"]:
                 self.check(json.loads(body), self.response_schema(path, method, status))
 
