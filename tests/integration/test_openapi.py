@@ -105,6 +105,19 @@ class OpenApiTest(unittest.TestCase):
         with self.assertRaises(jsonschema.ValidationError):
             self.check(answer, self.response_schema("/v1/fk", "post", 200))
 
+    def test_with_access_control_the_document_needs_no_token(self):
+        tokens = os.path.join(self.dir, "tokens.txt")
+        with open(tokens, "w") as f:
+            f.write("%s reader read\n" % ("r" * 32))
+        server = h.Server(self.store, "--auth-tokens", tokens)
+        try:
+            status, _, body = h.request(server.port, "GET", "/v1/openapi.json")
+            self.assertEqual(status, 200)
+            self.assertEqual(body, self.built)
+            self.assertEqual(h.request(server.port, "GET", "/v1/roadmap")[0], 401)
+        finally:
+            server.stop()
+
     def test_request_bodies_validate_against_their_schemas(self):
         for path, method in [("/v1/plan", "post"), ("/v1/fk", "post"), ("/v1/scenes/{scene}", "put")]:
             schema = self.doc["paths"][path][method]["requestBody"]["content"]["application/json"]["schema"]
