@@ -77,7 +77,7 @@ set(ROADMAP_INTEGRATION_ENV
   PYTHONDONTWRITEBYTECODE=1)
 foreach(suite test_server test_hostile test_hostile3 test_bodies test_cli test_fleet_cli test_parity test_obstacles test_scenes
               test_trajectory test_client test_static test_fleet test_deadline test_access test_bounded_work
-              test_sensor_scenes)
+              test_sensor_scenes test_openapi test_client_install)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -159,3 +159,9 @@ if(ROADMAP_CLANG_FORMAT)
 else()
   message(STATUS "clang-format not found: the style.format test is not registered")
 endif()
+
+# Docs: every code name docs/architecture.md mentions, and every path and flag of README.md and docs/, is in the tree.
+add_test(NAME style.docs_names COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/docs_names_check.py)
+add_test(NAME style.docs_names_catches_misses COMMAND ${DEBIAN_PYTHON3} -m unittest -v docs_names_check_test
+         WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/style)
+set_tests_properties(style.docs_names style.docs_names_catches_misses PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
