@@ -11,6 +11,7 @@
 #include <cstring>
 #include <string>
 
+#include "answer.h"
 #include "cases.h"
 #include "endpoints/endpoints.h"
 #include "roadmap/api/engine.h"
@@ -57,6 +58,15 @@ PlanQuery planQueryOf(const QueryRequest& q) {
   return pq;
 }
 
+// The parsed request as the plan endpoint renders it.
+endpoints::PlanRequest parsedOf(const QueryRequest& q) {
+  endpoints::PlanRequest p;
+  p.request = q;
+  p.query = roadmap::planQueryOf(p.request);
+  p.options = answerOptionsOf(p.request, fx->limits);
+  return p;
+}
+
 // Plans the first `count` cases and keeps the one of median waypoint count (refined, "cubes").
 void setUp(const std::string& data, size_t count) {
   fx = new Fixture;
@@ -100,11 +110,13 @@ void BM_ParseRequest(benchmark::State& state, const std::string* body) {
 void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
   QueryRequest q = fx->q;
   q.options.include_backbone = backbone;
-  const endpoints::PlanRun run = endpoints::finishPlanRun(
-      q, fx->r, refine ? std::optional<RefinedPath>(fx->refined) : std::nullopt, *fx->rm, Deadline());
+  const endpoints::PlanRequest p = parsedOf(q);
+  const ValidityChecker validity = fx->planner->validityOf(p.query, Deadline());
+  const PlanAnswer a = completePlanAnswer(fx->r, refine ? std::optional<RefinedPath>(fx->refined) : std::nullopt,
+                                          validity, p.options, nullptr);
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(endpoints::renderPlan(run, *fx->rm));
+    std::string s = render(endpoints::renderPlan(a, p, *fx->rm));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -113,10 +125,12 @@ void BM_RenderAnswer(benchmark::State& state, bool refine, bool backbone) {
 
 // With options.trajectory: the timed motion's computation is in it too (BM_TrajectoryMotion alone).
 void BM_RenderAnswerWithTrajectory(benchmark::State& state) {
+  const endpoints::PlanRequest p = parsedOf(fx->q_trajectory);
+  const ValidityChecker validity = fx->planner->validityOf(p.query, Deadline());
   size_t bytes = 0;
   for (auto _ : state) {
-    std::string s = render(endpoints::renderPlan(
-        endpoints::finishPlanRun(fx->q_trajectory, fx->r, fx->refined, *fx->rm, Deadline()), *fx->rm));
+    std::string s =
+        render(endpoints::renderPlan(completePlanAnswer(fx->r, fx->refined, validity, p.options, nullptr), p, *fx->rm));
     bytes = s.size();
     benchmark::DoNotOptimize(s);
   }
@@ -136,8 +150,10 @@ void BM_TrajectoryMotion(benchmark::State& state) {
 
 // What a client does with the answer: parse its text.
 void BM_ParseAnswer(benchmark::State& state) {
+  const endpoints::PlanRequest p = parsedOf(fx->q);
+  const ValidityChecker validity = fx->planner->validityOf(p.query, Deadline());
   const std::string text =
-      render(endpoints::renderPlan(endpoints::finishPlanRun(fx->q, fx->r, fx->refined, *fx->rm, Deadline()), *fx->rm));
+      render(endpoints::renderPlan(completePlanAnswer(fx->r, fx->refined, validity, p.options, nullptr), p, *fx->rm));
   for (auto _ : state) {
     json j = json::parse(text);
     benchmark::DoNotOptimize(j);

@@ -74,7 +74,8 @@ plan_room(trajectory
           plan/trajectory/trajectory_check.cpp
   PUBLIC_DEPS roadmap_plan_motion)
 plan_room(pipeline
-  SOURCES plan/pipeline/refined_plan.cpp plan/pipeline/portfolio_plan.cpp
+  SOURCES plan/pipeline/refined_plan.cpp plan/pipeline/portfolio_plan.cpp plan/pipeline/answer_trajectory.cpp
+          plan/pipeline/plan_answer.cpp
   PUBLIC_DEPS roadmap_plan_search roadmap_plan_ik roadmap_plan_refine roadmap_plan_trajectory)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp

@@ -92,13 +92,13 @@ TEST(TrajectoryOptions, TooManyPointsIsAnErrorNamingDt) {
   const ObstacleList none;
   const ValidityChecker validity(robot, Discretization{}, none, 0.0);
   try {
-    trajectoryJson(w, l, validity, Deadline(), 150);
+    trajectoryJson(w, l, validity, 150);
     FAIL() << "no error";
   } catch (const RequestError& e) {
     EXPECT_EQ(e.code, ErrorCode::TooManyPoints);
     EXPECT_NE(std::string(e.what()).find("options.trajectory.dt"), std::string::npos);
   }
-  json t = trajectoryJson(w, l, validity, Deadline(), 1000);
+  json t = trajectoryJson(w, l, validity, 1000);
   EXPECT_EQ(t["joint_names"].size(), 9u);
   EXPECT_EQ(t["joint_names"][0], "s1.l1");
   EXPECT_EQ(t["joint_names"][8], "s3.l3");

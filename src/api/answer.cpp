@@ -83,15 +83,26 @@ void addDirection(json& out, const Path& path, const std::optional<TipDirection>
 }
 
 json finiteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline, const MotionClearance* polyline,
-                                               TrajectoryPointBudget* budget) {
-  if (!q.options.trajectory || path.empty()) return std::nullopt;
-  std::vector<ArmLengths> lengths;
-  for (const Waypoint& w : path.waypoints) lengths.push_back(w.lengths);
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.plan.arm_radius, deadline);
-  return computeTrajectory(lengths, *q.options.trajectory, validity, deadline, q.options.max_trajectory_points,
-                           polyline, budget);
+PlanQuery planQueryOf(QueryRequest& q) {
+  PlanQuery pq;
+  if (q.start.is_point)
+    pq.start_point = q.start.point;
+  else
+    pq.start_id = q.start.id;
+  pq.goal_point = q.goal;
+  pq.goal_direction = q.goal_direction;
+  pq.obstacles = std::move(q.obstacles);
+  pq.options = q.options.plan;
+  return pq;
+}
+
+AnswerOptions answerOptionsOf(const QueryRequest& q, const EngineLimits& limits) {
+  AnswerOptions o;
+  o.refine = q.options.refine;
+  o.ik_max_iterations = limits.ik_max_iterations;
+  o.trajectory = q.options.trajectory;
+  o.max_trajectory_points = q.options.max_trajectory_points;
+  return o;
 }
 
 json startInfo(const ConfigSpec& s) {

@@ -10,6 +10,7 @@
 #include "roadmap/api/request.h"
 #include "roadmap/api/trajectory_json.h"
 #include "roadmap/core/path.h"
+#include "roadmap/pipeline/plan_answer.h"
 #include "roadmap/store/reader.h"
 
 namespace roadmap {
@@ -33,11 +34,8 @@ nlohmann::json finiteOrNull(double x);
 // The answer's "start": its snap_distance when the start was snapped.
 nlohmann::json startInfo(const ConfigSpec& s);
 
-// The run step's trajectory of an answered path: computed when the request asks for it
-// (options.trajectory) and the path has waypoints, else empty; polyline as for computeTrajectory.
-// Throws as computeTrajectory.
-std::optional<ComputedTrajectory> trajectoryOf(const Path& path, const QueryRequest& q, const Roadmap& rm,
-                                               Deadline deadline, const MotionClearance* polyline,
-                                               TrajectoryPointBudget* budget);
+// The pipeline's query and options of a parsed plan or IK request (its obstacles moved out of `q`).
+PlanQuery planQueryOf(QueryRequest& q);
+AnswerOptions answerOptionsOf(const QueryRequest& q, const EngineLimits& limits);
 
 }  // namespace roadmap

@@ -1,6 +1,5 @@
 #include "roadmap/api/trajectory_json.h"
 
-#include <chrono>
 #include <string>
 
 #include "request_fields.h"
@@ -110,35 +109,30 @@ namespace {
               std::to_string(max_points) + ": raise dt");
 }
 
-[[noreturn]] void overBudget(const TrajectoryPointBudget& budget, size_t count) {
+[[noreturn]] void overBudget(size_t left, size_t limit, size_t count) {
   invalid(ErrorCode::TooManyPoints,
           "options.trajectory: this trajectory's " + std::to_string(count) + " points do not fit the " +
-              std::to_string(budget.left()) + " left of the batch's " + std::to_string(budget.limit()) +
+              std::to_string(left) + " left of the batch's " + std::to_string(limit) +
               " trajectory points (--max-batch-points, all queries together): raise dt or split the batch");
 }
 
 }  // namespace
 
-ComputedTrajectory computeTrajectory(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                                     const ValidityChecker& validity, Deadline deadline, size_t max_points,
-                                     const MotionClearance* polyline, TrajectoryPointBudget* budget) {
-  auto t0 = std::chrono::steady_clock::now();
-  // No motion is shorter than the lower bound: a trajectory over the limits is refused before the blends'
-  // collision check, which is most of the work (docs/spec.md 10.4).
-  const double shortest = durationLowerBound(distinctWaypoints(waypoints), limits);
-  const size_t at_least = sampleCount(shortest, limits.dt);
-  if (at_least > max_points) tooManyPoints(limits, at_least, shortest, max_points, true);
-  if (budget && at_least > budget->left()) overBudget(*budget, at_least);
-  ComputedTrajectory out{planMotion(waypoints, limits, validity, deadline, polyline), {}, limits, 0};
-  const PlannedMotion& m = out.planned;
-  if (m.timed_out)
-    invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
-  const size_t count = sampleCount(m.motion.duration(), limits.dt);
-  if (count > max_points) tooManyPoints(limits, count, m.motion.duration(), max_points, false);
-  if (budget && !budget->take(count)) overBudget(*budget, count);
-  out.samples = sampleMotion(m.motion, limits.dt, m.end);
-  out.compute_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  return out;
+void throwRefusal(const TrajectoryRefusal& r) {
+  switch (r.kind) {
+    case TrajectoryRefusal::Kind::TooManyPoints:
+      tooManyPoints(r.limits, r.points, r.duration, r.max_points, r.at_least);
+    case TrajectoryRefusal::Kind::OverBudget:
+      overBudget(r.budget_left, r.budget_limit, r.points);
+    case TrajectoryRefusal::Kind::DeadlineExceeded:
+      break;
+  }
+  invalid(ErrorCode::DeadlineExceeded, "the trajectory's collision check exceeded the query's deadline");
+}
+
+json renderTrajectory(const TrajectoryOutcome& outcome) {
+  if (outcome.refusal) throwRefusal(*outcome.refusal);
+  return outcome.trajectory ? renderTrajectory(*outcome.trajectory) : json(nullptr);
 }
 
 json renderTrajectory(const ComputedTrajectory& t) {
@@ -158,8 +152,8 @@ json renderTrajectory(const ComputedTrajectory& t) {
 }
 
 json trajectoryJson(const std::vector<ArmLengths>& waypoints, const TrajectoryLimits& limits,
-                    const ValidityChecker& validity, Deadline deadline, size_t max_points) {
-  return renderTrajectory(computeTrajectory(waypoints, limits, validity, deadline, max_points));
+                    const ValidityChecker& validity, size_t max_points) {
+  return renderTrajectory(computeTrajectory(waypoints, limits, validity, max_points));
 }
 
 }  // namespace roadmap

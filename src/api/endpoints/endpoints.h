@@ -1,5 +1,6 @@
 // The engine's endpoints, one unit each (plan.cpp, ik.cpp, fk.cpp, roadmap.cpp, batch.cpp, reach.cpp), each of
-// them parse -> run -> render: the run step does all computing, the render step only formats.
+// them parse -> run -> render: the run step (the pipeline's answerPlan, answerIk) does all computing, the
+// render step only formats.
 // The Engine is a table over these (engine.cpp). Private to the api layer; thread-safe.
 #pragma once
 
@@ -10,8 +11,7 @@
 #include "roadmap/api/engine.h"
 #include "roadmap/api/scene_store.h"
 #include "roadmap/api/trajectory_json.h"
-#include "roadmap/pipeline/portfolio_plan.h"
-#include "roadmap/pipeline/refined_plan.h"
+#include "roadmap/pipeline/plan_answer.h"
 
 namespace roadmap::endpoints {
 
@@ -25,25 +25,18 @@ struct Context {
   RequestBounds bounds;  // the request's arrival and the caller's bounds
 };
 
-// Everything the plan endpoint computed for one request: its render step's input.
-struct PlanRun {
-  QueryRequest request;
-  PlanResult result;
-  std::optional<RefinedPath> refined;  // of an Ok answer (docs/spec.md 10.2)
-  Path answered;                       // the refined path when there is one, else the exact layered answer
-  std::optional<ComputedTrajectory> trajectory;
-  std::optional<PortfolioAnswer> portfolio;  // the default mode "auto": the portfolio's answer
-  std::shared_ptr<const Scene> scene;        // the scene the request named, held for the whole query
-  // The deadline cut the answer short (docs/spec.md 12.1): the search stopped at its incumbent, a stage of the
-  // default answer did not run or finish, or the refinement stopped early.
-  bool deadline_hit = false;
+// A parsed plan request: what the render step reads back (options, start, goal direction), the pipeline's
+// query and options, and the scene it named, held for the whole query.
+struct PlanRequest {
+  QueryRequest request;  // its obstacles moved into `query`
+  PlanQuery query;
+  AnswerOptions options;
+  std::shared_ptr<const Scene> scene;
 };
-// The end of the plan endpoint's run step, after search and refinement: the answered path and, when the
-// request asks for it, its trajectory (throws as computeTrajectory).
-PlanRun finishPlanRun(QueryRequest request, PlanResult result, std::optional<RefinedPath> refined,
-                      const Roadmap& roadmap, Deadline deadline, TrajectoryPointBudget* budget = nullptr);
-// The plan endpoint's render step: formats only.
-nlohmann::json renderPlan(const PlanRun& run, const Roadmap& roadmap);
+// The plan endpoint's render step: formats only. Throws the answer's RequestError (deadline_exceeded;
+// too_many_points and deadline_exceeded of its trajectory); cancelled: the caller stopped the deadline.
+nlohmann::json renderPlan(const PlanAnswer& answer, const PlanRequest& request, const Roadmap& roadmap,
+                          bool cancelled = false);
 
 // Each throws RequestError for a request it cannot answer, and lets StoreDamaged through.
 nlohmann::json plan(const Context& c, const nlohmann::json& request);

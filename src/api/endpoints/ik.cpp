@@ -5,7 +5,7 @@
 
 #include "answer.h"
 #include "endpoints/endpoints.h"
-#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/pipeline/plan_answer.h"
 
 namespace roadmap::endpoints {
 
@@ -13,41 +13,31 @@ using nlohmann::json;
 
 namespace {
 
-struct IkRun {
-  QueryRequest request;
-  IkResult result;
-  std::optional<ComputedTrajectory> trajectory;
-  std::shared_ptr<const Scene> scene;  // the scene the request named
-};
-
-IkRun run(const Context& c, QueryRequest q, const Deadline& deadline) {
-  if (q.start.is_point)
+PlanRequest parse(const Context& c, const json& request, const Deadline& deadline) {
+  // Refinement is of the roadmap's answer (docs/spec.md 10.2); the IK baseline answers its own iterates.
+  if (request.is_object())
+    if (auto o = request.find("options"); o != request.end() && o->is_object() && o->contains("refine"))
+      throw RequestError(ErrorCode::InvalidField,
+                         "options.refine applies to /v1/plan only; /v1/ik answers the "
+                         "IK baseline's own iterates: remove it");
+  PlanRequest p;
+  p.request = parseQueryRequest(request, c.roadmap, c.limits, deadline);
+  if (p.request.start.is_point)
     throw RequestError(ErrorCode::StartConfigurationRequired,
                        "the IK baseline starts from a configuration: give start.id or start.lengths");
-  IkRun out;
-  out.scene = attachScene(c, q);
-  out.request = std::move(q);
-  const QueryRequest& rq = out.request;
-  IkOptions opt;
-  opt.max_iterations = c.limits.ik_max_iterations;
-  opt.deadline = deadline;
-  opt.direction = rq.goal_direction;
-  const Roadmap& rm = c.roadmap;
-  const ValidityChecker validity(rm.robot(), rm.record().disc, rq.obstacles, rq.options.plan.arm_radius, deadline);
-  out.result = runIkBaseline(validity, rm.record().disc, rm.lengths(rq.start.id), rq.goal, rq.options.plan.metric, opt);
-  if (out.result.status == PlanStatus::Timeout)
-    throw RequestError(ErrorCode::DeadlineExceeded, opt.deadline.cancelled()
-                                                        ? "the client closed its connection; the query was stopped"
-                                                        : "the IK baseline exceeded its deadline");
-  MotionClearance verdict;  // of the motion through the iterates, certified by the IK run
-  verdict.min_clearance = out.result.min_clearance;
-  verdict.clear = out.result.reason != PlanReason::Collision;
-  out.trajectory = trajectoryOf(out.result.path, rq, rm, opt.deadline, &verdict, c.bounds.trajectory_points);
-  return out;
+  p.scene = attachScene(c, p.request);
+  p.query = planQueryOf(p.request);
+  p.options = answerOptionsOf(p.request, c.limits);
+  return p;
 }
 
-json render(const IkRun& k, const Roadmap& rm) {
-  const IkResult& r = k.result;
+json render(const IkAnswer& a, const PlanRequest& k, const Roadmap& rm, bool cancelled) {
+  if (a.result.status == PlanStatus::Timeout)
+    throw RequestError(ErrorCode::DeadlineExceeded, cancelled
+                                                        ? "the client closed its connection; the query was stopped"
+                                                        : "the IK baseline exceeded its deadline");
+  if (a.trajectory.refusal) throwRefusal(*a.trajectory.refusal);
+  const IkResult& r = a.result;
   const QueryRequest& q = k.request;
   json out = {{"status", statusName(r.status)},
               {"cost", r.cost},
@@ -61,7 +51,7 @@ json render(const IkRun& k, const Roadmap& rm) {
               {"roadmap", rm.id()}};
   addPath(out, r.cube_path, r.path, rm, q.options.include_backbone, q.goal_direction.has_value());
   addDirection(out, r.path, q.goal_direction, rm);
-  if (k.trajectory) out["trajectory"] = renderTrajectory(*k.trajectory);
+  if (a.trajectory.trajectory) out["trajectory"] = renderTrajectory(*a.trajectory.trajectory);
   if (r.status != PlanStatus::Ok) out["reason"] = reasonName(r.reason);
   if (k.scene) out["scene"] = sceneRef(*k.scene);
   return out;
@@ -70,14 +60,10 @@ json render(const IkRun& k, const Roadmap& rm) {
 }  // namespace
 
 json ik(const Context& c, const json& request) {
-  // Refinement is of the roadmap's answer (docs/spec.md 10.2); the IK baseline answers its own iterates.
-  if (request.is_object())
-    if (auto o = request.find("options"); o != request.end() && o->is_object() && o->contains("refine"))
-      throw RequestError(ErrorCode::InvalidField,
-                         "options.refine applies to /v1/plan only; /v1/ik answers the "
-                         "IK baseline's own iterates: remove it");
   const Deadline deadline = c.bounds.after(requestedTimeoutMs(request, c.limits));
-  return render(run(c, parseQueryRequest(request, c.roadmap, c.limits, deadline), deadline), c.roadmap);
+  const PlanRequest k = parse(c, request, deadline);
+  const IkAnswer a = answerIk(c.planner, k.query, k.options, PlanBounds{deadline, c.bounds.trajectory_points});
+  return render(a, k, c.roadmap, deadline.cancelled());
 }
 
 }  // namespace roadmap::endpoints

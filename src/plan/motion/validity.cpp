@@ -41,4 +41,18 @@ MotionClearance ValidityChecker::pathClearance(const std::vector<ArmLengths>& pa
   return checkPath(path, *robot_, *obstacles_, arm_radius_, deadline.min(deadline_), tolerance);
 }
 
+MotionClearance ValidityChecker::certify(const ArmLengths& a, const ArmLengths& b, const Deadline& deadline) const {
+  return certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, deadline);
+}
+
+MotionClearance ValidityChecker::certify(const ArmLengths& a, const ArmLengths& b, const PartClearances& at_a,
+                                         const PartClearances& at_b, const Deadline& deadline) const {
+  return certifyMotion(a, b, *robot_, *obstacles_, arm_radius_, at_a, at_b, deadline);
+}
+
+MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmLengths& b,
+                                                 const Deadline& deadline) const {
+  return checkMotion(a, b, *robot_, *obstacles_, arm_radius_, deadline);
+}
+
 }  // namespace roadmap

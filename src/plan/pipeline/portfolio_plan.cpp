@@ -31,12 +31,11 @@ std::vector<CubeKey> tipCubes(const std::vector<ArmLengths>& path, const Roadmap
 // The IK baseline's run from the start configuration, as a seed answer that ends in the goal's cube, or
 // nothing (failed, collided, or its refinement could not bring the end into the goal's cube).
 std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, const CubeKey& goal_cube,
-                                   Deadline deadline, int max_iterations) {
+                                   const ValidityChecker& validity, int max_iterations) {
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
   IkOptions opt;
   opt.max_iterations = max_iterations;
-  opt.deadline = deadline;
+  opt.deadline = validity.deadline();
   opt.direction = q.goal_direction;
   IkResult ik = runIkBaseline(validity, rm.record().disc, rm.lengths(*q.start_id), q.goal_point, q.options.metric, opt);
   if (ik.status != PlanStatus::Ok) return std::nullopt;
@@ -48,7 +47,7 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   seed.cube_path = ik.cube_path;
   seed.cube_path.back() = goal_cube;  // the refinement's target for the end
   seed.stats.min_clearance = ik.min_clearance;
-  RefinedPath refined = refineAnswer(planner, q, seed, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+  RefinedPath refined = refineAnswer(planner, q, seed, RefineMode::Free, validity, nullptr, /*ik_seed=*/false);
   const ArmPose end = forwardKinematics(refined.waypoints.back(), rm.robot());
   if (!(cubeOf(end.tip, rm.cubeSize()) == goal_cube)) return std::nullopt;
   if (q.goal_direction && !q.goal_direction->accepts(tipTangent(end))) return std::nullopt;
@@ -62,17 +61,13 @@ constexpr double kDefaultClearanceTolerance = 1e-3;
 
 // The min_clearance of a certified path (docs/spec.md 10.1) within kDefaultClearanceTolerance; past the
 // deadline, the certificates' own lower bound of each motion (as an incumbent's).
-double answerClearance(const Roadmap& rm, const PlanQuery& q, const std::vector<ArmLengths>& path, Deadline deadline) {
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
+double answerClearance(const ValidityChecker& validity, const std::vector<ArmLengths>& path) {
   const MotionClearance sharp = validity.pathClearance(path, Deadline(), kDefaultClearanceTolerance);
   if (!sharp.timed_out) return sharp.min_clearance;
   double bound = INFINITY;
   for (size_t i = 0; i + 1 < path.size(); ++i)
-    bound = std::min(
-        bound,
-        certifyMotion(path[i], path[i + 1], rm.robot(), q.obstacles, q.options.arm_radius, Deadline()).min_clearance);
-  if (path.size() == 1)
-    bound = checkMotion(path[0], path[0], rm.robot(), q.obstacles, q.options.arm_radius, Deadline()).min_clearance;
+    bound = std::min(bound, validity.certify(path[i], path[i + 1], Deadline()).min_clearance);
+  if (path.size() == 1) bound = validity.motionClearance(path[0], path[0], Deadline()).min_clearance;
   return bound;
 }
 
@@ -80,6 +75,12 @@ double answerClearance(const Roadmap& rm, const PlanQuery& q, const std::vector<
 
 PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadline deadline,
                               const PortfolioOptions& options) {
+  return planPortfolio(planner, q, planner.validityOf(q, std::move(deadline)), options);
+}
+
+PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const ValidityChecker& validity,
+                              const PortfolioOptions& options) {
+  const Deadline& deadline = validity.deadline();
   const auto t0 = std::chrono::steady_clock::now();
   const Roadmap& rm = planner.roadmap();
   const CubeKey goal_cube = cubeOf(q.goal_point, rm.cubeSize());
@@ -106,13 +107,13 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   // max_step bounds the grid steps between consecutive waypoints, which only the roadmap's own pairs keep:
   // the answer is the exact layered one, unrefined.
   if (q.options.max_step) {
-    out.result = planner.plan(q, deadline);
+    out.result = planner.plan(q, validity);
     out.stage = PortfolioStage::Roadmap;
     if (out.result.status != PlanStatus::Ok) return finish();
     out.deadline_hit = out.result.deadline_hit;
     out.optimal = !out.result.deadline_hit;
     if (out.optimal) out.roadmap_cost = out.result.cost;
-    out.path = refineAnswer(planner, q, out.result, RefineMode::None, deadline, nullptr, /*ik_seed=*/false);
+    out.path = refineAnswer(planner, q, out.result, RefineMode::None, validity, nullptr, /*ik_seed=*/false);
     return finish();
   }
   // The stages' answers without their sharp min_clearance: it is computed once, for the answer kept.
@@ -122,7 +123,7 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   const CubeKey start_cube = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const bool same_cube = start_cube == goal_cube;
   auto t = std::chrono::steady_clock::now();
-  PlanResult direct = planner.planDirect(sq, deadline, options.direct_rejections);
+  PlanResult direct = planner.planDirect(sq, validity, options.direct_rejections);
   out.stage_times.push_back({PortfolioStage::Direct, since(t), 0, direct.stats});
   out.result = direct;
   out.lower_bound = same_cube ? INFINITY : direct.lower_bound;
@@ -131,13 +132,13 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   if (direct.status == PlanStatus::Ok) {
     if (same_cube && !direct.deadline_hit) out.roadmap_cost = direct.cost;
     t = std::chrono::steady_clock::now();
-    consider(refineAnswer(planner, sq, direct, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false),
+    consider(refineAnswer(planner, sq, direct, RefineMode::Free, validity, nullptr, /*ik_seed=*/false),
              same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
     out.stage_times.back().refine_ms = since(t);
   }
   if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired()) {
     t = std::chrono::steady_clock::now();
-    std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, deadline, options.ik_max_iterations);
+    std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, validity, options.ik_max_iterations);
     out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, PlanStats()});
     if (ik) consider(std::move(*ik), PortfolioStage::Ik);
   }
@@ -147,13 +148,13 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
     PlanQuery bounded = sq;
     bounded.options.incumbent_after_checks = options.roadmap_checks;
     bounded.options.incumbent_after_relaxations = options.roadmap_relaxations;
-    PlanResult r = planner.plan(bounded, deadline);
+    PlanResult r = planner.plan(bounded, validity);
     out.stage_times.push_back({PortfolioStage::Roadmap, since(t), 0, r.stats});
     if (r.status == PlanStatus::Ok) {
       if (!r.deadline_hit) out.roadmap_cost = r.cost;  // an incumbent is not the optimum
       roadmap_proven = !r.deadline_hit;
       t = std::chrono::steady_clock::now();
-      RefinedPath refined = refineAnswer(planner, sq, r, RefineMode::Free, deadline, nullptr, /*ik_seed=*/false);
+      RefinedPath refined = refineAnswer(planner, sq, r, RefineMode::Free, validity, nullptr, /*ik_seed=*/false);
       out.stage_times.back().refine_ms = since(t);
       consider(std::move(refined), PortfolioStage::Roadmap);
       if (out.stage == PortfolioStage::Roadmap) out.result = r;
@@ -172,7 +173,7 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, Deadli
   }
   out.path = std::move(*best);
   if (!q.obstacles.empty() && std::isnan(out.path.min_clearance))
-    out.path.min_clearance = answerClearance(rm, q, out.path.waypoints, deadline);
+    out.path.min_clearance = answerClearance(validity, out.path.waypoints);
   out.result.status = PlanStatus::Ok;
   out.result.cost = out.path.cost;
   if (out.stage != PortfolioStage::Roadmap) out.result.cube_path = tipCubes(out.path.waypoints, rm);

@@ -8,9 +8,14 @@ namespace roadmap {
 
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
                          Deadline deadline, PathSolverFn solver, bool ik_seed) {
+  return refineAnswer(planner, query, answer, mode, planner.validityOf(query, std::move(deadline)), solver, ik_seed);
+}
+
+RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
+                         const ValidityChecker& validity, PathSolverFn solver, bool ik_seed) {
   const auto t0 = std::chrono::steady_clock::now();
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, query.obstacles, query.options.arm_radius, deadline);
+  const Deadline& deadline = validity.deadline();
   RefineRequest rq;
   rq.validity = &validity;
   rq.disc = rm.record().disc;

@@ -470,9 +470,8 @@ class ClearLayeredSearch {
     double clearance = kInf;
     for (size_t i = 1; i < path.size(); ++i) {
       const auto u = static_cast<int32_t>(path[i - 1]), v = static_cast<int32_t>(path[i]);
-      const MotionClearance c =
-          certifyMotion(rm_.lengths(out_.waypoints[i - 1]), rm_.lengths(out_.waypoints[i]), validity_.robot(),
-                        validity_.obstacles(), validity_.armRadius(), ends(i - 1, u), ends(i, v));
+      const MotionClearance c = validity_.certify(rm_.lengths(out_.waypoints[i - 1]), rm_.lengths(out_.waypoints[i]),
+                                                  ends(i - 1, u), ends(i, v), Deadline());
       clearance = std::min(clearance, c.min_clearance);
     }
     out_.min_clearance = clearance;

@@ -235,10 +235,11 @@ LayerPoints pointsOf(const Planner& planner, const std::vector<uint32_t>& ids, c
 
 // The minimum-cost layered path over the pairs whose motion is clear (docs/spec.md 10.1).
 ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
-                              Deadline deadline, const std::vector<const std::vector<uint32_t>*>& layer_ids,
-                              uint64_t max_rejections, PlanStats& stats) {
+                              const ValidityChecker& validity,
+                              const std::vector<const std::vector<uint32_t>*>& layer_ids, uint64_t max_rejections,
+                              PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
+  const Deadline& deadline = validity.deadline();
   ClearLayeredSearchInput in;
   in.layers = &layer_ids;
   for (const auto* ids : layer_ids) in.points.push_back(pointsOf(planner, *ids, q.options));
@@ -264,8 +265,9 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
 }
 
 PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
-                     Deadline deadline, PlanStats& stats) {
+                     const ValidityChecker& validity, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
+  const Deadline& deadline = validity.deadline();
   const CubeGrid& grid = rm.grid();
   QueryContext ctx(planner, q, pool, deadline, stats);
   const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
@@ -290,7 +292,7 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
   for (const auto* ids : layer_ids) stats.configs += ids->size();
   ctx.checkDeadline();
 
-  ClearLayeredPath found = searchLayers(planner, q, pool, relax, deadline, layer_ids, UINT64_MAX, stats);
+  ClearLayeredPath found = searchLayers(planner, q, pool, relax, validity, layer_ids, UINT64_MAX, stats);
   if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
   if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
     PlanResult none =
@@ -316,9 +318,10 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
 // weight from the start (ties to the lower id, as the two-layer search breaks them), each tested free only
 // when its turn comes and its motion certified then; the first clear one is the answer. The same answer,
 // bound and refusals as the two-layer search over the whole cube purged, without purging all of it.
-PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline deadline, uint64_t max_rejections,
-                          const CubeKey& qs, const CubeKey& qt, PlanStats& stats) {
+PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, const ValidityChecker& validity,
+                          uint64_t max_rejections, const CubeKey& qs, const CubeKey& qt, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
+  const Deadline& deadline = validity.deadline();
   if (rm.configsIn(qt).empty())
     return noPath(PlanReason::GoalOutsideWorkspace, "the goal's cube holds no configuration of the roadmap");
   if (planner.collides(*q.start_id, q.obstacles, q.options.arm_radius))
@@ -336,7 +339,6 @@ PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline d
                                                         std::to_string(q.goal_direction->tolerance_deg) +
                                                         " degrees of the goal direction");
   std::sort(order.begin(), order.end());
-  const ValidityChecker validity(rm.robot(), rm.record().disc, q.obstacles, q.options.arm_radius, deadline);
   const ArmLengths& a = rm.lengths(*q.start_id);
   const PartClearances at_a = validity.partClearances(a);
   PlanResult res;
@@ -381,14 +383,15 @@ PlanResult planDirectWalk(const Planner& planner, const PlanQuery& q, Deadline d
 }
 
 PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPool* pool, LayerRelaxationFn relax,
-                           Deadline deadline, uint64_t max_rejections, PlanStats& stats) {
+                           const ValidityChecker& validity, uint64_t max_rejections, PlanStats& stats) {
   const Roadmap& rm = planner.roadmap();
+  const Deadline& deadline = validity.deadline();
   const CubeGrid& grid = rm.grid();
   const CubeKey qs = cubeOf(q.start_id ? rm.tip(*q.start_id) : q.start_point, rm.cubeSize());
   const CubeKey qt = cubeOf(q.goal_point, rm.cubeSize());
-  if (qs == qt) return planInner(planner, q, pool, relax, deadline, stats);  // one layer: the roadmap's answer
+  if (qs == qt) return planInner(planner, q, pool, relax, validity, stats);  // one layer: the roadmap's answer
   if (q.start_id && !q.obstacles.empty() && !q.options.max_step)
-    return planDirectWalk(planner, q, deadline, max_rejections, qs, qt, stats);
+    return planDirectWalk(planner, q, validity, max_rejections, qs, qt, stats);
   QueryContext ctx(planner, q, pool, deadline, stats);
   if (std::optional<PlanResult> refused = checkEnds(planner, q, ctx, qs, qt)) return *refused;
   std::vector<uint32_t> start_layer;
@@ -397,7 +400,7 @@ PlanResult planDirectInner(const Planner& planner, const PlanQuery& q, ThreadPoo
       q.start_id ? &start_layer : &ctx.freeConfigs(grid.index(qs)), &ctx.goalConfigs(grid.index(qt))};
   for (const auto* ids : layer_ids) stats.configs += ids->size();
   ctx.checkDeadline();
-  ClearLayeredPath found = searchLayers(planner, q, pool, relax, deadline, layer_ids, max_rejections, stats);
+  ClearLayeredPath found = searchLayers(planner, q, pool, relax, validity, layer_ids, max_rejections, stats);
   if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
   PlanResult res;
   res.lower_bound = found.unconstrained_cost;
@@ -444,13 +447,24 @@ PlanResult timedSearch(const PlanQuery& q, Search&& search) {
 
 }  // namespace
 
-PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const {
-  return timedSearch(q, [&](PlanStats& stats) { return planInner(*this, q, pool_, relax_, deadline, stats); });
+ValidityChecker Planner::validityOf(const PlanQuery& q, Deadline deadline) const {
+  return ValidityChecker(roadmap_->robot(), roadmap_->record().disc, q.obstacles, q.options.arm_radius,
+                         std::move(deadline));
+}
+
+PlanResult Planner::plan(const PlanQuery& q, Deadline deadline) const { return plan(q, validityOf(q, deadline)); }
+
+PlanResult Planner::plan(const PlanQuery& q, const ValidityChecker& validity) const {
+  return timedSearch(q, [&](PlanStats& stats) { return planInner(*this, q, pool_, relax_, validity, stats); });
 }
 
 PlanResult Planner::planDirect(const PlanQuery& q, Deadline deadline, uint64_t max_rejections) const {
+  return planDirect(q, validityOf(q, deadline), max_rejections);
+}
+
+PlanResult Planner::planDirect(const PlanQuery& q, const ValidityChecker& validity, uint64_t max_rejections) const {
   return timedSearch(
-      q, [&](PlanStats& stats) { return planDirectInner(*this, q, pool_, relax_, deadline, max_rejections, stats); });
+      q, [&](PlanStats& stats) { return planDirectInner(*this, q, pool_, relax_, validity, max_rejections, stats); });
 }
 
 }  // namespace roadmap

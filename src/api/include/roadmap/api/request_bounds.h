@@ -7,8 +7,8 @@
 
 #include <string>
 
-#include "roadmap/api/trajectory_json.h"
 #include "roadmap/core/deadline.h"
+#include "roadmap/pipeline/answer_trajectory.h"
 
 namespace roadmap {
 

@@ -53,6 +53,12 @@ class ValidityChecker {
   // tolerance < 0: kClearanceTolerance.
   MotionClearance pathClearance(const std::vector<ArmLengths>& path, Deadline deadline = Deadline(),
                                 double tolerance = -1) const;
+  // certifyMotion and checkMotion under `deadline` in place of the checker's own: once the query's deadline
+  // has passed, the certificates of a path already found clear (an incumbent's min_clearance).
+  MotionClearance certify(const ArmLengths& a, const ArmLengths& b, const Deadline& deadline) const;
+  MotionClearance certify(const ArmLengths& a, const ArmLengths& b, const PartClearances& at_a,
+                          const PartClearances& at_b, const Deadline& deadline) const;
+  MotionClearance motionClearance(const ArmLengths& a, const ArmLengths& b, const Deadline& deadline) const;
 
  private:
   const RobotDescription* robot_;

@@ -62,6 +62,10 @@ struct PortfolioAnswer {
   std::vector<StageTime> stage_times;
 };
 
+// validity: the query's checker (Planner::validityOf), shared by every stage; its deadline is the query's.
+PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& query, const ValidityChecker& validity,
+                              const PortfolioOptions& options = PortfolioOptions());
+// The same with a checker of its own, bounded by `deadline`.
 PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& query, Deadline deadline,
                               const PortfolioOptions& options = PortfolioOptions());
 

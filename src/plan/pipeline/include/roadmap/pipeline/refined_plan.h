@@ -25,6 +25,10 @@ struct RefinedPath {
 // cube_path ends at the goal's cube. mode None returns the answer's own path. solver: as
 // RefineRequest::solver (nullptr: the product's). ik_seed: with mode Free, the IK baseline's run is one
 // more seed.
+// validity: the query's checker (Planner::validityOf), whose deadline bounds the refinement.
+RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
+                         const ValidityChecker& validity, PathSolverFn solver = nullptr, bool ik_seed = true);
+// The same with a checker of its own, bounded by `deadline`.
 RefinedPath refineAnswer(const Planner& planner, const PlanQuery& query, const PlanResult& answer, RefineMode mode,
                          Deadline deadline, PathSolverFn solver = nullptr, bool ik_seed = true);
 

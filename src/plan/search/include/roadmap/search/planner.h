@@ -15,6 +15,7 @@
 #include "roadmap/core/path.h"
 #include "roadmap/core/tip_direction.h"
 #include "roadmap/model/cube.h"
+#include "roadmap/motion/validity.h"
 #include "roadmap/relax/layered_relaxation.h"
 #include "roadmap/store/reader.h"
 #include "roadmap/util/thread_pool.h"
@@ -88,6 +89,9 @@ class Planner {
   // Ok with deadline_hit when the layered search holds a certified complete path, else Timeout.
   PlanResult plan(const PlanQuery& query, Deadline deadline) const;
   PlanResult plan(const PlanQuery& query) const { return plan(query, Deadline::afterMs(query.options.timeout_ms)); }
+  // The same with the query's validity checker (validityOf(query, deadline)) built by the caller, who shares
+  // it with the steps after the search; its deadline is the search's.
+  PlanResult plan(const PlanQuery& query, const ValidityChecker& validity) const;
 
   // The cheapest single certified motion from the start (a configuration, or any free one of the start
   // point's cube) to a free configuration of the goal's cube: the two-layer case of plan(), whose
@@ -97,6 +101,11 @@ class Planner {
   // refused, a lower bound of every path from the start to a roadmap configuration of the goal's cube
   // (the metric's triangle inequality). When start and goal share a cube this is plan().
   PlanResult planDirect(const PlanQuery& query, Deadline deadline, uint64_t max_rejections) const;
+  PlanResult planDirect(const PlanQuery& query, const ValidityChecker& validity, uint64_t max_rejections) const;
+
+  // The query's validity checker: the robot, the actuator range, the query's obstacles (held by reference:
+  // the query must outlive it) and arm radius, bounded by `deadline`.
+  ValidityChecker validityOf(const PlanQuery& query, Deadline deadline) const;
 
   const Roadmap& roadmap() const { return *roadmap_; }
   // The metric's point for a configuration id.
