@@ -197,10 +197,13 @@ def corpus(port, timeout_ms):
             out.append(("plan %s %s" % (kind, refine), "POST", "/v1/plan",
                         plan({"id": a}, {"id": b}, obstacles=obstacles, options={"refine": refine, "arm_radius": 0.002})))
         # Obstacles across the direct motions: the portfolio's later stages answer.
-        for start, goal, frac, radius in ((a, b, 0.5, 0.05), (c, d, 0.5, 0.04), (c, d, 0.3, 0.02)):
+        for start, goal, frac, radius, clouds in ((a, b, 0.5, 0.05, False), (c, d, 0.5, 0.04, True),
+                                                  (c, d, 0.3, 0.02, True)):
             centre = [x + (y - x) * frac for x, y in zip(tips[start], tips[goal])]
-            for kind, wall in (("sphere", {"type": "sphere", "center": centre, "radius": radius}),
-                               ("cloud", {"type": "points", "points": cloud(centre, radius, 300), "radius": 0.003})):
+            walls = [("sphere", {"type": "sphere", "center": centre, "radius": radius})]
+            if clouds:  # (a 5 cm shell on the full store takes the exact planner past a minute)
+                walls.append(("cloud", {"type": "points", "points": cloud(centre, radius, 300), "radius": 0.003}))
+            for kind, wall in walls:
                 out.append(("plan wall %s %d-%d %s %s" % (kind, start, goal, frac, refine), "POST", "/v1/plan",
                             plan({"id": start}, {"id": goal}, obstacles=[wall], options={"refine": refine})))
         out.append(("plan trajectory %s" % refine, "POST", "/v1/plan",
@@ -278,6 +281,7 @@ def main():
     ap.add_argument("--no-verify", action="store_true", help="start the servers with --no-verify")
     ap.add_argument("--timeout-ms", type=float, default=60000, help="every plan's options.timeout_ms")
     ap.add_argument("--keep-logs", help="write the servers' logs into this directory")
+    ap.add_argument("--only", help="compare only the requests whose name contains this")
     args = ap.parse_args()
     extra = ["--timeout-ms", str(int(args.timeout_ms)), "--max-timeout-ms", str(int(args.timeout_ms)),
              "--max-batch-ms", str(int(4 * args.timeout_ms)), "--max-batch-points", "5000"]
@@ -298,17 +302,22 @@ def main():
     equal = different = 0
     try:
         for name, method, path, body, ctype in corpus(ref.port, args.timeout_ms):
+            if args.only and args.only not in name:
+                continue
             answers = [request(s.port, method, path, body, ctype) for s in (ref, cand)]
             (sa, ba), (sb, bb) = [(st, without_timing(decoded(b))) for st, b in answers]
             diff = ("$status", sa, sb) if sa != sb else first_difference(ba, bb)
+            # An answer the deadline cut short depends on the machine's speed: said, and compared all the same.
+            cut = " (deadline_hit)" if any(isinstance(x, dict) and x.get("stats", {}).get("deadline_hit")
+                                           for x in (ba, bb)) else ""
             if diff is None:
                 equal += 1
-                print("equal      %-36s %d" % (name, sa))
+                print("equal      %-36s %d%s" % (name, sa, cut))
             else:
                 different += 1
                 where, x, y = diff
-                print("different  %-36s %s: reference %s, candidate %s" %
-                      (name, where, json.dumps(x)[:200], json.dumps(y)[:200]))
+                print("different  %-36s %s: reference %s, candidate %s%s" %
+                      (name, where, json.dumps(x)[:200], json.dumps(y)[:200], cut))
     finally:
         for s in servers:
             s.stop()
