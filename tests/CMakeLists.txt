@@ -44,6 +44,7 @@ roadmap_test(source_blocks_test)
 target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
 roadmap_test(refine_test)
 roadmap_test(portfolio_test)
+roadmap_test(plan_answer_test)
 # The direction row's Jacobian is checked against differences of the private problem.
 target_include_directories(refine_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/refine)
 # A metric defined only in the test, with its own kernels per instruction set.
