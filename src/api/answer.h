@@ -1,5 +1,6 @@
-// The pieces every answer is rendered from (private to the api layer): poses, waypoints, paths.
-// Each endpoint (endpoints/) renders its own answer from these. Pure functions; thread-safe.
+// The pieces every answer is rendered from (private to the api layer): poses, waypoints, paths; and the
+// pipeline's query and options of a parsed request. Each endpoint (endpoints/) renders its own answer from
+// these. Pure functions; thread-safe.
 #pragma once
 
 #include <vector>
