@@ -23,24 +23,8 @@ import threading
 import time
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), ".."))
-
-
-def request(port, method, path, body=None, timeout=180):
-    data = json.dumps(body).encode() if body is not None else b""
-    head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
-    if method == "POST":
-        head += "Content-Type: application/json\r\nContent-Length: %d\r\n" % len(data)
-    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-        s.sendall(head.encode() + b"\r\n" + data)
-        chunks = []
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            chunks.append(b)
-    whole = b"".join(chunks)
-    head, _, body = whole.partition(b"\r\n\r\n")
-    return int(head.split()[1]), body
+sys.path.insert(0, os.path.join(ROOT, "tests", "integration"))
+from http_wire import request  # noqa: E402 (raw HTTP on loopback, shared with the tests)
 
 
 def rss_mb(pids):
@@ -77,7 +61,8 @@ def make_requests(port, n_configs, count, seed):
         if i % 2:
             spheres = []
             for _ in range(2):
-                status, body = request(port, "POST", "/v1/fk", {"config": {"id": rng.randrange(n_configs)}})
+                fk = {"config": {"id": rng.randrange(n_configs)}}
+                status, _, body = request(port, "POST", "/v1/fk", fk, timeout=180)
                 spheres.append({"type": "sphere", "center": json.loads(body)["tip"],
                                 "radius": round(rng.uniform(0.03, 0.1), 4)})
             req["obstacles"] = spheres
@@ -97,7 +82,7 @@ def closed_loop(port, clients, duration, requests):
             i += 1
             t0 = time.monotonic()
             try:
-                status, _ = request(port, "POST", "/v1/plan", req)
+                status = request(port, "POST", "/v1/plan", req, timeout=180)[0]
             except OSError as e:
                 with lock:
                     errors.append(str(e))
@@ -146,7 +131,7 @@ def health_probe(port, end, out):
     while time.monotonic() < end:
         t0 = time.monotonic()
         try:
-            status, _ = request(port, "GET", "/v1/health", timeout=30)
+            status = request(port, "GET", "/v1/health", timeout=30)[0]
         except OSError:
             status = "error"
         out.append((status, time.monotonic() - t0))
@@ -183,7 +168,7 @@ def main():
                 sys.exit("serve.sh did not come up: " + open(log.name).read())
             time.sleep(0.2)
         pids = deployment_pids(open(log.name).read())
-        info = json.loads(request(port, "GET", "/v1/roadmap")[1])
+        info = json.loads(request(port, "GET", "/v1/roadmap", timeout=180)[2])
         requests = make_requests(port, info["configurations"], 200, args.seed)
         report = {"roadmap": info["id"], "configurations": info["configurations"], "cores": os.cpu_count(),
                   "duration_s": args.duration, "phases": []}

@@ -55,6 +55,15 @@ async function defineHeaders(page) {
   });
 }
 
+// Resolves after n animation frames of the page: a render requested before has been drawn, and the viewer's
+// ticks of those frames have run.
+function frames(page, n) {
+  return page.evaluate((n) => new Promise((done) => {
+    const step = (k) => (k > 0 ? requestAnimationFrame(() => step(k - 1)) : done());
+    step(n);
+  }), n);
+}
+
 async function waitState(page, wanted, timeout) {
   await page.waitForFunction((w) => w.includes(document.body.dataset.state), wanted, { timeout });
   return page.evaluate(() => document.body.dataset.state);
@@ -193,10 +202,10 @@ async function checkPlayback(page) {
   const setSlider = (v) => page.$eval("#time", (el, v) => { el.value = v; el.dispatchEvent(new Event("input")); }, v);
   await setSlider(0);  // stops the autoplay at the start
   await page.click("#play");
-  await page.waitForTimeout(600);
+  await page.waitForFunction(() => window.viewer.state.t > 0.2);
   await page.click("#play");
   const t1 = await page.evaluate(() => window.viewer.state.t);
-  await page.waitForTimeout(300);
+  await frames(page, 10);  // ten ticks while paused
   const t2 = await page.evaluate(() => window.viewer.state.t);
   check(t1 > 0.2 && t2 === t1, `play advances the time (${t1.toFixed(2)} s), pause holds it`);
   const at = Number(args["at-fraction"]) * duration;
@@ -331,7 +340,7 @@ async function checkRobotSwitch(page, context, name, asked) {
   const elsewhere = asked.filter((u) => u.startsWith("/v1/") && !u.startsWith(`/v1/robots/${name}/`));
   check(elsewhere.length === 0 && asked.length > 0,
         `after the switch the page asks only ${name}'s routes (${asked.length} requests, others: ${elsewhere.join(", ")})`);
-  await page.waitForTimeout(300);
+  await frames(page, 2);
   const png = await page.screenshot({ path: args["robot-screenshot"] });
   const census = await pixelCensus(context, png, await page.locator("#view").boundingBox());
   console.log(`pixel census after switching to ${name}:`, JSON.stringify(census));
@@ -369,7 +378,7 @@ async function main() {
     check(planStatus === "ok", `the roadmap answer is shown (status ${planStatus}, cost ${await page.textContent("#plan-cost")})`);
     check(ikStatus !== "-", `the IK answer is shown beside it (status ${ikStatus})`);
     await checkPlayback(page);
-    await page.waitForTimeout(300);
+    await frames(page, 2);
     const png = await page.screenshot({ path: args.screenshot });
     const box = await page.locator("#view").boundingBox();
     const census = await pixelCensus(context, png, box);

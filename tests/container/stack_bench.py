@@ -23,7 +23,7 @@ def plans(port, n_configs):
     for _ in range(200):
         spheres = []
         for _ in range(2):
-            tip = json.loads(t.request(port, "POST", "/v1/fk", {"config": {"id": rng.randrange(n_configs)}})[1])["tip"]
+            tip = json.loads(t.request(port, "POST", "/v1/fk", {"config": {"id": rng.randrange(n_configs)}})[2])["tip"]
             spheres.append({"type": "sphere", "center": tip, "radius": round(rng.uniform(0.03, 0.1), 4)})
         bodies.append({"start": {"id": rng.randrange(n_configs)}, "goal": {"id": rng.randrange(n_configs)},
                        "obstacles": spheres})
@@ -64,7 +64,7 @@ def main():
                              stderr=subprocess.DEVNULL)
     try:
         t.wait_for("serve.sh", lambda: t.edge_ready(port), 300)
-        n = json.loads(t.request(port, "GET", "/v1/roadmap")[1])["configurations"]
+        n = json.loads(t.request(port, "GET", "/v1/roadmap")[2])["configurations"]
         make_body = plans(port, n)
         results["one server, 2 threads (serve.sh)"] = measure(port, n, args.seconds, make_body)
     finally:

@@ -10,13 +10,16 @@ Prints p99 and throughput. Exits 77 (skipped) when no docker engine can run here
 import json
 import os
 import random
-import socket
 import subprocess
 import sys
 import threading
 import time
 
 from engine import Engine, Stack, Unavailable, docker
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "integration"))
+import http_wire  # noqa: E402
+from http_wire import free_port, request  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 BIN = os.environ["ROADMAP_BIN"]
@@ -34,40 +37,6 @@ T0 = time.monotonic()
 
 def log(*args):
     print("container: %5.1f s:" % (time.monotonic() - T0), *args, flush=True)
-
-
-def request(port, method, path, body=None, timeout=30):
-    data = json.dumps(body).encode() if body is not None else b""
-    head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
-    if body is not None:
-        head += "Content-Type: application/json\r\nContent-Length: %d\r\n" % len(data)
-    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-        s.sendall(head.encode() + b"\r\n" + data)
-        chunks = []
-        while True:
-            b = s.recv(65536)
-            if not b:
-                break
-            chunks.append(b)
-    whole = b"".join(chunks)
-    head, _, payload = whole.partition(b"\r\n\r\n")
-    return int(head.split()[1]), payload
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def wait_for(what, condition, timeout):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        value = condition()
-        if value:
-            return value
-        time.sleep(0.5)
-    raise AssertionError("timed out after %d s waiting for %s" % (timeout, what))
 
 
 def container_health(cid):
@@ -89,9 +58,13 @@ def healthy_replicas(stack, n):
     return cids if all(s == "healthy" for s in states) else None
 
 
+def wait_for(what, condition, timeout):
+    return http_wire.wait_for(what, condition, timeout, every=0.5)  # each poll asks the docker engine
+
+
 def edge_ready(port):
     try:
-        status, body = request(port, "GET", "/v1/health", timeout=3)
+        status, _, body = request(port, "GET", "/v1/health", timeout=3)
         return status == 200 and json.loads(body)["ready"]
     except (OSError, ValueError, IndexError):
         return False
@@ -117,7 +90,7 @@ class Load:
             body = self.make_body(rng)
             t = time.monotonic()
             try:
-                status, _ = request(self.port, "POST", "/v1/plan", body, timeout=60)
+                status = request(self.port, "POST", "/v1/plan", body, timeout=60)[0]
             except OSError as e:
                 with self.lock:
                     self.errors.append("%s: %s" % (type(e).__name__, e))
@@ -125,6 +98,12 @@ class Load:
             with self.lock:
                 self.latencies.append(time.monotonic() - t)
                 self.statuses[status] = self.statuses.get(status, 0) + 1
+
+    def wait_answers(self, more, timeout=120):
+        """Until `more` answers beyond those so far have come (the load has run through what came before)."""
+        with self.lock:
+            target = len(self.latencies) + more
+        http_wire.wait_for("%d more answers" % more, lambda: len(self.latencies) >= target, timeout)
 
     def plan_between_ids(self, rng):
         return {"start": {"id": rng.randrange(self.n_configs)}, "goal": {"id": rng.randrange(self.n_configs)},
@@ -192,18 +171,18 @@ def run():
             mounts = json.loads(docker("inspect", "--format", "{{json .Mounts}}", cid))
             data = [m for m in mounts if m["Destination"] == "/data"]
             assert data and not data[0]["RW"], "the store is not mounted read-only in a replica: %s" % mounts
-        status, body = request(port, "GET", "/v1/roadmap")
+        status, _, body = request(port, "GET", "/v1/roadmap")
         assert status == 200 and json.loads(body)["id"] == v1, (status, body[:200])
         n_configs = json.loads(body)["configurations"]
 
         load = Load(port, n_configs)
-        time.sleep(5)
+        load.wait_answers(200)
         victim = stack.running_containers("server")[0]
         log("killing replica container %s" % victim[:12])
         docker("kill", victim)
         wait_for("a replacement replica", lambda: victim not in (healthy_replicas(stack, 2) or [victim]), 120)
         log("replaced; %d answers so far" % len(load.latencies))
-        time.sleep(3)
+        load.wait_answers(100)
 
         # Version 2: the stack's build job again with other flags, then the rolling restart of the servers.
         docker("service", "update", "--detach", "--env-add", "BUILD_FLAGS=" + V2_FLAGS, stack.service("build"))
@@ -214,11 +193,11 @@ def run():
         docker("service", "update", "--force", "--quiet", stack.service("server"), timeout=600)
         wait_for("two healthy replicas", lambda: healthy_replicas(stack, 2), 120)
         log("rollout took %.1f s" % (time.time() - t))
-        time.sleep(3)
+        load.wait_answers(100)
         load.stop()
 
         served = {container_health(c).get("roadmap") for c in stack.running_containers("server")}
-        edge_ids = {json.loads(request(port, "GET", "/v1/health")[1])["roadmap"] for _ in range(20)}
+        edge_ids = {json.loads(request(port, "GET", "/v1/health")[2])["roadmap"] for _ in range(20)}
         wait_for("the fleet job", lambda: stack.job_done("fleet")[0] >= 3, 120)
         fleet_prints = {r["fingerprint"] for r in listed(fleet)}
     finally:

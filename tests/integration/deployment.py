@@ -3,6 +3,7 @@
 HOSTILE_BARE_BUILD=<build dir> runs the bare roadmap-server of that build instead, on the given port, as
 scripts/run.sh did before the hardened deployment existed: for checking that the hostile tests fail there.
 """
+import itertools
 import os
 import re
 import signal
@@ -11,16 +12,11 @@ import subprocess
 import time
 
 import harness as h
+from http_wire import free_port, parse_head
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 SERVE = os.path.join(ROOT, "scripts", "serve.sh")
 BARE_BUILD = os.environ.get("HOSTILE_BARE_BUILD")
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def rss_kb(pid):
@@ -112,6 +108,21 @@ class Deployment:
         return self.proc.returncode
 
 
+MARKS = itertools.count()
+
+
+def log_through_marker(dep, port, timeout=10):
+    """The log of `dep` (a Deployment or a Server) once a request sent now shows in it: requests are logged as they
+    are answered, so the lines of those answered before are there too."""
+    mark = "mark-%d-%d" % (os.getpid(), next(MARKS))
+    h.request(port, "GET", "/v1/health", extra_headers={"X-Request-Id": mark})
+
+    def logged():
+        text = dep.log_text()
+        return text if mark in text else None
+    return h.wait_for("request %s in the log" % mark, logged, timeout)
+
+
 def exchange(port, data, timeout=5.0, shut_write=False):
     """Sends raw bytes and reads until the peer closes or `timeout` passes. Returns (bytes, seconds, closed)."""
     start = time.monotonic()
@@ -150,13 +161,9 @@ def responses(data, head_only=()):
         head, sep, rest = data.partition(b"\r\n\r\n")
         if not sep:
             break
-        lines = head.decode("latin-1").split("\r\n")
-        headers = {}
-        for line in lines[1:]:
-            k, _, v = line.partition(":")
-            headers[k.strip().lower()] = v.strip()
+        status, headers = parse_head(head)
         n = 0 if len(out) in head_only else int(headers.get("content-length", "0"))
-        out.append((int(lines[0].split()[1]), headers, rest[:n]))
+        out.append((status, headers, rest[:n]))
         data = rest[n:]
     return out
 

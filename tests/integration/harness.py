@@ -1,13 +1,16 @@
-"""Helpers for the integration tests: small roadmaps, real server processes, raw HTTP."""
+"""Helpers for the integration tests: small roadmaps, real server processes, raw HTTP (http_wire.py)."""
 import json
 import math
 import os
+import random
 import re
 import signal
-import socket
 import struct
 import subprocess
 import time
+import unittest
+
+from http_wire import free_port, raw, request, request_json, wait_for  # noqa: F401 (the tests use them as h.*)
 
 BIN = os.environ["ROADMAP_BIN"]            # build directory holding builder/ and server/
 SCRATCH = os.environ["ROADMAP_SCRATCH"]    # a scratch directory of the build tree
@@ -78,57 +81,42 @@ class Server:
         return self.proc.returncode
 
 
-def raw(port, data, timeout=30):
-    """Sends raw bytes, returns (status, headers dict, body bytes); reads until the server closes."""
-    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-        try:
-            s.sendall(data)
-        except (BrokenPipeError, ConnectionResetError):
-            pass  # the server may answer and close before reading a refused body
-        chunks = []
-        while True:
-            try:
-                b = s.recv(65536)
-            except ConnectionResetError:
-                break
-            if not b:
-                break
-            chunks.append(b)
-            whole = b"".join(chunks)
-            head, sep, body = whole.partition(b"\r\n\r\n")
-            if sep:
-                m = re.search(rb"(?i)content-length:\s*(\d+)", head)
-                if m and len(body) >= int(m.group(1)):
-                    break
-    whole = b"".join(chunks)
-    head, _, body = whole.partition(b"\r\n\r\n")
-    lines = head.decode("latin-1").split("\r\n")
-    status = int(lines[0].split()[1])
-    headers = {}
-    for line in lines[1:]:
-        k, _, v = line.partition(":")
-        headers[k.strip().lower()] = v.strip()
-    return status, headers, body
+class ServerTestCase(unittest.TestCase):
+    """A suite on one roadmap-server over a small roadmap built for it: cls.dir (a fresh scratch directory named
+    SCRATCH), cls.store inside it, cls.summary, cls.n configurations, cls.server on cls.port."""
+
+    SCRATCH = None
+
+    @classmethod
+    def server_args(cls):
+        """The server's flags, asked once the store exists (a suite may write files there first)."""
+        return ()
+
+    @classmethod
+    def setUpClass(cls):
+        cls.dir = fresh_dir(cls.SCRATCH)
+        cls.store = os.path.join(cls.dir, "store")
+        cls.summary = build_roadmap(cls.store)
+        cls.n = cls.summary["configurations"]
+        cls.server = Server(cls.store, *cls.server_args())
+        cls.port = cls.server.port
+        cls.url = "http://127.0.0.1:%d" % cls.port
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.server.stop()
 
 
-def request(port, method, path, body=None, content_type="application/json", extra_headers=None, timeout=30):
-    if isinstance(body, (dict, list)):
-        body = json.dumps(body).encode()
-    body = body or b""
-    head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
-    if method in ("POST", "PUT"):
-        if content_type:
-            head += "Content-Type: %s\r\n" % content_type
-        head += "Content-Length: %d\r\n" % len(body)
-    for k, v in (extra_headers or {}).items():
-        head += "%s: %s\r\n" % (k, v)
-    status, headers, data = raw(port, head.encode() + b"\r\n" + body, timeout)
-    return status, headers, data
-
-
-def request_json(port, method, path, body=None, **kw):
-    status, headers, data = request(port, method, path, body, **kw)
-    return status, headers, json.loads(data) if data else None
+def path_query(port, summary, seed=3, tries=100):
+    """A plan request between two configurations by id whose answer (refine "cubes") has four waypoints or more."""
+    rng = random.Random(seed)
+    n = summary["configurations"]
+    for _ in range(tries):
+        req = {"start": {"id": rng.randrange(n)}, "goal": {"id": rng.randrange(n)}}
+        status, _, ans = request_json(port, "POST", "/v1/plan", dict(req, options={"refine": "cubes"}))
+        if status == 200 and ans["status"] == "ok" and len(ans["waypoints"]) >= 4:
+            return req
+    raise AssertionError("no query with a path of four waypoints in %d tries" % tries)
 
 
 def query_cli(store, endpoint, body):

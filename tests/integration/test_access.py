@@ -45,22 +45,20 @@ def poll(check, seconds=20):
     return False
 
 
-class AccessTest(unittest.TestCase):
+class AccessTest(h.ServerTestCase):
+    SCRATCH = "access"
+
     @classmethod
-    def setUpClass(cls):
-        cls.store = h.fresh_dir("access")
-        cls.summary = h.build_roadmap(cls.store)
+    def server_args(cls):
         cls.tokens = os.path.join(cls.store, "tokens.txt")
         write_file(cls.tokens, TOKENS)
         # Two clients may write: each has half of the 1 MB budget and 6 of the 12 scenes.
-        cls.server = h.Server(cls.store, "--auth-tokens", cls.tokens, "--scene-budget-mb", "1", "--max-scenes", "12")
-        cls.port = cls.server.port
-        _, _, cls.info = cls.call("GET", "/v1/roadmap", token=TOKEN_A)
-        cls.n = cls.summary["configurations"]
+        return ("--auth-tokens", cls.tokens, "--scene-budget-mb", "1", "--max-scenes", "12")
 
     @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+    def setUpClass(cls):
+        super().setUpClass()
+        _, _, cls.info = cls.call("GET", "/v1/roadmap", token=TOKEN_A)
 
     @classmethod
     def call(cls, method, path, body=None, token=None, port=None):

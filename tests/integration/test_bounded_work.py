@@ -3,10 +3,8 @@ scene, parsed bodies within --max-parsed-mb, one deadline from a request's arriv
 building and motion checks, repeated points read once, a client that leaves freeing its slot; and the answers
 that must keep their meaning: max_step in the default mode, FK at the lengths given."""
 import json
-import os
 import re
 import socket
-import threading
 import time
 import unittest
 

@@ -142,19 +142,13 @@ HEALTH = {"ready": True, "status": "ok", "roadmap": "r1", "in_flight": 0, "uptim
 OVERLOADED = {"error": {"code": "overloaded", "message": "more than 8 queries in flight; retry later"}}
 
 
-class ClientTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.store = h.fresh_dir("client")
-        cls.summary = h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store)
-        cls.url = "http://127.0.0.1:%d" % cls.server.port
-        cls.client = rc.RoadmapClient(cls.url, timeout=60)
-        cls.n = cls.summary["configurations"]
+class ClientTest(h.ServerTestCase):
+    SCRATCH = "client"
 
     @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.client = rc.RoadmapClient(cls.url, timeout=60)
 
     def request(self, start, goal_id, **options):
         goal = self.client.fk(rc.ConfigId(goal_id)).tip
@@ -401,12 +395,7 @@ class ClientTest(unittest.TestCase):
     def test_batch_answers_in_order_with_errors_in_place(self):
         queries = [self.request(k * self.n // 7, (k + 3) * self.n // 7) for k in range(3)]
         queries.insert(1, rc.PlanRequest(rc.ConfigId(self.n), rc.Point(0.0, 0.0, 0.3)))
-        try:
-            results = self.client.plan_batch(queries, options=rc.Options(metric="actuator"))
-        except rc.ApiError as e:
-            if e.code == "not_found":
-                self.skipTest("this server has no POST /v1/plan/batch")
-            raise
+        results = self.client.plan_batch(queries, options=rc.Options(metric="actuator"))
         self.assertEqual(len(results), 4)
         self.assertIsInstance(results[1], rc.ApiError)
         self.assertEqual(results[1].code, "unknown_configuration")
@@ -415,16 +404,14 @@ class ClientTest(unittest.TestCase):
             self.assertEqual(without_times(r.raw), without_times(self.client.plan(single).raw))
 
 
-class InstalledClientTest(unittest.TestCase):
+class InstalledClientTest(h.ServerTestCase):
     """pip installs the package offline into a fresh venv; its examples run against a real server."""
+
+    SCRATCH = "client-pip"
 
     @classmethod
     def setUpClass(cls):
-        cls.dir = h.fresh_dir("client-pip")
-        cls.store = os.path.join(cls.dir, "store")
-        h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store)
-        cls.url = "http://127.0.0.1:%d" % cls.server.port
+        super().setUpClass()
         venv = os.path.join(cls.dir, "venv")
         subprocess.run(["/usr/bin/python3", "-m", "venv", "--without-pip", "--system-site-packages", venv], check=True)
         cls.python = os.path.join(venv, "bin", "python")
@@ -433,20 +420,11 @@ class InstalledClientTest(unittest.TestCase):
         cls.pip = subprocess.run([cls.python, "-m", "pip", "install", "--no-build-isolation", "--no-index", src],
                                  capture_output=True, text=True)
 
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
-
     def run_example(self, name, *args):
         env = dict(os.environ)
         env.pop("PYTHONPATH", None)  # the installed package, not the source tree
         return subprocess.run([self.python, os.path.join(CLIENT_DIR, "examples", name), "--url", self.url] + list(args),
                               capture_output=True, text=True, env=env, cwd=self.dir, timeout=300)
-
-    def server_knows(self, option):
-        req = {"start": {"id": 0}, "goal": {"point": [0.0, 0.0, 0.4]}, "options": option}
-        status, _, body = h.request_json(self.server.port, "POST", "/v1/plan", req)
-        return not (status == 400 and body["error"]["code"] == "unknown_field")
 
     def test_pip_installs_the_package(self):
         self.assertEqual(self.pip.returncode, 0, self.pip.stdout + self.pip.stderr)
@@ -461,17 +439,12 @@ class InstalledClientTest(unittest.TestCase):
         self.assertRegex(out.stdout, r"IK\s+status (ok|failed)")
 
     def test_batch_example(self):
-        status, _, _ = h.request(self.server.port, "POST", "/v1/plan/batch", {"queries": []})
-        if status == 404:
-            self.skipTest("this server has no POST /v1/plan/batch")
         out = self.run_example("batch_plans.py", "--count", "3")
         self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
         self.assertEqual(len(out.stdout.strip().splitlines()), 4, out.stdout)
         self.assertIn("query 3: error unknown_configuration", out.stdout)
 
     def test_trajectory_example(self):
-        if not self.server_knows({"trajectory": {"max_velocity": 0.02, "max_acceleration": 0.05, "dt": 0.02}}):
-            self.skipTest("this server has no trajectory option")
         out = self.run_example("trajectory_csv.py", "--dt", "0.05")
         self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
         rows = out.stdout.strip().splitlines()

@@ -49,6 +49,16 @@ def build_fleet(store, folder):
     subprocess.run([h.BUILD, "--out", store, "--batch", folder, "--json"], check=True, capture_output=True, text=True)
 
 
+def serve_fleet(name, *args):
+    """The three robots' descriptions, their store and a server on it, in a fresh scratch directory:
+    (that directory, folder, store, server)."""
+    root = h.fresh_dir(name)
+    folder = write_descriptions(os.path.join(root, "robots"))
+    store = os.path.join(root, "store")
+    build_fleet(store, folder)
+    return root, folder, store, h.Server(store, *args)
+
+
 def rebuild(store, folder, name):
     out = subprocess.run([h.BUILD, "--out", store, "--robot", os.path.join(folder, name + ".json"), "--json"],
                          check=True, capture_output=True, text=True)
@@ -68,11 +78,7 @@ def robot_shards(store, roadmap_id):
 class FleetTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
-        root = h.fresh_dir("fleet")
-        cls.folder = write_descriptions(os.path.join(root, "robots"))
-        cls.store = os.path.join(root, "store")
-        build_fleet(cls.store, cls.folder)
-        cls.server = h.Server(cls.store)
+        _, cls.folder, cls.store, cls.server = serve_fleet("fleet")
 
     @classmethod
     def tearDownClass(cls):
@@ -282,11 +288,7 @@ class FleetTest(unittest.TestCase):
 
 class DamagedRobotTest(unittest.TestCase):
     def test_a_damaged_robot_is_unready_while_the_others_answer_and_a_rebuild_mends_it(self):
-        root = h.fresh_dir("fleet-damaged")
-        folder = write_descriptions(os.path.join(root, "robots"))
-        store = os.path.join(root, "store")
-        build_fleet(store, folder)
-        server = h.Server(store)
+        root, folder, store, server = serve_fleet("fleet-damaged")
         try:
             listed, _ = robots(server.port)
             shard = robot_shards(store, listed["charlie"]["roadmap"])[0]
@@ -341,11 +343,7 @@ class StoreFilesTest(unittest.TestCase):
                 return status, health
 
     def test_health_tells_of_files_gone_from_the_store_naming_them_relative_to_it(self):
-        root = h.fresh_dir("fleet-files")
-        folder = write_descriptions(os.path.join(root, "robots"))
-        store = os.path.join(root, "store")
-        build_fleet(store, folder)
-        server = h.Server(store)
+        root, folder, store, server = serve_fleet("fleet-files")
         try:
             listed, _ = robots(server.port)
             self.assertTrue(all(r["ready"] for r in listed.values()), listed)
@@ -399,11 +397,7 @@ class StoreFilesTest(unittest.TestCase):
 
 class ReloadUnderLoadTest(unittest.TestCase):
     def test_a_rebuilt_robot_is_picked_up_by_sighup_under_load_without_a_failed_request(self):
-        root = h.fresh_dir("fleet-reload")
-        folder = write_descriptions(os.path.join(root, "robots"))
-        store = os.path.join(root, "store")
-        build_fleet(store, folder)
-        server = h.Server(store, "--max-in-flight", "64")
+        root, folder, store, server = serve_fleet("fleet-reload", "--max-in-flight", "64")
         try:
             before, ans = robots(server.port)
             results, stop = [], threading.Event()
@@ -419,14 +413,13 @@ class ReloadUnderLoadTest(unittest.TestCase):
             threads = [threading.Thread(target=client, args=(k,)) for k in range(8)]
             for t in threads:
                 t.start()
-            time.sleep(0.5)
+            h.wait_for("answers before the reload", lambda: len(results) >= 8, 60)
             new_id = rebuild(store, folder, "bravo")
             self.assertNotEqual(new_id, before["bravo"]["roadmap"])
             server.signal(signal.SIGHUP)
-            deadline = time.time() + 30
-            while time.time() < deadline and robots(server.port)[0]["bravo"]["roadmap"] != new_id:
-                time.sleep(0.05)
-            time.sleep(0.5)
+            h.wait_for("bravo's new roadmap", lambda: robots(server.port)[0]["bravo"]["roadmap"] == new_id, 30)
+            answered = len(results)
+            h.wait_for("answers after the reload", lambda: len(results) >= answered + 8, 60)
             stop.set()
             for t in threads:
                 t.join()

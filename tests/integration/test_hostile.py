@@ -1,12 +1,10 @@
 """The default deployment (scripts/serve.sh) under hostile and unlucky clients, on loopback.
 
-Each numbered finding against the bare server (docs/deployment.md, "Why each limit") is a test here
-(F1..F11), and so is each probe that held (P..). Every test is bounded in time; the slow-sender test
-runs about ten seconds.
+Each limit of docs/deployment.md ("Why each limit") is a test here, and so is each attack the deployment
+withstands. Every test is bounded in time; the slow-sender test runs about ten seconds.
 """
 import json
 import os
-import shutil
 import signal
 import socket
 import struct
@@ -73,8 +71,8 @@ class HostileClientTest(unittest.TestCase):
             self.assertEqual(json.loads(body)["error"]["code"], code, body)
         return json.loads(body) if body.startswith(b"{") else body
 
-    # F1. Slow senders: 64 connections trickle headers or bodies for ten seconds; health and plans answer fast.
-    def test_f01_slow_senders_do_not_starve_health_or_plans(self):
+    # Slow senders: 64 connections trickle headers or bodies for ten seconds; health and plans answer fast.
+    def test_slow_senders_do_not_starve_health_or_plans(self):
         socks = []
         for i in range(64):
             s = socket.create_connection(("127.0.0.1", self.port), timeout=5)
@@ -112,8 +110,8 @@ class HostileClientTest(unittest.TestCase):
             for s in socks:
                 s.close()
 
-    # F2. A header block of tens of megabytes is refused early; resident memory stays flat.
-    def test_f02_huge_header_block_is_refused_and_memory_stays_flat(self):
+    # A header block of tens of megabytes is refused early; resident memory stays flat.
+    def test_huge_header_block_is_refused_and_memory_stays_flat(self):
         before = self.dep.rss_kb()
         line = b"X-Pad: " + b"a" * 50 + b"\r\n"
         block = line * (65536 // len(line))
@@ -139,8 +137,8 @@ class HostileClientTest(unittest.TestCase):
         self.assertLess(after - before, 30 * 1024, "resident memory rose by %d KB" % (after - before))
         self.health_fast()
 
-    # F3. Smuggling: a GET's body, two Content-Lengths, Content-Length beside Transfer-Encoding.
-    def test_f03_bodies_on_get_and_ambiguous_lengths_are_refused_nothing_smuggled(self):
+    # Smuggling: a GET's body, two Content-Lengths, Content-Length beside Transfer-Encoding.
+    def test_bodies_on_get_and_ambiguous_lengths_are_refused_nothing_smuggled(self):
         hidden = d.post("/v1/fk", '{"config": {"id": 5}}', extra=b"X-Request-Id: smuggled-get\r\n")
         out, _, _ = d.exchange(self.port, d.get("/v1/health", b"Content-Length: %d\r\n" % len(hidden)) + hidden)
         got = d.responses(out)
@@ -156,11 +154,10 @@ class HostileClientTest(unittest.TestCase):
               b"Transfer-Encoding: chunked\r\n\r\n0\r\n\r\n%s" % (len(hidden) + 5, hidden))
         got = d.responses(d.exchange(self.port, te)[0])
         self.assertEqual([g[0] for g in got], [400], got)
-        time.sleep(0.2)
-        self.assertNotIn("smuggled", self.dep.log_text())
+        self.assertNotIn("smuggled", d.log_through_marker(self.dep, self.port))
 
-    # F7. Pipelined requests in one segment are all answered, in order.
-    def test_f07_pipelined_requests_are_all_answered(self):
+    # Pipelined requests in one segment are all answered, in order.
+    def test_pipelined_requests_are_all_answered(self):
         batch = (d.get("/v1/health", b"X-Request-Id: pipe-1\r\n") +
                  d.post("/v1/plan", json.dumps(PLAN), b"X-Request-Id: pipe-2\r\n") +
                  d.post("/v1/fk", '{"config": {"id": 17}}', b"X-Request-Id: pipe-3\r\n") +
@@ -171,8 +168,8 @@ class HostileClientTest(unittest.TestCase):
         self.assertEqual(json.loads(got[1][2])["status"], "ok")
         self.assertEqual(json.loads(got[2][2])["id"], 17)
 
-    # F5. Invalid UTF-8 in a body, a path or a header: 400, and the raw bytes are never echoed.
-    def test_f05_invalid_utf8_is_a_400_without_raw_bytes(self):
+    # Invalid UTF-8 in a body, a path or a header: 400, and the raw bytes are never echoed.
+    def test_invalid_utf8_is_a_400_without_raw_bytes(self):
         bad = b'{"start": {"id": 1}, "goal": {"id": 2}, "opt\xff\xfeions": {}}'
         self.assertRefusedClean(d.post("/v1/plan", bad, connection=b"close"), 400, "invalid_utf8")
         bad = b'{"start": {"id": 1}, "goal": {"point": [0, 0, "\xc0\xaf"]}}'
@@ -185,8 +182,8 @@ class HostileClientTest(unittest.TestCase):
         self.assertRefusedClean(bad_type, 400)
         self.health_fast()
 
-    # F9. Leniencies: HEAD, Content-Length -1, NUL, duplicate keys, non-integer ids, bad request lines.
-    def test_f09a_head_is_get_without_a_body(self):
+    # Leniencies: HEAD, Content-Length -1, NUL, duplicate keys, non-integer ids, bad request lines.
+    def test_head_is_get_without_a_body(self):
         out, _, _ = d.exchange(self.port, d.get("/v1/health", method=b"HEAD") + d.get("/v1/roadmap", connection=b"close"))
         got = d.responses(out, head_only={0})
         self.assertEqual([g[0] for g in got], [200, 200], out)
@@ -194,19 +191,19 @@ class HostileClientTest(unittest.TestCase):
         self.assertGreater(int(got[0][1]["content-length"]), 0)
         self.assertEqual(json.loads(got[1][2])["id"], self.summary["id"])
 
-    def test_f09b_content_length_minus_one_is_a_400(self):
+    def test_content_length_minus_one_is_a_400(self):
         data = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: -1\r\n"
                 b"Connection: close\r\n\r\n{}")
         self.assertRefusedClean(data, 400)
 
-    def test_f09c_nul_in_a_body_is_a_400(self):
+    def test_nul_in_a_body_is_a_400(self):
         body = json.dumps(PLAN).encode() + b"\x00junk"
         ans = self.assertRefusedClean(d.post("/v1/plan", body, connection=b"close"), 400, "nul_in_body")
         self.assertIn("NUL", ans["error"]["message"])
         body = b'{"start": {"id": 1}, "goal": {"id": 2}, "options": {"metric": "an\x00gles"}}'
         self.assertRefusedClean(d.post("/v1/plan", body, connection=b"close"), 400, "nul_in_body")
 
-    def test_f09d_duplicate_keys_are_a_400_naming_the_key(self):
+    def test_duplicate_keys_are_a_400_naming_the_key(self):
         body = '{"start": {"id": 1}, "goal": {"id": 2}, "start": {"id": 3}}'
         ans = self.assertRefusedClean(d.post("/v1/plan", body, connection=b"close"), 400, "duplicate_key")
         self.assertIn('"start"', ans["error"]["message"])
@@ -215,7 +212,7 @@ class HostileClientTest(unittest.TestCase):
         self.assertIn("options", ans["error"]["message"])
         self.assertIn('"metric"', ans["error"]["message"])
 
-    def test_f09e_ids_must_be_json_integers(self):
+    def test_ids_must_be_json_integers(self):
         for text in ("1.0", "1e2", "100.0", "1E1"):
             body = '{"start": {"id": %s}, "goal": {"id": 2}}' % text
             ans = self.assertRefusedClean(d.post("/v1/plan", body, connection=b"close"), 400, "invalid_field")
@@ -223,7 +220,7 @@ class HostileClientTest(unittest.TestCase):
         status, _, ans = h.request_json(self.port, "POST", "/v1/plan", {"start": {"id": 100}, "goal": {"id": 2}})
         self.assertEqual(status, 200, ans)
 
-    def test_f09f_bad_request_lines_are_closed_promptly(self):
+    def test_bad_request_lines_are_closed_promptly(self):
         for line in (b"GARBAGE\r\n\r\n", b"GET\r\n\r\n", b"GET /v1/health HTTP/9.9\r\n\r\n", b"\x16\x03\x01\x02\x00\x01\r\n\r\n"):
             out, seconds, closed = d.exchange(self.port, line, timeout=8)
             self.assertTrue(closed, line)
@@ -231,8 +228,8 @@ class HostileClientTest(unittest.TestCase):
             if out:
                 self.assertGreaterEqual(int(out.split()[1]), 400)
 
-    # F6. A second deployment (or server) on a port in use refuses to start.
-    def test_f06_a_second_server_on_a_busy_port_refuses_to_start(self):
+    # A second deployment (or server) on a port in use refuses to start.
+    def test_a_second_server_on_a_busy_port_refuses_to_start(self):
         second = d.Deployment(self.store, port=self.port, wait=False)
         try:
             code = second.proc.wait(20)
@@ -259,7 +256,7 @@ class HostileClientTest(unittest.TestCase):
         self.assertGreaterEqual(int(out[2]), 128, "listen backlog (ss Send-Q) of the server: %s" % out)
 
     # Probes that held: malformed bodies, chunked, gzip, lying lengths, 1000 headers, traversal, long URLs.
-    def test_p_malformed_bodies_are_400s(self):
+    def test_malformed_bodies_are_400s(self):
         bodies = [b"", b"{", b"}", b"[]", b"null", b"42", b'"x"', b"{'a': 1}", b'{"start": }', b'{"start" {"id": 1}}',
                   b'{"start": {"id": 1},}', b"\xef\xbb\xbf{}", b"[" * 5000, b'{"a": "\\ud800"}', b'{"a": "\\x41"}',
                   b"{" + b'"k": 1, ' * 1000, b'{"start": {"id": 01}, "goal": {"id": 2}}', b"tru", b"NaN",
@@ -272,7 +269,7 @@ class HostileClientTest(unittest.TestCase):
             self.assertIn("code", json.loads(got[0][2])["error"])
         self.health_fast()
 
-    def test_p_chunked_bodies_are_read_whole_and_gzip_is_refused(self):
+    def test_chunked_bodies_are_read_whole_and_gzip_is_refused(self):
         body = json.dumps(PLAN).encode()
         chunked = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
                    b"Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n%x\r\n%s\r\n%x\r\n%s\r\n0\r\n\r\n"
@@ -284,7 +281,7 @@ class HostileClientTest(unittest.TestCase):
         status, _, ans = h.request_json(self.port, "POST", "/v1/plan", body, extra_headers={"Content-Encoding": "gzip"})
         self.assertEqual((status, ans["error"]["code"]), (415, "unsupported_content_encoding"))
 
-    def test_p_lying_content_lengths_run_nothing(self):
+    def test_lying_content_lengths_run_nothing(self):
         body = json.dumps(PLAN).encode()
         short = (b"POST /v1/plan HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\nContent-Length: %d\r\n"
                  b"X-Request-Id: lying-long\r\n\r\n%s" % (len(body) + 100, body))
@@ -297,10 +294,9 @@ class HostileClientTest(unittest.TestCase):
         got = d.responses(d.exchange(self.port, longer, timeout=5)[0])
         self.assertTrue(got)
         self.assertTrue(all(g[0] == 400 for g in got), got)
-        time.sleep(0.2)
-        self.assertNotRegex(self.dep.log_text(), r"lying-long POST /v1/plan 200")
+        self.assertNotRegex(d.log_through_marker(self.dep, self.port), r"lying-long POST /v1/plan 200")
 
-    def test_p_a_thousand_headers_and_long_urls(self):
+    def test_a_thousand_headers_and_long_urls(self):
         extra = b"".join(b"X-H-%d: v\r\n" % i for i in range(200))
         got = d.responses(d.exchange(self.port, d.get("/v1/health", extra, connection=b"close"))[0])
         self.assertEqual(got[0][0], 200)
@@ -314,7 +310,7 @@ class HostileClientTest(unittest.TestCase):
         self.assertLess(seconds, 3)
         self.health_fast()
 
-    def test_p_path_traversal_finds_nothing(self):
+    def test_path_traversal_finds_nothing(self):
         for path in (b"/../../../../etc/passwd", b"/v1/../../../etc/passwd", b"/%2e%2e/%2e%2e/etc/passwd",
                      b"/v1/health/../../../../etc/passwd", b"/..%2f..%2f..%2fetc%2fpasswd", b"//etc/passwd",
                      b"/web/../../../../etc/passwd", b"/catalog.sqlite", b"/roadmaps/"):
@@ -324,7 +320,7 @@ class HostileClientTest(unittest.TestCase):
             self.assertNotIn(b"root:", got[0][2])
             self.assertNotIn(b"SQLite", got[0][2])
 
-    def test_p_answers_through_the_proxy_equal_roadmap_query(self):
+    def test_answers_through_the_proxy_equal_roadmap_query(self):
         for i in range(6):
             req = {"start": {"id": 1000 + 37 * i}, "goal": {"id": 5000 + 11 * i}}
             status, headers, ans = h.request_json(self.port, "POST", "/v1/plan", req)
@@ -335,7 +331,7 @@ class HostileClientTest(unittest.TestCase):
         self.assertEqual((status, ans["error"]["code"]), (413, "payload_too_large"))
 
     # A short load run: 32 closed-loop clients for three seconds, every answer 200 (the queue absorbs them).
-    def test_p_short_load_run_answers_everything(self):
+    def test_short_load_run_answers_everything(self):
         statuses, lock, end = {}, threading.Lock(), time.monotonic() + 3
 
         def client(k):
@@ -381,12 +377,12 @@ class DeploymentLifecycleTest(unittest.TestCase):
             t.start()
         return threads, results
 
-    # F8. Beyond the computing slots queries wait in FIFO order; only a full queue answers 503, at once.
-    def test_f08_queue_absorbs_bursts_and_a_full_queue_is_refused_at_once(self):
+    # Beyond the computing slots queries wait in FIFO order; only a full queue answers 503, at once.
+    def test_queue_absorbs_bursts_and_a_full_queue_is_refused_at_once(self):
         dep = d.Deployment(self.slow_store, env={"THREADS": "1", "MAX_IN_FLIGHT": "1", "MAX_QUEUE": "3"})
         try:
             threads, results = self.concurrent_plans(dep.port, 10)
-            time.sleep(0.2)
+            h.wait_for("a plan computing", lambda: h.request_json(dep.port, "GET", "/v1/health")[2]["in_flight"] >= 1, 20)
             (status, _, health), seconds = timed(h.request_json, dep.port, "GET", "/v1/health")
             self.assertLess(seconds, 1.0, "health waited behind plans")
             for t in threads:
@@ -410,7 +406,7 @@ class DeploymentLifecycleTest(unittest.TestCase):
         finally:
             self.assertEqual(dep.stop(), 0)
 
-    def test_f08_an_expired_wait_is_a_503(self):
+    def test_an_expired_wait_is_a_503(self):
         dep = d.Deployment(self.slow_store, env={"THREADS": "1", "MAX_IN_FLIGHT": "1", "MAX_QUEUE": "8",
                                                   "QUEUE_TIMEOUT_MS": "150"})
         try:
@@ -430,7 +426,7 @@ class DeploymentLifecycleTest(unittest.TestCase):
             dep.stop()
 
     # SIGTERM with 16 queries in flight or queued: every one answered, exit 0, the port closed.
-    def test_p_sigterm_drains_everything_in_flight(self):
+    def test_sigterm_drains_everything_in_flight(self):
         dep = d.Deployment(self.slow_store, env={"THREADS": "1", "MAX_IN_FLIGHT": "4"})
         threads, results = self.concurrent_plans(dep.port, 16, [SLOW[0]])
         deadline, seen = time.time() + 20, 0
@@ -450,7 +446,7 @@ class DeploymentLifecycleTest(unittest.TestCase):
             h.request(dep.port, "GET", "/v1/health", timeout=2)
 
     # SIGHUP under load switches to a newly built roadmap and loses no request.
-    def test_p_sighup_reload_under_load_loses_nothing(self):
+    def test_sighup_reload_under_load_loses_nothing(self):
         store = h.fresh_dir("hostile-reload")
         first = h.build_roadmap(store, samples=8)
         dep = d.Deployment(store)
@@ -469,10 +465,10 @@ class DeploymentLifecycleTest(unittest.TestCase):
                 t.start()
             second = h.build_roadmap(store, samples=9)
             dep.signal(signal.SIGHUP)
-            deadline = time.time() + 20
-            while time.time() < deadline and h.request_json(dep.port, "GET", "/v1/health")[2]["roadmap"] != second["id"]:
-                time.sleep(0.05)
-            time.sleep(0.5)
+            h.wait_for("the new roadmap", lambda: h.request_json(dep.port, "GET", "/v1/health")[2]["roadmap"] == second["id"],
+                       20)
+            answered = len(results)
+            h.wait_for("answers after the reload", lambda: len(results) >= answered + 8, 60)
             stop.set()
             for t in threads:
                 t.join()
@@ -483,8 +479,8 @@ class DeploymentLifecycleTest(unittest.TestCase):
         finally:
             self.assertEqual(dep.stop(), 0)
 
-    # F4. A damaged store is an error, never a crash: ids out of range with --no-verify, or changed after load.
-    def test_f04_damaged_shards_are_errors_never_crashes(self):
+    # A damaged store is an error, never a crash: ids out of range with --no-verify, or changed after load.
+    def test_damaged_shards_are_errors_never_crashes(self):
         store = h.fresh_dir("hostile-damaged")
         h.build_roadmap(store, samples=8)
         for path in h.shard_files(store):
@@ -525,7 +521,7 @@ class DeploymentLifecycleTest(unittest.TestCase):
 
 
 class StoreMaintenanceTest(unittest.TestCase):
-    """F10 and F11: the builder recovers a corrupt catalog and keeps the store from filling the disk."""
+    """The builder recovers a corrupt catalog and keeps the store from filling the disk."""
 
     def build(self, store, *args, samples=8):
         return subprocess.run([h.BUILD, "--out", store, "--samples", str(samples), "--cube", "0.05"] + list(args),
@@ -536,7 +532,7 @@ class StoreMaintenanceTest(unittest.TestCase):
         self.assertEqual(out.returncode, 0, out.stderr)
         return json.loads(out.stdout)
 
-    def test_f10_a_corrupt_catalog_is_moved_aside_and_rebuilt_from_verified_shards(self):
+    def test_a_corrupt_catalog_is_moved_aside_and_rebuilt_from_verified_shards(self):
         store = h.fresh_dir("hostile-catalog")
         first = h.build_roadmap(store, samples=8)
         second = h.build_roadmap(store, samples=9)
@@ -563,7 +559,7 @@ class StoreMaintenanceTest(unittest.TestCase):
         code, fk = h.query_cli(store, "fk", {"config": {"id": 77}})
         self.assertEqual(code, 0, fk)
 
-    def test_f11_retention_keeps_the_newest_and_never_breaks_a_serving_server(self):
+    def test_retention_keeps_the_newest_and_never_breaks_a_serving_server(self):
         store = h.fresh_dir("hostile-keep")
         first = h.build_roadmap(store, samples=8)
         dep = d.Deployment(store)

@@ -1,4 +1,4 @@
-"""Hostile clients, third round: batches, trajectories, disconnects, ranges, the store and the catalog.
+"""Limits and recovery under hostile clients: batches, trajectories, disconnects, ranges, the store and the catalog.
 
 Each test is one promise of docs/deployment.md ("Under attack"), on the bare server and, where nginx is
 part of the answer, on the default deployment (scripts/serve.sh). Every test is bounded in time.
@@ -36,40 +36,20 @@ def send_and_close(port, body, path="/v1/plan"):
         time.sleep(0.05)
 
 
-def trajectory_request(summary, rng_seed=3):
-    import random
-    rng = random.Random(rng_seed)
-    n = summary["configurations"]
-    for _ in range(100):
-        req = {"start": {"id": rng.randrange(n)}, "goal": {"id": rng.randrange(n)}}
-        yield req
+class BareServerTest(h.ServerTestCase):
+    """One bare roadmap-server on a small store, for the limits the server enforces itself."""
 
-
-class BareServerTest(unittest.TestCase):
-    """One bare roadmap-server on a small store, for the faults the server answers itself."""
+    SCRATCH = "limits"
 
     @classmethod
     def setUpClass(cls):
-        cls.store = h.fresh_dir("hostile3")
-        cls.summary = h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store)
-        cls.port = cls.server.port
-        cls.request = None
-        for req in trajectory_request(cls.summary):  # a path of several waypoints (one per cube with "cubes")
-            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", dict(req, options={"refine": "cubes"}))
-            if status == 200 and ans["status"] == "ok" and len(ans["waypoints"]) >= 4:
-                cls.request = req
-                break
-        assert cls.request, "no query with a path"
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+        super().setUpClass()
+        cls.request = h.path_query(cls.port, cls.summary)  # several waypoints (one per cube with "cubes")
 
     def setUp(self):
         self.assertIsNone(self.server.proc.poll(), "the server died in an earlier test")
 
-    # Fault 2: limits too small to mean a motion are a 400 naming the field, never a 500.
+    # Limits too small to mean a motion are a 400 naming the field, never a 500.
     def test_tiny_trajectory_limits_are_400s_naming_the_field(self):
         cases = [({"path_tolerance": 1e-20}, "options.trajectory.path_tolerance"),
                  ({"max_acceleration": 1e-20}, "options.trajectory.max_acceleration"),
@@ -92,7 +72,7 @@ class BareServerTest(unittest.TestCase):
                 if status == 400:
                     self.assertEqual(ans["error"]["code"], "too_many_points", ans)
 
-    # Fault 3: the point limit is checked before the trajectory's collision check, and the deadline
+    # The point limit is checked before the trajectory's collision check, and the deadline
     # holds for every stage: IK with 200 ms, 63 capsules and a 100,000-point cloud.
     def test_trajectory_step_answers_near_the_deadline(self):
         capsules = [{"type": "capsule", "a": [0.02 * (k % 9) - 0.08, 0.02 * (k // 9) - 0.07, 0.45],
@@ -115,7 +95,7 @@ class BareServerTest(unittest.TestCase):
         self.assertIn("at least", ans["error"]["message"])
         self.assertIn("options.trajectory.dt", ans["error"]["message"])
 
-    # Fault 6: Range is ignored: the whole file once, 200.
+    # Range is ignored: the whole file once, 200.
     def test_range_headers_do_not_multiply_a_static_file(self):
         size = os.path.getsize(os.path.join(WEB, "index.html"))
         ranges = "bytes=" + ",".join(["0-"] * 1000)
@@ -124,7 +104,7 @@ class BareServerTest(unittest.TestCase):
         status, _, body = h.request(self.port, "GET", "/index.html", extra_headers={"Range": "bytes=0-9"})
         self.assertEqual((status, len(body)), (200, size))
 
-    # Fault 9: a header that says how to read the body must appear once.
+    # A header that says how to read the body must appear once.
     def test_repeated_entity_headers_are_refused(self):
         body = json.dumps(self.request).encode()
         for extra in (b"Content-Encoding: identity\r\nContent-Encoding: gzip\r\n",
@@ -144,7 +124,7 @@ class BareServerTest(unittest.TestCase):
         self.assertEqual((status, ans["error"]["code"]), (400, "unknown_field"), ans)
         self.assertIn("a\\u0000tail", ans["error"]["message"])
 
-    # Fault 1: the trajectories of a batch share one point budget (--max-batch-points).
+    # The trajectories of a batch share one point budget (--max-batch-points).
     def test_batch_trajectories_share_one_point_budget(self):
         body = dict(self.request, options={"trajectory": TRAJECTORY})
         status, _, one = h.request_json(self.port, "POST", "/v1/plan", body)
@@ -170,7 +150,7 @@ class SlowStoreTest(unittest.TestCase):
 
     @classmethod
     def setUpClass(cls):
-        cls.slow_store = h.fresh_dir("hostile3-slow")
+        cls.slow_store = h.fresh_dir("limits-slow")
         h.build_roadmap(cls.slow_store, samples=16, cube=0.04)
 
     def gone_clients_cost_nothing(self, port, count=10):
@@ -182,7 +162,7 @@ class SlowStoreTest(unittest.TestCase):
         # Computed one after another they would take count x 0.5 s; gone, each stops within 20 ms or so.
         self.assertLess(seconds, 2.0, "a plan waited %.1f s behind %d clients that had gone" % (seconds, count))
 
-    # Fault 5: queued and computing work of clients that closed their connection is dropped.
+    # Queued and computing work of clients that closed their connection is dropped.
     def test_work_for_clients_that_are_gone_is_cancelled(self):
         server = h.Server(self.slow_store, "--threads", "1", "--max-in-flight", "1")
         try:
@@ -197,7 +177,7 @@ class SlowStoreTest(unittest.TestCase):
         finally:
             self.assertEqual(dep.stop(), 0)
 
-    # Fault 4: a batch ends within --max-batch-ms (queue waits included); the rest answer deadline_exceeded.
+    # A batch ends within --max-batch-ms (queue waits included); the rest answer deadline_exceeded.
     def test_a_batch_ends_within_its_total_time(self):
         server = h.Server(self.slow_store, "--threads", "1", "--max-in-flight", "1", "--max-batch-ms", "800")
         try:
@@ -213,10 +193,10 @@ class SlowStoreTest(unittest.TestCase):
         finally:
             server.stop()
 
-    # Fault 4 and 10: serve.sh passes a default deadline within MAX_TIMEOUT_MS, a batch time, and an nginx
+    # serve.sh passes a default deadline within MAX_TIMEOUT_MS, a batch time, and an nginx
     # read timeout above both; an inconsistent setting stops it before anything starts.
     def test_serve_sh_is_consistent_with_every_limit_it_passes(self):
-        run_dir = h.fresh_dir("hostile3-run")
+        run_dir = h.fresh_dir("limits-run")
         dep = d.Deployment(self.slow_store, env={"MAX_TIMEOUT_MS": "5000", "MAX_BATCH_MS": "900",
                                                   "THREADS": "1", "MAX_IN_FLIGHT": "1", "RUN_DIR": run_dir})
         try:
@@ -239,7 +219,7 @@ class SlowStoreTest(unittest.TestCase):
             self.assertEqual(out.returncode, 2, (bad, out.stderr))
             self.assertIn(list(bad)[-1], out.stderr)
 
-    # Fault 6 through nginx: the whole file once.
+    # Through nginx too: the whole file once.
     def test_range_through_nginx(self):
         dep = d.Deployment(self.slow_store)
         try:
@@ -248,16 +228,16 @@ class SlowStoreTest(unittest.TestCase):
             status, _, body = h.request(dep.port, "GET", "/index.html", extra_headers={"Range": ranges})
             self.assertIn(status, (200, 206))
             self.assertLessEqual(len(body), size)
-            # Fault 9 through nginx: it passes repeated lines on; the server refuses them.
+            # Through nginx: it passes repeated lines on; the server refuses them.
             extra = b"Content-Encoding: identity\r\nContent-Encoding: gzip\r\n"
             status, _, ans = h.raw(dep.port, d.post("/v1/plan", json.dumps(SLOW[0]), extra=extra, connection=b"close"))
             self.assertEqual((status, json.loads(ans)["error"]["code"]), (400, "invalid_header"))
         finally:
             self.assertEqual(dep.stop(), 0)
 
-    # Fault 7: a shard truncated under a running server is store_damaged, and the server keeps running.
+    # A shard truncated under a running server is store_damaged, and the server keeps running.
     def test_a_shard_truncated_while_mapped_is_store_damaged(self):
-        store = h.fresh_dir("hostile3-truncated")
+        store = h.fresh_dir("limits-truncated")
         h.build_roadmap(store, samples=8)
         for which in ("bare", "deployment"):
             subprocess.run(["rm", "-rf", store], check=True)
@@ -281,10 +261,10 @@ class SlowStoreTest(unittest.TestCase):
 
 
 class CatalogLockTest(unittest.TestCase):
-    """Fault 8: a locked catalog is waited for, never moved aside; builds in one store take turns."""
+    """A locked catalog is waited for, never moved aside; builds in one store take turns."""
 
     def test_a_locked_catalog_is_waited_for_not_moved_aside(self):
-        store = h.fresh_dir("hostile3-locked")
+        store = h.fresh_dir("limits-locked")
         h.build_roadmap(store, samples=6)
         catalog = os.path.join(store, "catalog.sqlite")
         holder = sqlite3.connect(catalog, timeout=0, isolation_level=None, check_same_thread=False)
@@ -308,7 +288,7 @@ class CatalogLockTest(unittest.TestCase):
             self.assertEqual(con.execute("SELECT count(*) FROM sqlite_master WHERE name = 'held_commit'").fetchone(), (1,))
 
     def test_two_builds_in_one_store_take_turns(self):
-        store = h.fresh_dir("hostile3-two")
+        store = h.fresh_dir("limits-two")
         h.build_roadmap(store, samples=6)
         procs = [subprocess.Popen([h.BUILD, "--out", store, "--samples", str(s), "--keep", "5", "--json"],
                                   stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for s in (9, 10)]

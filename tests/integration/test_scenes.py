@@ -22,16 +22,18 @@ def without_scene(answer):
     return a
 
 
-class ScenesTest(unittest.TestCase):
+class ScenesTest(h.ServerTestCase):
+    SCRATCH = "scenes"
+
+    @classmethod
+    def server_args(cls):
+        # Budget 1 MB: about 15,000 cloud points prepared; bodies: plans 64 KB, scenes 2 MB.
+        return ("--max-scene-points", "20000", "--scene-budget-mb", "1", "--max-body", "65536",
+                "--max-scene-body", "2000000")
+
     @classmethod
     def setUpClass(cls):
-        cls.store = h.fresh_dir("scenes")
-        cls.summary = h.build_roadmap(cls.store)
-        # Budget 1 MB: about 15,000 cloud points prepared; bodies: plans 64 KB, scenes 2 MB.
-        cls.server = h.Server(cls.store, "--max-scene-points", "20000", "--scene-budget-mb", "1",
-                              "--max-body", "65536", "--max-scene-body", "2000000")
-        cls.port = cls.server.port
-        cls.n = cls.summary["configurations"]
+        super().setUpClass()
         _, _, cls.info = h.request_json(cls.port, "GET", "/v1/roadmap")
         cls.sphere = {"type": "sphere", "center": [0.0, 0.12, 0.22], "radius": 0.05}
         cls.cloud_points = h.sphere_cloud([0.1, -0.1, 0.2], 0.04, 40, 6)
@@ -189,8 +191,9 @@ class ScenesTest(unittest.TestCase):
 
     def test_a_reload_keeps_the_scenes(self):
         _, _, put = self.put("kept", [self.sphere])
+        reloads = self.server.log_text().count("SIGHUP:")
         self.server.signal(signal.SIGHUP)
-        time.sleep(0.5)
+        h.wait_for("the reload", lambda: self.server.log_text().count("SIGHUP:") > reloads, 30)
         status, _, got = h.request_json(self.port, "GET", "/v1/scenes/kept")
         self.assertEqual((status, got["version"]), (200, put["version"]))
 

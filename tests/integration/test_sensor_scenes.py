@@ -40,20 +40,17 @@ def u16(units):
     return struct.pack("<%dH" % len(units), *units)
 
 
-class SensorScenesTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.store = h.fresh_dir("sensor-scenes")
-        cls.summary = h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store, "--max-scene-points", "20000", "--max-depth-pixels", "100000",
-                              "--max-scene-body", "4000000")
-        cls.port = cls.server.port
-        cls.n = cls.summary["configurations"]
-        cls.client = rc.RoadmapClient("http://127.0.0.1:%d" % cls.port)
+class SensorScenesTest(h.ServerTestCase):
+    SCRATCH = "sensor-scenes"
 
     @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+    def server_args(cls):
+        return ("--max-scene-points", "20000", "--max-depth-pixels", "100000", "--max-scene-body", "4000000")
+
+    @classmethod
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.client = rc.RoadmapClient(cls.url)
 
     def put_json(self, name, body, check=True):
         if check:

@@ -1,7 +1,6 @@
 """roadmap-server over real HTTP on loopback, against a small roadmap built at test time."""
 import json
 import re
-import os
 import random
 import signal
 import threading
@@ -146,7 +145,7 @@ class ServerTest(unittest.TestCase):
     def test_motion_statistics(self):
         with_obstacles = 0
         for req in self.requests:
-            # The exact layered answer (its waypoints are roadmap samples); refined answers: tests/refine_test.cpp.
+            # The exact layered answer (its waypoints are roadmap samples); refined answers: tests/plan/refine/refine_test.cpp.
             req = dict(req, options=dict(req.get("options", {}), refine="none"))
             status, _, ans = self.plan(req)
             self.assertEqual(status, 200, ans)
@@ -294,16 +293,14 @@ class ReloadAndDrainTest(unittest.TestCase):
             threads = [threading.Thread(target=client) for _ in range(6)]
             for t in threads:
                 t.start()
-            time.sleep(0.3)
+            h.wait_for("answers before the reload", lambda: len(results) >= 8, 60)
             second = h.build_roadmap(store)  # a new version of the store while the old one is served
             self.assertNotEqual(first["id"], second["id"])
             server.signal(signal.SIGHUP)
-            deadline = time.time() + 20
-            while time.time() < deadline:
-                if h.request_json(server.port, "GET", "/v1/health")[2]["roadmap"] == second["id"]:
-                    break
-                time.sleep(0.05)
-            time.sleep(0.3)
+            h.wait_for("the new roadmap",
+                       lambda: h.request_json(server.port, "GET", "/v1/health")[2]["roadmap"] == second["id"], 20)
+            answered = len(results)
+            h.wait_for("answers after the reload", lambda: len(results) >= answered + 8, 60)
             stop.set()
             for t in threads:
                 t.join()

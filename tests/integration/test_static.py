@@ -10,12 +10,11 @@ import harness as h
 SOURCE_WEB = os.path.join(os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)))), "web")
 
 
-class StaticFilesTest(unittest.TestCase):
+class StaticFilesTest(h.ServerTestCase):
+    SCRATCH = "static"
+
     @classmethod
-    def setUpClass(cls):
-        cls.dir = h.fresh_dir("static")
-        cls.store = os.path.join(cls.dir, "store")
-        h.build_roadmap(cls.store)
+    def server_args(cls):
         # A web directory of our own, with traps: a symlink out of it, a dot file, a second npm package.
         web = cls.web = os.path.join(cls.dir, "web")
         os.makedirs(os.path.join(web, "node_modules", "three", "build"))
@@ -34,11 +33,7 @@ class StaticFilesTest(unittest.TestCase):
             f.write("OUTSIDE-CONTENT")
         os.symlink(os.path.join(cls.dir, "outside.js"), os.path.join(web, "escape.js"))
         os.symlink(os.path.join(web, "app.js"), os.path.join(web, "alias.js"))
-        cls.server = h.Server(cls.store, "--web", web)
-
-    @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+        return ("--web", web)
 
     def get(self, path, method="GET"):
         request = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n" % (method, path)

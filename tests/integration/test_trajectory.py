@@ -1,7 +1,5 @@
 """Timed trajectories (docs/spec.md 10.4) through the real server on loopback."""
 import json
-import os
-import random
 import unittest
 
 
@@ -15,27 +13,13 @@ def flat(waypoint):
     return [x for section in waypoint["lengths"] for x in section]
 
 
-class TrajectoryTest(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.store = h.fresh_dir("trajectory")
-        cls.summary = h.build_roadmap(cls.store)
-        cls.server = h.Server(cls.store)
-        cls.port = cls.server.port
-        rng = random.Random(3)
-        n = cls.summary["configurations"]
-        cls.request = None
-        for _ in range(50):  # a query with a path of several waypoints
-            req = {"start": {"id": rng.randrange(n)}, "goal": {"id": rng.randrange(n)}}
-            status, _, ans = h.request_json(cls.port, "POST", "/v1/plan", dict(req, options={"refine": "cubes"}))
-            if status == 200 and ans["status"] == "ok" and len(ans["waypoints"]) >= 4:
-                cls.request = req
-                break
-        assert cls.request, "no query with a path"
+class TrajectoryTest(h.ServerTestCase):
+    SCRATCH = "trajectory"
 
     @classmethod
-    def tearDownClass(cls):
-        cls.server.stop()
+    def setUpClass(cls):
+        super().setUpClass()
+        cls.request = h.path_query(cls.port, cls.summary)  # a query with a path of several waypoints
 
     def post(self, path, options):
         if path == "/v1/plan":  # a path of several waypoints: one per cube of the cube path
