@@ -9,7 +9,7 @@
 #include "roadmap/api/engine.h"
 #include "roadmap/api/request.h"
 #include "roadmap/collision/obstacle_shapes.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 namespace roadmap {
 namespace {
@@ -18,13 +18,7 @@ using nlohmann::json;
 
 class RequestTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    std::string store = testing::scratchDir("request");
-    testing::buildSmall(store, 6);
-    OpenOptions open;
-    open.threads = 1;
-    roadmap_ = Roadmap::openNewest(store, open);
-  }
+  static void SetUpTestSuite() { roadmap_ = testing::smallRoadmap(6, 0.01).rm; }
   static void TearDownTestSuite() { roadmap_.reset(); }
   const Roadmap& rm() const { return *roadmap_; }
 

@@ -5,7 +5,7 @@
 #include "roadmap/api/engine.h"
 #include "roadmap/api/scene_store.h"
 #include "roadmap/collision/obstacle_shapes.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 namespace roadmap {
 namespace {
@@ -162,13 +162,7 @@ json withoutTimes(json j) {
 
 class SceneEngineTest : public ::testing::Test {
  protected:
-  static void SetUpTestSuite() {
-    std::string store = testing::scratchDir("scenes");
-    testing::buildSmall(store, 6);
-    OpenOptions open;
-    open.threads = 1;
-    roadmap_ = Roadmap::openNewest(store, open);
-  }
+  static void SetUpTestSuite() { roadmap_ = testing::smallRoadmap(6, 0.01).rm; }
   static void TearDownTestSuite() { roadmap_.reset(); }
 
   template <class F>

@@ -4,6 +4,8 @@
 // modulo 6), the rest is the body. The limits keep one query within milliseconds. A RequestError is an
 // answer; any other exception, and a batch query that failed inside, is a finding.
 // max_len: 4096
+#include <functional>
+
 #include "fuzz_support.h"
 #include "roadmap/api/engine.h"
 
@@ -55,28 +57,15 @@ void run(const Engine& e, uint8_t selector, const json& body) {
   const std::string names = "pifrbs";
   size_t which = names.find(static_cast<char>(selector));
   if (which == std::string::npos) which = selector % names.size();
-  switch (which) {
-    case 0:
-      e.plan(body);
-      break;
-    case 1:
-      e.ik(body);
-      break;
-    case 2:
-      e.fk(body);
-      break;
-    case 3:
-      e.reach(body);
-      break;
-    case 4: {
-      AlwaysAdmitted slots;
-      BatchOutcome out = e.planBatch(body, slots);
-      if (!out.internal_errors.empty()) fuzz::finding(out.internal_errors.front());
-      break;
-    }
-    default:
-      scene(e, body);
-  }
+  auto batch = [&] {
+    AlwaysAdmitted slots;
+    BatchOutcome out = e.planBatch(body, slots);
+    if (!out.internal_errors.empty()) fuzz::finding(out.internal_errors.front());
+  };
+  const std::function<void()> calls[] = {
+      [&] { e.plan(body); },  [&] { e.ik(body); }, [&] { e.fk(body); }, [&] { e.reach(body); }, batch,
+      [&] { scene(e, body); }};
+  calls[which]();
 }
 
 }  // namespace

@@ -185,3 +185,20 @@ TEST(Discretization, IdsRoundTripAndTipsMatchForwardKinematicsBitwise) {
     }
   }
 }
+
+TEST(Kinematics, SectionFramesChainThroughTheJoints) {
+  // With sigma and gamma the next section starts sigma along the previous tip's z axis,
+  // turned by gamma about it.
+  RobotDescription robot;
+  robot.sigma = 0.02;
+  robot.gamma = 0.7;
+  ArmLengths l = {{{0.01, -0.02}, {0.02, 0.005}, {-0.01, 0.0}}};
+  ArmPose pose = forwardKinematics(l, robot);
+  for (int i = 0; i + 1 < 3; ++i) {
+    const Frame& end = pose.section_end[i];
+    const Frame& next = pose.section_base[i + 1];
+    EXPECT_LT((next.p - (end.p + robot.sigma * end.R.col(2))).norm(), 1e-15);
+    Eigen::Matrix3d rz = Eigen::AngleAxisd(robot.gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_LT((next.R - end.R * rz).norm(), 1e-14);
+  }
+}

@@ -25,19 +25,19 @@ TEST(Metrics, CountersAndCumulativeHistogramBuckets) {
   m.observe("/v1/plan", "", 400, 100.0);  // beyond the last bucket: only +Inf holds it
   m.observe("/v1/fk", "", 200, 0.001);    // on a bucket's bound: that bucket holds it (le)
   std::string t = m.render("rm-1", 3);
-  EXPECT_TRUE(has(t, "roadmap_requests_total{route=\"/v1/plan\",status=\"200\"} 2")) << t;
-  EXPECT_TRUE(has(t, "roadmap_requests_total{route=\"/v1/plan\",status=\"400\"} 1"));
-  EXPECT_TRUE(has(t, "roadmap_requests_total{route=\"/v1/fk\",status=\"200\"} 1"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.001\"} 0"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.005\"} 1"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.25\"} 2"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"30\"} 2"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"+Inf\"} 3"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_count{route=\"/v1/plan\"} 3"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_sum{route=\"/v1/plan\"} 100.203"));
-  EXPECT_TRUE(has(t, "roadmap_request_duration_seconds_bucket{route=\"/v1/fk\",le=\"0.001\"} 1"));
-  EXPECT_TRUE(has(t, "roadmap_queries_in_flight 3"));
-  EXPECT_TRUE(has(t, "roadmap_info{roadmap=\"rm-1\"} 1"));
+  for (const char* line : {"roadmap_requests_total{route=\"/v1/plan\",status=\"200\"} 2",
+                           "roadmap_requests_total{route=\"/v1/plan\",status=\"400\"} 1",
+                           "roadmap_requests_total{route=\"/v1/fk\",status=\"200\"} 1",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.001\"} 0",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.005\"} 1",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"0.25\"} 2",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"30\"} 2",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/plan\",le=\"+Inf\"} 3",
+                           "roadmap_request_duration_seconds_count{route=\"/v1/plan\"} 3",
+                           "roadmap_request_duration_seconds_sum{route=\"/v1/plan\"} 100.203",
+                           "roadmap_request_duration_seconds_bucket{route=\"/v1/fk\",le=\"0.001\"} 1",
+                           "roadmap_queries_in_flight 3", "roadmap_info{roadmap=\"rm-1\"} 1"})
+    EXPECT_TRUE(has(t, line)) << line << "\n" << t;
 }
 
 TEST(Metrics, PerRobotSeriesBesideTheServerWideOnes) {
@@ -55,9 +55,9 @@ TEST(Metrics, PerRobotSeriesBesideTheServerWideOnes) {
       has(t, "roadmap_robot_request_duration_seconds_bucket{robot=\"arm-b\",route=\"/v1/plan\",le=\"0.25\"} 2"));
   EXPECT_TRUE(has(t, "roadmap_robot_request_duration_seconds_count{robot=\"arm-a\",route=\"/v1/plan\"} 1"));
   EXPECT_EQ(t.find("route=\"/v1/robots\",status"), t.rfind("route=\"/v1/robots\",status")) << "counted once";
-  RobotStatus a{"arm-a", true, true, true, false, "", RoadmapRecord{}};
+  RobotStatus a{"arm-a", true, true, true, false, "", RoadmapRecord{}, ""};
   a.roadmap->id = "rm-a";
-  RobotStatus b{"arm-b", false, false, false, false, "roadmap rm-b cannot be mapped", std::nullopt};
+  RobotStatus b{"arm-b", false, false, false, false, "roadmap rm-b cannot be mapped", std::nullopt, ""};
   std::string g = Metrics::renderRobots({a, b});
   EXPECT_TRUE(has(g, "roadmap_robot_ready{robot=\"arm-a\"} 1")) << g;
   EXPECT_TRUE(has(g, "roadmap_robot_ready{robot=\"arm-b\"} 0"));

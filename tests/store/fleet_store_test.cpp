@@ -296,15 +296,24 @@ TEST(FleetCatalog, ACatalogRebuiltFromTheRoadmapDirectoriesKeepsEachRoadmapsRobo
   EXPECT_EQ(cat.defaultRobot(), "default");
 }
 
-TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
-  const std::string store = copyFixture("fleet-v2-read");
-  ASSERT_EQ(userVersion(store), 2);
-  Catalog cat(store, false);
-  EXPECT_EQ(cat.schemaVersion(), 2);
+namespace {
+
+// A catalog of schema `version` holding one robot, 'default', the default.
+void expectOneRobotDefault(Catalog& cat, int version) {
+  EXPECT_EQ(cat.schemaVersion(), version);
   EXPECT_EQ(cat.defaultRobot(), "default");
   auto robots = cat.robots();
   ASSERT_EQ(robots.size(), 1u);
   EXPECT_EQ(robots[0].name, "default");
+}
+
+}  // namespace
+
+TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
+  const std::string store = copyFixture("fleet-v2-read");
+  ASSERT_EQ(userVersion(store), 2);
+  Catalog cat(store, false);
+  expectOneRobotDefault(cat, 2);
   auto newest = cat.newestComplete("default");
   ASSERT_TRUE(newest);
   EXPECT_EQ(newest->robot.L, 0.13);  // the fixture's second roadmap
@@ -322,11 +331,9 @@ TEST(FleetMigration, AVersion2StoreMigratesToRobotDefaultAndStillLoadsAndVerifie
   { Catalog migrated(store, true); }
   EXPECT_EQ(userVersion(store), 3);
   Catalog cat(store, false);
-  EXPECT_EQ(cat.schemaVersion(), 3);
-  EXPECT_EQ(cat.defaultRobot(), "default");
+  expectOneRobotDefault(cat, 3);
   auto robots = cat.robots();
   ASSERT_EQ(robots.size(), 1u);
-  EXPECT_EQ(robots[0].name, "default");
   EXPECT_EQ(robots[0].created_at, before[0].created_at);
   NamedRobot described = namedRobotFromJson(nlohmann::json::parse(robots[0].description_json), NamedRobot{});
   EXPECT_EQ(described.robot.L, 0.13);

@@ -119,6 +119,12 @@ class DamagedStore : public ::testing::Test {
     o.verify_checksums = verify;
     return errorOf([&] { Roadmap::openNewest(store_, o); });
   }
+  // The error names the shard relative to the store (not by its path) and says `why`.
+  void expectNamesTheShard(const std::string& e, const std::string& why) {
+    EXPECT_NE(e.find(named_), std::string::npos) << e;
+    EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
+    EXPECT_NE(e.find(why), std::string::npos) << e;
+  }
 };
 std::string* DamagedStore::pristine_ = nullptr;
 
@@ -129,18 +135,14 @@ TEST_F(DamagedStore, FingerprintMismatchIsRefusedNamingTheFile) {
   bytes[16] ^= 0x5a;
   spit(shard_, bytes);
   std::string e = openError(false);
-  EXPECT_NE(e.find(named_), std::string::npos) << e;
-  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
-  EXPECT_NE(e.find("fingerprint"), std::string::npos) << e;
+  expectNamesTheShard(e, "fingerprint");
 }
 
 TEST_F(DamagedStore, TruncatedFileIsRefused) {
   std::string bytes = slurp(shard_);
   spit(shard_, bytes.substr(0, bytes.size() - 4));
   std::string e = openError(false);
-  EXPECT_NE(e.find(named_), std::string::npos) << e;
-  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
-  EXPECT_NE(e.find("truncated"), std::string::npos) << e;
+  expectNamesTheShard(e, "truncated");
   spit(shard_, bytes.substr(0, 100));
   EXPECT_NE(openError(false).find("smaller than the 128-byte header"), std::string::npos);
 }
@@ -162,16 +164,13 @@ TEST_F(DamagedStore, CorruptIdIsCaughtByTheChecksum) {
   bytes[bytes.size() - 3] ^= 1;
   spit(shard_, bytes);
   std::string e = openError(true);
-  EXPECT_NE(e.find(named_), std::string::npos) << e;
-  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
-  EXPECT_NE(e.find("checksum"), std::string::npos) << e;
+  expectNamesTheShard(e, "checksum");
 }
 
 TEST_F(DamagedStore, MissingShardIsRefused) {
   ASSERT_EQ(::unlink(shard_.c_str()), 0);
   std::string e = openError();
-  EXPECT_NE(e.find(named_), std::string::npos) << e;
-  EXPECT_EQ(e.find(store_ + "/roadmaps"), std::string::npos) << e;
+  expectNamesTheShard(e, "");
 }
 
 TEST(Store, KilledBuildLeavesCompleteRoadmapsIntactAndIsNeverLoaded) {

@@ -141,5 +141,16 @@ TEST(CommandLine, RunToolMapsUsageErrorsToTwoAndOthersToOne) {
   EXPECT_EQ(runTool("t", "usage", []() -> int { throw std::invalid_argument("bad row"); }), 1);
 }
 
+TEST(CommandLine, RunToolWithHelpPrintsTheUsageAndRunsNothing) {
+  Args h({"tool", "--data", "x", "--help"}), a({"tool", "--data", "x"});
+  int ran = 0;
+  ::testing::internal::CaptureStdout();
+  EXPECT_EQ(runTool("t", "usage: t --data DIR\n", h.argc(), h.argv.data(), [&] { return ++ran, 3; }), 0);
+  EXPECT_EQ(::testing::internal::GetCapturedStdout(), "usage: t --data DIR\n");
+  EXPECT_EQ(ran, 0);
+  EXPECT_EQ(runTool("t", "usage", a.argc(), a.argv.data(), [&] { return ++ran, 3; }), 3);
+  EXPECT_EQ(ran, 1);
+}
+
 }  // namespace
 }  // namespace roadmap

@@ -90,7 +90,9 @@ TEST(CloudPrepare, DuplicateRemovalKeepsTheFirstOfEachPointInInputOrder) {
     std::vector<Eigen::Vector3d> expected;
     for (const Eigen::Vector3d& p : pts)
       if (seen.insert({p.x() + 0.0, p.y() + 0.0, p.z() + 0.0}).second) expected.push_back(p);
-    if (n >= 50) ASSERT_LT(expected.size(), pts.size() * 9 / 10);  // the clouds do repeat points
+    if (n >= 50) {  // the clouds do repeat points
+      ASSERT_LT(expected.size(), pts.size() * 9 / 10);
+    }
     expectSamePoints(withoutDuplicates(pts), expected);
   }
 }

@@ -90,6 +90,17 @@ std::vector<RobotDescription> robots() {
   return {plain, jointed};
 }
 
+// A point of one of the arcs somewhere along the motion a -> b and a random unit direction: where a test puts a
+// sphere that the motion may touch.
+std::pair<Eigen::Vector3d, Eigen::Vector3d> arcPointOnTheMotion(std::mt19937_64& rng, const ArmLengths& a,
+                                                                const ArmLengths& b, const RobotDescription& robot) {
+  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
+  Eigen::Vector3d p = parts[2 * (rng() % 3)][rng() % parts[0].size()];
+  Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+  return {p, dir.normalized()};
+}
+
 }  // namespace
 
 TEST(MotionSpeedBound, BoundsFiniteDifferencesOfBackbonePoints) {
@@ -195,27 +206,29 @@ TEST(MotionCheck, GivenEndClearancesGiveTheSameVerdict) {
   // The search keeps each configuration's part distances across the motions that share it: the verdict and
   // the bound must be those of certifyMotion, with the ends' evaluations saved.
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  std::uniform_real_distribution<double> unit(0, 1);
   int clear = 0, blocked = 0;
   for (const RobotDescription& robot : robots()) {
     for (int trial = 0; trial < 300; ++trial) {
       ArmLengths a = randomConfig(rng, robot), b = nearby(rng, a, trial % 2 ? 0.02 : 0.005, robot);
       const double arm_radius = trial % 3 ? 0.0 : 0.003;
-      auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
-      Eigen::Vector3d p = parts[2 * (rng() % 3)][rng() % parts[0].size()];
-      Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+      const auto [p, dir] = arcPointOnTheMotion(rng, a, b, robot);
       const double radius = 0.005 + 0.1 * unit(rng);
-      ObstacleList obstacles{std::make_shared<Sphere>(p + dir.normalized() * (radius + 0.01 * unit(rng)), radius)};
+      ObstacleList obstacles{std::make_shared<Sphere>(p + dir * (radius + 0.01 * unit(rng)), radius)};
       if (trial % 4 == 0) obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0.05, -0.05, 0.2), 0.02));
       const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
       for (int k = 0; k < 2 * kSections; ++k)
-        if (robot.sigma == 0 && k % 2) EXPECT_EQ(at_a[k], INFINITY);
+        if (robot.sigma == 0 && k % 2) {
+          EXPECT_EQ(at_a[k], INFINITY);
+        }
       MotionClearance plain = certifyMotion(a, b, robot, obstacles, arm_radius);
       MotionClearance given = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
       EXPECT_EQ(given.clear, plain.clear) << "trial " << trial;
       EXPECT_EQ(given.min_clearance, plain.min_clearance) << "trial " << trial;
       const uint64_t ends = 2 * obstacles.size() * (robot.sigma > 0 ? 2 * kSections : kSections);
-      if (given.clear || given.evaluations > 0) EXPECT_EQ(given.evaluations + ends, plain.evaluations);
+      if (given.clear || given.evaluations > 0) {
+        EXPECT_EQ(given.evaluations + ends, plain.evaluations);
+      }
       clear += plain.clear;
       blocked += !plain.clear;
     }
@@ -230,18 +243,16 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
   // configuration sampled in between; dense sampling must agree. When it does not hold for some part, the
   // check samples (or finds a collision) and its verdict still agrees with dense sampling.
   std::mt19937_64 rng(17);
-  std::uniform_real_distribution<double> unit(0, 1), centred(-1, 1);
+  std::uniform_real_distribution<double> unit(0, 1);
   int at_once = 0, sampled = 0, collided_at_first_sample = 0;
   for (const RobotDescription& robot : robots()) {
     for (int trial = 0; trial < 300; ++trial) {
       ArmLengths a = randomConfig(rng, robot), b = nearby(rng, a, trial % 2 ? 0.01 : 0.002, robot);
       const double arm_radius = trial % 3 ? 0.0 : 0.002;
-      auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
-      Eigen::Vector3d p = parts[2 * (rng() % 3)][rng() % parts[0].size()];
-      Eigen::Vector3d dir(centred(rng), centred(rng), centred(rng));
+      const auto [p, dir] = arcPointOnTheMotion(rng, a, b, robot);
       const double radius = 0.01 + 0.1 * unit(rng);
       const double gap = 0.03 * unit(rng) - 0.005;  // sometimes inside: the sphere swallows the arm midway
-      ObstacleList obstacles{std::make_shared<Sphere>(p + dir.normalized() * (radius + gap), radius)};
+      ObstacleList obstacles{std::make_shared<Sphere>(p + dir * (radius + gap), radius)};
       const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
       if (std::min(*std::min_element(at_a.begin(), at_a.end()), *std::min_element(at_b.begin(), at_b.end())) <
           arm_radius)

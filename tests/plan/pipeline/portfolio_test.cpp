@@ -9,37 +9,14 @@
 #include "roadmap/core/tip_direction.h"
 #include "roadmap/motion/motion_check.h"
 #include "roadmap/pipeline/portfolio_plan.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 using namespace roadmap;
 
 namespace {
 
-struct Fixture {
-  std::shared_ptr<const Roadmap> rm;
-  std::unique_ptr<ThreadPool> pool1, pool2;
-  std::unique_ptr<Planner> planner, planner1;
-};
-Fixture* fx = nullptr;
-
-class PortfolioTest : public ::testing::Test {
+class PortfolioTest : public roadmap::testing::SmallRoadmapTest<> {
  protected:
-  static void SetUpTestSuite() {
-    fx = new Fixture;
-    const std::string store = roadmap::testing::scratchDir("portfolio");
-    BuildOptions opt;
-    opt.store_dir = store;
-    opt.disc.samples_per_actuator = 10;
-    opt.disc.cube_size = 0.05;
-    buildRoadmap(opt);
-    fx->rm = Roadmap::openNewest(store);
-    fx->pool1 = std::make_unique<ThreadPool>(1);
-    fx->pool2 = std::make_unique<ThreadPool>(2);
-    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
-    fx->planner1 = std::make_unique<Planner>(fx->rm, fx->pool1.get());
-  }
-  const Roadmap& rm() { return *fx->rm; }
-
   PlanQuery randomQuery(std::mt19937_64& rng, int spheres) {
     std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
     std::uniform_real_distribution<double> radius(0.03, 0.2), unit(0, 1);
@@ -90,7 +67,7 @@ TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
       }
       ++rejections;
     }
-    PlanResult r = fx->planner->planDirect(q, Deadline(), UINT64_MAX);
+    PlanResult r = planner().planDirect(q, Deadline(), UINT64_MAX);
     if (goal.empty()) {
       EXPECT_EQ(r.status, PlanStatus::NoPath);
       continue;
@@ -111,7 +88,7 @@ TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
     EXPECT_EQ(r.stats.edges_rejected, static_cast<uint64_t>(rejections));
     // With fewer rejections allowed than the brute force needed, the stage gives up.
     if (rejections > 1) {
-      PlanResult capped = fx->planner->planDirect(q, Deadline(), 1);
+      PlanResult capped = planner().planDirect(q, Deadline(), 1);
       EXPECT_EQ(capped.status, PlanStatus::Failed);
       ++gave_up;
     }
@@ -137,8 +114,8 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
       std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
       q.goal_direction = makeTipDirection(tipTangentOf(rm().lengths(id(rng)), rm().robot()), 25.0);
     }
-    PlanResult exact = fx->planner->plan(q);
-    PortfolioAnswer a = planPortfolio(*fx->planner, q, Deadline(), options);
+    PlanResult exact = planner().plan(q);
+    PortfolioAnswer a = planPortfolio(planner(), q, Deadline(), options);
     if (exact.status == PlanStatus::NoPath && exact.reason != PlanReason::Disconnected) {
       EXPECT_EQ(a.result.status, PlanStatus::NoPath);
       EXPECT_EQ(a.result.reason, exact.reason);
@@ -147,18 +124,24 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     if (exact.status == PlanStatus::Ok) {
       ASSERT_EQ(a.result.status, PlanStatus::Ok) << a.result.detail;
       EXPECT_LE(a.path.cost, (1 + std::max(options.margin, 0.0)) * exact.cost + 1e-12);
-      if (a.roadmap_cost) EXPECT_EQ(*a.roadmap_cost, exact.cost);
+      if (a.roadmap_cost) {
+        EXPECT_EQ(*a.roadmap_cost, exact.cost);
+      }
       if (options.margin < 0 || q.options.max_step) {
         ASSERT_TRUE(a.roadmap_cost.has_value());
         ++every_stage;
       }
-      if (q.options.max_step) EXPECT_FALSE(std::isfinite(a.lower_bound));
+      if (q.options.max_step) {
+        EXPECT_FALSE(std::isfinite(a.lower_bound));
+      }
     }
     if (a.result.status != PlanStatus::Ok) continue;
     ++ok;
     roadmap_stage += a.stage == PortfolioStage::Roadmap;
     direct_stage += a.stage == PortfolioStage::Direct;
-    if (a.optimal) EXPECT_EQ(a.stage, PortfolioStage::Roadmap);
+    if (a.optimal) {
+      EXPECT_EQ(a.stage, PortfolioStage::Roadmap);
+    }
     const std::vector<ArmLengths>& w = a.path.waypoints;
     ASSERT_GE(w.size(), 2u);
     EXPECT_EQ(w.front(), rm().lengths(*q.start_id));
@@ -191,7 +174,7 @@ TEST_F(PortfolioTest, SameAnswerWhateverTheThreadCount) {
   std::mt19937_64 rng(73);
   for (int i = 0; i < 30; ++i) {
     PlanQuery q = randomQuery(rng, i % 4);
-    PortfolioAnswer a = planPortfolio(*fx->planner, q, Deadline()), b = planPortfolio(*fx->planner1, q, Deadline());
+    PortfolioAnswer a = planPortfolio(planner(), q, Deadline()), b = planPortfolio(fixture().planner1, q, Deadline());
     ASSERT_EQ(a.result.status, b.result.status);
     if (a.result.status != PlanStatus::Ok) continue;
     EXPECT_EQ(a.stage, b.stage);

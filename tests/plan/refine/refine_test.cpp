@@ -6,10 +6,11 @@
 
 #include <Eigen/Geometry>
 
+#include "arm_references.h"
 #include "refine_problem.h"
 #include "roadmap/api/engine.h"
 #include "roadmap/pipeline/refined_plan.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 using namespace roadmap;
 
@@ -29,10 +30,7 @@ double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const Ro
                               int per_section = 200) {
   double best = 1e300;
   for (int s = 0; s <= steps; ++s) {
-    ArmLengths l;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 2; ++j) l[i][j] = a[i][j] + (b[i][j] - a[i][j]) * s / steps;
-    ArmPose pose = forwardKinematics(l, robot);
+    ArmPose pose = forwardKinematics(roadmap::testing::lengthsAlong(a, b, s, steps), robot);
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k <= per_section; ++k) {
         Eigen::Vector3d p =
@@ -43,31 +41,19 @@ double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const Ro
   return best;
 }
 
-struct Fixture {
-  std::shared_ptr<const Roadmap> rm;
-  std::unique_ptr<ThreadPool> pool1, pool2;
-  std::unique_ptr<Planner> planner;
-};
-Fixture* fx = nullptr;
-
-class RefineTest : public ::testing::Test {
+class RefineTest : public roadmap::testing::SmallRoadmapTest<12, 30> {
  protected:
-  static void SetUpTestSuite() {
-    fx = new Fixture;
-    std::string store = roadmap::testing::scratchDir("refine");
-    BuildOptions opt;
-    opt.store_dir = store;
-    opt.disc.samples_per_actuator = 12;
-    opt.disc.cube_size = 0.03;
-    buildRoadmap(opt);
-    fx->rm = Roadmap::openNewest(store);
-    fx->pool1 = std::make_unique<ThreadPool>(1);
-    fx->pool2 = std::make_unique<ThreadPool>(2);
-    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
-  }
-  const Roadmap& rm() { return *fx->rm; }
-
   // Every property docs/spec.md 10.2 asks of a refined answer, checked from the lengths.
+  // The exact answer to q (which must be found) and its refinement by `mode`, checked by checkRefined; false
+  // when the exact path is too short to refine (under three waypoints).
+  bool refinedAndChecked(const PlanQuery& q, RefineMode mode, PlanResult& none, RefinedPath& p) {
+    none = planner().plan(q);
+    EXPECT_EQ(none.status, PlanStatus::Ok);
+    if (none.status != PlanStatus::Ok || none.path.size() < 3) return false;
+    p = refineAnswer(planner(), q, none, mode, Deadline());
+    checkRefined(q, none, p, mode);
+    return true;
+  }
   void checkRefined(const PlanQuery& q, const PlanResult& none, const RefinedPath& p, RefineMode mode) {
     const RobotDescription& robot = rm().robot();
     const Discretization& disc = rm().record().disc;
@@ -94,7 +80,9 @@ class RefineTest : public ::testing::Test {
         EXPECT_GE(robot.ellipse(l1, l2), 0.0) << "waypoint " << i << " section " << s << " outside its ellipse";
         EXPECT_TRUE(l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min && l2 <= disc.length_max);
       }
-      if (p.ids[i]) EXPECT_EQ(rm().lengths(*p.ids[i]), p.waypoints[i]) << "an id names the waypoint's sample";
+      if (p.ids[i]) {
+        EXPECT_EQ(rm().lengths(*p.ids[i]), p.waypoints[i]) << "an id names the waypoint's sample";
+      }
     }
   }
 };
@@ -117,13 +105,11 @@ TEST_F(RefineTest, RefinedAnswersKeepEveryConstraintAndNeverCostMore) {
         q.start_id = start;
         q.goal_point = rm().tip(goal);
         q.options.metric = metric;
-        PlanResult none = fx->planner->plan(q);
-        ASSERT_EQ(none.status, PlanStatus::Ok);
-        if (none.path.size() < 3) continue;
-        ++answered;
-        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
         SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
-        checkRefined(q, none, p, mode);
+        PlanResult none;
+        RefinedPath p;
+        if (!refinedAndChecked(q, mode, none, p)) continue;
+        ++answered;
         improved += p.improved && p.cost < 0.95 * none.cost;
       }
       // The optimizer must actually do something: most answers of a coarse roadmap can be shortened.
@@ -185,13 +171,11 @@ TEST_F(RefineTest, RefinedAnswersKeepTheGoalDirection) {
         Eigen::Vector3d axis = t.unitOrthogonal();
         Eigen::Vector3d d = Eigen::AngleAxisd(0.8 * tol * M_PI / 180, axis) * t;
         q.goal_direction = makeTipDirection(d, tol);
-        PlanResult none = fx->planner->plan(q);
-        ASSERT_EQ(none.status, PlanStatus::Ok);
-        if (none.path.size() < 3) continue;
-        ++answered;
-        RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
         SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
-        checkRefined(q, none, p, mode);
+        PlanResult none;
+        RefinedPath p;
+        if (!refinedAndChecked(q, mode, none, p)) continue;
+        ++answered;
         const Eigen::Vector3d end = forwardKinematics(p.waypoints.back(), robot).section_end[2].R.col(2);
         const double angle = std::acos(std::clamp(end.dot(d.normalized()), -1.0, 1.0)) * 180 / M_PI;
         EXPECT_LE(angle, tol) << "a refined answer ends outside the direction's tolerance";
@@ -213,10 +197,10 @@ TEST_F(RefineTest, MotionsStayClearOfObstaclesUnderDenseSampling) {
     q.goal_point = b;
     q.options.arm_radius = arm_radius;
     for (const Sphere& s : spheres) q.obstacles.push_back(std::make_shared<Sphere>(s));
-    PlanResult none = fx->planner->plan(q);
+    PlanResult none = planner().plan(q);
     if (none.status != PlanStatus::Ok || none.path.size() < 3) continue;
     for (RefineMode mode : {RefineMode::Cubes, RefineMode::Free}) {
-      RefinedPath p = refineAnswer(*fx->planner, q, none, mode, Deadline());
+      RefinedPath p = refineAnswer(planner(), q, none, mode, Deadline());
       SCOPED_TRACE(std::string(refineModeName(mode)) + " " + std::to_string(start) + " -> " + std::to_string(goal));
       checkRefined(q, none, p, mode);
       ++checked;
@@ -231,7 +215,7 @@ TEST_F(RefineTest, MotionsStayClearOfObstaclesUnderDenseSampling) {
 }
 
 TEST_F(RefineTest, AnswersAreIdenticalWithOneAndTwoThreads) {
-  Engine one(fx->rm, fx->pool1.get(), {}), two(fx->rm, fx->pool2.get(), {});
+  Engine one(fixture().rm, &fixture().pool1, {}), two(fixture().rm, &fixture().pool2, {});
   for (auto [start, goal] : randomPairs(rm(), 6, 21))
     for (const char* mode : {"none", "cubes", "free"}) {
       const Eigen::Vector3d g = rm().tip(goal);
@@ -242,12 +226,14 @@ TEST_F(RefineTest, AnswersAreIdenticalWithOneAndTwoThreads) {
       nlohmann::json a = one.plan(req), b = two.plan(req);
       for (auto* j : {&a, &b}) (*j)["stats"].erase("time_ms"), (*j)["stats"].erase("refine_ms");
       EXPECT_EQ(a.dump(), b.dump()) << mode;
-      if (a["status"] == "ok") EXPECT_EQ(a["refine"], mode);
+      if (a["status"] == "ok") {
+        EXPECT_EQ(a["refine"], mode);
+      }
     }
 }
 
 TEST_F(RefineTest, RefineOptionIsChecked) {
-  Engine engine(fx->rm, fx->pool2.get(), {});
+  Engine engine(fixture().rm, &fixture().pool2, {});
   const Eigen::Vector3d g = rm().tip(7);
   nlohmann::json req = {
       {"start", {{"id", 1}}}, {"goal", {{"point", {g[0], g[1], g[2]}}}}, {"options", {{"refine", "smooth"}}}};

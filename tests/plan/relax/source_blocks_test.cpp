@@ -8,20 +8,14 @@
 #include <cmath>
 #include <random>
 
+#include "random_layers.h"
 #include "roadmap/relax/layered_relaxation.h"
 #include "roadmap/relax/source_blocks.h"
 
 using namespace roadmap;
+using roadmap::testing::randomFeature;
 
 namespace {
-
-Feature randomFeature(std::mt19937_64& rng, Metric metric) {
-  std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.0, 2.5), len(-0.05, 0.05);
-  Feature f;
-  for (int k = 0; k < 6; ++k) f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
-  if (metric == Metric::Angles && rng() % 8 == 0) f.v[2] = (rng() % 2 ? M_PI : -M_PI + 1e-12);
-  return f;
-}
 
 void bruteForce(const LayerPoints& src, const std::vector<double>& cost, const Feature& t,
                 const std::vector<int32_t>& excluded, Metric metric, double& best, int32_t& pred) {

@@ -8,35 +8,14 @@
 #include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/motion/motion_check.h"
 #include "roadmap/search/planner.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 using namespace roadmap;
 
 namespace {
 
-struct Fixture {
-  std::shared_ptr<const Roadmap> rm;
-  std::unique_ptr<ThreadPool> pool;
-  std::unique_ptr<Planner> planner;
-};
-Fixture* fx = nullptr;
-
-class CloudFieldPlanTest : public ::testing::Test {
+class CloudFieldPlanTest : public roadmap::testing::SmallRoadmapTest<> {
  protected:
-  static void SetUpTestSuite() {
-    fx = new Fixture;
-    const std::string store = roadmap::testing::scratchDir("cloud_field_plan");
-    BuildOptions opt;
-    opt.store_dir = store;
-    opt.disc.samples_per_actuator = 10;
-    opt.disc.cube_size = 0.05;
-    buildRoadmap(opt);
-    fx->rm = Roadmap::openNewest(store);
-    fx->pool = std::make_unique<ThreadPool>(2);
-    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool.get());
-  }
-  const Roadmap& rm() { return *fx->rm; }
-
   // The field over the roadmap's tips grown by 5 cm, as the request parser builds it.
   DistanceFieldOptions fieldOptions(double voxel) {
     DistanceFieldOptions o;
@@ -94,15 +73,15 @@ TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
     uint32_t start = 0;
     do {
       start = static_cast<uint32_t>(rng() % rm().configurationCount());
-    } while (fx->planner->collides(start, q.obstacles, q.options.arm_radius));
+    } while (planner().collides(start, q.obstacles, q.options.arm_radius));
     q.start_id = start;
-    const PlanResult plain = fx->planner->plan(q);
+    const PlanResult plain = planner().plan(q);
     for (double voxel : {i % 2 ? 0.008 : 0.02}) {
       auto cloud = std::make_shared<PointCloud>(pts, radius, fieldOptions(voxel));
       ASSERT_NE(cloud->field(), nullptr);
       PlanQuery qf = q;
       qf.obstacles = {cloud};
-      const PlanResult fielded = fx->planner->plan(qf);
+      const PlanResult fielded = planner().plan(qf);
       SCOPED_TRACE("query " + std::to_string(i) + " voxel " + std::to_string(voxel));
       ASSERT_EQ(fielded.status, plain.status);
       EXPECT_EQ(fielded.reason, plain.reason);

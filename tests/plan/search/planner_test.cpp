@@ -6,66 +6,29 @@
 #include <cstdio>
 #include <functional>
 #include <map>
+#include <optional>
 #include <queue>
 #include <random>
 #include <set>
 
+#include "arm_references.h"
 #include "roadmap/collision/obstacle_shapes.h"
-#include "roadmap/ik/ik_baseline.h"
+#include "roadmap/motion/motion_check.h"
 #include "roadmap/search/planner.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 using namespace roadmap;
 
 namespace {
 
+using roadmap::testing::referenceAngleDeg;
+using roadmap::testing::referenceTangent;
 using roadmap::testing::referenceWeight;
+using roadmap::testing::sampledClearance;
 
-// --- independent references -------------------------------------------------------
-
-// Distance from an obstacle to the arm, by dense sampling of every arc and joint segment
-// (through the Obstacle interface: only its point distance is trusted).
-double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Obstacle& o, int n = 2000) {
-  double best = 1e300;
-  for (int i = 0; i < 3; ++i) {
-    for (int k = 0; k <= n; ++k)
-      best = std::min(best, o.distanceToPoint(
-                                applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
-    const Frame& e = pose.section_end[i];
-    if (robot.sigma > 0)
-      for (int k = 0; k <= n; ++k)
-        best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
-  }
-  return best;
-}
-
-struct Fixture {
-  std::string store;
-  std::shared_ptr<const Roadmap> rm;
-  std::unique_ptr<ThreadPool> pool1, pool2;
-  std::unique_ptr<Planner> planner, planner1;
-};
-Fixture* fx = nullptr;
-
-class PlannerTest : public ::testing::Test {
+class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
  protected:
-  static void SetUpTestSuite() {
-    fx = new Fixture;
-    fx->store = roadmap::testing::scratchDir("planner");
-    BuildOptions opt;
-    opt.store_dir = fx->store;
-    opt.disc.samples_per_actuator = 10;
-    opt.disc.cube_size = 0.05;
-    buildRoadmap(opt);
-    fx->rm = Roadmap::openNewest(fx->store);
-    fx->pool1 = std::make_unique<ThreadPool>(1);
-    fx->pool2 = std::make_unique<ThreadPool>(2);
-    fx->planner = std::make_unique<Planner>(fx->rm, fx->pool2.get());
-    fx->planner1 = std::make_unique<Planner>(fx->rm, fx->pool1.get());
-  }
-  const Roadmap& rm() { return *fx->rm; }
-  const Planner& planner() { return *fx->planner; }
-
+  std::optional<std::pair<PlanQuery, PlanResult>> hardQuery(std::mt19937_64& rng);
   bool freeConfig(uint32_t id, const ObstacleList& obs, double arm_radius) {
     ArmPose pose = forwardKinematics(rm().lengths(id), rm().robot());
     return !inCollision(pose, rm().robot(), obs, arm_radius);
@@ -117,10 +80,7 @@ class PlannerTest : public ::testing::Test {
     const int n = 4000;
     double best = 1e300;
     for (int k = 0; k <= n; ++k) {
-      ArmLengths l;
-      for (int s = 0; s < 3; ++s)
-        for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * k / n;
-      ArmPose pose = forwardKinematics(l, robot);
+      ArmPose pose = forwardKinematics(roadmap::testing::lengthsAlong(a, b, k, n), robot);
       for (const auto& o : q.obstacles)
         for (int s = 0; s < 3; ++s)
           best = std::min(best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.L) - q.options.arm_radius);
@@ -331,18 +291,6 @@ TEST_F(PlannerTest, MatchesBruteForceWithoutObstacles) {
     SCOPED_TRACE("query " + std::to_string(i));
     checkAnswer(q, r);
   }
-}
-
-// The tip tangent by the spec's own formula (docs/spec.md 1: the third column of R(1) = (c sin phi, s sin phi,
-// cos phi) in the last section's base frame), not through the planner's helpers.
-Eigen::Vector3d referenceTangent(const ArmLengths& l, const RobotDescription& robot) {
-  ArmPose pose = forwardKinematics(l, robot);
-  const ArcParams& a = pose.arcs[2];
-  Eigen::Vector3d local(std::cos(a.theta) * std::sin(a.phi), std::sin(a.theta) * std::sin(a.phi), std::cos(a.phi));
-  return pose.section_base[2].R * local;
-}
-double referenceAngleDeg(const Eigen::Vector3d& t, const Eigen::Vector3d& d) {
-  return std::acos(std::clamp(t.dot(d) / (t.norm() * d.norm()), -1.0, 1.0)) * 180.0 / M_PI;
 }
 
 TEST_F(PlannerTest, TipTangentIsTheBackboneDirectionAtTheTip) {
@@ -580,6 +528,22 @@ PlanQuery hemmedIn(const Planner& planner, const PlanResult& free, PlanQuery q, 
   return q;
 }
 
+namespace {
+
+// A random query whose free path has three waypoints or more, hemmed in by two big spheres, with its exact
+// answer; nullopt when either has no path.
+std::optional<std::pair<PlanQuery, PlanResult>> PlannerTest::hardQuery(std::mt19937_64& rng) {
+  PlanQuery base = randomQuery(rng, 0, false);
+  PlanResult free = planner().plan(base);
+  if (free.status != PlanStatus::Ok || free.path.size() < 3) return std::nullopt;
+  PlanQuery q = hemmedIn(planner(), free, base, rng, 2);
+  PlanResult exact = planner().plan(q);
+  if (exact.status != PlanStatus::Ok) return std::nullopt;
+  return std::make_pair(q, exact);
+}
+
+}  // namespace
+
 TEST_F(PlannerTest, HemmedInByBigObstaclesMatchesBruteForce) {
   // The worst cases of the lazy search on this roadmap: many refusals into the same targets, refused
   // targets given their cheapest clear source at once, incumbents certified backwards along the way.
@@ -596,7 +560,7 @@ TEST_F(PlannerTest, HemmedInByBigObstaclesMatchesBruteForce) {
     checkAnswer(q, r);
     EXPECT_FALSE(r.deadline_hit);
     // The same answer with one thread (the verdicts do not depend on the order of the relaxation's work).
-    PlanResult one = fx->planner1->plan(q);
+    PlanResult one = fixture().planner1.plan(q);
     EXPECT_EQ(one.status, r.status);
     EXPECT_EQ(one.cost, r.cost);
     EXPECT_EQ(one.path.roadmapIds(), r.path.roadmapIds());
@@ -618,12 +582,9 @@ TEST_F(PlannerTest, PastTheDeadlineTheAnswerIsACertifiedPathOrATimeout) {
   std::mt19937_64 rng(919);
   int cut = 0, answers = 0;
   for (int i = 0; i < 24; ++i) {
-    PlanQuery base = randomQuery(rng, 0, false);
-    PlanResult free = planner().plan(base);
-    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
-    PlanQuery q = hemmedIn(planner(), free, base, rng, 2);
-    PlanResult exact = planner().plan(q);
-    if (exact.status != PlanStatus::Ok) continue;
+    auto hard = hardQuery(rng);
+    if (!hard) continue;
+    const auto& [q, exact] = *hard;
     for (double fraction : {0.95, 0.9, 0.8, 0.7, 0.6, 0.5, 0.3, 0.1}) {
       PlanResult r = planner().plan(q, Deadline::afterMs(fraction * exact.stats.time_ms));
       SCOPED_TRACE("query " + std::to_string(i) + " fraction " + std::to_string(fraction));
@@ -661,12 +622,9 @@ TEST_F(PlannerTest, AWorkBudgetAnswersACertifiedIncumbentNoCheaperThanTheOptimum
   std::mt19937_64 rng(929);
   int cut = 0;
   for (int i = 0; i < 16; ++i) {
-    PlanQuery base = randomQuery(rng, 0, false);
-    PlanResult free = planner().plan(base);
-    if (free.status != PlanStatus::Ok || free.path.size() < 3) continue;
-    PlanQuery q = hemmedIn(planner(), free, base, rng, 2);
-    PlanResult exact = planner().plan(q);
-    if (exact.status != PlanStatus::Ok || exact.stats.edges_checked < 40) continue;
+    auto hard = hardQuery(rng);
+    if (!hard || hard->second.stats.edges_checked < 40) continue;
+    const auto& [q, exact] = *hard;
     SCOPED_TRACE("query " + std::to_string(i));
     PlanQuery roomy = q;
     roomy.options.incumbent_after_checks = exact.stats.edges_checked + 1;
@@ -707,7 +665,7 @@ TEST_F(PlannerTest, MaxStepMatchesBruteForce) {
 TEST_F(PlannerTest, PrunedRelaxationEqualsAllPairsBitwise) {
   std::mt19937_64 rng(404);
   uint64_t pruned = 0, plain = 0;
-  const Planner reference(fx->rm, fx->pool2.get(), relaxLayerAllPairs);
+  const Planner reference(fixture().rm, &fixture().pool2, relaxLayerAllPairs);
   for (int i = 0; i < 60; ++i) {
     PlanQuery q = randomQuery(rng, i % 3, i % 4 == 0);
     if (i % 5 == 0) q.options.max_step = 2;
@@ -731,7 +689,7 @@ TEST_F(PlannerTest, SameAnswerWithOneAndTwoThreads) {
   std::mt19937_64 rng(505);
   for (int i = 0; i < 40; ++i) {
     PlanQuery q = randomQuery(rng, i % 3, i % 3 == 0);
-    PlanResult a = fx->planner->plan(q), b = fx->planner1->plan(q);
+    PlanResult a = fixture().planner.plan(q), b = fixture().planner1.plan(q);
     ASSERT_EQ(a.status, b.status);
     EXPECT_EQ(a.cost, b.cost);
     EXPECT_EQ(a.path.roadmapIds(), b.path.roadmapIds());
@@ -761,259 +719,4 @@ TEST_F(PlannerTest, DeadlineStopsTheQuery) {
   q.goal_point = rm().tip(static_cast<uint32_t>(rm().configurationCount() - 7));
   q.options.timeout_ms = 1e-6;
   EXPECT_EQ(planner().plan(q).status, PlanStatus::Timeout);
-}
-
-TEST(Obstacles, ExactArcDistanceAgreesWithDenseSampling) {
-  std::mt19937_64 rng(9);
-  std::uniform_real_distribution<double> th(-M_PI, M_PI), ph(0.0, 1.03 * M_PI), x(-0.3, 0.3);
-  RobotDescription robot;
-  for (int i = 0; i < 3000; ++i) {
-    ArcParams arc{th(rng), i % 50 == 0 ? 0.0 : ph(rng)};
-    Frame base;
-    base.R = Eigen::AngleAxisd(th(rng), Eigen::Vector3d(x(rng), x(rng), x(rng) + 0.5).normalized()).toRotationMatrix();
-    base.p = {x(rng), x(rng), x(rng)};
-    Eigen::Vector3d q(x(rng), x(rng), x(rng));
-    if (i % 7 == 0)  // on or near the arc
-      q = applyFrame(base, sectionPoint(arc, robot.L, std::uniform_real_distribution<double>(0, 1)(rng))) +
-          Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.01;
-    double exact = pointToArcDistance(q, base, arc, robot.L);
-    double sampled = 1e300;
-    const int n = 20000;
-    for (int k = 0; k <= n; ++k)
-      sampled = std::min(sampled, (applyFrame(base, sectionPoint(arc, robot.L, double(k) / n)) - q).norm());
-    ASSERT_LE(exact, sampled + 1e-12) << i;
-    ASSERT_GE(exact, sampled - robot.L / n) << i;  // sampling misses at most half a step
-  }
-}
-
-TEST_F(PlannerTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
-  std::mt19937_64 rng(77);
-  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
-  const RobotDescription& robot = rm().robot();
-  const Discretization& disc = rm().record().disc;
-  int successes = 0;
-  for (int i = 0; i < 40; ++i) {
-    uint32_t a = id(rng);
-    ArmLengths start = rm().lengths(a);
-    ArmLengths near = start;
-    for (auto& s : near) {
-      s[0] *= 0.9;
-      s[1] *= 0.9;
-    }
-    Eigen::Vector3d goal = i % 2 ? forwardKinematics(near, robot).tip : rm().tip(id(rng));
-    const ObstacleList none;
-    IkResult r = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, IkOptions{});
-    ASSERT_FALSE(r.path.empty());
-    EXPECT_EQ(r.path.waypoints.front().lengths, start);
-    for (const Waypoint& w : r.path.waypoints) {
-      EXPECT_FALSE(w.id);  // iterates are not roadmap configurations
-      for (const auto& s : w.lengths) {
-        ASSERT_GE(robot.ellipse(s[0], s[1]), -1e-12);
-        for (double v : s) {
-          ASSERT_GE(v, disc.length_min - 1e-15);
-          ASSERT_LE(v, disc.length_max + 1e-15);
-        }
-      }
-    }
-    double err = (forwardKinematics(r.path.waypoints.back().lengths, robot).tip - goal).norm();
-    EXPECT_NEAR(err, r.final_error, 1e-12);
-    if (r.status == PlanStatus::Ok) {
-      ++successes;
-      EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
-      EXPECT_EQ(r.reason, PlanReason::None);
-    } else {
-      EXPECT_EQ(r.status, PlanStatus::Failed);
-      EXPECT_TRUE(r.reason == PlanReason::LocalMinimum || r.reason == PlanReason::IterationLimit)
-          << reasonName(r.reason);
-    }
-    if (i % 2) {
-      EXPECT_EQ(r.status, PlanStatus::Ok) << "a goal 10% away in length space is within reach";
-    }
-  }
-  EXPECT_GE(successes, 20);
-}
-
-// With a goal direction the baseline succeeds only within the tolerance and says direction_missed when the
-// tip reached the goal pointing elsewhere.
-TEST_F(PlannerTest, IkBaselineKeepsTheDirectionOrSaysItMissed) {
-  std::mt19937_64 rng(79);
-  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
-  const RobotDescription& robot = rm().robot();
-  const Discretization& disc = rm().record().disc;
-  int reached = 0, missed = 0;
-  for (int i = 0; i < 40; ++i) {
-    ArmLengths start = rm().lengths(id(rng)), near = start;
-    for (auto& s : near) {
-      s[0] *= 0.8;
-      s[1] *= 0.8;
-    }
-    const Eigen::Vector3d goal = forwardKinematics(near, robot).tip;
-    // Even queries: the direction the near configuration has; odd: its opposite (usually out of reach).
-    const Eigen::Vector3d t = referenceTangent(near, robot);
-    IkOptions opt;
-    opt.direction = makeTipDirection(i % 2 ? Eigen::Vector3d(-t) : t, 10.0);
-    const ObstacleList none;
-    IkResult r = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, opt);
-    const Eigen::Vector3d last = referenceTangent(r.path.waypoints.back().lengths, robot);
-    const double err = (forwardKinematics(r.path.waypoints.back().lengths, robot).tip - goal).norm();
-    if (r.status == PlanStatus::Ok) {
-      ++reached;
-      EXPECT_LE(referenceAngleDeg(last, opt.direction->unit), 10.0);
-      EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
-    } else {
-      EXPECT_EQ(r.status, PlanStatus::Failed);
-      const bool off = referenceAngleDeg(last, opt.direction->unit) > 10.0 + 1e-9;
-      if (err <= disc.cube_size * std::sqrt(3.0) && off) {
-        EXPECT_EQ(r.reason, PlanReason::DirectionMissed) << "the tip reached the goal pointing elsewhere";
-      }
-      if (r.reason == PlanReason::DirectionMissed) {
-        EXPECT_GT(referenceAngleDeg(last, opt.direction->unit), 10.0 - 1e-9);
-        EXPECT_LE(err, disc.cube_size * std::sqrt(3.0));
-        ++missed;
-      }
-    }
-  }
-  EXPECT_GE(reached, 10);
-  std::printf("IK with a direction: %d reached, %d direction_missed\n", reached, missed);
-}
-
-TEST_F(PlannerTest, IkBaselineReportsCollisionsHonestly) {
-  std::mt19937_64 rng(78);
-  int successes = 0, collisions = 0;
-  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
-  const RobotDescription& robot = rm().robot();
-  for (int i = 0; i < 60; ++i) {
-    uint32_t a = id(rng);
-    // Every kind through the same interface: sphere, box, capsule, points.
-    Eigen::Vector3d c = rm().tip(id(rng));
-    std::vector<Eigen::Vector3d> cloud;
-    for (int k = 0; k < 300; ++k) cloud.push_back(c + 0.08 * Eigen::Vector3d::Unit(k % 3) * std::cos(k));
-    std::shared_ptr<const Obstacle> kinds[] = {std::make_shared<Sphere>(c, 0.08),
-                                               std::make_shared<Box>(c, Eigen::Vector3d(0.06, 0.04, 0.08)),
-                                               std::make_shared<Capsule>(c, c + Eigen::Vector3d(0.05, 0.05, 0), 0.05),
-                                               std::make_shared<PointCloud>(cloud, 0.01)};
-    ObstacleList obs = {kinds[i % 4]};
-    IkResult r = runIkBaseline(ValidityChecker(robot, rm().record().disc, obs, 0.0), rm().record().disc,
-                               rm().lengths(a), rm().tip(id(rng)), Metric::Angles, IkOptions{});
-    // Every waypoint and every motion between consecutive ones, by sampling.
-    bool clear = true;
-    for (size_t k = 0; k < r.path.size(); ++k) {
-      const ArmLengths& b = r.path.waypoints[k].lengths;
-      const ArmLengths& a = r.path.waypoints[k > 0 ? k - 1 : 0].lengths;
-      for (int t = 0; t <= (k > 0 ? 20 : 0); ++t) {
-        ArmLengths l;
-        for (int s = 0; s < 3; ++s)
-          for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * t / 20;
-        clear = clear && sampledClearance(forwardKinematics(l, robot), robot, *obs[0], 500) > 0.0;
-      }
-    }
-    if (r.status == PlanStatus::Ok) {
-      ++successes;
-      EXPECT_TRUE(clear) << "a success never passes through an obstacle";
-      EXPECT_GT(r.min_clearance, 0.0);
-    } else if (!clear) {
-      ++collisions;
-      EXPECT_EQ(r.reason, PlanReason::Collision) << "a motion through an obstacle is reported as a collision";
-    }
-  }
-  // Both verdicts occur among these cases, so both checks above have run.
-  EXPECT_GE(successes, 3);
-  EXPECT_GE(collisions, 1);
-}
-
-TEST_F(PlannerTest, IkVerdictCoversTheMotionBetweenIterates) {
-  // Wide steps, and a small sphere on the tip midway through the widest one: every iterate is free, the
-  // motion is not. Without penalty the obstacle does not change the iterates.
-  const RobotDescription& robot = rm().robot();
-  Discretization disc = rm().record().disc;
-  ArmLengths start{{{0.03, 0.0}, {0.02, -0.01}, {0, 0}}}, other{{{-0.03, 0.0}, {0, 0.02}, {0.01, 0}}};
-  Eigen::Vector3d goal = forwardKinematics(other, robot).tip;
-  IkOptions opt;
-  opt.max_step = 0.03;
-  opt.penalty_weight = 0;
-  const ObstacleList none;
-  IkResult clear = runIkBaseline(ValidityChecker(robot, disc, none, 0.0), disc, start, goal, Metric::Angles, opt);
-  ASSERT_EQ(clear.status, PlanStatus::Ok) << reasonName(clear.reason);
-  const std::vector<Waypoint>& it = clear.path.waypoints;
-  double widest = 0;
-  Eigen::Vector3d centre;
-  for (size_t k = 1; k < it.size(); ++k) {
-    ArmLengths m;
-    for (int s = 0; s < 3; ++s)
-      for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (it[k - 1].lengths[s][c] + it[k].lengths[s][c]);
-    Eigen::Vector3d tip = forwardKinematics(m, robot).tip;
-    double gap = std::min((tip - forwardKinematics(it[k - 1].lengths, robot).tip).norm(),
-                          (tip - forwardKinematics(it[k].lengths, robot).tip).norm());
-    if (gap > widest) {
-      widest = gap;
-      centre = tip;
-    }
-  }
-  ObstacleList obs = {std::make_shared<Sphere>(centre, 0.002)};
-  IkResult blocked = runIkBaseline(ValidityChecker(robot, disc, obs, 0.0), disc, start, goal, Metric::Angles, opt);
-  ASSERT_EQ(blocked.path.size(), clear.path.size());
-  for (const Waypoint& w : blocked.path.waypoints)
-    ASSERT_FALSE(inCollision(forwardKinematics(w.lengths, robot), robot, obs, 0.0));
-  EXPECT_EQ(blocked.status, PlanStatus::Failed);
-  EXPECT_EQ(blocked.reason, PlanReason::Collision);
-  EXPECT_LE(blocked.min_clearance, 0.0);
-}
-
-TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
-  RobotDescription robot;
-  robot.sigma = 0.03;  // straight joint segments between sections
-  robot.gamma = 0.4;
-  SampleSet samples(robot, Discretization{});
-  std::mt19937_64 rng(21);
-  std::uniform_int_distribution<int> s(0, samples.size() - 1);
-  std::uniform_real_distribution<double> x(-0.4, 0.4), r(0.005, 0.1);
-  int hits = 0, misses = 0;
-  for (int i = 0; i < 3000; ++i) {
-    SectionOrdinals o{{s(rng), s(rng), s(rng)}};
-    ArmPose pose = forwardKinematics(samples.lengths(o), robot);
-    Eigen::Vector3d c(x(rng), x(rng), x(rng) + 0.1);
-    if (i % 3 == 0) {  // next to a joint segment (each joint in turn), where only the segment can touch
-      const Frame& e = pose.section_end[(i / 3) % 3];
-      c = e.p + 0.5 * robot.sigma * e.R.col(2) + Eigen::Vector3d(x(rng), x(rng), x(rng)) * 0.05;
-    }
-    Sphere sphere(c, r(rng));
-    double clearance = 1e300;
-    const int n = 2000;
-    for (int k = 0; k < 3; ++k) {
-      for (int j = 0; j <= n; ++j)
-        clearance = std::min(clearance, sphere.distanceToPoint(applyFrame(
-                                            pose.section_base[k], sectionPoint(pose.arcs[k], robot.L, double(j) / n))));
-      const Frame& e = pose.section_end[k];
-      for (int j = 0; j <= n; ++j)
-        clearance = std::min(clearance, sphere.distanceToPoint(e.p + robot.sigma * double(j) / n * e.R.col(2)));
-    }
-    ObstacleList obs = {std::make_shared<Sphere>(sphere)};
-    bool exact = inCollision(pose, robot, obs, 0.0);
-    if (clearance < -1e-9) {
-      EXPECT_TRUE(exact) << i;
-      ++hits;
-    } else if (clearance > robot.L / n) {
-      EXPECT_FALSE(exact) << i;
-      ++misses;
-    }
-  }
-  EXPECT_GT(hits, 200);
-  EXPECT_GT(misses, 200);
-}
-
-TEST(Obstacles, SectionFramesChainThroughTheJoints) {
-  // With sigma and gamma the next section starts sigma along the previous tip's z axis,
-  // turned by gamma about it.
-  RobotDescription robot;
-  robot.sigma = 0.02;
-  robot.gamma = 0.7;
-  ArmLengths l = {{{0.01, -0.02}, {0.02, 0.005}, {-0.01, 0.0}}};
-  ArmPose pose = forwardKinematics(l, robot);
-  for (int i = 0; i + 1 < 3; ++i) {
-    const Frame& end = pose.section_end[i];
-    const Frame& next = pose.section_base[i + 1];
-    EXPECT_LT((next.p - (end.p + robot.sigma * end.R.col(2))).norm(), 1e-15);
-    Eigen::Matrix3d rz = Eigen::AngleAxisd(robot.gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    EXPECT_LT((next.R - end.R * rz).norm(), 1e-14);
-  }
 }
