@@ -730,11 +730,7 @@ void printSummary(const json& report) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return runTool("roadmap-bench", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-bench", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv,
                    {"data",
                     "cases",

@@ -12,6 +12,7 @@
 #include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/util/command_line.h"
 #include "shapes.h"
+#include "summary.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -26,11 +27,7 @@ const char* kUsage =
     "the obstacle set of --seed).\n";
 
 // This thread's CPU time, milliseconds: steadier than wall time on a shared machine.
-double cpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
-}
+double cpuMs() { return 1e3 * bench::threadCpuSeconds(); }
 
 struct Scene {
   std::string name;
@@ -107,11 +104,7 @@ void measureUpload(const Roadmap& rm, const CameraScene& scene, size_t points) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return runTool("roadmap-clearance-bench", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-clearance-bench", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv, {"data", "configs", "seed", "field-voxel"}, {});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const size_t configs = static_cast<size_t>(cl.integer("configs", 200000, 1, 100000000));

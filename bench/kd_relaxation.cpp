@@ -357,9 +357,7 @@ void relaxWithSteps(const SourceTree& T, const LayerPoints& targets, const std::
 bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
                 const RelaxationControl& control, RelaxationOutput& out) {
   const size_t nt = targets.features.size();
-  out.cost.assign(nt, kInf);
-  out.pred.assign(nt, -1);
-  out.evaluations = 0;
+  out.reset(nt);
   const SourceTree T = sourceTree(sources, source_cost, control.max_step.has_value());
   if (T.f.empty() || nt == 0) return true;
   const std::vector<uint32_t> order = targetOrder(targets);

@@ -7,13 +7,11 @@
 
 #include <cstdio>
 
+#include "summary.h"
+
 namespace {
 
-double cpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+double cpuSeconds() { return roadmap::bench::threadCpuSeconds(); }
 
 constexpr int kChains = 12;
 constexpr long kIterations = 20'000'000;

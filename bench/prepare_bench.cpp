@@ -22,6 +22,7 @@
 #include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/util/command_line.h"
 #include "roadmap/util/thread_pool.h"
+#include "summary.h"
 
 using namespace roadmap;
 using namespace roadmap::bench;
@@ -35,16 +36,8 @@ const char* kUsage =
     "  --downsample LIST comma-separated voxel_size values in metres, 0 for none (default 0,0.005)\n"
     "The cloud: every hit of the camera scene of --seed (about 210,000 points).\n";
 
-double processCpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
-}
-double threadCpuMs() {
-  timespec t{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return 1e3 * t.tv_sec + 1e-6 * t.tv_nsec;
-}
+double processCpuMs() { return 1e3 * bench::processCpuSeconds(); }
+double threadCpuMs() { return 1e3 * bench::threadCpuSeconds(); }
 long minorFaults() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
@@ -125,11 +118,7 @@ uint64_t digestOf(const DistanceField& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return runTool("roadmap-prepare-bench", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-prepare-bench", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv, {"data", "reps", "threads", "downsample", "seed"}, {});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const int reps = static_cast<int>(cl.integer("reps", 30, 1, 100000));

@@ -11,16 +11,13 @@
 #include <map>
 #include "cases.h"
 #include "kd_relaxation.h"
+#include "summary.h"
 
 using namespace roadmap;
 
 namespace {
 
-double cpuSeconds() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
+double cpuSeconds() { return bench::threadCpuSeconds(); }
 
 using RelaxFn = bool (*)(const LayerPoints&, const std::vector<double>&, const LayerPoints&, const RelaxationControl&,
                          RelaxationOutput&);

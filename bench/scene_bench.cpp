@@ -20,12 +20,6 @@ using nlohmann::json;
 
 constexpr const char* kSceneName = "bench-scene";
 
-double processCpuSeconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);  // the planner's pool threads count too
-  return t.tv_sec + 1e-9 * t.tv_nsec;
-}
-
 std::vector<BenchCase> drawSceneCases(const Planner& planner, const ObstacleList& obstacles, size_t count,
                                       uint64_t seed) {
   const Roadmap& rm = planner.roadmap();
@@ -57,7 +51,7 @@ json planOnScene(const Engine& engine, const BenchCase& c, const std::string& mo
                         {"scene", kSceneName},
                         {"options", options}};
   const auto t0 = std::chrono::steady_clock::now();
-  const double cpu0 = processCpuSeconds();
+  const double cpu0 = processCpuSeconds();  // the planner's pool threads count too
   json answer;
   try {
     answer = engine.plan(request);

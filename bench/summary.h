@@ -1,10 +1,25 @@
-// Order statistics of a bench's timings (nearest rank).
+// The benches' timings: CPU clocks and order statistics (nearest rank).
 #pragma once
+
+#include <time.h>
 
 #include <algorithm>
 #include <vector>
 
 namespace roadmap::bench {
+
+// CPU seconds of this thread (steadier than wall time on a shared machine), or of the whole process (pool
+// threads included).
+inline double threadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+inline double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return t.tv_sec + 1e-9 * t.tv_nsec;
+}
 
 struct Summary {
   double mean = 0, median = 0, p95 = 0, p99 = 0, max = 0;

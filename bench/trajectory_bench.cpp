@@ -81,11 +81,7 @@ json runSet(const Planner& planner, bool obstacles, size_t count, uint64_t seed,
 }  // namespace
 
 int main(int argc, char** argv) {
-  return runTool("roadmap-trajectory-bench", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-trajectory-bench", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv,
                    {"data", "cases", "seed", "velocity", "acceleration", "dt", "tolerance", "arm-radius", "json"}, {});
     if (!cl.has("data")) throw UsageError("--data DIR is required");

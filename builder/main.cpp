@@ -226,11 +226,7 @@ void printSummary(const BuildResult& res, bool as_json) {
 
 int main(int argc, char** argv) {
   using namespace roadmap;
-  return runTool("roadmap-build", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-build", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv,
                    {"out", "robot", "name", "samples", "range", "cube", "threads", "shard-ids", "keep", "batch", "jobs",
                     "memory-budget", "summary", "set-default"},

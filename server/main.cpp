@@ -161,11 +161,7 @@ void handleSignals(QueryServer& server, sigset_t signals) {
 int main(int argc, char** argv) {
   using namespace roadmap;
   using namespace roadmap::server;
-  return runTool("roadmap-server", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-server", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv,
                    {"data",
                     "host",

@@ -51,11 +51,7 @@ const char* kUsage =
 
 int main(int argc, char** argv) {
   using namespace roadmap;
-  return runTool("roadmap-query", kUsage, [&]() -> int {
-    if (CommandLine::wantsHelp(argc, argv)) {
-      std::cout << kUsage;
-      return 0;
-    }
+  return runTool("roadmap-query", kUsage, argc, argv, [&]() -> int {
     CommandLine cl(argc, argv,
                    {"data", "robot", "endpoint", "threads", "max-batch", "max-batch-ms", "max-batch-points"},
                    {"no-verify"});

@@ -519,7 +519,7 @@ AdmissionSlot QueryServer::admit(httplib::Response& res, const Deadline& bound) 
           "waited " + std::to_string(config_.queue_timeout_ms) + " ms in the queue without a free slot; retry later");
       break;
     case Admission::Outcome::gave_up:
-      replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
+      replyError(res, ErrorCode::DeadlineExceeded, clientClosedMessage("the query was not run"));
       break;
   }
   return AdmissionSlot();
@@ -544,7 +544,7 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   AdmissionSlot slot = admit(res, bound);
   if (res.status == 503 || res.status == 504) return;
   if (bound.cancelled())
-    return replyError(res, ErrorCode::DeadlineExceeded, "the client closed its connection; the query was not run");
+    return replyError(res, ErrorCode::DeadlineExceeded, clientClosedMessage("the query was not run"));
   try {
     // The query's deadline counts from its arrival: waiting for a slot and reading the body spend from it.
     bounds.outer = bound;

@@ -176,13 +176,19 @@ export class Scene3D {
     for (const p of paths) if (p.points.length >= 2) g.add(tube(p.points, p.radius || 0.0022, p.color, true));
   }
 
-  setGoal(point, cubeSize) {
-    const g = this.groups.goal;
+  // The group's content replaced by a sphere of this radius and colour at point; false (the group empty) without one.
+  setMarker(g, point, radius, segments, color) {
     this.clear(g);
-    if (!point) return;
-    const m = new THREE.Mesh(new THREE.SphereGeometry(0.009, 20, 14), new THREE.MeshBasicMaterial({ color: COLORS.goal }));
+    if (!point) return false;
+    const m = new THREE.Mesh(new THREE.SphereGeometry(radius, ...segments), new THREE.MeshBasicMaterial({ color }));
     m.position.set(...point);
     g.add(m);
+    return true;
+  }
+
+  setGoal(point, cubeSize) {
+    const g = this.groups.goal;
+    if (!this.setMarker(g, point, 0.009, [20, 14], COLORS.goal)) return;
     if (cubeSize) {
       const c = point.map((x) => (Math.floor(x / cubeSize) + 0.5) * cubeSize);
       const box = new THREE.LineSegments(new THREE.EdgesGeometry(new THREE.BoxGeometry(cubeSize, cubeSize, cubeSize)),
@@ -217,12 +223,7 @@ export class Scene3D {
   }
 
   setStartTip(point) {
-    const g = this.groups.start;
-    this.clear(g);
-    if (!point) return;
-    const m = new THREE.Mesh(new THREE.SphereGeometry(0.007, 16, 12), new THREE.MeshBasicMaterial({ color: COLORS.start }));
-    m.position.set(...point);
-    g.add(m);
+    this.setMarker(this.groups.start, point, 0.007, [16, 12], COLORS.start);
   }
 
   // While picking, a translucent plane at height z takes clicks as goal points.

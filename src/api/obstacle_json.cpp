@@ -26,7 +26,7 @@ struct ObstacleBudget {
 void checkDeadline(const ObstacleBudget& budget) {
   if (budget.field.deadline.expired())
     invalid(ErrorCode::DeadlineExceeded, budget.field.deadline.cancelled()
-                                             ? "the client closed its connection; the request was not read"
+                                             ? clientClosedMessage("the request was not read")
                                              : "the request's deadline passed while its obstacles were read");
 }
 

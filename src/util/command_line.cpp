@@ -22,6 +22,14 @@ int runTool(const char* tool, const char* usage, const std::function<int()>& bod
   }
 }
 
+int runTool(const char* tool, const char* usage, int argc, char** argv, const std::function<int()>& body) {
+  if (CommandLine::wantsHelp(argc, argv)) {
+    std::fputs(usage, stdout);
+    return 0;
+  }
+  return runTool(tool, usage, body);
+}
+
 // CLI11 reads the words (--name value, --name=value, booleans); the typed accessors below
 // check the values, so every message names the flag and its range the same way.
 CommandLine::CommandLine(int argc, char** argv, const std::vector<std::string>& flags,

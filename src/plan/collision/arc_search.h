@@ -132,4 +132,14 @@ bool arcCloserThan(const Shape& shape, const ArcView& arc, double threshold, dou
   return false;
 }
 
+// A convex shape's coversBox: its signed distance is convex, so the maximum over the cube is at a corner.
+template <class Shape>
+bool cornersCloserThan(const Shape& shape, const Eigen::Vector3d& center, double half_edge, double margin) {
+  for (int k = 0; k < 8; ++k) {
+    Eigen::Vector3d corner = center + half_edge * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
+    if (!(shape.distanceToPoint(corner) < margin)) return false;
+  }
+  return true;
+}
+
 }  // namespace roadmap::detail

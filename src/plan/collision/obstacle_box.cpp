@@ -102,13 +102,8 @@ bool Box::arcCloserThan(const Frame& base, const ArcParams& arc, double L, doubl
   return detail::arcCloserThan(*this, detail::ArcView(base, arc, L), threshold, kArcDistanceTolerance);
 }
 
-// The signed distance is convex, so its maximum over the cube is at one of the eight corners.
 bool Box::coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const {
-  for (int k = 0; k < 8; ++k) {
-    Eigen::Vector3d corner = center + half_edge * Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1);
-    if (!(distanceToPoint(corner) < margin)) return false;
-  }
-  return true;
+  return detail::cornersCloserThan(*this, center, half_edge, margin);
 }
 
 }  // namespace roadmap

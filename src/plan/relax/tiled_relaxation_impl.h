@@ -169,9 +169,7 @@ template <class M>
 bool relaxLayerTiledFor(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
                         const RelaxationControl& control, RelaxationOutput& out) {
   const size_t nt = targets.features.size();
-  out.cost.assign(nt, kInf);
-  out.pred.assign(nt, -1);
-  out.evaluations = 0;
+  out.reset(nt);
   const bool use_steps = control.max_step.has_value();
   Sources S = gatherSources(sources, source_cost, use_steps);
   if (S.n == 0 || nt == 0) return true;
@@ -238,9 +236,7 @@ template <class M>
 bool relaxLayerAllPairsFor(const LayerPoints& sources, const std::vector<double>& source_cost,
                            const LayerPoints& targets, const RelaxationControl& control, RelaxationOutput& out) {
   const size_t nt = targets.features.size();
-  out.cost.assign(nt, kInf);
-  out.pred.assign(nt, -1);
-  out.evaluations = 0;
+  out.reset(nt);
   const bool use_steps = control.max_step.has_value();
   const PlainSources S(sources, source_cost, use_steps);
   const uint32_t ns = static_cast<uint32_t>(S.cost.size());

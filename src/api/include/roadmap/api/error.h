@@ -53,6 +53,12 @@ enum class ErrorCode {
 // The code's name on the wire, e.g. "invalid_field".
 const char* errorCodeName(ErrorCode code);
 
+// The message of a request whose client closed its connection (DeadlineExceeded), with what became of it:
+// "the client closed its connection; " + outcome.
+inline std::string clientClosedMessage(const char* outcome) {
+  return std::string("the client closed its connection; ") + outcome;
+}
+
 // A request that cannot be answered; the message names the field or the reason.
 struct RequestError : std::runtime_error {
   // A NUL in the message (a key or value of the request that holds \u0000) is written as \u0000: what()

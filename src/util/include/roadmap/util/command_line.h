@@ -19,6 +19,8 @@ struct UsageError : std::runtime_error {
 // Runs a tool's main body: its return value is the exit status; a UsageError prints
 // "<tool>: <message>" and the usage and gives 2, any other exception "<tool>: <message>" and 1.
 int runTool(const char* tool, const char* usage, const std::function<int()>& body);
+// The same for a main with its arguments: --help (or -h) prints the usage and gives 0 without running body.
+int runTool(const char* tool, const char* usage, int argc, char** argv, const std::function<int()>& body);
 
 class CommandLine {
  public:

@@ -30,6 +30,13 @@ struct RelaxationOutput {
   std::vector<int32_t> pred;           // index into the source layer, -1 where cost is +inf
   uint64_t evaluations = 0;            // weight evaluations performed
   std::vector<uint32_t> target_order;  // the targets' tile order (relaxLayerTiled), to reuse as sources
+
+  // Every one of `targets` unreached, no evaluation yet (target_order untouched).
+  void reset(size_t targets) {
+    cost.assign(targets, std::numeric_limits<double>::infinity());
+    pred.assign(targets, -1);
+    evaluations = 0;
+  }
 };
 
 struct RelaxationControl {
