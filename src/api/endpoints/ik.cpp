@@ -33,9 +33,8 @@ PlanRequest parse(const Context& c, const json& request, const Deadline& deadlin
 
 json render(const IkAnswer& a, const PlanRequest& k, const Roadmap& rm, bool cancelled) {
   if (a.result.status == PlanStatus::Timeout)
-    throw RequestError(ErrorCode::DeadlineExceeded, cancelled
-                                                        ? "the client closed its connection; the query was stopped"
-                                                        : "the IK baseline exceeded its deadline");
+    throw RequestError(ErrorCode::DeadlineExceeded, cancelled ? clientClosedMessage("the query was stopped")
+                                                              : "the IK baseline exceeded its deadline");
   if (a.trajectory.refusal) throwRefusal(*a.trajectory.refusal);
   const IkResult& r = a.result;
   const QueryRequest& q = k.request;

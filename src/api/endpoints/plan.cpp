@@ -41,7 +41,7 @@ json renderPlan(const PlanAnswer& a, const PlanRequest& p, const Roadmap& rm, bo
   const PlanResult& r = a.result;
   if (r.status == PlanStatus::Timeout)
     throw RequestError(ErrorCode::DeadlineExceeded,
-                       cancelled ? "the client closed its connection; the query was stopped" : r.detail);
+                       cancelled ? clientClosedMessage("the query was stopped") : r.detail);
   if (a.trajectory.refusal) throwRefusal(*a.trajectory.refusal);
   const QueryRequest& q = p.request;
   const RefinedPath* refined = a.refined ? &*a.refined : nullptr;

@@ -5,33 +5,14 @@
 #include <random>
 
 #include "roadmap/pipeline/plan_answer.h"
-#include "test_support.h"
+#include "small_roadmap.h"
 
 using namespace roadmap;
 
 namespace {
 
-struct Fixture {
-  std::shared_ptr<const Roadmap> rm;
-  std::unique_ptr<Planner> planner;
-};
-Fixture* fx = nullptr;
-
-class PlanAnswerTest : public ::testing::Test {
+class PlanAnswerTest : public roadmap::testing::SmallRoadmapTest<> {
  protected:
-  static void SetUpTestSuite() {
-    fx = new Fixture;
-    const std::string store = roadmap::testing::scratchDir("plan_answer");
-    BuildOptions opt;
-    opt.store_dir = store;
-    opt.disc.samples_per_actuator = 10;
-    opt.disc.cube_size = 0.05;
-    buildRoadmap(opt);
-    fx->rm = Roadmap::openNewest(store);
-    fx->planner = std::make_unique<Planner>(fx->rm, nullptr);
-  }
-  const Roadmap& rm() { return *fx->rm; }
-
   PlanQuery randomQuery(std::mt19937_64& rng, bool sphere) {
     std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
     PlanQuery q;
@@ -65,15 +46,15 @@ TEST_F(PlanAnswerTest, SamePathAsTheStagesCalledOneByOne) {
     const PlanQuery q = randomQuery(rng, i % 2 == 1);
     AnswerOptions cubes;
     cubes.refine = RefineMode::Cubes;
-    const PlanAnswer a = answerPlan(*fx->planner, q, cubes, PlanBounds());
-    const PlanResult exact = fx->planner->plan(q, Deadline());
+    const PlanAnswer a = answerPlan(planner(), q, cubes, PlanBounds());
+    const PlanResult exact = planner().plan(q, Deadline());
     ASSERT_EQ(a.result.status, exact.status);
-    const PortfolioAnswer f = planPortfolio(*fx->planner, q, Deadline());
-    const PlanAnswer d = answerPlan(*fx->planner, q, AnswerOptions(), PlanBounds());
+    const PortfolioAnswer f = planPortfolio(planner(), q, Deadline());
+    const PlanAnswer d = answerPlan(planner(), q, AnswerOptions(), PlanBounds());
     ASSERT_EQ(d.result.status, f.result.status);
     if (exact.status != PlanStatus::Ok) continue;
     ++ok;
-    const RefinedPath r = refineAnswer(*fx->planner, q, exact, RefineMode::Cubes, Deadline());
+    const RefinedPath r = refineAnswer(planner(), q, exact, RefineMode::Cubes, Deadline());
     EXPECT_EQ(lengthsOf(a.answered), r.waypoints);
     EXPECT_EQ(a.refined->cost, r.cost);
     EXPECT_TRUE(a.optimal);
@@ -93,13 +74,13 @@ TEST_F(PlanAnswerTest, TrajectoryOverTheAnswersLimitIsRefusedFromItsLowerBound) 
   AnswerOptions o;
   o.trajectory = slow(0.01);
   o.max_trajectory_points = 100000;
-  const PlanAnswer full = answerPlan(*fx->planner, q, o, PlanBounds());
+  const PlanAnswer full = answerPlan(planner(), q, o, PlanBounds());
   ASSERT_EQ(full.result.status, PlanStatus::Ok);
   ASSERT_TRUE(full.trajectory.trajectory);
   const size_t samples = full.trajectory.trajectory->samples.size();
   ASSERT_GT(samples, 2u);
   o.max_trajectory_points = 2;
-  const PlanAnswer refused = answerPlan(*fx->planner, q, o, PlanBounds());
+  const PlanAnswer refused = answerPlan(planner(), q, o, PlanBounds());
   ASSERT_TRUE(refused.trajectory.refusal);
   EXPECT_FALSE(refused.trajectory.trajectory);
   EXPECT_EQ(refused.trajectory.refusal->kind, TrajectoryRefusal::Kind::TooManyPoints);
@@ -116,7 +97,7 @@ TEST_F(PlanAnswerTest, BatchBudgetGivesItsPointsOnlyToTrajectoriesAnswered) {
   o.trajectory = slow(0.01);
   o.max_trajectory_points = 100000;
   TrajectoryPointBudget small(3);
-  const PlanAnswer refused = answerPlan(*fx->planner, q, o, PlanBounds{Deadline(), &small});
+  const PlanAnswer refused = answerPlan(planner(), q, o, PlanBounds{Deadline(), &small});
   ASSERT_EQ(refused.result.status, PlanStatus::Ok);
   ASSERT_TRUE(refused.trajectory.refusal);
   EXPECT_EQ(refused.trajectory.refusal->kind, TrajectoryRefusal::Kind::OverBudget);
@@ -124,7 +105,7 @@ TEST_F(PlanAnswerTest, BatchBudgetGivesItsPointsOnlyToTrajectoriesAnswered) {
   EXPECT_EQ(refused.trajectory.refusal->budget_limit, 3u);
   EXPECT_EQ(small.left(), 3u);
   TrajectoryPointBudget large(100000);
-  const PlanAnswer answered = answerPlan(*fx->planner, q, o, PlanBounds{Deadline(), &large});
+  const PlanAnswer answered = answerPlan(planner(), q, o, PlanBounds{Deadline(), &large});
   ASSERT_TRUE(answered.trajectory.trajectory);
   EXPECT_EQ(large.left(), 100000u - answered.trajectory.trajectory->samples.size());
 }
@@ -135,7 +116,7 @@ TEST_F(PlanAnswerTest, IkAnswerIsTheBaselineRunWithItsTrajectory) {
   AnswerOptions o;
   o.ik_max_iterations = 200;
   o.trajectory = slow(0.05);
-  const IkAnswer a = answerIk(*fx->planner, q, o, PlanBounds());
+  const IkAnswer a = answerIk(planner(), q, o, PlanBounds());
   const ObstacleList none;
   IkOptions io;
   io.max_iterations = 200;
