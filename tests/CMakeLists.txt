@@ -176,4 +176,4 @@ endif()
 add_test(NAME style.docs_names COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/style/docs_names_check.py)
 add_test(NAME style.docs_names_catches_misses COMMAND ${DEBIAN_PYTHON3} -m unittest -v docs_names_check_test
          WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/style)
-set_tests_properties(style.docs_names style.docs_names_catches_misses PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+set_tests_properties(style.docs_names style.docs_names_catches_misses PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1" LABELS style)
