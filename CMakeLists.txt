@@ -4,6 +4,7 @@ project(continuum_roadmap VERSION 1.0.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)  # for scripts/tidy.sh
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -42,10 +43,18 @@ set_target_properties(httplib::httplib PROPERTIES
   # must match the definitions the library was compiled with (see cpp-httplib.pc)
   INTERFACE_COMPILE_DEFINITIONS "CPPHTTPLIB_OPENSSL_SUPPORT;CPPHTTPLIB_ZLIB_SUPPORT;CPPHTTPLIB_BROTLI_SUPPORT")
 
+# Warnings are errors in the product's own code (src, builder, server, bench), not in tests/; a newer compiler
+# with new warnings can build with -DROADMAP_WERROR=OFF.
+option(ROADMAP_WERROR "Treat warnings as errors in the product's own targets" ON)
+get_directory_property(roadmap_compile_options COMPILE_OPTIONS)
+if(ROADMAP_WERROR)
+  add_compile_options(-Werror)
+endif()
 add_subdirectory(src)
 add_subdirectory(builder)
 add_subdirectory(server)
 add_subdirectory(bench)
+set_directory_properties(PROPERTIES COMPILE_OPTIONS "${roadmap_compile_options}")
 
 if(ROADMAP_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -99,7 +99,7 @@ int main(int argc, char** argv) {
         ids = {*q.start_id};
       else {
         IdSpan span = rm->configsIn(res.cube_path[i]);
-        ids.assign(span.begin(), span.end());
+        ids = std::vector<uint32_t>(span.begin(), span.end());
       }
       LayerPoints p;
       for (uint32_t id : ids) {

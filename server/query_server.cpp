@@ -102,7 +102,7 @@ QueryServer::QueryServer(ServerConfig config)
 }
 
 std::string QueryServer::reloadAccess() {
-  const std::string outcome = access_.reload();
+  std::string outcome = access_.reload();
   if (access_.enabled()) scenes_->divideAmong(access_.table()->writers);
   return outcome;
 }
@@ -159,7 +159,7 @@ void QueryServer::serveStatic(const httplib::Request& req, httplib::Response& re
   res.status = 200;
   res.set_header("Cache-Control", "no-cache");
   res.set_header("X-Content-Type-Options", "nosniff");
-  res.set_content(std::move(file->body), file->content_type);
+  res.set_content(file->body, file->content_type);
 }
 
 void QueryServer::installRoutes() {
@@ -535,7 +535,8 @@ void QueryServer::answer(const RouteMatch& match, const httplib::Request& req, h
   const Route& route = *match.route;
   std::shared_ptr<const Engine> eng = engineFor(match, res);  // this request keeps its roadmap until done
   if (!eng) return;
-  RequestBounds bounds{t_started};
+  RequestBounds bounds;
+  bounds.arrived = t_started;
   bounds.client = clientOf(req);
   if (route.method == Method::Get) return reply(res, 200, ((*eng).*route.call)(nullptr, bounds));
   // A client that goes away stops its query, queued or computing (docs/spec.md 11.1).
@@ -564,7 +565,9 @@ void QueryServer::batch(const RouteMatch& match, const httplib::Request& req, ht
   if (!eng) return;
   try {
     const ConnectionWatch::Handle client = watchClient(req);
-    RequestBounds bounds{t_started, Deadline().cancelledBy(client.flag())};
+    RequestBounds bounds;
+    bounds.arrived = t_started;
+    bounds.outer = Deadline().cancelledBy(client.flag());
     bounds.client = clientOf(req);
     json request = parseRequestBody(body(), eng->limits().max_json_depth, eng->limits().max_parsed_bytes);
     BatchSlots slots(admission_);
@@ -597,7 +600,8 @@ void QueryServer::scenes(const RouteMatch& match, const httplib::Request& req, h
   std::shared_ptr<const Engine> eng = engineFor(match, res);
   if (!eng) return;
   try {
-    RequestBounds bounds{t_started};
+    RequestBounds bounds;
+    bounds.arrived = t_started;
     bounds.client = clientOf(req);
     if (!match.has_item) return reply(res, 200, eng->listScenes(bounds));
     if (req.method == "DELETE") return reply(res, 200, eng->deleteScene(match.item, bounds));

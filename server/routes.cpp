@@ -72,7 +72,7 @@ RouteMatch matchRoute(const std::string& path) {
   m.prefixed = true;
   m.robot = path.substr(kPrefix.size(), slash - kPrefix.size());
   matchPath("/v1" + path.substr(slash), m);
-  if (m.route && !m.route->per_robot) m = RouteMatch{nullptr, true, m.robot};
+  if (m.route && !m.route->per_robot) m = RouteMatch{nullptr, true, m.robot, {}, false};
   return m;
 }
 
