@@ -90,8 +90,8 @@ TokenTable parseTokenFile(const std::string& text, const std::string& where) {
       fail("the client name is not 1 to 64 of a-z, 0-9, _ and -, starting with a letter or digit");
     const unsigned scopes = scopesOf(f[2]);
     if (!scopes) fail("the scopes are not a comma-separated list of read and write");
-    for (size_t k = 0; k < table.entries.size(); ++k)
-      if (table.entries[k].token == f[0]) fail("the same token as an earlier line");
+    for (const auto& entry : table.entries)
+      if (entry.token == f[0]) fail("the same token as an earlier line");
     table.entries.push_back({f[0], f[1], scopes});
     table.clients.push_back(f[1]);
     if (scopes & kWrite) table.writers.push_back(f[1]);
