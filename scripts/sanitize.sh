@@ -24,8 +24,15 @@ cmake --build "$out" -j"$(nproc)" --target roadmap-build roadmap-server roadmap-
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then export ASAN_SYMBOLIZER_PATH=/usr/lib/llvm-14/bin/llvm-symbolizer; fi
 cd "$out"
+rm -rf tests/scratch/*  # the servers' logs of this run only, read below
 # Unit tests but the brute-force comparisons (minutes each when instrumented; the Release build runs them) and
 # the ones that assert a speed.
 slow=${SANITIZE_SKIP:-BruteForce|Milliseconds}
 ctest --output-on-failure -j"$(nproc)" --timeout 900 -E "^(integration|browser|container|deploy|layering|style)\.|$slow"
 ctest --output-on-failure -j"$(nproc)" --timeout 900 -R "^integration\.($(echo "$suites" | tr ' ' '|'))\$"
+# A server whose exit status a test does not check still leaves its report in its log.
+if grep -rlE 'ERROR: (Address|Leak)Sanitizer|runtime error:' tests/scratch; then
+  echo "sanitize: sanitizer reports in the logs above" >&2
+  exit 1
+fi
+echo "sanitize: no sanitizer report"

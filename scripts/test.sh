@@ -1,8 +1,20 @@
 #!/usr/bin/env bash
-# From a fresh machine: install dependencies, build, run every test, then fuzz every input parser
-# (scripts/fuzz.sh; FUZZ_SECONDS per target, default 30). Each stage prints its duration.
+# From a fresh machine: install dependencies, check the format, build, and run every test in stages; each stage
+# prints its duration and the first failing stage ends the run. docs/development.md describes each stage.
+#   scripts/test.sh           every stage (what CI runs)
+#   scripts/test.sh --fast    install, format, build, unit
+#   scripts/test.sh --full    the stages after unit, on an existing build/
+# FUZZ_SECONDS: seconds per fuzz target (default 30).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+mode=${1:-all}
+case $mode in
+  all | --fast | --full) ;;
+  *)
+    echo "usage: scripts/test.sh [--fast | --full]" >&2
+    exit 2
+    ;;
+esac
 stage() {  # NAME COMMAND...
   local name=$1 start status=0
   shift
@@ -12,7 +24,23 @@ stage() {  # NAME COMMAND...
   echo "== stage $name: $(($(date +%s) - start)) s (exit $status)"
   return "$status"
 }
-stage install scripts/install-deps.sh
-stage build scripts/build.sh
-stage tests bash -c 'cd build && ctest --output-on-failure -j"$(nproc)" --timeout 900'
-stage fuzz scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
+ctest_in_build() {  # CTEST-ARGS...
+  (cd build && ctest --output-on-failure -j"$(nproc)" --timeout 900 "$@")
+}
+# Tests outside these groups are unit tests, so a test of a new group is never skipped.
+groups='^(integration|browser|container|deploy|layering|style)\.'
+if [ "$mode" != --full ]; then
+  stage install scripts/install-deps.sh
+  stage format env CLANG_FORMAT=clang-format-14 tests/style/format_check.sh
+  stage build scripts/build.sh
+  stage unit ctest_in_build -E "$groups"
+fi
+if [ "$mode" != --fast ]; then
+  stage layering ctest_in_build -R '^layering\.'
+  stage integration ctest_in_build -R '^integration\.'
+  stage browser ctest_in_build -R '^browser\.'
+  stage container ctest_in_build -R '^(container|deploy)\.'
+  stage sanitizers scripts/sanitize.sh
+  stage tidy scripts/tidy.sh
+  stage fuzz scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
+fi
