@@ -18,11 +18,12 @@ if [ ${#files[@]} -eq 0 ]; then
 fi
 log=$(mktemp)
 trap 'rm -f "$log"' EXIT
-# --quiet: only findings; a file that does not compile is a finding too.
-printf '%s\n' "${files[@]}" | xargs -P "$jobs" -n 1 "$tidy" -p "$build" --quiet >"$log" 2>/dev/null || true
-if grep -qE '(warning|error): ' "$log"; then
+# --quiet: only findings; a file that does not compile fails clang-tidy, and so the run.
+rc=0
+printf '%s\n' "${files[@]}" | xargs -P "$jobs" -n 1 "$tidy" -p "$build" --quiet >"$log" 2>/dev/null || rc=$?
+if [ "$rc" -ne 0 ] || grep -qE '(warning|error): ' "$log"; then
   cat "$log"
-  echo "tidy: $(grep -cE '(warning|error): ' "$log") findings in ${#files[@]} files"
+  echo "tidy: $(grep -cE '(warning|error): ' "$log") findings in ${#files[@]} files (clang-tidy exit $rc)"
   exit 1
 fi
 echo "tidy: ${#files[@]} files, no finding"
