@@ -26,10 +26,9 @@ if [ -x /usr/lib/llvm-14/bin/llvm-symbolizer ]; then export ASAN_SYMBOLIZER_PATH
 cd "$out"
 rm -rf tests/scratch/*  # the servers' logs of this run only, read below
 # Unit tests but the brute-force comparisons and the two slowest planner sweeps (minutes each when instrumented;
-# the Release build runs them), the ones that assert a speed, and one whose memcmp of two empty vectors passes
-# a null pointer (undefined behaviour in the test itself, not in the product).
-slow=${SANITIZE_SKIP:-BruteForce|Milliseconds|IkBaselineReportsCollisionsHonestly|ExcludesMotionsThroughObstaclesExactly|TiledRelaxation\.EqualsAllPairsBitwiseOnAdversarialLayers}
-ctest --output-on-failure -j"$(nproc)" --timeout 900 -E "^(integration|browser|container|deploy|layering|style)\.|$slow"
+# the Release build runs them).
+slow=${SANITIZE_SKIP:-BruteForce|IkBaselineReportsCollisionsHonestly|ExcludesMotionsThroughObstaclesExactly}
+ctest --output-on-failure -j"$(nproc)" --timeout 900 -L unit -E "$slow"
 ctest --output-on-failure -j"$(nproc)" --timeout 900 -R "^integration\.($(echo "$suites" | tr ' ' '|'))\$"
 # A server whose exit status a test does not check still leaves its report in its log.
 if grep -rlE 'ERROR: (Address|Leak)Sanitizer|runtime error:' tests/scratch; then

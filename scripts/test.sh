@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# From a fresh machine: install dependencies, check the format, build, and run every test in stages; each stage
+# From a fresh machine: install dependencies, build, check the style, and run every test in stages; each stage
 # prints its duration and the first failing stage ends the run. docs/development.md describes each stage.
 #   scripts/test.sh           every stage (what CI runs)
-#   scripts/test.sh --fast    install, format, build, unit
+#   scripts/test.sh --fast    install, build, style (format, docs names), unit
 #   scripts/test.sh --full    the stages after unit, on an existing build/
 # FUZZ_SECONDS: seconds per fuzz target (default 30).
 set -euo pipefail
@@ -31,8 +31,8 @@ ctest_in_build() {  # CTEST-ARGS...
 groups='^(integration|browser|container|deploy|layering|style)\.'
 if [ "$mode" != --full ]; then
   stage install scripts/install-deps.sh
-  stage format env CLANG_FORMAT=clang-format-14 tests/style/format_check.sh
   stage build scripts/build.sh
+  stage style ctest_in_build -R '^style\.'
   stage unit ctest_in_build -E "$groups"
 fi
 if [ "$mode" != --fast ]; then

@@ -344,21 +344,17 @@ TEST(DepthImage, RefusesBadMetadataNamingTheField) {
             "width");
 }
 
-TEST(DepthImage, AVgaFrameProjectsInAFewMilliseconds) {
+// Every pixel of a full VGA frame, in row order (its speed is roadmap-prepare-bench's figure, not a test's).
+TEST(DepthImage, AVgaFrameProjectsEveryPixelInRowOrder) {
   DepthImage im = camera(640, 480);
   std::string bytes(640 * 480 * 2, '\0');
   for (size_t i = 0; i < 640 * 480; ++i) bytes[2 * i] = static_cast<char>(i % 251), bytes[2 * i + 1] = 3;
-  double ms = 1e9, cpu_ms = 1e9;  // the best of 5: the machine may be shared
-  for (int run = 0; run < 5; ++run) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::clock_t c0 = std::clock();
-    const std::vector<Eigen::Vector3d> got = project(im, bytes);
-    cpu_ms = std::min(cpu_ms, 1000.0 * static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
-    ms = std::min(ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    EXPECT_EQ(got.size(), 640u * 480u);
+  const std::vector<Eigen::Vector3d> got = project(im, bytes);
+  ASSERT_EQ(got.size(), 640u * 480u);
+  for (size_t i : {size_t{0}, size_t{641}, size_t{640 * 480 - 1}}) {
+    const double z = (3 * 256 + static_cast<double>(i % 251)) * im.depth_scale;
+    EXPECT_LT((got[i] - expected(i % 640, i / 640, z, im)).norm(), 1e-12) << "pixel " << i;
   }
-  std::printf("640x480 uint16 frame projected in %.2f ms (%.2f ms CPU)\n", ms, cpu_ms);
-  EXPECT_LT(ms, 50.0);  // a few ms unloaded; the bound leaves room for a shared machine
 }
 
 }  // namespace

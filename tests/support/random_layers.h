@@ -71,7 +71,10 @@ inline std::vector<double> randomCosts(std::mt19937_64& rng, LayerPoints& source
 
 inline void expectBitwiseEqual(const RelaxationOutput& a, const RelaxationOutput& b) {
   ASSERT_EQ(a.cost.size(), b.cost.size());
-  EXPECT_EQ(0, std::memcmp(a.cost.data(), b.cost.data(), a.cost.size() * sizeof(double)));
+  // memcmp of two empty arrays would be given null pointers.
+  if (!a.cost.empty()) {
+    EXPECT_EQ(0, std::memcmp(a.cost.data(), b.cost.data(), a.cost.size() * sizeof(double)));
+  }
   EXPECT_EQ(a.pred, b.pred);
 }
 
