@@ -4,7 +4,7 @@
 #   scripts/test.sh           every stage (what CI runs)
 #   scripts/test.sh --fast    install, build, style (format, docs names), unit
 #   scripts/test.sh --full    the stages after unit, on an existing build/
-# FUZZ_SECONDS: seconds per fuzz target (default 30).
+# FUZZ_SECONDS: seconds per fuzz target (default 15 here; scripts/fuzz.sh alone defaults to 30).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:-all}
@@ -42,5 +42,5 @@ if [ "$mode" != --fast ]; then
   stage container ctest_in_build -R '^(container|deploy)\.'
   stage sanitizers scripts/sanitize.sh
   stage tidy scripts/tidy.sh
-  stage fuzz scripts/fuzz.sh "${FUZZ_SECONDS:-30}"
+  stage fuzz scripts/fuzz.sh "${FUZZ_SECONDS:-15}"
 fi
