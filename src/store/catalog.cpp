@@ -8,6 +8,7 @@
 #include <chrono>
 #include <csignal>
 #include <ctime>
+#include <fstream>
 #include <stdexcept>
 
 #include "catalog_sql.h"
@@ -278,6 +279,23 @@ void Catalog::log(const std::string& id, const std::string& level, const std::st
   s.bind(1, id).bind(2, utcNow()).bind(3, level).bind(4, message).step();
 }
 
+namespace {
+
+// A builder is gone when no process has its pid, or when its process has died and waits, a zombie, for a
+// parent to reap it (a batch killed with its builds: the builds' parent is gone, and init reaps when it will).
+bool builderGone(pid_t pid) {
+  if (kill(pid, 0) != 0) return errno == ESRCH;
+  std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (!std::getline(stat, line)) return false;
+  const size_t name_end = line.rfind(')');  // the command name may hold spaces and parentheses
+  if (name_end == std::string::npos || name_end + 2 >= line.size()) return false;
+  const char state = line[name_end + 2];
+  return state == 'Z' || state == 'X';
+}
+
+}  // namespace
+
 int Catalog::abandonStaleBuilds() {
   std::vector<std::string> stale;
   {
@@ -285,7 +303,7 @@ int Catalog::abandonStaleBuilds() {
     s.bind(1, hostName());
     while (s.step()) {
       pid_t pid = static_cast<pid_t>(s.integer(1));
-      if (kill(pid, 0) != 0 && errno == ESRCH) stale.push_back(s.text(0));
+      if (builderGone(pid)) stale.push_back(s.text(0));
     }
   }
   for (const std::string& id : stale) {

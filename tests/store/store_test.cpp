@@ -253,3 +253,44 @@ TEST(Store, BadInputsAreRefusedWithClearErrors) {
   Catalog(empty, true);
   EXPECT_NE(errorOf([&] { Roadmap::openNewest(empty); }).find("no complete roadmap"), std::string::npos);
 }
+
+// A builder that died but is not yet reaped (a zombie: its batch was killed and init has not waited for it) is
+// gone: its row becomes 'abandoned'. A builder still running (this process) keeps its row.
+TEST(Store, ABuildWhoseBuilderIsAnUnreapedZombieIsAbandoned) {
+  const std::string store = scratchDir("zombie-builder");
+  RoadmapRecord rec;
+  rec.robot_name = "default";
+  rec.created_at = "2026-01-01T00:00:00.000Z";
+  rec.fingerprint = "0000000000000000";
+  rec.id = "20260101T000000000-dead";
+  rec.directory = rec.id;
+  Catalog(store, true);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // registers its build and dies at once, unreaped until the waitpid below
+    try {
+      Catalog(store, true).beginBuild(rec);
+    } catch (...) {
+      _exit(1);
+    }
+    _exit(0);
+  }
+  for (int i = 0; i < 500; ++i) {  // until the child is a zombie: its row is written by then
+    std::ifstream stat("/proc/" + std::to_string(child) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    if (line.size() > line.rfind(')') + 2 && line[line.rfind(')') + 2] == 'Z') break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  RoadmapRecord live = rec;
+  live.id = "20260101T000000001-live";
+  live.directory = live.id;
+  Catalog catalog(store, true);
+  catalog.beginBuild(live);
+  EXPECT_EQ(catalog.abandonStaleBuilds(), 1);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_EQ(catalog.find(rec.id)->status, "abandoned");
+  EXPECT_EQ(catalog.find(live.id)->status, "building");
+}
