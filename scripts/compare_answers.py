@@ -15,11 +15,13 @@ import math
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import tempfile
 import time
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests", "integration"))
+import http_wire  # noqa: E402 (raw HTTP on loopback, shared with the tests)
 
 TIMING_KEYS = {"uptime_s", "elapsed", "created_at"}  # created_at: a scene's upload time
 
@@ -95,41 +97,10 @@ class Server:
         self.log.close()
 
 
-def request(port, method, path, body=None, content_type="application/json", timeout=600):
+def request(port, method, path, body=None, content_type="application/json"):
     """One HTTP/1.1 request on a fresh connection: (status, body bytes)."""
-    if body is None:
-        data = b""
-    elif isinstance(body, bytes):
-        data = body
-    else:
-        data = json.dumps(body).encode()
-    head = "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n" % (method, path)
-    if body is not None:
-        head += "Content-Type: %s\r\nContent-Length: %d\r\n" % (content_type, len(data))
-    with socket.create_connection(("127.0.0.1", port), timeout=timeout) as s:
-        s.sendall(head.encode() + b"\r\n" + data)
-        chunks = []
-        while True:
-            c = s.recv(1 << 16)
-            if not c:
-                break
-            chunks.append(c)
-    raw = b"".join(chunks)
-    header, _, rest = raw.partition(b"\r\n\r\n")
-    lines = header.decode("latin-1").split("\r\n")
-    status = int(lines[0].split()[1])
-    headers = {k.strip().lower(): v.strip() for k, _, v in (l.partition(":") for l in lines[1:])}
-    if headers.get("transfer-encoding", "").lower() == "chunked":
-        out, i = b"", 0
-        while True:
-            j = rest.index(b"\r\n", i)
-            n = int(rest[i:j].split(b";")[0], 16)
-            if n == 0:
-                break
-            out += rest[j + 2:j + 2 + n]
-            i = j + 2 + n + 2
-        rest = out
-    return status, rest
+    status, _, data = http_wire.request(port, method, path, body, content_type, timeout=600)
+    return status, data
 
 
 def decoded(body):

@@ -15,7 +15,7 @@ import re
 import subprocess
 import sys
 
-HISTORY = re.compile(r"\b(this round|what changed|previously|no longer|used to|went from|fell from|the former|"
+HISTORY = re.compile(r"\b(round (?:one|two|three|four|five)|what changed|previously|no longer|used to|went from|fell from|the former|"
                      r"as before|(?:is|are) now|now (?:is|are|answers|takes|runs|holds)|before and after)\b", re.I)
 MACHINE = re.compile(r"(?<![\w.])/(?:work|home|root)(?:/[\w.-]+)+")
 EXTENSIONS = (".cpp", ".h", ".py", ".md", ".json", ".sh", ".sql", ".yaml", ".conf", ".txt", ".mjs", ".js", ".html",

@@ -23,7 +23,7 @@ constexpr uint64_t kHotLayerRefusals = 1024;
 // The backward search for a certified complete path: from which round, and how many motions one search may
 // visit.
 constexpr uint64_t kChainFromRound = 1;
-// From this round on, the refusals the backward search finds are handed to the lazy rounds at once: on the
+// From round kChainFromRound on, the refusals the backward search finds are handed to the lazy rounds at once: on the
 // slowest cases that is what lets an incumbent form; earlier, on cases that would soon converge, it multiplied
 // their motion checks (roadmap-bench, obstacle set).
 constexpr uint64_t kSteeringChainRound = 32;
@@ -149,7 +149,7 @@ class ClearLayeredSearch {
   // change (costs only rise). Those are relaxed again, layer by layer; a target whose motion was refused
   // gets its cheapest clear source at once (repair).
   bool relaxAgain(size_t first) {
-    std::vector<char> rose;  // per configuration of the previous layer: its cost rose this round
+    std::vector<char> rose;  // per configuration of the previous layer: its cost rose in the current relaxation
     for (size_t i = first; i < layers_.size(); ++i) {
       if (control_.deadline.expired()) return false;
       std::vector<int32_t> affected = std::move(fresh_[i]);
