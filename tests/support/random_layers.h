@@ -38,7 +38,7 @@ LayerPoints randomLayer(std::mt19937_64& rng, size_t n, MakeFeature feature, con
       if (rng() % 2) f.v[rng() % 6] += (rng() % 2 ? 1e-9 : -1e-9);
     }
     p.features.push_back(f);
-    GridSteps g;
+    GridSteps g{};
     for (auto& x : g) x = static_cast<int8_t>(rng() % 6);
     p.steps.push_back(g);
   }

@@ -36,7 +36,7 @@ Feature Planner::feature(uint32_t id, Metric metric) const {
 
 GridSteps Planner::steps(uint32_t id) const {
   SectionOrdinals o = roadmap_->ordinals(id);
-  GridSteps g;
+  GridSteps g{};
   for (int i = 0; i < kSections; ++i) {
     g[2 * i] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j1);
     g[2 * i + 1] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j2);

@@ -33,6 +33,8 @@ struct Discretization {
 };
 
 constexpr int kSections = 3;
+// An arm has 1 to kMaxSections sections; per-section arrays hold kMaxSections entries.
+constexpr int kMaxSections = 5;
 
 // Checks ranges; throws std::invalid_argument naming the field.
 void validate(const Discretization& disc);

@@ -6,12 +6,15 @@
 #include <cstdint>
 #include <cstdlib>
 
+#include "roadmap/core/metric.h"
+
 namespace roadmap {
 
-using GridSteps = std::array<int8_t, 6>;  // (j1, j2) of sections 1, 2, 3
+// (j1, j2) of each section from the base; 0 beyond the arm's sections.
+using GridSteps = std::array<int8_t, kMaxFeatureDims>;
 
 inline bool withinSteps(const GridSteps& a, const GridSteps& b, int max_step) {
-  for (int k = 0; k < 6; ++k)
+  for (int k = 0; k < kMaxFeatureDims; ++k)
     if (std::abs(a[k] - b[k]) > max_step) return false;
   return true;
 }

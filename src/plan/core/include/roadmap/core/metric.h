@@ -33,10 +33,13 @@ constexpr Metric kMetrics[] = {Metric::Angles, Metric::Actuator};
 constexpr int kMetricCount = static_cast<int>(std::size(kMetrics));
 
 constexpr int kFeatureDims = 2 * kSections;
+// Two coordinates a section; an arm of n sections uses the first 2n, the rest stay 0, so that
+// every sum over kMaxFeatureDims equals the sum over 2n bit for bit.
+constexpr int kMaxFeatureDims = 2 * kMaxSections;
 
-// A configuration as a point of the metric's 6-space, sections in order.
+// A configuration as a point of the metric's 2n-space, sections in order.
 struct Feature {
-  double v[kFeatureDims];
+  double v[kMaxFeatureDims] = {};
 };
 
 // (theta1, phi1, theta2, phi2, theta3, phi3); thetas periodic.
@@ -109,7 +112,7 @@ inline double wrapAngle(double d) {  // into (-pi, pi] for d in (-2pi, 2pi)
 template <class M>
 inline double edgeWeight(const Feature& a, const Feature& b) {
   double sum = 0;
-  for (int k = 0; k < kFeatureDims; ++k) {
+  for (int k = 0; k < kMaxFeatureDims; ++k) {
     double d = a.v[k] - b.v[k];
     if (M::periodic(k)) d = wrapAngle(d);
     sum += d * d;

@@ -41,6 +41,7 @@ struct RelaxationOutput {
 
 struct RelaxationControl {
   Metric metric = Metric::Angles;
+  int feature_dims = kFeatureDims;  // 2n for an arm of n sections: the points' coordinates beyond are 0
   std::optional<int> max_step;
   ThreadPool* pool = nullptr;  // nullptr: the calling thread only
   Deadline deadline;           // checked per block
