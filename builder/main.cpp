@@ -69,7 +69,7 @@ int listStore(const std::string& store, bool as_json) {
                     {"created_at", r.created_at},
                     {"completed_at", r.completed_at},
                     {"fingerprint", r.fingerprint},
-                    {"samples_per_actuator", r.disc.samples_per_actuator},
+                    {"samples_per_actuator", discretizationToJson(r.disc)["samples_per_actuator"]},
                     {"cube_size", r.disc.cube_size},
                     {"configurations", r.configurations},
                     {"shards", r.shards.size()},
@@ -101,22 +101,24 @@ NamedRobot flagsOf(const CommandLine& cl) {
       throw UsageError(std::string("--name: ") + e.what());
     }
   }
-  Discretization& disc = flags.disc;
-  disc.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
+  SectionSampling sampling;
+  sampling.samples_per_actuator = static_cast<int>(cl.integer("samples", 32, 2, 1024));
   if (cl.has("range")) {
     std::string r = cl.str("range", "");
     auto comma = r.find(',');
     char* end = nullptr;
     if (comma == std::string::npos) throw UsageError("--range must be MIN,MAX");
     std::string lo = r.substr(0, comma), hi = r.substr(comma + 1);
-    disc.length_min = std::strtod(lo.c_str(), &end);
+    sampling.length_min = std::strtod(lo.c_str(), &end);
     if (lo.empty() || *end != '\0') throw UsageError("--range: '" + lo + "' is not a number");
-    disc.length_max = std::strtod(hi.c_str(), &end);
+    sampling.length_max = std::strtod(hi.c_str(), &end);
     if (hi.empty() || *end != '\0') throw UsageError("--range: '" + hi + "' is not a number");
   }
+  Discretization& disc = flags.disc;
+  disc.sections = PerSection<SectionSampling>(flags.robot.sectionCount(), sampling);
   disc.cube_size = cl.number("cube", 0.01, 1e-4, 1.0);
   try {
-    validate(disc);
+    validate(disc, flags.robot.sectionCount());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }

@@ -1,8 +1,10 @@
--- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (3).
+-- Catalog of a roadmap store: DIR/catalog.sqlite. Schema version = PRAGMA user_version (4).
 -- Version 2 adds status 'removed' (a complete roadmap deleted by retention, roadmap-build --keep).
 -- Version 3 adds named robots (docs/spec.md 12.3): table robots, roadmaps.robot_name, setting default_robot.
 -- A builder migrates a version 1 or 2 catalog in one transaction, its roadmaps becoming robot 'default'
--- (then the default robot); readers read versions 1 to 3, an older one as the single robot 'default'.
+-- (then the default robot); readers read versions 1 to 4, an older one as the single robot 'default'.
+-- Version 4 adds arms of 1 to 5 sections: roadmaps.sections and roadmaps.discretization_json (a version 3
+-- catalog gains both columns, its rows being three-section arms sampled as their scalar columns say).
 -- A roadmap is served only when status = 'complete'; that update and its shard rows
 -- are written in one transaction after the shard directory has been synced and renamed.
 CREATE TABLE IF NOT EXISTS roadmaps (
@@ -12,7 +14,7 @@ CREATE TABLE IF NOT EXISTS roadmaps (
   created_at           TEXT NOT NULL,          -- UTC, ISO 8601
   completed_at         TEXT,
   robot_json           TEXT NOT NULL,          -- the robot description, canonical JSON
-  samples_per_actuator INTEGER NOT NULL,
+  samples_per_actuator INTEGER NOT NULL,         -- section 1's (so are length_min, length_max)
   length_min           REAL NOT NULL,
   length_max           REAL NOT NULL,
   cube_size            REAL NOT NULL,
@@ -29,7 +31,10 @@ CREATE TABLE IF NOT EXISTS roadmaps (
   threads              INTEGER,
   builder_pid          INTEGER NOT NULL,
   builder_host         TEXT NOT NULL,
-  robot_name           TEXT NOT NULL REFERENCES robots(name)
+  robot_name           TEXT NOT NULL REFERENCES robots(name),
+  sections             INTEGER NOT NULL DEFAULT 3,   -- the arm's sections, 1 to 5
+  discretization_json  TEXT                          -- every section's sampling (robot.schema.json's form);
+                                                     -- NULL: the scalar columns above for each of 3 sections
 );
 
 -- A robot is listed from its first build on; description is the robot description (schema/robot.schema.json,

@@ -37,7 +37,7 @@ Eigen::Vector3d sectionPoint(const ArcParams& arc, double L, double xi) {
   return {radial * std::cos(arc.theta), radial * std::sin(arc.theta), L * xi * sincX(a)};
 }
 
-Frame sectionTransform(const ArcParams& arc, const RobotDescription& robot, double xi, bool with_joint) {
+Frame sectionTransform(const ArcParams& arc, const SectionGeometry& robot, double xi, bool with_joint) {
   double a = xi * arc.phi;
   double c = std::cos(arc.theta), s = std::sin(arc.theta);
   double ca = std::cos(a), sa = std::sin(a);
@@ -61,11 +61,15 @@ Frame sectionTransform(const ArcParams& arc, const RobotDescription& robot, doub
 ArmPose forwardKinematics(const ArmLengths& lengths, const RobotDescription& robot) {
   ArmPose pose;
   Frame base;  // world
-  for (int i = 0; i < kSections; ++i) {
-    pose.arcs[i] = arcFromLengths(lengths[i][0], lengths[i][1], robot.r);
+  const int n = robot.sectionCount();
+  pose.arcs = PerSection<ArcParams>(n);
+  pose.section_base = pose.section_end = PerSection<Frame>(n);
+  for (int i = 0; i < n; ++i) {
+    const SectionGeometry& section = robot.sections[i];
+    pose.arcs[i] = arcFromLengths(lengths[i][0], lengths[i][1], section.r);
     pose.section_base[i] = base;
-    pose.section_end[i] = composeFrames(base, sectionTransform(pose.arcs[i], robot, 1.0, false));
-    Frame joint = sectionTransform(pose.arcs[i], robot, 1.0, true);
+    pose.section_end[i] = composeFrames(base, sectionTransform(pose.arcs[i], section, 1.0, false));
+    Frame joint = sectionTransform(pose.arcs[i], section, 1.0, true);
     base = i == 0 ? joint : composeFrames(base, joint);  // same operations as the builder's
   }
   pose.tip = base.p;
@@ -74,12 +78,12 @@ ArmPose forwardKinematics(const ArmLengths& lengths, const RobotDescription& rob
 
 std::vector<Eigen::Vector3d> backbonePoints(const ArmPose& pose, const RobotDescription& robot, int per_section) {
   std::vector<Eigen::Vector3d> pts;
-  pts.reserve(1 + kSections * per_section);
+  pts.reserve(1 + robot.sectionCount() * per_section);
   pts.push_back(Eigen::Vector3d::Zero());
-  for (int i = 0; i < kSections; ++i)
+  for (int i = 0; i < robot.sectionCount(); ++i)
     for (int k = 1; k <= per_section; ++k)
-      pts.push_back(
-          applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, static_cast<double>(k) / per_section)));
+      pts.push_back(applyFrame(pose.section_base[i],
+                               sectionPoint(pose.arcs[i], robot.sections[i].L, static_cast<double>(k) / per_section)));
   return pts;
 }
 

@@ -215,15 +215,21 @@ std::string flagConflict(const NamedRobot& parsed, const NamedRobot& flags, cons
   };
   if (given.name && parsed.name != flags.name)
     return "--name " + flags.name + ": the description names its robot " + parsed.name;
-  if (given.samples && parsed.disc.samples_per_actuator != flags.disc.samples_per_actuator)
-    return "--samples " + std::to_string(flags.disc.samples_per_actuator) +
-           ": the description's discretization.samples_per_actuator is " +
-           std::to_string(parsed.disc.samples_per_actuator);
-  if (given.range &&
-      (parsed.disc.length_min != flags.disc.length_min || parsed.disc.length_max != flags.disc.length_max))
-    return "--range " + text(flags.disc.length_min) + "," + text(flags.disc.length_max) +
-           ": the description's discretization range is " + text(parsed.disc.length_min) + "," +
-           text(parsed.disc.length_max);
+  const SectionSampling& flag = flags.disc.sections[0];
+  bool alike = true;
+  for (const SectionSampling& s : parsed.disc.sections) alike = alike && s == parsed.disc.sections[0];
+  for (int i = 0; i < parsed.disc.sections.size(); ++i) {
+    const SectionSampling& s = parsed.disc.sections[i];
+    const std::string section = alike ? "" : " (section " + std::to_string(i + 1) + ")";
+    if (given.samples && s.samples_per_actuator != flag.samples_per_actuator)
+      return "--samples " + std::to_string(flag.samples_per_actuator) +
+             ": the description's discretization.samples_per_actuator" + section + " is " +
+             std::to_string(s.samples_per_actuator);
+    if (given.range && (s.length_min != flag.length_min || s.length_max != flag.length_max))
+      return "--range " + text(flag.length_min) + "," + text(flag.length_max) +
+             ": the description's discretization range" + section + " is " + text(s.length_min) + "," +
+             text(s.length_max);
+  }
   if (given.cube && parsed.disc.cube_size != flags.disc.cube_size)
     return "--cube " + text(flags.disc.cube_size) + ": the description's discretization.cube_size is " +
            text(parsed.disc.cube_size);
@@ -269,9 +275,13 @@ std::string overMemoryBudget(const RobotDescription& robot, const Discretization
   std::string fits = "no samples per actuator fit: a larger cube_size";
   Discretization d = disc;
   // The estimate grows with the samples; too few leave no sample inside the ellipse (no roadmap at all).
-  int lo = 2, hi = disc.samples_per_actuator - 1, best = 0;
+  int most = 2;
+  for (const SectionSampling& s : disc.sections) most = std::max(most, s.samples_per_actuator);
+  int lo = 2, hi = most - 1, best = 0;
   while (lo <= hi) {
-    const int n = d.samples_per_actuator = lo + (hi - lo) / 2;
+    const int n = lo + (hi - lo) / 2;
+    for (int i = 0; i < d.sections.size(); ++i)
+      d.sections[i].samples_per_actuator = std::min(disc.sections[i].samples_per_actuator, n);
     bool fits = true;
     try {
       fits = estimateBuildPeakBytes(robot, d, threads) <= budget;
@@ -282,7 +292,9 @@ std::string overMemoryBudget(const RobotDescription& robot, const Discretization
     else
       hi = n - 1;
   }
-  if (best) fits = "at most " + std::to_string(best) + " samples per actuator would fit";
+  if (best)
+    fits = "at most " + std::to_string(best) + " samples per actuator" +
+           (disc.sections.size() > 1 ? " in every section" : "") + " would fit";
   return "its estimated peak memory " + humanBytes(estimate) + " exceeds the memory budget " + humanBytes(budget) +
          ": not built; " + fits + ", or a --memory-budget of at least " + humanBytes(estimate);
 }

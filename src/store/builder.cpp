@@ -44,16 +44,32 @@ std::string newRoadmapId(uint64_t fp) {
   return compact.substr(0, 8) + "T" + compact.substr(8, 9) + "-" + fingerprintHex(fp).substr(0, 8);
 }
 
-// Every configuration with first ordinal s1, in increasing id order: visit(id, tip).
-// p3[s] is sample s's tip offset; the tip is computed exactly as SampleSet::tip computes it.
+// The configurations whose first `section` ordinals are fixed (their id prefix and the frame of the
+// sections before), in increasing id order: visit(id, tip). pt[s] is the last section's sample s tip
+// offset; tips are computed exactly as SampleSet::tip computes them.
 template <class Visit>
-void enumerate(const SampleSet& samples, const std::vector<Eigen::Vector3d>& p3, int s1, Visit&& visit) {
-  const int n = samples.size();
-  for (int s2 = 0; s2 < n; ++s2) {
-    const Frame f12 = composeFrames(samples[s1].transform, samples[s2].transform);
-    uint32_t id = static_cast<uint32_t>((static_cast<uint64_t>(s1) * n + s2) * n);
-    for (int s3 = 0; s3 < n; ++s3, ++id) visit(id, applyFrame(f12, p3[s3]));
+void enumerateFrom(const SampleSet& samples, const std::vector<Eigen::Vector3d>& pt, int section, const Frame& prefix,
+                   uint32_t id_prefix, Visit& visit) {
+  const SectionSamples& here = samples.section(section);
+  const int n = here.size();
+  if (section == samples.sectionCount() - 1) {
+    uint32_t id = id_prefix * static_cast<uint32_t>(n);
+    for (int s = 0; s < n; ++s, ++id) visit(id, applyFrame(prefix, pt[s]));
+    return;
   }
+  for (int s = 0; s < n; ++s)
+    enumerateFrom(samples, pt, section + 1, composeFrames(prefix, here[s].transform),
+                  id_prefix * static_cast<uint32_t>(n) + static_cast<uint32_t>(s), visit);
+}
+
+// Every configuration with first ordinal s1, in increasing id order.
+template <class Visit>
+void enumerate(const SampleSet& samples, const std::vector<Eigen::Vector3d>& pt, int s1, Visit&& visit) {
+  const Frame& first = samples.section(0)[s1].transform;
+  if (samples.sectionCount() == 1)
+    visit(static_cast<uint32_t>(s1), first.p);
+  else
+    enumerateFrom(samples, pt, 1, first, static_cast<uint32_t>(s1), visit);
 }
 
 // The scatter target: one anonymous mapping backed by huge pages where the kernel
@@ -80,9 +96,10 @@ struct ThreadSlice {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = Eigen::Vector3d::Constant(-1e300);
 };
 
-// The arm cannot reach beyond 3 (L + sigma): a grid enclosing every possible tip.
+// The arm cannot reach beyond the sum of its sections' L + sigma: a grid enclosing every possible tip.
 CubeGrid enclosingGrid(const RobotDescription& robot, double d) {
-  const double reach = kSections * (robot.L + robot.sigma) + d;
+  double reach = d;
+  for (const SectionGeometry& s : robot.sections) reach += s.L + s.sigma;
   CubeGrid outer;
   outer.origin = {cubeCoord(-reach, d), cubeCoord(-reach, d), cubeCoord(-reach, d)};
   outer.nx = outer.ny = outer.nz = cubeCoord(reach, d) - outer.origin.x + 1;
@@ -99,7 +116,7 @@ class Build {
   Build(const BuildOptions& opt)
       : opt_(opt),
         samples_(opt.robot, opt.disc),
-        n_(samples_.size()),
+        n_(samples_.section(0).size()),
         fp_(fingerprint(opt.robot, opt.disc)),
         d_(opt.disc.cube_size),
         threads_(std::min(resolveThreads(opt.threads), n_)),
@@ -260,8 +277,9 @@ class Build {
 
   uint64_t enumerateAndWrite() {
     const CubeGrid outer = enclosingGrid(opt_.robot, d_);
-    std::vector<Eigen::Vector3d> p3(n_);
-    for (int s = 0; s < n_; ++s) p3[s] = samples_[s].transform.p;
+    const SectionSamples& last = samples_.section(samples_.sectionCount() - 1);
+    std::vector<Eigen::Vector3d> p3(last.size());
+    for (int s = 0; s < last.size(); ++s) p3[s] = last[s].transform.p;
     std::vector<ThreadSlice> slices(threads_);
     for (int t = 0; t < threads_; ++t) {
       slices[t].s1_begin = static_cast<int>(static_cast<int64_t>(n_) * t / threads_);
@@ -304,7 +322,7 @@ class Build {
     sc.fingerprint = fp_;
     sc.shard_index = static_cast<uint32_t>(k);
     sc.shard_count = static_cast<uint32_t>(count);
-    sc.samples_per_section = static_cast<uint32_t>(n_);
+    sc.section_samples = sectionSampleCounts(samples_);
     sc.grid = rec_.grid;
     sc.cube_begin = b;
     sc.cube_end = e;
@@ -328,7 +346,7 @@ class Build {
   // Publication: synced files, synced rename, then one catalog transaction.
   // Synced files and manifest, synced rename, then one catalog transaction.
   void publish(uint64_t written) {
-    rec_.samples_per_section = static_cast<uint64_t>(n_);
+    rec_.samples_per_section = static_cast<uint64_t>(n_);  // section 1's; the others follow from the description
     rec_.status = "complete";
     rec_.completed_at = utcNow();
     rec_.build_seconds = elapsed();
@@ -349,7 +367,8 @@ class Build {
 uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretization& disc, int threads) {
   const SampleSet samples(robot, disc);
   const uint64_t cells = enclosingGrid(robot, disc.cube_size).cellCount();
-  const uint64_t workers = static_cast<uint64_t>(std::max(1, std::min(resolveThreads(threads), samples.size())));
+  const uint64_t workers =
+      static_cast<uint64_t>(std::max(1, std::min(resolveThreads(threads), samples.section(0).size())));
   constexpr uint64_t kBase = 32ull << 20;  // the program, its libraries, the catalog
   // In floating point: a grid of huge sections must saturate, never wrap round to a small estimate.
   const long double bytes = 4.0L * samples.configurationCount() + (4.0L * workers + 12.0L) * cells + kBase;
@@ -357,7 +376,7 @@ uint64_t estimateBuildPeakBytes(const RobotDescription& robot, const Discretizat
 }
 
 BuildResult buildRoadmap(const BuildOptions& opt) {
-  validate(opt.disc);
+  validate(opt.disc, opt.robot.sectionCount());
   checkRobotName(opt.robot_name);
   notify(opt, setAsideUnreadableCatalog(opt.store_dir));  // before Build opens the catalog
   return Build(opt).run();

@@ -50,6 +50,7 @@ class Statement {
   }
   double real(int c) const { return sqlite3_column_double(stmt_, c); }
   int64_t integer(int c) const { return sqlite3_column_int64(stmt_, c); }
+  bool isNull(int c) const { return sqlite3_column_type(stmt_, c) == SQLITE_NULL; }
 
  private:
   sqlite3* db_;
@@ -125,8 +126,9 @@ Catalog::Catalog(const std::string& store_dir, bool create) : path_(store_dir + 
 
 Catalog::~Catalog() { sqlite3_close(db_); }
 
-// Versions 1 and 2 to 3 in one transaction: the roadmaps table is rebuilt (SQLite cannot alter a CHECK, nor
-// add a NOT NULL column without a default), its rows becoming robot 'default', which becomes the default.
+// Version 3 to 4 adds two columns. Versions 1 and 2 to 4 in one transaction: the roadmaps table is rebuilt (SQLite
+// cannot alter a CHECK, nor add a NOT NULL column without a default), its rows becoming robot 'default', which becomes
+// the default.
 void Catalog::migrate(int from) {
   exec("BEGIN IMMEDIATE");
   try {
@@ -137,6 +139,9 @@ void Catalog::migrate(int from) {
     }
     if (from == 0) {
       exec(kCatalogSql);
+    } else if (from == 3) {
+      exec("ALTER TABLE roadmaps ADD COLUMN sections INTEGER NOT NULL DEFAULT 3");
+      exec("ALTER TABLE roadmaps ADD COLUMN discretization_json TEXT");
     } else if (from < kCatalogSchemaVersion) {
       std::string ddl = kCatalogSql;
       const std::string head = "CREATE TABLE IF NOT EXISTS roadmaps (";
@@ -222,13 +227,15 @@ void Catalog::beginBuild(const RoadmapRecord& r) {
   }
   Statement s(db_,
               "INSERT INTO roadmaps (id, status, directory, created_at, robot_json, samples_per_actuator, length_min, "
-              "length_max, cube_size, format_version, fingerprint, threads, builder_pid, builder_host, robot_name) "
-              "VALUES (?, 'building', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
+              "length_max, cube_size, format_version, fingerprint, threads, builder_pid, builder_host, robot_name, "
+              "sections, discretization_json) VALUES (?, 'building', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
               path_);
   s.bind(1, r.id).bind(2, r.directory).bind(3, r.created_at).bind(4, robotToJson(r.robot).dump());
-  s.bind(5, int64_t{r.disc.samples_per_actuator}).bind(6, r.disc.length_min).bind(7, r.disc.length_max);
+  const SectionSampling& first = r.disc.sections[0];
+  s.bind(5, int64_t{first.samples_per_actuator}).bind(6, first.length_min).bind(7, first.length_max);
   s.bind(8, r.disc.cube_size).bind(9, int64_t{r.format_version}).bind(10, r.fingerprint);
   s.bind(11, int64_t{r.threads}).bind(12, int64_t{getpid()}).bind(13, hostName()).bind(14, r.robot_name);
+  s.bind(15, int64_t{r.robot.sectionCount()}).bind(16, discretizationToJson(r.disc).dump());
   s.step();
 }
 
@@ -316,7 +323,8 @@ int Catalog::abandonStaleBuilds() {
 
 std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::string* param) {
   std::vector<RoadmapRecord> out;
-  const std::string columns = std::string(kColumnsV2) + (hasRobots() ? ", robot_name" : ", 'default'");
+  const std::string columns = std::string(kColumnsV2) + (hasRobots() ? ", robot_name" : ", 'default'") +
+                              (schema_version_ >= 4 ? ", sections, discretization_json" : ", 3, NULL");
   Statement s(db_, "SELECT " + columns + " FROM roadmaps " + where, path_);
   if (param) s.bind(1, *param);
   while (s.step()) {
@@ -331,10 +339,22 @@ std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::s
     } catch (const std::exception& e) {  // a damaged row is a damaged store, not a usage error
       throw std::runtime_error(path_ + ": roadmap " + r.id + ": bad robot_json: " + e.what());
     }
-    r.disc.samples_per_actuator = static_cast<int>(s.integer(6));
-    r.disc.length_min = s.real(7);
-    r.disc.length_max = s.real(8);
+    SectionSampling first;
+    first.samples_per_actuator = static_cast<int>(s.integer(6));
+    first.length_min = s.real(7);
+    first.length_max = s.real(8);
+    r.disc.sections = PerSection<SectionSampling>(3, first);
     r.disc.cube_size = s.real(9);
+    if (!s.isNull(31)) {
+      try {
+        r.disc = discretizationFromJson(nlohmann::json::parse(s.text(31)), r.robot.sectionCount(), r.disc);
+      } catch (const std::exception& e) {
+        throw std::runtime_error(path_ + ": roadmap " + r.id + ": bad discretization_json: " + e.what());
+      }
+    }
+    if (s.integer(30) != r.robot.sectionCount())
+      throw std::runtime_error(path_ + ": roadmap " + r.id + ": " + std::to_string(s.integer(30)) +
+                               " sections, its robot_json " + std::to_string(r.robot.sectionCount()));
     r.format_version = static_cast<uint32_t>(s.integer(10));
     r.fingerprint = s.text(11);
     r.samples_per_section = s.integer(12);

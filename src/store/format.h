@@ -13,7 +13,7 @@ constexpr uint32_t kEndianTag = 0x01020304u;  // reads 04 03 02 01 on disk: litt
 constexpr uint32_t kShardHeaderSize = 128;
 constexpr uint32_t kSectionAlignment = 64;  // offsets table and id array start on 64-byte boundaries
 
-constexpr int kCatalogSchemaVersion = 3;  // PRAGMA user_version of catalog.sqlite (readers also read 1, 2)
+constexpr int kCatalogSchemaVersion = 4;  // PRAGMA user_version of catalog.sqlite (readers also read 1 to 3)
 constexpr const char* kRoadmapsDir = "roadmaps";
 
 #pragma pack(push, 1)
@@ -32,9 +32,9 @@ struct ShardHeader {
   uint64_t offsets_offset;  // byte offset of uint32 offsets[cube_end - cube_begin + 1]
   uint64_t ids_offset;      // byte offset of uint32 ids[id_count]
   uint64_t file_size;
-  uint32_t samples_per_section;
-  uint32_t reserved0;
-  uint8_t reserved[16];
+  uint32_t samples_per_section;  // section 1's valid samples
+  uint32_t section_count;        // 0: three sections of samples_per_section each; else 1 to 5
+  uint32_t section_samples[4];   // sections 2 to section_count's valid samples when section_count != 0, else 0
 };
 #pragma pack(pop)
 static_assert(sizeof(ShardHeader) == kShardHeaderSize, "shard header is 128 bytes");

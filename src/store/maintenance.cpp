@@ -100,10 +100,11 @@ json manifestJson(const RoadmapRecord& r) {
           {"completed_at", r.completed_at},
           {"robot_name", r.robot_name},
           {"robot", robotToJson(r.robot)},
-          {"samples_per_actuator", r.disc.samples_per_actuator},
-          {"length_min", r.disc.length_min},
-          {"length_max", r.disc.length_max},
+          {"samples_per_actuator", r.disc.sections[0].samples_per_actuator},
+          {"length_min", r.disc.sections[0].length_min},
+          {"length_max", r.disc.sections[0].length_max},
           {"cube_size", r.disc.cube_size},
+          {"discretization", discretizationToJson(r.disc)},
           {"format_version", r.format_version},
           {"fingerprint", r.fingerprint},
           {"samples_per_section", r.samples_per_section},
@@ -129,10 +130,14 @@ RoadmapRecord manifestRecord(const json& j) {
     r.robot_name = j.value("robot_name", std::string(kDefaultRobotName));  // absent before docs/spec.md 12.3
     checkRobotName(r.robot_name);
     r.robot = robotFromJson(j.at("robot"));
-    r.disc.samples_per_actuator = j.at("samples_per_actuator").get<int>();
-    r.disc.length_min = j.at("length_min").get<double>();
-    r.disc.length_max = j.at("length_max").get<double>();
+    SectionSampling first;
+    first.samples_per_actuator = j.at("samples_per_actuator").get<int>();
+    first.length_min = j.at("length_min").get<double>();
+    first.length_max = j.at("length_max").get<double>();
+    r.disc.sections = PerSection<SectionSampling>(3, first);
     r.disc.cube_size = j.at("cube_size").get<double>();
+    if (j.contains("discretization"))  // absent before arms of any number of sections
+      r.disc = discretizationFromJson(j.at("discretization"), r.robot.sectionCount(), r.disc);
     r.format_version = j.at("format_version").get<uint32_t>();
     r.fingerprint = j.at("fingerprint").get<std::string>();
     r.samples_per_section = j.at("samples_per_section").get<uint64_t>();

@@ -54,9 +54,10 @@ Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, cons
                              " does not match its robot description and discretization (format version " +
                              std::to_string(record.format_version) + ", this program writes " +
                              std::to_string(kFormatVersion) + ")");
-  if (record.samples_per_section != static_cast<uint64_t>(samples_.size()))
+  if (record.samples_per_section != static_cast<uint64_t>(samples_.section(0).size()))
     throw std::runtime_error(dir + ": catalog says " + std::to_string(record.samples_per_section) +
-                             " samples per section, the robot description gives " + std::to_string(samples_.size()));
+                             " samples per section, the robot description gives " +
+                             std::to_string(samples_.section(0).size()));
   if (record.shards.empty()) throw std::runtime_error(dir + ": catalog lists no shards");
   uint64_t expect_begin = 0;
   for (const ShardRecord& s : record.shards) {
@@ -64,7 +65,7 @@ Roadmap::Roadmap(const std::string& store_dir, const RoadmapRecord& record, cons
     e.fingerprint = std::stoull(record.fingerprint, nullptr, 16);
     e.shard_index = static_cast<uint32_t>(s.index);
     e.shard_count = static_cast<uint32_t>(record.shards.size());
-    e.samples_per_section = static_cast<uint32_t>(samples_.size());
+    e.section_samples = sectionSampleCounts(samples_);
     e.grid = record.grid;
     e.cube_begin = s.cube_begin;
     e.cube_end = s.cube_end;

@@ -41,7 +41,27 @@ std::string describeGrid(const int32_t o[3], const uint32_t d[3]) {
          std::to_string(d[0]) + "x" + std::to_string(d[1]) + "x" + std::to_string(d[2]);
 }
 
+// The header's section fields: a three-section arm of equal counts keeps the first format's zeros.
+void putSections(ShardHeader& h, const SectionSampleCounts& c) {
+  h.samples_per_section = c[0];
+  if (c.size() == 3 && c[1] == c[0] && c[2] == c[0]) return;
+  h.section_count = static_cast<uint32_t>(c.size());
+  for (int i = 1; i < c.size(); ++i) h.section_samples[i - 1] = c[i];
+}
+
+std::string describeSections(const SectionSampleCounts& c) {
+  std::string out = std::to_string(c.size()) + " sections of ";
+  for (int i = 0; i < c.size(); ++i) out += (i ? " x " : "") + std::to_string(c[i]);
+  return out + " samples";
+}
+
 }  // namespace
+
+SectionSampleCounts sectionSampleCounts(const SampleSet& samples) {
+  SectionSampleCounts c;
+  for (int i = 0; i < samples.sectionCount(); ++i) c.push_back(static_cast<uint32_t>(samples.section(i).size()));
+  return c;
+}
 
 WrittenShard writeShardFile(const std::string& path, const ShardContents& c) {
   static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__, "shard files are written in host order: little-endian");
@@ -66,7 +86,7 @@ WrittenShard writeShardFile(const std::string& path, const ShardContents& c) {
   h.offsets_offset = kShardHeaderSize;
   h.ids_offset = alignUp(h.offsets_offset + (cubes + 1) * sizeof(uint32_t));
   h.file_size = h.ids_offset + id_count * sizeof(uint32_t);
-  h.samples_per_section = c.samples_per_section;
+  putSections(h, c.section_samples);
 
   int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0444);
   if (fd < 0) sysFail(path, "create");
@@ -123,9 +143,18 @@ MappedShard::MappedShard(const std::string& file, const ShardExpectation& e, con
     if (h.shard_index != e.shard_index || h.shard_count != e.shard_count)
       refuse("is shard " + std::to_string(h.shard_index) + " of " + std::to_string(h.shard_count) +
              ", expected shard " + std::to_string(e.shard_index) + " of " + std::to_string(e.shard_count));
-    if (h.samples_per_section != e.samples_per_section)
-      refuse("samples per section " + std::to_string(h.samples_per_section) + ", expected " +
-             std::to_string(e.samples_per_section));
+    ShardHeader expected_sections{};
+    putSections(expected_sections, e.section_samples);
+    if (h.samples_per_section != expected_sections.samples_per_section ||
+        h.section_count != expected_sections.section_count ||
+        std::memcmp(h.section_samples, expected_sections.section_samples, sizeof h.section_samples) != 0) {
+      SectionSampleCounts found;
+      found.push_back(h.samples_per_section);
+      const uint32_t n = h.section_count == 0 ? 3 : std::min<uint32_t>(h.section_count, kMaxSections);
+      for (uint32_t i = 1; i < n; ++i)
+        found.push_back(h.section_count == 0 ? h.samples_per_section : h.section_samples[i - 1]);
+      refuse(describeSections(found) + ", expected " + describeSections(e.section_samples));
+    }
     const int32_t eo[3] = {e.grid.origin.x, e.grid.origin.y, e.grid.origin.z};
     const uint32_t ed[3] = {uint32_t(e.grid.nx), uint32_t(e.grid.ny), uint32_t(e.grid.nz)};
     if (std::memcmp(h.grid_origin, eo, sizeof eo) != 0 || std::memcmp(h.grid_dims, ed, sizeof ed) != 0)

@@ -6,13 +6,19 @@
 
 #include "format.h"
 #include "roadmap/model/cube.h"
+#include "roadmap/model/discretization.h"
 #include "roadmap/store/reader.h"
 
 namespace roadmap {
 
+// Every section's valid sample count, from the base.
+using SectionSampleCounts = PerSection<uint32_t>;
+SectionSampleCounts sectionSampleCounts(const SampleSet& samples);
+
 struct ShardContents {
   uint64_t fingerprint = 0;
-  uint32_t shard_index = 0, shard_count = 0, samples_per_section = 0;
+  uint32_t shard_index = 0, shard_count = 0;
+  SectionSampleCounts section_samples;
   CubeGrid grid;
   uint64_t cube_begin = 0, cube_end = 0;
   const uint32_t* offsets = nullptr;  // cube_end - cube_begin + 1 entries, offsets[0] == 0
@@ -30,7 +36,8 @@ WrittenShard writeShardFile(const std::string& path, const ShardContents& conten
 // What the catalog says a shard must be; the mapped file is checked against it.
 struct ShardExpectation {
   uint64_t fingerprint = 0;
-  uint32_t shard_index = 0, shard_count = 0, samples_per_section = 0;
+  uint32_t shard_index = 0, shard_count = 0;
+  SectionSampleCounts section_samples;
   CubeGrid grid;
   uint64_t cube_begin = 0, cube_end = 0, id_count = 0, bytes = 0;
 };

@@ -81,7 +81,7 @@ size_t obstacleBytes(const ObstacleList& obstacles) {
 }
 
 bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& arc, const Frame& end,
-                        const RobotDescription& robot, double arm_radius) {
+                        const SectionGeometry& robot, double arm_radius) {
   // Cheap reject: the section lies within L of its base point.
   if (ob.fartherThan(base.p, robot.L + robot.sigma + arm_radius)) return false;
   if (ob.arcCloserThan(base, arc, robot.L, arm_radius)) return true;
@@ -90,8 +90,9 @@ bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& 
 
 bool inCollision(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles, double arm_radius) {
   for (const auto& ob : obstacles)
-    for (int i = 0; i < kSections; ++i)
-      if (sectionInCollision(*ob, pose.section_base[i], pose.arcs[i], pose.section_end[i], robot, arm_radius))
+    for (int i = 0; i < robot.sectionCount(); ++i)
+      if (sectionInCollision(*ob, pose.section_base[i], pose.arcs[i], pose.section_end[i], robot.sections[i],
+                             arm_radius))
         return true;
   return false;
 }

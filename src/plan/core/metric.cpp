@@ -21,10 +21,9 @@ void sectionFeature(const SectionSample& s, Metric metric, double out[2]) {
 
 Feature featureOfLengths(const ArmLengths& lengths, const RobotDescription& robot, Metric metric) {
   Feature f;
-  for (int i = 0; i < kSections; ++i) {
-    const double l1 = lengths[i][0], l2 = lengths[i][1];
-    withMetric(metric,
-               [&](auto m) { decltype(m)::sectionFeature(l1, l2, arcFromLengths(l1, l2, robot.r), &f.v[2 * i]); });
+  for (int i = 0; i < robot.sectionCount(); ++i) {
+    const double l1 = lengths[i][0], l2 = lengths[i][1], r = robot.sections[i].r;
+    withMetric(metric, [&](auto m) { decltype(m)::sectionFeature(l1, l2, arcFromLengths(l1, l2, r), &f.v[2 * i]); });
   }
   return f;
 }

@@ -23,9 +23,10 @@ Eigen::Vector3d tipTangentOf(const ArmLengths& lengths, const RobotDescription& 
 }
 
 Eigen::Matrix3d tipFrame(const ArmPose& pose, const RobotDescription& robot) {
-  const Eigen::Matrix3d& R = pose.section_end[kSections - 1].R;
-  if (robot.gamma == 0.0) return R;
-  const double c = std::cos(robot.gamma), s = std::sin(robot.gamma);
+  const Eigen::Matrix3d& R = pose.section_end.back().R;
+  const double gamma = robot.sections.back().gamma;
+  if (gamma == 0.0) return R;
+  const double c = std::cos(gamma), s = std::sin(gamma);
   Eigen::Matrix3d out = R;
   out.col(0) = c * R.col(0) + s * R.col(1);
   out.col(1) = -s * R.col(0) + c * R.col(1);

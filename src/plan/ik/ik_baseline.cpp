@@ -8,29 +8,40 @@ namespace roadmap {
 
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
-constexpr int kPointsPerSection = 10;  // the paper's 30 backbone points
+// The solver's vectors are fixed-size over the arm's 2n lengths (n sections), one instance per n.
+template <int D>
+using Vec = Eigen::Matrix<double, D, 1>;
+constexpr int kPointsPerSection = 10;  // the paper's 30 backbone points (three sections)
 
-ArmLengths toLengths(const Vec6& q) { return {{{q[0], q[1]}, {q[2], q[3]}, {q[4], q[5]}}}; }
+template <int D>
+ArmLengths toLengths(const Vec<D>& q) {
+  ArmLengths l(D / 2);
+  for (int i = 0; i < D / 2; ++i) l[i] = {q[2 * i], q[2 * i + 1]};
+  return l;
+}
 
 // Pulls (l1, l2) back along the ray to the origin onto the valid ellipse and into the range.
-void project(Vec6& q, const RobotDescription& robot, const Discretization& disc) {
-  for (int i = 0; i < kSections; ++i) {
+template <int D>
+void project(Vec<D>& q, const RobotDescription& robot, const Discretization& disc) {
+  for (int i = 0; i < D / 2; ++i) {
     double& l1 = q[2 * i];
     double& l2 = q[2 * i + 1];
-    l1 = std::clamp(l1, disc.length_min, disc.length_max);
-    l2 = std::clamp(l2, disc.length_min, disc.length_max);
-    if (robot.ellipse(l1, l2) >= 0) continue;
+    const SectionSampling& range = disc.sections[i];
+    const Ellipse& ellipse = robot.sections[i].ellipse;
+    l1 = std::clamp(l1, range.length_min, range.length_max);
+    l2 = std::clamp(l2, range.length_min, range.length_max);
+    if (ellipse(l1, l2) >= 0) continue;
     double lo = 0, hi = 1;  // g(0, 0) = f > 0 for any valid ellipse
     for (int k = 0; k < 60; ++k) {
       double mid = 0.5 * (lo + hi);
-      (robot.ellipse(mid * l1, mid * l2) >= 0 ? lo : hi) = mid;
+      (ellipse(mid * l1, mid * l2) >= 0 ? lo : hi) = mid;
     }
     l1 *= lo;
     l2 *= lo;
   }
 }
 
+template <int D>
 class Residual {
  public:
   Residual(const RobotDescription& robot, const Eigen::Vector3d& goal, const ObstacleList& obstacles, double arm_radius,
@@ -38,12 +49,12 @@ class Residual {
       : robot_(robot), goal_(goal), obstacles_(obstacles), arm_radius_(arm_radius), opt_(opt) {}
 
   int size() const {
-    return 3 + (opt_.direction ? 3 : 0) + static_cast<int>(obstacles_.size()) * kSections * kPointsPerSection;
+    return 3 + (opt_.direction ? 3 : 0) + static_cast<int>(obstacles_.size()) * (D / 2) * kPointsPerSection;
   }
 
-  Eigen::VectorXd operator()(const Vec6& q) const {
+  Eigen::VectorXd operator()(const Vec<D>& q) const {
     Eigen::VectorXd r(size());
-    ArmPose pose = forwardKinematics(toLengths(q), robot_);
+    ArmPose pose = forwardKinematics(toLengths<D>(q), robot_);
     r.head<3>() = pose.tip - goal_;
     int k = 3;
     if (opt_.direction) {
@@ -70,32 +81,28 @@ class Residual {
   const IkOptions& opt_;
 };
 
-}  // namespace
-
-namespace {
-
 // One damped least-squares step from q, clipped to max_step per actuator.
-Vec6 dampedStep(const Residual& residual, const Vec6& q, const Eigen::VectorXd& r, const IkOptions& opt) {
+template <int D>
+Vec<D> dampedStep(const Residual<D>& residual, const Vec<D>& q, const Eigen::VectorXd& r, const IkOptions& opt) {
   const double h = 1e-7;
-  Eigen::MatrixXd J(r.size(), 6);
-  for (int k = 0; k < 6; ++k) {
-    Vec6 a = q, b = q;
+  Eigen::MatrixXd J(r.size(), D);
+  for (int k = 0; k < D; ++k) {
+    Vec<D> a = q, b = q;
     a[k] += h;
     b[k] -= h;
     J.col(k) = (residual(a) - residual(b)) / (2 * h);
   }
-  Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
+  Eigen::Matrix<double, D, D> A = J.transpose() * J;
   A.diagonal().array() += opt.damping;
-  Vec6 step = -A.ldlt().solve(J.transpose() * r);
+  Vec<D> step = -A.ldlt().solve(J.transpose() * r);
   double largest = step.cwiseAbs().maxCoeff();
   if (largest > opt.max_step) step *= opt.max_step / largest;
   return step;
 }
 
-}  // namespace
-
-IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
-                       const Eigen::Vector3d& goal, Metric metric, const IkOptions& opt) {
+template <int D>
+IkResult runIk(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
+               const Eigen::Vector3d& goal, Metric metric, const IkOptions& opt) {
   using Clock = std::chrono::steady_clock;
   auto t0 = Clock::now();
   const RobotDescription& robot = validity.robot();
@@ -103,18 +110,18 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   // Stop a little inside the success radius, as a user of such a solver would.
   const double target_error = 0.25 * tolerance;
   IkResult res;
-  Vec6 q;
-  for (int i = 0; i < kSections; ++i) {
+  Vec<D> q;
+  for (int i = 0; i < D / 2; ++i) {
     q[2 * i] = start[i][0];
     q[2 * i + 1] = start[i][1];
   }
-  Residual residual(robot, goal, validity.obstacles(), validity.armRadius(), opt);
+  Residual<D> residual(robot, goal, validity.obstacles(), validity.armRadius(), opt);
   // Stop a little inside the direction's tolerance too (at most half of it, and within 1 degree of it).
-  auto aimed = [&](const Vec6& x) {
-    const double err = opt.direction->errorDeg(tipTangent(forwardKinematics(toLengths(x), robot)));
+  auto aimed = [&](const Vec<D>& x) {
+    const double err = opt.direction->errorDeg(tipTangent(forwardKinematics(toLengths<D>(x), robot)));
     return err <= std::max(0.5 * opt.direction->tolerance_deg, opt.direction->tolerance_deg - 1.0);
   };
-  res.path.waypoints.push_back({toLengths(q), std::nullopt});
+  res.path.waypoints.push_back({toLengths<D>(q), std::nullopt});
   bool timed_out = false;
   for (;;) {
     Eigen::VectorXd r = residual(q);
@@ -128,7 +135,7 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
       timed_out = true;
       break;
     }
-    Vec6 next = q + dampedStep(residual, q, r, opt);
+    Vec<D> next = q + dampedStep<D>(residual, q, r, opt);
     project(next, robot, disc);
     ++res.iterations;
     if ((next - q).norm() < opt.stall_step) {
@@ -136,9 +143,9 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
       break;
     }
     q = next;
-    res.path.waypoints.push_back({toLengths(q), std::nullopt});
+    res.path.waypoints.push_back({toLengths<D>(q), std::nullopt});
   }
-  const ArmPose final_pose = forwardKinematics(toLengths(q), robot);
+  const ArmPose final_pose = forwardKinematics(toLengths<D>(q), robot);
   res.final_error = (final_pose.tip - goal).norm();
   res.final_tangent = tipTangent(final_pose);
   if (res.reason == PlanReason::None && !timed_out && res.final_error > tolerance)
@@ -167,6 +174,24 @@ IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& di
   res.cost = pathCost(res.path, robot, metric);
   res.time_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   return res;
+}
+
+}  // namespace
+
+IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
+                       const Eigen::Vector3d& goal, Metric metric, const IkOptions& opt) {
+  switch (validity.robot().sectionCount()) {
+    case 1:
+      return runIk<2>(validity, disc, start, goal, metric, opt);
+    case 2:
+      return runIk<4>(validity, disc, start, goal, metric, opt);
+    case 3:
+      return runIk<6>(validity, disc, start, goal, metric, opt);
+    case 4:
+      return runIk<8>(validity, disc, start, goal, metric, opt);
+    default:
+      return runIk<10>(validity, disc, start, goal, metric, opt);
+  }
 }
 
 }  // namespace roadmap

@@ -9,7 +9,7 @@ namespace roadmap {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kParts = 2 * kSections;  // arc j at 2j, joint segment j at 2j + 1
+constexpr int kParts = 2 * kMaxSections;  // arc j at 2j, joint segment j at 2j + 1; +inf beyond the arm
 // Rounding of the kinematics and of the distances (the straight-arc branch is exact to 2e-9 m).
 constexpr double kDistanceSlack = 1e-8;
 // Below this many metres of possible displacement an interval is not split further: undecided.
@@ -36,12 +36,13 @@ PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, 
       return d;
     }
     const auto& ob = obstacles[k];
-    for (int j = 0; j < kSections; ++j) {
-      d[2 * j] = std::min(d[2 * j], ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.L));
+    for (int j = 0; j < robot.sectionCount(); ++j) {
+      const SectionGeometry& section = robot.sections[j];
+      d[2 * j] = std::min(d[2 * j], ob->distanceToArc(pose.section_base[j], pose.arcs[j], section.L));
       ++evaluations;
-      if (robot.sigma > 0) {
+      if (section.sigma > 0) {
         const Frame& end = pose.section_end[j];
-        d[2 * j + 1] = std::min(d[2 * j + 1], ob->distanceToSegment(end.p, end.p + robot.sigma * end.R.col(2)));
+        d[2 * j + 1] = std::min(d[2 * j + 1], ob->distanceToSegment(end.p, end.p + section.sigma * end.R.col(2)));
         ++evaluations;
       }
     }
@@ -68,7 +69,7 @@ class MotionSearch {
                double arm_radius, const Deadline& deadline)
       : a_(a), b_(b), robot_(robot), obstacles_(obstacles), arm_radius_(arm_radius), deadline_(deadline) {
     MotionSpeedBound speed = motionSpeedBound(a, b, robot);
-    for (int j = 0; j < kSections; ++j) {
+    for (int j = 0; j < robot.sectionCount(); ++j) {
       speed_[2 * j] = speed.arc[j];
       speed_[2 * j + 1] = speed.joint[j];
     }
@@ -154,8 +155,8 @@ class MotionSearch {
 }  // namespace
 
 ArmLengths interpolateLengths(const ArmLengths& a, const ArmLengths& b, double s) {
-  ArmLengths q;
-  for (int j = 0; j < kSections; ++j)
+  ArmLengths q(a.size());
+  for (int j = 0; j < a.size(); ++j)
     for (int k = 0; k < 2; ++k) q[j][k] = s == 1.0 ? b[j][k] : a[j][k] + s * (b[j][k] - a[j][k]);
   return q;
 }
@@ -164,16 +165,17 @@ MotionSpeedBound motionSpeedBound(const ArmLengths& a, const ArmLengths& b, cons
   MotionSpeedBound bound;
   double turned = 0;  // A_j: bound of the turning rate of the frame at section j's base
   double moved = 0;   // B_j: bound of the speed of section j's base point
-  for (int j = 0; j < kSections; ++j) {
+  for (int j = 0; j < robot.sectionCount(); ++j) {
+    const SectionGeometry& section = robot.sections[j];
     double d1 = b[j][0] - a[j][0], d2 = b[j][1] - a[j][1];
-    double w = 2.0 / (std::sqrt(3.0) * robot.r) * std::sqrt(std::max(0.0, d1 * d1 - d1 * d2 + d2 * d2));
-    bound.arc[j] = moved + robot.L * turned + 0.5 * robot.L * w;
+    double w = 2.0 / (std::sqrt(3.0) * section.r) * std::sqrt(std::max(0.0, d1 * d1 - d1 * d2 + d2 * d2));
+    bound.arc[j] = moved + section.L * turned + 0.5 * section.L * w;
     turned += w;
-    bound.joint[j] = bound.arc[j] + robot.sigma * turned;
+    bound.joint[j] = bound.arc[j] + section.sigma * turned;
     moved = bound.joint[j];
   }
   // Relative rounding margin: the constants bound speeds; distances are compared with them.
-  for (int j = 0; j < kSections; ++j) {
+  for (int j = 0; j < robot.sectionCount(); ++j) {
     bound.arc[j] *= 1.0 + 1e-12;
     bound.joint[j] *= 1.0 + 1e-12;
   }

@@ -3,11 +3,12 @@
 namespace roadmap {
 
 bool ValidityChecker::withinActuatorLimits(const ArmLengths& q) const {
-  for (const SectionLengths& s : q)
-    for (double v : s)
-      if (!(v >= length_min_ && v <= length_max_)) return false;
-  for (const SectionLengths& s : q)
-    if (!(robot_->ellipse(s[0], s[1]) >= 0.0)) return false;
+  if (q.size() != robot_->sectionCount()) return false;
+  for (int i = 0; i < q.size(); ++i)
+    for (double v : q[i])
+      if (!(v >= ranges_[i].length_min && v <= ranges_[i].length_max)) return false;
+  for (int i = 0; i < q.size(); ++i)
+    if (!(robot_->sections[i].ellipse(q[i][0], q[i][1]) >= 0.0)) return false;
   return true;
 }
 

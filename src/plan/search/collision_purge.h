@@ -15,8 +15,9 @@ namespace roadmap {
 // collides(id) == inCollision(samples.pose(ordinals(id)), robot, obstacles, arm_radius) for every id,
 // bit for bit: the arm collides iff some (obstacle, section) pair does (sectionInCollision), and each
 // pair's test depends only on the section's frames. Section 1's frames depend on s1 alone, section 2's
-// on (s1, s2): their verdicts are cached per query, filled lazily. Section 3 is tested only against the
-// obstacles that can reach it from the configuration's tip cube (nearCube).
+// on (s1, s2): unless it is the tip section, their verdicts are cached per query, filled lazily. The tip
+// section is tested only against the obstacles that can reach it from the configuration's tip cube
+// (nearCube); sections between the second and the tip section against every obstacle.
 // Thread-safe: concurrent fills of one cache entry store the same value (relaxed atomics).
 class CollisionPurge {
  public:
@@ -24,12 +25,13 @@ class CollisionPurge {
   CollisionPurge(const SampleSet& samples, const RobotDescription& robot, const ObstacleList& obstacles,
                  double arm_radius);
 
-  // The obstacles that may touch section 3 (arc or joint) of a configuration whose tip lies in the cube
+  // The obstacles that may touch the tip section (arc or joint) of a configuration whose tip lies in the cube
   // (centre, half edge): all others are farther than the arm reaches back from its tip.
   std::vector<const Obstacle*> nearCube(const Eigen::Vector3d& center, double half_edge) const;
 
   // hit[k] = whether ids[k] collides. Precondition: every tip lies in the cube `near` was made for.
-  // Ids in increasing order share their (s1, s2) prefix in runs; each run composes its frame once.
+  // Ids in increasing order share the prefix of every section but the tip's in runs; each run composes
+  // its frames once.
   void verdicts(const uint32_t* ids, size_t count, const std::vector<const Obstacle*>& near, char* hit) const;
 
  private:
@@ -38,9 +40,9 @@ class CollisionPurge {
     Eigen::Vector3d center;
     double radius;
   };
-  // Whether sample s, placed at `base`, or the joint after it touches one of `obstacles`; `world`: base is
-  // the world frame (section 1).
-  bool sectionCollides(const Frame& base, int s, const std::vector<const Obstacle*>& obstacles,
+  // Whether sample s of `section`, placed at `base`, or the joint after it touches one of `obstacles`;
+  // `world`: base is the world frame (section 1).
+  bool sectionCollides(int section, const Frame& base, int s, const std::vector<const Obstacle*>& obstacles,
                        bool world = false) const;
   bool firstCollides(int s1) const;
   bool secondCollides(int s1, int s2) const;
@@ -49,8 +51,8 @@ class CollisionPurge {
   const RobotDescription& robot_;
   std::vector<const Obstacle*> obstacles_;
   double arm_radius_;
-  std::vector<Bound> bounds_;  // per sample
-  // 0 unknown, 1 clear, 2 collides; first_ per s1, second_ per s1 * n + s2.
+  PerSection<std::vector<Bound>> bounds_;  // per section, per sample
+  // 0 unknown, 1 clear, 2 collides; first_ per s1, second_ per s1 * n2 + s2 (arms of 3 sections or more).
   std::unique_ptr<std::atomic<uint8_t>[]> first_, second_;
 };
 

@@ -16,20 +16,22 @@ namespace roadmap {
 Planner::Planner(std::shared_ptr<const Roadmap> roadmap, ThreadPool* pool, LayerRelaxationFn relax)
     : roadmap_(std::move(roadmap)), pool_(pool), relax_(relax) {
   const SampleSet& samples = roadmap_->samples();
-  for (Metric m : kMetrics) {
-    std::vector<double>& table = section_features_[static_cast<int>(m)];
-    table.resize(2 * samples.size());
-    for (int s = 0; s < samples.size(); ++s) sectionFeature(samples[s], m, &table[2 * s]);
-  }
+  for (Metric m : kMetrics)
+    for (int j = 0; j < samples.sectionCount(); ++j) {
+      const SectionSamples& section = samples.section(j);
+      std::vector<double> table(2 * section.size());
+      for (int s = 0; s < section.size(); ++s) sectionFeature(section[s], m, &table[2 * s]);
+      section_features_[static_cast<int>(m)].push_back(std::move(table));
+    }
 }
 
 Feature Planner::feature(uint32_t id, Metric metric) const {
-  const std::vector<double>& table = section_features_[static_cast<int>(metric)];
+  const PerSection<std::vector<double>>& tables = section_features_[static_cast<int>(metric)];
   SectionOrdinals o = roadmap_->ordinals(id);
   Feature f;
-  for (int i = 0; i < kSections; ++i) {
-    f.v[2 * i] = table[2 * o.s[i]];
-    f.v[2 * i + 1] = table[2 * o.s[i] + 1];
+  for (int i = 0; i < tables.size(); ++i) {
+    f.v[2 * i] = tables[i][2 * o.s[i]];
+    f.v[2 * i + 1] = tables[i][2 * o.s[i] + 1];
   }
   return f;
 }
@@ -37,9 +39,10 @@ Feature Planner::feature(uint32_t id, Metric metric) const {
 GridSteps Planner::steps(uint32_t id) const {
   SectionOrdinals o = roadmap_->ordinals(id);
   GridSteps g{};
-  for (int i = 0; i < kSections; ++i) {
-    g[2 * i] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j1);
-    g[2 * i + 1] = static_cast<int8_t>(roadmap_->samples()[o.s[i]].j2);
+  const SampleSet& samples = roadmap_->samples();
+  for (int i = 0; i < samples.sectionCount(); ++i) {
+    g[2 * i] = static_cast<int8_t>(samples.section(i)[o.s[i]].j1);
+    g[2 * i + 1] = static_cast<int8_t>(samples.section(i)[o.s[i]].j2);
   }
   return g;
 }
@@ -246,6 +249,7 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.roadmap = &rm;
   in.validity = &validity;
   in.control.metric = q.options.metric;
+  in.control.feature_dims = 2 * rm.robot().sectionCount();
   in.control.max_step = q.options.max_step;
   in.control.pool = pool;
   in.control.deadline = deadline;

@@ -23,7 +23,7 @@ struct Frame {
 
 // Section lengths (l1, l2) of one section; l3 = -(l1 + l2).
 using SectionLengths = std::array<double, 2>;
-using ArmLengths = std::array<SectionLengths, kSections>;
+using ArmLengths = PerSection<SectionLengths>;  // one pair a section, from the base
 
 ArcParams arcFromLengths(double l1, double l2, double r);
 
@@ -36,7 +36,7 @@ Eigen::Vector3d sectionPoint(const ArcParams& arc, double L, double xi);
 
 // Closed form of Rz(theta) Px(lambda) Ry(xi phi) Px(-lambda) Rz(-theta), followed at
 // xi = 1 (with_joint) by the joint Pz(sigma) Rz(gamma).
-Frame sectionTransform(const ArcParams& arc, const RobotDescription& robot, double xi, bool with_joint);
+Frame sectionTransform(const ArcParams& arc, const SectionGeometry& section, double xi, bool with_joint);
 
 // base * local, with a fixed operation order: the builder and every query call
 // these two, so a tip is bit-identical wherever it is computed.
@@ -57,12 +57,13 @@ inline Frame composeFrames(const Frame& base, const Frame& local) {
 // The arm in one configuration: the base frame of each section (world frame for
 // section 1) and the tip.
 struct ArmPose {
-  std::array<ArcParams, kSections> arcs;
-  std::array<Frame, kSections> section_base;  // frame in which section i's arc is expressed
-  std::array<Frame, kSections> section_end;   // section_base[i] * T_i(1) without the joint
+  PerSection<ArcParams> arcs;
+  PerSection<Frame> section_base;  // frame in which section i's arc is expressed
+  PerSection<Frame> section_end;   // section_base[i] * T_i(1) without the joint
   Eigen::Vector3d tip;
 };
 
+// Precondition: lengths.size() == robot.sectionCount().
 ArmPose forwardKinematics(const ArmLengths& lengths, const RobotDescription& robot);
 
 // Points along the whole backbone in world frame: per section, xi = k / per_section

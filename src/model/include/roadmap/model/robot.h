@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <string>
 
+#include "roadmap/model/per_section.h"
+
 namespace roadmap {
 
 // Valid actuator region of one section: g(l1, l2) >= 0.
@@ -16,28 +18,43 @@ struct Ellipse {
   }
 };
 
-// Three identical sections, numbered from the base.
-struct RobotDescription {
-  double L = 0.15;    // backbone length of a section
+// One section's geometry (docs/spec.md 1): its backbone, its actuators' valid region, and the
+// joint that follows it (between it and the next section, or before the tip).
+struct SectionGeometry {
+  double L = 0.15;    // backbone length
   double r = 0.0125;  // actuator distance from the neutral axis
   Ellipse ellipse;
-  double sigma = 0.0;  // joint offset along +Z between sections
-  double gamma = 0.0;  // joint rotation about +Z between sections
+  double sigma = 0.0;  // joint offset along +Z after the section
+  double gamma = 0.0;  // joint rotation about +Z after the section
+};
+bool operator==(const SectionGeometry& a, const SectionGeometry& b);
+
+// 1 to kMaxSections sections, numbered from the base; by default three identical ones.
+struct RobotDescription {
+  PerSection<SectionGeometry> sections{3};
+  int sectionCount() const { return sections.size(); }
 };
 
-struct Discretization {
+// The actuator grid of one section (docs/spec.md 2).
+struct SectionSampling {
   int samples_per_actuator = 32;
   double length_min = -0.0392;
   double length_max = 0.0392;
+};
+bool operator==(const SectionSampling& a, const SectionSampling& b);
+
+struct Discretization {
+  PerSection<SectionSampling> sections{3};  // as many as the robot's sections
   double cube_size = 0.01;
 };
 
-constexpr int kSections = 3;
-// An arm has 1 to kMaxSections sections; per-section arrays hold kMaxSections entries.
-constexpr int kMaxSections = 5;
+// Three identical sections sampled alike: the arm of the product's first format, whose files and
+// answers keep their form (robot_json.h, fingerprint.h).
+bool isUniformThreeSection(const RobotDescription& robot, const Discretization& disc);
 
-// Checks ranges; throws std::invalid_argument naming the field.
-void validate(const Discretization& disc);
+// Checks ranges, and that there are as many sampled sections as `sections` (1..kMaxSections);
+// throws std::invalid_argument naming the field.
+void validate(const Discretization& disc, int sections);
 
 // A robot of a fleet (docs/spec.md 12.3): what one robot description file says (schema/robot.schema.json).
 // The name identifies the robot in a store and in URLs; it plays no part in the roadmap's content.

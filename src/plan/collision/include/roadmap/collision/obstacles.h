@@ -90,7 +90,7 @@ double pointToSegmentDistance(const Eigen::Vector3d& q, const Eigen::Vector3d& a
 // joint segment of length sigma after it comes closer than arm_radius to `ob`. The one test that
 // inCollision and the planner's per-query purge (collision_purge.h) share, so their verdicts agree.
 bool sectionInCollision(const Obstacle& ob, const Frame& base, const ArcParams& arc, const Frame& end,
-                        const RobotDescription& robot, double arm_radius);
+                        const SectionGeometry& section, double arm_radius);
 
 // True when the arm in `pose` comes closer than arm_radius to any obstacle: each
 // section's arc, and the straight joint segment of length sigma after it.

@@ -32,7 +32,7 @@ enum class Metric { Angles, Actuator };
 constexpr Metric kMetrics[] = {Metric::Angles, Metric::Actuator};
 constexpr int kMetricCount = static_cast<int>(std::size(kMetrics));
 
-constexpr int kFeatureDims = 2 * kSections;
+constexpr int kFeatureDims = 6;  // the three-section arm's
 // Two coordinates a section; an arm of n sections uses the first 2n, the rest stay 0, so that
 // every sum over kMaxFeatureDims equals the sum over 2n bit for bit.
 constexpr int kMaxFeatureDims = 2 * kMaxSections;
@@ -141,6 +141,7 @@ inline double gapBetweenIntervals(int k, double lo, double hi, double glo, doubl
 
 // The metric's coordinates of one section sample, and of continuous lengths (as for samples).
 void sectionFeature(const SectionSample& s, Metric metric, double out[2]);
+// Precondition: lengths.size() == robot.sectionCount().
 Feature featureOfLengths(const ArmLengths& lengths, const RobotDescription& robot, Metric metric);
 
 }  // namespace roadmap

@@ -28,7 +28,7 @@ TipDirection makeTipDirection(const Eigen::Vector3d& direction, double tolerance
 
 // The tip tangent of a pose (unit; bit-identical for a roadmap configuration's precomputed pose and
 // forwardKinematics up to their own rounding).
-inline Eigen::Vector3d tipTangent(const ArmPose& pose) { return pose.section_end[kSections - 1].R.col(2); }
+inline Eigen::Vector3d tipTangent(const ArmPose& pose) { return pose.section_end.back().R.col(2); }
 Eigen::Vector3d tipTangentOf(const ArmLengths& lengths, const RobotDescription& robot);
 
 // The tip frame of the model: columns normal (x), binormal (y), tangent (z); the end frame of the last

@@ -1,4 +1,4 @@
-// Certified collision check of a motion (docs/spec.md 10.1): the six actuator variables move linearly
+// Certified collision check of a motion (docs/spec.md 10.1): the 2n actuator variables move linearly
 // from a to b, q(s) = a + s (b - a), s in [0, 1]. Pure functions; thread-safe.
 //
 // The bound (derivation in docs/motion.md). Per section j, the bending vector
@@ -61,7 +61,8 @@ MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const Ro
 // The smallest obstacle distance (not minus arm_radius) to each part of the arm in configuration q: arc j at
 // 2 j, the joint segment after it at 2 j + 1 (+inf when sigma = 0 or without obstacles). What a motion check
 // evaluates at the ends of a motion; a search that checks many motions sharing an end computes it once.
-using PartClearances = std::array<double, 2 * kSections>;
+// Entries beyond the arm's 2n parts are +inf.
+using PartClearances = std::array<double, 2 * kMaxSections>;
 // Past the deadline: -inf for every part (no verdict).
 PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
                               const Deadline& deadline = Deadline());
@@ -77,7 +78,7 @@ constexpr double kClearanceTolerance = 1e-5;
 // Per unit s, an upper bound of the speed of any point of each section's arc and of the joint segment
 // after it, for the motion a -> b (the constants above).
 struct MotionSpeedBound {
-  std::array<double, kSections> arc{}, joint{};
+  std::array<double, kMaxSections> arc{}, joint{};  // 0 beyond the arm's sections
 };
 MotionSpeedBound motionSpeedBound(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot);
 

@@ -18,17 +18,14 @@ namespace roadmap {
 
 class ValidityChecker {
  public:
-  ValidityChecker(const RobotDescription& robot, double length_min, double length_max, const ObstacleList& obstacles,
+  // The actuator range of each section is its sampling's [length_min, length_max].
+  ValidityChecker(const RobotDescription& robot, const Discretization& disc, const ObstacleList& obstacles,
                   double arm_radius, Deadline deadline = Deadline())
       : robot_(&robot),
-        length_min_(length_min),
-        length_max_(length_max),
+        ranges_(disc.sections),
         obstacles_(&obstacles),
         arm_radius_(arm_radius),
         deadline_(std::move(deadline)) {}
-  ValidityChecker(const RobotDescription& robot, const Discretization& disc, const ObstacleList& obstacles,
-                  double arm_radius, Deadline deadline = Deadline())
-      : ValidityChecker(robot, disc.length_min, disc.length_max, obstacles, arm_radius, std::move(deadline)) {}
 
   const RobotDescription& robot() const { return *robot_; }
   const ObstacleList& obstacles() const { return *obstacles_; }
@@ -36,7 +33,8 @@ class ValidityChecker {
   bool hasObstacles() const { return !obstacles_->empty(); }
   const Deadline& deadline() const { return deadline_; }
 
-  // Every actuator length within the range and every section inside its ellipse.
+  // As many sections as the robot's, every actuator length within its section's range and every section inside
+  // its ellipse.
   bool withinActuatorLimits(const ArmLengths& q) const;
   // Within the actuator limits and clear of every obstacle.
   bool isValid(const ArmLengths& q) const;
@@ -62,7 +60,7 @@ class ValidityChecker {
 
  private:
   const RobotDescription* robot_;
-  double length_min_, length_max_;
+  PerSection<SectionSampling> ranges_;
   const ObstacleList* obstacles_;
   double arm_radius_;
   Deadline deadline_;

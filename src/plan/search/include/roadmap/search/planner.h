@@ -117,7 +117,7 @@ class Planner {
   std::shared_ptr<const Roadmap> roadmap_;
   ThreadPool* pool_;
   LayerRelaxationFn relax_;
-  std::vector<double> section_features_[kMetricCount];  // per metric, 2 per section sample
+  PerSection<std::vector<double>> section_features_[kMetricCount];  // per metric and section, 2 per sample
 };
 
 }  // namespace roadmap
