@@ -542,7 +542,7 @@ Eigen::Vector3d caseDirection(const Roadmap& rm, const BenchCase& c, uint64_t se
 
 // Within the tolerance, from the lengths of the last waypoint (not from any answer's own field).
 double endAngleDeg(const ArmLengths& last, const RobotDescription& robot, const Eigen::Vector3d& d) {
-  const Eigen::Vector3d t = forwardKinematics(last, robot).section_end[kSections - 1].R.col(2);
+  const Eigen::Vector3d t = forwardKinematics(last, robot).section_end.back().R.col(2);
   return std::acos(std::clamp(t.normalized().dot(d.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
 }
 

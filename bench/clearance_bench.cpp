@@ -62,7 +62,8 @@ void measure(const Roadmap& rm, const Scene& scene, const std::string& voxel, si
   for (size_t k = 0; k < arcs; ++k) {
     const ArmPose pose = rm.samples().pose(rm.ordinals(ids[k]));
     for (const auto& ob : list)
-      for (int j = 0; j < kSections; ++j) sum += ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.L);
+      for (int j = 0; j < robot.sectionCount(); ++j)
+        sum += ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.sections[j].L);
   }
   const double arc_us = 1000 * (cpuMs() - t0) / arcs;
   std::printf("%-12s field %-5s voxel %.4f m  points %7zu  prepare %7.1f ms  bytes %9zu  inCollision %6.3f us/config "

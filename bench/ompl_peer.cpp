@@ -25,13 +25,16 @@ constexpr int kMaxGoalStates = 4;
 constexpr int kMaxGoalSeeds = 40;
 constexpr double kGoalBudget = 0.25;  // share of the deadline spent looking for goal states at most
 
-ArmLengths lengthsOf(const ob::State* s) {
+// A state is the 2n lengths (l1, l2) of the n sections, from the base.
+ArmLengths lengthsOf(const ob::State* s, int sections) {
   const double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-  return {{{v[0], v[1]}, {v[2], v[3]}, {v[4], v[5]}}};
+  ArmLengths l(sections);
+  for (int j = 0; j < sections; ++j) l[j] = {v[2 * j], v[2 * j + 1]};
+  return l;
 }
 void setLengths(ob::State* s, const ArmLengths& l) {
   double* v = s->as<ob::RealVectorStateSpace::StateType>()->values;
-  for (int j = 0; j < kSections; ++j) {
+  for (int j = 0; j < l.size(); ++j) {
     v[2 * j] = l[j][0];
     v[2 * j + 1] = l[j][1];
   }
@@ -43,11 +46,15 @@ struct Problem {
   const ObstacleList& obstacles;
   double arm_radius;
 
+  int sections() const { return robot.sectionCount(); }
   bool valid(const ArmLengths& l) const {
-    for (const auto& s : l)
-      if (robot.ellipse(s[0], s[1]) < 0 || s[0] < disc.length_min || s[0] > disc.length_max || s[1] < disc.length_min ||
-          s[1] > disc.length_max)
+    for (int j = 0; j < l.size(); ++j) {
+      const SectionLengths& s = l[j];
+      const SectionSampling& d = disc.sections[j];
+      if (robot.sections[j].ellipse(s[0], s[1]) < 0 || s[0] < d.length_min || s[0] > d.length_max ||
+          s[1] < d.length_min || s[1] > d.length_max)
         return false;
+    }
     return obstacles.empty() || !inCollision(forwardKinematics(l, robot), robot, obstacles, arm_radius);
   }
 };
@@ -58,7 +65,7 @@ class CertifiedMotionValidator : public ob::MotionValidator {
   CertifiedMotionValidator(const ob::SpaceInformationPtr& si, const Problem& p) : ob::MotionValidator(si), p_(p) {}
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    bool ok = clear(lengthsOf(s1), lengthsOf(s2));
+    bool ok = clear(lengthsOf(s1, p_.sections()), lengthsOf(s2, p_.sections()));
     (ok ? valid_ : invalid_)++;
     return ok;
   }
@@ -66,7 +73,7 @@ class CertifiedMotionValidator : public ob::MotionValidator {
   // The longest certified prefix, by bisection on the motion parameter.
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
     if (checkMotion(s1, s2)) return true;
-    ArmLengths a = lengthsOf(s1), b = lengthsOf(s2);
+    ArmLengths a = lengthsOf(s1, p_.sections()), b = lengthsOf(s2, p_.sections());
     double lo = 0, hi = 1;
     for (int k = 0; k < 16; ++k) {
       double mid = 0.5 * (lo + hi);
@@ -101,8 +108,8 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
     ArmLengths seed_lengths = start;
     if (seed > 0) {
       do sampler->sampleUniform(seed_state.get());
-      while (!p.valid(lengthsOf(seed_state.get())));
-      seed_lengths = lengthsOf(seed_state.get());
+      while (!p.valid(lengthsOf(seed_state.get(), p.sections())));
+      seed_lengths = lengthsOf(seed_state.get(), p.sections());
     }
     opt.deadline = Deadline(until);
     const ValidityChecker validity(p.robot, p.disc, p.obstacles, p.arm_radius);
@@ -117,7 +124,7 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
 
 double pathCostOf(const og::PathGeometric& path, const RobotDescription& robot, Metric metric) {
   Path p;
-  for (size_t i = 0; i < path.getStateCount(); ++i) p.waypoints.push_back({lengthsOf(path.getState(i)), std::nullopt});
+  for (size_t i = 0; i < path.getStateCount(); ++i) p.waypoints.push_back({lengthsOf(path.getState(i), robot.sectionCount()), std::nullopt});
   return pathCost(p, robot, metric);
 }
 
@@ -139,11 +146,17 @@ PeerResult runOmplPeer(const Roadmap& rm, const ArmLengths& start, const Eigen::
   const Problem problem{rm.robot(), rm.record().disc, obstacles, arm_radius};
   PeerResult out;
 
-  auto space = std::make_shared<ob::RealVectorStateSpace>(2 * kSections);
-  space->setBounds(problem.disc.length_min, problem.disc.length_max);
+  auto space = std::make_shared<ob::RealVectorStateSpace>(2 * problem.sections());
+  ob::RealVectorBounds bounds(2 * problem.sections());
+  for (int j = 0; j < problem.sections(); ++j)
+    for (int k = 0; k < 2; ++k) {
+      bounds.setLow(2 * j + k, problem.disc.sections[j].length_min);
+      bounds.setHigh(2 * j + k, problem.disc.sections[j].length_max);
+    }
+  space->setBounds(bounds);
   og::SimpleSetup ss(space);
   const ob::SpaceInformationPtr& si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&problem](const ob::State* s) { return problem.valid(lengthsOf(s)); });
+  ss.setStateValidityChecker([&problem](const ob::State* s) { return problem.valid(lengthsOf(s, problem.sections())); });
   auto validator = std::make_shared<CertifiedMotionValidator>(si, problem);
   si->setMotionValidator(validator);
   ss.setPlanner(std::make_shared<og::RRTConnect>(si));
@@ -168,7 +181,7 @@ PeerResult runOmplPeer(const Roadmap& rm, const ArmLengths& start, const Eigen::
   ss.simplifySolution(secondsUntil(deadline));
   const og::PathGeometric& path = ss.getSolutionPath();
   std::vector<ArmLengths> lengths;
-  for (size_t i = 0; i < path.getStateCount(); ++i) lengths.push_back(lengthsOf(path.getState(i)));
+  for (size_t i = 0; i < path.getStateCount(); ++i) lengths.push_back(lengthsOf(path.getState(i), problem.sections()));
   MotionClearance check = checkPath(lengths, problem.robot, obstacles, arm_radius);
   out.min_clearance = check.min_clearance;
   out.cost = pathCostOf(path, problem.robot, metric);

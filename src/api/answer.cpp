@@ -19,9 +19,9 @@ namespace {
 
 json poseJson(const ArmLengths& lengths, const ArmPose& pose) {
   json::array_t l, arcs;
-  l.reserve(kSections);
-  arcs.reserve(kSections);
-  for (int i = 0; i < kSections; ++i) {
+  l.reserve(lengths.size());
+  arcs.reserve(lengths.size());
+  for (int i = 0; i < lengths.size(); ++i) {
     l.emplace_back(json::array_t{json(lengths[i][0]), json(lengths[i][1]), json(-(lengths[i][0] + lengths[i][1]))});
     json::object_t arc;
     arc.emplace("theta", pose.arcs[i].theta);

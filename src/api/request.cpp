@@ -25,9 +25,9 @@ uint32_t parseId(const json& j, const std::string& path, const Roadmap& rm) {
 
 // Section i of "lengths": its nearest sample ordinal; adds the squared snap distance to total2 and
 // sets *exact to the lengths as given when they lie inside the actuator range and the section's ellipse.
-int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& rm, double& total2,
+int parseSectionLengths(const json& sec, int i, const std::string& sp, const Roadmap& rm, double& total2,
                         std::optional<SectionLengths>* exact) {
-  const Discretization& disc = rm.record().disc;
+  const SectionSampling& disc = rm.record().disc.sections[i];
   const double step = (disc.length_max - disc.length_min) / (disc.samples_per_actuator - 1);
   if (!sec.is_array() || (sec.size() != 2 && sec.size() != 3)) invalid(sp + " must be [l1, l2] or [l1, l2, l3]");
   double l1 = finiteNumber(sec[0], sp + "[0]", -1.0, 1.0), l2 = finiteNumber(sec[1], sp + "[1]", -1.0, 1.0);
@@ -37,7 +37,7 @@ int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& r
       invalid(ErrorCode::ConfigurationNotOnRobot, sp + ": l3 must equal -(l1 + l2) (inextensible backbone)");
   }
   double dist = 0;
-  int ordinal = rm.samples().nearest(l1, l2, &dist);
+  int ordinal = rm.samples().section(i).nearest(l1, l2, &dist);
   if (dist > 1.5 * step)
     invalid(ErrorCode::ConfigurationNotOnRobot, sp + " lies " + json(dist).dump() +
                                                     " m from the nearest valid sample: outside the actuator range "
@@ -45,20 +45,22 @@ int parseSectionLengths(const json& sec, const std::string& sp, const Roadmap& r
   total2 += dist * dist;
   // What ValidityChecker::withinActuatorLimits asks of a section.
   const bool inside = l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min &&
-                      l2 <= disc.length_max && rm.robot().ellipse(l1, l2) >= 0.0;
+                      l2 <= disc.length_max && rm.robot().sections[i].ellipse(l1, l2) >= 0.0;
   if (inside) *exact = SectionLengths{l1, l2};
   return ordinal;
 }
 
 ConfigSpec parseLengths(const json& lengths, const std::string& lp, const Roadmap& rm) {
-  if (!lengths.is_array() || lengths.size() != kSections) invalid(lp + " must be an array of 3 sections");
+  const int n = rm.robot().sectionCount();
+  if (!lengths.is_array() || lengths.size() != static_cast<size_t>(n))
+    invalid(lp + " must be an array of " + std::to_string(n) + (n == 1 ? " section" : " sections"));
   SectionOrdinals o;
   double total2 = 0;
-  ArmLengths given{};
+  ArmLengths given(n);
   bool all_inside = true;
-  for (int i = 0; i < kSections; ++i) {
+  for (int i = 0; i < n; ++i) {
     std::optional<SectionLengths> exact;
-    o.s[i] = parseSectionLengths(lengths[i], lp + "[" + std::to_string(i) + "]", rm, total2, &exact);
+    o.s[i] = parseSectionLengths(lengths[i], i, lp + "[" + std::to_string(i) + "]", rm, total2, &exact);
     if (exact) given[i] = *exact;
     all_inside = all_inside && exact.has_value();
   }

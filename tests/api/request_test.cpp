@@ -98,7 +98,7 @@ TEST_F(RequestTest, ConfigurationsByLengthsSnapToTheirSample) {
   for (uint32_t id : {0u, 5u, static_cast<uint32_t>(rm().configurationCount() / 2)}) {
     ArmLengths l = rm().lengths(id);
     json sections = json::array();
-    for (int i = 0; i < kSections; ++i)
+    for (int i = 0; i < 3; ++i)
       sections.push_back(i == 1 ? json{l[i][0], l[i][1], -(l[i][0] + l[i][1])} : json{l[i][0], l[i][1]});
     ConfigSpec c = parseConfig({{"lengths", sections}}, "start", true, rm());
     EXPECT_EQ(c.id, id);

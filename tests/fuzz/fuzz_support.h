@@ -48,7 +48,7 @@ inline const BuildResult& tinyStore(int samples, double cube_size, std::string* 
   if (slot.first.empty()) {
     BuildOptions opt;
     opt.store_dir = tempDir("store-" + std::to_string(samples) + "-" + std::to_string(built.size()));
-    opt.disc.samples_per_actuator = samples;
+    setSamples(opt.disc, samples);
     opt.disc.cube_size = cube_size;
     opt.threads = 1;
     opt.notice = [](const std::string&) {};

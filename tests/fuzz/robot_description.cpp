@@ -27,7 +27,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   (void)fingerprint(robot.robot, robot.disc);
   // A build's first step; bounded so that one input stays fast (1024 samples per actuator: a million).
-  if (robot.disc.samples_per_actuator <= 128) {
+  if (robot.disc.sections[0].samples_per_actuator <= 128) {
     try {
       (void)SampleSet(robot.robot, robot.disc).configurationCount();
     } catch (const std::invalid_argument&) {}

@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 
+#include "arm_setup.h"
 #include "roadmap/model/discretization.h"
 #include "roadmap/model/kinematics.h"
 
@@ -30,9 +31,9 @@ Eigen::Matrix4d trans(const Eigen::Vector3d& v) {
 
 // The paper's eq. 4 as a product of elementary transforms, with the Rz(-theta) fix.
 Eigen::Matrix4d elementaryProduct(const ArcParams& a, const RobotDescription& robot, double xi) {
-  double lambda = robot.L / a.phi;
+  double lambda = robot.sections[0].L / a.phi;
   return rotZ(a.theta) * trans({lambda, 0, 0}) * rotY(xi * a.phi) * trans({-lambda, 0, 0}) * rotZ(-a.theta) *
-         trans({0, 0, robot.sigma}) * rotZ(robot.gamma);
+         trans({0, 0, robot.sections[0].sigma}) * rotZ(robot.sections[0].gamma);
 }
 
 }  // namespace
@@ -41,12 +42,12 @@ TEST(Kinematics, ClosedFormEqualsElementaryProduct) {
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.05, M_PI), xi(0.0, 1.0);
   RobotDescription robot;
-  robot.sigma = 0.02;
-  robot.gamma = 0.3;
+  eachSection(robot, [&](SectionGeometry& s) { s.sigma = 0.02; });
+  eachSection(robot, [&](SectionGeometry& s) { s.gamma = 0.3; });
   for (int i = 0; i < 2000; ++i) {
     ArcParams a{theta(rng), phi(rng)};
     double x = i % 10 == 0 ? 1.0 : xi(rng);
-    Frame f = sectionTransform(a, robot, x, true);
+    Frame f = sectionTransform(a, robot.sections[0], x, true);
     Eigen::Matrix4d ref = elementaryProduct(a, robot, x);
     EXPECT_LT((f.R - ref.block<3, 3>(0, 0)).norm(), 1e-12) << "theta " << a.theta << " phi " << a.phi;
     EXPECT_LT((f.p - ref.block<3, 1>(0, 3)).norm(), 1e-12) << "theta " << a.theta << " phi " << a.phi;
@@ -65,8 +66,8 @@ TEST(Kinematics, SeriesBranchIsContinuousAndExact) {
   EXPECT_EQ(sincX(0.0), 1.0);
   // A straight section is a segment of length L along z.
   RobotDescription robot;
-  Frame f = sectionTransform(ArcParams{0.0, 0.0}, robot, 1.0, true);
-  EXPECT_DOUBLE_EQ(f.p.z(), robot.L);
+  Frame f = sectionTransform(ArcParams{0.0, 0.0}, robot.sections[0], 1.0, true);
+  EXPECT_DOUBLE_EQ(f.p.z(), robot.sections[0].L);
   EXPECT_EQ(f.p.x(), 0.0);
   EXPECT_TRUE(f.R.isIdentity(0.0));
 }
@@ -77,13 +78,13 @@ TEST(Kinematics, ArcLengthIsPreservedAlongTheBackbone) {
   for (double phi : {0.0, 1e-9, 0.3, 1.5, M_PI}) {
     ArcParams a{0.7, phi};
     double len = 0;
-    Eigen::Vector3d prev = sectionPoint(a, robot.L, 0.0);
+    Eigen::Vector3d prev = sectionPoint(a, robot.sections[0].L, 0.0);
     for (int k = 1; k <= 2000; ++k) {
-      Eigen::Vector3d p = sectionPoint(a, robot.L, k / 2000.0);
+      Eigen::Vector3d p = sectionPoint(a, robot.sections[0].L, k / 2000.0);
       len += (p - prev).norm();
       prev = p;
     }
-    EXPECT_NEAR(len, robot.L, 1e-6) << phi;
+    EXPECT_NEAR(len, robot.sections[0].L, 1e-6) << phi;
   }
 }
 
@@ -114,9 +115,11 @@ TEST(Kinematics, CurveParametersOfSpecEq3) {
 TEST(Discretization, DefaultGridHas688SamplesInRowMajorOrder) {
   RobotDescription robot;
   Discretization disc;
-  SampleSet samples(robot, disc);
+  SampleSet set(robot, disc);
+  const SectionSamples& samples = set.section(0);
   ASSERT_EQ(samples.size(), 688);
-  EXPECT_EQ(samples.configurationCount(), 325660672ull);
+  for (int i = 1; i < 3; ++i) EXPECT_EQ(set.section(i).size(), 688);
+  EXPECT_EQ(set.configurationCount(), 325660672ull);
   // Independent recount of the valid grid points and of their row-major ranks.
   const double step = 0.0784 / 31;
   int rank = 0;
@@ -140,8 +143,9 @@ TEST(Discretization, DefaultGridHas688SamplesInRowMajorOrder) {
 
 TEST(Discretization, NoNanOrInfAnywhereOnTheGrid) {
   RobotDescription robot;
-  robot.sigma = 0.01;
-  SampleSet samples(robot, Discretization{});
+  eachSection(robot, [&](SectionGeometry& s) { s.sigma = 0.01; });
+  const SampleSet set(robot, Discretization{});
+  const SectionSamples& samples = set.section(0);
   int straight = 0;
   double max_phi = 0;
   for (int s = 0; s < samples.size(); ++s) {
@@ -157,7 +161,10 @@ TEST(Discretization, NoNanOrInfAnywhereOnTheGrid) {
   EXPECT_LT(max_phi, 1.03 * M_PI);
   // The grid is symmetric and has 32 samples: no exact zero length, so no straight sample.
   EXPECT_EQ(straight, 0);
-  SampleSet odd(robot, Discretization{33, -0.0392, 0.0392, 0.01});
+  Discretization odd_grid;
+  setSamples(odd_grid, 33);
+  const SampleSet odd_set(robot, odd_grid);
+  const SectionSamples& odd = odd_set.section(0);
   bool has_straight = false;
   for (int s = 0; s < odd.size(); ++s) {
     has_straight |= odd[s].arc.phi == 0.0;
@@ -180,8 +187,8 @@ TEST(Discretization, IdsRoundTripAndTipsMatchForwardKinematicsBitwise) {
     Eigen::Vector3d tip = samples.tip(o);
     for (int k = 0; k < 3; ++k) EXPECT_EQ(tip[k], pose.tip[k]);
     for (int s = 0; s < 3; ++s) {
-      EXPECT_EQ(pose.arcs[s].phi, samples[o.s[s]].arc.phi);
-      EXPECT_EQ(pose.arcs[s].theta, samples[o.s[s]].arc.theta);
+      EXPECT_EQ(pose.arcs[s].phi, samples.section(s)[o.s[s]].arc.phi);
+      EXPECT_EQ(pose.arcs[s].theta, samples.section(s)[o.s[s]].arc.theta);
     }
   }
 }
@@ -190,15 +197,15 @@ TEST(Kinematics, SectionFramesChainThroughTheJoints) {
   // With sigma and gamma the next section starts sigma along the previous tip's z axis,
   // turned by gamma about it.
   RobotDescription robot;
-  robot.sigma = 0.02;
-  robot.gamma = 0.7;
-  ArmLengths l = {{{0.01, -0.02}, {0.02, 0.005}, {-0.01, 0.0}}};
+  eachSection(robot, [&](SectionGeometry& s) { s.sigma = 0.02; });
+  eachSection(robot, [&](SectionGeometry& s) { s.gamma = 0.7; });
+  ArmLengths l = {{0.01, -0.02}, {0.02, 0.005}, {-0.01, 0.0}};
   ArmPose pose = forwardKinematics(l, robot);
   for (int i = 0; i + 1 < 3; ++i) {
     const Frame& end = pose.section_end[i];
     const Frame& next = pose.section_base[i + 1];
-    EXPECT_LT((next.p - (end.p + robot.sigma * end.R.col(2))).norm(), 1e-15);
-    Eigen::Matrix3d rz = Eigen::AngleAxisd(robot.gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    EXPECT_LT((next.p - (end.p + robot.sections[0].sigma * end.R.col(2))).norm(), 1e-15);
+    Eigen::Matrix3d rz = Eigen::AngleAxisd(robot.sections[0].gamma, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     EXPECT_LT((next.R - end.R * rz).norm(), 1e-14);
   }
 }

@@ -144,8 +144,8 @@ std::string twoRobotStore(const std::string& name) {
     BuildOptions opt;
     opt.store_dir = store;
     opt.robot_name = robot;
-    opt.robot.L = length;
-    opt.disc.samples_per_actuator = 6;
+    eachSection(opt.robot, [&](SectionGeometry& s) { s.L = length; });
+    setSamples(opt.disc, 6);
     opt.disc.cube_size = 0.05;
     opt.threads = 1;
     buildRoadmap(opt);
@@ -181,10 +181,10 @@ TEST(RobotRegistry, MapsEachRobotOnceOnFirstUseWhateverTheConcurrentCallers) {
   for (size_t i = 0; i < got.size(); ++i) callers.emplace_back([&, i] { got[i] = registry.engine("arm-b"); });
   for (std::thread& t : callers) t.join();
   for (const auto& e : got) EXPECT_EQ(e, got[0]);  // one mapping, shared
-  EXPECT_DOUBLE_EQ(got[0]->roadmap().robot().L, 0.11);
+  EXPECT_DOUBLE_EQ(got[0]->roadmap().robot().sections[0].L, 0.11);
   EXPECT_TRUE(registry.status("arm-b")->mapped);
   EXPECT_FALSE(registry.status("arm-a")->mapped);
-  EXPECT_DOUBLE_EQ(registry.engine("")->roadmap().robot().L, 0.15);  // "" is the default robot
+  EXPECT_DOUBLE_EQ(registry.engine("")->roadmap().robot().sections[0].L, 0.15);  // "" is the default robot
 
   std::string message;
   EXPECT_EQ(codeOf(registry, "arm-c", &message), ErrorCode::RobotNotFound);

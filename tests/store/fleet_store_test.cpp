@@ -26,7 +26,7 @@ BuildResult buildRobot(const std::string& store, const std::string& name, RobotD
   opt.store_dir = store;
   opt.robot_name = name;
   opt.robot = robot;
-  opt.disc.samples_per_actuator = samples;
+  setSamples(opt.disc, samples);
   opt.disc.cube_size = 0.05;
   opt.threads = 2;
   return buildRoadmap(opt);
@@ -84,10 +84,10 @@ double number(const nlohmann::json& j, const char* key, double fallback) {
 // once; the samples, ids and model are taken from the description's JSON here, not from the store.
 void expectRoadmapOfDescription(const std::string& store, const nlohmann::json& d) {
   RobotDescription model;
-  model.L = number(d, "L", 0.15);
-  model.r = number(d, "r", 0.0125);
-  model.sigma = number(d, "sigma", 0);
-  model.gamma = number(d, "gamma", 0);
+  eachSection(model, [&](SectionGeometry& s) { s.L = number(d, "L", 0.15); });
+  eachSection(model, [&](SectionGeometry& s) { s.r = number(d, "r", 0.0125); });
+  eachSection(model, [&](SectionGeometry& s) { s.sigma = number(d, "sigma", 0); });
+  eachSection(model, [&](SectionGeometry& s) { s.gamma = number(d, "gamma", 0); });
   const nlohmann::json e = d.value("ellipse", nlohmann::json::object());
   const double a = number(e, "a", -0.5766), b = number(e, "b", 0.5789), c = number(e, "c", -0.5766),
                f = number(e, "f", 0.0007);
@@ -142,14 +142,14 @@ TEST(RobotName, AcceptsOnlyUrlSafeNamesAndNamesTheBadOne) {
 TEST(RobotFile, NameAndDiscretizationAreOptionalAndOverrideTheFallback) {
   NamedRobot fallback;
   fallback.name = "from-flag";
-  fallback.disc.samples_per_actuator = 9;
-  fallback.robot.r = 0.011;
+  setSamples(fallback.disc, 9);
+  eachSection(fallback.robot, [&](SectionGeometry& s) { s.r = 0.011; });
   NamedRobot plain = namedRobotFromJson({{"L", 0.13}}, fallback);
   EXPECT_EQ(plain.name, "from-flag");
-  EXPECT_EQ(plain.disc.samples_per_actuator, 9);
-  EXPECT_EQ(plain.robot.L, 0.13);
-  EXPECT_EQ(plain.robot.r, 0.011);
-  EXPECT_EQ(plain.robot.ellipse.b, 0.5789);
+  EXPECT_EQ(plain.disc.sections[0].samples_per_actuator, 9);
+  EXPECT_EQ(plain.robot.sections[0].L, 0.13);
+  EXPECT_EQ(plain.robot.sections[0].r, 0.011);
+  EXPECT_EQ(plain.robot.sections[0].ellipse.b, 0.5789);
 
   nlohmann::json full = {
       {"name", "arm-a"},
@@ -158,11 +158,11 @@ TEST(RobotFile, NameAndDiscretizationAreOptionalAndOverrideTheFallback) {
       {"discretization", {{"samples_per_actuator", 12}, {"length_min", -0.03}, {"cube_size", 0.02}}}};
   NamedRobot a = namedRobotFromJson(full, fallback);
   EXPECT_EQ(a.name, "arm-a");
-  EXPECT_EQ(a.robot.ellipse.f, 0.0008);
-  EXPECT_EQ(a.robot.ellipse.a, -0.5766);
-  EXPECT_EQ(a.disc.samples_per_actuator, 12);
-  EXPECT_EQ(a.disc.length_min, -0.03);
-  EXPECT_EQ(a.disc.length_max, 0.0392);
+  EXPECT_EQ(a.robot.sections[0].ellipse.f, 0.0008);
+  EXPECT_EQ(a.robot.sections[0].ellipse.a, -0.5766);
+  EXPECT_EQ(a.disc.sections[0].samples_per_actuator, 12);
+  EXPECT_EQ(a.disc.sections[0].length_min, -0.03);
+  EXPECT_EQ(a.disc.sections[0].length_max, 0.0392);
   EXPECT_EQ(a.disc.cube_size, 0.02);
   // The canonical form reads back to the same robot, whatever the fallback.
   NamedRobot back = namedRobotFromJson(namedRobotToJson(a), NamedRobot{});
@@ -211,7 +211,7 @@ TEST(Fingerprint, CoversEveryFieldThatChangesTheRoadmapButNotTheName) {
 TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
   const std::string store = scratchDir("fleet-catalog");
   RobotDescription short_arm;
-  short_arm.L = 0.13;
+  eachSection(short_arm, [](SectionGeometry& s) { s.L = 0.13; });
   BuildResult b1 = buildRobot(store, "zeta");
   BuildResult a1 = buildRobot(store, "alpha", short_arm);
   BuildResult b2 = buildRobot(store, "zeta");
@@ -223,8 +223,8 @@ TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
   EXPECT_EQ(robots[1].name, "zeta");
   NamedRobot alpha = namedRobotFromJson(nlohmann::json::parse(robots[0].description_json), NamedRobot{});
   EXPECT_EQ(alpha.name, "alpha");
-  EXPECT_EQ(alpha.robot.L, 0.13);
-  EXPECT_EQ(alpha.disc.samples_per_actuator, 6);
+  EXPECT_EQ(alpha.robot.sections[0].L, 0.13);
+  EXPECT_EQ(alpha.disc.sections[0].samples_per_actuator, 6);
   EXPECT_EQ(alpha.disc.cube_size, 0.05);
   // The first robot built became the default; newestComplete() is its newest.
   EXPECT_EQ(cat.defaultRobot(), "zeta");
@@ -259,7 +259,7 @@ TEST(FleetCatalog, ABadRobotNameIsRefusedBeforeAnythingIsWritten) {
 TEST(FleetCatalog, RetentionKeepsTheNewestOfEachRobot) {
   const std::string store = scratchDir("fleet-retention");
   RobotDescription other;
-  other.L = 0.17;
+  eachSection(other, [](SectionGeometry& s) { s.L = 0.17; });
   std::vector<std::string> a, b;
   for (int k = 0; k < 3; ++k) a.push_back(buildRobot(store, "a").record.id);
   b.push_back(buildRobot(store, "b", other).record.id);
@@ -281,7 +281,7 @@ TEST(FleetCatalog, RetentionKeepsTheNewestOfEachRobot) {
 TEST(FleetCatalog, ACatalogRebuiltFromTheRoadmapDirectoriesKeepsEachRoadmapsRobot) {
   const std::string store = scratchDir("fleet-recovery");
   RobotDescription other;
-  other.L = 0.13;
+  eachSection(other, [](SectionGeometry& s) { s.L = 0.13; });
   BuildResult d = buildRobot(store, "default");
   BuildResult x = buildRobot(store, "arm-x", other);
   writeFile(store + "/" + kCatalogFile, std::string(8192, 'x'));  // not a database any more
@@ -291,7 +291,7 @@ TEST(FleetCatalog, ACatalogRebuiltFromTheRoadmapDirectoriesKeepsEachRoadmapsRobo
   ASSERT_EQ(robots.size(), 3u);
   EXPECT_EQ(cat.newestComplete("default")->id, d.record.id);
   EXPECT_EQ(cat.newestComplete("arm-x")->id, x.record.id);
-  EXPECT_EQ(cat.newestComplete("arm-x")->robot.L, 0.13);
+  EXPECT_EQ(cat.newestComplete("arm-x")->robot.sections[0].L, 0.13);
   EXPECT_EQ(cat.newestComplete("arm-y")->id, y.record.id);
   EXPECT_EQ(cat.defaultRobot(), "default");
 }
@@ -316,7 +316,7 @@ TEST(FleetMigration, AVersion2StoreReadsAsRobotDefaultReadOnlyAndUnchanged) {
   expectOneRobotDefault(cat, 2);
   auto newest = cat.newestComplete("default");
   ASSERT_TRUE(newest);
-  EXPECT_EQ(newest->robot.L, 0.13);  // the fixture's second roadmap
+  EXPECT_EQ(newest->robot.sections[0].L, 0.13);  // the fixture's second roadmap
   EXPECT_EQ(newest->robot_name, "default");
   EXPECT_EQ(cat.newestComplete()->id, newest->id);
   EXPECT_FALSE(cat.newestComplete("other"));
@@ -336,8 +336,8 @@ TEST(FleetMigration, AVersion2StoreMigratesToRobotDefaultAndStillLoadsAndVerifie
   ASSERT_EQ(robots.size(), 1u);
   EXPECT_EQ(robots[0].created_at, before[0].created_at);
   NamedRobot described = namedRobotFromJson(nlohmann::json::parse(robots[0].description_json), NamedRobot{});
-  EXPECT_EQ(described.robot.L, 0.13);
-  EXPECT_EQ(described.disc.samples_per_actuator, 4);
+  EXPECT_EQ(described.robot.sections[0].L, 0.13);
+  EXPECT_EQ(described.disc.sections[0].samples_per_actuator, 4);
   EXPECT_EQ(described.disc.cube_size, 0.1);
   std::vector<RoadmapRecord> after = cat.list();
   ASSERT_EQ(after.size(), before.size());
@@ -470,8 +470,8 @@ TEST(RobotFile, EveryNumberHasAPhysicalRangeNamedWhenExceeded) {
       {{{"sigma", 6}}, "'sigma'"},
       {{{"gamma", 7}}, "'gamma'"},
       {{{"ellipse", {{"c", -2e6}}}}, "'ellipse.c'"},
-      {{{"discretization", {{"length_min", -1.5}}}}, "'discretization.length_min'"},
-      {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.length_max'"}};
+      {{{"discretization", {{"length_min", -1.5}}}}, "'discretization.sections[0].length_min'"},
+      {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.sections[0].length_max'"}};
   for (const auto& [j, field] : cases) EXPECT_NE(refused(j).find(field), std::string::npos) << j.dump();
   // The ends of each range are inside it.
   NamedRobot edge = namedRobotFromJson({{"L", 5},
@@ -481,8 +481,8 @@ TEST(RobotFile, EveryNumberHasAPhysicalRangeNamedWhenExceeded) {
                                         {"ellipse", {{"a", -1e6}, {"f", 1e6}}},
                                         {"discretization", {{"length_min", -1}, {"length_max", 1}}}},
                                        NamedRobot{});
-  EXPECT_EQ(edge.robot.L, 5);
-  EXPECT_EQ(edge.disc.length_max, 1);
+  EXPECT_EQ(edge.robot.sections[0].L, 5);
+  EXPECT_EQ(edge.disc.sections[0].length_max, 1);
 }
 
 TEST(RobotFile, OnlyARegularFileOfAtMostOneMebibyteIsRead) {
@@ -502,7 +502,7 @@ TEST(RobotFile, OnlyARegularFileOfAtMostOneMebibyteIsRead) {
 
 TEST(FleetBatch, ABuildBeyondTheBudgetIsRefusedNamingWhatWouldFit) {
   NamedRobot huge;
-  huge.disc.samples_per_actuator = 40;
+  setSamples(huge.disc, 40);
   const uint64_t budget = 1ull << 30;
   const uint64_t estimate = estimateBuildPeakBytes(huge.robot, huge.disc, 2);
   ASSERT_GT(estimate, budget);
@@ -511,14 +511,15 @@ TEST(FleetBatch, ABuildBeyondTheBudgetIsRefusedNamingWhatWouldFit) {
   const size_t at = why.find("at most ");
   ASSERT_NE(at, std::string::npos) << why;
   Discretization fits = huge.disc;
-  fits.samples_per_actuator = std::stoi(why.substr(at + 8));
+  const int most = std::stoi(why.substr(at + 8));
+  setSamples(fits, most);
   EXPECT_LE(estimateBuildPeakBytes(huge.robot, fits, 2), budget);
-  ++fits.samples_per_actuator;
+  setSamples(fits, most + 1);
   EXPECT_GT(estimateBuildPeakBytes(huge.robot, fits, 2), budget);
   EXPECT_EQ(overMemoryBudget(huge.robot, Discretization{}, 2, 1ull << 40), "");
   // Sections of 5 m in cubes of 0.1 mm: the grid alone is beyond any budget, whatever the samples.
   RobotDescription wide;
-  wide.L = 5;
+  eachSection(wide, [](SectionGeometry& s) { s.L = 5; });
   Discretization fine;
   fine.cube_size = 1e-4;
   EXPECT_NE(overMemoryBudget(wide, fine, 2, budget).find("no samples per actuator fit: a larger cube_size"),

@@ -60,7 +60,7 @@ TEST(FuzzRegression, a_catalog_row_with_an_impossible_discretization_is_a_damage
 
 TEST(FuzzRegression, a_discretization_too_fine_is_refused_before_its_sample_grid_is_sized) {
   Discretization disc;
-  disc.samples_per_actuator = 46341;  // its square exceeds an int
+  setSamples(disc, 46341);  // its square exceeds an int
   EXPECT_THROW(SampleSet(RobotDescription{}, disc), std::invalid_argument);
 }
 

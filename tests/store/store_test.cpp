@@ -235,7 +235,7 @@ TEST(Store, CatalogRecordsTheRoadmap) {
   EXPECT_EQ(r->samples_per_section, 34u);
   EXPECT_EQ(r->fingerprint, fingerprintHex(fingerprint(RobotDescription{}, r->disc)));
   EXPECT_EQ(r->shards.size(), b.record.shards.size());
-  EXPECT_EQ(r->disc.samples_per_actuator, 8);
+  EXPECT_EQ(r->disc.sections[0].samples_per_actuator, 8);
   // A different discretization has a different fingerprint.
   Discretization other = r->disc;
   other.cube_size = 0.02;

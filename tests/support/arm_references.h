@@ -23,14 +23,14 @@ inline ArmLengths lengthsAlong(const ArmLengths& a, const ArmLengths& b, int k, 
 // Distance from an obstacle to the arm, by dense sampling of every arc and joint segment.
 inline double sampledClearance(const ArmPose& pose, const RobotDescription& robot, const Obstacle& o, int n = 2000) {
   double best = 1e300;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < robot.sectionCount(); ++i) {
+    const SectionGeometry& g = robot.sections[i];
     for (int k = 0; k <= n; ++k)
       best = std::min(best, o.distanceToPoint(
-                                applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / n))));
+                                applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], g.L, double(k) / n))));
     const Frame& e = pose.section_end[i];
-    if (robot.sigma > 0)
-      for (int k = 0; k <= n; ++k)
-        best = std::min(best, o.distanceToPoint(e.p + robot.sigma * double(k) / n * e.R.col(2)));
+    if (g.sigma > 0)
+      for (int k = 0; k <= n; ++k) best = std::min(best, o.distanceToPoint(e.p + g.sigma * double(k) / n * e.R.col(2)));
   }
   return best;
 }
@@ -39,9 +39,9 @@ inline double sampledClearance(const ArmPose& pose, const RobotDescription& robo
 // section's base frame, not through the planner's helpers.
 inline Eigen::Vector3d referenceTangent(const ArmLengths& l, const RobotDescription& robot) {
   ArmPose pose = forwardKinematics(l, robot);
-  const ArcParams& a = pose.arcs[2];
+  const ArcParams& a = pose.arcs.back();
   Eigen::Vector3d local(std::cos(a.theta) * std::sin(a.phi), std::sin(a.theta) * std::sin(a.phi), std::cos(a.phi));
-  return pose.section_base[2].R * local;
+  return pose.section_base[pose.arcs.size() - 1].R * local;
 }
 
 inline double referenceAngleDeg(const Eigen::Vector3d& t, const Eigen::Vector3d& d) {

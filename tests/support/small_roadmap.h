@@ -29,7 +29,7 @@ inline SmallRoadmap& smallRoadmap(int samples = 10, double cube = 0.05) {
     const std::string store = scratchDir("small-roadmap-" + std::to_string(samples) + "-" + std::to_string(cube));
     BuildOptions opt;
     opt.store_dir = store;
-    opt.disc.samples_per_actuator = samples;
+    setSamples(opt.disc, samples);
     opt.disc.cube_size = cube;
     buildRoadmap(opt);
     slot = std::make_unique<SmallRoadmap>(Roadmap::openNewest(store));

@@ -11,6 +11,7 @@
 #include <random>
 #include <string>
 
+#include "arm_setup.h"
 #include "roadmap/core/metric.h"
 #include "roadmap/model/kinematics.h"
 #include "roadmap/store/builder.h"
@@ -40,7 +41,8 @@ inline BuildResult buildSmall(const std::string& store, int samples, int threads
   BuildOptions opt;
   opt.store_dir = store;
   opt.robot = robot;
-  opt.disc.samples_per_actuator = samples;
+  opt.disc.sections = PerSection<SectionSampling>(robot.sectionCount());
+  setSamples(opt.disc, samples);
   opt.threads = threads;
   opt.shard_ids = shard_ids;
   return buildRoadmap(opt);
@@ -50,7 +52,7 @@ inline BuildResult buildSmall(const std::string& store, int samples, int threads
 // independent reference for costs.
 inline double referenceWeight(const ArmLengths& a, const ArmLengths& b, Metric metric, double r) {
   double sum = 0;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < a.size(); ++i) {
     if (metric == Metric::Actuator) {
       double d1 = a[i][0] - b[i][0], d2 = a[i][1] - b[i][1];
       double d3 = -(a[i][0] + a[i][1]) + (b[i][0] + b[i][1]);

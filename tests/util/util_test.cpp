@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "arm_setup.h"
 #include "hash.h"  // the store's private hash
 #include "roadmap/store/fingerprint.h"
 #include "roadmap/util/command_line.h"
@@ -38,7 +39,7 @@ TEST(Hash, KnownAnswersOfTheDocumentedAlgorithm) {
 TEST(Hash, DefaultRobotFingerprint) {
   EXPECT_EQ(fingerprintHex(fingerprint(RobotDescription{}, Discretization{})), "301e1c4ea75836e8");
   Discretization other;
-  other.samples_per_actuator = 31;
+  setSamples(other, 31);
   EXPECT_NE(fingerprintHex(fingerprint(RobotDescription{}, other)), "301e1c4ea75836e8");
 }
 

@@ -6,6 +6,7 @@
 #include <optional>
 #include <random>
 
+#include "arm_setup.h"
 #include "roadmap/collision/obstacle_shapes.h"
 
 using namespace roadmap;
@@ -75,7 +76,7 @@ struct Scene {
     for (auto& s : l) {
       do {
         s = {uniform(-0.0392, 0.0392), uniform(-0.0392, 0.0392)};
-      } while (robot.ellipse(s[0], s[1]) < 0);
+      } while (robot.sections[0].ellipse(s[0], s[1]) < 0);
     }
     ArmPose pose = forwardKinematics(l, robot);
     int i = static_cast<int>(unit(rng) * 3) % 3;
@@ -105,7 +106,7 @@ struct Scene {
 // The kinds' arc distances: certified (never above the sampled minimum) and tight.
 void checkArcs(Scene& s, const std::function<std::shared_ptr<Obstacle>()>& make, int trials, double tol) {
   int near = 0, overlap = 0;
-  const double L = s.robot.L, spacing = L / (2.0 * kArcSamples);
+  const double L = s.robot.sections[0].L, spacing = L / (2.0 * kArcSamples);
   for (int t = 0; t < trials; ++t) {
     Arc arc = s.arc();
     s.anchor = applyFrame(arc.base, sectionPoint(arc.params, L, s.unit(s.rng)));
@@ -161,7 +162,7 @@ TEST(ObstacleShapes, DegenerateCapsuleIsASphere) {
     Capsule c(a, a, r);
     Sphere sphere(a, r);
     Arc arc = s.arc();
-    EXPECT_NEAR(c.distanceToArc(arc.base, arc.params, s.robot.L), sphere.distanceToArc(arc.base, arc.params, s.robot.L),
+    EXPECT_NEAR(c.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), sphere.distanceToArc(arc.base, arc.params, s.robot.sections[0].L),
                 1e-12);
     Eigen::Vector3d p = s.point(), q = s.point();
     EXPECT_NEAR(c.distanceToSegment(p, q), sphere.distanceToSegment(p, q), 1e-12);
@@ -179,11 +180,11 @@ TEST(ObstacleShapes, PointsOnTheArmCollide) {
   for (int t = 0; t < 50; ++t) {
     Arc arc = s.arc();
     std::vector<Eigen::Vector3d> pts;
-    for (int k = 0; k < 5; ++k) pts.push_back(applyFrame(arc.base, sectionPoint(arc.params, s.robot.L, s.unit(s.rng))));
+    for (int k = 0; k < 5; ++k) pts.push_back(applyFrame(arc.base, sectionPoint(arc.params, s.robot.sections[0].L, s.unit(s.rng))));
     for (int k = 0; k < 200; ++k) pts.push_back(s.point());
     PointCloud cloud(pts, 0.001);
-    EXPECT_NEAR(cloud.distanceToArc(arc.base, arc.params, s.robot.L), -0.001, 1e-9);
-    EXPECT_TRUE(cloud.arcCloserThan(arc.base, arc.params, s.robot.L, 0.0));
+    EXPECT_NEAR(cloud.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), -0.001, 1e-9);
+    EXPECT_TRUE(cloud.arcCloserThan(arc.base, arc.params, s.robot.sections[0].L, 0.0));
   }
 }
 
@@ -191,8 +192,8 @@ TEST(ObstacleShapes, EmptyPointCloudIsNowhere) {
   PointCloud empty({}, 0.01);
   Scene s;
   Arc arc = s.arc();
-  EXPECT_EQ(empty.distanceToArc(arc.base, arc.params, s.robot.L), std::numeric_limits<double>::infinity());
-  EXPECT_FALSE(empty.arcCloserThan(arc.base, arc.params, s.robot.L, 1.0));
+  EXPECT_EQ(empty.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), std::numeric_limits<double>::infinity());
+  EXPECT_FALSE(empty.arcCloserThan(arc.base, arc.params, s.robot.sections[0].L, 1.0));
   EXPECT_EQ(empty.distanceToSegment({0, 0, 0}, {1, 0, 0}), std::numeric_limits<double>::infinity());
   EXPECT_EQ(empty.distanceToPoint({0, 0, 0}), std::numeric_limits<double>::infinity());
   EXPECT_FALSE(empty.coversBox({0, 0, 0}, 0.005, 1.0));
@@ -282,7 +283,7 @@ TEST(ObstacleShapes, CoversBoxIsConservative) {
 // The whole-arm check with a joint offset: the joint segment counts.
 TEST(ObstacleShapes, JointSegmentCounts) {
   RobotDescription robot;
-  robot.sigma = 0.03;
+  eachSection(robot, [&](SectionGeometry& s) { s.sigma = 0.03; });
   ArmPose pose = forwardKinematics({}, robot);  // straight up: sections 0..0.15, joint to 0.18, ...
   Eigen::Vector3d mid = pose.section_end[0].p + Eigen::Vector3d(0, 0, 0.015);
   ObstacleList box = {std::make_shared<Box>(mid + Eigen::Vector3d(0.012, 0, 0), Eigen::Vector3d(0.01, 0.01, 0.005))};

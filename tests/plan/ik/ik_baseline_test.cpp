@@ -43,10 +43,10 @@ TEST_F(IkBaselineTest, IkBaselineReachesNearbyGoalsAndStaysOnTheRobot) {
     for (const Waypoint& w : r.path.waypoints) {
       EXPECT_FALSE(w.id);  // iterates are not roadmap configurations
       for (const auto& s : w.lengths) {
-        ASSERT_GE(robot.ellipse(s[0], s[1]), -1e-12);
+        ASSERT_GE(robot.sections[0].ellipse(s[0], s[1]), -1e-12);
         for (double v : s) {
-          ASSERT_GE(v, disc.length_min - 1e-15);
-          ASSERT_LE(v, disc.length_max + 1e-15);
+          ASSERT_GE(v, disc.sections[0].length_min - 1e-15);
+          ASSERT_LE(v, disc.sections[0].length_max + 1e-15);
         }
       }
     }
@@ -159,7 +159,7 @@ TEST_F(IkBaselineTest, IkVerdictCoversTheMotionBetweenIterates) {
   // motion is not. Without penalty the obstacle does not change the iterates.
   const RobotDescription& robot = rm().robot();
   Discretization disc = rm().record().disc;
-  ArmLengths start{{{0.03, 0.0}, {0.02, -0.01}, {0, 0}}}, other{{{-0.03, 0.0}, {0, 0.02}, {0.01, 0}}};
+  ArmLengths start{{0.03, 0.0}, {0.02, -0.01}, {0, 0}}, other{{-0.03, 0.0}, {0, 0.02}, {0.01, 0}};
   Eigen::Vector3d goal = forwardKinematics(other, robot).tip;
   IkOptions opt;
   opt.max_step = 0.03;

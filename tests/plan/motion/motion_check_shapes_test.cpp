@@ -10,6 +10,7 @@
 #include <functional>
 #include <random>
 
+#include "arm_setup.h"
 #include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/motion/motion_check.h"
 
@@ -67,7 +68,7 @@ SectionLengths randomSection(std::mt19937_64& rng, const RobotDescription& robot
   std::uniform_real_distribution<double> u(-kLmax, kLmax);
   for (;;) {
     SectionLengths s{u(rng), u(rng)};
-    if (robot.ellipse(s[0], s[1]) >= 0) return s;
+    if (robot.sections[0].ellipse(s[0], s[1]) >= 0) return s;
   }
 }
 
@@ -75,13 +76,13 @@ SectionLengths randomSection(std::mt19937_64& rng, const RobotDescription& robot
 Motion randomMotion(std::mt19937_64& rng, const RobotDescription& robot, double reach) {
   Motion m;
   std::uniform_real_distribution<double> u(-reach, reach);
-  for (int j = 0; j < kSections; ++j) {
+  for (int j = 0; j < 3; ++j) {
     m.a[j] = randomSection(rng, robot);
     m.b[j] = randomSection(rng, robot);
     if (reach <= 0) continue;
     for (int tries = 0; tries < 100; ++tries) {
       SectionLengths s{std::clamp(m.a[j][0] + u(rng), -kLmax, kLmax), std::clamp(m.a[j][1] + u(rng), -kLmax, kLmax)};
-      if (robot.ellipse(s[0], s[1]) >= 0) {
+      if (robot.sections[0].ellipse(s[0], s[1]) >= 0) {
         m.b[j] = s;
         break;
       }
@@ -95,11 +96,11 @@ Motion randomMotion(std::mt19937_64& rng, const RobotDescription& robot, double 
 void armPoints(const ArmLengths& q, const RobotDescription& robot, int n, std::vector<Eigen::Vector3d>& out) {
   out.clear();
   ArmPose pose = forwardKinematics(q, robot);
-  for (int j = 0; j < kSections; ++j)
+  for (int j = 0; j < 3; ++j)
     for (int k = 0; k <= n; ++k) {
       double x = static_cast<double>(k) / n;
-      out.push_back(applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x)));
-      if (robot.sigma > 0) out.push_back(pose.section_end[j].p + x * robot.sigma * pose.section_end[j].R.col(2));
+      out.push_back(applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.sections[0].L, x)));
+      if (robot.sections[0].sigma > 0) out.push_back(pose.section_end[j].p + x * robot.sections[0].sigma * pose.section_end[j].R.col(2));
     }
 }
 
@@ -126,7 +127,7 @@ Sampled sampleMotion(const Motion& m, const RobotDescription& robot, const std::
   MotionSpeedBound bound = motionSpeedBound(m.a, m.b, robot);
   double speed = std::max(*std::max_element(bound.arc.begin(), bound.arc.end()),
                           *std::max_element(bound.joint.begin(), bound.joint.end()));
-  out.gap = 0.5 * speed / s.motion + 0.5 * std::max(robot.L, robot.sigma) / s.part;
+  out.gap = 0.5 * speed / s.motion + 0.5 * std::max(robot.sections[0].L, robot.sections[0].sigma) / s.part;
   return out;
 }
 
@@ -139,8 +140,8 @@ Eigen::Vector3d pointOnMotion(std::mt19937_64& rng, const Motion& m, const Robot
 
 std::vector<RobotDescription> robots() {
   RobotDescription plain, jointed;
-  jointed.sigma = 0.02;
-  jointed.gamma = 0.4;
+  eachSection(jointed, [](SectionGeometry& s) { s.sigma = 0.02; });
+  eachSection(jointed, [](SectionGeometry& s) { s.gamma = 0.4; });
   return {plain, jointed};
 }
 

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "arm_setup.h"
 #include "roadmap/motion/motion_check.h"
 
 using namespace roadmap;
@@ -20,7 +21,7 @@ SectionLengths randomSection(std::mt19937_64& rng, const RobotDescription& robot
   if (rng() % 6 == 0) return {tiny(rng), tiny(rng)};
   for (;;) {
     SectionLengths s{u(rng), u(rng)};
-    if (robot.ellipse(s[0], s[1]) >= 0) return s;
+    if (robot.sections[0].ellipse(s[0], s[1]) >= 0) return s;
   }
 }
 
@@ -35,14 +36,14 @@ ArmLengths randomConfig(std::mt19937_64& rng, const RobotDescription& robot) {
 ArmLengths nearby(std::mt19937_64& rng, const ArmLengths& q, double reach, const RobotDescription& robot) {
   std::uniform_real_distribution<double> u(-reach, reach);
   ArmLengths out = q;
-  for (int j = 0; j < kSections; ++j) {
+  for (int j = 0; j < 3; ++j) {
     if (rng() % 8 == 0) {
       out[j] = {-q[j][0], -q[j][1]};
       continue;
     }
     for (int tries = 0; tries < 100; ++tries) {
       SectionLengths s{std::clamp(q[j][0] + u(rng), -kLmax, kLmax), std::clamp(q[j][1] + u(rng), -kLmax, kLmax)};
-      if (robot.ellipse(s[0], s[1]) >= 0) {
+      if (robot.sections[0].ellipse(s[0], s[1]) >= 0) {
         out[j] = s;
         break;
       }
@@ -54,13 +55,13 @@ ArmLengths nearby(std::mt19937_64& rng, const ArmLengths& q, double reach, const
 // World points of every part at a configuration: arc j at xi = k / n, joint segment j at t = k / n.
 std::vector<std::vector<Eigen::Vector3d>> partPoints(const ArmLengths& q, const RobotDescription& robot, int n) {
   ArmPose pose = forwardKinematics(q, robot);
-  std::vector<std::vector<Eigen::Vector3d>> parts(2 * kSections);
-  for (int j = 0; j < kSections; ++j)
+  std::vector<std::vector<Eigen::Vector3d>> parts(2 * 3);
+  for (int j = 0; j < 3; ++j)
     for (int k = 0; k <= n; ++k) {
       double x = static_cast<double>(k) / n;
-      parts[2 * j].push_back(applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.L, x)));
+      parts[2 * j].push_back(applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.sections[0].L, x)));
       const Frame& end = pose.section_end[j];
-      parts[2 * j + 1].push_back(end.p + x * robot.sigma * end.R.col(2));
+      parts[2 * j + 1].push_back(end.p + x * robot.sections[0].sigma * end.R.col(2));
     }
   return parts;
 }
@@ -72,11 +73,11 @@ double sampledClearance(const ArmLengths& a, const ArmLengths& b, const RobotDes
   for (int k = 0; k <= samples; ++k) {
     ArmPose pose = forwardKinematics(interpolateLengths(a, b, static_cast<double>(k) / samples), robot);
     for (const auto& ob : obstacles)
-      for (int j = 0; j < kSections; ++j) {
-        best = std::min(best, ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.L) - arm_radius);
-        if (robot.sigma > 0) {
+      for (int j = 0; j < 3; ++j) {
+        best = std::min(best, ob->distanceToArc(pose.section_base[j], pose.arcs[j], robot.sections[0].L) - arm_radius);
+        if (robot.sections[0].sigma > 0) {
           const Frame& e = pose.section_end[j];
-          best = std::min(best, ob->distanceToSegment(e.p, e.p + robot.sigma * e.R.col(2)) - arm_radius);
+          best = std::min(best, ob->distanceToSegment(e.p, e.p + robot.sections[0].sigma * e.R.col(2)) - arm_radius);
         }
       }
   }
@@ -85,8 +86,8 @@ double sampledClearance(const ArmLengths& a, const ArmLengths& b, const RobotDes
 
 std::vector<RobotDescription> robots() {
   RobotDescription plain, jointed;
-  jointed.sigma = 0.02;
-  jointed.gamma = 0.4;
+  eachSection(jointed, [](SectionGeometry& s) { s.sigma = 0.02; });
+  eachSection(jointed, [](SectionGeometry& s) { s.gamma = 0.4; });
   return {plain, jointed};
 }
 
@@ -116,7 +117,7 @@ TEST(MotionSpeedBound, BoundsFiniteDifferencesOfBackbonePoints) {
       auto prev = partPoints(a, robot, 24);
       for (int k = 1; k <= steps; ++k) {
         auto cur = partPoints(interpolateLengths(a, b, k * h), robot, 24);
-        for (int part = 0; part < 2 * kSections; ++part) {
+        for (int part = 0; part < 2 * 3; ++part) {
           double limit = part % 2 ? bound.joint[part / 2] : bound.arc[part / 2];
           for (size_t p = 0; p < cur[part].size(); ++p) {
             double moved = (cur[part][p] - prev[part][p]).norm();
@@ -137,11 +138,11 @@ TEST(MotionSpeedBound, StraightThroughZeroIsFinite) {
   // Section 1 swings from bending towards +x to bending towards -x through the straight configuration:
   // theta jumps by pi there, the bending vector (and so the bound) does not.
   RobotDescription robot;
-  ArmLengths a{{{0.02, 0.01}, {0, 0}, {0, 0}}}, b{{{-0.02, -0.01}, {0, 0}, {0, 0}}};
+  ArmLengths a{{0.02, 0.01}, {0, 0}, {0, 0}}, b{{-0.02, -0.01}, {0, 0}, {0, 0}};
   MotionSpeedBound bound = motionSpeedBound(a, b, robot);
-  double w = 2.0 / (std::sqrt(3.0) * robot.r) * std::sqrt(0.04 * 0.04 - 0.04 * 0.02 + 0.02 * 0.02);
-  EXPECT_NEAR(bound.arc[0], 0.5 * robot.L * w, 1e-9);
-  EXPECT_NEAR(bound.arc[2], 2.5 * robot.L * w, 1e-9);
+  double w = 2.0 / (std::sqrt(3.0) * robot.sections[0].r) * std::sqrt(0.04 * 0.04 - 0.04 * 0.02 + 0.02 * 0.02);
+  EXPECT_NEAR(bound.arc[0], 0.5 * robot.sections[0].L * w, 1e-9);
+  EXPECT_NEAR(bound.arc[2], 2.5 * robot.sections[0].L * w, 1e-9);
 }
 
 TEST(MotionCheck, NeverPassesWhatDenseSamplingFindsColliding) {
@@ -156,7 +157,7 @@ TEST(MotionCheck, NeverPassesWhatDenseSamplingFindsColliding) {
       double arm_radius = trial % 2 ? 0.004 : 0.0;
       // A sphere near a point of the arm somewhere along the motion, touching it or not.
       auto parts = partPoints(interpolateLengths(a, b, unit(rng)), robot, 20);
-      int part = robot.sigma > 0 ? static_cast<int>(rng() % (2 * kSections)) : 2 * static_cast<int>(rng() % 3);
+      int part = robot.sections[0].sigma > 0 ? static_cast<int>(rng() % (2 * 3)) : 2 * static_cast<int>(rng() % 3);
       Eigen::Vector3d p = parts[part][rng() % parts[part].size()];
       Eigen::Vector3d dir(gauss_free(rng), gauss_free(rng), gauss_free(rng));
       double radius = 0.004 + 0.02 * unit(rng);
@@ -217,15 +218,15 @@ TEST(MotionCheck, GivenEndClearancesGiveTheSameVerdict) {
       ObstacleList obstacles{std::make_shared<Sphere>(p + dir * (radius + 0.01 * unit(rng)), radius)};
       if (trial % 4 == 0) obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0.05, -0.05, 0.2), 0.02));
       const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
-      for (int k = 0; k < 2 * kSections; ++k)
-        if (robot.sigma == 0 && k % 2) {
+      for (int k = 0; k < 2 * 3; ++k)
+        if (robot.sections[0].sigma == 0 && k % 2) {
           EXPECT_EQ(at_a[k], INFINITY);
         }
       MotionClearance plain = certifyMotion(a, b, robot, obstacles, arm_radius);
       MotionClearance given = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
       EXPECT_EQ(given.clear, plain.clear) << "trial " << trial;
       EXPECT_EQ(given.min_clearance, plain.min_clearance) << "trial " << trial;
-      const uint64_t ends = 2 * obstacles.size() * (robot.sigma > 0 ? 2 * kSections : kSections);
+      const uint64_t ends = 2 * obstacles.size() * (robot.sections[0].sigma > 0 ? 2 * 3 : 3);
       if (given.clear || given.evaluations > 0) {
         EXPECT_EQ(given.evaluations + ends, plain.evaluations);
       }
@@ -259,9 +260,9 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
         continue;  // an end collides: not a motion between free configurations
       const MotionSpeedBound speed = motionSpeedBound(a, b, robot);
       bool ends_suffice = true;
-      for (int j = 0; j < kSections; ++j) {
+      for (int j = 0; j < 3; ++j) {
         ends_suffice &= at_a[2 * j] + at_b[2 * j] - speed.arc[j] > 2 * arm_radius + 1e-7;
-        if (robot.sigma > 0) ends_suffice &= at_a[2 * j + 1] + at_b[2 * j + 1] - speed.joint[j] > 2 * arm_radius + 1e-7;
+        if (robot.sections[0].sigma > 0) ends_suffice &= at_a[2 * j + 1] + at_b[2 * j + 1] - speed.joint[j] > 2 * arm_radius + 1e-7;
       }
       const MotionClearance c = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
       const double dense = sampledClearance(a, b, robot, obstacles, arm_radius, 2000);
@@ -278,7 +279,7 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
         if (c.clear) {
           EXPECT_GT(dense, 0.0);
         }
-        if (!c.clear && c.evaluations == obstacles.size() * (robot.sigma > 0 ? 2 * kSections : kSections))
+        if (!c.clear && c.evaluations == obstacles.size() * (robot.sections[0].sigma > 0 ? 2 * 3 : 3))
           ++collided_at_first_sample;  // the midpoint was inside: refused at once
       }
     }
@@ -293,9 +294,9 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
 TEST(MotionCheck, RejectsAMotionThatCollidesOnlyBetweenItsEnds) {
   // Section 1 swings from +x to -x through straight; midway the arm stands straight up, the ends are bent.
   RobotDescription robot;
-  ArmLengths a{{{0.03, 0.0}, {0, 0}, {0, 0}}}, b{{{-0.03, 0.0}, {0, 0}, {0, 0}}};
+  ArmLengths a{{0.03, 0.0}, {0, 0}, {0, 0}}, b{{-0.03, 0.0}, {0, 0}, {0, 0}};
   Eigen::Vector3d tip_mid = forwardKinematics(interpolateLengths(a, b, 0.5), robot).tip;
-  EXPECT_NEAR(tip_mid.z(), 3 * robot.L, 1e-12);
+  EXPECT_NEAR(tip_mid.z(), 3 * robot.sections[0].L, 1e-12);
   ObstacleList obstacles{std::make_shared<Sphere>(tip_mid + Eigen::Vector3d(0, 0, 0.004), 0.005)};
   ASSERT_FALSE(inCollision(forwardKinematics(a, robot), robot, obstacles, 0.0));
   ASSERT_FALSE(inCollision(forwardKinematics(b, robot), robot, obstacles, 0.0));
@@ -320,7 +321,7 @@ TEST(MotionCheck, FarObstaclesCostOneCertificate) {
   ObstacleList far{std::make_shared<Sphere>(Eigen::Vector3d(2, 2, 2), 0.1)};
   MotionClearance c = certifyMotion(a, b, robot, far, 0.0);
   EXPECT_TRUE(c.clear);
-  EXPECT_EQ(c.evaluations, 2u * kSections);  // the two ends only
+  EXPECT_EQ(c.evaluations, 2u * 3);  // the two ends only
   EXPECT_TRUE(checkMotion(a, b, robot, {}, 0.0).clear);
   EXPECT_EQ(checkMotion(a, b, robot, {}, 0.0).min_clearance, INFINITY);
 }

@@ -29,7 +29,7 @@ class PortfolioTest : public roadmap::testing::SmallRoadmapTest<> {
     return q;
   }
   double weight(const ArmLengths& a, const ArmLengths& b, Metric m) {
-    return roadmap::testing::referenceWeight(a, b, m, rm().robot().r);
+    return roadmap::testing::referenceWeight(a, b, m, rm().robot().sections[0].r);
   }
   bool sampledClear(const ArmLengths& a, const ArmLengths& b, const ObstacleList& obs) {
     for (int k = 0; k <= 200; ++k)

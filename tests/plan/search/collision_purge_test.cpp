@@ -7,6 +7,7 @@
 #include <random>
 #include <tuple>
 
+#include "arm_setup.h"
 #include "collision_purge.h"
 #include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/model/cube.h"
@@ -53,11 +54,11 @@ ObstacleList scene(Rng& rng, const std::vector<Eigen::Vector3d>& tips, int kind)
 
 TEST(CollisionPurge, VerdictsEqualInCollisionOnTheWholePose) {
   Discretization disc;
-  disc.samples_per_actuator = 9;
+  setSamples(disc, 9);
   disc.cube_size = 0.02;
   RobotDescription plain, jointed;
-  jointed.sigma = 0.02;
-  jointed.gamma = 0.4;
+  eachSection(jointed, [](SectionGeometry& s) { s.sigma = 0.02; });
+  eachSection(jointed, [](SectionGeometry& s) { s.gamma = 0.4; });
   Rng rng{std::mt19937_64(17)};
   int collide = 0, clear = 0;
   for (const RobotDescription& robot : {plain, jointed}) {

@@ -83,7 +83,7 @@ class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
       ArmPose pose = forwardKinematics(roadmap::testing::lengthsAlong(a, b, k, n), robot);
       for (const auto& o : q.obstacles)
         for (int s = 0; s < 3; ++s)
-          best = std::min(best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.L) - q.options.arm_radius);
+          best = std::min(best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.sections[0].L) - q.options.arm_radius);
     }
     return best;
   }
@@ -100,9 +100,9 @@ class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
     ReferencePoint p{id, rm().lengths(id), {}, {}};
     SectionOrdinals o = rm().ordinals(id);
     for (int s = 0; s < 3; ++s) {
-      p.arcs[s] = arcFromLengths(p.lengths[s][0], p.lengths[s][1], rm().robot().r);
-      p.j[2 * s] = rm().samples()[o.s[s]].j1;
-      p.j[2 * s + 1] = rm().samples()[o.s[s]].j2;
+      p.arcs[s] = arcFromLengths(p.lengths[s][0], p.lengths[s][1], rm().robot().sections[0].r);
+      p.j[2 * s] = rm().samples().section(s)[o.s[s]].j1;
+      p.j[2 * s + 1] = rm().samples().section(s)[o.s[s]].j2;
     }
     return p;
   }
@@ -232,12 +232,12 @@ class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
       for (const auto& o : obs) EXPECT_GE(sampledClearance(pose, rm().robot(), *o), q.options.arm_radius);
       if (i > 0) {
         sum += referenceWeight(rm().lengths(waypoints[i - 1]), rm().lengths(waypoints[i]), q.options.metric,
-                               rm().robot().r);
+                               rm().robot().sections[0].r);
         if (q.options.max_step) {
           SectionOrdinals a = rm().ordinals(waypoints[i - 1]), b = rm().ordinals(waypoints[i]);
           for (int s = 0; s < 3; ++s) {
-            EXPECT_LE(std::abs(rm().samples()[a.s[s]].j1 - rm().samples()[b.s[s]].j1), *q.options.max_step);
-            EXPECT_LE(std::abs(rm().samples()[a.s[s]].j2 - rm().samples()[b.s[s]].j2), *q.options.max_step);
+            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j1 - rm().samples().section(s)[b.s[s]].j1), *q.options.max_step);
+            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j2 - rm().samples().section(s)[b.s[s]].j2), *q.options.max_step);
           }
         }
       }
@@ -300,8 +300,8 @@ TEST_F(PlannerTest, TipTangentIsTheBackboneDirectionAtTheTip) {
     uint32_t id = static_cast<uint32_t>(rng() % rm().configurationCount());
     ArmPose pose = forwardKinematics(rm().lengths(id), robot);
     const double h = 1e-6;
-    Eigen::Vector3d ahead = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.L, 1.0));
-    Eigen::Vector3d behind = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.L, 1.0 - h));
+    Eigen::Vector3d ahead = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.sections[0].L, 1.0));
+    Eigen::Vector3d behind = applyFrame(pose.section_base[2], sectionPoint(pose.arcs[2], robot.sections[0].L, 1.0 - h));
     Eigen::Vector3d fd = (ahead - behind).normalized();
     EXPECT_LT((tipTangent(pose) - fd).norm(), 1e-5);
     EXPECT_LT((tipTangent(pose) - referenceTangent(rm().lengths(id), robot)).norm(), 1e-12);

@@ -15,7 +15,7 @@
 
 namespace roadmap {
 
-constexpr int kActuators = 3 * kSections;
+constexpr int kActuators = 9;
 // (l1, l2, l3) of section 1, then of sections 2 and 3; l3 = -(l1 + l2) in each.
 using ActuatorVector = Eigen::Matrix<double, kActuators, 1>;
 
