@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "roadmap/search/planner.h"
+#include "roadmap/store/fingerprint.h"
 #include "test_support.h"
 
 namespace roadmap::testing {
@@ -31,6 +32,23 @@ inline SmallRoadmap& smallRoadmap(int samples = 10, double cube = 0.05) {
     opt.store_dir = store;
     setSamples(opt.disc, samples);
     opt.disc.cube_size = cube;
+    buildRoadmap(opt);
+    slot = std::make_unique<SmallRoadmap>(Roadmap::openNewest(store));
+  }
+  return *slot;
+}
+
+// The small roadmap of any robot (sections, geometry and discretization), built once per test program.
+inline SmallRoadmap& smallRoadmapOf(const RobotDescription& robot, const Discretization& disc) {
+  static std::map<std::string, std::unique_ptr<SmallRoadmap>> built;
+  const std::string key = fingerprintHex(fingerprint(robot, disc));
+  std::unique_ptr<SmallRoadmap>& slot = built[key];
+  if (!slot) {
+    const std::string store = scratchDir("small-roadmap-" + key);
+    BuildOptions opt;
+    opt.store_dir = store;
+    opt.robot = robot;
+    opt.disc = disc;
     buildRoadmap(opt);
     slot = std::make_unique<SmallRoadmap>(Roadmap::openNewest(store));
   }
