@@ -206,7 +206,7 @@ class ClientTest(h.ServerTestCase):
                 last = answer.waypoints[-1]
                 if last.id is not None:
                     self.assertEqual(self.client.fk(rc.ConfigId(last.id)).tip, last.tip)
-                self.assertEqual([len(s) for s in last.lengths], [3, 3, 3])
+                self.assertEqual([len(s) for s in last.lengths], [3] * len(self.client.roadmap().sections))
                 self.assertIsInstance(last.arcs[0], rc.Arc)
             ik = self.client.ik(req)
             self.assertIn(ik.status, ("ok", "failed"))
@@ -223,9 +223,33 @@ class ClientTest(h.ServerTestCase):
         self.assertEqual(info.configurations, self.n)
         fk = self.client.fk(rc.ConfigId(7))
         self.assertEqual(fk.id, 7)
-        self.assertEqual(len(fk.backbone), 31)
+        self.assertEqual(len(fk.backbone), 1 + 10 * len(info.sections))
         again = self.client.fk(rc.ConfigLengths([s[:2] for s in fk.lengths]))
         self.assertEqual(again.id, 7)
+
+    def test_the_robots_sections_give_the_servers_kinematics_and_ids(self):
+        """Per-section geometry read from the roadmap answer: the client's kinematics equal /v1/fk, and the ids'
+        mixed radix over samples_per_section picks the samples of this file's own enumeration (reference_model)."""
+        info = self.client.roadmap()
+        sections = info.sections
+        self.assertEqual(len(sections), len(self.client.fk(rc.ConfigId(0)).lengths))
+        samples = [ref.section_samples(dict(vars(s)), d) for s, d in zip(sections, info.section_discretization())]
+        self.assertEqual(info.samples_per_section, [len(s) for s in samples])
+        worst = 0.0
+        for k in range(6):
+            config = (2 * k + 1) * self.n // 12
+            fk = self.client.fk(rc.ConfigId(config))
+            points, tip, tangent = rc.backbone(sections, fk.lengths)
+            for mine, theirs in zip(points + [tip, tangent], fk.backbone + [fk.tip, fk.tip_frame.tangent]):
+                worst = max(worst, max(abs(a - b) for a, b in zip(mine, theirs)))
+            ordinals = rc.config_ordinals(config, info.samples_per_section)
+            self.assertEqual([list(s[:2]) for s in fk.lengths], [list(samples[i][o]) for i, o in enumerate(ordinals)])
+            self.assertEqual(rc.config_id(ordinals, info.samples_per_section), config)
+        self.assertLess(worst, 1e-9)
+        traj = self.client.plan(self.request(self.n // 5, 3 * self.n // 5, trajectory=rc.TrajectoryOptions(0.02, 0.05, 0.05)))
+        self.assertTrue(traj.ok, traj.status)
+        self.assertEqual(traj.trajectory.joint_names, rc.joint_names(len(sections)))
+        self.assertEqual({len(p.lengths) for p in traj.trajectory.points}, {3 * len(sections)})
 
     def assertApiError(self, call, http_status, code, mentions=None):
         with self.assertRaises(rc.ApiError) as ctx:

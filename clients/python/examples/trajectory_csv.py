@@ -1,5 +1,6 @@
 """Plans a query with a timed trajectory (docs/spec.md 10.4) and writes it as CSV, one row every dt:
-t, then the nine actuator lengths (s1.l1 ... s3.l3), ready for set-point streaming.
+t, then the 3 n actuator lengths of an arm of n sections (s1.l1 ... sN.l3, the trajectory's joint_names),
+ready for set-point streaming.
 
     python3 trajectory_csv.py --url http://127.0.0.1:8080 [--vmax 0.02] [--amax 0.05] [--dt 0.02] > motion.csv"""
 import argparse

@@ -11,6 +11,10 @@ client.for_robot("arm-b") asks one of them, or plan(request, robot="arm-b") for 
 
 Obstacles: Sphere, Box, Capsule, Points (checked when made: InvalidRequest names the field), or Obstacle
 (any JSON, unchecked).
+
+An arm has 1 to 5 sections: robot_sections(client.roadmap().robot) (or RoadmapInfo.sections) reads either
+form of a robot description into one Section per section; backbone(sections, lengths) is the kinematics of
+docs/spec.md 1; joint_names(n), config_id and config_ordinals the trajectory's names and the ids' mixed radix.
 """
 from .client import RoadmapClient
 from .errors import ApiError, InvalidRequest, RoadmapError, TransportError
@@ -18,10 +22,13 @@ from .models import (DEFAULT_TOLERANCE_DEG, Arc, ConfigId, ConfigLengths, Direct
                      Options, PlanAnswer, PlanRequest, PlanStats, Point, ReachAnswer, RoadmapInfo, RobotInfo, SceneInfo, TipFrame,
                      Trajectory, TrajectoryOptions, TrajectoryPoint, Waypoint)
 from .obstacles import MAX_OBSTACLES, MAX_POINTS, Box, Capsule, Points, Sphere
+from .robot import (MAX_SECTIONS, Section, backbone, config_id, config_ordinals, joint_names, robot_sections,
+                    section_discretization)
 
 __version__ = "1.0.0"
 __all__ = ["RoadmapClient", "ApiError", "InvalidRequest", "RoadmapError", "TransportError", "Arc", "Box", "Capsule",
            "ConfigId", "ConfigLengths", "FkAnswer", "Health", "MAX_OBSTACLES", "MAX_POINTS", "Obstacle", "Options",
            "PlanAnswer", "PlanRequest", "PlanStats", "Point", "Points", "RoadmapInfo", "RobotInfo", "SceneInfo", "Sphere",
            "Trajectory", "TrajectoryOptions", "TrajectoryPoint", "Waypoint", "DEFAULT_TOLERANCE_DEG", "DirectedGoal", "ReachAnswer",
-           "TipFrame"]
+           "TipFrame", "MAX_SECTIONS", "Section", "backbone", "config_id", "config_ordinals", "joint_names",
+           "robot_sections", "section_discretization"]

@@ -9,9 +9,10 @@ import math
 
 from .errors import InvalidRequest
 from .obstacles import Box, Capsule, Points, Sphere
+from .robot import MAX_SECTIONS, Section, robot_sections, section_discretization
 
 Vec3 = List[float]
-SectionLengths = List[List[float]]  # three sections of [l1, l2(, l3)]
+SectionLengths = List[List[float]]  # one [l1, l2(, l3)] per section of the robot, base to tip (1 to 5)
 
 
 # ---- requests ----
@@ -27,8 +28,20 @@ class ConfigId:
 
 @dataclass(frozen=True)
 class ConfigLengths:
-    """A configuration by actuator lengths, snapped by the server to the nearest roadmap sample."""
+    """A configuration by actuator lengths, snapped by the server to the nearest roadmap sample: one [l1, l2]
+    (or [l1, l2, l3]) per section of the robot, base to tip. Checked when made: 1 to 5 sections of 2 or 3
+    finite numbers (InvalidRequest names lengths[i] or lengths[i][k])."""
     lengths: Sequence[Sequence[float]]
+
+    def __post_init__(self):
+        if not 1 <= len(self.lengths) <= MAX_SECTIONS:
+            raise InvalidRequest("lengths", "must hold 1 to %d sections, got %d" % (MAX_SECTIONS, len(self.lengths)))
+        for i, s in enumerate(self.lengths):
+            if not 2 <= len(s) <= 3:
+                raise InvalidRequest("lengths[%d]" % i, "must be [l1, l2] or [l1, l2, l3], got %d numbers" % len(s))
+            for k, v in enumerate(s):
+                if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+                    raise InvalidRequest("lengths[%d][%d]" % (i, k), "must be a finite number, got %r" % (v,))
 
     def to_json(self) -> dict:
         return {"lengths": [list(s) for s in self.lengths]}
@@ -97,7 +110,8 @@ class Obstacle:
 
 @dataclass(frozen=True)
 class TrajectoryOptions:
-    """docs/spec.md 10.4: limits per actuator (one for all nine, or nine), sampling period, corner tolerance."""
+    """docs/spec.md 10.4: limits per actuator (one for all 3 n of an arm of n sections, or 3 n in joint_names
+    order), sampling period, corner tolerance."""
     max_velocity: Union[float, Sequence[float]]
     max_acceleration: Union[float, Sequence[float]]
     dt: float
@@ -168,7 +182,7 @@ class Arc:
 @dataclass
 class Waypoint:
     id: Optional[int]            # None: not a roadmap sample (refined waypoints, IK iterates)
-    lengths: SectionLengths      # [[l1, l2, l3] x 3]
+    lengths: SectionLengths      # [l1, l2, l3] per section
     arcs: List[Arc]
     tip: Vec3
     backbone: Optional[List[Vec3]] = None
@@ -183,7 +197,7 @@ class Waypoint:
 @dataclass
 class TrajectoryPoint:
     t: float
-    lengths: List[float]         # nine, in the order of Trajectory.joint_names
+    lengths: List[float]         # 3 n (n sections), in the order of Trajectory.joint_names
     velocities: List[float]
     accelerations: Optional[List[float]] = None
 
@@ -200,6 +214,11 @@ class Trajectory:
     min_clearance: Optional[float] = None
     corners_reduced: Optional[int] = None
     compute_ms: Optional[float] = None
+
+    @property
+    def sections(self) -> int:
+        """The arm's sections: joint_names holds s1.l1, s1.l2, s1.l3, ..., sN.l3."""
+        return len(self.joint_names) // 3
 
     @classmethod
     def from_json(cls, j: dict) -> "Trajectory":
@@ -391,6 +410,25 @@ class RoadmapInfo:
     robot: Dict[str, Any]
     bounding_box: Dict[str, Vec3]
     raw: Dict[str, Any] = field(default_factory=dict, repr=False)
+
+    @property
+    def sections(self) -> List[Section]:
+        """The robot's geometry per section, base to tip, from either form of `robot` (legacy: 3 copies)."""
+        return robot_sections(self.robot)
+
+    @property
+    def discretization(self) -> Dict[str, Any]:
+        return dict(self.raw.get("discretization", {}))
+
+    def section_discretization(self) -> List[Dict[str, Any]]:
+        """samples_per_actuator, length_min and length_max of each section (a single value is every section's)."""
+        return section_discretization(self.discretization, len(self.sections))
+
+    @property
+    def samples_per_section(self) -> List[int]:
+        """The valid samples of each section: the radices of the configuration ids (robot.config_id)."""
+        s = self.raw.get("samples_per_section")
+        return list(s) if isinstance(s, list) else [int(s)] * len(self.sections)
 
     @classmethod
     def from_json(cls, j: dict) -> "RoadmapInfo":
