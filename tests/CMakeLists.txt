@@ -147,6 +147,12 @@ add_test(NAME browser.viewer_token
 set_tests_properties(browser.viewer_token PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600
                      LABELS browser)
 
+# The viewer on arms of two and four sections: its files from web/, its API faked by the test (no server).
+add_test(NAME browser.viewer_sections
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/browser/sections_test.mjs
+                 --screenshot ${ROADMAP_TEST_SCRATCH}/viewer-sections.png)
+set_tests_properties(browser.viewer_sections PROPERTIES TIMEOUT 300 LABELS browser)
+
 # NLopt and Google Benchmark serve benchmarks only: the product configures without them.
 add_test(NAME layering.optional_benchmark_dependencies
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layering/optional_dependencies.sh ${PROJECT_SOURCE_DIR}

@@ -1,8 +1,35 @@
 // Forward kinematics of docs/spec.md 1, the same closed form as src/model/kinematics.cpp, so the
-// viewer can draw any configuration of a motion (not only the waypoints the server sent).
-// Frames are {R: row-major 3x3 as 9 numbers, p: [x, y, z]}.
+// viewer can draw any configuration of a motion (not only the waypoints the server sent), for an arm of
+// 1 to 5 sections, each with its own geometry. Frames are {R: row-major 3x3 as 9 numbers, p: [x, y, z]}.
 
 const SERIES_BRANCH = 1e-3;
+const MAX_SECTIONS = 5, LEGACY_SECTIONS = 3;
+const MODEL_FIELDS = ["L", "r", "sigma", "gamma", "ellipse"];
+const DEFAULT_SECTION = { L: 0.15, r: 0.0125, sigma: 0, gamma: 0,
+                          ellipse: { a: -0.5766, b: 0.5789, c: -0.5766, d: 0, e: 0, f: 0.0007 } };
+
+function fullSection(s) {
+  const out = { ...DEFAULT_SECTION, ...s };
+  out.ellipse = { ...DEFAULT_SECTION.ellipse, ...(s.ellipse || {}) };
+  return out;
+}
+
+// The robot's sections, base to tip, each {L, r, sigma, gamma, ellipse}: from the sectioned form
+// {sections: [...]} (fields a section omits take the defaults), from the legacy form (top-level L, r, sigma,
+// gamma, ellipse: three identical sections), or an array of sections as this returns it.
+export function robotSections(robot) {
+  if (Array.isArray(robot)) return robot;
+  if (!robot || !("sections" in robot)) {
+    const one = fullSection(Object.fromEntries(MODEL_FIELDS.filter((k) => robot && k in robot).map((k) => [k, robot[k]])));
+    return Array.from({ length: LEGACY_SECTIONS }, () => one);
+  }
+  const mixed = MODEL_FIELDS.find((k) => k in robot);
+  if (mixed) throw new Error(`robot.${mixed}: a robot with sections has no top-level ${MODEL_FIELDS.join("/")}`);
+  const s = robot.sections;
+  if (!Array.isArray(s) || s.length < 1 || s.length > MAX_SECTIONS)
+    throw new Error(`robot.sections must hold 1 to ${MAX_SECTIONS} sections`);
+  return s.map(fullSection);
+}
 
 export function arcFromLengths(l1, l2, r) {
   return {
@@ -35,7 +62,7 @@ export function sectionPoint(arc, L, xi) {
   return [radial * Math.cos(arc.theta), radial * Math.sin(arc.theta), L * xi * sincX(a)];
 }
 
-function sectionFrame(arc, robot, withJoint) {
+function sectionFrame(arc, section, withJoint) {
   const c = Math.cos(arc.theta), s = Math.sin(arc.theta);
   const a = arc.phi, ca = Math.cos(a), sa = Math.sin(a);
   const half = Math.sin(0.5 * a);
@@ -43,11 +70,11 @@ function sectionFrame(arc, robot, withJoint) {
   let R = [1 + c * c * cam1, c * s * cam1, c * sa,
            c * s * cam1, 1 + s * s * cam1, s * sa,
            -c * sa, -s * sa, ca];
-  const p = sectionPoint(arc, robot.L, 1);
+  const p = sectionPoint(arc, section.L, 1);
   if (withJoint) {
-    p[0] += robot.sigma * R[2]; p[1] += robot.sigma * R[5]; p[2] += robot.sigma * R[8];
-    if (robot.gamma) {
-      const cg = Math.cos(robot.gamma), sg = Math.sin(robot.gamma);
+    p[0] += section.sigma * R[2]; p[1] += section.sigma * R[5]; p[2] += section.sigma * R[8];
+    if (section.gamma) {
+      const cg = Math.cos(section.gamma), sg = Math.sin(section.gamma);
       R = mul(R, [cg, -sg, 0, sg, cg, 0, 0, 0, 1]);
     }
   }
@@ -75,25 +102,28 @@ function compose(a, b) {
 
 const WORLD = { R: [1, 0, 0, 0, 1, 0, 0, 0, 1], p: [0, 0, 0] };
 
-// lengths: [[l1, l2(, l3)] x 3]. Returns per section its backbone points (perSection + 1, from its base),
-// the straight joint segments between sections (empty when sigma = 0), the tip and the tip tangent (the z axis
-// of the tip frame, where the tip points: docs/spec.md 12.4).
+// lengths: one [l1, l2(, l3)] per section; robot: either form, or robotSections' array. Returns per section
+// its backbone points (perSection + 1, from its base), the straight joint segments after sections whose sigma
+// is positive, the tip and the tip tangent (the z axis of the tip frame, where the tip points: docs/spec.md 12.4).
 export function armShape(lengths, robot, perSection = 16) {
+  const geometry = robotSections(robot);
+  if (lengths.length !== geometry.length)
+    throw new Error(`a configuration of ${lengths.length} sections for a robot of ${geometry.length}`);
   const sections = [], joints = [];
   let base = WORLD;
-  for (let i = 0; i < 3; i++) {
-    const arc = arcFromLengths(lengths[i][0], lengths[i][1], robot.r);
+  geometry.forEach((section, i) => {
+    const arc = arcFromLengths(lengths[i][0], lengths[i][1], section.r);
     const pts = [];
-    for (let k = 0; k <= perSection; k++) pts.push(apply(base, sectionPoint(arc, robot.L, k / perSection)));
+    for (let k = 0; k <= perSection; k++) pts.push(apply(base, sectionPoint(arc, section.L, k / perSection)));
     sections.push(pts);
-    const next = compose(base, sectionFrame(arc, robot, true));
-    if (robot.sigma > 0) joints.push([pts[perSection], next.p]);
+    const next = compose(base, sectionFrame(arc, section, true));
+    if (section.sigma > 0) joints.push([pts[perSection], next.p]);
     base = next;
-  }
+  });
   return { sections, joints, tip: base.p, tangent: [base.R[2], base.R[5], base.R[8]] };
 }
 
-// The 31 points of the API's backbone (base, then 10 per section), for comparison with /v1/fk.
+// The 1 + 10 n points of the API's backbone (base, then 10 per section), for comparison with /v1/fk.
 export function apiBackbone(lengths, robot) {
   const shape = armShape(lengths, robot, 10);
   const pts = [[0, 0, 0]];

@@ -1,6 +1,6 @@
 // The viewer's controls: pose a query, send it to /v1/plan and /v1/ik, draw and play the answers.
 import * as api from "./api.js";
-import { armShape } from "./kinematics.js";
+import { armShape, robotSections } from "./kinematics.js";
 import { Motion } from "./motion.js";
 import { FIELDS, describe, newObstacle, toApi } from "./obstacles.js";
 import { COLORS, Scene3D } from "./scene.js";
@@ -12,6 +12,7 @@ const MAX_PATH_POINTS = 600;  // tip path samples drawn per motion
 const state = {
   robots: null, robotName: null,  // GET /v1/robots' list (null: an older server) and the robot shown
   info: null, robot: null, cubeSize: 0.01,
+  sections: null,  // the robot's geometry per section, base to tip (robotSections: the legacy form is 3 copies)
   start: { kind: "id", id: 0 }, startLengths: null,
   goal: [0.1, 0.2, 0.3],
   direction: null,  // {direction: [x, y, z] (unit), tolerance_deg} or null: a point goal
@@ -57,7 +58,7 @@ function useCurrentPose() {
   state.start = { kind: "lengths", lengths };
   state.startLengths = state.shown;
   $("start-mode").textContent = "current pose (lengths)";
-  scene.setStartTip(armShape(state.shown, state.robot).tip);
+  scene.setStartTip(armShape(state.shown, state.sections).tip);
   clearAnswers();
   showPose(state.shown);
 }
@@ -114,7 +115,7 @@ function redrawObstacles() {
 }
 
 function addObstacle(type) {
-  const startTip = state.startLengths ? armShape(state.startLengths, state.robot).tip : [0, 0, 0.3];
+  const startTip = state.startLengths ? armShape(state.startLengths, state.sections).tip : [0, 0, 0.3];
   const center = startTip.map((x, k) => Math.round(((x + state.goal[k]) / 2) * 1e3) / 1e3);
   state.obstacles.push(newObstacle(type, center));
   selectObstacle(state.obstacles.length - 1);
@@ -205,7 +206,7 @@ function tipPath(motion, color) {
   if (!motion) return null;
   const n = Math.min(MAX_PATH_POINTS, Math.max(2, Math.ceil(motion.duration / 0.02)));
   const points = [];
-  for (let k = 0; k <= n; k++) points.push(armShape(motion.at((motion.duration * k) / n), state.robot).tip);
+  for (let k = 0; k <= n; k++) points.push(armShape(motion.at((motion.duration * k) / n), state.sections).tip);
   return { points, color };
 }
 
@@ -340,18 +341,28 @@ async function showNamedScene() {
   }
 }
 
-// The robot's own roadmap: its geometry (section lengths, offsets) for drawing, its cube size, a start pose.
+// "3 sections of 15.0 cm" or "2 sections of 20.0, 12.0 cm"; the same for the joints, when there are any.
+function describeSections(sections) {
+  const cm = (key) => {
+    const v = sections.map((s) => (s[key] * 100).toFixed(1));
+    return new Set(v).size === 1 ? v[0] : v.join(", ");
+  };
+  return `${sections.length} section${sections.length > 1 ? "s" : ""} of ${cm("L")} cm` +
+    (sections.some((s) => s.sigma) ? `, joints of ${cm("sigma")} cm` : "");
+}
+
+// The robot's own roadmap: its geometry (each section's length, offsets) for drawing, its cube size, a start pose.
 async function loadRobot(name) {
   api.useRobot(name);
   state.robotName = name;
   state.info = await api.roadmapInfo();
   state.robot = state.info.robot;
+  state.sections = robotSections(state.robot);
   state.cubeSize = state.info.cube_size;
-  scene.setRobot(state.robot);
-  const r = state.robot;
+  scene.setRobot(state.sections);
   $("roadmap-info").textContent = `${state.info.id}: ${state.info.configurations.toLocaleString("en")} ` +
     `configurations, ${state.info.nonempty_cubes.toLocaleString("en")} cubes of ${state.cubeSize * 100} cm; ` +
-    `sections of ${(r.L * 100).toFixed(1)} cm` + (r.sigma ? `, joints of ${(r.sigma * 100).toFixed(1)} cm` : "");
+    describeSections(state.sections);
   const n = state.info.configurations;
   await setStartId(n > 123456789 ? 123456789 : Math.floor(n / 3));
   setGoal(state.goal);

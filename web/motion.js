@@ -1,12 +1,13 @@
 // A planned motion as a function of time: the answer's trajectory (docs/spec.md 10.4) when it has one, else its
-// waypoints at uniform timing. Between samples the nine actuator lengths move linearly (docs/spec.md 10.1).
+// waypoints at uniform timing. Between samples the 3 n actuator lengths of an arm of n sections move linearly
+// (docs/spec.md 10.1).
 
 // Without a trajectory every waypoint step takes the same time: 0.25 s, less for long answers (IK's
 // hundreds of iterates) so that no motion plays longer than 10 s.
 const UNIFORM_SEGMENT_S = 0.25, UNIFORM_MAX_S = 10;
 
 export class Motion {
-  // times: increasing seconds; samples: arrays of nine lengths (s1.l1, s1.l2, s1.l3, ..., s3.l3).
+  // times: increasing seconds; samples: arrays of 3 n lengths (s1.l1, s1.l2, s1.l3, ..., sn.l3).
   constructor(times, samples, timed) {
     this.times = times;
     this.samples = samples;
@@ -27,7 +28,7 @@ export class Motion {
     return this.times[this.times.length - 1];
   }
 
-  // [[l1, l2, l3] x 3] at time t (clamped to the motion).
+  // [[l1, l2, l3] per section] at time t (clamped to the motion).
   at(t) {
     const ts = this.times;
     let hi = ts.findIndex((x) => x >= t);
@@ -39,6 +40,8 @@ export class Motion {
   }
 }
 
-function unflatten(nine) {
-  return [nine.slice(0, 3), nine.slice(3, 6), nine.slice(6, 9)];
+function unflatten(flat) {
+  const out = [];
+  for (let k = 0; k < flat.length; k += 3) out.push(flat.slice(k, k + 3));
+  return out;
 }

@@ -2,11 +2,11 @@
 // World frame of the robot: z up, base at the origin.
 import * as THREE from "three";
 import { OrbitControls } from "three/addons/controls/OrbitControls.js";
-import { armShape } from "./kinematics.js";
+import { armShape, robotSections } from "./kinematics.js";
 
 export const COLORS = {
   background: 0x11151c,
-  arm: [0xff8a1c, 0xffa43d, 0xffbe5c],  // sections 1..3, one orange hue
+  arm: [0xff8a1c, 0xffa43d, 0xffbe5c, 0xff9730, 0xffb14c],  // sections 1..5, one orange hue, neighbours apart
   roadmapPath: 0x1ec8ff,
   ikPath: 0xb27cff,
   cubes: 0x1ec8ff,
@@ -18,6 +18,10 @@ export const COLORS = {
 };
 
 const TUBE_SEGMENTS = 16;
+// The view is framed for an arm of this reach (the default's three 15 cm sections); a longer arm is seen from
+// proportionally farther, over a floor grid as large as its reach, so that all of its workspace is in view.
+const FRAMED_REACH = 0.45;
+const CAMERA = [0.62, -0.78, 0.42], TARGET = [0.02, 0.04, 0.1];
 
 export class Scene3D {
   constructor(container) {
@@ -29,10 +33,11 @@ export class Scene3D {
     this.scene.background = new THREE.Color(COLORS.background);
     this.camera = new THREE.PerspectiveCamera(40, 1, 0.005, 20);
     this.camera.up.set(0, 0, 1);
-    this.camera.position.set(0.62, -0.78, 0.42);
+    this.camera.position.set(...CAMERA);
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
-    this.controls.target.set(0.02, 0.04, 0.1);
+    this.controls.target.set(...TARGET);
     this.controls.update();
+    this.viewScale = 1;
     this.controls.addEventListener("change", () => this.requestRender());
     this.addLightsAndFloor();
     this.groups = {};
@@ -67,9 +72,7 @@ export class Scene3D {
     const sun = new THREE.DirectionalLight(0xffffff, 2.2);
     sun.position.set(1, -1.5, 2);
     this.scene.add(sun);
-    const grid = new THREE.GridHelper(1, 20, 0x3a4556, 0x232b36);
-    grid.rotation.x = Math.PI / 2;  // into the xy plane
-    this.scene.add(grid);
+    this.setFloor(1);
     const base = new THREE.Mesh(new THREE.CylinderGeometry(0.045, 0.045, 0.012, 32),
                                 new THREE.MeshStandardMaterial({ color: 0x6b7380, metalness: 0.3, roughness: 0.6 }));
     base.rotation.x = Math.PI / 2;
@@ -88,8 +91,33 @@ export class Scene3D {
     this.requestRender();
   }
 
+  // A grid of 5 cm squares over a square of `size` metres, in the xy plane.
+  setFloor(size) {
+    if (this.floor) {
+      this.scene.remove(this.floor);
+      this.floor.geometry.dispose();
+      this.floor.material.dispose();
+    }
+    this.floorSize = size;
+    this.floor = new THREE.GridHelper(size, Math.round(size / 0.05), 0x3a4556, 0x232b36);
+    this.floor.rotation.x = Math.PI / 2;  // into the xy plane
+    this.scene.add(this.floor);
+  }
+
+  // robot: either form of the server's robot, or robotSections' array; the view is framed for its reach.
   setRobot(robot) {
-    this.robot = robot;
+    this.robot = robotSections(robot);
+    const reach = this.robot.reduce((s, sec) => s + sec.L + sec.sigma, 0);
+    const scale = Math.max(1, reach / FRAMED_REACH);
+    if (scale !== this.viewScale) {
+      this.viewScale = scale;
+      this.camera.position.set(...CAMERA.map((x) => x * scale));
+      this.controls.target.set(...TARGET.map((x) => x * scale));
+      this.controls.update();
+    }
+    const floor = Math.max(1, Math.ceil(20 * reach) / 10);
+    if (floor !== this.floorSize) this.setFloor(floor);
+    this.requestRender();
   }
 
   // Empties a group (every setter starts here) and schedules a render.
@@ -113,7 +141,7 @@ export class Scene3D {
     const r = Math.max(radius, 0.003);
     shape.sections.forEach((pts, i) => {
       const curve = new THREE.CatmullRomCurve3(pts.map((p) => new THREE.Vector3(...p)));
-      const mat = new THREE.MeshStandardMaterial({ color: COLORS.arm[i], roughness: 0.45, metalness: 0.05 });
+      const mat = new THREE.MeshStandardMaterial({ color: COLORS.arm[i % COLORS.arm.length], roughness: 0.45, metalness: 0.05 });
       g.add(new THREE.Mesh(new THREE.TubeGeometry(curve, TUBE_SEGMENTS, r, 16, false), mat));
       const cap = new THREE.Mesh(new THREE.SphereGeometry(r * 1.08, 16, 12), mat.clone());
       cap.position.set(...pts[pts.length - 1]);
@@ -233,7 +261,7 @@ export class Scene3D {
     const g = this.groups.pickPlane;
     this.clear(g);
     if (!on) return;
-    const plane = new THREE.Mesh(new THREE.PlaneGeometry(1, 1),
+    const plane = new THREE.Mesh(new THREE.PlaneGeometry(this.floorSize, this.floorSize),
       new THREE.MeshBasicMaterial({ color: COLORS.goal, transparent: true, opacity: 0.12, side: THREE.DoubleSide,
                                     depthWrite: false }));
     plane.position.z = z;

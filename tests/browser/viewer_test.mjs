@@ -311,16 +311,19 @@ async function pixelCensus(browser, png, clip) {
 async function checkRobotSwitch(page, context, name, asked) {
   const options = await page.$$eval("#robot option", (os) => os.map((o) => o.value));
   check(options.includes(name) && options.length >= 2, `the robot selector lists the store's robots (${options.join(", ")})`);
-  const before = await page.evaluate(() => ({ L: window.viewer.state.robot.L, id: window.viewer.state.info.id }));
+  // The section lengths as the page reads them from either form of the robot.
+  const before = await page.evaluate(() => ({ L: window.viewer.state.sections.map((s) => s.L).join(", "),
+                                              id: window.viewer.state.info.id }));
   asked.length = 0;
   await page.selectOption("#robot", name);
   await page.waitForFunction((n) => window.viewer.state.robotName === n && document.body.dataset.state === "idle", name);
   const own = await page.evaluate(async (n) => (await fetch(`/v1/robots/${n}/roadmap`, { headers: window.viewer.headers() })).json(), name);
   const shown = await page.evaluate(() => ({ robot: window.viewer.state.robot, id: window.viewer.state.info.id,
-                                              cube: window.viewer.state.cubeSize }));
+                                              cube: window.viewer.state.cubeSize,
+                                              L: window.viewer.state.sections.map((s) => s.L).join(", ") }));
   check(shown.id === own.id && shown.id !== before.id && JSON.stringify(shown.robot) === JSON.stringify(own.robot) &&
-        shown.cube === own.cube_size && shown.robot.L !== before.L,
-        `switching to ${name} loads its own roadmap ${own.id} (sections of ${own.robot.L} m, before ${before.L} m)`);
+        shown.cube === own.cube_size && shown.L !== before.L,
+        `switching to ${name} loads its own roadmap ${own.id} (sections of ${shown.L} m, before ${before.L} m)`);
   await checkKinematics(page);
   // The arm drawn is the start pose of this robot: its tip where this robot's /fk puts it.
   const tipGap = await page.evaluate(async (n) => {
