@@ -85,7 +85,7 @@ set(ROADMAP_INTEGRATION_ENV
   PYTHONDONTWRITEBYTECODE=1)
 foreach(suite test_server test_hostile test_limits_and_recovery test_bodies test_cli test_fleet_cli test_parity test_obstacles test_scenes
               test_trajectory test_client test_static test_fleet test_deadline test_access test_bounded_work
-              test_sensor_scenes test_openapi test_client_install)
+              test_sensor_scenes test_openapi test_client_install test_client_sections test_schema_sections)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)
@@ -146,6 +146,12 @@ add_test(NAME browser.viewer_token
          COMMAND ${DEBIAN_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/browser/run_viewer_test.py --auth)
 set_tests_properties(browser.viewer_token PROPERTIES ENVIRONMENT "${ROADMAP_INTEGRATION_ENV}" TIMEOUT 600
                      LABELS browser)
+
+# The viewer on arms of two and four sections: its files from web/, its API faked by the test (no server).
+add_test(NAME browser.viewer_sections
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/browser/sections_test.mjs
+                 --screenshot ${ROADMAP_TEST_SCRATCH}/viewer-sections.png)
+set_tests_properties(browser.viewer_sections PROPERTIES TIMEOUT 300 LABELS browser)
 
 # NLopt and Google Benchmark serve benchmarks only: the product configures without them.
 add_test(NAME layering.optional_benchmark_dependencies
