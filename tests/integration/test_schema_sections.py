@@ -95,7 +95,7 @@ class RobotSchemaTest(unittest.TestCase):
         for bad in ({"sections": []}, {"sections": [{}] * 6}, {"sections": [{"L": 0.1, "length": 1}]},
                     {"sections": [{"L": 6}]}, {"sections": [{"ellipse": {"g": 0}}]}, {"sections": {"L": 0.1}},
                     {"sections": [{}], "discretization": {"samples_per_actuator": [1]}},
-                    {"L": 0.1, "discretization": {"samples_per_actuator": [8, 8, 8]}},
+                    {"L": 0.1, "discretization": {"samples_per_actuator": [8, 8]}},
                     {"sections": [{}, {}], "discretization": {"cube_size": [0.01, 0.01]}}):
             self.assertTrue(self.errors(bad), bad)
 
