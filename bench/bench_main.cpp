@@ -42,7 +42,7 @@ using nlohmann::json;
 namespace {
 
 const char* kUsage =
-    "usage: roadmap-bench --data DIR [--cases N] [--seed S] [--threads N] [--json FILE]\n"
+    "usage: roadmap-bench --data DIR [--robot NAME] [--cases N] [--seed S] [--threads N] [--json FILE]\n"
     "                     [--build] [--sets no_obstacles,obstacles] [--no-ik] [--reference]\n"
     "                     [--server HOST:PORT] [--obstacle-kind sphere,box,capsule,points]\n"
     "                     [--cloud-points N] [--peer ompl] [--peer-deadline-ms MS] [--batch N]\n"
@@ -50,6 +50,7 @@ const char* kUsage =
     "                     [--camera-points N] [--field-voxel M] [--field-bytes N]\n"
     "                     [--scene FILE [--timeout-ms MS] [--profile-ms MS] [--first-case K]]\n"
     "  --data DIR     roadmap store; with --build, the default roadmap is built into it first\n"
+    "  --robot NAME   the store's robot to plan for (default: its default robot)\n"
     "  --cases N      cases per set (default 1000)\n"
     "  --seed S       case seed (default 1)\n"
     "  --threads N    planner threads (default: every core)\n"
@@ -753,7 +754,8 @@ int main(int argc, char** argv) {
                     "scene",
                     "timeout-ms",
                     "profile-ms",
-                    "first-case"},
+                    "first-case",
+                    "robot"},
                    {"build", "no-ik", "reference", "refine", "engine", "motion-times"});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     const std::string data = cl.str("data", "");
@@ -764,7 +766,8 @@ int main(int argc, char** argv) {
     if (cl.has("build")) report["build"] = buildDefault(data, threads);
     OpenOptions open;
     open.threads = threads;
-    auto rm = Roadmap::openNewest(data, open);  // verification also warms the page cache
+    auto rm = cl.has("robot") ? Roadmap::openNewest(data, cl.str("robot", ""), open)
+                              : Roadmap::openNewest(data, open);  // verification also warms the page cache
     ThreadPool pool(threads);
     Planner planner(rm, &pool, cl.has("reference") ? relaxLayerAllPairs : relaxLayerTiled);
     std::unique_ptr<HttpPlanner> http;
@@ -779,6 +782,9 @@ int main(int argc, char** argv) {
                           : engine ? "in-process-engine"
                                    : "in-process";
     report["roadmap"] = rm->id();
+    report["robot"] = rm->record().robot_name;
+    report["sections"] = rm->robot().sectionCount();
+    report["configurations"] = rm->configurationCount();
     report["threads"] = pool.size();
     report["seed"] = seed;
     RefineBenchOptions refine;
