@@ -26,8 +26,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     fuzz::finding(std::string("the canonical form of an accepted description is refused: ") + e.what());
   }
   (void)fingerprint(robot.robot, robot.disc);
-  // A build's first step; bounded so that one input stays fast (1024 samples per actuator: a million).
-  if (robot.disc.sections[0].samples_per_actuator <= 128) {
+  // A build's first step; bounded so that one input stays fast (1024 samples per actuator: a million a section).
+  bool small = true;
+  for (const SectionSampling& s : robot.disc.sections) small = small && s.samples_per_actuator <= 128;
+  if (small) {
     try {
       (void)SampleSet(robot.robot, robot.disc).configurationCount();
     } catch (const std::invalid_argument&) {}
