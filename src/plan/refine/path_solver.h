@@ -26,15 +26,18 @@ struct SolveReport {
   bool deadline_hit = false;
 };
 
-// The augmented Lagrangian of the problem for fixed multipliers and penalty; with D and B given,
+// The augmented Lagrangian of the problem for fixed multipliers and penalty; with diag and sub given,
 // also its Gauss-Newton Hessian blocks (the constraints' curvature left out).
 class Lagrangian {
  public:
-  using Block = PathProblem::Block;
   explicit Lagrangian(const PathProblem& problem) : lambda(problem.constraintCount(), 0.0), p_(problem) {}
   // grad empty: the value only.
-  double operator()(const std::vector<double>& x, std::vector<double>& grad, std::vector<Block>* D = nullptr,
-                    std::vector<Block>* B = nullptr) const;
+  double operator()(const std::vector<double>& x, std::vector<double>& grad) const;
+  // The same for the problem's own D (varsPerWaypoint()), adding the Hessian blocks when diag and sub are given.
+  template <int D>
+  double evaluate(const std::vector<double>& x, std::vector<double>& grad,
+                  std::vector<typename PathProblemOf<D>::Block>* diag = nullptr,
+                  std::vector<typename PathProblemOf<D>::Block>* sub = nullptr) const;
 
   std::vector<double> lambda;
   double rho = 10.0;

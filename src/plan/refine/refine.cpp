@@ -81,7 +81,7 @@ std::optional<Candidate> shortcut(const Candidate& c, const RefineRequest& rq) {
 Candidate backOff(const PathProblem& problem, const Candidate& seed, const std::vector<double>& x_seed,
                   const std::vector<double>& x_opt, const std::vector<std::optional<CubeKey>>& cubes,
                   const RefineRequest& rq, int& rejected, std::vector<char>& refused) {
-  const int n = problem.waypoints();
+  const int n = problem.waypoints(), vars = problem.varsPerWaypoint();
   std::vector<int> level(n, 0);  // t = 2^-level, level 4 means t = 0
   constexpr int kSeedLevel = 4;
   Candidate out = seed;
@@ -94,8 +94,8 @@ Candidate backOff(const PathProblem& problem, const Candidate& seed, const std::
         return;
       }
       const double t = std::ldexp(1.0, -level[k]);
-      double xk[6];
-      for (int v = 0; v < 6; ++v) xk[v] = x_seed[6 * k + v] + t * (x_opt[6 * k + v] - x_seed[6 * k + v]);
+      double xk[kMaxFeatureDims];
+      for (int v = 0; v < vars; ++v) xk[v] = x_seed[vars * k + v] + t * (x_opt[vars * k + v] - x_seed[vars * k + v]);
       ArmLengths l = problem.decodeOne(xk);
       if (waypointValid(l, rq, cubes[k], k + 1 == n)) {
         out.path[k + 1] = l;
@@ -175,15 +175,15 @@ Outcome optimize(const Candidate& seed, const std::vector<std::optional<CubeKey>
     for (int k = 0; k < static_cast<int>(refused.size()); ++k)
       if (refused[k])
         for (int j = std::max(0, k - 2); j <= std::min<int>(refused.size() - 1, k + 2); ++j) spec.probe[j] = 1;
-    PathProblem problem(spec);
-    const std::vector<double> x_seed = problem.encode({seed.path.begin() + 1, seed.path.end()});
+    const std::unique_ptr<PathProblem> problem = makePathProblem(spec);
+    const std::vector<double> x_seed = problem->encode({seed.path.begin() + 1, seed.path.end()});
     std::vector<double> x = x_seed;
     SolveOptions opt;
     opt.deadline = rq.deadline.at();
-    SolveReport rep = (rq.solver ? rq.solver : solveNewton)(problem, x, opt);
+    SolveReport rep = (rq.solver ? rq.solver : solveNewton)(*problem, x, opt);
     res.evaluations += rep.evaluations;
     const int rejected_before = res.motions_rejected;
-    Candidate c = backOff(problem, seed, x_seed, x, cubes, rq, res.motions_rejected, refused);
+    Candidate c = backOff(*problem, seed, x_seed, x, cubes, rq, res.motions_rejected, refused);
     const double cost = pathCostOfLengths(c.path, rq.validity->robot(), rq.metric);
     if (cost < best.cost) best = {c, cost};
     if (res.motions_rejected == rejected_before) break;

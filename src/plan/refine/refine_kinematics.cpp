@@ -1,5 +1,6 @@
 #include "refine_kinematics.h"
 
+#include <cassert>
 #include <cmath>
 
 namespace roadmap::refine {
@@ -28,7 +29,7 @@ struct SectionJet {
   Eigen::Vector3d p, dp[2];
 };
 
-SectionJet sectionJet(double u, double v, const RobotDescription& robot, bool derivatives) {
+SectionJet sectionJet(double u, double v, const SectionGeometry& section, bool derivatives) {
   const Coefficients c = coefficients(u * u + v * v);
   // Rotation by phi about (-sin theta, cos theta, 0): R = I + A K + B K^2 (Rodrigues), K = skew(-v, u, 0).
   Eigen::Matrix3d K, K2, dK[2], dK2[2];
@@ -39,7 +40,7 @@ SectionJet sectionJet(double u, double v, const RobotDescription& robot, bool de
   dK2[0] << -2 * u, -v, 0, -v, 0, 0, 0, 0, -2 * u;
   dK2[1] << 0, -u, 0, -u, -2 * v, 0, 0, 0, -2 * v;
   const double w[2] = {u, v};
-  const double L = robot.L;
+  const double L = section.L;
   SectionJet j;
   j.R = Eigen::Matrix3d::Identity() + c.A * K + c.B * K2;
   j.p = L * Eigen::Vector3d(c.B * u, c.B * v, c.A);
@@ -48,12 +49,12 @@ SectionJet sectionJet(double u, double v, const RobotDescription& robot, bool de
     j.dR[k] = dA * K + c.A * dK[k] + dB * K2 + c.B * dK2[k];
     j.dp[k] = L * Eigen::Vector3d(dB * u + (k == 0 ? c.B : 0.0), dB * v + (k == 1 ? c.B : 0.0), dA);
   }
-  if (robot.sigma != 0.0) {
-    j.p += robot.sigma * j.R.col(2);
-    for (int k = 0; k < 2 && derivatives; ++k) j.dp[k] += robot.sigma * j.dR[k].col(2);
+  if (section.sigma != 0.0) {
+    j.p += section.sigma * j.R.col(2);
+    for (int k = 0; k < 2 && derivatives; ++k) j.dp[k] += section.sigma * j.dR[k].col(2);
   }
-  if (robot.gamma != 0.0) {
-    double cg = std::cos(robot.gamma), sg = std::sin(robot.gamma);
+  if (section.gamma != 0.0) {
+    double cg = std::cos(section.gamma), sg = std::sin(section.gamma);
     Eigen::Matrix3d rz;
     rz << cg, -sg, 0, sg, cg, 0, 0, 0, 1;
     j.R = (j.R * rz).eval();
@@ -62,61 +63,107 @@ SectionJet sectionJet(double u, double v, const RobotDescription& robot, bool de
   return j;
 }
 
+template <int D>
+void sectionJets(const Bending<D>& w, const RobotDescription& robot, bool derivatives, SectionJet* s) {
+  assert(robot.sectionCount() == D / 2);
+  for (int i = 0; i < D / 2; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot.sections[i], derivatives);
+}
+
+// base[i]: the orientation of section i's base frame in the world frame, R_0 ... R_{i-1} (i >= 1).
+template <int D>
+void baseRotations(const SectionJet* s, Eigen::Matrix3d* base) {
+  if constexpr (D > 2) base[1] = s[0].R;
+  for (int i = 2; i < D / 2; ++i) base[i] = base[i - 1] * s[i - 1].R;
+}
+
 }  // namespace
 
-Bending bendingOfLengths(const ArmLengths& l, double r) {
-  Bending w;
-  for (int i = 0; i < kSections; ++i) {
+template <int D>
+Bending<D> bendingOfLengths(const ArmLengths& l, const RobotDescription& robot) {
+  Bending<D> w;
+  for (int i = 0; i < D / 2; ++i) {
+    const double r = robot.sections[i].r;
     w[2 * i] = (2.0 * l[i][0] - l[i][1]) / (std::sqrt(3.0) * r);
     w[2 * i + 1] = l[i][1] / r;
   }
   return w;
 }
 
-ArmLengths lengthsOfBending(const Bending& w, double r) {
-  ArmLengths l;
-  for (int i = 0; i < kSections; ++i) {
-    double l2 = r * w[2 * i + 1];
+template <int D>
+ArmLengths lengthsOfBending(const Bending<D>& w, const RobotDescription& robot) {
+  ArmLengths l(D / 2);
+  for (int i = 0; i < D / 2; ++i) {
+    const double r = robot.sections[i].r, l2 = r * w[2 * i + 1];
     l[i] = {0.5 * (std::sqrt(3.0) * r * w[2 * i] + l2), l2};
   }
   return l;
 }
 
-Eigen::Vector3d tipOf(const Bending& w, const RobotDescription& robot) {
-  SectionJet s[kSections];
-  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, false);
-  return s[0].R * (s[1].R * s[2].p + s[1].p) + s[0].p;
+// tip = R_0 (R_1 (... p_{n-1}) + p_1) + p_0, evaluated from the last section back.
+template <int D>
+Eigen::Vector3d tipOf(const Bending<D>& w, const RobotDescription& robot) {
+  constexpr int n = D / 2;
+  SectionJet s[n];
+  sectionJets<D>(w, robot, false, s);
+  Eigen::Vector3d tail = s[n - 1].p;
+  for (int i = n - 2; i >= 0; --i) tail = s[i].R * tail + s[i].p;
+  return tail;
 }
 
-TipJet tipJet(const Bending& w, const RobotDescription& robot) {
-  SectionJet s[kSections];
-  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, true);
-  const Eigen::Matrix3d R12 = s[0].R * s[1].R;
-  const Eigen::Vector3d tail2 = s[1].R * s[2].p + s[1].p;  // section 3's tip in section 2's base frame
-  TipJet t;
-  t.tip = s[0].R * tail2 + s[0].p;
-  for (int k = 0; k < 2; ++k) {
-    t.J.col(k) = s[0].dR[k] * tail2 + s[0].dp[k];
-    t.J.col(2 + k) = s[0].R * (s[1].dR[k] * s[2].p + s[1].dp[k]);
-    t.J.col(4 + k) = R12 * s[2].dp[k];
-  }
+// Column of section i: base_i (dR_i tail_{i+1} + dp_i), tail_{i+1} the tip in section i+1's base frame.
+template <int D>
+TipJet<D> tipJet(const Bending<D>& w, const RobotDescription& robot) {
+  constexpr int n = D / 2;
+  SectionJet s[n];
+  sectionJets<D>(w, robot, true, s);
+  Eigen::Vector3d tail[n];
+  tail[n - 1] = s[n - 1].p;
+  for (int i = n - 2; i >= 0; --i) tail[i] = s[i].R * tail[i + 1] + s[i].p;
+  Eigen::Matrix3d base[n];
+  baseRotations<D>(s, base);
+  TipJet<D> t;
+  t.tip = tail[0];
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d local = i + 1 < n ? Eigen::Vector3d(s[i].dR[k] * tail[i + 1] + s[i].dp[k]) : s[i].dp[k];
+      t.J.col(2 * i + k) = i == 0 ? local : Eigen::Vector3d(base[i] * local);
+    }
   return t;
 }
 
-TangentJet tangentJet(const Bending& w, const RobotDescription& robot) {
-  SectionJet s[kSections];
-  for (int i = 0; i < kSections; ++i) s[i] = sectionJet(w[2 * i], w[2 * i + 1], robot, true);
-  const Eigen::Vector3d z3 = s[2].R.col(2);  // Rz(gamma) on the right leaves the z axis
-  const Eigen::Vector3d z23 = s[1].R * z3;
-  const Eigen::Matrix3d R12 = s[0].R * s[1].R;
-  TangentJet t;
-  t.tangent = s[0].R * z23;
-  for (int k = 0; k < 2; ++k) {
-    t.J.col(k) = s[0].dR[k] * z23;
-    t.J.col(2 + k) = s[0].R * (s[1].dR[k] * z3);
-    t.J.col(4 + k) = R12 * s[2].dR[k].col(2);
-  }
+// The tangent is R_0 ... R_{n-1} e_z; column of section i: base_i dR_i z_{i+1}, z_{i+1} the tangent in section
+// i+1's base frame (Rz(gamma) on the right of the last R leaves its z axis).
+template <int D>
+TangentJet<D> tangentJet(const Bending<D>& w, const RobotDescription& robot) {
+  constexpr int n = D / 2;
+  SectionJet s[n];
+  sectionJets<D>(w, robot, true, s);
+  Eigen::Vector3d z[n];
+  z[n - 1] = s[n - 1].R.col(2);
+  for (int i = n - 2; i >= 0; --i) z[i] = s[i].R * z[i + 1];
+  Eigen::Matrix3d base[n];
+  baseRotations<D>(s, base);
+  TangentJet<D> t;
+  t.tangent = z[0];
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d local = i + 1 < n ? Eigen::Vector3d(s[i].dR[k] * z[i + 1]) : s[i].dR[k].col(2);
+      t.J.col(2 * i + k) = i == 0 ? local : Eigen::Vector3d(base[i] * local);
+    }
   return t;
 }
+
+#define ROADMAP_REFINE_KINEMATICS(D)                                                   \
+  template Bending<D> bendingOfLengths<D>(const ArmLengths&, const RobotDescription&); \
+  template ArmLengths lengthsOfBending<D>(const Bending<D>&, const RobotDescription&); \
+  template Eigen::Vector3d tipOf<D>(const Bending<D>&, const RobotDescription&);       \
+  template TipJet<D> tipJet<D>(const Bending<D>&, const RobotDescription&);            \
+  template TangentJet<D> tangentJet<D>(const Bending<D>&, const RobotDescription&);
+ROADMAP_REFINE_KINEMATICS(2)
+ROADMAP_REFINE_KINEMATICS(4)
+ROADMAP_REFINE_KINEMATICS(6)
+ROADMAP_REFINE_KINEMATICS(8)
+ROADMAP_REFINE_KINEMATICS(10)
+#undef ROADMAP_REFINE_KINEMATICS
 
 }  // namespace roadmap::refine

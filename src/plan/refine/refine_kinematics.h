@@ -1,10 +1,14 @@
 // Smooth kinematics for the path refinement: each section parametrised by its bending
 // vector w = (u, v) = phi (cos theta, sin theta), which is linear in (l1, l2) and in which
 // the section transform is analytic (no singularity at straight sections).
-// Pure functions; thread-safe.
+// Templates over D = 2n for an arm of n sections (instantiated for n = 1..kMaxSections);
+// precondition of every function: robot.sectionCount() == D / 2. Pure functions; thread-safe.
 #pragma once
 
 #include <array>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -13,25 +17,55 @@
 
 namespace roadmap::refine {
 
-using Bending = std::array<double, 2 * kSections>;  // (u1, v1, u2, v2, u3, v3)
+template <int D>
+using Bending = std::array<double, D>;  // (u1, v1, ..., un, vn), from the base
 
-// w from the section lengths and back: u = (2 l1 - l2) / (sqrt3 r), v = l2 / r.
-Bending bendingOfLengths(const ArmLengths& l, double r);
-ArmLengths lengthsOfBending(const Bending& w, double r);
+// w from the section lengths and back, with each section's r: u = (2 l1 - l2) / (sqrt3 r), v = l2 / r.
+template <int D>
+Bending<D> bendingOfLengths(const ArmLengths& l, const RobotDescription& robot);
+template <int D>
+ArmLengths lengthsOfBending(const Bending<D>& w, const RobotDescription& robot);
 
 // Tip position and its Jacobian with respect to w, including the joints (sigma, gamma).
+template <int D>
 struct TipJet {
   Eigen::Vector3d tip;
-  Eigen::Matrix<double, 3, 2 * kSections> J;
+  Eigen::Matrix<double, 3, D> J;
 };
-TipJet tipJet(const Bending& w, const RobotDescription& robot);
-Eigen::Vector3d tipOf(const Bending& w, const RobotDescription& robot);  // tipJet(w).tip, cheaper
+template <int D>
+TipJet<D> tipJet(const Bending<D>& w, const RobotDescription& robot);
+template <int D>
+Eigen::Vector3d tipOf(const Bending<D>& w, const RobotDescription& robot);  // tipJet(w).tip, cheaper
 
 // The tip tangent (the z axis of the tip frame, docs/spec.md 12.4) and its Jacobian with respect to w.
+template <int D>
 struct TangentJet {
   Eigen::Vector3d tangent;
-  Eigen::Matrix<double, 3, 2 * kSections> J;
+  Eigen::Matrix<double, 3, D> J;
 };
-TangentJet tangentJet(const Bending& w, const RobotDescription& robot);
+template <int D>
+TangentJet<D> tangentJet(const Bending<D>& w, const RobotDescription& robot);
+
+// Calls f(std::integral_constant<int, D>{}) for D = 2 * sections: the one switch from an arm's
+// section count to the templates. Throws std::invalid_argument outside 1..kMaxSections.
+template <class F>
+decltype(auto) withSectionVariables(int sections, F&& f) {
+  static_assert(kMaxSections == 5, "one case per section count");
+  switch (sections) {
+    case 1:
+      return f(std::integral_constant<int, 2>{});
+    case 2:
+      return f(std::integral_constant<int, 4>{});
+    case 3:
+      return f(std::integral_constant<int, 6>{});
+    case 4:
+      return f(std::integral_constant<int, 8>{});
+    case 5:
+      return f(std::integral_constant<int, 10>{});
+    default:
+      throw std::invalid_argument("an arm has 1 to " + std::to_string(kMaxSections) + " sections, not " +
+                                  std::to_string(sections));
+  }
+}
 
 }  // namespace roadmap::refine

@@ -1,13 +1,13 @@
 // The refinement as a smooth nonlinear program (docs/spec.md 10.2): the waypoints after the
-// fixed start, each as 6 scaled metric coordinates x = feature / M::kRefineScale (metric.h;
-// periodic coordinates unwrapped along the path), so the metric cost is the plain sum of
-// Euclidean segment lengths in x. Constraints, per waypoint, as c(x) <= 0: tip inside its box
-// (when the waypoint has one), every section inside the calibrated ellipse and the actuator
-// range, the metric's non-negative coordinate (angles: phi) >= 0. Obstacles enter as a penalty on the
-// clearance of the arm at the waypoints and at the motion's midpoints.
-// Immutable after construction; evaluation is thread-safe.
+// fixed start, each as the 2n scaled metric coordinates of an arm of n sections x = feature / M::kRefineScale
+// (metric.h; periodic coordinates unwrapped along the path), so the metric cost is the plain sum of Euclidean segment
+// lengths in x. Constraints, per waypoint, as c(x) <= 0: tip inside its box (when the waypoint has one), every section
+// inside its calibrated ellipse and its actuator range, the metric's non-negative coordinate (angles: phi) >= 0.
+// Obstacles enter as a penalty on the clearance of the arm at the waypoints and at the motion's midpoints. Immutable
+// after construction; evaluation is thread-safe.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -25,22 +25,22 @@ struct TipBox {
 struct RefineMetric {
   double scale;                                                                // M::kRefineScale
   int non_negative;                                                            // M::kRefineNonNegative
-  bool periodic[kFeatureDims];                                                 // M::periodic(k)
+  bool periodic[kMaxFeatureDims];                                              // M::periodic(k)
   void (*feature)(double l1, double l2, const ArcParams& arc, double out[2]);  // M::sectionFeature
   void (*bending)(const double x[2], double r, double w[2], double dw[2][2]);  // M::sectionBending
 };
 template <class M>
 RefineMetric refineMetric() {
   RefineMetric m{M::kRefineScale, M::kRefineNonNegative, {}, &M::sectionFeature, &M::sectionBending};
-  for (int k = 0; k < kFeatureDims; ++k) m.periodic[k] = M::periodic(k);
+  for (int k = 0; k < kMaxFeatureDims; ++k) m.periodic[k] = M::periodic(k);
   return m;
 }
 
 struct ProblemSpec {
-  const RobotDescription* robot = nullptr;
-  Discretization disc;
-  Metric metric = Metric::Angles;  // the product's metric (the two-argument constructor takes any)
-  ArmLengths start;
+  const RobotDescription* robot = nullptr;   // 1 to kMaxSections sections
+  Discretization disc;                       // one sampling (actuator range) per section, and the cube size
+  Metric metric = Metric::Angles;            // the product's metric (the two-argument constructor takes any)
+  ArmLengths start;                          // as many sections as the robot's
   std::vector<std::optional<TipBox>> boxes;  // one per free waypoint (waypoints 1..n)
   const ObstacleList* obstacles = nullptr;
   double arm_radius = 0.0;
@@ -55,44 +55,81 @@ struct ProblemSpec {
   double direction_margin = 1e-4;
 };
 
+// The program as the solvers see it, for an arm of n sections: varsPerWaypoint() = 2n variables and
+// rowsPerWaypoint() = 7 + 6n constraint rows per waypoint, in this order: 6 tip, n ellipse, 4n range,
+// n non-negative coordinate, 1 direction (unused rows: c = -1). makePathProblem builds the
+// PathProblemOf<2n> of the spec's robot, the only kind there is.
 class PathProblem {
  public:
-  static constexpr int kPerWaypoint = 25;  // 6 tip, 3 ellipse, 12 range, 3 phi, 1 direction rows (unused rows: c = -1)
+  virtual ~PathProblem() = default;
 
-  explicit PathProblem(ProblemSpec spec);              // spec.metric's traits
-  PathProblem(ProblemSpec spec, RefineMetric metric);  // any metric's: refineMetric<M>()
-
+  int sections() const { return sections_; }
+  int varsPerWaypoint() const { return 2 * sections_; }
+  int rowsPerWaypoint() const { return 7 + 6 * sections_; }
+  int directionRow() const { return 6 + 6 * sections_; }
   int waypoints() const { return static_cast<int>(spec_.boxes.size()); }
-  int dims() const { return 6 * waypoints(); }
-  int constraintCount() const { return kPerWaypoint * waypoints(); }
+  int dims() const { return varsPerWaypoint() * waypoints(); }
+  int constraintCount() const { return rowsPerWaypoint() * waypoints(); }
   const ProblemSpec& spec() const { return spec_; }
 
   // Waypoints 1..n to x (thetas unwrapped from the start on) and back.
-  std::vector<double> encode(const std::vector<ArmLengths>& waypoints) const;
-  std::vector<ArmLengths> decode(const double* x) const;
-  ArmLengths decodeOne(const double* xk) const;
+  virtual std::vector<double> encode(const std::vector<ArmLengths>& waypoints) const = 0;
+  virtual std::vector<ArmLengths> decode(const double* x) const = 0;
+  virtual ArmLengths decodeOne(const double* xk) const = 0;
 
   // Smoothed sum of segment lengths in x plus the obstacle penalty; grad may be null.
-  double objective(const double* x, double* grad) const;
-  // The metric part's Hessian, block tridiagonal: adds to D[k] (waypoint k) and B[k] (d^2 / dx_k dx_{k-1}).
-  // Curvature is capped where a segment is shorter than kHessianFloor (the smoothing makes it unbounded).
-  using Block = Eigen::Matrix<double, 6, 6>;
-  void addObjectiveHessian(const double* x, std::vector<Block>& D, std::vector<Block>& B) const;
-  // Constraint rows of waypoint k (0-based among the free ones): c[kPerWaypoint], jac[kPerWaypoint][6] (may be null).
-  void waypointConstraints(int k, const double* xk, double* c, double* jac) const;
+  virtual double objective(const double* x, double* grad) const = 0;
+  // Constraint rows of waypoint k (0-based among the free ones): c[rowsPerWaypoint()],
+  // jac[rowsPerWaypoint()][varsPerWaypoint()] (may be null).
+  virtual void waypointConstraints(int k, const double* xk, double* c, double* jac) const = 0;
   // Largest violation max(0, c) over every row.
   double maxViolation(const double* x) const;
 
  private:
+  template <int D>
+  friend class PathProblemOf;
+  explicit PathProblem(ProblemSpec spec);  // checks the spec against its robot
+
+  ProblemSpec spec_;
+  int sections_;
+};
+
+constexpr int kMaxRowsPerWaypoint = 7 + 6 * kMaxSections;
+
+// The program of an arm of D / 2 sections (D = 2, 4, ..., 2 kMaxSections), in fixed-size types.
+template <int D>
+class PathProblemOf final : public PathProblem {
+ public:
+  static constexpr int kSections = D / 2;
+  static constexpr int kRows = 7 + 3 * D;
+  using Block = Eigen::Matrix<double, D, D>;
+
+  PathProblemOf(ProblemSpec spec, RefineMetric metric);
+
+  std::vector<double> encode(const std::vector<ArmLengths>& waypoints) const override;
+  std::vector<ArmLengths> decode(const double* x) const override;
+  ArmLengths decodeOne(const double* xk) const override;
+  double objective(const double* x, double* grad) const override;
+  void waypointConstraints(int k, const double* xk, double* c, double* jac) const override;
+
+  // The metric part's Hessian, block tridiagonal: adds to diag[k] (waypoint k) and sub[k] (d^2 / dx_k dx_{k-1}).
+  // Curvature is capped where a segment is shorter than kHessianFloor (the smoothing makes it unbounded).
+  void addObjectiveHessian(const double* x, std::vector<Block>& diag, std::vector<Block>& sub) const;
+
+ private:
   struct SectionMap;  // x -> w -> lengths of one section, with Jacobians
-  SectionMap sectionMap(const double* x2) const;
+  SectionMap sectionMap(const double* x2, int section) const;
   double obstaclePenalty(const double* x, double* grad) const;
   double probePenalty(const ArmLengths& l) const;
 
-  ProblemSpec spec_;
   RefineMetric metric_;
   double scale_;            // x = metric coordinate / scale_
   std::vector<double> x0_;  // the start in x
 };
+
+// Throws std::invalid_argument naming what does not fit: a robot of no or too many sections, a
+// discretization or start of another section count, a probe list of another length than the boxes.
+std::unique_ptr<PathProblem> makePathProblem(ProblemSpec spec);                       // spec.metric's traits
+std::unique_ptr<PathProblem> makePathProblem(ProblemSpec spec, RefineMetric metric);  // refineMetric<M>()
 
 }  // namespace roadmap::refine

@@ -6,8 +6,8 @@
 
 #include <Eigen/Geometry>
 
-#include "arm_references.h"
 #include "refine_problem.h"
+#include "refine_references.h"
 #include "roadmap/api/engine.h"
 #include "roadmap/pipeline/refined_plan.h"
 #include "small_roadmap.h"
@@ -16,13 +16,8 @@ using namespace roadmap;
 
 namespace {
 
-using roadmap::testing::referenceWeight;
-
-double referenceCost(const std::vector<ArmLengths>& path, Metric metric, double r) {
-  double c = 0;
-  for (size_t i = 1; i < path.size(); ++i) c += referenceWeight(path[i - 1], path[i], metric, r);
-  return c;
-}
+using roadmap::refine_references::lengthsAlong;
+using roadmap::refine_references::referenceCost;
 
 // Smallest distance of the arm to the spheres minus arm_radius over the motion a -> b, sampled densely.
 double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
@@ -30,11 +25,11 @@ double sampledMotionClearance(const ArmLengths& a, const ArmLengths& b, const Ro
                               int per_section = 200) {
   double best = 1e300;
   for (int s = 0; s <= steps; ++s) {
-    ArmPose pose = forwardKinematics(roadmap::testing::lengthsAlong(a, b, s, steps), robot);
-    for (int i = 0; i < 3; ++i)
+    ArmPose pose = forwardKinematics(lengthsAlong(a, b, s, steps), robot);
+    for (int i = 0; i < robot.sectionCount(); ++i)
       for (int k = 0; k <= per_section; ++k) {
         Eigen::Vector3d p =
-            applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, double(k) / per_section));
+            applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.sections[i].L, double(k) / per_section));
         for (const Sphere& sp : spheres) best = std::min(best, (p - sp.center()).norm() - sp.radius() - arm_radius);
       }
   }
@@ -59,11 +54,11 @@ class RefineTest : public roadmap::testing::SmallRoadmapTest<12, 30> {
     const Discretization& disc = rm().record().disc;
     ASSERT_FALSE(p.waypoints.empty());
     EXPECT_EQ(p.waypoints.front(), none.path.waypoints.front().lengths) << "starts at the start configuration";
-    const double cost = referenceCost(p.waypoints, q.options.metric, robot.r);
+    const double cost = referenceCost(p.waypoints, robot, q.options.metric);
     EXPECT_NEAR(cost, p.cost, 1e-9);
     std::vector<ArmLengths> none_path;
     for (const Waypoint& w : none.path.waypoints) none_path.push_back(rm().lengths(*w.id));
-    EXPECT_LE(cost, referenceCost(none_path, q.options.metric, robot.r) + 1e-12) << "costs more than \"none\"";
+    EXPECT_LE(cost, referenceCost(none_path, robot, q.options.metric) + 1e-12) << "costs more than \"none\"";
     EXPECT_NEAR(p.roadmap_cost, none.cost, 1e-12);
     const CubeKey goal = cubeOf(q.goal_point, disc.cube_size);
     EXPECT_EQ(cubeOf(forwardKinematics(p.waypoints.back(), robot).tip, disc.cube_size), goal)
@@ -75,10 +70,13 @@ class RefineTest : public roadmap::testing::SmallRoadmapTest<12, 30> {
             << "waypoint " << i << " outside its cube";
     }
     for (size_t i = 0; i < p.waypoints.size(); ++i) {
-      for (int s = 0; s < 3; ++s) {
+      for (int s = 0; s < robot.sectionCount(); ++s) {
         const double l1 = p.waypoints[i][s][0], l2 = p.waypoints[i][s][1];
-        EXPECT_GE(robot.ellipse(l1, l2), 0.0) << "waypoint " << i << " section " << s << " outside its ellipse";
-        EXPECT_TRUE(l1 >= disc.length_min && l1 <= disc.length_max && l2 >= disc.length_min && l2 <= disc.length_max);
+        const SectionSampling& range = disc.sections[s];
+        EXPECT_GE(robot.sections[s].ellipse(l1, l2), 0.0)
+            << "waypoint " << i << " section " << s << " outside its ellipse";
+        EXPECT_TRUE(l1 >= range.length_min && l1 <= range.length_max && l2 >= range.length_min &&
+                    l2 <= range.length_max);
       }
       if (p.ids[i]) {
         EXPECT_EQ(rm().lengths(*p.ids[i]), p.waypoints[i]) << "an id names the waypoint's sample";
@@ -133,25 +131,26 @@ TEST_F(RefineTest, DirectionRowJacobianMatchesDifferences) {
       spec.obstacles = &none;
       spec.end_direction = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
       spec.end_cos_tolerance = std::cos(20 * M_PI / 180);
-      refine::PathProblem problem(spec);
+      const auto problem = refine::makePathProblem(spec);
       std::vector<ArmLengths> wps = {rm().lengths(static_cast<uint32_t>(rng() % rm().configurationCount())),
                                      rm().lengths(static_cast<uint32_t>(rng() % rm().configurationCount()))};
-      std::vector<double> x = problem.encode(wps);
-      constexpr int m = refine::PathProblem::kPerWaypoint, row = m - 1;
-      double c[m], jac[6 * m], cp[m], cm[m];
-      problem.waypointConstraints(1, &x[6], c, jac);
-      const Eigen::Vector3d t = forwardKinematics(problem.decodeOne(&x[6]), robot).section_end[2].R.col(2);
+      std::vector<double> x = problem->encode(wps);
+      const int m = problem->rowsPerWaypoint(), row = problem->directionRow(), vars = problem->varsPerWaypoint();
+      ASSERT_EQ(row, m - 1);
+      std::vector<double> c(m), jac(vars * m), cp(m), cm(m);
+      problem->waypointConstraints(1, &x[vars], c.data(), jac.data());
+      const Eigen::Vector3d t = forwardKinematics(problem->decodeOne(&x[vars]), robot).section_end.back().R.col(2);
       EXPECT_NEAR(c[row], spec.end_cos_tolerance + spec.direction_margin - t.dot(*spec.end_direction), 1e-9);
-      for (int v = 0; v < 6; ++v) {
+      for (int v = 0; v < vars; ++v) {
         const double h = 1e-6;
         std::vector<double> xp = x, xm = x;
-        xp[6 + v] += h;
-        xm[6 + v] -= h;
-        problem.waypointConstraints(1, &xp[6], cp, nullptr);
-        problem.waypointConstraints(1, &xm[6], cm, nullptr);
-        EXPECT_NEAR(jac[6 * row + v], (cp[row] - cm[row]) / (2 * h), 1e-5) << "column " << v;
+        xp[vars + v] += h;
+        xm[vars + v] -= h;
+        problem->waypointConstraints(1, &xp[vars], cp.data(), nullptr);
+        problem->waypointConstraints(1, &xm[vars], cm.data(), nullptr);
+        EXPECT_NEAR(jac[vars * row + v], (cp[row] - cm[row]) / (2 * h), 1e-5) << "column " << v;
       }
-      problem.waypointConstraints(0, &x[0], c, nullptr);
+      problem->waypointConstraints(0, &x[0], c.data(), nullptr);
       EXPECT_EQ(c[row], -1.0) << "only the last waypoint carries the direction";
     }
 }
@@ -167,7 +166,7 @@ TEST_F(RefineTest, RefinedAnswersKeepTheGoalDirection) {
         q.start_id = start;
         q.goal_point = rm().tip(goal);
         // The goal configuration's own direction, turned by a little less than the tolerance.
-        Eigen::Vector3d t = forwardKinematics(rm().lengths(goal), robot).section_end[2].R.col(2);
+        Eigen::Vector3d t = forwardKinematics(rm().lengths(goal), robot).section_end.back().R.col(2);
         Eigen::Vector3d axis = t.unitOrthogonal();
         Eigen::Vector3d d = Eigen::AngleAxisd(0.8 * tol * M_PI / 180, axis) * t;
         q.goal_direction = makeTipDirection(d, tol);
@@ -176,7 +175,7 @@ TEST_F(RefineTest, RefinedAnswersKeepTheGoalDirection) {
         RefinedPath p;
         if (!refinedAndChecked(q, mode, none, p)) continue;
         ++answered;
-        const Eigen::Vector3d end = forwardKinematics(p.waypoints.back(), robot).section_end[2].R.col(2);
+        const Eigen::Vector3d end = forwardKinematics(p.waypoints.back(), robot).section_end.back().R.col(2);
         const double angle = std::acos(std::clamp(end.dot(d.normalized()), -1.0, 1.0)) * 180 / M_PI;
         EXPECT_LE(angle, tol) << "a refined answer ends outside the direction's tolerance";
         improved += p.improved;
