@@ -60,6 +60,9 @@ roadmap_test(plan/ik/ik_baseline_test)
 roadmap_test(plan/refine/refine_test)
 # The direction row's Jacobian is checked against differences of the private problem.
 target_include_directories(refine_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/refine)
+# The kinematics and the program over 1 to 5 sections are checked against differences and the spec's chain.
+roadmap_test(plan/refine/refine_sections_test)
+target_include_directories(refine_sections_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/refine)
 roadmap_test(plan/trajectory/trajectory_test)
 target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 roadmap_test(plan/pipeline/portfolio_test)
