@@ -98,14 +98,14 @@ SolveReport solveNlopt(const PathProblem& problem, std::vector<double>& x, nlopt
     return problem.objective(xv, grad);
   };
   auto constraints = [&](unsigned, double* c, unsigned, const double* xv, double* grad) {
-    const int per = PathProblem::kPerWaypoint;
-    std::vector<double> jac(6 * per);
+    const int per = problem.rowsPerWaypoint(), vars = problem.varsPerWaypoint();
+    std::vector<double> jac(vars * per);
     if (grad) std::fill(grad, grad + static_cast<size_t>(m) * dims, 0.0);
     for (int k = 0; k < problem.waypoints(); ++k) {
-      problem.waypointConstraints(k, xv + 6 * k, c + per * k, grad ? jac.data() : nullptr);
+      problem.waypointConstraints(k, xv + vars * k, c + per * k, grad ? jac.data() : nullptr);
       if (!grad) continue;
       for (int j = 0; j < per; ++j)
-        for (int v = 0; v < 6; ++v) grad[static_cast<size_t>(per * k + j) * dims + 6 * k + v] = jac[6 * j + v];
+        for (int v = 0; v < vars; ++v) grad[static_cast<size_t>(per * k + j) * dims + vars * k + v] = jac[vars * j + v];
     }
   };
   using Objective = decltype(objective);
