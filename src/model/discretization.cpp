@@ -29,7 +29,8 @@ SectionSamples::SectionSamples(const SectionGeometry& section, const SectionSamp
   }
 }
 
-double SectionSamples::lengthAt(int j) const { return lo_ + (hi_ - lo_) * j / (n_ - 1); }
+// The last sample is the range's end exactly: the formula may overshoot it by an ulp.
+double SectionSamples::lengthAt(int j) const { return j == n_ - 1 ? hi_ : lo_ + (hi_ - lo_) * j / (n_ - 1); }
 
 int SectionSamples::nearest(double l1, double l2, double* distance) const {
   int best = 0;
