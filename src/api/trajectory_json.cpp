@@ -1,6 +1,7 @@
 #include "roadmap/api/trajectory_json.h"
 
 #include <string>
+#include <vector>
 
 #include "request_fields.h"
 
@@ -34,17 +35,17 @@ double limitNumber(const json& j, const std::string& path, double min, double ma
   return v;
 }
 
-// One number for all nine actuators or an array of nine.
-ActuatorVector perActuator(const json& j, const std::string& path, double min, double max) {
-  ActuatorVector v;
-  if (j.is_array()) {
-    if (j.size() != kActuators)
-      invalid(path + " must be a number or an array of 9 numbers (s1.l1 .. s3.l3), got an array of " +
-              std::to_string(j.size()));
-    for (int k = 0; k < kActuators; ++k) v[k] = limitNumber(j[k], path + "[" + std::to_string(k) + "]", min, max);
-  } else {
-    v.setConstant(limitNumber(j, path, min, max));
-  }
+[[noreturn]] void wrongCount(const std::string& path, int sections, size_t got) {
+  invalid(path + " must be a number or an array of " + std::to_string(3 * sections) + " numbers (s1.l1 .. s" +
+          std::to_string(sections) + ".l3), got an array of " + std::to_string(got));
+}
+
+// One number for all 3 n actuators of an arm of n sections, or an array of 3 n.
+std::vector<double> perActuator(const json& j, const std::string& path, int sections, double min, double max) {
+  if (!j.is_array()) return {limitNumber(j, path, min, max)};
+  if (j.size() != static_cast<size_t>(3 * sections)) wrongCount(path, sections, j.size());
+  std::vector<double> v(j.size());
+  for (size_t k = 0; k < v.size(); ++k) v[k] = limitNumber(j[k], path + "[" + std::to_string(k) + "]", min, max);
   return v;
 }
 
@@ -53,8 +54,8 @@ ActuatorVector perActuator(const json& j, const std::string& path, double min, d
 // to build and to dump (bench/json_bench.cpp).
 json numbers(const ActuatorVector& v) {
   json::array_t a;
-  a.reserve(kActuators);
-  for (int k = 0; k < kActuators; ++k) a.emplace_back(v[k]);
+  a.reserve(v.size());
+  for (int k = 0; k < v.size(); ++k) a.emplace_back(v[k]);
   return json(std::move(a));
 }
 
@@ -74,13 +75,14 @@ json pointsJson(const std::vector<TrajectorySample>& samples) {
 
 }  // namespace
 
-TrajectoryLimits parseTrajectoryOptions(const json& j) {
+TrajectoryLimits parseTrajectoryOptions(const json& j, int sections) {
   const std::string p = "options.trajectory";
   expectObject(j, p, {"max_velocity", "max_acceleration", "dt", "path_tolerance"});
   TrajectoryLimits l;
-  l.max_velocity = perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", kMinVelocity, kMaxVelocity);
-  l.max_acceleration =
-      perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", kMinAcceleration, kMaxAcceleration);
+  l.max_velocity =
+      perActuator(requireField(j, p, "max_velocity"), p + ".max_velocity", sections, kMinVelocity, kMaxVelocity);
+  l.max_acceleration = perActuator(requireField(j, p, "max_acceleration"), p + ".max_acceleration", sections,
+                                   kMinAcceleration, kMaxAcceleration);
   if (const json* dt = field(j, "dt")) l.dt = positiveNumber(*dt, p + ".dt", kMaxDt);
   if (const json* e = field(j, "path_tolerance")) {
     l.path_tolerance = finiteNumber(*e, p + ".path_tolerance", 0.0, kMaxTolerance);
@@ -91,9 +93,9 @@ TrajectoryLimits parseTrajectoryOptions(const json& j) {
   return l;
 }
 
-json trajectoryJointNames() {
+json trajectoryJointNames(int sections) {
   json names = json::array();
-  for (int s = 1; s <= kSections; ++s)
+  for (int s = 1; s <= sections; ++s)
     for (int l = 1; l <= 3; ++l) names.push_back("s" + std::to_string(s) + ".l" + std::to_string(l));
   return names;
 }
@@ -124,6 +126,12 @@ void throwRefusal(const TrajectoryRefusal& r) {
       tooManyPoints(r.limits, r.points, r.duration, r.max_points, r.at_least);
     case TrajectoryRefusal::Kind::OverBudget:
       overBudget(r.budget_left, r.budget_limit, r.points);
+    case TrajectoryRefusal::Kind::LimitsMismatch: {
+      const size_t v = r.limits.max_velocity.size();
+      if (v != 1 && v != static_cast<size_t>(r.actuators))
+        wrongCount("options.trajectory.max_velocity", r.actuators / 3, v);
+      wrongCount("options.trajectory.max_acceleration", r.actuators / 3, r.limits.max_acceleration.size());
+    }
     case TrajectoryRefusal::Kind::DeadlineExceeded:
       break;
   }
@@ -137,7 +145,7 @@ json renderTrajectory(const TrajectoryOutcome& outcome) {
 
 json renderTrajectory(const ComputedTrajectory& t) {
   const PlannedMotion& m = t.planned;
-  json out = {{"joint_names", trajectoryJointNames()},
+  json out = {{"joint_names", trajectoryJointNames(m.motion.actuators() / 3)},
               {"dt", t.limits.dt},
               {"duration", m.motion.duration()},
               {"points", pointsJson(t.samples)},

@@ -9,10 +9,12 @@ TrajectoryOutcome computeTrajectory(const std::vector<ArmLengths>& waypoints, co
                                     TrajectoryPointBudget* budget) {
   auto t0 = std::chrono::steady_clock::now();
   TrajectoryOutcome out;
+  const int actuators = 3 * validity.robot().sectionCount();
   auto refuse = [&](TrajectoryRefusal::Kind kind, size_t points, double duration, bool at_least) {
     TrajectoryRefusal r;
     r.kind = kind;
     r.limits = limits;
+    r.actuators = actuators;
     r.points = points;
     r.duration = duration;
     r.at_least = at_least;
@@ -24,6 +26,7 @@ TrajectoryOutcome computeTrajectory(const std::vector<ArmLengths>& waypoints, co
     out.refusal = r;
     return out;
   };
+  if (!limits.fits(actuators)) return refuse(TrajectoryRefusal::Kind::LimitsMismatch, 0, 0, false);
   // No motion is shorter than the lower bound: a trajectory over the limits is refused before the blends'
   // collision check, which is most of the work (docs/spec.md 10.4).
   const double shortest = durationLowerBound(distinctWaypoints(waypoints), limits);

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "roadmap/trajectory/trajectory.h"
+#include "roadmap/trajectory/timed_path.h"
 
 namespace roadmap {
 
@@ -12,8 +12,9 @@ namespace {
 
 constexpr double kSameDirection = 1e-12;  // max |u_out - u_in| below which a corner is no corner
 
-PathPiece linePiece(const ActuatorVector& from, const ActuatorVector& to) {
-  PathPiece p;
+template <int A>
+PathPiece<A> linePiece(const Actuators<A>& from, const Actuators<A>& to) {
+  PathPiece<A> p;
   p.start = from;
   p.length = (to - from).norm();
   p.tangent0 = (to - from) / p.length;
@@ -23,9 +24,10 @@ PathPiece linePiece(const ActuatorVector& from, const ActuatorVector& to) {
 
 // The parabola from w - d u_in to w + d u_out, tangent to both lines; at its middle it
 // passes d |u_out - u_in| / 4 from w, per actuator.
-PathPiece blendPiece(const ActuatorVector& w, const ActuatorVector& u_in, const ActuatorVector& u_out, double d,
-                     int corner) {
-  PathPiece p;
+template <int A>
+PathPiece<A> blendPiece(const Actuators<A>& w, const Actuators<A>& u_in, const Actuators<A>& u_out, double d,
+                        int corner) {
+  PathPiece<A> p;
   p.start = w - d * u_in;
   p.tangent0 = u_in;
   p.length = 2 * d;
@@ -36,12 +38,13 @@ PathPiece blendPiece(const ActuatorVector& w, const ActuatorVector& u_in, const 
 
 }  // namespace
 
-BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector<double>& corner_tolerance) {
+template <int A>
+BlendedPath<A> blendCorners(const std::vector<Actuators<A>>& w, const std::vector<double>& corner_tolerance) {
   if (corner_tolerance.size() != w.size()) throw std::invalid_argument("one corner tolerance per waypoint");
-  BlendedPath path;
+  BlendedPath<A> path;
   const size_t n = w.size();
   if (n < 2) return path;
-  std::vector<ActuatorVector> dir(n - 1);
+  std::vector<Actuators<A>> dir(n - 1);
   std::vector<double> seg(n - 1), blend(n, 0.0);
   for (size_t k = 0; k + 1 < n; ++k) {
     seg[k] = (w[k + 1] - w[k]).norm();
@@ -69,7 +72,7 @@ BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector
   };
   for (size_t k = 1; k + 1 < n; ++k) blend[k] = std::min(share(k, k - 1), share(k, k));
   for (size_t k = 0; k + 1 < n; ++k) {
-    ActuatorVector from = w[k] + blend[k] * dir[k], to = w[k + 1] - blend[k + 1] * dir[k];
+    Actuators<A> from = w[k] + blend[k] * dir[k], to = w[k + 1] - blend[k + 1] * dir[k];
     if (seg[k] - blend[k] - blend[k + 1] > 1e-9 * seg[k]) {
       path.pieces.push_back(linePiece(from, to));
       path.stop_after.push_back(sharp[k + 1]);
@@ -81,5 +84,11 @@ BlendedPath blendCorners(const std::vector<ActuatorVector>& w, const std::vector
   }
   return path;
 }
+
+template BlendedPath<3> blendCorners<3>(const std::vector<Actuators<3>>&, const std::vector<double>&);
+template BlendedPath<6> blendCorners<6>(const std::vector<Actuators<6>>&, const std::vector<double>&);
+template BlendedPath<9> blendCorners<9>(const std::vector<Actuators<9>>&, const std::vector<double>&);
+template BlendedPath<12> blendCorners<12>(const std::vector<Actuators<12>>&, const std::vector<double>&);
+template BlendedPath<15> blendCorners<15>(const std::vector<Actuators<15>>&, const std::vector<double>&);
 
 }  // namespace roadmap

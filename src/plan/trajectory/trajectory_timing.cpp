@@ -14,7 +14,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "roadmap/trajectory/trajectory.h"
+#include "roadmap/trajectory/timed_path.h"
 
 namespace roadmap {
 
@@ -28,21 +28,23 @@ struct Halfplane {
   double a, b, c;  // a x + b u <= c
 };
 
+template <int A>
 struct Interval {
-  const PathPiece* piece;
+  const PathPiece<A>* piece;
   double s0, delta;
 };
 
 // The constraints on (x, u) at the start node of `iv`, given the largest squared speed
 // x_next_max allowed at its end node.
-std::vector<Halfplane> intervalConstraints(const Interval& iv, const ActuatorVector& vmax, const ActuatorVector& amax,
+template <int A>
+std::vector<Halfplane> intervalConstraints(const Interval<A>& iv, const Actuators<A>& vmax, const Actuators<A>& amax,
                                            double x_next_max) {
-  const ActuatorVector tl = iv.piece->tangent(iv.s0), tr = iv.piece->tangent(iv.s0 + iv.delta);
-  const ActuatorVector& k = iv.piece->curvature;
+  const Actuators<A> tl = iv.piece->tangent(iv.s0), tr = iv.piece->tangent(iv.s0 + iv.delta);
+  const Actuators<A>& k = iv.piece->curvature;
   std::vector<Halfplane> h;
-  h.reserve(4 * kActuators + 3);
+  h.reserve(4 * A + 3);
   double x_cap = kNoLimit;
-  for (int j = 0; j < kActuators; ++j) {
+  for (int j = 0; j < A; ++j) {
     double right_b = tr[j] + 2 * iv.delta * k[j];  // q'_R u + q'' (x + 2 delta u)
     h.push_back({k[j], tl[j], amax[j]});
     h.push_back({-k[j], -tl[j], amax[j]});
@@ -105,7 +107,8 @@ double largestFeasibleX(const std::vector<Halfplane>& h, double cap) {
   return lo;
 }
 
-int intervalsFor(const PathPiece& p, double total_length) {
+template <int A>
+int intervalsFor(const PathPiece<A>& p, double total_length) {
   double share = std::ceil(kTargetIntervals * p.length / total_length);
   int n = static_cast<int>(std::min<double>(share, kMaxPieceIntervals));
   n = std::max(n, p.corner >= 0 ? kMinBlendIntervals : kMinLineIntervals);
@@ -114,18 +117,19 @@ int intervalsFor(const PathPiece& p, double total_length) {
 
 }  // namespace
 
-TimedPath::TimedPath(BlendedPath path, const ActuatorVector& vmax, const ActuatorVector& amax)
+template <int A>
+TimedPath<A>::TimedPath(BlendedPath<A> path, const Actuators<A>& vmax, const Actuators<A>& amax)
     : path_(std::move(path)) {
   if (path_.pieces.empty()) {
     node_time_ = {0.0};
     return;
   }
   double total = 0;
-  for (const PathPiece& p : path_.pieces) total += p.length;
-  std::vector<Interval> grid;
+  for (const PathPiece<A>& p : path_.pieces) total += p.length;
+  std::vector<Interval<A>> grid;
   std::vector<bool> stop_at{true};  // per node: the motion is at rest there
   for (size_t k = 0; k < path_.pieces.size(); ++k) {
-    const PathPiece& p = path_.pieces[k];
+    const PathPiece<A>& p = path_.pieces[k];
     int n = intervalsFor(p, total);
     for (int i = 0; i < n; ++i) {
       grid.push_back({&p, p.length * i / n, p.length * (i + 1) / n - p.length * i / n});
@@ -156,8 +160,9 @@ TimedPath::TimedPath(BlendedPath path, const ActuatorVector& vmax, const Actuato
   }
 }
 
-TrajectorySample TimedPath::at(double t) const {
-  TrajectorySample out;
+template <int A>
+TimedSample<A> TimedPath<A>::at(double t) const {
+  TimedSample<A> out;
   out.t = t;
   if (path_.pieces.empty()) {
     out.lengths.setZero();
@@ -171,12 +176,18 @@ TrajectorySample TimedPath::at(double t) const {
   const double tau = t - node_time_[i], u = interval_accel_[i];
   const double ds = std::clamp(node_speed_[i] * tau + 0.5 * u * tau * tau, 0.0, interval_length_[i]);
   const double speed = std::max(0.0, node_speed_[i] + u * tau);
-  const PathPiece& p = path_.pieces[node_piece_[i]];
+  const PathPiece<A>& p = path_.pieces[node_piece_[i]];
   const double s = node_local_s_[i] + ds;
   out.lengths = p.at(s);
   out.velocities = p.tangent(s) * speed;
   out.accelerations = p.tangent(s) * u + p.curvature * (speed * speed);
   return out;
 }
+
+template class TimedPath<3>;
+template class TimedPath<6>;
+template class TimedPath<9>;
+template class TimedPath<12>;
+template class TimedPath<15>;
 
 }  // namespace roadmap

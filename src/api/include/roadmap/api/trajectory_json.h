@@ -10,15 +10,16 @@
 
 namespace roadmap {
 
-// Parses options.trajectory. Throws RequestError naming the field (invalid_field,
-// missing_field, unknown_field).
-TrajectoryLimits parseTrajectoryOptions(const nlohmann::json& j);
+// Parses options.trajectory for an arm of `sections` sections: each limit one number, or an array of
+// 3 per section. Throws RequestError naming the field (invalid_field, missing_field, unknown_field).
+TrajectoryLimits parseTrajectoryOptions(const nlohmann::json& j, int sections);
 
-// The nine actuator names: s1.l1, s1.l2, s1.l3, ..., s3.l3.
-nlohmann::json trajectoryJointNames();
+// The 3 n actuator names of an arm of n sections: s1.l1, s1.l2, s1.l3, ..., sn.l3.
+nlohmann::json trajectoryJointNames(int sections);
 
 // A refused trajectory as the request's error: too_many_points (naming options.trajectory.dt, or the
-// batch's --max-batch-points) or deadline_exceeded. Always throws RequestError.
+// batch's --max-batch-points), deadline_exceeded, or invalid_field naming a limit with another arm's
+// number of values. Always throws RequestError.
 [[noreturn]] void throwRefusal(const TrajectoryRefusal& refusal);
 
 // The answer's "trajectory" field of a trajectory step's outcome (throwRefusal for a refusal); null

@@ -41,11 +41,12 @@ struct ComputedTrajectory {
 };
 
 // Why no trajectory: more samples than the answer's limit (counted first from the duration's lower bound,
-// before any collision check: at_least), more than the batch's budget has left, or the deadline passed
-// before any motion was certified.
+// before any collision check: at_least), more than the batch's budget has left, the deadline passed
+// before any motion was certified, or a limit gives neither one value nor one per actuator of the arm.
 struct TrajectoryRefusal {
-  enum class Kind { TooManyPoints, OverBudget, DeadlineExceeded } kind = Kind::TooManyPoints;
+  enum class Kind { TooManyPoints, OverBudget, DeadlineExceeded, LimitsMismatch } kind = Kind::TooManyPoints;
   TrajectoryLimits limits;
+  int actuators = 0;  // the arm's: 3 per section
   size_t points = 0;  // the samples the trajectory would have (at least, with at_least)
   bool at_least = false;
   double duration = 0;                       // s: the motion's, or its lower bound with at_least
