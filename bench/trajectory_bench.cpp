@@ -22,7 +22,7 @@ namespace {
 const char* kUsage =
     "usage: roadmap-trajectory-bench --data DIR [--cases N] [--seed S] [--velocity V] [--acceleration A]\n"
     "                                [--dt S] [--tolerance E] [--arm-radius R] [--json FILE]\n"
-    "  plans the cases of roadmap-bench, times each answer with the same limits on all nine actuators\n"
+    "  plans the cases of roadmap-bench, times each answer with the same limits on every actuator\n"
     "  (defaults 0.01 m/s, 0.05 m/s^2, dt 0.01 s, tolerance 0.0005 m) and reports durations and timings\n";
 
 double quantile(std::vector<double> v, double q) {
@@ -86,8 +86,8 @@ int main(int argc, char** argv) {
                    {"data", "cases", "seed", "velocity", "acceleration", "dt", "tolerance", "arm-radius", "json"}, {});
     if (!cl.has("data")) throw UsageError("--data DIR is required");
     TrajectoryLimits limits;
-    limits.max_velocity.setConstant(cl.number("velocity", 0.01, 1e-6, 10));
-    limits.max_acceleration.setConstant(cl.number("acceleration", 0.05, 1e-6, 1000));
+    limits.max_velocity = {cl.number("velocity", 0.01, 1e-6, 10)};
+    limits.max_acceleration = {cl.number("acceleration", 0.05, 1e-6, 1000)};
     limits.dt = cl.number("dt", 0.01, 1e-4, 10);
     limits.path_tolerance = cl.number("tolerance", 0.0005, 0, 0.01);
     const double arm_radius = cl.number("arm-radius", 0.0, 0, 1);

@@ -24,8 +24,8 @@ class PlanAnswerTest : public roadmap::testing::SmallRoadmapTest<> {
   }
   static TrajectoryLimits slow(double dt) {
     TrajectoryLimits l;
-    l.max_velocity.setConstant(0.01);
-    l.max_acceleration.setConstant(0.05);
+    l.max_velocity = {0.01};
+    l.max_acceleration = {0.05};
     l.dt = dt;
     return l;
   }

@@ -13,41 +13,61 @@ using namespace roadmap;
 
 namespace {
 
+using A9 = Actuators<9>;
+
 TrajectoryLimits limitsOf(double v, double a, double dt, double e) {
   TrajectoryLimits l;
-  l.max_velocity = ActuatorVector::Constant(v);
-  l.max_acceleration = ActuatorVector::Constant(a);
+  l.max_velocity = {v};
+  l.max_acceleration = {a};
   l.dt = dt;
   l.path_tolerance = e;
   return l;
 }
 
-// An actuator vector from the independent lengths (l1, l2 per section).
-ActuatorVector actuators(std::array<double, 6> six) {
-  return actuatorVector({SectionLengths{six[0], six[1]}, {six[2], six[3]}, {six[4], six[5]}});
+// An actuator vector of the three-section arm from the independent lengths (l1, l2 per section).
+A9 actuators(std::array<double, 6> six) {
+  return fixedActuators<9>(ArmLengths{SectionLengths{six[0], six[1]}, {six[2], six[3]}, {six[4], six[5]}});
 }
 
-TimedPath timeWaypoints(const std::vector<ActuatorVector>& w, const TrajectoryLimits& l, std::vector<double> tol = {}) {
+template <int A>
+TimedPath<A> timeWaypoints(const std::vector<Actuators<A>>& w, const TrajectoryLimits& l,
+                           std::vector<double> tol = {}) {
   if (tol.empty()) tol.assign(w.size(), l.path_tolerance);
-  return TimedPath(blendCorners(w, tol), l.max_velocity, l.max_acceleration);
+  Actuators<A> v, a;
+  for (int j = 0; j < A; ++j) v[j] = l.velocity(j), a[j] = l.acceleration(j);
+  return TimedPath<A>(blendCorners<A>(w, tol), v, a);
 }
 
-// Random walk of the six independent lengths, steps of up to `step` per actuator.
-std::vector<ActuatorVector> randomWaypoints(std::mt19937& rng, int n, double step) {
+template <int A>
+std::vector<TrajectorySample> sampleMotion(const TimedPath<A>& m, double dt, const Actuators<A>& end) {
+  return sampleMotion(TimedMotion(m), dt, ActuatorVector(end));
+}
+
+template <int A>
+double durationLowerBound(const std::vector<Actuators<A>>& w, const TrajectoryLimits& l) {
+  return durationLowerBound(std::vector<ActuatorVector>(w.begin(), w.end()), l);
+}
+
+// Random walk of the 2 A / 3 independent lengths, steps of up to `step` per actuator.
+template <int A>
+std::vector<Actuators<A>> randomWaypoints(std::mt19937& rng, int n, double step) {
   std::uniform_real_distribution<double> d(-step, step);
-  std::array<double, 6> x{};
-  std::vector<ActuatorVector> w;
+  ArmLengths x(A / 3, SectionLengths{0, 0});
+  std::vector<Actuators<A>> w;
   for (int k = 0; k < n; ++k) {
-    w.push_back(actuators(x));
-    for (double& c : x) c = std::clamp(c + d(rng), -0.035, 0.035);
+    w.push_back(fixedActuators<A>(x));
+    for (SectionLengths& s : x)
+      for (double& c : s) c = std::clamp(c + d(rng), -0.035, 0.035);
   }
   return w;
 }
 
-TrajectoryLimits randomLimits(std::mt19937& rng) {
+TrajectoryLimits randomLimits(std::mt19937& rng, int actuators) {
   std::uniform_real_distribution<double> v(0.003, 0.03), a(0.01, 0.2), e(0.0, 0.002);
   TrajectoryLimits l;
-  for (int j = 0; j < kActuators; ++j) l.max_velocity[j] = v(rng), l.max_acceleration[j] = a(rng);
+  l.max_velocity.resize(actuators);
+  l.max_acceleration.resize(actuators);
+  for (int j = 0; j < actuators; ++j) l.max_velocity[j] = v(rng), l.max_acceleration[j] = a(rng);
   l.dt = std::uniform_real_distribution<double>(0.002, 0.05)(rng);
   l.path_tolerance = e(rng);
   return l;
@@ -64,27 +84,28 @@ void expectWithinLimits(const std::vector<TrajectorySample>& pts, const Trajecto
   const double slack = 1 + 1e-9;
   for (size_t k = 0; k < pts.size(); ++k) {
     const TrajectorySample& p = pts[k];
-    for (int i = 0; i < kSections; ++i) ASSERT_EQ(p.lengths[3 * i + 2], -(p.lengths[3 * i] + p.lengths[3 * i + 1]));
-    for (int j = 0; j < kActuators; ++j) {
-      ASSERT_LE(std::abs(p.velocities[j]), l.max_velocity[j] * slack) << "sample " << k << " actuator " << j;
-      ASSERT_LE(std::abs(p.accelerations[j]), l.max_acceleration[j] * slack) << "sample " << k;
+    const int actuators = static_cast<int>(p.lengths.size());
+    for (int i = 0; i < actuators / 3; ++i) ASSERT_EQ(p.lengths[3 * i + 2], -(p.lengths[3 * i] + p.lengths[3 * i + 1]));
+    for (int j = 0; j < actuators; ++j) {
+      ASSERT_LE(std::abs(p.velocities[j]), l.velocity(j) * slack) << "sample " << k << " actuator " << j;
+      ASSERT_LE(std::abs(p.accelerations[j]), l.acceleration(j) * slack) << "sample " << k;
     }
     if (k == 0) continue;
     double h1 = p.t - pts[k - 1].t;
     ASSERT_GT(h1, 0);
     ActuatorVector v1 = (p.lengths - pts[k - 1].lengths) / h1;
-    for (int j = 0; j < kActuators; ++j) ASSERT_LE(std::abs(v1[j]), l.max_velocity[j] * slack) << "difference " << k;
+    for (int j = 0; j < actuators; ++j) ASSERT_LE(std::abs(v1[j]), l.velocity(j) * slack) << "difference " << k;
     if (k < 2) continue;
     double h0 = pts[k - 1].t - pts[k - 2].t;
     ActuatorVector v0 = (pts[k - 1].lengths - pts[k - 2].lengths) / h0;
     ActuatorVector acc = 2 * (v1 - v0) / (h0 + h1);  // second divided difference
-    for (int j = 0; j < kActuators; ++j)
-      ASSERT_LE(std::abs(acc[j]), l.max_acceleration[j] * slack + 1e-12 / (h0 * h1)) << "second difference " << k;
+    for (int j = 0; j < actuators; ++j)
+      ASSERT_LE(std::abs(acc[j]), l.acceleration(j) * slack + 1e-12 / (h0 * h1)) << "second difference " << k;
   }
 }
 
 // Every interior waypoint is passed within e (all actuators at one time), in order.
-void expectPassesWaypoints(const TimedPath& m, const std::vector<ActuatorVector>& w, double e) {
+void expectPassesWaypoints(const TimedMotion& m, const std::vector<ActuatorVector>& w, double e) {
   const int n = 20000;
   std::vector<ActuatorVector> q(n + 1);
   for (int i = 0; i <= n; ++i) q[i] = m.at(m.duration() * i / n).lengths;
@@ -102,41 +123,55 @@ void expectPassesWaypoints(const TimedPath& m, const std::vector<ActuatorVector>
     last = best;
   }
 }
+template <int A>
+void expectPassesWaypoints(const TimedPath<A>& m, const std::vector<Actuators<A>>& w, double e) {
+  expectPassesWaypoints(TimedMotion(m), std::vector<ActuatorVector>(w.begin(), w.end()), e);
+}
 
-}  // namespace
-
-TEST(Trajectory, RandomPathsStayWithinLimitsAndPassEveryWaypoint) {
-  std::mt19937 rng(7);
-  for (int trial = 0; trial < 30; ++trial) {
-    std::vector<ActuatorVector> w = randomWaypoints(rng, 3 + trial % 12, 0.004);
-    TrajectoryLimits l = randomLimits(rng);
+// Random paths of an arm of A actuators within random per-actuator limits.
+template <int A>
+void checkRandomPaths(uint32_t seed, int trials) {
+  std::mt19937 rng(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    std::vector<Actuators<A>> w = randomWaypoints<A>(rng, 3 + trial % 12, 0.004);
+    TrajectoryLimits l = randomLimits(rng, A);
     std::vector<double> tol(w.size(), l.path_tolerance);
     if (trial % 3 == 0)  // some corners kept, as when blends are shrunk away
       for (size_t k = 1; k < w.size(); k += 2) tol[k] = 0;
-    TimedPath m = timeWaypoints(w, l, tol);
-    std::vector<TrajectorySample> pts = sampleMotion(m, l.dt, w.back());
+    TimedPath<A> m = timeWaypoints<A>(w, l, tol);
+    std::vector<TrajectorySample> pts = sampleMotion<A>(m, l.dt, w.back());
     ASSERT_EQ(pts.size(), sampleCount(m.duration(), l.dt));
+    ASSERT_EQ(pts.front().lengths.size(), A);
     expectWithinLimits(pts, l);
     // The continuous motion too, much denser than dt.
-    std::vector<TrajectorySample> dense = sampleMotion(m, m.duration() / 5000, w.back());
+    std::vector<TrajectorySample> dense = sampleMotion<A>(m, m.duration() / 5000, w.back());
     expectWithinLimits(dense, l);
-    expectPassesWaypoints(m, w, l.path_tolerance);
-    EXPECT_GE(m.duration(), durationLowerBound(w, l) * (1 - 1e-9)) << "trial " << trial;
+    expectPassesWaypoints<A>(m, w, l.path_tolerance);
+    EXPECT_GE(m.duration(), durationLowerBound<A>(w, l) * (1 - 1e-9)) << "trial " << trial;
   }
+}
+
+}  // namespace
+
+TEST(Trajectory, RandomPathsStayWithinLimitsAndPassEveryWaypoint) { checkRandomPaths<9>(7, 30); }
+
+TEST(Trajectory, RandomPathsOfTwoAndFourSectionsStayWithinLimitsAndPassEveryWaypoint) {
+  checkRandomPaths<6>(13, 20);
+  checkRandomPaths<12>(17, 20);
 }
 
 TEST(Trajectory, StartsAndEndsExactlyAtRest) {
   std::mt19937 rng(11);
-  std::vector<ActuatorVector> w = randomWaypoints(rng, 10, 0.005);
+  std::vector<A9> w = randomWaypoints<9>(rng, 10, 0.005);
   TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.0005);
-  TimedPath m = timeWaypoints(w, l);
-  std::vector<TrajectorySample> pts = sampleMotion(m, l.dt, w.back());
+  TimedPath<9> m = timeWaypoints<9>(w, l);
+  std::vector<TrajectorySample> pts = sampleMotion<9>(m, l.dt, w.back());
   EXPECT_EQ(pts.front().t, 0.0);
-  EXPECT_EQ(pts.front().lengths, w.front());
-  EXPECT_EQ(pts.front().velocities, ActuatorVector::Zero());
+  EXPECT_EQ(pts.front().lengths, ActuatorVector(w.front()));
+  EXPECT_EQ(pts.front().velocities, ActuatorVector::Zero(9));
   EXPECT_EQ(pts.back().t, m.duration());
-  EXPECT_EQ(pts.back().lengths, w.back());
-  EXPECT_EQ(pts.back().velocities, ActuatorVector::Zero());
+  EXPECT_EQ(pts.back().lengths, ActuatorVector(w.back()));
+  EXPECT_EQ(pts.back().velocities, ActuatorVector::Zero(9));
   // The motion itself arrives there: the last regular sample is within one step of it.
   EXPECT_LT((m.at(m.duration()).lengths - w.back()).cwiseAbs().maxCoeff(), 1e-12);
   for (size_t k = 1; k + 1 < pts.size(); ++k) ASSERT_NEAR(pts[k].t - pts[k - 1].t, l.dt, 1e-12);
@@ -145,16 +180,16 @@ TEST(Trajectory, StartsAndEndsExactlyAtRest) {
 
 TEST(Trajectory, StraightLineIsTheBangBangOptimum) {
   // Collinear waypoints: no corner, one rest-to-rest move along the line.
-  std::vector<ActuatorVector> w = {actuators({0, 0, 0, 0, 0, 0}), actuators({0.01, 0.005, 0, 0, 0, 0}),
-                                   actuators({0.03, 0.015, 0, 0, 0, 0})};
+  std::vector<A9> w = {actuators({0, 0, 0, 0, 0, 0}), actuators({0.01, 0.005, 0, 0, 0, 0}),
+                       actuators({0.03, 0.015, 0, 0, 0, 0})};
   for (double v : {0.005, 0.02, 0.1}) {
     TrajectoryLimits l = limitsOf(v, 0.02, 0.01, 0.0005);
-    TimedPath m = timeWaypoints(w, l);
+    TimedPath<9> m = timeWaypoints<9>(w, l);
     // l3 of section 1 moves 0.045, the most of any actuator.
     double optimum = bangBang(0.045, v, 0.02);
     EXPECT_GE(m.duration(), optimum * (1 - 1e-9));
     EXPECT_LE(m.duration(), optimum * 1.001) << "v " << v;
-    EXPECT_NEAR(durationLowerBound(w, l), optimum, 1e-9 * optimum);
+    EXPECT_NEAR(durationLowerBound<9>(w, l), optimum, 1e-9 * optimum);
   }
 }
 
@@ -162,38 +197,39 @@ TEST(Trajectory, OneAxisReversalsMeetTheOptimum) {
   // Along s1.l1 alone (l3 mirrors it): the optimum stops at each reversal, e short of it,
   // and runs rest to rest in between.
   const std::vector<double> x = {0.0, 0.02, 0.005, 0.03, 0.02};
-  std::vector<ActuatorVector> w;
+  std::vector<A9> w;
   for (double v : x) w.push_back(actuators({v, 0, 0, 0, 0, 0}));
   for (double e : {0.0, 0.0005, 0.001}) {
     TrajectoryLimits l = limitsOf(0.01, 0.02, 0.01, e);
     double optimum = bangBang(0.02 - e, 0.01, 0.02) + bangBang(0.015 - 2 * e, 0.01, 0.02) +
                      bangBang(0.025 - 2 * e, 0.01, 0.02) + bangBang(0.01 - e, 0.01, 0.02);
-    TimedPath m = timeWaypoints(w, l);
+    TimedPath<9> m = timeWaypoints<9>(w, l);
     EXPECT_GE(m.duration(), optimum * (1 - 1e-6)) << "e " << e;
     EXPECT_LE(m.duration(), optimum * 1.001) << "e " << e;
     // In one axis the bound is the optimum itself.
-    EXPECT_NEAR(durationLowerBound(w, l), optimum, 1e-9 * optimum);
+    EXPECT_NEAR(durationLowerBound<9>(w, l), optimum, 1e-9 * optimum);
   }
 }
 
 TEST(Trajectory, UnblendedCornerStopsThere) {
   // Tolerance 0: the polyline itself, at rest at the corner; each segment is a straight
   // move whose path speed and acceleration are limited by its most loaded actuator.
-  std::vector<ActuatorVector> w = {actuators({0, 0, 0, 0, 0, 0}), actuators({0.02, 0, 0, 0, 0, 0}),
-                                   actuators({0.02, 0, 0.01, -0.01, 0, 0})};
+  std::vector<A9> w = {actuators({0, 0, 0, 0, 0, 0}), actuators({0.02, 0, 0, 0, 0, 0}),
+                       actuators({0.02, 0, 0.01, -0.01, 0, 0})};
   TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.0);
+  l.max_velocity.assign(9, 0.01);
   l.max_velocity[3] = 0.004;  // s2.l1 is slower
   double optimum = 0;
   for (size_t k = 0; k + 1 < w.size(); ++k) {
-    ActuatorVector d = w[k + 1] - w[k];
+    A9 d = w[k + 1] - w[k];
     double len = d.norm(), vs = 1e300, as = 1e300;
-    for (int j = 0; j < kActuators; ++j)
+    for (int j = 0; j < 9; ++j)
       if (d[j] != 0)
-        vs = std::min(vs, l.max_velocity[j] * len / std::abs(d[j])),
-        as = std::min(as, l.max_acceleration[j] * len / std::abs(d[j]));
+        vs = std::min(vs, l.velocity(j) * len / std::abs(d[j])),
+        as = std::min(as, l.acceleration(j) * len / std::abs(d[j]));
     optimum += bangBang(len, vs, as);
   }
-  TimedPath m = timeWaypoints(w, l);
+  TimedPath<9> m = timeWaypoints<9>(w, l);
   EXPECT_GE(m.duration(), optimum * (1 - 1e-6));
   EXPECT_LE(m.duration(), optimum * 1.001);
   // At rest at the corner: the motion passes exactly through it.
@@ -326,7 +362,7 @@ TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
       p.actuators = {{1, 0}, {0, 1}, {-1, -1}};
     else
       p.actuators = {{1, 0}, {0, 1}};
-    std::vector<ActuatorVector> w;
+    std::vector<A9> w;
     for (const std::vector<double>& q : k.w) {
       std::array<double, 6> six{};
       six[k.axis[0]] = q[0];
@@ -334,8 +370,8 @@ TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
       w.push_back(actuators(six));
     }
     TrajectoryLimits l = limitsOf(v, a, 0.01, k.e);
-    double ours = timeWaypoints(w, l).duration(), exact = discreteOptimum(p, 60);
-    double bound = durationLowerBound(w, l);
+    double ours = timeWaypoints<9>(w, l).duration(), exact = discreteOptimum(p, 60);
+    double bound = durationLowerBound<9>(w, l);
     RecordProperty("case" + std::to_string(c), std::to_string(ours / exact));
     std::printf("case %zu: ours %.4f s, exact discrete %.4f s, lower bound %.4f s\n", c, ours, exact, bound);
     EXPECT_GE(ours, exact * 0.97) << "case " << c;  // the discrete optimum is within a few % of the continuous one
@@ -346,88 +382,107 @@ TEST(Trajectory, CornerAgainstTheExactDiscreteOptimum) {
 
 namespace {
 
+// An arm of one section per backbone length (joints straight), and its default sampling.
+RobotDescription armOf(const std::vector<double>& backbone) {
+  RobotDescription robot;
+  robot.sections = PerSection<SectionGeometry>(static_cast<int>(backbone.size()));
+  for (size_t i = 0; i < backbone.size(); ++i) robot.sections[static_cast<int>(i)].L = backbone[i];
+  return robot;
+}
+Discretization samplingOf(const RobotDescription& robot) {
+  Discretization d;
+  d.sections = PerSection<SectionSampling>(robot.sectionCount());
+  return d;
+}
+
 // Smallest distance from the sphere to the arm minus arm_radius, by dense sampling of the arcs.
 double sampledClearance(const ArmLengths& l, const RobotDescription& robot, const Sphere& s, double arm_radius) {
   ArmPose pose = forwardKinematics(l, robot);
   double best = 1e300;
-  for (int i = 0; i < kSections; ++i)
+  for (int i = 0; i < robot.sectionCount(); ++i)
     for (int k = 0; k <= 200; ++k) {
-      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.L, k / 200.0));
+      Eigen::Vector3d p = applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], robot.sections[i].L, k / 200.0));
       best = std::min(best, (p - s.center()).norm() - s.radius() - arm_radius);
     }
   return best;
 }
 
-double motionClearance(const TimedPath& m, const RobotDescription& robot, const Sphere& s, double arm_radius, int n) {
+double motionClearance(const TimedMotion& m, const RobotDescription& robot, const Sphere& s, double arm_radius, int n) {
   double best = 1e300;
   for (int i = 0; i <= n; ++i)
     best = std::min(best, sampledClearance(armLengths(m.at(m.duration() * i / n).lengths), robot, s, arm_radius));
   return best;
 }
 
-double polylineClearance(const std::vector<ActuatorVector>& w, const RobotDescription& robot, const Sphere& s,
+template <int A>
+double polylineClearance(const std::vector<Actuators<A>>& w, const RobotDescription& robot, const Sphere& s,
                          double arm_radius, int per_segment) {
   double best = 1e300;
   for (size_t k = 0; k + 1 < w.size(); ++k)
     for (int i = 0; i <= per_segment; ++i)
-      best = std::min(best, sampledClearance(armLengths(w[k] + (w[k + 1] - w[k]) * (double(i) / per_segment)), robot, s,
-                                             arm_radius));
+      best = std::min(best, sampledClearance(fixedArmLengths<A>(w[k] + (w[k + 1] - w[k]) * (double(i) / per_segment)),
+                                             robot, s, arm_radius));
   return best;
 }
 
-}  // namespace
+template <int A>
+std::vector<ArmLengths> lengthsOf(const std::vector<Actuators<A>>& w) {
+  std::vector<ArmLengths> out;
+  for (const Actuators<A>& v : w) out.push_back(fixedArmLengths<A>(v));
+  return out;
+}
 
-TEST(Trajectory, BlendThatWouldCollideIsShrunk) {
-  // A sphere on the arm where the blend of a wide tolerance cuts the corner, clear of the
-  // polyline: the blend must shrink and the motion stay clear (dense sampling).
-  const RobotDescription robot;
+// A sphere on the arm where the blend of a wide tolerance cuts the corner, clear of the
+// polyline: the blend must shrink and the motion stay clear (dense sampling).
+template <int A>
+void expectCollidingBlendsShrunk(const RobotDescription& robot, uint32_t seed) {
+  ASSERT_EQ(3 * robot.sectionCount(), A);
+  const Discretization disc = samplingOf(robot);
   const double arm_radius = 0.005;
-  std::mt19937 rng(5);
+  std::mt19937 rng(seed);
   int tried = 0, found = 0;
   for (; tried < 200 && found < 3; ++tried) {
-    std::vector<ActuatorVector> w = randomWaypoints(rng, 3, 0.02);
+    std::vector<Actuators<A>> w = randomWaypoints<A>(rng, 3, 0.02);
     TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.004);
-    BlendedPath wide = blendCorners(w, std::vector<double>(3, l.path_tolerance));
-    const PathPiece* blend = nullptr;
-    for (const PathPiece& p : wide.pieces) blend = p.corner == 1 ? &p : blend;
+    BlendedPath<A> wide = blendCorners<A>(w, std::vector<double>(3, l.path_tolerance));
+    const PathPiece<A>* blend = nullptr;
+    for (const PathPiece<A>& p : wide.pieces) blend = p.corner == 1 ? &p : blend;
     if (!blend) continue;
-    ArmPose mid = forwardKinematics(armLengths(blend->at(blend->length / 2)), robot);
-    auto sphere =
-        std::make_shared<Sphere>(applyFrame(mid.section_base[2], sectionPoint(mid.arcs[2], robot.L, 0.7)), 0.004);
-    if (polylineClearance(w, robot, *sphere, arm_radius, 400) < 0.002) continue;  // the polyline must be clear
+    ArmPose mid = forwardKinematics(fixedArmLengths<A>(blend->at(blend->length / 2)), robot);
+    const int last = robot.sectionCount() - 1;
+    auto sphere = std::make_shared<Sphere>(
+        applyFrame(mid.section_base[last], sectionPoint(mid.arcs[last], robot.sections[last].L, 0.7)), 0.004);
+    if (polylineClearance<A>(w, robot, *sphere, arm_radius, 400) < 0.002) continue;  // the polyline must be clear
     ++found;
     const ObstacleList obstacles{sphere}, none;
-    PlannedMotion pm = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l,
-                                  ValidityChecker(robot, Discretization{}, obstacles, arm_radius));
+    PlannedMotion pm = planMotion(lengthsOf<A>(w), l, ValidityChecker(robot, disc, obstacles, arm_radius));
     EXPECT_TRUE(pm.clearance.clear);
     EXPECT_EQ(pm.corners_reduced, 1);
     EXPECT_LT(pm.corner_tolerance[1], l.path_tolerance);
     EXPECT_GT(motionClearance(pm.motion, robot, *sphere, arm_radius, 4000), 0);
     EXPECT_GT(pm.clearance.min_clearance, 0);
     // Without the sphere the blend keeps its tolerance.
-    PlannedMotion free = planMotion({armLengths(w[0]), armLengths(w[1]), armLengths(w[2])}, l,
-                                    ValidityChecker(robot, Discretization{}, none, arm_radius));
+    PlannedMotion free = planMotion(lengthsOf<A>(w), l, ValidityChecker(robot, disc, none, arm_radius));
     EXPECT_EQ(free.corners_reduced, 0);
     EXPECT_LT(free.motion.duration(), pm.motion.duration());
   }
   EXPECT_EQ(found, 3) << "after " << tried << " random corners";
 }
 
-TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
-  // Random paths and spheres: whenever the motion is certified clear, dense sampling agrees;
-  // and the certified clearance never exceeds the sampled one.
-  const RobotDescription robot;
-  std::mt19937 rng(9);
+// Random paths and spheres: whenever the motion is certified clear, dense sampling agrees;
+// and the certified clearance never exceeds the sampled one.
+template <int A>
+void expectClearVerdictsHold(const RobotDescription& robot, uint32_t seed) {
+  const Discretization disc = samplingOf(robot);
+  std::mt19937 rng(seed);
   std::uniform_real_distribution<double> c(-0.25, 0.25), r(0.01, 0.05);
   int clear = 0;
   for (int trial = 0; trial < 25; ++trial) {
-    std::vector<ActuatorVector> w = randomWaypoints(rng, 6, 0.01);
+    std::vector<Actuators<A>> w = randomWaypoints<A>(rng, 6, 0.01);
     auto sphere = std::make_shared<Sphere>(Eigen::Vector3d(c(rng), c(rng), 0.2 + c(rng)), r(rng));
     TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.002);
-    std::vector<ArmLengths> lengths;
-    for (const ActuatorVector& v : w) lengths.push_back(armLengths(v));
     const ObstacleList obstacles{sphere};
-    PlannedMotion pm = planMotion(lengths, l, ValidityChecker(robot, Discretization{}, obstacles, 0.003));
+    PlannedMotion pm = planMotion(lengthsOf<A>(w), l, ValidityChecker(robot, disc, obstacles, 0.003));
     if (!pm.clearance.clear) continue;
     ++clear;
     double sampled = motionClearance(pm.motion, robot, *sphere, 0.003, 1500);
@@ -437,11 +492,86 @@ TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
   EXPECT_GE(clear, 8);
 }
 
+const RobotDescription kTwoSections = armOf({0.12, 0.18}), kFourSections = armOf({0.1, 0.14, 0.08, 0.12});
+
+}  // namespace
+
+TEST(Trajectory, BlendThatWouldCollideIsShrunk) {
+  expectCollidingBlendsShrunk<9>(RobotDescription(), 5);
+  expectCollidingBlendsShrunk<6>(kTwoSections, 6);
+  expectCollidingBlendsShrunk<12>(kFourSections, 8);
+}
+
+TEST(Trajectory, ClearVerdictsHoldUnderDenseSampling) {
+  expectClearVerdictsHold<9>(RobotDescription(), 9);
+  expectClearVerdictsHold<6>(kTwoSections, 10);
+  expectClearVerdictsHold<12>(kFourSections, 12);
+}
+
+TEST(Trajectory, PlannedMotionsOfTwoAndFourSectionArmsKeepTheirLimitsWaypointsAndClearance) {
+  // The public entry on arms whose sections differ: every sample (and its finite differences) within
+  // the per-actuator limits, the ends exact, every waypoint passed within the tolerance, and a motion
+  // certified clear is clear under the motion room's own check of the polyline through dense samples.
+  int clear = 0;
+  for (const RobotDescription* robot : {&kTwoSections, &kFourSections}) {
+    const int n = robot->sectionCount();
+    const Discretization disc = samplingOf(*robot);
+    std::mt19937 rng(21 + n);
+    std::uniform_real_distribution<double> c(-0.2, 0.2), r(0.01, 0.04);
+    for (int trial = 0; trial < 8; ++trial) {
+      std::vector<ArmLengths> w;
+      if (n == 2)
+        w = lengthsOf<6>(randomWaypoints<6>(rng, 4 + trial, 0.008));
+      else
+        w = lengthsOf<12>(randomWaypoints<12>(rng, 4 + trial, 0.008));
+      TrajectoryLimits l = randomLimits(rng, 3 * n);
+      const auto sphere = std::make_shared<Sphere>(Eigen::Vector3d(c(rng), c(rng), 0.15 + c(rng)), r(rng));
+      const ObstacleList obstacles{sphere};
+      const ValidityChecker validity(*robot, disc, obstacles, 0.002);
+      PlannedMotion pm = planMotion(w, l, validity);
+      ASSERT_EQ(pm.motion.actuators(), 3 * n);
+      std::vector<TrajectorySample> pts = sampleMotion(pm.motion, l.dt, pm.end);
+      ASSERT_EQ(pts.size(), sampleCount(pm.motion.duration(), l.dt));
+      expectWithinLimits(pts, l);
+      expectWithinLimits(sampleMotion(pm.motion, pm.motion.duration() / 4000, pm.end), l);
+      EXPECT_EQ(pts.front().lengths, actuatorVector(w.front()));
+      EXPECT_EQ(pts.back().lengths, actuatorVector(w.back()));
+      EXPECT_EQ(pts.back().velocities, ActuatorVector::Zero(3 * n));
+      expectPassesWaypoints(pm.motion, distinctWaypoints(w), l.path_tolerance);
+      EXPECT_GE(pm.motion.duration(), pm.lower_bound * (1 - 1e-9));
+      if (!pm.clearance.clear) continue;
+      ++clear;
+      std::vector<ArmLengths> dense;
+      for (int i = 0; i <= 2000; ++i)
+        dense.push_back(armLengths(pm.motion.at(pm.motion.duration() * i / 2000).lengths));
+      EXPECT_TRUE(checkPath(dense, *robot, obstacles, 0.002).clear) << n << " sections, trial " << trial;
+      EXPECT_GT(motionClearance(pm.motion, *robot, *sphere, 0.002, 500), 0) << n << " sections, trial " << trial;
+    }
+  }
+  EXPECT_GE(clear, 8);
+}
+
+TEST(Trajectory, LimitsOfAnotherArmAreRefused) {
+  const Discretization disc = samplingOf(kTwoSections);
+  const ObstacleList none;
+  const ValidityChecker validity(kTwoSections, disc, none, 0.0);
+  const std::vector<ArmLengths> w = {ArmLengths(2, SectionLengths{0, 0}), ArmLengths(2, SectionLengths{0.01, 0})};
+  TrajectoryLimits l;
+  l.max_velocity.assign(9, 0.01);  // three sections' worth
+  try {
+    planMotion(w, l, validity);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("max_velocity must hold 1 or 6 values, not 9"), std::string::npos) << e.what();
+  }
+  l.max_velocity.assign(6, 0.01);
+  EXPECT_EQ(planMotion(w, l, validity).motion.actuators(), 6);
+}
+
 TEST(Trajectory, PastTheDeadlineTheMotionStopsAtEveryCornerOfTheCertifiedPolyline) {
   const RobotDescription robot;
   std::mt19937 rng(31);
-  std::vector<ArmLengths> lengths;
-  for (const ActuatorVector& v : randomWaypoints(rng, 5, 0.01)) lengths.push_back(armLengths(v));
+  const std::vector<ArmLengths> lengths = lengthsOf<9>(randomWaypoints<9>(rng, 5, 0.01));
   TrajectoryLimits l = limitsOf(0.01, 0.05, 0.01, 0.002);
   const ObstacleList obstacles{std::make_shared<Sphere>(Eigen::Vector3d(0.3, 0.3, -0.2), 0.01)};
   const ValidityChecker validity(robot, Discretization{}, obstacles, 0.0);
@@ -459,7 +589,8 @@ TEST(Trajectory, PastTheDeadlineTheMotionStopsAtEveryCornerOfTheCertifiedPolylin
   EXPECT_EQ(stop.clearance.min_clearance, 0.123);
   EXPECT_EQ(stop.corners_reduced, static_cast<int>(lengths.size()) - 2);
   for (size_t k = 1; k + 1 < stop.corner_tolerance.size(); ++k) EXPECT_EQ(stop.corner_tolerance[k], 0.0);
-  for (const PathPiece& p : stop.motion.path().pieces) EXPECT_LT(p.corner, 0);  // lines only
+  ASSERT_TRUE(stop.motion.get<9>());
+  for (const PathPiece<9>& p : stop.motion.get<9>()->path().pieces) EXPECT_LT(p.corner, 0);  // lines only
   // In time, the same request blends its corners.
   PlannedMotion blended = planMotion(lengths, l, validity, Deadline(), &polyline);
   EXPECT_FALSE(blended.timed_out);
