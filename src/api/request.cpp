@@ -75,35 +75,35 @@ ConfigSpec parseLengths(const json& lengths, const std::string& lp, const Roadma
 // RequestOptions (or PlanOptions).
 struct OptionField {
   const char* name;
-  void (*parse)(const json& value, const EngineLimits& limits, RequestOptions& out);
+  void (*parse)(const json& value, const EngineLimits& limits, int sections, RequestOptions& out);
 };
 
-void parseMetric(const json& m, const EngineLimits&, RequestOptions& out) {
+void parseMetric(const json& m, const EngineLimits&, int, RequestOptions& out) {
   if (!m.is_string()) invalid("options.metric must be \"angles\" or \"actuator\"");
   std::string s = m.get<std::string>();
   if (!metricFromName(s, &out.plan.metric))
     invalid("options.metric must be \"angles\" or \"actuator\", got \"" + s + "\"");
 }
-void parseMaxStep(const json& k, const EngineLimits&, RequestOptions& out) {
+void parseMaxStep(const json& k, const EngineLimits&, int, RequestOptions& out) {
   if (!k.is_null()) out.plan.max_step = static_cast<int>(integerNumber(k, "options.max_step", 0, 127));
 }
-void parseArmRadius(const json& a, const EngineLimits&, RequestOptions& out) {
+void parseArmRadius(const json& a, const EngineLimits&, int, RequestOptions& out) {
   out.plan.arm_radius = finiteNumber(a, "options.arm_radius", 0.0, 1.0);
 }
-void parseTimeout(const json& t, const EngineLimits& limits, RequestOptions& out) {
+void parseTimeout(const json& t, const EngineLimits& limits, int, RequestOptions& out) {
   out.plan.timeout_ms = finiteNumber(t, "options.timeout_ms", 0.0, limits.max_timeout_ms);
   if (!(out.plan.timeout_ms > 0)) invalid("options.timeout_ms must be > 0");
 }
-void parseIncludeBackbone(const json& b, const EngineLimits&, RequestOptions& out) {
+void parseIncludeBackbone(const json& b, const EngineLimits&, int, RequestOptions& out) {
   if (!b.is_boolean()) invalid("options.include_backbone must be true or false");
   out.include_backbone = b.get<bool>();
 }
 
-void parseTrajectory(const json& t, const EngineLimits&, RequestOptions& out) {
-  if (!t.is_null()) out.trajectory = parseTrajectoryOptions(t);
+void parseTrajectory(const json& t, const EngineLimits&, int sections, RequestOptions& out) {
+  if (!t.is_null()) out.trajectory = parseTrajectoryOptions(t, sections);
 }
 
-void parseRefine(const json& m, const EngineLimits&, RequestOptions& out) {
+void parseRefine(const json& m, const EngineLimits&, int, RequestOptions& out) {
   const std::string s = m.is_string() ? m.get<std::string>() : "";
   if (s == "auto")
     out.refine = std::nullopt;
@@ -163,7 +163,7 @@ ConfigSpec parseConfig(const json& j, const std::string& path, bool allow_point,
   return c;
 }
 
-RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
+RequestOptions parseOptions(const json* j, const EngineLimits& limits, int sections) {
   RequestOptions r;
   r.max_trajectory_points = limits.max_trajectory_points;
   r.plan.timeout_ms = limits.default_timeout_ms;
@@ -172,7 +172,7 @@ RequestOptions parseOptions(const json* j, const EngineLimits& limits) {
   for (const OptionField& f : kOptionFields) names.push_back(f.name);
   expectObjectOf(*j, "options", names);
   for (const OptionField& f : kOptionFields)
-    if (const json* value = field(*j, f.name)) f.parse(*value, limits, r);
+    if (const json* value = field(*j, f.name)) f.parse(*value, limits, sections, r);
   return r;
 }
 
@@ -207,7 +207,7 @@ QueryRequest parseQueryRequest(const json& req, const Roadmap& rm, const EngineL
   const double radius = arm_radius && arm_radius->is_number() ? std::clamp(arm_radius->get<double>(), 0.0, 1.0) : 0.0;
   q.obstacles = parseObstacles(field(req, "obstacles"), limits.max_obstacles, limits.max_points,
                                fieldOptionsFor(rm, limits, std::isfinite(radius) ? radius : 0.0, deadline));
-  q.options = parseOptions(options, limits);
+  q.options = parseOptions(options, limits, rm.robot().sectionCount());
   if (const json* scene = field(req, "scene")) {
     if (!scene->is_string() || !validSceneName(scene->get<std::string>()))
       invalid(

@@ -86,7 +86,8 @@ ConfigSpec parseFkRequest(const nlohmann::json& request, const Roadmap& roadmap)
 
 // The parts, for endpoints that embed them. `path` is the field's name in messages.
 ConfigSpec parseConfig(const nlohmann::json& j, const std::string& path, bool allow_point, const Roadmap& roadmap);
-RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits);  // nullptr: defaults
+// nullptr: defaults. `sections`: the robot's, which sizes per-actuator trajectory limits.
+RequestOptions parseOptions(const nlohmann::json* options, const EngineLimits& limits, int sections);
 // Obstacles by "type" through the table in obstacle_json.cpp; nullptr or null: none. Point clouds
 // build their distance fields with `field` (an empty region: none), all of them together within
 // field.max_bytes (a cloud's field is coarsened, or left out, before it is allocated). Repeated points
