@@ -33,8 +33,8 @@ CREATE TABLE IF NOT EXISTS roadmaps (
   builder_host         TEXT NOT NULL,
   robot_name           TEXT NOT NULL REFERENCES robots(name),
   sections             INTEGER NOT NULL DEFAULT 3,   -- the arm's sections, 1 to 5
-  discretization_json  TEXT                          -- every section's sampling (robot.schema.json's form);
-                                                     -- NULL: the scalar columns above for each of 3 sections
+  discretization_json  TEXT                          -- every section's sampling, as robot.schema.json writes it,
+                                                     -- or NULL: the scalar columns above for each of 3 sections
 );
 
 -- A robot is listed from its first build on; description is the robot description (schema/robot.schema.json,

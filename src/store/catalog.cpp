@@ -351,6 +351,10 @@ std::vector<RoadmapRecord> Catalog::query(const std::string& where, const std::s
       } catch (const std::exception& e) {
         throw std::runtime_error(path_ + ": roadmap " + r.id + ": bad discretization_json: " + e.what());
       }
+      if (!(r.disc.sections[0] == first))  // the row's two records of section 1 disagree: a damaged row
+        throw std::runtime_error(path_ + ": roadmap " + r.id +
+                                 ": its samples per actuator and actuator range differ from discretization_json's "
+                                 "first section");
     }
     if (s.integer(30) != r.robot.sectionCount())
       throw std::runtime_error(path_ + ": roadmap " + r.id + ": " + std::to_string(s.integer(30)) +

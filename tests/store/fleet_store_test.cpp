@@ -216,7 +216,7 @@ TEST(FleetCatalog, RobotsAreListedSortedAndEachHasItsOwnNewestRoadmap) {
   BuildResult a1 = buildRobot(store, "alpha", short_arm);
   BuildResult b2 = buildRobot(store, "zeta");
   Catalog cat(store, false);
-  EXPECT_EQ(cat.schemaVersion(), 3);
+  EXPECT_EQ(cat.schemaVersion(), 4);
   auto robots = cat.robots();
   ASSERT_EQ(robots.size(), 2u);
   EXPECT_EQ(robots[0].name, "alpha");
@@ -329,9 +329,9 @@ TEST(FleetMigration, AVersion2StoreMigratesToRobotDefaultAndStillLoadsAndVerifie
   std::vector<RoadmapRecord> before = Catalog(store, false).list();
   ASSERT_EQ(before.size(), 2u);
   { Catalog migrated(store, true); }
-  EXPECT_EQ(userVersion(store), 3);
+  EXPECT_EQ(userVersion(store), 4);
   Catalog cat(store, false);
-  expectOneRobotDefault(cat, 3);
+  expectOneRobotDefault(cat, 4);
   auto robots = cat.robots();
   ASSERT_EQ(robots.size(), 1u);
   EXPECT_EQ(robots[0].created_at, before[0].created_at);
@@ -378,7 +378,7 @@ TEST(FleetMigration, AVersion1StoreMigratesInOneStepToo) {
   ASSERT_EQ(sqlite3_exec(db, "PRAGMA user_version = 1", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(db);
   { Catalog migrated(store, true); }
-  EXPECT_EQ(userVersion(store), 3);
+  EXPECT_EQ(userVersion(store), 4);
   Catalog cat(store, false);
   EXPECT_EQ(cat.list().size(), 2u);
   for (const RoadmapRecord& r : cat.list()) EXPECT_EQ(r.robot_name, "default");
@@ -470,8 +470,8 @@ TEST(RobotFile, EveryNumberHasAPhysicalRangeNamedWhenExceeded) {
       {{{"sigma", 6}}, "'sigma'"},
       {{{"gamma", 7}}, "'gamma'"},
       {{{"ellipse", {{"c", -2e6}}}}, "'ellipse.c'"},
-      {{{"discretization", {{"length_min", -1.5}}}}, "'discretization.sections[0].length_min'"},
-      {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.sections[0].length_max'"}};
+      {{{"discretization", {{"length_min", -1.5}}}}, "'discretization.length_min'"},
+      {{{"discretization", {{"length_max", 1.5}}}}, "'discretization.length_max'"}};
   for (const auto& [j, field] : cases) EXPECT_NE(refused(j).find(field), std::string::npos) << j.dump();
   // The ends of each range are inside it.
   NamedRobot edge = namedRobotFromJson({{"L", 5},

@@ -14,8 +14,8 @@ namespace roadmap::testing {
 
 // Step k of n of the straight motion a -> b in actuator lengths, written out (not through interpolateLengths).
 inline ArmLengths lengthsAlong(const ArmLengths& a, const ArmLengths& b, int k, int n) {
-  ArmLengths l;
-  for (int s = 0; s < 3; ++s)
+  ArmLengths l(a.size());
+  for (int s = 0; s < a.size(); ++s)
     for (int c = 0; c < 2; ++c) l[s][c] = a[s][c] + (b[s][c] - a[s][c]) * k / n;
   return l;
 }

@@ -9,7 +9,19 @@ using nlohmann::json;
 
 namespace {
 
-json render(const RoadmapRecord& r) {
+// One count when every section has as many samples (the discretization fields' rule), else one a section.
+json sectionSamples(const SampleSet& samples) {
+  json counts = json::array();
+  bool alike = true;
+  for (int i = 0; i < samples.sectionCount(); ++i) {
+    counts.push_back(samples.section(i).size());
+    alike = alike && samples.section(i).size() == samples.section(0).size();
+  }
+  return alike ? counts[0] : counts;
+}
+
+json render(const Roadmap& rm) {
+  const RoadmapRecord& r = rm.record();
   json shards = json::array();
   for (const ShardRecord& s : r.shards)
     shards.push_back({{"file", s.file_name},
@@ -22,7 +34,7 @@ json render(const RoadmapRecord& r) {
           {"format_version", r.format_version},
           {"robot", robotToJson(r.robot)},
           {"discretization", discretizationToJson(r.disc)},
-          {"samples_per_section", r.samples_per_section},
+          {"samples_per_section", sectionSamples(rm.samples())},
           {"configurations", r.configurations},
           {"cube_size", r.disc.cube_size},
           {"bounding_box", {{"min", vec(r.bbox_min)}, {"max", vec(r.bbox_max)}}},
@@ -36,6 +48,6 @@ json render(const RoadmapRecord& r) {
 
 }  // namespace
 
-json roadmapInfo(const Context& c, const json&) { return render(c.roadmap.record()); }
+json roadmapInfo(const Context& c, const json&) { return render(c.roadmap); }
 
 }  // namespace roadmap::endpoints

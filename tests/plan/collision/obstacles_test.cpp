@@ -72,7 +72,7 @@ struct Scene {
   }
   // A random section arc of the default robot (any of the three sections).
   Arc arc() {
-    ArmLengths l;
+    ArmLengths l(3);
     for (auto& s : l) {
       do {
         s = {uniform(-0.0392, 0.0392), uniform(-0.0392, 0.0392)};

@@ -171,7 +171,7 @@ TEST_F(IkBaselineTest, IkVerdictCoversTheMotionBetweenIterates) {
   double widest = 0;
   Eigen::Vector3d centre;
   for (size_t k = 1; k < it.size(); ++k) {
-    ArmLengths m;
+    ArmLengths m(3);
     for (int s = 0; s < 3; ++s)
       for (int c = 0; c < 2; ++c) m[s][c] = 0.5 * (it[k - 1].lengths[s][c] + it[k].lengths[s][c]);
     Eigen::Vector3d tip = forwardKinematics(m, robot).tip;

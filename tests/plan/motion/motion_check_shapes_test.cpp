@@ -61,7 +61,7 @@ Shape cloudShape(const std::vector<Eigen::Vector3d>& pts, double r) {
 }
 
 struct Motion {
-  ArmLengths a, b;
+  ArmLengths a = ArmLengths(3), b = ArmLengths(3);
 };
 
 SectionLengths randomSection(std::mt19937_64& rng, const RobotDescription& robot) {

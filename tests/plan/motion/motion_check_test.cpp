@@ -26,7 +26,7 @@ SectionLengths randomSection(std::mt19937_64& rng, const RobotDescription& robot
 }
 
 ArmLengths randomConfig(std::mt19937_64& rng, const RobotDescription& robot) {
-  ArmLengths q;
+  ArmLengths q(robot.sectionCount());
   for (auto& s : q) s = randomSection(rng, robot);
   return q;
 }

@@ -27,8 +27,15 @@ class PerSection {
 
   int size() const { return n_; }
   bool empty() const { return n_ == 0; }
-  T& operator[](int i) { return v_[i]; }
-  const T& operator[](int i) const { return v_[i]; }
+  // Precondition: 0 <= i < size().
+  T& operator[](int i) {
+    assert(i >= 0 && i < n_);
+    return v_[i];
+  }
+  const T& operator[](int i) const {
+    assert(i >= 0 && i < n_);
+    return v_[i];
+  }
   T& back() { return v_[n_ - 1]; }
   const T& back() const { return v_[n_ - 1]; }
   T* begin() { return v_.data(); }
