@@ -19,6 +19,17 @@ function(roadmap_test path)
 endfunction()
 
 include(GoogleTest)
+# room_test(<room>/<name> <libraries...>): like roadmap_test, linked against only the rooms it tests, so that it
+# builds whatever the rooms above them are doing.
+function(room_test path)
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE ROADMAP_TEST_SCRATCH="${ROADMAP_TEST_SCRATCH}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
+endfunction()
+
 # The sensor decoders are below the api layer: their test links them alone.
 add_executable(sensors_test sensors/sensors_test.cpp)
 target_link_libraries(sensors_test PRIVATE roadmap_sensors GTest::gtest GTest::gtest_main)
@@ -26,6 +37,7 @@ gtest_discover_tests(sensors_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LA
 roadmap_test(util/util_test)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(model/kinematics_test)
+room_test(model/sections_model_test roadmap_model)
 roadmap_test(store/store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
