@@ -45,6 +45,8 @@ roadmap_test(store/fleet_store_test)
 # The migration tests read PRAGMA user_version themselves and copy a store written before named robots.
 target_link_libraries(fleet_store_test PRIVATE SQLite::SQLite3)
 target_compile_definitions(fleet_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+room_test(store/sections_store_test roadmap_store SQLite::SQLite3)
+target_compile_definitions(sections_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 roadmap_test(store/fuzz_regression_test)
 target_link_libraries(fuzz_regression_test PRIVATE SQLite::SQLite3)
 roadmap_test(plan/collision/obstacles_test)
