@@ -69,6 +69,7 @@ set_source_files_properties(plan/relax/metric_extension_kernels_avx2.cpp PROPERT
 roadmap_test(plan/search/planner_test)
 roadmap_test(plan/search/cloud_field_plan_test)
 roadmap_test(plan/search/collision_purge_test)
+room_test(plan/search/sections_planner_test roadmap_plan_search)
 target_include_directories(collision_purge_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/search)
 roadmap_test(plan/ik/ik_baseline_test)
 roadmap_test(plan/refine/refine_test)

@@ -127,9 +127,8 @@ class SectionsStore : public ::testing::Test {
 std::string SectionsStore::store_;
 std::map<std::string, RoadmapRecord> SectionsStore::records_;
 
-// Every id of the roadmap once, in the cube of its tip by the reference chain (either cube when the tip lies
-// within 1e-9 m of a face: the tips of straight or planar sections lie on faces), in increasing order within
-// each cube.
+// Every id of the roadmap once, in the cube of its tip by the reference chain, in increasing order within each
+// cube.
 void expectEveryIdOnceInItsCube(const Roadmap& rm, const RobotDescription& robot, const Discretization& disc) {
   const ref::Grid grid(robot, disc);
   ASSERT_EQ(rm.configurationCount(), grid.count());
@@ -145,12 +144,9 @@ void expectEveryIdOnceInItsCube(const Roadmap& rm, const RobotDescription& robot
       ASSERT_GT(int64_t{id}, previous) << "ids of a cube in increasing order";
       previous = id;
       ++seen[id];
-      const int k[3] = {key.x, key.y, key.z};
+      ASSERT_TRUE(ref::inCubeOf(tips[id], key, d)) << "id " << id;
       for (int a = 0; a < 3; ++a) {
         const double t = static_cast<double>(tips[id][a]);
-        const int below = static_cast<int>(std::floor((t - 1e-9) / d));
-        const int above = static_cast<int>(std::floor((t + 1e-9) / d));
-        ASSERT_TRUE(k[a] >= below && k[a] <= above) << "id " << id << " axis " << a << " tip " << t;
         ASSERT_NEAR(rm.tip(id)[a], t, 1e-12) << "id " << id;
         lo[a] = std::min(lo[a], t), hi[a] = std::max(hi[a], t);
       }

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 
+#include "roadmap/model/cube.h"
 #include "roadmap/model/robot.h"
 
 namespace roadmap::testing::reference {
@@ -80,10 +81,30 @@ inline Chain chain(const Lengths& l, const RobotDescription& robot) {
   }
   return c;
 }
-// The world point of section i's backbone at arc fraction xi.
+// The world point of section i's backbone at arc fraction xi: the origin carried through the same elementary
+// transforms, right to left (matrix times vector, the cheaper order).
 inline Vec3 backbonePoint(const Chain& c, const Lengths& l, const RobotDescription& robot, int i, long double xi) {
-  const Mat4 m = c.base[i] * sectionTransform(l[i][0], l[i][1], robot.sections[i], xi, false);
-  return m.block<3, 1>(0, 3);
+  const SectionGeometry& g = robot.sections[i];
+  const Arc a = arc(l[i][0], l[i][1], g.r);
+  Eigen::Matrix<long double, 4, 1> v(0, 0, 0, 1);
+  if (a.phi == 0) {
+    v = translate(0, 0, xi * g.L) * v;
+  } else {
+    const long double lambda = g.L / a.phi;
+    v = rz(a.theta) * (translate(lambda, 0, 0) * (ry(xi * a.phi) * (translate(-lambda, 0, 0) * (rz(-a.theta) * v))));
+  }
+  return (c.base[i] * v).head<3>();
+}
+
+// Whether `key` is the cube of p (docs/spec.md 3), either cube when p lies within `tol` of a face: the tips of
+// straight or planar sections lie on faces, where a last bit decides.
+inline bool inCubeOf(const Vec3& p, const CubeKey& key, double d, double tol = 1e-9) {
+  const int k[3] = {key.x, key.y, key.z};
+  for (int a = 0; a < 3; ++a) {
+    const double t = static_cast<double>(p[a]);
+    if (k[a] < std::floor((t - tol) / d) || k[a] > std::floor((t + tol) / d)) return false;
+  }
+  return true;
 }
 
 // docs/spec.md 2: the grid (j1, j2) in row-major order, kept where the section's g(l1, l2) >= 0.
