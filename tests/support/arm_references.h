@@ -26,8 +26,8 @@ inline double sampledClearance(const ArmPose& pose, const RobotDescription& robo
   for (int i = 0; i < robot.sectionCount(); ++i) {
     const SectionGeometry& g = robot.sections[i];
     for (int k = 0; k <= n; ++k)
-      best = std::min(best, o.distanceToPoint(
-                                applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], g.L, double(k) / n))));
+      best = std::min(
+          best, o.distanceToPoint(applyFrame(pose.section_base[i], sectionPoint(pose.arcs[i], g.L, double(k) / n))));
     const Frame& e = pose.section_end[i];
     if (g.sigma > 0)
       for (int k = 0; k <= n; ++k) best = std::min(best, o.distanceToPoint(e.p + g.sigma * double(k) / n * e.R.col(2)));

@@ -19,4 +19,3 @@ inline void setRange(Discretization& disc, double lo, double hi) {
 }
 
 }  // namespace roadmap
-

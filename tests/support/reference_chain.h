@@ -81,19 +81,34 @@ inline Chain chain(const Lengths& l, const RobotDescription& robot) {
   }
   return c;
 }
-// The world point of section i's backbone at arc fraction xi: the origin carried through the same elementary
-// transforms, right to left (matrix times vector, the cheaper order).
-inline Vec3 backbonePoint(const Chain& c, const Lengths& l, const RobotDescription& robot, int i, long double xi) {
-  const SectionGeometry& g = robot.sections[i];
-  const Arc a = arc(l[i][0], l[i][1], g.r);
-  Eigen::Matrix<long double, 4, 1> v(0, 0, 0, 1);
-  if (a.phi == 0) {
-    v = translate(0, 0, xi * g.L) * v;
-  } else {
-    const long double lambda = g.L / a.phi;
-    v = rz(a.theta) * (translate(lambda, 0, 0) * (ry(xi * a.phi) * (translate(-lambda, 0, 0) * (rz(-a.theta) * v))));
+// The world points of section i's backbone: the origin carried through the same elementary transforms,
+// (base Rz(theta)) (Px(lambda) (Ry(xi phi) (Px(-lambda) Rz(-theta) origin))), so that lambda cancels in one
+// subtraction however small phi is; only Ry changes with xi.
+class BackbonePoints {
+ public:
+  BackbonePoints(const Chain& c, const Lengths& l, const RobotDescription& robot, int i)
+      : arc_(arc(l[i][0], l[i][1], robot.sections[i].r)), L_(robot.sections[i].L) {
+    if (arc_.phi == 0) {
+      left_ = c.base[i];
+      return;
+    }
+    lambda_ = L_ / arc_.phi;
+    left_ = c.base[i] * rz(arc_.theta);
+    right_ = translate(-lambda_, 0, 0) * (rz(-arc_.theta) * right_);
   }
-  return (c.base[i] * v).head<3>();
+  Vec3 operator()(long double xi) const {
+    if (arc_.phi == 0) return (left_ * (translate(0, 0, xi * L_) * right_)).head<3>();
+    return (left_ * (translate(lambda_, 0, 0) * (ry(xi * arc_.phi) * right_))).head<3>();
+  }
+
+ private:
+  Arc arc_;
+  long double L_, lambda_ = 0;
+  Mat4 left_;
+  Eigen::Matrix<long double, 4, 1> right_{0, 0, 0, 1};
+};
+inline Vec3 backbonePoint(const Chain& c, const Lengths& l, const RobotDescription& robot, int i, long double xi) {
+  return BackbonePoints(c, l, robot, i)(xi);
 }
 
 // Whether `key` is the cube of p (docs/spec.md 3), either cube when p lies within `tol` of a face: the tips of

@@ -37,8 +37,9 @@ inline double referencePointClearance(const ArmLengths& lengths, const RobotDesc
   for (int i = 0; i < robot.sectionCount(); ++i) {
     const reference::Mat4& end = c.end[i];
     const reference::Vec3 axis = end.block<3, 1>(0, 2);
+    const reference::BackbonePoints backbone(c, l, robot, i);
     for (int k = 0; k <= points; ++k) {
-      const reference::Vec3 arc = reference::backbonePoint(c, l, robot, i, static_cast<long double>(k) / points);
+      const reference::Vec3 arc = backbone(static_cast<long double>(k) / points);
       const reference::Vec3 joint =
           end.block<3, 1>(0, 3) + axis * (robot.sections[i].sigma * static_cast<long double>(k) / points);
       for (const auto& o : obstacles) {
