@@ -19,6 +19,17 @@ function(roadmap_test path)
 endfunction()
 
 include(GoogleTest)
+# room_test(<room>/<name> <libraries...>): like roadmap_test, linked against only the rooms it tests, so that it
+# builds whatever the rooms above them are doing.
+function(room_test path)
+  get_filename_component(name ${path} NAME)
+  add_executable(${name} ${path}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE ROADMAP_TEST_SCRATCH="${ROADMAP_TEST_SCRATCH}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
+endfunction()
+
 # The sensor decoders are below the api layer: their test links them alone.
 add_executable(sensors_test sensors/sensors_test.cpp)
 target_link_libraries(sensors_test PRIVATE roadmap_sensors GTest::gtest GTest::gtest_main)
@@ -26,6 +37,7 @@ gtest_discover_tests(sensors_test DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LA
 roadmap_test(util/util_test)
 target_include_directories(util_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
 roadmap_test(model/kinematics_test)
+room_test(model/sections_model_test roadmap_model)
 roadmap_test(store/store_test)
 # The store tests read and damage shard files, so they see the store's private headers.
 target_include_directories(store_test PRIVATE ${PROJECT_SOURCE_DIR}/src/store)
@@ -33,6 +45,8 @@ roadmap_test(store/fleet_store_test)
 # The migration tests read PRAGMA user_version themselves and copy a store written before named robots.
 target_link_libraries(fleet_store_test PRIVATE SQLite::SQLite3)
 target_compile_definitions(fleet_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
+room_test(store/sections_store_test roadmap_store SQLite::SQLite3)
+target_compile_definitions(sections_store_test PRIVATE ROADMAP_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 roadmap_test(store/fuzz_regression_test)
 target_link_libraries(fuzz_regression_test PRIVATE SQLite::SQLite3)
 roadmap_test(plan/collision/obstacles_test)
@@ -41,6 +55,7 @@ roadmap_test(plan/collision/distance_field_test)
 roadmap_test(plan/collision/cloud_prepare_test)
 roadmap_test(plan/motion/motion_check_test)
 roadmap_test(plan/motion/motion_check_shapes_test)
+room_test(plan/motion/sections_motion_check_test roadmap_plan_motion)
 roadmap_test(plan/relax/tiled_relaxation_test)
 roadmap_test(plan/relax/source_blocks_test)
 # The best-source search is private to the plan layer.
@@ -55,6 +70,9 @@ set_source_files_properties(plan/relax/metric_extension_kernels_avx2.cpp PROPERT
 roadmap_test(plan/search/planner_test)
 roadmap_test(plan/search/cloud_field_plan_test)
 roadmap_test(plan/search/collision_purge_test)
+room_test(plan/search/sections_planner_test roadmap_plan_search)
+room_test(plan/search/sections_collision_purge_test roadmap_plan_search)
+target_include_directories(sections_collision_purge_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/search)
 target_include_directories(collision_purge_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/search)
 roadmap_test(plan/ik/ik_baseline_test)
 roadmap_test(plan/refine/refine_test)
