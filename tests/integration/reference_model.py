@@ -56,7 +56,7 @@ def section_samples(robot, disc):
     """The valid (l1, l2) samples of a section in ordinal order (row-major in j1, j2; docs/spec.md 2)."""
     n, lo, hi = disc["samples_per_actuator"], disc["length_min"], disc["length_max"]
     e = complete_section(robot)["ellipse"]
-    grid = [lo + (hi - lo) * j / (n - 1) for j in range(n)]
+    grid = [lo + (hi - lo) * j / (n - 1) for j in range(n - 1)] + [hi]  # the last sample is the range's end
     out = []
     for l1 in grid:
         for l2 in grid:
