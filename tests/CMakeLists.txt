@@ -88,7 +88,7 @@ set(ROADMAP_INTEGRATION_ENV
   PYTHONDONTWRITEBYTECODE=1)
 foreach(suite test_server test_hostile test_limits_and_recovery test_bodies test_cli test_fleet_cli test_parity test_obstacles test_scenes
               test_trajectory test_client test_static test_fleet test_deadline test_access test_bounded_work
-              test_sensor_scenes test_openapi test_client_install test_client_sections test_schema_sections)
+              test_sensor_scenes test_openapi test_client_install test_client_sections test_schema_sections test_fleet_sections)
   add_test(NAME integration.${suite}
            COMMAND ${DEBIAN_PYTHON3} -m unittest -v ${suite}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/integration)

@@ -124,9 +124,8 @@ def _mat_mul(a, b):
 
 def arc(l1, l2, section):
     """(theta, phi) of a section's actuator lengths (paper eq. 3)."""
-    theta = math.atan2(math.sqrt(3) * l2, 2 * l1 - l2)
     phi = 2 * math.sqrt(max(0.0, l1 * l1 - l1 * l2 + l2 * l2)) / (section["r"] * math.sqrt(3))
-    return theta, phi
+    return (math.atan2(math.sqrt(3) * l2, 2 * l1 - l2) if phi > 0 else 0.0), phi
 
 
 def arcs(lengths, robot):

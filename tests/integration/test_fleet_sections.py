@@ -120,7 +120,7 @@ class FleetSectionsTest(unittest.TestCase):
                     self.assertEqual(info["samples_per_section"], len(arm.samples[0]))
                 else:
                     shown = info["robot"]["sections"]
-                    self.assertEqual(info["samples_per_section"], [len(s) for s in arm.samples])
+                    self.assertEqual(per_section(info["samples_per_section"], arm.n), [len(s) for s in arm.samples])
                 self.assertEqual(len(shown), arm.n)
                 for got, mine in zip(shown, arm.sections):
                     for key in ("L", "r", "sigma", "gamma"):
@@ -239,8 +239,10 @@ class FleetSectionsTest(unittest.TestCase):
                     del blocked["options"]
                     auto = self.plan(name, blocked)
                     for ans in (exact, auto):
-                        path = self.check_answer(name, req, ans)
+                        self.assertEqual(ans["status"], "ok", ans)
+                        path = [w["lengths"] for w in ans["waypoints"]]
                         self.assertGreater(ref.min_sphere_clearance(path, arm.sections, center, radius), -1e-6)
+                        self.check_answer(name, req, ans)
                     break
                 else:
                     self.fail("no solvable query around a sphere for " + name)
