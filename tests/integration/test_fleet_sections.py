@@ -137,7 +137,7 @@ class FleetSectionsTest(unittest.TestCase):
     def test_fk_of_random_configurations_equals_the_model(self):
         rng = random.Random(11)
         for name, arm in ARMS.items():
-            ids = [0, arm.configurations - 1] + [rng.randrange(arm.configurations) for _ in range(18)]
+            ids = [0, arm.configurations - 1] + [rng.randrange(arm.configurations) for _ in range(38)]
             worst = 0.0
             for config_id in ids:
                 status, _, fk = self.call(name, "POST", "fk", {"config": {"id": config_id}})
@@ -183,8 +183,10 @@ class FleetSectionsTest(unittest.TestCase):
         for w in ans["waypoints"]:
             self.assertEqual((len(w["lengths"]), len(w["arcs"])), (arm.n, arm.n))
             self.assertLess(math.dist(w["tip"], arm.tip(w["lengths"])), 1e-9)
-        self.assertLengthsEqual(path[0], arm.lengths(req["start"]["id"]))
-        self.assertEqual(arm.cube(path[-1]), ref.cube_of(req["goal"]["point"], arm.d))
+        start, goal = req["start"], req["goal"]
+        self.assertLengthsEqual(path[0], start["lengths"] if "lengths" in start else arm.lengths(start["id"]))
+        goal_point = goal["point"] if "point" in goal else arm.tip(arm.lengths(goal["id"]))
+        self.assertEqual(arm.cube(path[-1]), ref.cube_of(goal_point, arm.d))
         self.assertAlmostEqual(ans["cost"], ref.path_cost(path, arm.sections, metric), delta=1e-9 + 1e-9 * ans["cost"])
         return path
 
@@ -201,15 +203,19 @@ class FleetSectionsTest(unittest.TestCase):
 
     def test_plans_have_n_sections_and_cost_the_models_metric(self):
         rng = random.Random(5)
-        for name in ARMS:
-            for metric in ("angles", "actuator"):
-                with self.subTest(robot=name, metric=metric):
+        for name, arm in ARMS.items():
+            for metric, query in (("angles", 0), ("angles", 1), ("actuator", 0), ("actuator", 1)):
+                with self.subTest(robot=name, metric=metric, query=query):
                     req, exact = self.solvable(name, rng, {"metric": metric})
+                    if query:  # the same motion asked with the start's lengths and the goal's id
+                        last = exact["waypoints"][-1]
+                        req = dict(req, start={"lengths": arm.lengths(req["start"]["id"])}, goal={"id": last["id"]})
+                        exact = self.plan(name, req)
                     self.check_answer(name, req, exact, metric)
                     self.check_exact(name, exact)
                     cubes = self.plan(name, dict(req, options={"metric": metric, "refine": "cubes"}))
                     self.check_answer(name, req, cubes, metric)
-                    self.assertEqual([ARMS[name].cube(w["lengths"]) for w in cubes["waypoints"]], cubes["cube_path"])
+                    self.assertEqual([arm.cube(w["lengths"]) for w in cubes["waypoints"]], cubes["cube_path"])
                     auto = self.plan(name, dict(req, options={"metric": metric}))
                     self.check_answer(name, req, auto, metric)
                     # the default answer stops within 5% of a bound below the exact answer's cost (spec 12.6)
