@@ -126,13 +126,12 @@ class FleetSectionsTest(unittest.TestCase):
                     for key in ("L", "r", "sigma", "gamma"):
                         self.assertAlmostEqual(got[key], mine[key], places=12, msg=key)
                     self.assertEqual(got["ellipse"], mine["ellipse"])
-                for key, mine in zip(("samples_per_actuator", "length_min", "length_max"),
-                                     zip(*[(d["samples_per_actuator"], d["length_min"], d["length_max"])
-                                           for d in ref.section_discretizations(arm.description)])):
+                discs = ref.section_discretizations(arm.description)
+                for key in ("samples_per_actuator", "length_min", "length_max"):
                     shown_values = per_section(info["discretization"][key], arm.n)
                     self.assertEqual(len(shown_values), arm.n, key)
-                    for g, m in zip(shown_values, mine):
-                        self.assertAlmostEqual(g, m, places=12, msg=key)
+                    for g, d in zip(shown_values, discs):
+                        self.assertAlmostEqual(g, d[key], places=12, msg=key)
 
     def test_fk_of_random_configurations_equals_the_model(self):
         rng = random.Random(11)
