@@ -153,7 +153,8 @@ class FleetSectionsTest(unittest.TestCase):
                 self.assertEqual(fk["cube"], ref.cube_of(tip, arm.d))
                 mine = ref.fk_backbone(lengths, arm.sections)
                 self.assertEqual(len(fk["backbone"]), 1 + 10 * arm.n)
-                worst = max([worst, math.dist(fk["tip"], tip)] + [math.dist(a, b) for a, b in zip(fk["backbone"], mine)])
+                worst = max([worst, math.dist(fk["tip"], tip)] +
+                            [math.dist(a, b) for a, b in zip(fk["backbone"], mine)])
                 # the same configuration given by its lengths is the same id
                 status, _, again = self.call(name, "POST", "fk", {"config": {"lengths": lengths}})
                 self.assertEqual((status, again.get("id")), (200, config_id), again)

@@ -105,7 +105,8 @@ async function main() {
       const start = armShape(s.startLengths, s.sections).sections.flat();
       const m = s.motions.plan, path = [];
       for (let k = 0; k <= 100; k++) path.push(armShape(m.at((m.duration * k) / 100), s.sections).tip);
-      return { sections: s.sections.length, all: [...arm, ...start, ...path, goal].map((p) => v.scene.screenPosition(p)) };
+      const all = [...arm, ...start, ...path, goal].map((p) => v.scene.screenPosition(p));
+      return { sections: s.sections.length, all };
     }, goal);
     const margin = 4, outside = points.all.filter((p) => p.x < view.x + margin || p.x > view.x + view.width - margin ||
                                                      p.y < view.y + margin || p.y > view.y + view.height - margin);
