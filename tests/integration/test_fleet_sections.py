@@ -223,7 +223,7 @@ class FleetSectionsTest(unittest.TestCase):
 
     def test_a_plan_around_a_sphere_is_clear_of_it(self):
         """A sphere on the unobstructed exact path's middle tip; the plans around it clear of it along their
-        whole motion (the arcs sampled densely)."""
+        whole motion (the arcs sampled densely), and their costs the model's metric over their waypoints."""
         rng = random.Random(7)
         for name, arm in ARMS.items():
             with self.subTest(robot=name):
@@ -239,8 +239,8 @@ class FleetSectionsTest(unittest.TestCase):
                     self.assertLess(ref.min_sphere_clearance(path, arm.sections, center, radius), 0)
                     blocked = dict(req, obstacles=[{"type": "sphere", "center": center, "radius": radius}])
                     exact = self.plan(name, blocked)
-                    if exact["status"] != "ok":
-                        continue
+                    if exact["status"] != "ok" or not exact["stats"]["edges_rejected"]:
+                        continue  # wanted: an answer whose layers were relaxed again around refused motions
                     self.check_exact(name, exact)
                     del blocked["options"]
                     auto = self.plan(name, blocked)
