@@ -16,11 +16,11 @@ constexpr int kGroup = 8;  // targets per group sharing one traversal
 
 // Squared distances from a leaf's box to each target of a group (coordinates by
 // dimension, kGroup targets each), vectorized across the targets.
-template <class M>
+template <class M, int D>
 __attribute__((target_clones("avx2", "default"))) void boxGaps(const double* lo, const double* hi,
                                                                const double (*t)[kGroup], double* out) {
   for (int g = 0; g < kGroup; ++g) out[g] = 0;
-  for (int k = 0; k < kFeatureDims; ++k)
+  for (int k = 0; k < D; ++k)
     for (int g = 0; g < kGroup; ++g) {
       double gap = gapToInterval<M>(k, t[k][g], lo[k], hi[k]);
       out[g] += gap * gap;
@@ -29,23 +29,26 @@ __attribute__((target_clones("avx2", "default"))) void boxGaps(const double* lo,
 constexpr size_t kTargetsPerTask = 64;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Templates over the feature dimension D (the first D coordinates and grid indices are used).
+template <int D>
 struct Node {
-  double lo[6], hi[6];
+  double lo[D], hi[D];
   double min_cost;
-  int8_t jlo[6], jhi[6];
+  int8_t jlo[D], jhi[D];
   uint32_t begin, end;
   int32_t left = -1, right = -1;
 };
 
 // The sources with finite cost, reordered into a k-d tree.
+template <int D>
 struct SourceTree {
-  std::vector<Node> nodes;
+  std::vector<Node<D>> nodes;
   std::vector<Feature> f;
   std::vector<double> c;
   std::vector<int32_t> orig;
   std::vector<GridSteps> steps;
   bool use_steps = false;
-  std::vector<double> soa[6];  // f in tree order, one array per coordinate, for the leaf kernels
+  std::vector<double> soa[D];  // f in tree order, one array per coordinate, for the leaf kernels
 
   // Builds the nodes over the points in their current order; returns the points in tree order.
   std::vector<uint32_t> buildIndex() {
@@ -68,7 +71,7 @@ struct SourceTree {
     gather(c);
     gather(orig);
     if (use_steps) gather(steps);
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < D; ++k) {
       soa[k].assign(n + kLane, 0.0);
       for (size_t i = 0; i < n; ++i) soa[k][i] = f[i].v[k];
     }
@@ -76,11 +79,11 @@ struct SourceTree {
   }
 
   int32_t buildNode(std::vector<uint32_t>& idx, uint32_t b, uint32_t e) {
-    Node n;
+    Node<D> n;
     n.begin = b;
     n.end = e;
     n.min_cost = kInf;
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < D; ++k) {
       n.lo[k] = kInf;
       n.hi[k] = -kInf;
       n.jlo[k] = 127;
@@ -89,7 +92,7 @@ struct SourceTree {
     for (uint32_t i = b; i < e; ++i) {
       uint32_t p = idx[i];
       n.min_cost = std::min(n.min_cost, c[p]);
-      for (int k = 0; k < 6; ++k) {
+      for (int k = 0; k < D; ++k) {
         n.lo[k] = std::min(n.lo[k], f[p].v[k]);
         n.hi[k] = std::max(n.hi[k], f[p].v[k]);
         if (use_steps) {
@@ -102,7 +105,7 @@ struct SourceTree {
     nodes.push_back(n);
     if (e - b <= kLeafSize) return id;
     int dim = 0;
-    for (int k = 1; k < 6; ++k)
+    for (int k = 1; k < D; ++k)
       if (n.hi[k] - n.lo[k] > n.hi[dim] - n.lo[dim]) dim = k;
     if (n.hi[dim] == n.lo[dim]) return id;  // all points equal: a leaf
     uint32_t mid = b + (e - b) / 2;
@@ -119,24 +122,25 @@ struct SourceTree {
 
 // Lower bound of cost(u) + w(u, t) over the node: its minimum cost plus the distance
 // from t to its bounding box (periodic coordinates either way round). Branch-free.
-template <class M>
-inline double lowerBound(const Node& n, const Feature& t) {
+template <class M, int D>
+inline double lowerBound(const Node<D>& n, const Feature& t) {
   double sum = 0;
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < D; ++k) {
     double g = gapToInterval<M>(k, t.v[k], n.lo[k], n.hi[k]);
     sum += g * g;
   }
   return n.min_cost + std::sqrt(sum);
 }
 
-inline bool outsideSteps(const Node& n, const GridSteps& ts, int max_step) {
-  for (int k = 0; k < 6; ++k)
+template <int D>
+inline bool outsideSteps(const Node<D>& n, const GridSteps& ts, int max_step) {
+  for (int k = 0; k < D; ++k)
     if (n.jlo[k] - ts[k] > max_step || ts[k] - n.jhi[k] > max_step) return true;
   return false;
 }
 
-template <class M>
-inline double lowerBound(const Node& n, const Feature& t, const GridSteps* ts, int max_step) {
+template <class M, int D>
+inline double lowerBound(const Node<D>& n, const Feature& t, const GridSteps* ts, int max_step) {
   if (ts && outsideSteps(n, *ts, max_step)) return kInf;
   return lowerBound<M>(n, t);
 }
@@ -153,7 +157,8 @@ struct StackItem {
 constexpr int kStackDepth = 128;
 
 // Nearer child on top, so it is expanded first.
-inline void pushChildren(StackItem* stack, int& top, const Node& n, double bl, double br) {
+template <int D>
+inline void pushChildren(StackItem* stack, int& top, const Node<D>& n, double bl, double br) {
   if (bl <= br) {
     stack[top++] = {n.right, br};
     stack[top++] = {n.left, bl};
@@ -168,8 +173,8 @@ struct Best {
   int32_t pos = -1, orig = std::numeric_limits<int32_t>::max();
 };
 
-template <class M>
-inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& best, uint64_t& evals) {
+template <class M, int D>
+inline void consider(const SourceTree<D>& T, uint32_t i, const Feature& t, Best& best, uint64_t& evals) {
   double w = T.c[i] + edgeWeight<M>(T.f[i], t);
   ++evals;
   if (w < best.cost || (w == best.cost && T.orig[i] < best.orig)) {
@@ -179,15 +184,15 @@ inline void consider(const SourceTree& T, uint32_t i, const Feature& t, Best& be
   }
 }
 
-template <class M>
-inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, Best& best, uint64_t& evals) {
+template <class M, int D>
+inline void considerLeaf(const SourceTree<D>& T, const Node<D>& n, const Feature& t, Best& best, uint64_t& evals) {
   constexpr uint32_t kBlock = 64;
   double w[kBlock + kLane];
   for (uint32_t b = n.begin; b < n.end; b += kBlock) {
     uint32_t m = std::min(kBlock, n.end - b);
-    const double* soa[6];
-    for (int k = 0; k < 6; ++k) soa[k] = T.soa[k].data() + b;
-    kernels::leafWeights<M>(soa, T.c.data() + b, m, t.v, w);
+    const double* soa[D];
+    for (int k = 0; k < D; ++k) soa[k] = T.soa[k].data() + b;
+    kernels::leafWeights<M>(soa, T.c.data() + b, m, t.v, w, D);
     evals += m;
     for (uint32_t i = 0; i < m; ++i)
       if (w[i] < best.cost || (w[i] == best.cost && T.orig[b + i] < best.orig)) {
@@ -198,8 +203,8 @@ inline void considerLeaf(const SourceTree& T, const Node& n, const Feature& t, B
   }
 }
 
-template <class M>
-void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_step, int32_t hint, Best& best,
+template <class M, int D>
+void query(const SourceTree<D>& T, const Feature& t, const GridSteps* ts, int max_step, int32_t hint, Best& best,
            uint64_t& evals) {
   if (hint >= 0 && (!ts || withinSteps(T.steps[hint], *ts, max_step))) consider<M>(T, hint, t, best, evals);
   StackItem stack[kStackDepth];
@@ -208,7 +213,7 @@ void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_s
   while (top > 0) {
     StackItem it = stack[--top];
     if (beyond(it.bound, best.cost) || it.bound == kInf) continue;
-    const Node& n = T.nodes[it.node];
+    const Node<D>& n = T.nodes[it.node];
     if (n.left < 0) {
       if (!ts) {
         considerLeaf<M>(T, n, t, best, evals);
@@ -227,14 +232,15 @@ void query(const SourceTree& T, const Feature& t, const GridSteps* ts, int max_s
 // opened when its bound against the group's bounding box may beat the group's worst
 // best, and each target is then bounded on its own at the leaves.
 
+template <int D>
 struct TargetBox {
-  double lo[6], hi[6];
+  double lo[D], hi[D];
 };
 
-template <class M>
-inline double groupLowerBound(const Node& n, const TargetBox& g) {
+template <class M, int D>
+inline double groupLowerBound(const Node<D>& n, const TargetBox<D>& g) {
   double sum = 0;
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < D; ++k) {
     double d = gapBetweenIntervals<M>(k, n.lo[k], n.hi[k], g.lo[k], g.hi[k]);
     sum += d * d;
   }
@@ -247,14 +253,14 @@ inline bool leafBeyond(double gap2, double min_cost, double best) {
   return r < 0 || gap2 > r * r;
 }
 
-template <class M>
-void queryGroup(const SourceTree& T, const Feature* const* t, int count, const int32_t* hints, int hint_count,
+template <class M, int D>
+void queryGroup(const SourceTree<D>& T, const Feature* const* t, int count, const int32_t* hints, int hint_count,
                 Best* best, uint64_t& evals) {
-  double tsoa[6][kGroup];
-  for (int k = 0; k < 6; ++k)
+  double tsoa[D][kGroup];
+  for (int k = 0; k < D; ++k)
     for (int g = 0; g < kGroup; ++g) tsoa[k][g] = (g < count ? t[g] : t[0])->v[k];
-  TargetBox box;
-  for (int k = 0; k < 6; ++k) {
+  TargetBox<D> box;
+  for (int k = 0; k < D; ++k) {
     box.lo[k] = kInf;
     box.hi[k] = -kInf;
     for (int g = 0; g < count; ++g) {
@@ -276,10 +282,10 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
   while (top > 0) {
     StackItem it = stack[--top];
     if (beyond(it.bound, upper)) continue;
-    const Node& n = T.nodes[it.node];
+    const Node<D>& n = T.nodes[it.node];
     if (n.left < 0) {
       double gap2[kGroup];
-      boxGaps<M>(n.lo, n.hi, tsoa, gap2);
+      boxGaps<M, D>(n.lo, n.hi, tsoa, gap2);
       for (int g = 0; g < count; ++g)
         if (!leafBeyond(gap2[g], n.min_cost, best[g].cost)) considerLeaf<M>(T, n, *t[g], best[g], evals);
       upper = worst();
@@ -290,8 +296,9 @@ void queryGroup(const SourceTree& T, const Feature* const* t, int count, const i
 }
 
 // The sources with finite cost, in a tree.
-SourceTree sourceTree(const LayerPoints& sources, const std::vector<double>& source_cost, bool use_steps) {
-  SourceTree T;
+template <int D>
+SourceTree<D> sourceTree(const LayerPoints& sources, const std::vector<double>& source_cost, bool use_steps) {
+  SourceTree<D> T;
   T.use_steps = use_steps;
   for (size_t s = 0; s < source_cost.size(); ++s) {
     if (!(source_cost[s] < kInf)) continue;
@@ -306,8 +313,9 @@ SourceTree sourceTree(const LayerPoints& sources, const std::vector<double>& sou
 
 // Targets in k-d order, so that consecutive targets are close and each one's best source
 // is a tight first bound for the next.
+template <int D>
 std::vector<uint32_t> targetOrder(const LayerPoints& targets) {
-  SourceTree O;
+  SourceTree<D> O;
   O.f = targets.features;
   O.c.assign(targets.features.size(), 0.0);
   return O.buildIndex();
@@ -315,7 +323,8 @@ std::vector<uint32_t> targetOrder(const LayerPoints& targets) {
 
 // Targets order[begin, end) in groups of kGroup sharing one traversal; each group's best
 // sources are the next group's first candidates.
-void relaxGroups(const SourceTree& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
+template <int D>
+void relaxGroups(const SourceTree<D>& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
                  size_t end, Metric metric, RelaxationOutput& out, uint64_t& evals) {
   int32_t hints[kGroup];
   int hint_count = 0;
@@ -324,7 +333,7 @@ void relaxGroups(const SourceTree& T, const LayerPoints& targets, const std::vec
     const Feature* t[kGroup] = {};
     Best best[kGroup];
     for (int g = 0; g < count; ++g) t[g] = &targets.features[order[k + g]];
-    withMetric(metric, [&](auto m) { queryGroup<decltype(m)>(T, t, count, hints, hint_count, best, evals); });
+    withMetric(metric, [&](auto m) { queryGroup<decltype(m), D>(T, t, count, hints, hint_count, best, evals); });
     hint_count = 0;
     for (int g = 0; g < count; ++g) {
       const size_t v = order[k + g];
@@ -336,14 +345,15 @@ void relaxGroups(const SourceTree& T, const LayerPoints& targets, const std::vec
 }
 
 // Targets order[begin, end) one by one under max_step.
-void relaxWithSteps(const SourceTree& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
+template <int D>
+void relaxWithSteps(const SourceTree<D>& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
                     size_t end, Metric metric, int max_step, RelaxationOutput& out, uint64_t& evals) {
   int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
   for (size_t k = begin; k < end; ++k) {
     const size_t v = order[k];
     Best best;
     const GridSteps* ts = &targets.steps[v];
-    withMetric(metric, [&](auto m) { query<decltype(m)>(T, targets.features[v], ts, max_step, hint, best, evals); });
+    withMetric(metric, [&](auto m) { query<decltype(m), D>(T, targets.features[v], ts, max_step, hint, best, evals); });
     if (best.pos >= 0) {
       out.cost[v] = best.cost;
       out.pred[v] = best.orig;
@@ -352,15 +362,14 @@ void relaxWithSteps(const SourceTree& T, const LayerPoints& targets, const std::
   }
 }
 
-}  // namespace
-
-bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
-                const RelaxationControl& control, RelaxationOutput& out) {
+template <int D>
+bool relaxLayerOfDims(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                      const RelaxationControl& control, RelaxationOutput& out) {
   const size_t nt = targets.features.size();
   out.reset(nt);
-  const SourceTree T = sourceTree(sources, source_cost, control.max_step.has_value());
+  const SourceTree<D> T = sourceTree<D>(sources, source_cost, control.max_step.has_value());
   if (T.f.empty() || nt == 0) return true;
-  const std::vector<uint32_t> order = targetOrder(targets);
+  const std::vector<uint32_t> order = targetOrder<D>(targets);
   std::atomic<uint64_t> evaluations{0};
   std::atomic<bool> cancelled{false};
   runTasks(control.pool, (nt + kTargetsPerTask - 1) / kTargetsPerTask, [&](size_t task) {
@@ -379,6 +388,15 @@ bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_co
   });
   out.evaluations = evaluations.load();
   return !cancelled.load();
+}
+
+}  // namespace
+
+bool relaxLayer(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
+                const RelaxationControl& control, RelaxationOutput& out) {
+  return withFeatureDims(control.feature_dims, [&](auto d) {
+    return relaxLayerOfDims<decltype(d)::value>(sources, source_cost, targets, control, out);
+  });
 }
 
 }  // namespace roadmap

@@ -1,6 +1,10 @@
 // relax-bench: times the layered relaxation alone, on the layers of real bench cases,
 // on one thread (CPU time of the calling thread, robust against a loaded machine).
 // Not part of the product: a measuring tool for docs/figures.md.
+// --dims D times the relaxation of D = 2n coordinates on layers made from the real ones (three
+// sections): below 6 the last sections are dropped; above 6 each extra section s takes section
+// s - 3's coordinates and grid indices from a shuffled point of the same layer, so that layer
+// sizes and spreads stay those of real cases.
 #include <time.h>
 
 #include <algorithm>
@@ -51,11 +55,30 @@ Run relaxChain(std::vector<LayerPoints> layers, RelaxFn fn, const RelaxationCont
   return r;
 }
 
+// The layer with `dims` coordinates (see the head of this file); `seed` draws the shuffles.
+LayerPoints withDims(LayerPoints p, int dims, uint64_t seed) {
+  const size_t n = p.features.size();
+  for (int s = 3; 2 * s < dims; ++s) {
+    std::vector<size_t> from(n);
+    for (size_t i = 0; i < n; ++i) from[i] = i;
+    bench::SplitMix64 rng(seed * 16 + static_cast<uint64_t>(s));
+    for (size_t i = n; i > 1; --i) std::swap(from[i - 1], from[rng.below(i)]);
+    for (size_t i = 0; i < n; ++i)
+      for (int c = 0; c < 2; ++c) {
+        p.features[i].v[2 * s + c] = p.features[from[i]].v[2 * (s - 3) + c];
+        p.steps[i][2 * s + c] = p.steps[from[i]][2 * (s - 3) + c];
+      }
+  }
+  for (size_t i = 0; i < n; ++i)
+    for (int k = dims; k < kMaxFeatureDims; ++k) p.features[i].v[k] = 0, p.steps[i][k] = 0;
+  return p;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   // --data DIR [--cases N] [--seed S] [--metric angles|actuator] [--max-step K] [--methods old,tiled,allpairs]
-  // [--repeat R]
+  // [--repeat R] [--dims 2|4|6|8|10]
   std::map<std::string, std::string> arg;
   for (int i = 1; i + 1 < argc; i += 2) arg[std::string(argv[i]).substr(2)] = argv[i + 1];
   struct {
@@ -73,6 +96,13 @@ int main(int argc, char** argv) {
   RelaxationControl control;
   control.metric = cl.str("metric", "angles") == "actuator" ? Metric::Actuator : Metric::Angles;
   if (cl.has("max-step")) control.max_step = static_cast<int>(cl.integer("max-step", 2, 0, 64));
+  control.feature_dims = static_cast<int>(cl.integer("dims", kFeatureDims, 2, kMaxFeatureDims));
+  try {
+    withFeatureDims(control.feature_dims, [](auto) {});
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "relax-bench: --dims: %s\n", e.what());
+    return 2;
+  }
   const int repeat = static_cast<int>(cl.integer("repeat", 1, 1, 100));  // the fastest of this many runs
   std::printf("case layers configs pairs");
   const char* names[] = {"old", "tiled", "allpairs"};
@@ -105,7 +135,8 @@ int main(int argc, char** argv) {
       }
       configs += ids.size();
       if (i > 0) pairs += layers.back().features.size() * ids.size();
-      layers.push_back(std::move(p));
+      layers.push_back(control.feature_dims == kFeatureDims ? std::move(p)
+                                                            : withDims(std::move(p), control.feature_dims, ci * 4096 + i));
     }
     std::printf("%zu %zu %llu %llu", ci, layers.size(), (unsigned long long)configs, (unsigned long long)pairs);
     std::vector<Run> runs;

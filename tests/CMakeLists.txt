@@ -45,6 +45,9 @@ roadmap_test(plan/relax/tiled_relaxation_test)
 roadmap_test(plan/relax/source_blocks_test)
 # The best-source search is private to the plan layer.
 target_include_directories(source_blocks_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
+# Each instruction set's tile kernels against the baseline's: private to the relax room.
+roadmap_test(plan/relax/tile_kernels_test)
+target_include_directories(tile_kernels_test PRIVATE ${PROJECT_SOURCE_DIR}/src/plan/relax)
 # A metric defined only in the test, with its own kernels per instruction set.
 roadmap_test(plan/relax/metric_extension_test metric_extension_kernels_avx512.cpp metric_extension_kernels_avx2.cpp
              metric_extension_kernels_baseline.cpp)

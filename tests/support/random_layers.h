@@ -16,38 +16,43 @@
 
 namespace roadmap::testing {
 
-// A product metric's features: angles (theta in (-pi, pi], phi in [0, 2.5), the first theta now and then on
-// the wrap's edges) or actuator lengths in (-0.05, 0.05).
-inline Feature randomFeature(std::mt19937_64& rng, Metric metric) {
+// A product metric's features of `dims` coordinates (an arm of dims / 2 sections; the rest 0): angles (theta
+// in (-pi, pi], phi in [0, 2.5), the first theta now and then on the wrap's edges) or actuator lengths in
+// (-0.05, 0.05).
+inline Feature randomFeature(std::mt19937_64& rng, Metric metric, int dims = kFeatureDims) {
   std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.0, 2.5), len(-0.05, 0.05);
   Feature f;
-  for (int k = 0; k < 6; ++k) f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
+  for (int k = 0; k < dims; ++k)
+    f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
   if (metric == Metric::Angles && rng() % 8 == 0) f.v[0] = (rng() % 2 ? M_PI : -M_PI + 1e-12);
   return f;
 }
 
-// n points of feature(rng) with grid steps in [0, 6); one in four (with copy_from) on top of a point of
-// copy_from, half of those a hair beside it.
+// n points of feature(rng) with grid steps in [0, 6) in the first dims indices (the rest 0); one in four
+// (with copy_from) on top of a point of copy_from, half of those a hair beside it in one of the first dims
+// coordinates.
 template <class MakeFeature>
-LayerPoints randomLayer(std::mt19937_64& rng, size_t n, MakeFeature feature, const LayerPoints* copy_from) {
+LayerPoints randomLayer(std::mt19937_64& rng, size_t n, MakeFeature feature, const LayerPoints* copy_from,
+                        int dims = kFeatureDims) {
   LayerPoints p;
   for (size_t i = 0; i < n; ++i) {
     Feature f = feature(rng);
     if (copy_from && !copy_from->features.empty() && rng() % 4 == 0) {
       f = copy_from->features[rng() % copy_from->features.size()];
-      if (rng() % 2) f.v[rng() % 6] += (rng() % 2 ? 1e-9 : -1e-9);
+      if (rng() % 2) f.v[rng() % dims] += (rng() % 2 ? 1e-9 : -1e-9);
     }
     p.features.push_back(f);
     GridSteps g{};
-    for (auto& x : g) x = static_cast<int8_t>(rng() % 6);
+    for (int k = 0; k < dims; ++k) g[k] = static_cast<int8_t>(rng() % 6);
     p.steps.push_back(g);
   }
   return p;
 }
 
-inline LayerPoints randomLayer(std::mt19937_64& rng, size_t n, Metric metric, const LayerPoints* copy_from) {
+inline LayerPoints randomLayer(std::mt19937_64& rng, size_t n, Metric metric, const LayerPoints* copy_from,
+                               int dims = kFeatureDims) {
   return randomLayer(
-      rng, n, [metric](std::mt19937_64& r) { return randomFeature(r, metric); }, copy_from);
+      rng, n, [metric, dims](std::mt19937_64& r) { return randomFeature(r, metric, dims); }, copy_from, dims);
 }
 
 // Costs in [0, 3); a third of the sources made duplicates of an earlier one with an equal cost or one ulp
@@ -86,8 +91,8 @@ inline double wrapAngle(double d) {
 }
 
 // Every pair, one at a time: cost + sqrt(squared(source, target)), the squares summed in coordinate order by
-// the caller; sources of infinite cost and pairs more than max_step grid steps apart skipped; a strict
-// comparison keeps the lowest source index on ties.
+// the caller; sources of infinite cost and pairs more than max_step grid steps apart (in any grid index: those
+// past the arm's are 0 on both sides) skipped; a strict comparison keeps the lowest source index on ties.
 template <class SquaredWeight>
 RelaxationOutput bruteForceRelaxation(const LayerPoints& sources, const std::vector<double>& cost,
                                       const LayerPoints& targets, std::optional<int> max_step, SquaredWeight squared) {
@@ -97,7 +102,7 @@ RelaxationOutput bruteForceRelaxation(const LayerPoints& sources, const std::vec
     for (size_t u = 0; u < sources.features.size(); ++u) {
       if (!(cost[u] < std::numeric_limits<double>::infinity())) continue;
       bool near = true;
-      for (int k = 0; k < 6 && max_step; ++k)
+      for (int k = 0; k < kMaxFeatureDims && max_step; ++k)
         near = near && std::abs(sources.steps[u][k] - targets.steps[v][k]) <= *max_step;
       if (!near) continue;
       const double w = cost[u] + std::sqrt(squared(sources.features[u], targets.features[v]));

@@ -15,7 +15,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 inline bool beyond(double bound, double best) { return bound - 1e-12 * bound - 1e-15 > best; }
 }  // namespace
 
-SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric) : metric_(metric) {
+SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric, int feature_dims)
+    : metric_(metric), dims_(withFeatureDims(feature_dims, [](auto d) { return decltype(d)::value; })) {
   const size_t size = cost.size();
   position_.assign(size, -1);
   for (size_t p = 0; p < size; ++p) {
@@ -27,7 +28,7 @@ SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& 
   }
   n_ = static_cast<uint32_t>(index_.size());
   blocks_ = (n_ + kSize - 1) / kSize;
-  for (int k = 0; k < kFeatureDims; ++k) {
+  for (int k = 0; k < dims_; ++k) {
     soa_[k].assign(n_ + kernels::kLane, 0.0);
     lo_[k].assign(blocks_, kInf);
     hi_[k].assign(blocks_, -kInf);
@@ -36,7 +37,7 @@ SourceBlocks::SourceBlocks(const LayerPoints& layer, const std::vector<double>& 
   min_cost_.assign(blocks_, kInf);
   for (uint32_t i = 0; i < n_; ++i) {
     const uint32_t u = static_cast<uint32_t>(index_[i]), b = i / kSize;
-    for (int k = 0; k < kFeatureDims; ++k) {
+    for (int k = 0; k < dims_; ++k) {
       const double x = layer.features[u].v[k];
       soa_[k][i] = x;
       lo_[k][b] = std::min(lo_[k][b], x);
@@ -56,15 +57,18 @@ void SourceBlocks::update(uint32_t u, double cost) {
 }
 
 uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const {
-  return withMetric(metric_, [&](auto m) { return bestFor<decltype(m)>(t, excluded, cost, pred); });
+  return withMetric(metric_, [&](auto m) {
+    return withFeatureDims(
+        dims_, [&](auto d) { return bestFor<decltype(m), decltype(d)::value>(t, excluded, cost, pred); });
+  });
 }
 
-template <class M>
+template <class M, int D>
 std::vector<std::pair<double, uint32_t>> SourceBlocks::blockOrder(const Feature& t) const {
   std::vector<std::pair<double, uint32_t>> order(blocks_);
   for (uint32_t b = 0; b < blocks_; ++b) {
     double sum = 0;
-    for (int k = 0; k < kFeatureDims; ++k) {
+    for (int k = 0; k < D; ++k) {
       const double g = gapToInterval<M>(k, t.v[k], lo_[k][b], hi_[k][b]);
       sum += g * g;
     }
@@ -74,21 +78,27 @@ std::vector<std::pair<double, uint32_t>> SourceBlocks::blockOrder(const Feature&
   return order;
 }
 
-template <class M>
+std::vector<std::pair<double, uint32_t>> SourceBlocks::blockOrder(const Feature& t) const {
+  return withMetric(metric_, [&](auto m) {
+    return withFeatureDims(dims_, [&](auto d) { return blockOrder<decltype(m), decltype(d)::value>(t); });
+  });
+}
+
+template <class M, int D>
 uint64_t SourceBlocks::bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost,
                                int32_t& pred) const {
   cost = kInf;
   pred = -1;
   if (n_ == 0) return 0;
-  const std::vector<std::pair<double, uint32_t>> order = blockOrder<M>(t);
+  const std::vector<std::pair<double, uint32_t>> order = blockOrder<M, D>(t);
   uint64_t evaluations = 0;
   double w[kSize + kernels::kLane];
   for (const auto& [bound, b] : order) {
     if (beyond(bound, cost)) break;  // in increasing bound: so is every later block
     const uint32_t begin = b * kSize, m = std::min(kSize, n_ - begin);
-    const double* soa[kFeatureDims];
-    for (int k = 0; k < kFeatureDims; ++k) soa[k] = soa_[k].data() + begin;
-    kernels::leafWeights<M>(soa, cost_.data() + begin, m, t.v, w);
+    const double* soa[D];
+    for (int k = 0; k < D; ++k) soa[k] = soa_[k].data() + begin;
+    kernels::leafWeights<M>(soa, cost_.data() + begin, m, t.v, w, D);
     evaluations += m;
     for (uint32_t i = 0; i < m; ++i) {
       const int32_t u = index_[begin + i];
@@ -106,17 +116,16 @@ namespace {
 bool laterSource(const std::pair<double, int32_t>& x, const std::pair<double, int32_t>& y) { return x > y; }
 }  // namespace
 
-SourceBlocks::Ordered::Ordered(const SourceBlocks& blocks, const Feature& t) : blocks_(blocks), t_(t) {
-  order_ = withMetric(blocks.metric_, [&](auto m) { return blocks.blockOrder<decltype(m)>(t); });
-}
+SourceBlocks::Ordered::Ordered(const SourceBlocks& blocks, const Feature& t)
+    : blocks_(blocks), t_(t), order_(blocks.blockOrder(t)) {}
 
 template <class M>
 void SourceBlocks::Ordered::open(uint32_t b) {
   double w[kSize + kernels::kLane];
   const uint32_t begin = b * kSize, m = std::min(kSize, blocks_.n_ - begin);
-  const double* soa[kFeatureDims];
-  for (int k = 0; k < kFeatureDims; ++k) soa[k] = blocks_.soa_[k].data() + begin;
-  kernels::leafWeights<M>(soa, blocks_.cost_.data() + begin, m, t_.v, w);
+  const double* soa[kMaxFeatureDims];
+  for (int k = 0; k < blocks_.dims_; ++k) soa[k] = blocks_.soa_[k].data() + begin;
+  kernels::leafWeights<M>(soa, blocks_.cost_.data() + begin, m, t_.v, w, blocks_.dims_);
   evaluations_ += m;
   for (uint32_t i = 0; i < m; ++i) {
     if (!(w[i] < kInf)) continue;

@@ -2,9 +2,10 @@
 // vector lanes; a kernel runs over a block of sources, one source per step, and
 // keeps per lane the smallest cost(u) + w(u, t) with ties to the lowest source id.
 // Each weight is computed with the operations of edgeWeight in the same order
-// (subtract, wrap, square, add k = 0..5, sqrt, add the cost), so it is bit-identical
+// (subtract, wrap, square, add k = 0..D-1, sqrt, add the cost), so it is bit-identical
 // to the scalar reference. Compiled once per instruction set (AVX-512, AVX2,
-// baseline) and per metric; kernelsFor<M>() picks the instruction set at run time. Stateless and thread-safe.
+// baseline), per metric and per feature dimension D = 2, 4, ..., 2 kMaxSections;
+// kernelsFor<M>() picks the instruction set at run time. Stateless and thread-safe.
 #pragma once
 
 #include <cstdint>
@@ -16,38 +17,42 @@ namespace roadmap::tile {
 constexpr int kTile = 16;        // targets per tile
 constexpr uint32_t kBlock = 32;  // sources per block (a multiple of kTile)
 
+// The actuator grid indices of a point, one byte each, 8 to a word: word w holds indices
+// 8w .. 8w + 7, zero past the dimension. A D-dimensional kernel reads stepWords(D) words.
+constexpr int kStepWords = (kMaxFeatureDims + 7) / 8;
+constexpr int stepWords(int dims) { return (dims + 7) / 8; }
+
 // A tile's targets, coordinates by dimension; lanes past the tile's size repeat its last target.
+// A D-dimensional kernel reads the first D coordinates.
 struct alignas(64) TileTargets {
-  double t[6][kTile];
+  double t[kMaxFeatureDims][kTile];
   double best[kTile];
-  int64_t pred[kTile];    // source id of best, -1 while best is +inf
-  uint64_t steps[kTile];  // the six actuator grid indices, one byte each (bytes 6, 7 zero)
-  float tf[6][kTile];     // t rounded to float, for the screen
+  int64_t pred[kTile];                // source id of best, -1 while best is +inf
+  uint64_t steps[kStepWords][kTile];  // the grid indices, packed in words
+  float tf[kMaxFeatureDims][kTile];   // t rounded to float, for the screen
 };
 
 // Sources of a layer in tile order, coordinates by dimension.
 struct SourceArrays {
-  const double* s[6];
+  const double* s[kMaxFeatureDims];
   const double* cost;
-  const int64_t* id;      // index in the source layer (ties go to the lowest)
-  const uint64_t* steps;  // packed like TileTargets::steps; may be null without max_step
-  const float* sf[6];     // s rounded to float, for the screen
-  const float* cost_f;    // cost rounded to float
+  const int64_t* id;                  // index in the source layer (ties go to the lowest)
+  const uint64_t* steps[kStepWords];  // packed like TileTargets::steps; may be null without max_step
+  const float* sf[kMaxFeatureDims];   // s rounded to float, for the screen
+  const float* cost_f;                // cost rounded to float
   // Bound on |float distance - double distance| for every pair of the layer (see screenSlack).
   double slack;
 };
 
 // Boxes of source blocks, coordinates by dimension, padded to a multiple of 8 blocks.
 struct BlockArrays {
-  const double* lo[6];
-  const double* hi[6];
+  const double* lo[kMaxFeatureDims];
+  const double* hi[kMaxFeatureDims];
   const double* min_cost;
 };
 
-// The kernels of one metric M (metric.h) for one instruction set. M::periodic(k) is a
-// compile-time constant in them, so each metric gets its own code.
-template <class M>
-struct MetricKernels {
+// The kernels of one metric for one instruction set and one feature dimension D.
+struct DimKernels {
   // Relaxes the tile's lanes over sources [begin, end). With max_step >= 0 a pair
   // counts only if every grid index differs by at most max_step.
   void (*relax)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
@@ -59,6 +64,16 @@ struct MetricKernels {
   // The all-pairs reference: every source of [begin, end) against every lane, no screen.
   // Sources must come in increasing id order (a tie keeps the first, the lowest id).
   void (*all_pairs)(TileTargets&, const SourceArrays&, uint32_t begin, uint32_t end, int max_step);
+};
+
+// The kernels of one metric M (metric.h) for one instruction set, per dimension. M::periodic(k)
+// and D are compile-time constants in them, so each metric and dimension gets its own code.
+template <class M>
+struct MetricKernels {
+  DimKernels by_sections[kMaxSections];  // [n - 1]: D = 2n
+
+  // dims: 2, 4, ..., 2 kMaxSections (the callers check it, withFeatureDims).
+  const DimKernels& forDims(int dims) const { return by_sections[dims / 2 - 1]; }
 };
 
 // One kernel table per instruction set and metric, defined in tile_kernels_impl.h and

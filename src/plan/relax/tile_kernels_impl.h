@@ -1,11 +1,13 @@
 // The body of the tile kernels, included by one translation unit per instruction set.
 // That unit defines ROADMAP_TILE_LANES (doubles per vector register) and ROADMAP_TILE_ISA (the
 // namespace of its tables: avx512, avx2 or baseline), is compiled with the matching -m flags,
-// and instantiates ROADMAP_TILE_ISA::kernels<M>() explicitly for every metric M it serves.
+// and instantiates ROADMAP_TILE_ISA::kernels<M>() explicitly for every metric M it serves (which
+// builds the kernels of every dimension). The kernels are templates over M and the dimension D.
 #include <immintrin.h>
 
 #include <cmath>
 #include <cstring>
+#include <utility>
 
 #include "tile_kernels.h"
 
@@ -73,7 +75,7 @@ inline void store(S* p, const T& v) {
 template <class M>
 constexpr unsigned kPeriodic = [] {
   unsigned mask = 0;
-  for (int k = 0; k < 6; ++k)
+  for (int k = 0; k < kMaxFeatureDims; ++k)
     if (M::periodic(k)) mask |= 1u << k;
   return mask;
 }();
@@ -86,11 +88,11 @@ constexpr bool periodic(int k) {
 // it. A wrapped difference has the magnitude min(|d|, 2 pi - |d|) exactly: wrapAngle
 // adds or subtracts 2 pi, and rounding is symmetric. The loops over k unroll, so the
 // periodic<M>(k) tests fold away.
-template <class M>
-inline V squaredDistance(const V (&t)[6], const double* const* s, uint32_t j) {
+template <class M, int D>
+inline V squaredDistance(const V (&t)[D], const double* const* s, uint32_t j) {
   const V two_pi = splat(2.0 * M_PI);
   V sum = {};
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < D; ++k) {
     V d = t[k] - s[k][j];
     if (periodic<M>(k)) {
       V e = absV(d);
@@ -102,11 +104,16 @@ inline V squaredDistance(const V (&t)[6], const double* const* s, uint32_t j) {
 }
 
 // Lanes whose grid indices differ from source j's by more than max_step somewhere.
-inline I outsideSteps(I tsteps, uint64_t ssteps, int max_step) {
-  B diff = (B)tsteps - (B)(I{} + (int64_t)ssteps);
-  B mag = diff < 0 ? -diff : diff;
-  B over = mag > (int8_t)max_step;
-  return (I)over != 0;
+template <int W>
+inline I outsideSteps(const I (&tsteps)[W], const uint64_t* const* ssteps, uint32_t j, int max_step) {
+  I outside = {};
+  for (int w = 0; w < W; ++w) {
+    B diff = (B)tsteps[w] - (B)(I{} + (int64_t)ssteps[w][j]);
+    B mag = diff < 0 ? -diff : diff;
+    B over = mag > (int8_t)max_step;
+    outside = w == 0 ? (I)over != 0 : outside | ((I)over != 0);
+  }
+  return outside;
 }
 
 // The float screen. A source is skipped for a lane when its float squared distance exceeds
@@ -124,7 +131,14 @@ constexpr double kFloatUnit = 0x1.0p-24;
 
 inline F absF(F x) { return (F)((FI)x & (FI{} + INT32_MAX)); }
 inline F minF(F a, F b) { return a < b ? a : b; }
-inline bool anyLaneF(FI m) { return anyLane((I)m); }
+// Any float lane set: on two-double vectors a test of the 64-bit lanes' sign bits would miss lanes 0 and 2.
+inline bool anyLaneF(FI m) {
+#if ROADMAP_TILE_LANES == 2
+  return _mm_movemask_ps((__m128)m) != 0;
+#else
+  return anyLane((I)m);
+#endif
+}
 
 // a * b + c; in one rounding where the instruction set has it (the screen's error bound
 // counts two roundings, so either is covered).
@@ -140,11 +154,11 @@ inline F fmaF(F a, F b, F c) {
 
 // Half the differences as -(s * 1) + t on the multiply-add units (exact, the same value as
 // t - s), half on the adders, so that both kinds of unit share the work.
-template <class M>
-inline F squaredDistanceF(const F (&t)[6], const float* const* s, uint32_t j) {
+template <class M, int D>
+inline F squaredDistanceF(const F (&t)[D], const float* const* s, uint32_t j) {
   const F two_pi = F{} + static_cast<float>(2.0 * M_PI), minus_one = F{} - 1.0f;
   F sum = {};
-  for (int k = 0; k < 6; ++k) {
+  for (int k = 0; k < D; ++k) {
     F d = (k % 2) == 0 ? t[k] - s[k][j] : fmaF(F{} + s[k][j], minus_one, t[k]);
     if (periodic<M>(k)) {
       F e = absF(d);
@@ -166,33 +180,41 @@ inline void screenReach(const V* best, double slack, F* reach) {
   for (int v = 0; v < kFVectors; ++v) reach[v] = load<F>(r + v * kFLanes) * static_cast<float>(1 + 4 * kFloatUnit);
 }
 
-template <class M, bool kSteps>
-void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  V t[kVectors][6], best[kVectors];
-  I pred[kVectors], steps[kVectors];
-  F tf[kFVectors][6], reach[kFVectors];
+// Loads the tile's coordinates, bests, predecessors and (kSteps) grid indices into vectors.
+template <int D, bool kSteps>
+inline void loadLanes(const TileTargets& T, V (&t)[kVectors][D], V* best, I* pred,
+                      I (&steps)[kVectors][stepWords(D)]) {
   for (int v = 0; v < kVectors; ++v) {
-    for (int k = 0; k < 6; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
+    for (int k = 0; k < D; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
     best[v] = load<V>(T.best + v * kLanes);
     pred[v] = load<I>(T.pred + v * kLanes);
-    if (kSteps) steps[v] = load<I>(reinterpret_cast<const int64_t*>(T.steps) + v * kLanes);
+    for (int w = 0; w < stepWords(D) && kSteps; ++w)
+      steps[v][w] = load<I>(reinterpret_cast<const int64_t*>(T.steps[w]) + v * kLanes);
   }
+}
+
+template <class M, int D, bool kSteps>
+void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
+  V t[kVectors][D], best[kVectors];
+  I pred[kVectors], steps[kVectors][stepWords(D)];
+  F tf[kFVectors][D], reach[kFVectors];
+  loadLanes<D, kSteps>(T, t, best, pred, steps);
   for (int v = 0; v < kFVectors; ++v)
-    for (int k = 0; k < 6; ++k) tf[v][k] = load<F>(T.tf[k] + v * kFLanes);
+    for (int k = 0; k < D; ++k) tf[v][k] = load<F>(T.tf[k] + v * kFLanes);
   screenReach(best, S.slack, reach);
   for (uint32_t j = begin; j < end; ++j) {
     FI maybe = {};
     for (int v = 0; v < kFVectors; ++v) {
       const F r = reach[v] - S.cost_f[j];
-      maybe |= squaredDistanceF<M>(tf[v], S.sf, j) <= r * r;
+      maybe |= squaredDistanceF<M, D>(tf[v], S.sf, j) <= r * r;
     }
     if (!anyLaneF(maybe)) continue;
     const double c = S.cost[j];
     const int64_t id = S.id[j];
     for (int v = 0; v < kVectors; ++v) {
-      V w = c + sqrtV(squaredDistance<M>(t[v], S.s, j));
+      V w = c + sqrtV(squaredDistance<M, D>(t[v], S.s, j));
       I better = (w < best[v]) | ((w == best[v]) & (id < pred[v]));
-      if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
+      if (kSteps) better &= ~outsideSteps(steps[v], S.steps, j, max_step);
       best[v] = better ? w : best[v];
       pred[v] = better ? I{} + id : pred[v];
     }
@@ -204,33 +226,28 @@ void relaxRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t en
   }
 }
 
-template <class M>
+template <class M, int D>
 void relax(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
   if (max_step >= 0)
-    relaxRun<M, true>(T, S, begin, end, max_step);
+    relaxRun<M, D, true>(T, S, begin, end, max_step);
   else
-    relaxRun<M, false>(T, S, begin, end, max_step);
+    relaxRun<M, D, false>(T, S, begin, end, max_step);
 }
 
 // relaxRun without the screen and with a strict comparison (sources in increasing id order):
 // every pair is computed, so that the reference shows what the pruning buys.
-template <class M, bool kSteps>
+template <class M, int D, bool kSteps>
 void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
-  V t[kVectors][6], best[kVectors];
-  I pred[kVectors], steps[kVectors];
-  for (int v = 0; v < kVectors; ++v) {
-    for (int k = 0; k < 6; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
-    best[v] = load<V>(T.best + v * kLanes);
-    pred[v] = load<I>(T.pred + v * kLanes);
-    if (kSteps) steps[v] = load<I>(reinterpret_cast<const int64_t*>(T.steps) + v * kLanes);
-  }
+  V t[kVectors][D], best[kVectors];
+  I pred[kVectors], steps[kVectors][stepWords(D)];
+  loadLanes<D, kSteps>(T, t, best, pred, steps);
   for (uint32_t j = begin; j < end; ++j) {
     const double c = S.cost[j];
     const int64_t id = S.id[j];
     for (int v = 0; v < kVectors; ++v) {
-      V w = c + sqrtV(squaredDistance<M>(t[v], S.s, j));
+      V w = c + sqrtV(squaredDistance<M, D>(t[v], S.s, j));
       I better = w < best[v];
-      if (kSteps) better &= ~outsideSteps(steps[v], S.steps[j], max_step);
+      if (kSteps) better &= ~outsideSteps(steps[v], S.steps, j, max_step);
       best[v] = better ? w : best[v];
       pred[v] = better ? I{} + id : pred[v];
     }
@@ -241,23 +258,23 @@ void allPairsRun(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t
   }
 }
 
-template <class M>
+template <class M, int D>
 void allPairs(TileTargets& T, const SourceArrays& S, uint32_t begin, uint32_t end, int max_step) {
   if (max_step >= 0)
-    allPairsRun<M, true>(T, S, begin, end, max_step);
+    allPairsRun<M, D, true>(T, S, begin, end, max_step);
   else
-    allPairsRun<M, false>(T, S, begin, end, max_step);
+    allPairsRun<M, D, false>(T, S, begin, end, max_step);
 }
 
 // Whether some lane's bound on the block (its min cost plus the distance from the lane's
 // target to the block's box) is not beyond the lane's best. Angles as in lowerBound of the
 // k-d search: outside [lo, hi] a periodic theta reaches the box at g or 2 pi - (hi - lo) - g.
-template <class M>
+template <class M, int D>
 bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double min_cost) {
   I open = {};
   for (int v = 0; v < kVectors; ++v) {
     V sum = {};
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < D; ++k) {
       const V x = load<V>(T.t[k] + v * kLanes);
       V g = maxV(lo[k] - x, V{}) + maxV(x - hi[k], V{});
       if (periodic<M>(k)) g = minV(g, (2.0 * M_PI - (hi[k] - lo[k])) - g);
@@ -272,11 +289,11 @@ bool mayImprove(const TileTargets& T, const double* lo, const double* hi, double
 
 // Box-to-box distance: per dimension the gap between the intervals; a periodic theta may
 // also close the gap the other way round, 2 pi minus the span of both intervals.
-template <class M>
+template <class M, int D>
 void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double* hi, double* out) {
   for (uint32_t b = 0; b < count; b += kLanes) {
     V sum = {};
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < D; ++k) {
       V blo = load<V>(A.lo[k] + b), bhi = load<V>(A.hi[k] + b);
       V g = maxV(maxV(blo - hi[k], lo[k] - bhi), V{});
       if (periodic<M>(k)) g = minV(g, 2.0 * M_PI - (maxV(bhi, splat(hi[k])) - minV(blo, splat(lo[k]))));
@@ -286,12 +303,19 @@ void bounds(const BlockArrays& A, uint32_t count, const double* lo, const double
   }
 }
 
+// The table of M's kernels: those of D = 2 (n + 1) at [n].
+template <class M, int... n>
+constexpr MetricKernels<M> kernelTable(std::integer_sequence<int, n...>) {
+  return {{DimKernels{relax<M, 2 * (n + 1)>, bounds<M, 2 * (n + 1)>, mayImprove<M, 2 * (n + 1)>,
+                      allPairs<M, 2 * (n + 1)>}...}};
+}
+
 }  // namespace
 
 namespace ROADMAP_TILE_ISA {
 template <class M>
 const MetricKernels<M>& kernels() {
-  static constexpr MetricKernels<M> table = {relax<M>, bounds<M>, mayImprove<M>, allPairs<M>};
+  static constexpr MetricKernels<M> table = kernelTable<M>(std::make_integer_sequence<int, kMaxSections>{});
   return table;
 }
 }  // namespace ROADMAP_TILE_ISA

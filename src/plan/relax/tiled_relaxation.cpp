@@ -10,70 +10,73 @@
 namespace roadmap {
 namespace layered {
 
-// Orders idx[b, e) by recursive median splits along the widest coordinate (the box of
-// every 8th point). Splits fall on multiples of kBlock above kBlock points and of kTile
+// Orders idx[b, e) by recursive median splits along the widest of the first D coordinates (the
+// box of every 8th point). Splits fall on multiples of kBlock above kBlock points and of kTile
 // below, so every aligned run of kBlock (and of kTile) positions is one subtree. Keys are
 // the float coordinate and the index in one integer: a heuristic order, deterministic.
+template <int D>
 static void kdOrder(const std::vector<float>* fs, uint32_t* idx, std::vector<uint64_t>& keys, uint32_t b, uint32_t e) {
   const uint32_t size = e - b;
   if (size <= kTile) return;
-  float lo[6], hi[6];
-  for (int k = 0; k < 6; ++k) lo[k] = INFINITY, hi[k] = -INFINITY;
+  float lo[D], hi[D];
+  for (int k = 0; k < D; ++k) lo[k] = INFINITY, hi[k] = -INFINITY;
   for (uint32_t i = b; i < e; i += 8)
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < D; ++k) {
       lo[k] = std::min(lo[k], fs[k][idx[i]]);
       hi[k] = std::max(hi[k], fs[k][idx[i]]);
     }
   int dim = 0;
-  for (int k = 1; k < 6; ++k)
+  for (int k = 1; k < D; ++k)
     if (hi[k] - lo[k] > hi[dim] - lo[dim]) dim = k;
   for (uint32_t i = b; i < e; ++i) keys[i] = (static_cast<uint64_t>(orderedBits(fs[dim][idx[i]])) << 32) | idx[i];
   const uint32_t g = size > kBlock ? kBlock : kTile;
   const uint32_t mid = b + (size / 2 + g - 1) / g * g;
   std::nth_element(keys.begin() + b, keys.begin() + mid, keys.begin() + e);
   for (uint32_t i = b; i < e; ++i) idx[i] = static_cast<uint32_t>(keys[i]);
-  kdOrder(fs, idx, keys, b, mid);
-  kdOrder(fs, idx, keys, mid, e);
+  kdOrder<D>(fs, idx, keys, b, mid);
+  kdOrder<D>(fs, idx, keys, mid, e);
 }
 
-void kdOrder(const std::vector<Feature>& f, uint32_t* idx, uint32_t n) {
-  std::vector<float> fs[6];
-  for (int k = 0; k < 6; ++k) {
+void kdOrder(const std::vector<Feature>& f, uint32_t* idx, uint32_t n, int dims) {
+  std::vector<float> fs[kMaxFeatureDims];
+  for (int k = 0; k < dims; ++k) {
     fs[k].resize(f.size());
     for (size_t i = 0; i < f.size(); ++i) fs[k][i] = static_cast<float>(f[i].v[k]);
   }
   std::vector<uint64_t> keys(n);
-  kdOrder(fs, idx, keys, 0, n);
+  withFeatureDims(dims, [&](auto d) { kdOrder<decltype(d)::value>(fs, idx, keys, 0, n); });
 }
 
-uint64_t packSteps(const GridSteps& s) {
+uint64_t packSteps(const GridSteps& s, int dims, int word) {
   uint64_t p = 0;
-  for (int k = 0; k < 6; ++k) p |= static_cast<uint64_t>(static_cast<uint8_t>(s[k])) << (8 * k);
+  for (int k = 8 * word; k < std::min(dims, 8 * word + 8); ++k)
+    p |= static_cast<uint64_t>(static_cast<uint8_t>(s[k])) << (8 * (k - 8 * word));
   return p;
 }
 
 // The sources of finite cost in the layer's tile order (computed here if the layer has none).
-Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost, bool use_steps) {
+Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost, bool use_steps, int dims) {
   std::vector<uint32_t> idx;
   if (layer.order.empty()) {
     for (uint32_t s = 0; s < cost.size(); ++s)
       if (cost[s] < kInf) idx.push_back(s);
-    kdOrder(layer.features, idx.data(), static_cast<uint32_t>(idx.size()));
+    kdOrder(layer.features, idx.data(), static_cast<uint32_t>(idx.size()), dims);
   } else {
     for (uint32_t s : layer.order)
       if (cost[s] < kInf) idx.push_back(s);
   }
   Sources S;
   S.n = static_cast<uint32_t>(idx.size());
-  for (int k = 0; k < 6; ++k) S.s[k].resize(S.n), S.sf[k].resize(S.n);
+  for (int k = 0; k < dims; ++k) S.s[k].resize(S.n), S.sf[k].resize(S.n);
   S.cost.resize(S.n);
   S.cost_f.resize(S.n);
   S.id.resize(S.n);
   S.position.assign(cost.size(), UINT32_MAX);
-  if (use_steps) S.steps.resize(S.n);
+  const int words = use_steps ? tile::stepWords(dims) : 0;
+  for (int w = 0; w < words; ++w) S.steps[w].resize(S.n);
   for (uint32_t i = 0; i < S.n; ++i) {
     const uint32_t u = idx[i];
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < dims; ++k) {
       S.s[k][i] = layer.features[u].v[k];
       S.sf[k][i] = static_cast<float>(S.s[k][i]);
     }
@@ -81,21 +84,24 @@ Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost,
     S.cost_f[i] = static_cast<float>(std::min(cost[u], double{FLT_MAX}));  // finite: the screen stays conservative
     S.id[i] = u;
     S.position[u] = i;
-    if (use_steps) S.steps[i] = packSteps(layer.steps[u]);
+    for (int w = 0; w < words; ++w) S.steps[w][i] = packSteps(layer.steps[u], dims, w);
   }
   S.blocks = (S.n + kBlock - 1) / kBlock;
   const uint32_t padded = (S.blocks + 7) / 8 * 8;
-  for (int k = 0; k < 6; ++k) S.lo[k].assign(padded, kInf), S.hi[k].assign(padded, -kInf);
+  for (int k = 0; k < dims; ++k) S.lo[k].assign(padded, kInf), S.hi[k].assign(padded, -kInf);
   S.min_cost.assign(padded, kInf);
-  S.jbox.assign(S.blocks, {127, 127, 127, 127, 127, 127, -128, -128, -128, -128, -128, -128});
+  std::array<int8_t, 2 * kMaxFeatureDims> empty_box;
+  std::fill(empty_box.begin(), empty_box.begin() + kMaxFeatureDims, int8_t{127});
+  std::fill(empty_box.begin() + kMaxFeatureDims, empty_box.end(), int8_t{-128});
+  S.jbox.assign(S.blocks, empty_box);
   for (uint32_t i = 0; i < S.n; ++i) {
     const uint32_t b = i / kBlock;
-    for (int k = 0; k < 6; ++k) {
+    for (int k = 0; k < dims; ++k) {
       S.lo[k][b] = std::min(S.lo[k][b], S.s[k][i]);
       S.hi[k][b] = std::max(S.hi[k][b], S.s[k][i]);
       if (use_steps) {
         S.jbox[b][k] = std::min(S.jbox[b][k], layer.steps[idx[i]][k]);
-        S.jbox[b][6 + k] = std::max(S.jbox[b][6 + k], layer.steps[idx[i]][k]);
+        S.jbox[b][kMaxFeatureDims + k] = std::max(S.jbox[b][kMaxFeatureDims + k], layer.steps[idx[i]][k]);
       }
     }
     S.min_cost[b] = std::min(S.min_cost[b], S.cost[i]);
@@ -103,34 +109,12 @@ Sources gatherSources(const LayerPoints& layer, const std::vector<double>& cost,
   return S;
 }
 
-double largestMagnitude(const LayerPoints& a, const LayerPoints& b) {
+double largestMagnitude(const LayerPoints& a, const LayerPoints& b, int dims) {
   double max_abs = 0;
   for (const LayerPoints* p : {&a, &b})
     for (const Feature& f : p->features)
-      for (double x : f.v) max_abs = std::max(max_abs, std::abs(x));
+      for (int k = 0; k < dims; ++k) max_abs = std::max(max_abs, std::abs(f.v[k]));
   return max_abs;
-}
-
-void loadTile(const LayerPoints& targets, const uint32_t* order, int count, bool use_steps, TileJob& J) {
-  J.count = count;
-  for (int k = 0; k < 6; ++k) J.lo[k] = kInf, J.hi[k] = -kInf, J.jlo[k] = 127, J.jhi[k] = -128;
-  for (int g = 0; g < kTile; ++g) {
-    const uint32_t v = order[std::min(g, count - 1)];
-    for (int k = 0; k < 6; ++k) {
-      const double x = targets.features[v].v[k];
-      J.T.t[k][g] = x;
-      J.T.tf[k][g] = static_cast<float>(x);
-      J.lo[k] = std::min(J.lo[k], x);
-      J.hi[k] = std::max(J.hi[k], x);
-      if (use_steps) {
-        J.jlo[k] = std::min(J.jlo[k], targets.steps[v][k]);
-        J.jhi[k] = std::max(J.jhi[k], targets.steps[v][k]);
-      }
-    }
-    J.T.best[g] = kInf;
-    J.T.pred[g] = -1;
-    J.T.steps[g] = use_steps ? packSteps(targets.steps[v]) : 0;
-  }
 }
 
 }  // namespace layered
@@ -149,7 +133,7 @@ Isa isaOfThisCpu() {
     if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq") &&
         __builtin_cpu_supports("avx512vl"))
       return Isa::Avx512;
-    if (__builtin_cpu_supports("avx2")) return Isa::Avx2;
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return Isa::Avx2;  // built with -mfma
     return Isa::Baseline;
   }();
   return chosen;

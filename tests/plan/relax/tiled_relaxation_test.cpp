@@ -2,13 +2,16 @@
 // its edge cases: exact ties (duplicate sources and costs), near ties below float
 // resolution (the float screen must hand them to the double recheck), thetas on both sides
 // of +-pi, infinite costs and costs beyond float range, empty layers, both metrics, with and without max_step, and
-// layer sizes around the tile (16) and block (32) sizes.
+// layer sizes around the tile (16) and block (32) sizes; points of every feature dimension (1 to 5 sections).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <optional>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "random_layers.h"
 #include "roadmap/relax/layered_relaxation.h"
@@ -20,15 +23,17 @@ using roadmap::testing::randomLayer;
 
 namespace {
 
+constexpr int kEveryDims[] = {2, 4, 6, 8, 10};
+
 // An independent brute force: every pair, one at a time, the weight written out as docs/spec.md 4.5
-// defines it (difference, thetas wrapped into (-pi, pi], squares summed in coordinate order,
-// sqrt), a strict comparison so that ties keep the lowest source index.
+// defines it over the dims coordinates (difference, thetas wrapped into (-pi, pi], squares summed in
+// coordinate order, sqrt), a strict comparison so that ties keep the lowest source index.
 RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double>& cost, const LayerPoints& targets,
-                            Metric metric, std::optional<int> max_step) {
+                            Metric metric, std::optional<int> max_step, int dims = 6) {
   return roadmap::testing::bruteForceRelaxation(
-      sources, cost, targets, max_step, [metric](const Feature& a, const Feature& b) {
+      sources, cost, targets, max_step, [metric, dims](const Feature& a, const Feature& b) {
         double sum = 0;
-        for (int k = 0; k < 6; ++k) {
+        for (int k = 0; k < dims; ++k) {
           const double d = a.v[k] - b.v[k];
           const double x = metric == Metric::Angles && k % 2 == 0 ? roadmap::testing::wrapAngle(d) : d;
           sum += x * x;
@@ -37,20 +42,22 @@ RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double
       });
 }
 
-// One relaxation step: sources with their costs, targets partly on top of them, a control on one thread or on
-// the pool; with_steps, a max_step of 1 to 3.
+// One relaxation step of points of dims coordinates: sources with their costs, targets partly on top of them,
+// a control on one thread or on the pool; with_steps, a max_step of 1 to 3.
 struct Case {
   LayerPoints sources;
   std::vector<double> cost;
   LayerPoints targets;
   RelaxationControl control;
 };
-Case randomCase(std::mt19937_64& rng, size_t ns, size_t nt, Metric metric, bool with_steps, ThreadPool* pool) {
+Case randomCase(std::mt19937_64& rng, size_t ns, size_t nt, Metric metric, bool with_steps, ThreadPool* pool,
+                int dims = 6) {
   Case c;
-  c.sources = randomLayer(rng, ns, metric, nullptr);
+  c.sources = randomLayer(rng, ns, metric, nullptr, dims);
   c.cost = randomCosts(rng, c.sources);
-  c.targets = randomLayer(rng, nt, metric, &c.sources);
+  c.targets = randomLayer(rng, nt, metric, &c.sources, dims);
   c.control.metric = metric;
+  c.control.feature_dims = dims;
   if (with_steps) c.control.max_step = 1 + static_cast<int>(rng() % 3);
   c.control.pool = pool;
   return c;
@@ -120,5 +127,94 @@ TEST(TiledRelaxation, NoSourceOfFiniteCostReachesNothing) {
   for (size_t v = 0; v < 20; ++v) {
     EXPECT_EQ(out.cost[v], std::numeric_limits<double>::infinity());
     EXPECT_EQ(out.pred[v], -1);
+  }
+}
+
+// Every dimension, both metrics, with and without max_step: the tiled relaxation and the all-pairs one equal
+// the brute force over that many coordinates, also on a second step that reuses the first one's tile order.
+TEST(TiledRelaxation, EqualsBruteForceBitwiseInEveryDimension) {
+  std::mt19937_64 rng(5150);
+  ThreadPool pool(2);
+  int cases = 0;
+  for (int dims : kEveryDims) {
+    int ties = 0, unreached = 0;
+    for (Metric metric : kMetrics)
+      for (int with_steps = 0; with_steps < 2; ++with_steps)
+        for (size_t ns : {size_t{1}, size_t{33}, size_t{517}, size_t{2000}})
+          for (size_t nt : {size_t{1}, size_t{17}, size_t{300}}) {
+            SCOPED_TRACE("dims " + std::to_string(dims) + " case " + std::to_string(cases));
+            auto [sources, cost, targets, control] =
+                randomCase(rng, ns, nt, metric, with_steps, cases++ % 2 ? &pool : nullptr, dims);
+            const RelaxationOutput expected = bruteForce(sources, cost, targets, metric, control.max_step, dims);
+            RelaxationOutput tiled, plain;
+            ASSERT_TRUE(relaxLayerTiled(sources, cost, targets, control, tiled));
+            relaxLayerAllPairs(sources, cost, targets, control, plain);
+            expectBitwiseEqual(tiled, expected);
+            expectBitwiseEqual(plain, expected);
+            LayerPoints next = randomLayer(rng, 60, metric, &targets, dims);
+            targets.order = tiled.target_order;
+            RelaxationOutput tiled2;
+            ASSERT_TRUE(relaxLayerTiled(targets, tiled.cost, next, control, tiled2));
+            expectBitwiseEqual(tiled2, bruteForce(targets, expected.cost, next, metric, control.max_step, dims));
+            for (size_t v = 0; v < nt; ++v) {
+              unreached += expected.pred[v] < 0;
+              if (expected.pred[v] < 0) continue;
+              const size_t p = static_cast<size_t>(expected.pred[v]);
+              for (size_t u = p + 1; u < ns; ++u)  // a later duplicate of the winner lost the tie
+                ties += cost[u] == cost[p] &&
+                        std::memcmp(&sources.features[u], &sources.features[p], sizeof(Feature)) == 0;
+            }
+          }
+    EXPECT_GT(ties, 10) << "dims " << dims << ": the layers should hold exact ties";
+    EXPECT_GT(unreached, 0) << "dims " << dims << ": max_step should leave targets unreached";
+  }
+}
+
+// Beyond six coordinates the last ones count: the brute force over six gives other costs than over all.
+TEST(TiledRelaxation, UsesEveryCoordinateOfItsDimension) {
+  std::mt19937_64 rng(88);
+  for (int dims : {8, 10})
+    for (Metric metric : kMetrics) {
+      auto [sources, cost, targets, control] = randomCase(rng, 300, 100, metric, false, nullptr, dims);
+      RelaxationOutput tiled;
+      ASSERT_TRUE(relaxLayerTiled(sources, cost, targets, control, tiled));
+      expectBitwiseEqual(tiled, bruteForce(sources, cost, targets, metric, std::nullopt, dims));
+      const RelaxationOutput six = bruteForce(sources, cost, targets, metric, std::nullopt, 6);
+      EXPECT_NE(0, std::memcmp(six.cost.data(), tiled.cost.data(), six.cost.size() * sizeof(double)));
+    }
+}
+
+TEST(TiledRelaxation, StopsAtAPassedDeadlineInEveryDimension) {
+  std::mt19937_64 rng(404);
+  for (int dims : kEveryDims) {
+    SCOPED_TRACE("dims " + std::to_string(dims));
+    auto [sources, cost, targets, control] = randomCase(rng, 400, 200, Metric::Angles, true, nullptr, dims);
+    RelaxationOutput out;
+    control.deadline = Deadline(Deadline::Clock::now() - std::chrono::seconds(1));
+    EXPECT_FALSE(relaxLayerTiled(sources, cost, targets, control, out));
+    CancelFlag flag = std::make_shared<std::atomic<bool>>(true);
+    control.deadline = Deadline().cancelledBy(flag);
+    EXPECT_FALSE(relaxLayerTiled(sources, cost, targets, control, out));
+    control.deadline = Deadline::afterMs(600000);  // far away: the step completes
+    ASSERT_TRUE(relaxLayerTiled(sources, cost, targets, control, out));
+    expectBitwiseEqual(out, bruteForce(sources, cost, targets, Metric::Angles, control.max_step, dims));
+  }
+}
+
+TEST(LayeredRelaxation, RefusesADimensionOtherThanTwoPerSection) {
+  std::mt19937_64 rng(9);
+  auto [sources, cost, targets, control] = randomCase(rng, 50, 20, Metric::Angles, false, nullptr, 6);
+  for (int dims : {-2, 0, 1, 3, 5, 7, 9, 11, 12}) {
+    SCOPED_TRACE("dims " + std::to_string(dims));
+    control.feature_dims = dims;
+    RelaxationOutput out;
+    try {
+      relaxLayerTiled(sources, cost, targets, control, out);
+      ADD_FAILURE() << "the tiled relaxation took it";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("feature_dims " + std::to_string(dims)), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(relaxLayerAllPairs(sources, cost, targets, control, out), std::invalid_argument);
+    EXPECT_THROW(relaxLayerTiled(LayerPoints{}, {}, LayerPoints{}, control, out), std::invalid_argument);
   }
 }

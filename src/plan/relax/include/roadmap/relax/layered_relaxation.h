@@ -10,6 +10,9 @@
 #include <cstdint>
 #include <limits>
 #include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 #include <vector>
 
 #include "roadmap/core/deadline.h"
@@ -41,12 +44,34 @@ struct RelaxationOutput {
 
 struct RelaxationControl {
   Metric metric = Metric::Angles;
-  int feature_dims = kFeatureDims;  // 2n for an arm of n sections: the points' coordinates beyond are 0
+  int feature_dims = kFeatureDims;  // 2n for an arm of n sections: the points' coordinates (and steps) beyond are 0
   std::optional<int> max_step;
   ThreadPool* pool = nullptr;  // nullptr: the calling thread only
   Deadline deadline;           // checked per block
 };
 
+// Calls f(std::integral_constant<int, D>{}) with D = dims, one of 2, 4, 6, 8, 10 (2n for an arm of n sections):
+// the one switch from the value to the compile-time dimension. std::invalid_argument for any other value.
+template <class F>
+decltype(auto) withFeatureDims(int dims, F&& f) {
+  static_assert(kMaxFeatureDims == 10, "one case per arm size");
+  switch (dims) {
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 6:
+      return f(std::integral_constant<int, 6>{});
+    case 8:
+      return f(std::integral_constant<int, 8>{});
+    case 10:
+      return f(std::integral_constant<int, 10>{});
+  }
+  throw std::invalid_argument("feature_dims " + std::to_string(dims) +
+                              " is not 2, 4, 6, 8 or 10 (two coordinates per section, 1 to 5 sections)");
+}
+
+// Both relaxations throw std::invalid_argument when control.feature_dims is not one withFeatureDims takes.
 // Tiles of targets against blocks of sources, vector kernels, box bounds per pair of them.
 bool relaxLayerTiled(const LayerPoints& sources, const std::vector<double>& source_cost, const LayerPoints& targets,
                      const RelaxationControl& control, RelaxationOutput& out);

@@ -18,7 +18,10 @@ class SourceBlocks {
   static constexpr uint32_t kSize = 64;
 
   // layer.order may be empty (index order). cost: per layer index, +inf for unreachable.
-  SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric);
+  // feature_dims: the points' dimension, as RelaxationControl::feature_dims (std::invalid_argument
+  // unless withFeatureDims takes it).
+  SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric,
+               int feature_dims = kFeatureDims);
 
   // The minimum of cost(u) + w(u, t) over the sources u not in `excluded` (sorted ascending),
   // ties to the lowest u; +inf and -1 when none. Returns the weights computed.
@@ -51,17 +54,19 @@ class SourceBlocks {
   void update(uint32_t u, double cost);
 
  private:
-  template <class M>
+  template <class M, int D>
   std::vector<std::pair<double, uint32_t>> blockOrder(const Feature& t) const;
-  template <class M>  // best() with the metric's traits (metric.h): one dispatch per call
+  std::vector<std::pair<double, uint32_t>> blockOrder(const Feature& t) const;  // of the metric and dimension
+  template <class M, int D>  // best() with the metric's traits (metric.h) and the dimension: one dispatch per call
   uint64_t bestFor(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const;
 
   Metric metric_;
+  int dims_;
   uint32_t n_ = 0, blocks_ = 0;
-  std::vector<double> soa_[kFeatureDims], cost_;  // padded for the kernel
-  std::vector<int32_t> index_;                    // layer index of each position
-  std::vector<int32_t> position_;                 // position of each layer index, -1 if unreachable
-  std::vector<double> lo_[kFeatureDims], hi_[kFeatureDims], min_cost_;
+  std::vector<double> soa_[kMaxFeatureDims], cost_;  // padded for the kernel; the first dims_ filled
+  std::vector<int32_t> index_;                       // layer index of each position
+  std::vector<int32_t> position_;                    // position of each layer index, -1 if unreachable
+  std::vector<double> lo_[kMaxFeatureDims], hi_[kMaxFeatureDims], min_cost_;
 };
 
 }  // namespace roadmap
