@@ -346,8 +346,8 @@ void relaxGroups(const SourceTree<D>& T, const LayerPoints& targets, const std::
 
 // Targets order[begin, end) one by one under max_step.
 template <int D>
-void relaxWithSteps(const SourceTree<D>& T, const LayerPoints& targets, const std::vector<uint32_t>& order, size_t begin,
-                    size_t end, Metric metric, int max_step, RelaxationOutput& out, uint64_t& evals) {
+void relaxWithSteps(const SourceTree<D>& T, const LayerPoints& targets, const std::vector<uint32_t>& order,
+                    size_t begin, size_t end, Metric metric, int max_step, RelaxationOutput& out, uint64_t& evals) {
   int32_t hint = -1;  // the previous target's best: a real candidate, so exactness is kept
   for (size_t k = begin; k < end; ++k) {
     const size_t v = order[k];

@@ -135,8 +135,9 @@ int main(int argc, char** argv) {
       }
       configs += ids.size();
       if (i > 0) pairs += layers.back().features.size() * ids.size();
-      layers.push_back(control.feature_dims == kFeatureDims ? std::move(p)
-                                                            : withDims(std::move(p), control.feature_dims, ci * 4096 + i));
+      layers.push_back(control.feature_dims == kFeatureDims
+                           ? std::move(p)
+                           : withDims(std::move(p), control.feature_dims, ci * 4096 + i));
     }
     std::printf("%zu %zu %llu %llu", ci, layers.size(), (unsigned long long)configs, (unsigned long long)pairs);
     std::vector<Run> runs;

@@ -22,8 +22,7 @@ namespace roadmap::testing {
 inline Feature randomFeature(std::mt19937_64& rng, Metric metric, int dims = kFeatureDims) {
   std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.0, 2.5), len(-0.05, 0.05);
   Feature f;
-  for (int k = 0; k < dims; ++k)
-    f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
+  for (int k = 0; k < dims; ++k) f.v[k] = metric == Metric::Actuator ? len(rng) : (k % 2 == 0 ? theta(rng) : phi(rng));
   if (metric == Metric::Angles && rng() % 8 == 0) f.v[0] = (rng() % 2 ? M_PI : -M_PI + 1e-12);
   return f;
 }

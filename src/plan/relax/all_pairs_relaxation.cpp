@@ -6,8 +6,7 @@ namespace roadmap {
 
 namespace layered {
 
-PlainSources::PlainSources(const LayerPoints& layer, const std::vector<double>& source_cost, bool use_steps,
-                           int dims) {
+PlainSources::PlainSources(const LayerPoints& layer, const std::vector<double>& source_cost, bool use_steps, int dims) {
   const int words = use_steps ? tile::stepWords(dims) : 0;
   for (size_t u = 0; u < source_cost.size(); ++u) {
     if (!(source_cost[u] < kInf)) continue;
@@ -34,7 +33,8 @@ void loadPlainTile(const LayerPoints& targets, size_t first, int count, bool use
     for (int k = 0; k < dims; ++k) T.t[k][g] = targets.features[v].v[k];
     T.best[g] = kInf;
     T.pred[g] = -1;
-    for (int w = 0; w < tile::stepWords(dims); ++w) T.steps[w][g] = use_steps ? packSteps(targets.steps[v], dims, w) : 0;
+    for (int w = 0; w < tile::stepWords(dims); ++w)
+      T.steps[w][g] = use_steps ? packSteps(targets.steps[v], dims, w) : 0;
   }
 }
 

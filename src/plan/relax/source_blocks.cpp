@@ -58,8 +58,8 @@ void SourceBlocks::update(uint32_t u, double cost) {
 
 uint64_t SourceBlocks::best(const Feature& t, const std::vector<int32_t>& excluded, double& cost, int32_t& pred) const {
   return withMetric(metric_, [&](auto m) {
-    return withFeatureDims(
-        dims_, [&](auto d) { return bestFor<decltype(m), decltype(d)::value>(t, excluded, cost, pred); });
+    return withFeatureDims(dims_,
+                           [&](auto d) { return bestFor<decltype(m), decltype(d)::value>(t, excluded, cost, pred); });
   });
 }
 

@@ -120,8 +120,10 @@ inline I outsideSteps(const I (&tsteps)[W], const uint64_t* const* ssteps, uint3
 // (reach - cost)^2 with reach = best + slack + 16 u (best + 1), u = 2^-24, all in float:
 // the float distance then exceeds the double one's possible values by more than every
 // rounding involved (the features', the wrap's, the sum's, the costs'), so the exact
-// double weight is above best, ties excluded. The double weight is computed only for the
-// sources that pass in some lane.
+// double weight is above best, ties excluded (the sum's D roundings and the others cost at
+// most (D + 3) / 2 u of the reach, within 16 u up to D = 2 kMaxSections = 10; the features'
+// are screenSlack's). The double weight is computed only for the sources that pass in some lane.
+static_assert(kMaxFeatureDims <= 10, "the screen's 16 u covers the float sum of at most 10 squares");
 constexpr int kFLanes = 2 * kLanes;
 constexpr int kFVectors = kTile / kFLanes;
 typedef float F __attribute__((vector_size(4 * kFLanes)));
@@ -182,8 +184,7 @@ inline void screenReach(const V* best, double slack, F* reach) {
 
 // Loads the tile's coordinates, bests, predecessors and (kSteps) grid indices into vectors.
 template <int D, bool kSteps>
-inline void loadLanes(const TileTargets& T, V (&t)[kVectors][D], V* best, I* pred,
-                      I (&steps)[kVectors][stepWords(D)]) {
+inline void loadLanes(const TileTargets& T, V (&t)[kVectors][D], V* best, I* pred, I (&steps)[kVectors][stepWords(D)]) {
   for (int v = 0; v < kVectors; ++v) {
     for (int k = 0; k < D; ++k) t[v][k] = load<V>(T.t[k] + v * kLanes);
     best[v] = load<V>(T.best + v * kLanes);

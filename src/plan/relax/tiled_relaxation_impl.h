@@ -144,10 +144,11 @@ inline double worstBest(const TileJob& J) {
 }
 
 // Relaxes one tile: first the block of smallest bound, which makes the tile's worst best
-// finite; then the blocks not beyond it, in increasing bound.
+// finite; then the blocks not beyond it, in increasing bound. bound and open: scratch of at
+// least S.lo[0].size() and S.blocks entries.
 template <int D>
 uint64_t relaxTile(const Sources& S, const tile::DimKernels& K, const RelaxationControl& control, TileJob& J,
-                   std::vector<double>& bound, uint32_t* hints, int hint_count) {
+                   std::vector<double>& bound, std::vector<uint64_t>& open, uint32_t* hints, int hint_count) {
   const int max_step = control.max_step.value_or(-1);
   K.bounds(S.blockArrays(), S.blocks, J.lo, J.hi, bound.data());
   if (max_step >= 0)
@@ -175,14 +176,13 @@ uint64_t relaxTile(const Sources& S, const tile::DimKernels& K, const Relaxation
     if (bound[*h] < kInf) run(*h);
   double upper = worstBest(J);
   const auto may_improve = K.may_improve;
-  uint64_t open[4096];
-  uint32_t n_open = 0;
+  uint32_t n_open = 0;  // open holds a key per block: (bound as float bits, block)
   for (uint32_t b = 0; b < S.blocks; ++b) {
     if (!(bound[b] < kInf) || beyond(bound[b], upper) || std::find<const uint32_t*>(hints, hint_end, b) != hint_end)
       continue;
     open[n_open++] = (static_cast<uint64_t>(orderedBits(floatBelow(bound[b]))) << 32) | b;
   }
-  std::sort(open, open + n_open);  // by bound, rounded down to a float
+  std::sort(open.begin(), open.begin() + n_open);  // by bound, rounded down to a float
   for (uint32_t o = 0; o < n_open; ++o) {
     const uint32_t b = static_cast<uint32_t>(open[o]);
     if (beyond(bound[b], upper)) continue;
@@ -224,6 +224,7 @@ bool relaxLayerTiledForDims(const LayerPoints& sources, const std::vector<double
       return;
     }
     std::vector<double> bound(S.lo[0].size());
+    std::vector<uint64_t> open(S.blocks);
     uint32_t hints[kTile];
     int hint_count = 0;
     TileJob J;
@@ -231,7 +232,7 @@ bool relaxLayerTiledForDims(const LayerPoints& sources, const std::vector<double
     for (size_t t = task * kTilesPerTask; t < std::min(tiles, (task + 1) * kTilesPerTask); ++t) {
       const int count = static_cast<int>(std::min<size_t>(kTile, nt - t * kTile));
       loadTile<D>(targets, order.data() + t * kTile, count, use_steps, J);
-      evals += relaxTile<D>(S, K, control, J, bound, hints, hint_count);
+      evals += relaxTile<D>(S, K, control, J, bound, open, hints, hint_count);
       hint_count = 0;
       for (int g = 0; g < count; ++g) {
         const uint32_t v = order[t * kTile + g];
@@ -267,8 +268,7 @@ struct PlainSources {
 };
 
 // Targets [first, first + count) into a tile; the lanes past count repeat the last target.
-void loadPlainTile(const LayerPoints& targets, size_t first, int count, bool use_steps, int dims,
-                   tile::TileTargets& T);
+void loadPlainTile(const LayerPoints& targets, size_t first, int count, bool use_steps, int dims, tile::TileTargets& T);
 
 // Every pair, vectorized over targets by the tile kernels without their screen. Tiles of
 // targets are independent tasks, so the result does not depend on the thread count.

@@ -92,7 +92,9 @@ int checkLayer(uint64_t seed, size_t n, Metric metric, bool kd_order, int dims =
       bruteForce(src, cost, t, excluded, metric, dims, want, want_pred);
     }
   }
-  if (expect_ties) EXPECT_GT(ties, 0) << "the layers must hold exact ties";
+  if (expect_ties) {
+    EXPECT_GT(ties, 0) << "the layers must hold exact ties";
+  }
   EXPECT_GT(with_exclusions, 100);
   // Costs rise (some sources become unreachable); the blocks follow.
   std::uniform_real_distribution<double> rise(0.0, 1.0);
@@ -115,7 +117,8 @@ int checkLayer(uint64_t seed, size_t n, Metric metric, bool kd_order, int dims =
   const Feature t = randomFeature(rng, metric, dims);
   std::vector<std::pair<double, int32_t>> want;
   for (size_t u = 0; u < n; ++u)
-    if (cost[u] < INFINITY) want.emplace_back(cost[u] + weight(src.features[u], t, metric, dims), static_cast<int32_t>(u));
+    if (cost[u] < INFINITY)
+      want.emplace_back(cost[u] + weight(src.features[u], t, metric, dims), static_cast<int32_t>(u));
   std::sort(want.begin(), want.end());
   SourceBlocks::Ordered walk(blocks, t);
   for (const auto& [total, u] : want) {
@@ -155,7 +158,8 @@ TEST(SourceBlocks, BestSourceEqualsBruteForceInEveryDimension) {
 }
 
 TEST(SourceBlocks, RefusesADimensionOtherThanTwoPerSection) {
-  for (int dims : {0, 3, 7, 12}) EXPECT_THROW(SourceBlocks(LayerPoints{}, {}, Metric::Angles, dims), std::invalid_argument);
+  for (int dims : {0, 3, 7, 12})
+    EXPECT_THROW(SourceBlocks(LayerPoints{}, {}, Metric::Angles, dims), std::invalid_argument);
 }
 
 TEST(SourceBlocks, EmptyAndUnreachableLayersHaveNoBest) {

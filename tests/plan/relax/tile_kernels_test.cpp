@@ -156,6 +156,8 @@ TEST(TileKernels, EveryInstructionSetEqualsTheBaselineInEveryDimension) {
       EXPECT_GT(seen.improvable, 0);
       EXPECT_GT(seen.not_improvable, 0);  // some blocks' bounds were beyond every lane's best
       EXPECT_GT(seen.reached, 0);
-      if (with_steps) EXPECT_GT(seen.steps_mattered, 0);  // max_step kept the nearest source from some lanes
+      if (with_steps) {
+        EXPECT_GT(seen.steps_mattered, 0);  // max_step kept the nearest source from some lanes
+      }
     }
 }

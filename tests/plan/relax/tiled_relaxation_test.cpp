@@ -161,8 +161,8 @@ TEST(TiledRelaxation, EqualsBruteForceBitwiseInEveryDimension) {
               if (expected.pred[v] < 0) continue;
               const size_t p = static_cast<size_t>(expected.pred[v]);
               for (size_t u = p + 1; u < ns; ++u)  // a later duplicate of the winner lost the tie
-                ties += cost[u] == cost[p] &&
-                        std::memcmp(&sources.features[u], &sources.features[p], sizeof(Feature)) == 0;
+                ties +=
+                    cost[u] == cost[p] && std::memcmp(&sources.features[u], &sources.features[p], sizeof(Feature)) == 0;
             }
           }
     EXPECT_GT(ties, 10) << "dims " << dims << ": the layers should hold exact ties";
@@ -217,4 +217,20 @@ TEST(LayeredRelaxation, RefusesADimensionOtherThanTwoPerSection) {
     EXPECT_THROW(relaxLayerAllPairs(sources, cost, targets, control, out), std::invalid_argument);
     EXPECT_THROW(relaxLayerTiled(LayerPoints{}, {}, LayerPoints{}, control, out), std::invalid_argument);
   }
+}
+
+// Every block of a layer may stay open for a tile (one point, one cost: every bound equals the best): more
+// than 4096 of them.
+TEST(TiledRelaxation, KeepsEveryBlockOfALargeLayerOpen) {
+  std::mt19937_64 rng(31);
+  const size_t ns = 4200 * 32;
+  LayerPoints sources;
+  sources.features.assign(ns, roadmap::testing::randomFeature(rng, Metric::Angles));
+  sources.steps.assign(ns, GridSteps{});
+  const std::vector<double> cost(ns, 1.0);
+  LayerPoints targets = randomLayer(rng, 20, Metric::Angles, nullptr);
+  RelaxationOutput out;
+  ASSERT_TRUE(relaxLayerTiled(sources, cost, targets, RelaxationControl{}, out));
+  expectBitwiseEqual(out, bruteForce(sources, cost, targets, Metric::Angles, std::nullopt));
+  EXPECT_EQ(out.evaluations, ns * 20);  // no block could be skipped
 }
