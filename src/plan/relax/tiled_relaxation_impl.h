@@ -148,7 +148,7 @@ inline double worstBest(const TileJob& J) {
 // least S.lo[0].size() and S.blocks entries.
 template <int D>
 uint64_t relaxTile(const Sources& S, const tile::DimKernels& K, const RelaxationControl& control, TileJob& J,
-                   std::vector<double>& bound, std::vector<uint64_t>& open, uint32_t* hints, int hint_count) {
+                   std::vector<double>& bound, uint64_t* open, uint32_t* hints, int hint_count) {
   const int max_step = control.max_step.value_or(-1);
   K.bounds(S.blockArrays(), S.blocks, J.lo, J.hi, bound.data());
   if (max_step >= 0)
@@ -182,7 +182,7 @@ uint64_t relaxTile(const Sources& S, const tile::DimKernels& K, const Relaxation
       continue;
     open[n_open++] = (static_cast<uint64_t>(orderedBits(floatBelow(bound[b]))) << 32) | b;
   }
-  std::sort(open.begin(), open.begin() + n_open);  // by bound, rounded down to a float
+  std::sort(open, open + n_open);  // by bound, rounded down to a float
   for (uint32_t o = 0; o < n_open; ++o) {
     const uint32_t b = static_cast<uint32_t>(open[o]);
     if (beyond(bound[b], upper)) continue;
@@ -232,7 +232,7 @@ bool relaxLayerTiledForDims(const LayerPoints& sources, const std::vector<double
     for (size_t t = task * kTilesPerTask; t < std::min(tiles, (task + 1) * kTilesPerTask); ++t) {
       const int count = static_cast<int>(std::min<size_t>(kTile, nt - t * kTile));
       loadTile<D>(targets, order.data() + t * kTile, count, use_steps, J);
-      evals += relaxTile<D>(S, K, control, J, bound, open, hints, hint_count);
+      evals += relaxTile<D>(S, K, control, J, bound, open.data(), hints, hint_count);
       hint_count = 0;
       for (int g = 0; g < count; ++g) {
         const uint32_t v = order[t * kTile + g];
