@@ -335,7 +335,8 @@ class ClearLayeredSearch {
   const SourceBlocks& blocks(size_t layer) {
     auto it = blocks_.find(layer);
     if (it == blocks_.end())
-      it = blocks_.emplace(layer, SourceBlocks(points_[layer], cost_[layer], control_.metric)).first;
+      it = blocks_.emplace(layer, SourceBlocks(points_[layer], cost_[layer], control_.metric, control_.feature_dims))
+               .first;
     return it->second;
   }
 

@@ -100,7 +100,8 @@ void armPoints(const ArmLengths& q, const RobotDescription& robot, int n, std::v
     for (int k = 0; k <= n; ++k) {
       double x = static_cast<double>(k) / n;
       out.push_back(applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.sections[0].L, x)));
-      if (robot.sections[0].sigma > 0) out.push_back(pose.section_end[j].p + x * robot.sections[0].sigma * pose.section_end[j].R.col(2));
+      if (robot.sections[0].sigma > 0)
+        out.push_back(pose.section_end[j].p + x * robot.sections[0].sigma * pose.section_end[j].R.col(2));
     }
 }
 

@@ -262,7 +262,8 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
       bool ends_suffice = true;
       for (int j = 0; j < 3; ++j) {
         ends_suffice &= at_a[2 * j] + at_b[2 * j] - speed.arc[j] > 2 * arm_radius + 1e-7;
-        if (robot.sections[0].sigma > 0) ends_suffice &= at_a[2 * j + 1] + at_b[2 * j + 1] - speed.joint[j] > 2 * arm_radius + 1e-7;
+        if (robot.sections[0].sigma > 0)
+          ends_suffice &= at_a[2 * j + 1] + at_b[2 * j + 1] - speed.joint[j] > 2 * arm_radius + 1e-7;
       }
       const MotionClearance c = certifyMotion(a, b, robot, obstacles, arm_radius, at_a, at_b);
       const double dense = sampledClearance(a, b, robot, obstacles, arm_radius, 2000);

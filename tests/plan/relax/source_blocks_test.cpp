@@ -168,11 +168,11 @@ TEST(SourceBlocks, EmptyAndUnreachableLayersHaveNoBest) {
   for (int i = 0; i < 100; ++i) src.features.push_back(randomFeature(rng, Metric::Angles));
   double best;
   int32_t pred;
-  SourceBlocks none(src, std::vector<double>(100, INFINITY), Metric::Angles);
+  SourceBlocks none(src, std::vector<double>(100, INFINITY), Metric::Angles, kFeatureDims);
   none.best(src.features[0], {}, best, pred);
   EXPECT_EQ(pred, -1);
   EXPECT_TRUE(std::isinf(best));
-  SourceBlocks empty(LayerPoints{}, {}, Metric::Angles);
+  SourceBlocks empty(LayerPoints{}, {}, Metric::Angles, kFeatureDims);
   empty.best(src.features[0], {}, best, pred);
   EXPECT_EQ(pred, -1);
 }
@@ -197,7 +197,7 @@ TEST(SourceBlocks, NearTiesAcrossTightBlocks) {
           cost.push_back(base + noise(rng));
         }
       }
-      SourceBlocks blocks(src, cost, metric);
+      SourceBlocks blocks(src, cost, metric, kFeatureDims);
       double best, want;
       int32_t pred, want_pred;
       bruteForce(src, cost, t, {}, metric, kFeatureDims, want, want_pred);

@@ -20,8 +20,7 @@ class SourceBlocks {
   // layer.order may be empty (index order). cost: per layer index, +inf for unreachable.
   // feature_dims: the points' dimension, as RelaxationControl::feature_dims (std::invalid_argument
   // unless withFeatureDims takes it).
-  SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric,
-               int feature_dims = kFeatureDims);
+  SourceBlocks(const LayerPoints& layer, const std::vector<double>& cost, Metric metric, int feature_dims);
 
   // The minimum of cost(u) + w(u, t) over the sources u not in `excluded` (sorted ascending),
   // ties to the lowest u; +inf and -1 when none. Returns the weights computed.
