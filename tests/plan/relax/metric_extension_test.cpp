@@ -27,7 +27,7 @@ namespace {
 Feature randomFeature(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> theta(-M_PI, M_PI), phi(0.0, 2.5);
   Feature f;
-  for (int i = 0; i < kSections; ++i) {
+  for (int i = 0; i < kFeatureDims / 2; ++i) {
     ArcParams arc;
     arc.theta = theta(rng);
     arc.phi = phi(rng);
@@ -45,7 +45,7 @@ RelaxationOutput bruteForce(const LayerPoints& sources, const std::vector<double
   return roadmap::testing::bruteForceRelaxation(
       sources, cost, targets, max_step, [](const Feature& a, const Feature& b) {
         double sum = 0;
-        for (int i = 0; i < kSections; ++i) {
+        for (int i = 0; i < kFeatureDims / 2; ++i) {
           const double bend = a.v[2 * i] - b.v[2 * i];
           const double turn = roadmap::testing::wrapAngle(a.v[2 * i + 1] - b.v[2 * i + 1]);
           sum += bend * bend;
