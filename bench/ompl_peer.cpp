@@ -124,7 +124,8 @@ void addGoalStates(const og::SimpleSetup& ss, ob::GoalStates& goals, const Probl
 
 double pathCostOf(const og::PathGeometric& path, const RobotDescription& robot, Metric metric) {
   Path p;
-  for (size_t i = 0; i < path.getStateCount(); ++i) p.waypoints.push_back({lengthsOf(path.getState(i), robot.sectionCount()), std::nullopt});
+  for (size_t i = 0; i < path.getStateCount(); ++i)
+    p.waypoints.push_back({lengthsOf(path.getState(i), robot.sectionCount()), std::nullopt});
   return pathCost(p, robot, metric);
 }
 
@@ -156,7 +157,8 @@ PeerResult runOmplPeer(const Roadmap& rm, const ArmLengths& start, const Eigen::
   space->setBounds(bounds);
   og::SimpleSetup ss(space);
   const ob::SpaceInformationPtr& si = ss.getSpaceInformation();
-  ss.setStateValidityChecker([&problem](const ob::State* s) { return problem.valid(lengthsOf(s, problem.sections())); });
+  ss.setStateValidityChecker(
+      [&problem](const ob::State* s) { return problem.valid(lengthsOf(s, problem.sections())); });
   auto validator = std::make_shared<CertifiedMotionValidator>(si, problem);
   si->setMotionValidator(validator);
   ss.setPlanner(std::make_shared<og::RRTConnect>(si));

@@ -104,7 +104,8 @@ class Tree:
         return len(parts) == 1 or name in self.text or self.declared_within(parts[-2], parts[-1])
 
     def declared_within(self, outer, inner):
-        head = re.compile(r"\b(?:class|struct|namespace)\s+(?:alignas\(\d+\)\s+)?%s\b[^;{]*\{" % re.escape(outer))
+        # "namespace roadmap::tile" declares within tile too
+        head = re.compile(r"\b(?:class|struct|namespace)\s+(?:alignas\(\d+\)\s+)?(?:\w+::)*%s\b[^;{]*\{" % re.escape(outer))
         word = re.compile(r"\b%s\b" % re.escape(inner))
         for text in self.texts:
             for m in head.finditer(text):

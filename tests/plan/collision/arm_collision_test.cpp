@@ -58,11 +58,13 @@ TEST(Obstacles, CollisionCheckAgreesWithDenseSamplingIncludingJoints) {
     const int n = 2000;
     for (int k = 0; k < 3; ++k) {
       for (int j = 0; j <= n; ++j)
-        clearance = std::min(clearance, sphere.distanceToPoint(applyFrame(
-                                            pose.section_base[k], sectionPoint(pose.arcs[k], robot.sections[0].L, double(j) / n))));
+        clearance = std::min(
+            clearance, sphere.distanceToPoint(applyFrame(
+                           pose.section_base[k], sectionPoint(pose.arcs[k], robot.sections[0].L, double(j) / n))));
       const Frame& e = pose.section_end[k];
       for (int j = 0; j <= n; ++j)
-        clearance = std::min(clearance, sphere.distanceToPoint(e.p + robot.sections[0].sigma * double(j) / n * e.R.col(2)));
+        clearance =
+            std::min(clearance, sphere.distanceToPoint(e.p + robot.sections[0].sigma * double(j) / n * e.R.col(2)));
     }
     ObstacleList obs = {std::make_shared<Sphere>(sphere)};
     bool exact = inCollision(pose, robot, obs, 0.0);

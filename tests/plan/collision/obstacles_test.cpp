@@ -162,8 +162,8 @@ TEST(ObstacleShapes, DegenerateCapsuleIsASphere) {
     Capsule c(a, a, r);
     Sphere sphere(a, r);
     Arc arc = s.arc();
-    EXPECT_NEAR(c.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), sphere.distanceToArc(arc.base, arc.params, s.robot.sections[0].L),
-                1e-12);
+    EXPECT_NEAR(c.distanceToArc(arc.base, arc.params, s.robot.sections[0].L),
+                sphere.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), 1e-12);
     Eigen::Vector3d p = s.point(), q = s.point();
     EXPECT_NEAR(c.distanceToSegment(p, q), sphere.distanceToSegment(p, q), 1e-12);
   }
@@ -180,7 +180,8 @@ TEST(ObstacleShapes, PointsOnTheArmCollide) {
   for (int t = 0; t < 50; ++t) {
     Arc arc = s.arc();
     std::vector<Eigen::Vector3d> pts;
-    for (int k = 0; k < 5; ++k) pts.push_back(applyFrame(arc.base, sectionPoint(arc.params, s.robot.sections[0].L, s.unit(s.rng))));
+    for (int k = 0; k < 5; ++k)
+      pts.push_back(applyFrame(arc.base, sectionPoint(arc.params, s.robot.sections[0].L, s.unit(s.rng))));
     for (int k = 0; k < 200; ++k) pts.push_back(s.point());
     PointCloud cloud(pts, 0.001);
     EXPECT_NEAR(cloud.distanceToArc(arc.base, arc.params, s.robot.sections[0].L), -0.001, 1e-9);

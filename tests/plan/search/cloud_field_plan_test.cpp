@@ -53,8 +53,8 @@ double sampledMotionClearance(const std::vector<Eigen::Vector3d>& pts, double ra
     const ArmPose pose = forwardKinematics(interpolateLengths(a, b, k / 40.0), robot);
     for (int j = 0; j < 3; ++j)
       for (int x = 0; x <= 40; ++x)
-        best = std::min(
-            best, bruteForce(pts, applyFrame(pose.section_base[j], sectionPoint(pose.arcs[j], robot.sections[0].L, x / 40.0))));
+        best = std::min(best, bruteForce(pts, applyFrame(pose.section_base[j],
+                                                         sectionPoint(pose.arcs[j], robot.sections[0].L, x / 40.0))));
   }
   return best - radius;
 }

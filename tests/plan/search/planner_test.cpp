@@ -83,7 +83,8 @@ class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
       ArmPose pose = forwardKinematics(roadmap::testing::lengthsAlong(a, b, k, n), robot);
       for (const auto& o : q.obstacles)
         for (int s = 0; s < 3; ++s)
-          best = std::min(best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.sections[0].L) - q.options.arm_radius);
+          best = std::min(
+              best, o->distanceToArc(pose.section_base[s], pose.arcs[s], robot.sections[0].L) - q.options.arm_radius);
     }
     return best;
   }
@@ -236,8 +237,10 @@ class PlannerTest : public roadmap::testing::SmallRoadmapTest<> {
         if (q.options.max_step) {
           SectionOrdinals a = rm().ordinals(waypoints[i - 1]), b = rm().ordinals(waypoints[i]);
           for (int s = 0; s < 3; ++s) {
-            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j1 - rm().samples().section(s)[b.s[s]].j1), *q.options.max_step);
-            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j2 - rm().samples().section(s)[b.s[s]].j2), *q.options.max_step);
+            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j1 - rm().samples().section(s)[b.s[s]].j1),
+                      *q.options.max_step);
+            EXPECT_LE(std::abs(rm().samples().section(s)[a.s[s]].j2 - rm().samples().section(s)[b.s[s]].j2),
+                      *q.options.max_step);
           }
         }
       }
