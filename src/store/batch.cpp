@@ -292,9 +292,11 @@ std::string overMemoryBudget(const RobotDescription& robot, const Discretization
     else
       hi = n - 1;
   }
+  bool alike = true;
+  for (const SectionSampling& s : disc.sections) alike = alike && s == disc.sections[0];
   if (best)
-    fits = "at most " + std::to_string(best) + " samples per actuator" +
-           (disc.sections.size() > 1 ? " in every section" : "") + " would fit";
+    fits =
+        "at most " + std::to_string(best) + " samples per actuator" + (alike ? "" : " in every section") + " would fit";
   return "its estimated peak memory " + humanBytes(estimate) + " exceeds the memory budget " + humanBytes(budget) +
          ": not built; " + fits + ", or a --memory-budget of at least " + humanBytes(estimate);
 }

@@ -8,7 +8,8 @@ foreach(source ${fuzz_sources})
   add_executable(fuzz_${name} ${source})
   target_link_libraries(fuzz_${name} PRIVATE roadmap_api SQLite::SQLite3)
   # The store's private headers: the shard layout and the file hash.
-  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src/store)
+  target_include_directories(fuzz_${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/tests/support
+                                                  ${PROJECT_SOURCE_DIR}/src/store)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
   list(APPEND fuzz_targets fuzz_${name})
 endforeach()

@@ -12,7 +12,7 @@
 #include <string>
 #include <utility>
 
-#include "../support/arm_setup.h"
+#include "arm_setup.h"
 #include "roadmap/store/builder.h"
 #include "roadmap/store/reader.h"
 

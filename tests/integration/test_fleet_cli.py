@@ -103,15 +103,19 @@ def robot_schema_errors(instance):
 class FleetCliTest(unittest.TestCase):
     def test_the_examples_and_the_catalogs_descriptions_follow_the_robot_schema(self):
         examples = sorted(glob.glob(os.path.join(EXAMPLES, "*.json")))
-        self.assertEqual(len(examples), 3)
-        lengths = set()
+        self.assertEqual(len(examples), 5)
+        lengths, sections = set(), []
         for path in examples:
             with open(path) as f:
                 d = json.load(f)
             self.assertEqual(robot_schema_errors(d), [], path)
+            if "sections" in d:  # arms of other section counts, each its own geometry
+                sections.append(len(d["sections"]))
+                continue
             self.assertEqual(d["discretization"]["samples_per_actuator"], 32, path)
             lengths.add(d["L"])
         self.assertEqual(len(lengths), 3)
+        self.assertEqual(sorted(sections), [2, 4])
         # The schema refuses what the builder refuses.
         self.assertTrue(robot_schema_errors({"name": "Arm A"}))
         self.assertTrue(robot_schema_errors({"radius": 1}))

@@ -180,18 +180,9 @@ IkResult runIk(const ValidityChecker& validity, const Discretization& disc, cons
 
 IkResult runIkBaseline(const ValidityChecker& validity, const Discretization& disc, const ArmLengths& start,
                        const Eigen::Vector3d& goal, Metric metric, const IkOptions& opt) {
-  switch (validity.robot().sectionCount()) {
-    case 1:
-      return runIk<2>(validity, disc, start, goal, metric, opt);
-    case 2:
-      return runIk<4>(validity, disc, start, goal, metric, opt);
-    case 3:
-      return runIk<6>(validity, disc, start, goal, metric, opt);
-    case 4:
-      return runIk<8>(validity, disc, start, goal, metric, opt);
-    default:
-      return runIk<10>(validity, disc, start, goal, metric, opt);
-  }
+  return withSectionCount(validity.robot().sectionCount(), [&](auto n) {
+    return runIk<2 * decltype(n)::value>(validity, disc, start, goal, metric, opt);
+  });
 }
 
 }  // namespace roadmap

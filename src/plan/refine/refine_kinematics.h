@@ -46,26 +46,11 @@ struct TangentJet {
 template <int D>
 TangentJet<D> tangentJet(const Bending<D>& w, const RobotDescription& robot);
 
-// Calls f(std::integral_constant<int, D>{}) for D = 2 * sections: the one switch from an arm's
-// section count to the templates. Throws std::invalid_argument outside 1..kMaxSections.
+// Calls f(std::integral_constant<int, D>{}) for D = 2 * sections. Throws std::invalid_argument outside
+// 1..kMaxSections.
 template <class F>
 decltype(auto) withSectionVariables(int sections, F&& f) {
-  static_assert(kMaxSections == 5, "one case per section count");
-  switch (sections) {
-    case 1:
-      return f(std::integral_constant<int, 2>{});
-    case 2:
-      return f(std::integral_constant<int, 4>{});
-    case 3:
-      return f(std::integral_constant<int, 6>{});
-    case 4:
-      return f(std::integral_constant<int, 8>{});
-    case 5:
-      return f(std::integral_constant<int, 10>{});
-    default:
-      throw std::invalid_argument("an arm has 1 to " + std::to_string(kMaxSections) + " sections, not " +
-                                  std::to_string(sections));
-  }
+  return withSectionCount(sections, [&](auto n) { return f(std::integral_constant<int, 2 * decltype(n)::value>{}); });
 }
 
 }  // namespace roadmap::refine

@@ -4,6 +4,9 @@
 #include <array>
 #include <cassert>
 #include <initializer_list>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
 
 namespace roadmap {
 
@@ -52,6 +55,28 @@ class PerSection {
   std::array<T, kMaxSections> v_{};
   int n_ = 0;
 };
+
+// Calls f(std::integral_constant<int, n>{}) for n = sections: the one switch from an arm's section count
+// to the code generated per count (kernels, solvers, trajectories). `name` says in the error what was
+// counted when `sections` is outside 1..kMaxSections (std::invalid_argument).
+template <class F>
+decltype(auto) withSectionCount(int sections, F&& f, const char* name = "sections") {
+  static_assert(kMaxSections == 5, "one case per section count");
+  switch (sections) {
+    case 1:
+      return f(std::integral_constant<int, 1>{});
+    case 2:
+      return f(std::integral_constant<int, 2>{});
+    case 3:
+      return f(std::integral_constant<int, 3>{});
+    case 4:
+      return f(std::integral_constant<int, 4>{});
+    case 5:
+      return f(std::integral_constant<int, 5>{});
+  }
+  throw std::invalid_argument(std::string(name) + ": an arm has 1 to " + std::to_string(kMaxSections) +
+                              " sections, not " + std::to_string(sections));
+}
 
 template <class T>
 bool operator==(const PerSection<T>& a, const PerSection<T>& b) {

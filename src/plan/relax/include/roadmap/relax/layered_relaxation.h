@@ -54,21 +54,10 @@ struct RelaxationControl {
 // the one switch from the value to the compile-time dimension. std::invalid_argument for any other value.
 template <class F>
 decltype(auto) withFeatureDims(int dims, F&& f) {
-  static_assert(kMaxFeatureDims == 10, "one case per arm size");
-  switch (dims) {
-    case 2:
-      return f(std::integral_constant<int, 2>{});
-    case 4:
-      return f(std::integral_constant<int, 4>{});
-    case 6:
-      return f(std::integral_constant<int, 6>{});
-    case 8:
-      return f(std::integral_constant<int, 8>{});
-    case 10:
-      return f(std::integral_constant<int, 10>{});
-  }
-  throw std::invalid_argument("feature_dims " + std::to_string(dims) +
-                              " is not 2, 4, 6, 8 or 10 (two coordinates per section, 1 to 5 sections)");
+  if (dims % 2 != 0 || dims < 2 || dims > kMaxFeatureDims)
+    throw std::invalid_argument("feature_dims " + std::to_string(dims) +
+                                " is not 2, 4, 6, 8 or 10 (two coordinates per section, 1 to 5 sections)");
+  return withSectionCount(dims / 2, [&](auto n) { return f(std::integral_constant<int, 2 * decltype(n)::value>{}); });
 }
 
 // Both relaxations throw std::invalid_argument when control.feature_dims is not one withFeatureDims takes.

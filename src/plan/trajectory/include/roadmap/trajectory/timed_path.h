@@ -26,21 +26,11 @@ using Actuators = Eigen::Matrix<double, A, 1>;
 // count that is not 3 per section of 1 to kMaxSections sections.
 template <class F>
 decltype(auto) withActuatorCount(int actuators, F&& f) {
-  static_assert(kMaxSections == 5, "one case per section count");
-  switch (actuators) {
-    case 3:
-      return f(std::integral_constant<int, 3>());
-    case 6:
-      return f(std::integral_constant<int, 6>());
-    case 9:
-      return f(std::integral_constant<int, 9>());
-    case 12:
-      return f(std::integral_constant<int, 12>());
-    case 15:
-      return f(std::integral_constant<int, 15>());
-  }
-  throw std::invalid_argument("trajectory: " + std::to_string(actuators) +
-                              " actuators, not 3 per section of 1 to 5 sections");
+  if (actuators % 3 != 0 || actuators < 3 || actuators > 3 * kMaxSections)
+    throw std::invalid_argument("trajectory: " + std::to_string(actuators) +
+                                " actuators, not 3 per section of 1 to 5 sections");
+  return withSectionCount(actuators / 3,
+                          [&](auto n) { return f(std::integral_constant<int, 3 * decltype(n)::value>{}); });
 }
 
 template <int A>
