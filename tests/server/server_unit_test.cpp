@@ -144,7 +144,8 @@ std::string twoRobotStore(const std::string& name) {
     BuildOptions opt;
     opt.store_dir = store;
     opt.robot_name = robot;
-    eachSection(opt.robot, [&](SectionGeometry& s) { s.L = length; });
+    const double L = length;  // a structured binding cannot be captured (C++17)
+    eachSection(opt.robot, [&](SectionGeometry& s) { s.L = L; });
     setSamples(opt.disc, 6);
     opt.disc.cube_size = 0.05;
     opt.threads = 1;
