@@ -43,7 +43,7 @@ double limitNumber(const json& j, const std::string& path, double min, double ma
 // One number for all 3 n actuators of an arm of n sections, or an array of 3 n.
 std::vector<double> perActuator(const json& j, const std::string& path, int sections, double min, double max) {
   if (!j.is_array()) return {limitNumber(j, path, min, max)};
-  if (j.size() != static_cast<size_t>(3 * sections)) wrongCount(path, sections, j.size());
+  if (j.size() != 3 * static_cast<size_t>(sections)) wrongCount(path, sections, j.size());
   std::vector<double> v(j.size());
   for (size_t k = 0; k < v.size(); ++k) v[k] = limitNumber(j[k], path + "[" + std::to_string(k) + "]", min, max);
   return v;

@@ -40,7 +40,7 @@ std::vector<Actuators<A>> fixedDistinctWaypoints(const std::vector<ArmLengths>& 
 #define ROADMAP_ACTUATOR_HELPERS(A)                            \
   template Actuators<A> fixedActuators<A>(const ArmLengths&);  \
   template ArmLengths fixedArmLengths<A>(const Actuators<A>&); \
-  template std::vector<Actuators<A>> fixedDistinctWaypoints<A>(const std::vector<ArmLengths>&);
+  template std::vector<Actuators<(A)>> fixedDistinctWaypoints<A>(const std::vector<ArmLengths>&);
 ROADMAP_ACTUATOR_HELPERS(3)
 ROADMAP_ACTUATOR_HELPERS(6)
 ROADMAP_ACTUATOR_HELPERS(9)

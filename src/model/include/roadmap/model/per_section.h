@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 
 namespace roadmap {
 
@@ -49,6 +50,10 @@ class PerSection {
   void push_back(const T& value) {
     assert(n_ < kMaxSections);
     v_[n_++] = value;
+  }
+  void push_back(T&& value) {
+    assert(n_ < kMaxSections);
+    v_[n_++] = std::move(value);
   }
 
  private:
