@@ -199,7 +199,7 @@ TEST(ObstacleShapes, EmptyPointCloudIsNowhere) {
   EXPECT_EQ(empty.distanceToPoint({0, 0, 0}), std::numeric_limits<double>::infinity());
   EXPECT_FALSE(empty.coversBox({0, 0, 0}, 0.005, 1.0));
   ObstacleList obs = {std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{}, 0.01)};
-  EXPECT_FALSE(inCollision(forwardKinematics({}, s.robot), s.robot, obs, 0.1));
+  EXPECT_FALSE(inCollision(forwardKinematics(ArmLengths(3), s.robot), s.robot, obs, 0.1));
 }
 
 // Segments (the joint segment when sigma > 0) and points against dense sampling.
@@ -285,7 +285,7 @@ TEST(ObstacleShapes, CoversBoxIsConservative) {
 TEST(ObstacleShapes, JointSegmentCounts) {
   RobotDescription robot;
   eachSection(robot, [&](SectionGeometry& s) { s.sigma = 0.03; });
-  ArmPose pose = forwardKinematics({}, robot);  // straight up: sections 0..0.15, joint to 0.18, ...
+  ArmPose pose = forwardKinematics(ArmLengths(3), robot);  // straight up: sections 0..0.15, joint to 0.18, ...
   Eigen::Vector3d mid = pose.section_end[0].p + Eigen::Vector3d(0, 0, 0.015);
   ObstacleList box = {std::make_shared<Box>(mid + Eigen::Vector3d(0.012, 0, 0), Eigen::Vector3d(0.01, 0.01, 0.005))};
   ObstacleList capsule = {

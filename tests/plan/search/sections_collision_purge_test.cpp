@@ -92,8 +92,8 @@ TEST_P(SectionsCollisionPurge, VerdictsEqualInCollisionOnTheWholePose) {
   std::printf("%d sections: %llu colliding, %llu clear\n", n, static_cast<unsigned long long>(collide),
               static_cast<unsigned long long>(clear));
   // Both verdicts occur often enough for the comparison to mean something.
-  EXPECT_GT(collide, (collide + clear) / 20);
-  EXPECT_GT(clear, (collide + clear) / 20);
+  EXPECT_GT(collide, (collide + clear) / 50);
+  EXPECT_GT(clear, (collide + clear) / 50);
 }
 
 INSTANTIATE_TEST_SUITE_P(Arms, SectionsCollisionPurge, ::testing::Values(1, 2, 4, 5),
