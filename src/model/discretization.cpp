@@ -29,8 +29,7 @@ SectionSamples::SectionSamples(const SectionGeometry& section, const SectionSamp
   }
 }
 
-// The last sample is the range's end exactly: the formula may overshoot it by an ulp.
-double SectionSamples::lengthAt(int j) const { return j == n_ - 1 ? hi_ : lo_ + (hi_ - lo_) * j / (n_ - 1); }
+double SectionSamples::lengthAt(int j) const { return sampleLength({n_, lo_, hi_}, j); }
 
 int SectionSamples::nearest(double l1, double l2, double* distance) const {
   int best = 0;

@@ -36,6 +36,17 @@ bool operator==(const SectionSampling& a, const SectionSampling& b) {
          a.length_max == b.length_max;
 }
 
+double sampleLength(const SectionSampling& s, int j) {
+  const int n = s.samples_per_actuator;
+  return j == n - 1 ? s.length_max : s.length_min + (s.length_max - s.length_min) * j / (n - 1);
+}
+
+bool sampledAlike(const Discretization& disc) {
+  for (const SectionSampling& s : disc.sections)
+    if (!(s == disc.sections[0])) return false;
+  return true;
+}
+
 bool isUniformThreeSection(const RobotDescription& robot, const Discretization& disc) {
   if (robot.sectionCount() != 3 || disc.sections.size() != 3) return false;
   for (int i = 1; i < 3; ++i)
@@ -50,8 +61,7 @@ void validate(const Discretization& disc, int sections) {
   if (disc.sections.size() != sections)
     throw std::invalid_argument("discretization: " + std::to_string(disc.sections.size()) +
                                 " sampled sections for an arm of " + std::to_string(sections));
-  bool alike = true;
-  for (const SectionSampling& s : disc.sections) alike = alike && s == disc.sections[0];
+  const bool alike = sampledAlike(disc);
   for (int i = 0; i < disc.sections.size(); ++i) {
     const SectionSampling& s = disc.sections[i];
     const std::string which = alike ? "" : " of section " + std::to_string(i + 1);

@@ -200,9 +200,7 @@ long double configurations(const RobotDescription& robot, const Discretization& 
     int valid = 0;
     for (int j1 = 0; j1 < n; ++j1)
       for (int j2 = 0; j2 < n; ++j2) {
-        // As SectionSamples::lengthAt places the samples.
-        const double l1 = j1 == n - 1 ? d.length_max : d.length_min + (d.length_max - d.length_min) * j1 / (n - 1);
-        const double l2 = j2 == n - 1 ? d.length_max : d.length_min + (d.length_max - d.length_min) * j2 / (n - 1);
+        const double l1 = sampleLength(d, j1), l2 = sampleLength(d, j2);
         valid += robot.sections[i].ellipse(l1, l2) >= 0.0;
       }
     total *= valid;

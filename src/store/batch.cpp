@@ -216,8 +216,7 @@ std::string flagConflict(const NamedRobot& parsed, const NamedRobot& flags, cons
   if (given.name && parsed.name != flags.name)
     return "--name " + flags.name + ": the description names its robot " + parsed.name;
   const SectionSampling& flag = flags.disc.sections[0];
-  bool alike = true;
-  for (const SectionSampling& s : parsed.disc.sections) alike = alike && s == parsed.disc.sections[0];
+  const bool alike = sampledAlike(parsed.disc);
   for (int i = 0; i < parsed.disc.sections.size(); ++i) {
     const SectionSampling& s = parsed.disc.sections[i];
     const std::string section = alike ? "" : " (section " + std::to_string(i + 1) + ")";
@@ -292,8 +291,7 @@ std::string overMemoryBudget(const RobotDescription& robot, const Discretization
     else
       hi = n - 1;
   }
-  bool alike = true;
-  for (const SectionSampling& s : disc.sections) alike = alike && s == disc.sections[0];
+  const bool alike = sampledAlike(disc);
   if (best)
     fits =
         "at most " + std::to_string(best) + " samples per actuator" + (alike ? "" : " in every section") + " would fit";

@@ -42,12 +42,16 @@ struct SectionSampling {
   double length_max = 0.0392;
 };
 bool operator==(const SectionSampling& a, const SectionSampling& b);
+// Actuator sample j of a section's grid (docs/spec.md 2); the last one is length_max exactly.
+double sampleLength(const SectionSampling& s, int j);
 
 struct Discretization {
   PerSection<SectionSampling> sections{3};  // as many as the robot's sections
   double cube_size = 0.01;
 };
 
+// Every section sampled as the first (one value per discretization field).
+bool sampledAlike(const Discretization& disc);
 // Three identical sections sampled alike: the arm of the product's first format, whose files and
 // answers keep their form (robot_json.h, fingerprint.h).
 bool isUniformThreeSection(const RobotDescription& robot, const Discretization& disc);
