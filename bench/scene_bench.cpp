@@ -1,5 +1,6 @@
 #include "scene_bench.h"
 
+#include <cmath>
 #include <ctime>
 
 #include <chrono>
@@ -87,6 +88,8 @@ json profileCase(const Planner& planner, const BenchCase& c, const ObstacleList&
     stages.push_back({{"stage", stageName(st.stage)},
                       {"search_ms", st.search_ms},
                       {"refine_ms", st.refine_ms},
+                      {"cost", std::isfinite(st.cost) ? json(st.cost) : json(nullptr)},
+                      {"cost", std::isfinite(st.cost) ? json(st.cost) : json(nullptr)},
                       {"edges_checked", st.stats.edges_checked},
                       {"edges_rejected", st.stats.edges_rejected},
                       {"rounds", st.stats.rounds},

@@ -31,7 +31,7 @@ roadmap_layer(store
   PUBLIC_DEPS roadmap_model
   PRIVATE_DEPS SQLite::SQLite3)
 # The planner, in rooms of its own (docs/architecture.md), each a library over the ones before it:
-#   core <- collision <- motion <- relax <- search <- (ik, refine, trajectory) <- pipeline
+#   core <- collision <- motion <- relax <- search <- (sampling, ik, refine, trajectory) <- pipeline
 # relax sees no roadmap (features in, costs out); search is the roadmap query.
 function(plan_room name)
   cmake_parse_arguments(R "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
@@ -73,10 +73,13 @@ plan_room(trajectory
   SOURCES plan/trajectory/trajectory.cpp plan/trajectory/trajectory_path.cpp plan/trajectory/trajectory_timing.cpp
           plan/trajectory/trajectory_check.cpp
   PUBLIC_DEPS roadmap_plan_motion)
+plan_room(sampling
+  SOURCES plan/sampling/rrt_connect.cpp
+  PUBLIC_DEPS roadmap_plan_search)
 plan_room(pipeline
   SOURCES plan/pipeline/refined_plan.cpp plan/pipeline/portfolio_plan.cpp plan/pipeline/answer_trajectory.cpp
           plan/pipeline/plan_answer.cpp
-  PUBLIC_DEPS roadmap_plan_search roadmap_plan_ik roadmap_plan_refine roadmap_plan_trajectory)
+  PUBLIC_DEPS roadmap_plan_search roadmap_plan_sampling roadmap_plan_ik roadmap_plan_refine roadmap_plan_trajectory)
 roadmap_layer(api
   SOURCES api/error.cpp api/request.cpp api/obstacle_json.cpp api/answer.cpp api/engine.cpp api/trajectory_json.cpp api/request_body.cpp
           api/endpoints/plan.cpp api/endpoints/ik.cpp api/endpoints/fk.cpp api/endpoints/roadmap.cpp api/endpoints/batch.cpp api/endpoints/reach.cpp api/endpoints/scenes.cpp api/scene_store.cpp

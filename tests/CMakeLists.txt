@@ -87,6 +87,7 @@ target_include_directories(refine_sections_test PRIVATE ${PROJECT_SOURCE_DIR}/sr
 roadmap_test(plan/trajectory/trajectory_test)
 target_link_libraries(trajectory_test PRIVATE glpk)  # the exact LP reference
 roadmap_test(plan/pipeline/portfolio_test)
+roadmap_test(plan/sampling/rrt_connect_test)
 roadmap_test(plan/pipeline/plan_answer_test)
 roadmap_test(api/request_test)
 roadmap_test(api/scene_store_test)

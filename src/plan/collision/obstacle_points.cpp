@@ -156,9 +156,12 @@ void bisect(const Curve& curve, const CurveNode& n, CurveNode* out) {
 // point less its radius) reaches best + rho. Leaves measure every point within best + rho of c;
 // their ball is 2 mm or a tenth of best, whichever is larger.
 // Large sub-curves where the field holds are bisected on its bounds alone, without the tree.
+// With a precision (docs/motion.md): a lower bound within it instead of the exact distance. The search
+// then also stops once every open sub-curve's bound is within the precision of the best distance found,
+// and closes a sub-curve whose nearest point proves it within the precision, without its leaves.
 template <class Curve>
 double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
-                      const Screen& screen) {
+                      const Screen& screen, const DistancePrecision& precision = {}, double radius = 0) {
   struct Open {
     CurveNode node;
     double lower;  // lower bound of the distance from the sub-curve to the cloud
@@ -179,11 +182,22 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     std::push_heap(open.begin(), open.end(), higher);
   };
   for (int k = 0; k < pieces; ++k) push(first[k], -kInf);
+  const bool bounded = precision.absolute > 0 || precision.relative > 0;
+  // The slack a lower bound may keep below `best` (which is at least the distance).
+  auto slack = [&] {
+    return bounded ? std::max(precision.absolute,
+                              std::min(precision.largest, precision.relative * (best - radius - precision.floor)))
+                   : 0.0;
+  };
+  double closed = kInf;  // the smallest lower bound of the sub-curves closed within the precision
   while (!open.empty()) {
     std::pop_heap(open.begin(), open.end(), higher);
     const Open o = open.back();
     open.pop_back();
-    if (o.lower >= best) break;  // every sub-curve left is at least as far
+    if (o.lower >= best - slack()) {  // every sub-curve left is at least as far, or within the precision
+      closed = std::min(closed, o.lower);
+      break;
+    }
     const CurveNode& n = o.node;
     const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
     const double rho = curve.halfChord(n.x0, n.x1);
@@ -206,12 +220,16 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     size_t i = index.nearest(c, &delta);
     best = std::min(best, curve.exact(pts[i]));
     if (delta >= best + rho) continue;
+    if (bounded && delta - rho - detail::kRoundingSlack >= best - slack()) {
+      closed = std::min(closed, delta - rho - detail::kRoundingSlack);
+      continue;
+    }
     // Each half's centre lies within rho of c, so its nearest point is at least delta - rho away.
     bisect(curve, n, halves);
     push(halves[0], delta - rho - detail::kRoundingSlack);
     push(halves[1], delta - rho - detail::kRoundingSlack);
   }
-  return best;
+  return bounded ? std::min(best, closed) : best;
 }
 
 // Whether some cloud point lies closer than `reach` to the curve (exact distances).
@@ -344,6 +362,20 @@ bool PointCloud::arcCloserThan(const Frame& base, const ArcParams& arc, double L
   if (points_.empty() || centreLowerBound(base.p) >= L + threshold + radius_) return false;
   return anyWithin(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
                    threshold + radius_, screenOf(*this));
+}
+
+double PointCloud::arcDistanceLowerBound(const Frame& base, const ArcParams& arc, double L,
+                                         const DistancePrecision& precision) const {
+  if (points_.empty()) return kInf;
+  return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
+                        screenOf(*this), precision, radius_) -
+         radius_;
+}
+
+double PointCloud::segmentDistanceLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                             const DistancePrecision& precision) const {
+  if (points_.empty()) return kInf;
+  return nearestToCurve(*index_, points_, SegmentCurve{a, b}, screenOf(*this), precision, radius_) - radius_;
 }
 
 double PointCloud::distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const {

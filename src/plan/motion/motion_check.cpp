@@ -22,13 +22,35 @@ using PartDistances = PartClearances;
 // Obstacles between two looks at the deadline: a look costs a clock read, an obstacle at least a few.
 constexpr size_t kObstaclesPerDeadlineCheck = 8;
 
+// Whether the pose touches an obstacle whose verdict is much cheaper than its distances (a point cloud):
+// a refused motion's sample then costs one verdict instead of every part's exact distance.
+bool touchesCheaply(const ArmPose& pose, const RobotDescription& robot, const ObstacleList& obstacles,
+                    double arm_radius, uint64_t& evaluations) {
+  for (const auto& ob : obstacles) {
+    if (!ob->verdictCheaperThanDistance()) continue;
+    for (int j = 0; j < robot.sectionCount(); ++j) {
+      ++evaluations;
+      if (sectionInCollision(*ob, pose.section_base[j], pose.arcs[j], pose.section_end[j], robot.sections[j],
+                             arm_radius))
+        return true;
+    }
+  }
+  return false;
+}
+
 // Smallest distance of every obstacle to each part of the arm in configuration q (+inf for absent parts).
-// Past the deadline: -inf everywhere (no verdict), and *timed_out set.
+// Past the deadline: -inf everywhere (no verdict), and *timed_out set. With `contact`: when the verdicts of
+// touchesCheaply find the pose touching, *contact is set and the distances are not computed.
 PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
-                            uint64_t& evaluations, const Deadline& deadline, bool* timed_out) {
+                            double arm_radius, const DistancePrecision& precision, uint64_t& evaluations,
+                            const Deadline& deadline, bool* timed_out, bool* contact = nullptr) {
   PartDistances d;
   d.fill(kInf);
   ArmPose pose = forwardKinematics(q, robot);
+  if (contact && touchesCheaply(pose, robot, obstacles, arm_radius, evaluations)) {
+    *contact = true;
+    return d;
+  }
   for (size_t k = 0; k < obstacles.size(); ++k) {
     if (k % kObstaclesPerDeadlineCheck == 0 && deadline.expired()) {
       d.fill(-kInf);
@@ -38,11 +60,13 @@ PartDistances partDistances(const ArmLengths& q, const RobotDescription& robot, 
     const auto& ob = obstacles[k];
     for (int j = 0; j < robot.sectionCount(); ++j) {
       const SectionGeometry& section = robot.sections[j];
-      d[2 * j] = std::min(d[2 * j], ob->distanceToArc(pose.section_base[j], pose.arcs[j], section.L));
+      d[2 * j] =
+          std::min(d[2 * j], ob->arcDistanceLowerBound(pose.section_base[j], pose.arcs[j], section.L, precision));
       ++evaluations;
       if (section.sigma > 0) {
         const Frame& end = pose.section_end[j];
-        d[2 * j + 1] = std::min(d[2 * j + 1], ob->distanceToSegment(end.p, end.p + section.sigma * end.R.col(2)));
+        d[2 * j + 1] = std::min(d[2 * j + 1],
+                                ob->segmentDistanceLowerBound(end.p, end.p + section.sigma * end.R.col(2), precision));
         ++evaluations;
       }
     }
@@ -63,11 +87,25 @@ struct HigherBound {
   }
 };
 
+// What a search computes: a verdict (its distances lower bounds within kVerdictPrecision) or a clearance
+// figure (the same, and never coarser than a quarter of the tolerance: the rest is the bisection's).
+enum class Sharpness { Verdict, Figure };
+
+DistancePrecision verdictPrecision(double arm_radius) {
+  return {kVerdictPrecision.absolute, kVerdictPrecision.relative, arm_radius};
+}
+
 class MotionSearch {
  public:
   MotionSearch(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot, const ObstacleList& obstacles,
-               double arm_radius, const Deadline& deadline)
-      : a_(a), b_(b), robot_(robot), obstacles_(obstacles), arm_radius_(arm_radius), deadline_(deadline) {
+               double arm_radius, const Deadline& deadline, Sharpness sharpness)
+      : a_(a),
+        b_(b),
+        robot_(robot),
+        obstacles_(obstacles),
+        arm_radius_(arm_radius),
+        deadline_(deadline),
+        sharpness_(sharpness) {
     MotionSpeedBound speed = motionSpeedBound(a, b, robot);
     for (int j = 0; j < robot.sectionCount(); ++j) {
       speed_[2 * j] = speed.arc[j];
@@ -82,6 +120,11 @@ class MotionSearch {
   MotionClearance run(double cap, double tolerance, const PartDistances* at_a = nullptr,
                       const PartDistances* at_b = nullptr) {
     MotionClearance out;
+    precision_ = verdictPrecision(arm_radius_);
+    if (sharpness_ == Sharpness::Figure) {  // as sharp as a verdict near contact, within a quarter of it beyond
+      precision_.largest = 0.25 * tolerance;
+      tolerance -= precision_.largest;
+    }
     PartDistances d0 = at_a ? *at_a : distancesAt(0.0, out), d1 = at_b ? *at_b : distancesAt(1.0, out);
     if (out.timed_out) return collided(out);
     upper_ = std::min(smallest(d0), smallest(d1)) - arm_radius_;
@@ -108,7 +151,14 @@ class MotionSearch {
       }
       open.pop();
       double mid = 0.5 * (top.s0 + top.s1);
-      PartDistances dm = distancesAt(mid, out);
+      bool contact = false;
+      PartDistances dm = distancesAt(mid, out, &contact);
+      if (contact) {  // a sample touches: not clear, whatever its exact clearance (below 0)
+        upper_ = std::min(upper_, 0.0);
+        out.clear = false;
+        out.min_clearance = upper_;
+        return out;
+      }
       if (out.timed_out) return collided(out);
       upper_ = std::min(upper_, smallest(dm) - arm_radius_);
       if (upper_ < 0) return collided(out);
@@ -120,8 +170,9 @@ class MotionSearch {
   double sampledClearance() const { return upper_; }
 
  private:
-  PartDistances distancesAt(double s, MotionClearance& out) const {
-    return partDistances(interpolateLengths(a_, b_, s), robot_, obstacles_, out.evaluations, deadline_, &out.timed_out);
+  PartDistances distancesAt(double s, MotionClearance& out, bool* contact = nullptr) const {
+    return partDistances(interpolateLengths(a_, b_, s), robot_, obstacles_, arm_radius_, precision_, out.evaluations,
+                         deadline_, &out.timed_out, contact);
   }
 
   // A part's distance is speed-Lipschitz in s, so on [s0, s1] it is at least (d0 + d1 - speed (s1 - s0)) / 2.
@@ -147,6 +198,8 @@ class MotionSearch {
   const ObstacleList& obstacles_;
   double arm_radius_;
   const Deadline& deadline_;
+  Sharpness sharpness_;
+  DistancePrecision precision_;
   std::array<double, kParts> speed_{};
   double max_speed_ = 0;
   double upper_ = kInf;
@@ -185,27 +238,28 @@ MotionSpeedBound motionSpeedBound(const ArmLengths& a, const ArmLengths& b, cons
 MotionClearance checkMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                             const ObstacleList& obstacles, double arm_radius, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(kInf, kClearanceTolerance);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline, Sharpness::Figure).run(kInf, kClearanceTolerance);
 }
 
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(0.0, kClearanceTolerance);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline, Sharpness::Verdict).run(0.0, kClearanceTolerance);
 }
 
 PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
-                              const Deadline& deadline) {
+                              double arm_radius, const Deadline& deadline) {
   uint64_t evaluations = 0;
   bool timed_out = false;
-  return partDistances(q, robot, obstacles, evaluations, deadline, &timed_out);
+  return partDistances(q, robot, obstacles, 0.0, verdictPrecision(arm_radius), evaluations, deadline, &timed_out);
 }
 
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius, const PartClearances& at_a,
                               const PartClearances& at_b, const Deadline& deadline) {
   if (obstacles.empty()) return {};
-  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline).run(0.0, kClearanceTolerance, &at_a, &at_b);
+  return MotionSearch(a, b, robot, obstacles, arm_radius, deadline, Sharpness::Verdict)
+      .run(0.0, kClearanceTolerance, &at_a, &at_b);
 }
 
 MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescription& robot,
@@ -214,7 +268,8 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
   MotionClearance total;
   if (obstacles.empty() || path.empty()) return total;
   if (path.size() == 1)
-    return MotionSearch(path[0], path[0], robot, obstacles, arm_radius, deadline).run(INFINITY, tolerance);
+    return MotionSearch(path[0], path[0], robot, obstacles, arm_radius, deadline, Sharpness::Figure)
+        .run(INFINITY, tolerance);
   // First certify every motion; then sharpen only the motions whose bound may hold the path's minimum.
   std::vector<MotionClearance> first(path.size() - 1);
   double sampled = kInf;
@@ -224,7 +279,7 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
       total.timed_out = true;
       return total;
     }
-    MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius, deadline);
+    MotionSearch search(path[i], path[i + 1], robot, obstacles, arm_radius, deadline, Sharpness::Figure);
     first[i] = search.run(0.0, tolerance);
     total.evaluations += first[i].evaluations;
     if (first[i].timed_out) {
@@ -245,7 +300,8 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
     if (c.min_clearance < sampled - tolerance && !deadline.expired()) {  // else a lower bound only
       // The sharpening stops at the deadline too; the first pass's certified bound then stands.
       const MotionClearance sharp =
-          MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline).run(sampled, tolerance);
+          MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline, Sharpness::Figure)
+              .run(sampled, tolerance);
       total.evaluations += sharp.evaluations;
       if (!sharp.timed_out) c = sharp;
     }

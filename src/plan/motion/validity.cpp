@@ -30,7 +30,7 @@ bool ValidityChecker::isMotionValid(const ArmLengths& a, const ArmLengths& b, co
 }
 
 PartClearances ValidityChecker::partClearances(const ArmLengths& q) const {
-  return roadmap::partClearances(q, *robot_, *obstacles_, deadline_);
+  return roadmap::partClearances(q, *robot_, *obstacles_, arm_radius_, deadline_);
 }
 
 MotionClearance ValidityChecker::motionClearance(const ArmLengths& a, const ArmLengths& b) const {

@@ -12,6 +12,8 @@ const char* stageName(PortfolioStage stage) {
   switch (stage) {
     case PortfolioStage::Direct:
       return "direct";
+    case PortfolioStage::Sampling:
+      return "sampling";
     case PortfolioStage::Ik:
       return "ik";
     case PortfolioStage::Roadmap:
@@ -55,14 +57,10 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
   return refined;
 }
 
-// The default answer's min_clearance: a certified lower bound within this of the smallest clearance (metres):
-// near a dense cloud the explicit modes' 1e-5 m costs the answer's whole time again.
-constexpr double kDefaultClearanceTolerance = 1e-3;
-
-// The min_clearance of a certified path (docs/spec.md 10.1) within kDefaultClearanceTolerance; past the
+// The min_clearance of a certified path (docs/spec.md 10.1) within kClearanceTolerance; past the
 // deadline, the certificates' own lower bound of each motion (as an incumbent's).
 double answerClearance(const ValidityChecker& validity, const std::vector<ArmLengths>& path) {
-  const MotionClearance sharp = validity.pathClearance(path, Deadline(), kDefaultClearanceTolerance);
+  const MotionClearance sharp = validity.pathClearance(path, Deadline());
   if (!sharp.timed_out) return sharp.min_clearance;
   double bound = INFINITY;
   for (size_t i = 0; i + 1 < path.size(); ++i)
@@ -87,6 +85,7 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
   PortfolioAnswer out;
   std::optional<RefinedPath> best;
   auto consider = [&](RefinedPath candidate, PortfolioStage stage) {
+    out.stage_times.back().cost = candidate.cost;
     if (best && !(candidate.cost < best->cost)) return;  // ties keep the earlier stage
     best = std::move(candidate);
     out.stage = stage;
@@ -96,6 +95,10 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
   auto goodEnough = [&] {
     return best && std::isfinite(out.lower_bound) && best->cost <= (1.0 + options.margin) * out.lower_bound;
   };
+  // A negative margin asks for every stage in full, the cheapest answer winning; else a stage after a
+  // certified answer only tries to improve on it, within the improving budgets.
+  const bool exhaustive = options.margin < 0;
+  auto improving = [&] { return best && !exhaustive; };
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
   };
@@ -124,7 +127,7 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
   const bool same_cube = start_cube == goal_cube;
   auto t = std::chrono::steady_clock::now();
   PlanResult direct = planner.planDirect(sq, validity, options.direct_rejections);
-  out.stage_times.push_back({PortfolioStage::Direct, since(t), 0, direct.stats});
+  out.stage_times.push_back({PortfolioStage::Direct, since(t), 0, INFINITY, direct.stats});
   out.result = direct;
   out.lower_bound = same_cube ? INFINITY : direct.lower_bound;
   if (direct.status == PlanStatus::Timeout) return finish();
@@ -136,20 +139,40 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
              same_cube ? PortfolioStage::Roadmap : PortfolioStage::Direct);
     out.stage_times.back().refine_ms = since(t);
   }
+  // No direct answer among obstacles: a sampled path, refined, as the first incumbent.
+  if (!best && !same_cube && q.start_id && !q.obstacles.empty() && !deadline.expired()) {
+    t = std::chrono::steady_clock::now();
+    PlanResult sampled = planSampled(planner, sq, validity, options.sampling);
+    out.stage_times.push_back({PortfolioStage::Sampling, since(t), 0, INFINITY, sampled.stats});
+    if (sampled.status == PlanStatus::Ok) {
+      t = std::chrono::steady_clock::now();
+      consider(refineAnswer(planner, sq, sampled, RefineMode::Free, validity, nullptr, /*ik_seed=*/false),
+               PortfolioStage::Sampling);
+      out.stage_times.back().refine_ms = since(t);
+    }
+  }
   if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired()) {
     t = std::chrono::steady_clock::now();
-    std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, validity, options.ik_max_iterations);
-    out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, PlanStats()});
+    const int iterations =
+        improving() && options.improving_ik_iterations ? options.improving_ik_iterations : options.ik_max_iterations;
+    std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, validity, iterations);
+    out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, INFINITY, PlanStats()});
     if (ik) consider(std::move(*ik), PortfolioStage::Ik);
   }
   bool roadmap_proven = same_cube && direct.status == PlanStatus::Ok && !direct.deadline_hit;
-  if (!goodEnough() && !same_cube && !deadline.expired()) {
+  const bool after_direct = direct.status == PlanStatus::Ok && !exhaustive;
+  if (!goodEnough() && !same_cube && !deadline.expired() && (!after_direct || options.roadmap_after_direct)) {
     t = std::chrono::steady_clock::now();
     PlanQuery bounded = sq;
     bounded.options.incumbent_after_checks = options.roadmap_checks;
     bounded.options.incumbent_after_relaxations = options.roadmap_relaxations;
+    if (improving() && options.improving_checks && options.improving_relaxations) {
+      bounded.options.incumbent_after_checks = options.improving_checks;
+      bounded.options.incumbent_after_relaxations = options.improving_relaxations;
+      bounded.options.give_up_past_budget = true;
+    }
     PlanResult r = planner.plan(bounded, validity);
-    out.stage_times.push_back({PortfolioStage::Roadmap, since(t), 0, r.stats});
+    out.stage_times.push_back({PortfolioStage::Roadmap, since(t), 0, INFINITY, r.stats});
     if (r.status == PlanStatus::Ok) {
       if (!r.deadline_hit) out.roadmap_cost = r.cost;  // an incumbent is not the optimum
       roadmap_proven = !r.deadline_hit;

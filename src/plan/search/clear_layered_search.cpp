@@ -43,6 +43,7 @@ class ClearLayeredSearch {
         max_rejections_(in.max_rejections),
         incumbent_after_checks_(in.incumbent_after_checks),
         incumbent_after_relaxations_(in.incumbent_after_relaxations),
+        give_up_past_budget_(in.give_up_past_budget),
         motion_us_(in.motion_us),
         answer_clearance_(in.answer_clearance),
         verdicts_(layers_.size()),
@@ -80,6 +81,7 @@ class ClearLayeredSearch {
         if (incumbent(cost).empty() && layers_.size() > 2 && !powerOfTwo(out_.rounds))
           first_changed = std::min(first_changed, certifyBackwards(path));
         if (!incumbent(cost).empty()) return atDeadline();
+        if (give_up_past_budget_) return gaveUp();
       }
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
     }
@@ -295,6 +297,10 @@ class ClearLayeredSearch {
   // bound, which is all that exactness needs). Returns the first layer given a new exclusion.
   size_t certifyBackwards(const std::vector<size_t>& path) {
     chain_budget_ = std::min(kChainMotions, std::max(kChainMinMotions, out_.edges_checked / 2));
+    // A search that gives up past its budget spends no more than what is left of it.
+    if (give_up_past_budget_)
+      chain_budget_ =
+          std::min(chain_budget_, incumbent_after_checks_ - std::min(incumbent_after_checks_, out_.edges_checked));
     chain_first_ = layers_.size();
     steer_ = out_.rounds >= kSteeringChainRound;
     dead_.clear();
@@ -492,6 +498,7 @@ class ClearLayeredSearch {
   LayerRelaxationFn relax_;
   uint64_t max_rejections_;
   uint64_t incumbent_after_checks_, incumbent_after_relaxations_;
+  bool give_up_past_budget_;
   std::vector<float>* motion_us_;
   bool answer_clearance_;
   std::vector<std::unordered_map<uint64_t, bool>> verdicts_;     // per layer: (source, target) -> clear

@@ -217,7 +217,8 @@ TEST(MotionCheck, GivenEndClearancesGiveTheSameVerdict) {
       const double radius = 0.005 + 0.1 * unit(rng);
       ObstacleList obstacles{std::make_shared<Sphere>(p + dir * (radius + 0.01 * unit(rng)), radius)};
       if (trial % 4 == 0) obstacles.push_back(std::make_shared<Sphere>(Eigen::Vector3d(0.05, -0.05, 0.2), 0.02));
-      const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
+      const PartClearances at_a = partClearances(a, robot, obstacles, arm_radius),
+                           at_b = partClearances(b, robot, obstacles, arm_radius);
       for (int k = 0; k < 2 * 3; ++k)
         if (robot.sections[0].sigma == 0 && k % 2) {
           EXPECT_EQ(at_a[k], INFINITY);
@@ -254,7 +255,8 @@ TEST(MotionCheck, EndsClearByMoreThanTheSweepCertifyWithoutSampling) {
       const double radius = 0.01 + 0.1 * unit(rng);
       const double gap = 0.03 * unit(rng) - 0.005;  // sometimes inside: the sphere swallows the arm midway
       ObstacleList obstacles{std::make_shared<Sphere>(p + dir * (radius + gap), radius)};
-      const PartClearances at_a = partClearances(a, robot, obstacles), at_b = partClearances(b, robot, obstacles);
+      const PartClearances at_a = partClearances(a, robot, obstacles, arm_radius),
+                           at_b = partClearances(b, robot, obstacles, arm_radius);
       if (std::min(*std::min_element(at_a.begin(), at_a.end()), *std::min_element(at_b.begin(), at_b.end())) <
           arm_radius)
         continue;  // an end collides: not a motion between free configurations
@@ -309,7 +311,12 @@ TEST(MotionCheck, RejectsAMotionThatCollidesOnlyBetweenItsEnds) {
   ObstacleList above{std::make_shared<Sphere>(tip_mid + Eigen::Vector3d(0, 0, 0.006), 0.005)};
   MotionClearance ok = checkMotion(a, b, robot, above, 0.0);
   EXPECT_TRUE(ok.clear);
-  EXPECT_NEAR(ok.min_clearance, 0.001, kClearanceTolerance);
+  EXPECT_LE(ok.min_clearance, 0.001 + 1e-9);  // a lower bound, within the tolerance
+  EXPECT_GE(ok.min_clearance, 0.001 - kClearanceTolerance);
+  // A finer tolerance asked of a path gives a finer figure.
+  const MotionClearance sharp = checkPath({a, b}, robot, above, 0.0, Deadline(), 1e-6);
+  EXPECT_TRUE(sharp.clear);
+  EXPECT_NEAR(sharp.min_clearance, 0.001 - 0.5e-6, 0.5e-6 + 1e-9);
   // The arm radius counts: 1.5 mm of radius makes it touch.
   EXPECT_FALSE(checkMotion(a, b, robot, above, 0.0015).clear);
   EXPECT_TRUE(checkMotion(a, b, robot, above, 0.0005).clear);

@@ -89,7 +89,9 @@ TEST_F(CloudFieldPlanTest, SameAnswersWithAndWithoutTheFieldAndCertified) {
       ASSERT_EQ(fielded.path.size(), plain.path.size());
       for (size_t w = 0; w < plain.path.size(); ++w)
         EXPECT_EQ(fielded.path.waypoints[w].id, plain.path.waypoints[w].id);
-      EXPECT_EQ(fielded.stats.min_clearance, plain.stats.min_clearance);
+      // Both are certified lower bounds within the tolerance of the same smallest clearance; the field only
+      // changes which lower bounds the searches of the cloud stop at.
+      EXPECT_NEAR(fielded.stats.min_clearance, plain.stats.min_clearance, kClearanceTolerance);
       EXPECT_EQ(fielded.stats.edges_rejected, plain.stats.edges_rejected);
     }
     no_path += plain.status == PlanStatus::NoPath;

@@ -261,7 +261,7 @@ class SectionsPlanner : public ::testing::TestWithParam<int> {
     EXPECT_GT(clearance, 0.0) << "a motion of the answer collides under dense sampling";
     if (ids.size() > 1) {
       EXPECT_LE(r.stats.min_clearance, clearance + 1e-12);
-      EXPECT_GE(r.stats.min_clearance, clearance - kSamplingGap - 1e-5);
+      EXPECT_GE(r.stats.min_clearance, clearance - kSamplingGap - kClearanceTolerance);
     }
   }
 

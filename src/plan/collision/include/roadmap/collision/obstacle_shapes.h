@@ -81,6 +81,11 @@ class PointCloud final : public Obstacle {
   double distanceToPoint(const Eigen::Vector3d& p) const override;
   double distanceAndGradient(const Eigen::Vector3d& p, Eigen::Vector3d* gradient) const override;
   bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const override;
+  double arcDistanceLowerBound(const Frame& base, const ArcParams& arc, double L,
+                               const DistancePrecision& precision) const override;
+  double segmentDistanceLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                   const DistancePrecision& precision) const override;
+  bool verdictCheaperThanDistance() const override { return true; }
   size_t bytes() const override;
 
   const std::vector<Eigen::Vector3d>& points() const { return points_; }

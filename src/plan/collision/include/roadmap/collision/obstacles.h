@@ -1,6 +1,7 @@
 // Obstacles and exact arm-obstacle distances (docs/spec.md 4.2). Immutable; thread-safe.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -18,6 +19,16 @@ constexpr double kArcDistanceTolerance = 1e-6;
 // signed (negative inside), in metres; implementations must be exact or err on the near side
 // (never report more clearance than there is). Kinds: Sphere here; Box, Capsule, PointCloud in
 // roadmap/collision/obstacle_shapes.h. Immutable; thread-safe.
+// How sharp a lower bound of a distance must be: within max(absolute, min(largest, relative x (d - floor)))
+// of the distance d. A certificate needs only lower bounds, and near the contact threshold `floor` sharp ones;
+// far from it a coarse one serves and costs a point cloud far fewer searches. {0, 0}: exact.
+struct DistancePrecision {
+  double absolute = 0;  // metres
+  double relative = 0;  // of the margin above floor
+  double floor = 0;     // metres, in the obstacle's distance (the arm radius for a motion check)
+  double largest = std::numeric_limits<double>::infinity();  // metres
+};
+
 class Obstacle {
  public:
   virtual ~Obstacle() = default;
@@ -32,6 +43,16 @@ class Obstacle {
   }
   // Distance from the obstacle to the straight segment a-b (a joint between sections).
   virtual double distanceToSegment(const Eigen::Vector3d& a, const Eigen::Vector3d& b) const = 0;
+  // Lower bounds of the two distances above within `precision` of them (never above distanceToArc,
+  // distanceToSegment). The defaults are the distances themselves.
+  virtual double arcDistanceLowerBound(const Frame& base, const ArcParams& arc, double L,
+                                       const DistancePrecision& /*precision*/) const {
+    return distanceToArc(base, arc, L);
+  }
+  virtual double segmentDistanceLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                           const DistancePrecision& /*precision*/) const {
+    return distanceToSegment(a, b);
+  }
   // Cheap reject: true only when the obstacle is at least `distance` from p (false is always
   // safe). The default compares distanceToPoint.
   virtual bool fartherThan(const Eigen::Vector3d& p, double distance) const { return distanceToPoint(p) >= distance; }
@@ -44,6 +65,9 @@ class Obstacle {
   // `margin` to the obstacle, so no configuration with its tip there can be free; false is
   // always safe (the cube is then examined configuration by configuration).
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
+  // Whether arcCloserThan costs far less than distanceToArc (a point cloud's verdict stops at the first
+  // point within reach; its distance searches to the nearest): a motion check then asks the verdict first.
+  virtual bool verdictCheaperThanDistance() const { return false; }
   // Memory held by the obstacle, bytes (its acceleration structures included), for stores that
   // keep prepared obstacle sets under a byte budget.
   virtual size_t bytes() const = 0;

@@ -58,14 +58,14 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
                               const ObstacleList& obstacles, double arm_radius, const Deadline& deadline = Deadline());
 
-// The smallest obstacle distance (not minus arm_radius) to each part of the arm in configuration q: arc j at
-// 2 j, the joint segment after it at 2 j + 1 (+inf when sigma = 0 or without obstacles). What a motion check
-// evaluates at the ends of a motion; a search that checks many motions sharing an end computes it once.
-// Entries beyond the arm's 2n parts are +inf.
+// A lower bound of the smallest obstacle distance (not minus arm_radius) to each part of the arm in
+// configuration q, within kVerdictPrecision (arm_radius its floor): arc j at 2 j, the joint segment after it at
+// 2 j + 1 (+inf when sigma = 0 or without obstacles). What a motion check evaluates at the ends of a motion; a
+// search that checks many motions sharing an end computes it once. Entries beyond the arm's 2n parts are +inf.
 using PartClearances = std::array<double, 2 * kMaxSections>;
 // Past the deadline: -inf for every part (no verdict).
 PartClearances partClearances(const ArmLengths& q, const RobotDescription& robot, const ObstacleList& obstacles,
-                              const Deadline& deadline = Deadline());
+                              double arm_radius, const Deadline& deadline = Deadline());
 // certifyMotion with the ends' part distances given (partClearances(a), partClearances(b) for the same robot
 // and obstacles): the same verdict and min_clearance, and evaluations without the ends'.
 MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const RobotDescription& robot,
@@ -73,7 +73,11 @@ MotionClearance certifyMotion(const ArmLengths& a, const ArmLengths& b, const Ro
                               const PartClearances& at_b, const Deadline& deadline = Deadline());
 
 // Accuracy of a reported min_clearance (metres).
-constexpr double kClearanceTolerance = 1e-5;
+constexpr double kClearanceTolerance = 1e-3;
+// How sharp the distances of a verdict are (DistancePrecision without its floor): within 1e-5 m, or a quarter
+// of the margin above arm_radius. A certificate needs lower bounds only; a motion that keeps clear by more than
+// about 1.3e-5 m is still certified.
+constexpr DistancePrecision kVerdictPrecision{1e-5, 0.25, 0.0};
 
 // Per unit s, an upper bound of the speed of any point of each section's arc and of the joint segment
 // after it, for the motion a -> b (the constants above).

@@ -21,13 +21,14 @@
 
 #include "roadmap/core/deadline.h"
 #include "roadmap/pipeline/refined_plan.h"
+#include "roadmap/sampling/rrt_connect.h"
 #include "roadmap/search/planner.h"
 
 namespace roadmap {
 
 struct PortfolioOptions {
   double margin = 0.05;             // stop when the best answer is within this fraction of the lower bound
-                                    // (negative: never; every stage runs and the cheapest answer wins)
+                                    // (negative: never; every stage runs in full and the cheapest answer wins)
   uint64_t direct_rejections = 32;  // refused direct motions before the direct stage gives up
   int ik_max_iterations = 500;      // of the IK stage's run
   // The roadmap stage's work, after which it answers its incumbent (a certified path, not proven optimal)
@@ -35,10 +36,21 @@ struct PortfolioOptions {
   // every machine). 0: no limit.
   uint64_t roadmap_checks = 2048;
   uint64_t roadmap_relaxations = 400000000;
+  // The sampling stage (RRT-Connect over the roadmap's configurations) when the direct stage has no answer.
+  SamplingOptions sampling;
+  // Once an earlier stage holds a certified answer, the later stages only try to improve on it, within less
+  // work: IK's iterations; and the roadmap stage's budget above, past which it gives up without an incumbent
+  // of its own. 0: the budgets above.
+  int improving_ik_iterations = 100;
+  uint64_t improving_checks = 64;
+  uint64_t improving_relaxations = 40000000;
+  // Whether the roadmap stage runs after a direct answer more than `margin` above the bound. It improved on
+  // none of the direct answers of the obstacle sets measured (docs/obstacles.md), at up to a second each.
+  bool roadmap_after_direct = false;
 };
 
-enum class PortfolioStage { Direct, Ik, Roadmap };
-const char* stageName(PortfolioStage stage);  // "direct", "ik", "roadmap"
+enum class PortfolioStage { Direct, Sampling, Ik, Roadmap };
+const char* stageName(PortfolioStage stage);  // "direct", "sampling", "ik", "roadmap"
 
 struct PortfolioAnswer {
   // status Ok, NoPath (reason, detail) or Timeout (nothing certified in time); cube_path: the roadmap's
@@ -57,7 +69,8 @@ struct PortfolioAnswer {
   struct StageTime {
     PortfolioStage stage;
     double search_ms = 0, refine_ms = 0;
-    PlanStats stats;  // of the stage's search (none for ik)
+    double cost = INFINITY;  // of the stage's refined answer; +inf without one
+    PlanStats stats;         // of the stage's search (none for ik)
   };
   std::vector<StageTime> stage_times;
 };
