@@ -172,7 +172,10 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
   CurveNode first[detail::ArcView::kMaxPieces];
   const int pieces = initialNodes(curve, first);
   double delta0;
-  double best = curve.exact(pts[index.nearest(0.5 * (first[pieces - 1].p0 + first[0].p1), &delta0)]);
+  // Below a cap the search starts from it (raw: plus the points' radius) and needs no first nearest point.
+  double best = precision.cap < kInf
+                    ? precision.cap + radius
+                    : curve.exact(pts[index.nearest(0.5 * (first[pieces - 1].p0 + first[0].p1), &delta0)]);
   auto push = [&](const CurveNode& n, double centre_lower) {
     const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
     bool informed = false;
@@ -182,7 +185,7 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     std::push_heap(open.begin(), open.end(), higher);
   };
   for (int k = 0; k < pieces; ++k) push(first[k], -kInf);
-  const bool bounded = precision.absolute > 0 || precision.relative > 0;
+  const bool bounded = precision.absolute > 0 || precision.relative > 0 || precision.cap < kInf;
   // The slack a lower bound may keep below `best` (which is at least the distance).
   auto slack = [&] {
     return bounded ? std::max(precision.absolute,

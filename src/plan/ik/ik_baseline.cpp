@@ -66,6 +66,11 @@ class Residual {
       double w = std::sqrt(opt_.penalty_weight);
       for (const auto& ob : obstacles_)
         for (size_t p = 1; p < pts.size(); ++p) {
+          // Beyond the margin the residual is 0: the cheap test says so without the nearest point.
+          if (ob->fartherThan(pts[p], arm_radius_ + opt_.safety_margin)) {
+            r[k++] = 0.0;
+            continue;
+          }
           double gap = ob->distanceToPoint(pts[p]) - arm_radius_;
           r[k++] = gap < opt_.safety_margin ? w * (opt_.safety_margin - gap) : 0.0;
         }

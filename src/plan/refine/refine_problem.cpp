@@ -264,14 +264,11 @@ double PathProblemOf<D>::probePenalty(const ArmLengths& l) const {
     for (int i = 0; i < kSections; ++i) {
       const SectionGeometry& section = robot.sections[i];
       const double reach = section.L + section.sigma + spec_.arm_radius + margin;
-      if (ob->distanceToPoint(pose.section_base[i].p) >= reach) continue;
-      // Most probes keep beyond the margin: a coarse lower bound proves it without the exact distance (the
-      // penalty is then 0 either way).
-      const DistancePrecision beyond{0.0, 0.25, spec_.arm_radius + margin};
-      if (ob->verdictCheaperThanDistance() &&
-          ob->arcDistanceLowerBound(pose.section_base[i], pose.arcs[i], section.L, beyond) - spec_.arm_radius >= margin)
-        continue;
-      double gap = ob->distanceToArc(pose.section_base[i], pose.arcs[i], section.L) - spec_.arm_radius;
+      if (ob->fartherThan(pose.section_base[i].p, reach)) continue;
+      // The penalty vanishes beyond the margin: the exact distance below it, no more.
+      DistancePrecision below;
+      below.cap = spec_.arm_radius + margin;
+      double gap = ob->arcDistanceLowerBound(pose.section_base[i], pose.arcs[i], section.L, below) - spec_.arm_radius;
       if (gap < margin) p += (margin - gap) * (margin - gap) / (margin * margin);
     }
   return p;

@@ -277,7 +277,10 @@ class ClearLayeredSearch {
         certified = false;
         return false;
       }
-      const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_;
+      // Past the deadline, the refusals allowed or the budget of a search that gives up there: the cheapest
+      // source not refused, a lower bound as in the plain lazy rounds.
+      const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_ ||
+                        (give_up_past_budget_ && overBudget());
       if (stop || motionClear(i, u, v)) {
         cost = total;
         pred = u;

@@ -20,13 +20,16 @@ constexpr double kArcDistanceTolerance = 1e-6;
 // (never report more clearance than there is). Kinds: Sphere here; Box, Capsule, PointCloud in
 // roadmap/collision/obstacle_shapes.h. Immutable; thread-safe.
 // How sharp a lower bound of a distance must be: within max(absolute, min(largest, relative x (d - floor)))
-// of the distance d. A certificate needs only lower bounds, and near the contact threshold `floor` sharp ones;
-// far from it a coarse one serves and costs a point cloud far fewer searches. {0, 0}: exact.
+// of the distance d, and no sharper than `cap` (a distance at or beyond it may be reported as any value from
+// cap to d). A certificate needs only lower bounds, and near the contact threshold `floor` sharp ones; far
+// from it a coarse one serves and costs a point cloud far fewer searches; a penalty that vanishes beyond a
+// margin needs nothing beyond it. {0, 0}: exact below cap.
 struct DistancePrecision {
   double absolute = 0;  // metres
   double relative = 0;  // of the margin above floor
   double floor = 0;     // metres, in the obstacle's distance (the arm radius for a motion check)
   double largest = std::numeric_limits<double>::infinity();  // metres
+  double cap = std::numeric_limits<double>::infinity();      // metres, in the obstacle's distance
 };
 
 class Obstacle {
