@@ -95,10 +95,9 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
   auto goodEnough = [&] {
     return best && std::isfinite(out.lower_bound) && best->cost <= (1.0 + options.margin) * out.lower_bound;
   };
-  // A negative margin asks for every stage in full, the cheapest answer winning; else a stage after a
-  // certified answer only tries to improve on it, within the improving budgets.
+  // A negative margin asks for every stage in full, the cheapest answer winning. Otherwise a direct or sampled
+  // answer is the answer, IK's short run aside (docs/http.md says why).
   const bool exhaustive = options.margin < 0;
-  auto improving = [&] { return best && !exhaustive; };
   auto since = [](std::chrono::steady_clock::time_point t) {
     return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
   };
@@ -151,26 +150,20 @@ PortfolioAnswer planPortfolio(const Planner& planner, const PlanQuery& q, const 
       out.stage_times.back().refine_ms = since(t);
     }
   }
-  if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired()) {
+  const bool sampled = best && out.stage == PortfolioStage::Sampling;
+  if (!goodEnough() && !(same_cube && best) && q.start_id && !deadline.expired() && (!sampled || exhaustive)) {
     t = std::chrono::steady_clock::now();
-    const int iterations =
-        improving() && options.improving_ik_iterations ? options.improving_ik_iterations : options.ik_max_iterations;
+    const int iterations = best && !exhaustive ? options.improving_ik_iterations : options.ik_max_iterations;
     std::optional<RefinedPath> ik = ikStage(planner, sq, goal_cube, validity, iterations);
     out.stage_times.push_back({PortfolioStage::Ik, since(t), 0, INFINITY, PlanStats()});
     if (ik) consider(std::move(*ik), PortfolioStage::Ik);
   }
   bool roadmap_proven = same_cube && direct.status == PlanStatus::Ok && !direct.deadline_hit;
-  const bool after_direct = direct.status == PlanStatus::Ok && !exhaustive;
-  if (!goodEnough() && !same_cube && !deadline.expired() && (!after_direct || options.roadmap_after_direct)) {
+  if (!goodEnough() && !same_cube && !deadline.expired() && (!best || exhaustive)) {
     t = std::chrono::steady_clock::now();
     PlanQuery bounded = sq;
     bounded.options.incumbent_after_checks = options.roadmap_checks;
     bounded.options.incumbent_after_relaxations = options.roadmap_relaxations;
-    if (improving() && options.improving_checks && options.improving_relaxations) {
-      bounded.options.incumbent_after_checks = options.improving_checks;
-      bounded.options.incumbent_after_relaxations = options.improving_relaxations;
-      bounded.options.give_up_past_budget = true;
-    }
     PlanResult r = planner.plan(bounded, validity);
     out.stage_times.push_back({PortfolioStage::Roadmap, since(t), 0, INFINITY, r.stats});
     if (r.status == PlanStatus::Ok) {

@@ -80,32 +80,71 @@ class RrtConnect {
       res.detail = "no free configuration of the goal's cube to sample towards";
       return res;
     }
-    const uint64_t count = rm_.configurationCount();
-    for (int side = 0; checks_ < opt_.max_checks; side ^= 1) {
-      const uint32_t sample = static_cast<uint32_t>(rng_.next() % count);
-      Tree& a = trees_[side];
-      Tree& b = trees_[side ^ 1];
-      const int added = extend(a, rm_.lengths(sample), sample);
-      if (added < 0) continue;
-      const int reached = connect(b, a.nodes[added].q);
-      if (reached < 0) continue;
-      std::vector<Node> path = side == 0 ? join(added, reached) : join(reached, added);
-      shortcut(path);
-      return answer(path, goal_cube);
+    std::vector<Node> path = grow();
+    if (path.empty()) {
+      res.detail = "no certified path within " + std::to_string(opt_.max_checks) + " sampled motions";
+      return res;
     }
-    res.detail = "no certified path within " + std::to_string(opt_.max_checks) + " sampled motions";
-    return res;
+    shortcut(path);
+    return answer(path, goal_cube);
   }
 
   uint64_t checks() const { return checks_; }
 
  private:
+  // RRT-Connect within the budget: the path from the start to a goal root, or nothing.
+  std::vector<Node> grow() {
+    const uint64_t count = rm_.configurationCount();
+    for (int side = 0; checks_ < opt_.max_checks; side ^= 1) {
+      Tree& a = trees_[side];
+      Tree& b = trees_[side ^ 1];
+      std::optional<uint32_t> sample_id;
+      ArmLengths sample;
+      if (!nearTheSegment(&sample)) {
+        sample_id = static_cast<uint32_t>(rng_.next() % count);
+        sample = rm_.lengths(*sample_id);
+      }
+      const int added = extend(a, sample, sample_id);
+      if (added < 0) continue;
+      const int reached = connect(b, a.nodes[added].q);
+      if (reached < 0) continue;
+      return side == 0 ? join(added, reached) : join(reached, added);
+    }
+    return {};
+  }
+
+  double costOf(const std::vector<Node>& path) const {
+    double c = 0;
+    for (size_t i = 1; i < path.size(); ++i) c += edgeWeight(path[i - 1].f, path[i].f, q_.options.metric);
+    return c;
+  }
+
   Node node(const ArmLengths& q, int parent, std::optional<uint32_t> id) const {
     return {q, featureOfLengths(q, rm_.robot(), q_.options.metric), validity_.partClearances(q), parent, id};
   }
 
   void checkDeadline() const {
     if (validity_.deadline().expired()) throw Timeout{};
+  }
+
+  double unit() { return static_cast<double>(rng_.next() >> 11) * 0x1.0p-53; }
+
+  // With probability opt_.segment_bias: a point within opt_.segment_spread of each actuator's range
+  // around the segment from the start to the nearest goal root (the straight motion the direct stage found
+  // blocked), so that the paths found keep near it; false (a roadmap configuration instead) when the point
+  // falls outside the actuator limits.
+  bool nearTheSegment(ArmLengths* q) {
+    if (!(unit() < opt_.segment_bias)) return false;
+    const Discretization& disc = rm_.record().disc;
+    const ArmLengths& s = trees_[0].nodes[0].q;
+    const ArmLengths& g = trees_[1].nodes[0].q;
+    const double t = unit();
+    *q = interpolateLengths(s, g, t);
+    for (int j = 0; j < q->size(); ++j) {
+      const double width = disc.sections[j].length_max - disc.sections[j].length_min;
+      for (int k = 0; k < 2; ++k) (*q)[j][k] += (2 * unit() - 1) * opt_.segment_spread * width;
+    }
+    return validity_.withinActuatorLimits(*q);
   }
 
   // The goal cube's free configurations nearest to the start, as roots of the goal tree.
@@ -201,11 +240,10 @@ class RrtConnect {
   PlanResult answer(const std::vector<Node>& path, const CubeKey& goal_cube) const {
     PlanResult res;
     res.status = PlanStatus::Ok;
-    res.cost = 0;
-    for (size_t i = 0; i < path.size(); ++i) {
-      res.path.waypoints.push_back({path[i].q, path[i].id});
-      res.cube_path.push_back(cubeOf(forwardKinematics(path[i].q, rm_.robot()).tip, rm_.cubeSize()));
-      if (i > 0) res.cost += edgeWeight(path[i - 1].f, path[i].f, q_.options.metric);
+    res.cost = costOf(path);
+    for (const Node& n : path) {
+      res.path.waypoints.push_back({n.q, n.id});
+      res.cube_path.push_back(cubeOf(forwardKinematics(n.q, rm_.robot()).tip, rm_.cubeSize()));
     }
     res.cube_path.back() = goal_cube;
     res.stats.layers = path.size();

@@ -43,7 +43,6 @@ class ClearLayeredSearch {
         max_rejections_(in.max_rejections),
         incumbent_after_checks_(in.incumbent_after_checks),
         incumbent_after_relaxations_(in.incumbent_after_relaxations),
-        give_up_past_budget_(in.give_up_past_budget),
         motion_us_(in.motion_us),
         answer_clearance_(in.answer_clearance),
         verdicts_(layers_.size()),
@@ -81,7 +80,6 @@ class ClearLayeredSearch {
         if (incumbent(cost).empty() && layers_.size() > 2 && !powerOfTwo(out_.rounds))
           first_changed = std::min(first_changed, certifyBackwards(path));
         if (!incumbent(cost).empty()) return atDeadline();
-        if (give_up_past_budget_) return gaveUp();
       }
       if (control_.deadline.expired() || !relaxAgain(first_changed)) return atDeadline();
     }
@@ -277,10 +275,7 @@ class ClearLayeredSearch {
         certified = false;
         return false;
       }
-      // Past the deadline, the refusals allowed or the budget of a search that gives up there: the cheapest
-      // source not refused, a lower bound as in the plain lazy rounds.
-      const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_ ||
-                        (give_up_past_budget_ && overBudget());
+      const bool stop = control_.deadline.expired() || out_.edges_rejected > max_rejections_;
       if (stop || motionClear(i, u, v)) {
         cost = total;
         pred = u;
@@ -300,10 +295,6 @@ class ClearLayeredSearch {
   // bound, which is all that exactness needs). Returns the first layer given a new exclusion.
   size_t certifyBackwards(const std::vector<size_t>& path) {
     chain_budget_ = std::min(kChainMotions, std::max(kChainMinMotions, out_.edges_checked / 2));
-    // A search that gives up past its budget spends no more than what is left of it.
-    if (give_up_past_budget_)
-      chain_budget_ =
-          std::min(chain_budget_, incumbent_after_checks_ - std::min(incumbent_after_checks_, out_.edges_checked));
     chain_first_ = layers_.size();
     steer_ = out_.rounds >= kSteeringChainRound;
     dead_.clear();
@@ -501,7 +492,6 @@ class ClearLayeredSearch {
   LayerRelaxationFn relax_;
   uint64_t max_rejections_;
   uint64_t incumbent_after_checks_, incumbent_after_relaxations_;
-  bool give_up_past_budget_;
   std::vector<float>* motion_us_;
   bool answer_clearance_;
   std::vector<std::unordered_map<uint64_t, bool>> verdicts_;     // per layer: (source, target) -> clear

@@ -44,7 +44,6 @@ struct ClearLayeredSearchInput {
   uint64_t max_rejections = UINT64_MAX;  // give up after rejecting more motions than this
   // Past this many motions checked or weights evaluated, the incumbent (Outcome::Incumbent) once one exists.
   uint64_t incumbent_after_checks = UINT64_MAX, incumbent_after_relaxations = UINT64_MAX;
-  bool give_up_past_budget = false;         // past them without an incumbent: Outcome::GaveUp
   bool answer_clearance = true;             // false: the answer's min_clearance is NaN (not computed)
   std::vector<float>* motion_us = nullptr;  // when set: each motion check's wall time (microseconds) appended
 };

@@ -258,7 +258,6 @@ ClearLayeredPath searchLayers(const Planner& planner, const PlanQuery& q, Thread
   in.answer_clearance = q.options.answer_clearance;
   if (q.options.incumbent_after_checks) in.incumbent_after_checks = q.options.incumbent_after_checks;
   if (q.options.incumbent_after_relaxations) in.incumbent_after_relaxations = q.options.incumbent_after_relaxations;
-  in.give_up_past_budget = q.options.give_up_past_budget;
   if (q.options.record_motion_times) in.motion_us = &stats.motion_check_us;
   ClearLayeredPath found = searchClearLayeredPath(std::move(in));
   stats.relaxations += found.relaxations;
@@ -299,13 +298,6 @@ PlanResult planInner(const Planner& planner, const PlanQuery& q, ThreadPool* poo
 
   ClearLayeredPath found = searchLayers(planner, q, pool, relax, validity, layer_ids, UINT64_MAX, stats);
   if (found.outcome == ClearLayeredPath::Outcome::Timeout) throw Timeout{};
-  if (found.outcome == ClearLayeredPath::Outcome::GaveUp) {
-    PlanResult none;
-    none.status = PlanStatus::Failed;
-    none.detail = "no certified path along the cube path within the search's work budget";
-    none.cube_path = path->cubes;
-    return none;
-  }
   if (found.outcome == ClearLayeredPath::Outcome::NoPath) {
     PlanResult none =
         noPath(PlanReason::Disconnected,

@@ -1,19 +1,23 @@
 // The default answer, mode "auto" (docs/spec.md 12.6): the cheapest certified path found within the
 // query's deadline from a portfolio, in a fixed order so that the answer does not depend on the thread
 // count (the deadline aside):
-//   direct   the cheapest single certified motion from the start to a configuration of the goal's cube
-//            (Planner::planDirect), refined "free" (its end moves continuously within the goal cube);
-//   ik       the IK baseline's run, when certified, refined "free" into the goal cube;
-//   roadmap  the exact layered answer (Planner::plan), or its incumbent once past the options' work budget,
-//            refined "free": the stage that makes the portfolio complete.
+//   direct    the cheapest single certified motion from the start to a configuration of the goal's cube
+//             (Planner::planDirect), refined "free" (its end moves continuously within the goal cube);
+//   sampling  when the direct motions are blocked (a start configuration among obstacles): RRT-Connect over the
+//             roadmap's configurations (planSampled), refined "free";
+//   ik        the IK baseline's run, when certified, refined "free" into the goal cube;
+//   roadmap   the exact layered answer (Planner::plan), or its incumbent once past the options' work budget,
+//             refined "free": the stage that makes the portfolio complete.
 // The stages' answers carry no min_clearance; the answer kept gets one, within 1 mm.
 // It stops after a stage whose best answer costs at most (1 + margin) times the lower bound of every path
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
-// motion was refused). With start and goal in one cube the direct stage is the roadmap query: the bound is
-// then unknown (+inf) and every stage runs. With max_step only the roadmap stage runs, unrefined: only
-// the roadmap's pairs keep within it. Past the deadline: the cheapest answer of the stages run so far, a search
-// stopped at its incumbent included (deadline_hit); Timeout only when none has a certified path. Thread-safe (the
-// planner is immutable).
+// motion was refused). Short of that, a direct answer is given after a short IK run (improving_ik_iterations)
+// and a sampled answer at once; the roadmap stage runs only when neither has an answer (measured:
+// docs/obstacles.md). A negative margin runs every stage in full. With start and goal in one cube the direct
+// stage is the roadmap query: the bound is then unknown (+inf). With max_step only the roadmap stage runs,
+// unrefined: only the roadmap's pairs keep within it. Past the deadline: the cheapest answer of the stages run
+// so far, a search stopped at its incumbent included (deadline_hit); Timeout only when none has a certified
+// path. Thread-safe (the planner is immutable).
 #pragma once
 
 #include <cstdint>
@@ -38,15 +42,8 @@ struct PortfolioOptions {
   uint64_t roadmap_relaxations = 400000000;
   // The sampling stage (RRT-Connect over the roadmap's configurations) when the direct stage has no answer.
   SamplingOptions sampling;
-  // Once an earlier stage holds a certified answer, the later stages only try to improve on it, within less
-  // work: IK's iterations; and the roadmap stage's budget above, past which it gives up without an incumbent
-  // of its own. 0: the budgets above.
+  // IK's iterations when it tries to improve on a direct answer more than `margin` above the bound.
   int improving_ik_iterations = 100;
-  uint64_t improving_checks = 64;
-  uint64_t improving_relaxations = 40000000;
-  // Whether the roadmap stage runs after a direct answer more than `margin` above the bound. It improved on
-  // none of the direct answers of the obstacle sets measured (docs/obstacles.md), at up to a second each.
-  bool roadmap_after_direct = false;
 };
 
 enum class PortfolioStage { Direct, Sampling, Ik, Roadmap };

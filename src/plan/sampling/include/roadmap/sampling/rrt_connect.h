@@ -19,6 +19,11 @@ struct SamplingOptions {
   double range = 0.25;
   // Free configurations of the goal cube the goal tree starts from: the nearest to the start by weight.
   int goal_roots = 8;
+  // The share of samples drawn around the straight motion from the start to the nearest goal root (within
+  // segment_spread of each actuator's range of it) instead of among all the roadmap's configurations: paths
+  // that keep near the shortest one, cheaper to refine.
+  double segment_bias = 0.5;
+  double segment_spread = 0.15;
 };
 
 // From the query's start configuration (q.start_id, required) to a free configuration of the goal cube that the

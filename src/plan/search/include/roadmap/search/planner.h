@@ -32,9 +32,6 @@ struct PlanOptions {
   // proven optimal) when it holds one: motions checked, weights evaluated. 0: no limit (the exact answer).
   uint64_t incumbent_after_checks = 0;
   uint64_t incumbent_after_relaxations = 0;
-  // Past that work without an incumbent: give up (status Failed) instead of going on until one forms, for a
-  // caller that already holds a certified answer (the portfolio's roadmap stage after another stage's).
-  bool give_up_past_budget = false;
   // Whether the answer's min_clearance is computed (the sharp figure, within kClearanceTolerance); false:
   // NaN, for a caller that computes it once for the answer it keeps (the portfolio's stages).
   bool answer_clearance = true;
