@@ -161,7 +161,8 @@ void bisect(const Curve& curve, const CurveNode& n, CurveNode* out) {
 // and closes a sub-curve whose nearest point proves it within the precision, without its leaves.
 template <class Curve>
 double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::Vector3d>& pts, const Curve& curve,
-                      const Screen& screen, const DistancePrecision& precision = {}, double radius = 0) {
+                      const Screen& screen, const DistancePrecision& precision = {}, double radius = 0,
+                      uint32_t* argmin = nullptr) {
   struct Open {
     CurveNode node;
     double lower;  // lower bound of the distance from the sub-curve to the cloud
@@ -173,9 +174,16 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
   const int pieces = initialNodes(curve, first);
   double delta0;
   // Below a cap the search starts from it (raw: plus the points' radius) and needs no first nearest point.
-  double best = precision.cap < kInf
-                    ? precision.cap + radius
-                    : curve.exact(pts[index.nearest(0.5 * (first[pieces - 1].p0 + first[0].p1), &delta0)]);
+  uint32_t nearest_point = UINT32_MAX;  // the point of `best` (none below the cap yet)
+  double best = precision.cap + radius;
+  auto offer = [&](uint32_t i) {
+    const double d = curve.exact(pts[i]);
+    if (d < best) best = d, nearest_point = i;
+  };
+  if (!(precision.cap < kInf)) {
+    best = kInf;
+    offer(static_cast<uint32_t>(index.nearest(0.5 * (first[pieces - 1].p0 + first[0].p1), &delta0)));
+  }
   auto push = [&](const CurveNode& n, double centre_lower) {
     const Eigen::Vector3d c = 0.5 * (n.p0 + n.p1);
     bool informed = false;
@@ -214,14 +222,14 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     }
     if (leaf) {
       index.within(c, best + rho, [&](uint32_t i) {
-        best = std::min(best, curve.exact(pts[i]));
+        offer(i);
         return best + rho + detail::kRoundingSlack;
       });
       continue;
     }
     double delta;
     size_t i = index.nearest(c, &delta);
-    best = std::min(best, curve.exact(pts[i]));
+    offer(static_cast<uint32_t>(i));
     if (delta >= best + rho) continue;
     if (bounded && delta - rho - detail::kRoundingSlack >= best - slack()) {
       closed = std::min(closed, delta - rho - detail::kRoundingSlack);
@@ -232,6 +240,7 @@ double nearestToCurve(const PointCloud::Index& index, const std::vector<Eigen::V
     push(halves[0], delta - rho - detail::kRoundingSlack);
     push(halves[1], delta - rho - detail::kRoundingSlack);
   }
+  if (argmin) *argmin = nearest_point;
   return bounded ? std::min(best, closed) : best;
 }
 
@@ -373,6 +382,22 @@ double PointCloud::arcDistanceLowerBound(const Frame& base, const ArcParams& arc
   return nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
                         screenOf(*this), precision, radius_) -
          radius_;
+}
+
+std::optional<NearestBall> PointCloud::nearestBallToArc(const Frame& base, const ArcParams& arc, double L,
+                                                        double cap) const {
+  NearestBall ball;
+  if (points_.empty()) return ball;
+  DistancePrecision below;
+  below.cap = cap;
+  uint32_t nearest = UINT32_MAX;
+  nearestToCurve(*index_, points_, ArcCurve{detail::ArcView(base, arc, L), ArcPointDistance(base, arc, L)},
+                 screenOf(*this), below, radius_, &nearest);
+  if (nearest == UINT32_MAX) return ball;
+  ball.within = true;
+  ball.centre = points_[nearest];
+  ball.radius = radius_;
+  return ball;
 }
 
 double PointCloud::segmentDistanceLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b,

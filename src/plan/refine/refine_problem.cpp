@@ -253,24 +253,46 @@ void PathProblemOf<D>::waypointConstraints(int k, const double* xk, double* c, d
   }
 }
 
-// sum over obstacles and sections of ((margin - gap) / margin)^2 where the gap is below the margin.
+// sum over obstacles and sections of ((margin - gap) / margin)^2 where the gap is below the margin; *terms
+// gets the pairs below it.
 template <int D>
-double PathProblemOf<D>::probePenalty(const ArmLengths& l) const {
+double PathProblemOf<D>::probePenalty(const ArmLengths& l, std::vector<ProbeTerm>* terms) const {
   const RobotDescription& robot = *spec_.robot;
   const double margin = spec_.obstacle_margin;
   ArmPose pose = forwardKinematics(l, robot);
-  double p = 0;
+  terms->clear();
   for (const auto& ob : *spec_.obstacles)
     for (int i = 0; i < kSections; ++i) {
       const SectionGeometry& section = robot.sections[i];
       const double reach = section.L + section.sigma + spec_.arm_radius + margin;
       if (ob->fartherThan(pose.section_base[i].p, reach)) continue;
-      // The penalty vanishes beyond the margin: the exact distance below it, no more.
-      DistancePrecision below;
-      below.cap = spec_.arm_radius + margin;
-      double gap = ob->arcDistanceLowerBound(pose.section_base[i], pose.arcs[i], section.L, below) - spec_.arm_radius;
-      if (gap < margin) p += (margin - gap) * (margin - gap) / (margin * margin);
+      // The penalty vanishes beyond the margin: a cloud's nearest point below it, no more.
+      const std::optional<NearestBall> nearest =
+          ob->nearestBallToArc(pose.section_base[i], pose.arcs[i], section.L, spec_.arm_radius + margin);
+      if (nearest && !nearest->within) continue;
+      ProbeTerm term{ob.get(), i, std::nullopt};
+      if (nearest) term.ball.emplace(nearest->centre, nearest->radius);
+      terms->push_back(term);
     }
+  return termsPenalty(l, *terms);
+}
+
+// The same over the given terms only, each cloud's by its ball: for lengths near those of the probe, what the
+// finite differences need (the nearest point changes only where the distance has a kink).
+template <int D>
+double PathProblemOf<D>::termsPenalty(const ArmLengths& l, const std::vector<ProbeTerm>& terms) const {
+  if (terms.empty()) return 0;
+  const RobotDescription& robot = *spec_.robot;
+  const double margin = spec_.obstacle_margin;
+  ArmPose pose = forwardKinematics(l, robot);
+  double p = 0;
+  for (const ProbeTerm& t : terms) {
+    const Obstacle& ob = t.ball ? static_cast<const Obstacle&>(*t.ball) : *t.obstacle;
+    const double gap =
+        ob.distanceToArc(pose.section_base[t.section], pose.arcs[t.section], robot.sections[t.section].L) -
+        spec_.arm_radius;
+    if (gap < margin) p += (margin - gap) * (margin - gap) / (margin * margin);
+  }
   return p;
 }
 
@@ -281,16 +303,18 @@ double PathProblemOf<D>::obstaclePenalty(const double* x, double* grad) const {
   const int n = waypoints();
   const double weight = spec_.obstacle_weight;
   std::vector<double> xs(x, x + dims());
+  std::vector<ProbeTerm> terms;
   auto probe = [&](int k, bool midpoint) {  // waypoint k, or the midpoint of the motion into it
-    auto at = [&]() {
+    auto lengths = [&]() {
       ArmLengths b = decodeOne(&xs[D * k]);
-      if (!midpoint) return probePenalty(b);
+      if (!midpoint) return b;
       ArmLengths a = k == 0 ? spec_.start : decodeOne(&xs[D * (k - 1)]);
       for (int i = 0; i < kSections; ++i)
         for (int j = 0; j < 2; ++j) b[i][j] = 0.5 * (a[i][j] + b[i][j]);
-      return probePenalty(b);
+      return b;
     };
-    double p = at();
+    auto at = [&]() { return termsPenalty(lengths(), terms); };
+    double p = probePenalty(lengths(), &terms);
     if (p == 0 || !grad) return p;
     const int first = midpoint && k > 0 ? D * (k - 1) : D * k;
     for (int v = first; v < D * k + D; ++v) {

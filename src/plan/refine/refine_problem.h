@@ -120,7 +120,15 @@ class PathProblemOf final : public PathProblem {
   struct SectionMap;  // x -> w -> lengths of one section, with Jacobians
   SectionMap sectionMap(const double* x2, int section) const;
   double obstaclePenalty(const double* x, double* grad) const;
-  double probePenalty(const ArmLengths& l) const;
+  // One obstacle's term of a probe: the section it is near, and for a point cloud the ball of its point
+  // nearest that section, which stands in for it in the probe's finite differences.
+  struct ProbeTerm {
+    const Obstacle* obstacle;
+    int section;
+    std::optional<Sphere> ball;
+  };
+  double probePenalty(const ArmLengths& l, std::vector<ProbeTerm>* terms) const;
+  double termsPenalty(const ArmLengths& l, const std::vector<ProbeTerm>& terms) const;
 
   RefineMetric metric_;
   double scale_;            // x = metric coordinate / scale_

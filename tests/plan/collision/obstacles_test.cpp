@@ -299,3 +299,53 @@ TEST(ObstacleShapes, JointSegmentCounts) {
 }
 
 }  // namespace
+
+// A cloud's lower bounds within a precision: never above the sampled minimum, never further below it than the
+// precision allows (plus the sampling's spacing); below a cap exact, beyond it at least the cap. Its nearest
+// ball: the point a brute force over the cloud finds nearest the arc, when that lies within the cap.
+TEST(ObstacleShapes, PointCloudBoundsWithinTheirPrecisionAndTheNearestBall) {
+  Scene s;
+  const double L = s.robot.sections[0].L, spacing = L / (2.0 * kArcSamples);
+  int sharp = 0, coarse = 0, capped = 0, balls = 0;
+  for (int t = 0; t < 150; ++t) {
+    Arc arc = s.arc();
+    s.anchor = applyFrame(arc.base, sectionPoint(arc.params, L, s.unit(s.rng)));
+    auto o = s.cloud();
+    s.anchor.reset();
+    const auto& cloud = dynamic_cast<const PointCloud&>(*o);
+    const double sampled = sampledArc(*o, arc, L);
+    SCOPED_TRACE("trial " + std::to_string(t) + " sampled " + std::to_string(sampled));
+    const double floor = 0.002 * (t % 3);
+    DistancePrecision p{1e-5, 0.25, floor};
+    const double bound = o->arcDistanceLowerBound(arc.base, arc.params, L, p);
+    EXPECT_LE(bound, sampled + 1e-12);
+    EXPECT_GE(bound, sampled - spacing - std::max(p.absolute, p.relative * (sampled - floor)) - 1e-9);
+    (sampled - floor < 0.004 ? sharp : coarse) += 1;
+    DistancePrecision below;
+    below.cap = s.uniform(0.0, 0.05);
+    const double under = o->arcDistanceLowerBound(arc.base, arc.params, L, below);
+    if (sampled - spacing > below.cap) {
+      EXPECT_GE(under, below.cap - 1e-12);
+      ++capped;
+    } else if (sampled < below.cap) {
+      EXPECT_NEAR(under, o->distanceToArc(arc.base, arc.params, L), 1e-12);
+    }
+    const std::optional<NearestBall> ball = o->nearestBallToArc(arc.base, arc.params, L, below.cap);
+    ASSERT_TRUE(ball.has_value());
+    if (sampled - spacing > below.cap) EXPECT_FALSE(ball->within);
+    if (sampled < below.cap) {
+      ASSERT_TRUE(ball->within);
+      ++balls;
+      EXPECT_EQ(ball->radius, cloud.radius());
+      // The ball's distance is the cloud's.
+      const Sphere as_ball(ball->centre, ball->radius);
+      EXPECT_NEAR(as_ball.distanceToArc(arc.base, arc.params, L), o->distanceToArc(arc.base, arc.params, L), 1e-9);
+    }
+  }
+  EXPECT_GT(sharp, 10);
+  EXPECT_GT(coarse, 10);
+  EXPECT_GT(capped, 10);
+  EXPECT_GT(balls, 10);
+  // Other kinds have no stand-in: they are their own.
+  EXPECT_FALSE(s.box()->nearestBallToArc(Frame{}, ArcParams{}, L, 1.0).has_value());
+}

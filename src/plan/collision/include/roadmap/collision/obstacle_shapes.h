@@ -85,6 +85,8 @@ class PointCloud final : public Obstacle {
                                const DistancePrecision& precision) const override;
   double segmentDistanceLowerBound(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
                                    const DistancePrecision& precision) const override;
+  std::optional<NearestBall> nearestBallToArc(const Frame& base, const ArcParams& arc, double L,
+                                              double cap) const override;
   bool verdictCheaperThanDistance() const override { return true; }
   size_t bytes() const override;
 

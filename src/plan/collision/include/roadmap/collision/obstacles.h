@@ -3,6 +3,7 @@
 
 #include <limits>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "roadmap/model/kinematics.h"
@@ -30,6 +31,13 @@ struct DistancePrecision {
   double floor = 0;     // metres, in the obstacle's distance (the arm radius for a motion check)
   double largest = std::numeric_limits<double>::infinity();  // metres
   double cap = std::numeric_limits<double>::infinity();      // metres, in the obstacle's distance
+};
+
+// A point cloud's point nearest an arc, as a ball: what the cloud is, to first order, for arcs near that one.
+struct NearestBall {
+  bool within = false;  // some point lies closer than the cap asked for; else no ball
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  double radius = 0;
 };
 
 class Obstacle {
@@ -68,6 +76,13 @@ class Obstacle {
   // `margin` to the obstacle, so no configuration with its tip there can be free; false is
   // always safe (the cube is then examined configuration by configuration).
   virtual bool coversBox(const Eigen::Vector3d& center, double half_edge, double margin) const = 0;
+  // For a penalty's finite differences near one arc: the point of a point cloud nearest the arc when it
+  // lies within `cap` of it (distances as distanceToArc), else a ball that is not `within`; nothing for
+  // the other kinds (each is its own stand-in).
+  virtual std::optional<NearestBall> nearestBallToArc(const Frame& /*base*/, const ArcParams& /*arc*/, double /*L*/,
+                                                      double /*cap*/) const {
+    return std::nullopt;
+  }
   // Whether arcCloserThan costs far less than distanceToArc (a point cloud's verdict stops at the first
   // point within reach; its distance searches to the nearest): a motion check then asks the verdict first.
   virtual bool verdictCheaperThanDistance() const { return false; }
