@@ -341,7 +341,9 @@ TEST(SectionsDescription, CanonicalFormRoundTrips) {
       const char* fields[3] = {"samples_per_actuator", "length_min", "length_max"};
       for (int f = 0; f < 3; ++f) {
         EXPECT_EQ(d[fields[f]].is_array(), !alike[f]) << fields[f] << " " << text;
-        if (!alike[f]) EXPECT_EQ(d[fields[f]].size(), static_cast<size_t>(n));
+        if (!alike[f]) {
+          EXPECT_EQ(d[fields[f]].size(), static_cast<size_t>(n));
+        }
       }
     }
 }

@@ -332,7 +332,9 @@ TEST(ObstacleShapes, PointCloudBoundsWithinTheirPrecisionAndTheNearestBall) {
     }
     const std::optional<NearestBall> ball = o->nearestBallToArc(arc.base, arc.params, L, below.cap);
     ASSERT_TRUE(ball.has_value());
-    if (sampled - spacing > below.cap) EXPECT_FALSE(ball->within);
+    if (sampled - spacing > below.cap) {
+      EXPECT_FALSE(ball->within);
+    }
     if (sampled < below.cap) {
       ASSERT_TRUE(ball->within);
       ++balls;

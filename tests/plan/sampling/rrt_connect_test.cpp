@@ -88,7 +88,9 @@ TEST_F(RrtConnectTest, CertifiedPathsToTheGoalCubeWithinTheBudgetAndTheSameTwice
     for (size_t k = 0; k < w.size(); ++k) {
       EXPECT_EQ(again.path.waypoints[k].lengths, w[k].lengths);
       EXPECT_TRUE(limits.withinActuatorLimits(w[k].lengths));
-      if (w[k].id) EXPECT_EQ(rm().lengths(*w[k].id), w[k].lengths);
+      if (w[k].id) {
+        EXPECT_EQ(rm().lengths(*w[k].id), w[k].lengths);
+      }
       if (k == 0) continue;
       cost += roadmap::testing::referenceWeight(w[k - 1].lengths, w[k].lengths, q.options.metric,
                                                 rm().robot().sections[0].r);

@@ -230,7 +230,9 @@ class SectionsPlanner : public ::testing::TestWithParam<int> {
     // One waypoint per cube, its tip in it by the reference chain, free under dense sampling of the arm.
     const std::vector<uint32_t> ids = r.path.roadmapIds();
     ASSERT_EQ(ids.size(), r.cube_path.size());
-    if (q.start_id) EXPECT_EQ(ids.front(), *q.start_id);
+    if (q.start_id) {
+      EXPECT_EQ(ids.front(), *q.start_id);
+    }
     double sum = 0;
     for (size_t i = 0; i < ids.size(); ++i) {
       ASSERT_LT(ids[i], grid_->count());
@@ -239,9 +241,10 @@ class SectionsPlanner : public ::testing::TestWithParam<int> {
         for (int c = 0; c < 2; ++c) EXPECT_NEAR(r.path.waypoints[i].lengths[s][c], p.lengths[s][c], 1e-16);
       const ref::Vec3 tip = ref::chain(ref::Lengths(grid_->lengths(ids[i])), robot()).tip();
       EXPECT_TRUE(ref::inCubeOf(tip, r.cube_path[i], d)) << "waypoint " << i;
-      if (!q.obstacles.empty())
+      if (!q.obstacles.empty()) {
         EXPECT_GE(referencePointClearance(p.lengths, robot(), q.obstacles, 200), q.options.arm_radius)
             << "waypoint " << i;
+      }
       if (i > 0) {
         const Point prev = point(ids[i - 1]);
         sum += weight(prev, p, q.options.metric, robot());
