@@ -4,11 +4,13 @@
 Starts roadmap-server on DATA on a free loopback port, uploads SCENE (a PUT /v1/scenes body) once, then sends
 the cases of a `roadmap-bench --scene` report (the same starts and goals) one after another, each in the
 default mode and in "none", each on its own connection, and prints the wall times the client saw. With
---replace N it first replaces the scene N times and reports the server's `prepare_ms`.
+--replace-depth N it first replaces another scene N times from a 640x480 uint16 depth frame sent raw (a table
+0.9 m below the camera, three boxes on it, every pixel a point) and reports the server's `prepare_ms`.
 
   python3 scripts/scene_http_bench.py --data data --scene frame.json --cases docs/figures/scene_kinect_frame.json
 """
 import argparse
+import array
 import json
 import os
 import subprocess
@@ -35,6 +37,22 @@ def summary(name, times_ms, statuses):
             "p99_ms": percentile(times_ms, 0.99), "max_ms": max(times_ms), "statuses": counts}
 
 
+def depth_frame(width=640, height=480):
+    """A table 0.9 m below a downward camera with three boxes on it, in millimetres (uint16, little-endian)."""
+    boxes = [(120, 200, 90, 180, 780), (300, 420, 260, 400, 820), (470, 590, 80, 200, 700)]
+    depth = array.array("H", [900]) * (width * height)
+    for x0, x1, y0, y1, d in boxes:
+        for y in range(y0, y1):
+            depth[y * width + x0:y * width + x1] = array.array("H", [d]) * (x1 - x0)
+    if sys.byteorder != "little":
+        depth.byteswap()
+    source = {"depth_image": {"width": width, "height": height, "encoding": "uint16", "depth_scale": 0.001,
+                              "fx": 525.0, "fy": 525.0, "cx": 319.5, "cy": 239.5,
+                              "pose": {"position": [0.0, 0.0, 0.9], "orientation": [0.0, 1.0, 0.0, 0.0]}},
+              "radius": 0.005}
+    return depth.tobytes(), {"Scene-Source": json.dumps(source, separators=(",", ":"))}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", required=True)
@@ -42,7 +60,7 @@ def main():
     ap.add_argument("--cases", required=True, help="a roadmap-bench --scene report whose cases to send")
     ap.add_argument("--server", default=os.path.join(ROOT, "build", "server", "roadmap-server"))
     ap.add_argument("--threads", type=int, default=2)
-    ap.add_argument("--replace", type=int, default=0, help="scene replacements to time first")
+    ap.add_argument("--replace-depth", type=int, default=0, help="raw depth-frame replacements to time first")
     ap.add_argument("--json", help="write the figures here")
     args = ap.parse_args()
 
@@ -64,15 +82,19 @@ def main():
         while request(port, "GET", "/v1/health")[0] != 200:
             time.sleep(0.1)
         out = {"cases": len(cases)}
-        prepare = []
-        for _ in range(max(1, args.replace)):
-            status, _, data = request(port, "PUT", "/v1/scenes/bench", body, timeout=60)
-            if status not in (200, 201):
-                sys.exit("scene upload: %d %s" % (status, data[:200]))
-            info = json.loads(data)
-            prepare.append(info.get("prepare_ms", 0.0))
-        if args.replace:
-            out["prepare"] = summary("prepare", prepare, ["ok"] * len(prepare))
+        status, _, data = request(port, "PUT", "/v1/scenes/bench", body, timeout=60)
+        if status not in (200, 201):
+            sys.exit("scene upload: %d %s" % (status, data[:200]))
+        if args.replace_depth:
+            frame, headers = depth_frame()
+            prepare = []
+            for _ in range(args.replace_depth):
+                status, _, data = request(port, "PUT", "/v1/scenes/camera", frame,
+                                          content_type="application/octet-stream", extra_headers=headers)
+                if status not in (200, 201):
+                    sys.exit("depth upload: %d %s" % (status, data[:200]))
+                prepare.append(json.loads(data)["prepare_ms"])
+            out["prepare_ms"] = summary("prepare", prepare, ["ok"] * len(prepare))
         for mode in ("auto", "none"):
             times, statuses = [], []
             for c in cases:

@@ -123,6 +123,7 @@ class MotionSearch {
     precision_ = verdictPrecision(arm_radius_);
     if (sharpness_ == Sharpness::Figure) {  // as sharp as a verdict near contact, within a quarter of it beyond
       precision_.largest = 0.25 * tolerance;
+      precision_.absolute = std::min(precision_.absolute, precision_.largest);
       tolerance -= precision_.largest;
     }
     PartDistances d0 = at_a ? *at_a : distancesAt(0.0, out), d1 = at_b ? *at_b : distancesAt(1.0, out);
@@ -303,7 +304,7 @@ MotionClearance checkPath(const std::vector<ArmLengths>& path, const RobotDescri
           MotionSearch(path[i], path[i + 1], robot, obstacles, arm_radius, deadline, Sharpness::Figure)
               .run(sampled, tolerance);
       total.evaluations += sharp.evaluations;
-      if (!sharp.timed_out) c = sharp;
+      if (!sharp.timed_out && sharp.clear) c = sharp;
     }
     total.min_clearance = std::min(total.min_clearance, c.min_clearance);
   }

@@ -61,7 +61,9 @@ std::optional<RefinedPath> ikStage(const Planner& planner, const PlanQuery& q, c
 // deadline, the certificates' own lower bound of each motion (as an incumbent's).
 double answerClearance(const ValidityChecker& validity, const std::vector<ArmLengths>& path) {
   const MotionClearance sharp = validity.pathClearance(path, Deadline());
-  if (!sharp.timed_out) return sharp.min_clearance;
+  if (!sharp.timed_out && sharp.clear)
+    return sharp.min_clearance;  // else (clear by less than a verdict's
+                                 // precision) the certificates' bound
   double bound = INFINITY;
   for (size_t i = 0; i + 1 < path.size(); ++i)
     bound = std::min(bound, validity.certify(path[i], path[i + 1], Deadline()).min_clearance);

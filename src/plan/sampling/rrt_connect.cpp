@@ -184,10 +184,11 @@ class RrtConnect {
     return tryAdd(tree, near, next, whole ? to_id : std::nullopt);
   }
 
+  // Every attempt counts against the budget, a configuration refused before its motion included.
   int tryAdd(Tree& tree, int parent, const ArmLengths& q, std::optional<uint32_t> id) {
+    ++checks_;
     if (!validity_.isValid(q)) return -1;
     Node n = node(q, parent, id);
-    ++checks_;
     if (!validity_.isMotionValid(tree.nodes[parent].q, q, tree.nodes[parent].clearances, n.clearances)) return -1;
     tree.nodes.push_back(std::move(n));
     return static_cast<int>(tree.nodes.size()) - 1;
@@ -223,8 +224,8 @@ class RrtConnect {
     size_t i = 0;
     while (i + 1 < path.size()) {
       size_t next = i + 1;
-      for (size_t j = path.size() - 1; j > i + 1 && checks_ < opt_.max_checks; --j) {
-        checkDeadline();
+      // Past the deadline the path found stands as it is (every motion of it is certified).
+      for (size_t j = path.size() - 1; j > i + 1 && checks_ < opt_.max_checks && !validity_.deadline().expired(); --j) {
         ++checks_;
         if (validity_.isMotionValid(path[i].q, path[j].q, path[i].clearances, path[j].clearances)) {
           next = j;

@@ -419,7 +419,10 @@ class ClearLayeredSearch {
     } else if (validity_.hasObstacles()) {
       std::vector<ArmLengths> lengths;
       for (uint32_t id : out_.waypoints) lengths.push_back(rm_.lengths(id));
-      out_.min_clearance = validity_.pathClearance(lengths).min_clearance;
+      // A motion clear by less than the verdicts' precision may be certified yet not sharpened: its
+      // certificate's bound then stands.
+      const MotionClearance figure = validity_.pathClearance(lengths);
+      out_.min_clearance = figure.clear ? figure.min_clearance : certifiedBound(path);
     }
     return out_;
   }
@@ -468,6 +471,12 @@ class ClearLayeredSearch {
     out_.waypoints.resize(path.size());
     for (size_t i = 0; i < path.size(); ++i) out_.waypoints[i] = (*layers_[i])[path[i]];
     // No time for the sharp figure: the certificates' own lower bound.
+    out_.min_clearance = certifiedBound(path);
+    return out_;
+  }
+
+  // The smallest of the certificates' lower bounds along a certified path (out_.waypoints).
+  double certifiedBound(const std::vector<size_t>& path) {
     double clearance = kInf;
     for (size_t i = 1; i < path.size(); ++i) {
       const auto u = static_cast<int32_t>(path[i - 1]), v = static_cast<int32_t>(path[i]);
@@ -475,8 +484,7 @@ class ClearLayeredSearch {
                                                   ends(i - 1, u), ends(i, v), Deadline());
       clearance = std::min(clearance, c.min_clearance);
     }
-    out_.min_clearance = clearance;
-    return out_;
+    return clearance;
   }
 
   ClearLayeredPath gaveUp() {

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "arm_setup.h"
+#include "roadmap/collision/obstacle_shapes.h"
 #include "roadmap/motion/motion_check.h"
 
 using namespace roadmap;
@@ -317,6 +318,12 @@ TEST(MotionCheck, RejectsAMotionThatCollidesOnlyBetweenItsEnds) {
   const MotionClearance sharp = checkPath({a, b}, robot, above, 0.0, Deadline(), 1e-6);
   EXPECT_TRUE(sharp.clear);
   EXPECT_NEAR(sharp.min_clearance, 0.001 - 0.5e-6, 0.5e-6 + 1e-9);
+  // The same ball as a point cloud of one point, whose distances are searched lower bounds: as fine.
+  ObstacleList above_cloud{
+      std::make_shared<PointCloud>(std::vector<Eigen::Vector3d>{tip_mid + Eigen::Vector3d(0, 0, 0.006)}, 0.005)};
+  const MotionClearance sharp_cloud = checkPath({a, b}, robot, above_cloud, 0.0, Deadline(), 1e-6);
+  EXPECT_TRUE(sharp_cloud.clear);
+  EXPECT_NEAR(sharp_cloud.min_clearance, 0.001 - 0.5e-6, 0.5e-6 + 1e-9);
   // The arm radius counts: 1.5 mm of radius makes it touch.
   EXPECT_FALSE(checkMotion(a, b, robot, above, 0.0015).clear);
   EXPECT_TRUE(checkMotion(a, b, robot, above, 0.0005).clear);

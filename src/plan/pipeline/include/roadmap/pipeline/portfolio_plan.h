@@ -13,11 +13,11 @@
 // that ends at a roadmap configuration of the goal's cube (the direct stage's cheapest pair before any
 // motion was refused). Short of that, a direct answer is given after a short IK run (improving_ik_iterations)
 // and a sampled answer at once; the roadmap stage runs only when neither has an answer (measured:
-// docs/obstacles.md). A negative margin runs every stage in full. With start and goal in one cube the direct
-// stage is the roadmap query: the bound is then unknown (+inf). With max_step only the roadmap stage runs,
-// unrefined: only the roadmap's pairs keep within it. Past the deadline: the cheapest answer of the stages run
-// so far, a search stopped at its incumbent included (deadline_hit); Timeout only when none has a certified
-// path. Thread-safe (the planner is immutable).
+// docs/obstacles.md). A negative margin runs every stage that applies in full (sampling applies only without
+// a direct answer). With start and goal in one cube the direct stage is the roadmap query: the bound is then
+// unknown (+inf). With max_step only the roadmap stage runs, unrefined: only the roadmap's pairs keep within
+// it. Past the deadline: the cheapest answer of the stages run so far, a search stopped at its incumbent
+// included (deadline_hit); Timeout only when none has a certified path. Thread-safe (the planner is immutable).
 #pragma once
 
 #include <cstdint>

@@ -13,7 +13,8 @@
 namespace roadmap {
 
 struct SamplingOptions {
-  // Certified motion checks (extensions, connections and shortcuts) before it gives up (status Failed).
+  // Steps tried (extensions and connections, a configuration refused before its motion included) and
+  // shortcut motions checked before it gives up (status Failed).
   uint64_t max_checks = 400;
   // The longest extension, as a fraction of each actuator's range (the largest over the actuators).
   double range = 0.25;
@@ -29,7 +30,8 @@ struct SamplingOptions {
 // From the query's start configuration (q.start_id, required) to a free configuration of the goal cube that the
 // goal direction, if any, accepts. Status Ok with a path whose every motion is certified clear, its cost and
 // the tip cube of each waypoint (cube_path); Failed past the budget or when no goal configuration is free;
-// Timeout past the checker's deadline. The random sequence is seeded from the query alone.
+// Timeout past the checker's deadline before a path (after one, the path unshortened). The random sequence is
+// seeded from the query alone.
 PlanResult planSampled(const Planner& planner, const PlanQuery& q, const ValidityChecker& validity,
                        const SamplingOptions& options = {});
 
