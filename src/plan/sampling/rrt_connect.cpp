@@ -60,8 +60,8 @@ class RrtConnect {
   RrtConnect(const Planner& planner, const PlanQuery& q, const ValidityChecker& validity, const SamplingOptions& opt)
       : planner_(planner), rm_(planner.roadmap()), q_(q), validity_(validity), opt_(opt) {
     const Discretization& disc = rm_.record().disc;
-    for (int j = 0; j < disc.sections.size(); ++j)
-      step_ = std::max(step_, opt.range * (disc.sections[j].length_max - disc.sections[j].length_min));
+    for (const SectionSampling& section : disc.sections)
+      step_ = std::max(step_, opt.range * (section.length_max - section.length_min));
     const Eigen::Vector3d& g = q.goal_point;
     rng_.state = (uint64_t{*q.start_id} << 32) ^ bitsOf(g.x()) ^ (bitsOf(g.y()) * 3) ^ (bitsOf(g.z()) * 7);
   }
@@ -190,7 +190,7 @@ class RrtConnect {
     if (!validity_.isValid(q)) return -1;
     Node n = node(q, parent, id);
     if (!validity_.isMotionValid(tree.nodes[parent].q, q, tree.nodes[parent].clearances, n.clearances)) return -1;
-    tree.nodes.push_back(std::move(n));
+    tree.nodes.push_back(n);
     return static_cast<int>(tree.nodes.size()) - 1;
   }
 
