@@ -247,7 +247,7 @@ class PlanStats:
     edges_rejected: Optional[int] = None
     iterations: Optional[int] = None
     final_error: Optional[float] = None
-    stage: Optional[str] = None               # mode auto: "direct" | "ik" | "roadmap"
+    stage: Optional[str] = None               # mode auto: "direct" | "sampling" | "ik" | "roadmap"
     roadmap_lower_bound: Optional[float] = None
     extra: Dict[str, Any] = field(default_factory=dict)
 
