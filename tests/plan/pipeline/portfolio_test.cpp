@@ -103,7 +103,7 @@ TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
 // ends in the goal cube, keeps the actuator limits and is clear under dense sampling.
 TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   std::mt19937_64 rng(72);
-  int ok = 0, roadmap_stage = 0, direct_stage = 0, every_stage = 0, directed = 0;
+  int ok = 0, roadmap_stage = 0, direct_stage = 0, sampling_stage = 0, every_stage = 0, directed = 0;
   for (int i = 0; i < 80; ++i) {
     PlanQuery q = randomQuery(rng, i % 4);
     SCOPED_TRACE("query " + std::to_string(i));
@@ -139,6 +139,7 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     ++ok;
     roadmap_stage += a.stage == PortfolioStage::Roadmap;
     direct_stage += a.stage == PortfolioStage::Direct;
+    sampling_stage += a.stage == PortfolioStage::Sampling;
     if (a.optimal) {
       EXPECT_EQ(a.stage, PortfolioStage::Roadmap);
     }
@@ -168,6 +169,7 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   EXPECT_GT(every_stage, 15);
   EXPECT_GT(directed, 5);
   EXPECT_GT(roadmap_stage, 0) << "some answers must come from the roadmap stage";
+  EXPECT_GT(sampling_stage, 0) << "some answers must come from the sampling stage (checked like every other)";
 }
 
 TEST_F(PortfolioTest, SameAnswerWhateverTheThreadCount) {
