@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 #include "roadmap/core/tip_direction.h"
@@ -103,7 +104,7 @@ TEST_F(PortfolioTest, DirectStageMatchesBruteForce) {
 // ends in the goal cube, keeps the actuator limits and is clear under dense sampling.
 TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   std::mt19937_64 rng(72);
-  int ok = 0, roadmap_stage = 0, direct_stage = 0, sampling_stage = 0, every_stage = 0, directed = 0;
+  int ok = 0, roadmap_stage = 0, direct_stage = 0, every_stage = 0, directed = 0;
   for (int i = 0; i < 80; ++i) {
     PlanQuery q = randomQuery(rng, i % 4);
     SCOPED_TRACE("query " + std::to_string(i));
@@ -139,7 +140,6 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
     ++ok;
     roadmap_stage += a.stage == PortfolioStage::Roadmap;
     direct_stage += a.stage == PortfolioStage::Direct;
-    sampling_stage += a.stage == PortfolioStage::Sampling;
     if (a.optimal) {
       EXPECT_EQ(a.stage, PortfolioStage::Roadmap);
     }
@@ -169,7 +169,6 @@ TEST_F(PortfolioTest, CompleteCertifiedAndWithinTheMarginOfTheExactAnswer) {
   EXPECT_GT(every_stage, 15);
   EXPECT_GT(directed, 5);
   EXPECT_GT(roadmap_stage, 0) << "some answers must come from the roadmap stage";
-  EXPECT_GT(sampling_stage, 0) << "some answers must come from the sampling stage (checked like every other)";
 }
 
 TEST_F(PortfolioTest, SameAnswerWhateverTheThreadCount) {
@@ -183,4 +182,51 @@ TEST_F(PortfolioTest, SameAnswerWhateverTheThreadCount) {
     EXPECT_EQ(a.path.cost, b.path.cost);
     EXPECT_EQ(a.path.waypoints, b.path.waypoints);
   }
+}
+
+// Spheres between the start's tip and the goal block the direct motion: the answer then comes from the sampling
+// stage (or the roadmap's when sampling finds nothing), starts at the start, ends in the goal cube, is clear
+// under dense sampling and costs what its waypoints say; no roadmap stage runs after a sampled answer.
+TEST_F(PortfolioTest, BlockedDirectMotionsGetACertifiedSampledAnswer) {
+  std::mt19937_64 rng(74);
+  std::uniform_int_distribution<uint32_t> id(0, static_cast<uint32_t>(rm().configurationCount() - 1));
+  std::uniform_real_distribution<double> radius(0.04, 0.15), unit(0, 1);
+  int sampled = 0, answered = 0;
+  for (int i = 0; i < 400 && sampled < 15; ++i) {
+    PlanQuery q;
+    q.start_id = id(rng);
+    q.goal_point = rm().tip(id(rng));
+    const Eigen::Vector3d start_tip = rm().tip(*q.start_id);
+    for (int k = 0; k < 1 + i % 3; ++k)
+      q.obstacles.push_back(
+          std::make_shared<Sphere>(start_tip + (0.3 + 0.4 * unit(rng)) * (q.goal_point - start_tip), radius(rng)));
+    q.options.metric = i % 2 ? Metric::Angles : Metric::Actuator;
+    q.options.timeout_ms = 0;
+    const ArmLengths start = rm().lengths(*q.start_id);
+    if (inCollision(forwardKinematics(start, rm().robot()), rm().robot(), q.obstacles, 0.0)) continue;
+    if (cubeOf(start_tip, rm().cubeSize()) == cubeOf(q.goal_point, rm().cubeSize())) continue;
+    const PortfolioAnswer a = planPortfolio(planner(), q, Deadline());
+    if (a.result.status != PlanStatus::Ok || std::isfinite(a.stage_times[0].cost)) continue;  // none, or direct
+    ASSERT_GE(a.stage_times.size(), 2u);
+    SCOPED_TRACE("query " + std::to_string(i));
+    ++answered;
+    EXPECT_EQ(a.stage_times[1].stage, PortfolioStage::Sampling);
+    if (a.stage == PortfolioStage::Sampling) {
+      ++sampled;
+      for (const auto& st : a.stage_times) EXPECT_NE(st.stage, PortfolioStage::Roadmap);
+    }
+    const std::vector<ArmLengths>& w = a.path.waypoints;
+    ASSERT_GE(w.size(), 2u);
+    EXPECT_EQ(w.front(), start);
+    EXPECT_EQ(cubeOf(forwardKinematics(w.back(), rm().robot()).tip, rm().cubeSize()),
+              cubeOf(q.goal_point, rm().cubeSize()));
+    double cost = 0;
+    for (size_t k = 1; k < w.size(); ++k) {
+      cost += weight(w[k - 1], w[k], q.options.metric);
+      EXPECT_TRUE(sampledClear(w[k - 1], w[k], q.obstacles)) << "motion " << k;
+    }
+    EXPECT_NEAR(a.path.cost, cost, 1e-9);
+    EXPECT_GT(a.path.min_clearance, 0.0);
+  }
+  EXPECT_GE(sampled, 10) << answered << " answered without a direct motion";
 }
