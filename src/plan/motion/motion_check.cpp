@@ -156,9 +156,7 @@ class MotionSearch {
       PartDistances dm = distancesAt(mid, out, &contact);
       if (contact) {  // a sample touches: not clear, whatever its exact clearance (below 0)
         upper_ = std::min(upper_, 0.0);
-        out.clear = false;
-        out.min_clearance = upper_;
-        return out;
+        return collided(out);
       }
       if (out.timed_out) return collided(out);
       upper_ = std::min(upper_, smallest(dm) - arm_radius_);
